@@ -1,0 +1,35 @@
+# synth: two commands do everything on a fresh machine: `make run` and `make test`.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+PROBLEM ?= problems/default.yaml
+JOBS   ?= 2
+
+.PHONY: install run test test-all bench regress clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e ".[test]"
+	touch $(STAMP)
+
+install: $(STAMP)
+
+run: $(STAMP)
+	$(VENV)/bin/synth run $(PROBLEM)
+
+test: $(STAMP)
+	$(PY) -m pytest -q -m "not slow" -n $(JOBS)
+
+test-all: $(STAMP)
+	$(PY) -m pytest -q -n $(JOBS)
+
+bench: $(STAMP)
+	$(PY) bench/run_all.py --out results/bench.json
+
+regress: $(STAMP)
+	$(VENV)/bin/synth regress --fast
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache

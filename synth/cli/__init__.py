@@ -1,0 +1,38 @@
+"""Command-line interface: ``synth <command>``.
+
+Each subcommand lives in its own module of this package and registers itself
+on :data:`app`. Only the CLI and :mod:`synth.results` touch files.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+import typer
+
+app = typer.Typer(
+    name="synth",
+    help="Convex multiobjective controller synthesis with verified norms "
+    "(flagship: the DAF tractor-semitrailer active suspension benchmark).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+# subcommand modules; a missing one (work in progress) is skipped
+_COMMANDS = ["model", "run", "sweep", "regress", "limit"]
+
+
+def _register() -> None:
+    for name in _COMMANDS:
+        try:
+            importlib.import_module(f"synth.cli.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"synth.cli.{name}":
+                raise
+
+
+def main() -> None:
+    """Console entry point."""
+    _register()
+    app()
