@@ -1,0 +1,43 @@
+# The default mixed design of the DAF tractor-semitrailer active rear suspension benchmark.
+#
+# Minimize the Table-4-weighted cabin vertical acceleration on the minor road (H2 from the
+# shaped road noise and the 12-bit measurement noise), subject to
+#   - H2 bounds on the rear suspension and tire deflections on the same road, each normalized by its
+#     Table 5/6 limit (smaller side), so a bound b keeps the RMS below b x limit (3-sigma rule: 1/3),
+#   - a *-norm (peak-to-peak) bound on the normalized rear suspension deflection for the bounded
+#     pulse input (rounded pulses modelled as a low-pass-filtered bounded signal), and on the force
+#     (normalized by 100 kN, Table 7),
+#   - an H-infinity bound from the measurement noise to the force (robustness to unmodelled
+#     high-frequency dynamics and the one-sample delay),
+#   - a pole disk that keeps the closed loop realizable at the sample times of eq. 4.
+# Every figure is then verified on the 10-DOF truck with exact axle delays, loaded and unloaded.
+name: default
+description: mixed H2 comfort / H2 deflection / *-norm peak / H-inf robustness design, loaded truck, 25 m/s
+truck:
+  load: 1.0
+  design_dof: 10
+speed: 25.0
+road:
+  class: minor
+  filter_order: 3
+  delays: {treatment: pade, order: 2}
+pulse_model: {amplitude: 0.09, tau: 0.08}
+noise: {bits: 12}
+weights:
+  force_scale: 100000.0
+objectives:
+  - {name: comfort, kind: h2, w: [road, noise], z: [comfort], weight: 1.0}
+  - {name: effort, kind: h2, w: [road, noise], z: [force], weight: 0.05}
+  - {name: rear_susp_rms, kind: h2, w: [road], z: [defl_susp_rear], bound: 0.30}
+  - {name: rear_tire_rms, kind: h2, w: [road], z: [defl_tire_rear], bound: 0.30}
+  - {name: rear_susp_peak, kind: star, w: [pulse], z: [defl_susp_rear], bound: 3.0}
+  - {name: noise_to_force, kind: hinf, w: [noise], z: [force], bound: 1.0}
+  - {name: realizable, kind: poles, radius: 3000.0}
+solver:
+  name: CLARABEL
+  backoff: 0.01
+reduction: {max_order: 14, tol: 0.05}
+discretization: {delay_samples: 1}
+evaluation:
+  loads: [1.0, 0.0]
+  roads: [minor, motorway]

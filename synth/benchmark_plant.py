@@ -1,0 +1,222 @@
+"""The truck generalized plant: truck + road + pulse model + noise + weights.
+
+Built from named blocks and connected by signal name with
+:func:`control.interconnect`, so every signal keeps its name through to the
+results::
+
+    n_road ─► G_road ─┐
+    w_pulse ─► F_p ───┴─► w_front ─► truck ─► acc_cabin ─► W_v ─► comfort
+                 │                    ▲  │  (… deflections / limit, force / F_max …)
+                 ├─► D_r (Padé) ─► w_rear │
+                 └─► D_t (Padé) ─► w_trailer   y_truck + σ·n_y ─► y (to the controller)
+                                       u ◄─────────────────────────┘
+
+Exogenous inputs ``w``: ``n_road`` (unit white noise; ``n_road_rear`` and
+``n_road_trailer`` with independent axle roads), ``w_pulse`` (bounded unit
+input of the peak channels), ``n_y_*`` (unit white measurement noise, one per
+measurement, scaled to the 12-bit quantization of its range).
+Control input ``u`` (N). Measurements ``y`` in physical units
+(``y_defl_front``, ``y_defl_rear``, ``y_acc_front``, ``y_acc_rear``).
+Performance outputs ``z``: :data:`synth.config.Z_SIGNALS`.
+
+The input groups of the config (``road``, ``pulse``, ``noise``) expand to
+these names through :func:`expand_inputs`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from .config import MEASUREMENTS, DesignConfig
+from .exceptions import ConfigError
+
+__all__ = ["TruckPlant", "build_plant", "expand_inputs", "noise_sigmas", "NYQUIST_TS"]
+
+#: fastest sample time of eq. 4 (n_c = 0); measurement noise is flat up to its Nyquist rate
+NYQUIST_TS = 0.002
+
+
+@dataclass(frozen=True)
+class TruckPlant:
+    """The generalized plant of a truck design problem and the blocks it came from.
+
+    Attributes
+    ----------
+    plant : synth.plant.GeneralizedPlant
+        w, u, z, y partition by signal names.
+    params : synth.params.TruckParameters
+        Parameters at the configured load and factors.
+    truck : control.StateSpace
+        The truck model used for design (``design_dof``).
+    road_fit_error : float
+        Reported fit error of the road shaping filter.
+    z_scales : dict
+        Divisor applied to each physical performance signal (deflection limits, force scale).
+    noise_sigma : dict
+        Standard-deviation scale of each measurement-noise input.
+    groups : dict
+        Input group name → tuple of signal names.
+    """
+
+    plant: object
+    params: object
+    truck: control.StateSpace
+    road_fit_error: float
+    z_scales: dict
+    noise_sigma: dict
+    groups: dict
+
+
+def noise_sigmas(cfg: DesignConfig) -> dict[str, float]:
+    """Scale σ of each unit-intensity measurement-noise input.
+
+    Quantization with ``bits`` inside ±range has LSB = 2·range / 2^bits and
+    variance LSB²/12, taken flat up to the Nyquist rate π/Ts of the fastest
+    allowed sample time (eq. 4 with n_c = 0). A unit-intensity white noise
+    scaled by σ has one-sided PSD σ²/π (docs/architecture.md), hence
+    σ = LSB·sqrt(Ts/12).
+    """
+    out = {}
+    for name in MEASUREMENTS:
+        half = cfg.noise.ranges[name]
+        lsb = 2.0 * half / 2 ** cfg.noise.bits
+        out[name] = cfg.noise.scale * lsb * np.sqrt(NYQUIST_TS / 12.0)
+    return out
+
+
+def _ss(sys, inputs, outputs, name):
+    sys = control.ss(sys)
+    return control.ss(sys.A, sys.B, sys.C, sys.D, inputs=inputs, outputs=outputs, name=name)
+
+
+def _gain(k, inp, out, name):
+    return control.ss([], [], [], [[k]], inputs=[inp], outputs=[out], name=name)
+
+
+def build_plant(cfg: DesignConfig) -> TruckPlant:
+    """Assemble the truck generalized plant of a design problem.
+
+    Parameters
+    ----------
+    cfg : DesignConfig
+        The validated configuration.
+
+    Returns
+    -------
+    TruckPlant
+    """
+    from . import comfort, limits, road, truck
+    from .params import TruckParameters
+    from .plant import GeneralizedPlant
+
+    params = TruckParameters.at_load(cfg.truck.load)
+    if cfg.truck.factors:
+        params = params.perturbed(**cfg.truck.factors)
+    kw = {} if cfg.truck.driver_x is None else {"driver_x": cfg.truck.driver_x}
+    T = truck.truck_model(params, active=True, dof=cfg.truck.design_dof, **kw)
+    T = _ss(T, list(T.input_labels), list(T.output_labels), "truck")
+    outs = set(T.output_labels)
+
+    blocks = [T]
+    v = cfg.speed
+    # --- road: shaping filter, pulse model, delays ---------------------------------
+    sf = road.shaping_filter(cfg.road.road_class, v, order=cfg.road.filter_order, band=cfg.road.band)
+    blocks.append(_ss(sf.sys, ["n_road"], ["road_front"], "road"))
+    p = cfg.pulse_model
+    F_p = control.tf([cfg.pulse_model.amplitude], [p.tau**2, 2 * p.tau, 1.0])
+    blocks.append(_ss(F_p, ["w_pulse"], ["pulse_front"], "pulse"))
+    blocks.append(control.summing_junction(inputs=["road_front", "pulse_front"], output="w_front", name="sum_front"))
+    tau_r, tau_t = road.axle_delays(params, v)
+    w_inputs = ["n_road"]
+    treatment = cfg.road.delays.treatment
+    if treatment == "pade":
+        blocks.append(_ss(road.pade_delay(tau_r, cfg.road.delays.order), ["w_front"], ["w_rear"], "delay_rear"))
+        blocks.append(_ss(road.pade_delay(tau_t, cfg.road.delays.order), ["w_front"], ["w_trailer"], "delay_trailer"))
+    elif treatment == "none":
+        blocks.append(_gain(1.0, "w_front", "w_rear", "delay_rear"))
+        blocks.append(_gain(1.0, "w_front", "w_trailer", "delay_trailer"))
+    else:  # independent roads at the rear axles (pulse still delayed by Padé)
+        for axle, tau in (("rear", tau_r), ("trailer", tau_t)):
+            blocks.append(_ss(sf.sys, [f"n_road_{axle}"], [f"road_{axle}"], f"road_{axle}"))
+            blocks.append(_ss(road.pade_delay(tau, cfg.road.delays.order), ["pulse_front"], [f"pulse_{axle}"],
+                              f"delay_{axle}"))
+            blocks.append(control.summing_junction(inputs=[f"road_{axle}", f"pulse_{axle}"], output=f"w_{axle}",
+                                                   name=f"sum_{axle}"))
+            w_inputs.append(f"n_road_{axle}")
+    w_inputs.append("w_pulse")
+
+    # --- measurement noise -----------------------------------------------------------
+    sig = noise_sigmas(cfg)
+    y_names = []
+    for name in MEASUREMENTS:
+        if name not in outs:
+            raise ConfigError(f"truck.design_dof={cfg.truck.design_dof}: the model has no measurement {name!r}")
+        blocks.append(control.summing_junction(inputs=[f"{name}_truck", f"nz_{name}"], output=name, name=f"sum_{name}"))
+        blocks.append(_gain(sig[name], f"n_{name}", f"nz_{name}", f"noise_{name}"))
+        w_inputs.append(f"n_{name}")
+        y_names.append(name)
+    # rename the truck's measurement outputs so the noisy sums carry the public names
+    T_out = [f"{o}_truck" if o in MEASUREMENTS else o for o in T.output_labels]
+    blocks[0] = _ss(T, list(T.input_labels), T_out, "truck")
+
+    # --- weights and normalizations ---------------------------------------------------
+    Wv = comfort.vertical_weight() if cfg.weights.comfort_filter == "table4" else comfort.wk_weight()
+    blocks.append(_ss(Wv, ["acc_cabin"], ["comfort"], "W_comfort"))
+    z_names = ["comfort"]
+    z_scales = {"comfort": 1.0}
+    if "acc_driver" in outs:
+        blocks.append(_ss(Wv, ["acc_driver"], ["comfort_driver"], "W_driver"))
+        z_names.append("comfort_driver")
+        z_scales["comfort_driver"] = 1.0
+    for zname, src, w in (("pitch", "acc_cabin_pitch", cfg.weights.pitch),
+                          ("trailer", "acc_trailer", cfg.weights.trailer)):
+        if src in outs:
+            blocks.append(_gain(w if w > 0 else 1.0, src, zname, f"W_{zname}"))
+            z_names.append(zname)
+            z_scales[zname] = 1.0 / (w if w > 0 else 1.0)
+    blocks.append(_gain(1.0 / cfg.weights.force_scale, "u", "force", "W_force"))
+    z_names.append("force")
+    z_scales["force"] = cfg.weights.force_scale
+    lim = limits.deflection_limits(params)
+    for name in ("defl_susp_front", "defl_susp_rear", "defl_susp_trailer",
+                 "defl_tire_front", "defl_tire_rear", "defl_tire_trailer",
+                 "defl_cabin_front", "defl_cabin_rear"):
+        if name not in outs:
+            continue
+        lo, hi = lim[name]
+        scale = min(abs(lo), abs(hi)) if cfg.weights.deflection_normalization == "limits" else 1.0
+        # z signal carries the public name; the truck output is renamed <name>_phys
+        blocks.append(_gain(1.0 / scale, f"{name}_phys", name, f"W_{name}"))
+        z_names.append(name)
+        z_scales[name] = scale
+    T_out = [f"{o}_phys" if o in z_scales and o not in ("comfort", "force") and o in outs else o for o in T_out]
+    blocks[0] = _ss(T, list(T.input_labels), T_out, "truck")
+
+    sys = control.interconnect(
+        blocks, inplist=w_inputs + ["u"], inputs=w_inputs + ["u"],
+        outlist=z_names + y_names, outputs=z_names + y_names, name="P_truck",
+        check_unused=False,
+    )
+    sys = control.ss(sys.A, sys.B, sys.C, sys.D, inputs=w_inputs + ["u"], outputs=z_names + y_names,
+                     states=sys.nstates, name="P_truck")
+    P = GeneralizedPlant.from_system(sys, w=w_inputs, u=["u"], z=z_names, y=y_names)
+    groups = {
+        "road": tuple(n for n in w_inputs if n.startswith("n_road")),
+        "pulse": ("w_pulse",),
+        "noise": tuple(f"n_{m}" for m in MEASUREMENTS),
+    }
+    return TruckPlant(plant=P, params=params, truck=T, road_fit_error=float(sf.fit_error),
+                      z_scales=z_scales, noise_sigma=sig, groups=groups)
+
+
+def expand_inputs(names: list[str] | None, groups: dict) -> list[str] | None:
+    """Expand input-group names (``road``, ``pulse``, ``noise``) into signal names."""
+    if names is None:
+        return None
+    out: list[str] = []
+    for n in names:
+        out.extend(groups.get(n, (n,)))
+    return out

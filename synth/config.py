@@ -1,0 +1,411 @@
+"""Typed schema of a design problem (the YAML files under ``problems/``).
+
+A problem file is validated in full before anything is computed: unknown keys
+are errors, and every problem found is reported at once with its place in the
+file (``objectives[2].bound``) and what was expected.
+
+Examples
+--------
+>>> from synth.config import load_config
+>>> cfg = load_config("problems/default.yaml")        # doctest: +SKIP
+>>> cfg.truck.load, cfg.speed
+(1.0, 25.0)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from .exceptions import ConfigError
+
+__all__ = [
+    "TruckConfig",
+    "RoadConfig",
+    "DelayConfig",
+    "PulseModelConfig",
+    "NoiseConfig",
+    "WeightsConfig",
+    "ObjectiveConfig",
+    "SolverConfig",
+    "ReductionConfig",
+    "DiscretizationConfig",
+    "EvaluationConfig",
+    "SweepAxis",
+    "SweepConfig",
+    "DesignConfig",
+    "load_config",
+    "parse_config",
+    "config_hash",
+]
+
+#: exogenous input groups of the truck generalized plant (see synth.benchmark_plant)
+W_GROUPS = ("road", "pulse", "noise")
+#: performance output names of the truck generalized plant (see synth.benchmark_plant)
+Z_SIGNALS = (
+    "comfort",          # Table-4-weighted cabin vertical acceleration (COM)
+    "comfort_driver",   # Table-4-weighted vertical acceleration at the driver position
+    "pitch",            # cabin pitch acceleration (weighted by weights.pitch)
+    "trailer",          # trailer COM vertical acceleration (weighted by weights.trailer)
+    "force",            # actuator force / weights.force_scale
+    "defl_susp_front", "defl_susp_rear", "defl_susp_trailer",
+    "defl_tire_front", "defl_tire_rear", "defl_tire_trailer",
+    "defl_cabin_front", "defl_cabin_rear",
+)
+PARAMETER_NAMES = (
+    "k_tf k_tr k_tt k_sf k_sr k_st k_cf k_cr k_mf k_mr b_sf b_sr b_st b_cf b_cr b_mf b_mr "
+    "m_af m_ar m_at M_ch M_t M_cb M_m J_ch J_t J_cb J_m a b c d e f g h i j k l m n o"
+).split()
+MEASUREMENTS = ("y_defl_front", "y_defl_rear", "y_acc_front", "y_acc_rear")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+PositiveFloat = Annotated[float, Field(gt=0)]
+
+
+class TruckConfig(_Strict):
+    """The vehicle: load, parameter factors and the model used for design."""
+
+    load: float = Field(1.0, ge=0.0, le=1.0, description="trailer load fraction: 1 loaded, 0 unloaded")
+    design_dof: Literal[10, 6, 4, 2] = Field(10, description="model used for synthesis; 10 DOF always verifies")
+    factors: dict[str, PositiveFloat] = Field(default_factory=dict, description="relative parameter factors")
+    driver_x: float | None = Field(None, description="driver position relative to the cabin COM, m (rearward +)")
+
+    @field_validator("factors")
+    @classmethod
+    def _known_parameters(cls, v: dict[str, float]) -> dict[str, float]:
+        unknown = sorted(set(v) - set(PARAMETER_NAMES))
+        if unknown:
+            raise ValueError(
+                f"unknown truck parameter(s) {unknown}; expected Table 9 symbols such as M_t, J_t, k_tr"
+            )
+        return v
+
+
+class DelayConfig(_Strict):
+    """How the axle delays enter the design plant (evaluation always uses exact delays)."""
+
+    treatment: Literal["pade", "independent", "none"] = Field(
+        "pade", description="pade: rear/trailer roads are Padé-delayed copies of the front one; "
+        "independent: separate shaped noises; none: no delay (same road at all axles)"
+    )
+    order: int = Field(2, ge=1, le=8, description="Padé order per delay")
+
+
+class RoadConfig(_Strict):
+    """Stochastic road used for the H2 design (Table 1 class)."""
+
+    road_class: Literal["minor", "motorway"] = Field("minor", alias="class")
+    filter_order: int = Field(3, ge=1, le=8)
+    band: tuple[PositiveFloat, PositiveFloat] | None = Field(
+        None, description="fit band of the shaping filter in rad/s (default from the speed)"
+    )
+    delays: DelayConfig = DelayConfig()
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    @field_validator("band")
+    @classmethod
+    def _band_order(cls, v):
+        if v is not None and not v[0] < v[1]:
+            raise ValueError(f"band must be [low, high] with low < high in rad/s, got {list(v)}")
+        return v
+
+
+class PulseModelConfig(_Strict):
+    """Bounded-input model of the rounded pulses for peak (*-norm / GenH2) channels.
+
+    A unit-peak input ``w_pulse`` reaches the front road height through a
+    second-order low-pass with time constant ``tau`` scaled by ``amplitude``.
+    """
+
+    amplitude: PositiveFloat = Field(0.09, description="pulse height scale, m (Table 2 medium: 0.0909)")
+    tau: PositiveFloat = Field(0.08, description="low-pass time constant, s")
+
+
+class NoiseConfig(_Strict):
+    """Measurement noise from quantization (12 bit inside each measurement range)."""
+
+    bits: int = Field(12, ge=4, le=24)
+    ranges: dict[str, PositiveFloat] = Field(
+        default_factory=lambda: {
+            "y_defl_front": 0.15, "y_defl_rear": 0.15, "y_acc_front": 250.0, "y_acc_rear": 250.0,
+        },
+        description="half-range per measurement (±), in its unit",
+    )
+    scale: float = Field(1.0, ge=0.0, description="multiplier on the quantization noise (0 = no noise)")
+
+    @field_validator("ranges")
+    @classmethod
+    def _known_measurements(cls, v: dict[str, float]) -> dict[str, float]:
+        unknown = sorted(set(v) - set(MEASUREMENTS))
+        if unknown:
+            raise ValueError(f"unknown measurement(s) {unknown}; expected {list(MEASUREMENTS)}")
+        missing = sorted(set(MEASUREMENTS) - set(v))
+        if missing:
+            raise ValueError(f"missing range for measurement(s) {missing}")
+        return v
+
+
+class WeightsConfig(_Strict):
+    """Scalings of the performance outputs of the generalized plant."""
+
+    comfort_filter: Literal["table4", "wk"] = "table4"
+    pitch: float = Field(0.0, ge=0.0, description="weight on cabin pitch acceleration (rad/s² → m/s² equiv.)")
+    trailer: float = Field(0.0, ge=0.0, description="weight on the trailer vertical acceleration")
+    force_scale: PositiveFloat = Field(100e3, description="force normalization, N (Table 7 peak force)")
+    deflection_normalization: Literal["limits", "none"] = Field(
+        "limits", description="limits: deflections divided by their Table 5/6 limits (smaller side)"
+    )
+
+
+class ObjectiveConfig(_Strict):
+    """One design objective on a channel of the generalized plant."""
+
+    kind: Literal["h2", "hinf", "genh2", "star", "poles"]
+    name: str | None = None
+    w: list[str] | None = Field(None, description=f"input groups or signals: {list(W_GROUPS)}")
+    z: list[str] | None = Field(None, description=f"performance outputs: {list(Z_SIGNALS)}")
+    weight: float | None = Field(None, ge=0.0)
+    bound: PositiveFloat | None = None
+    per_output: bool = False
+    lam: PositiveFloat | None = Field(None, description="*-norm λ (searched when omitted)")
+    alpha: float | None = Field(None, ge=0.0, description="poles: Re s < -alpha")
+    radius: PositiveFloat | None = Field(None, description="poles: |s| < radius, rad/s")
+    angle: float | None = Field(None, gt=0.0, lt=90.0, description="poles: sector half-angle, degrees")
+
+    @field_validator("w")
+    @classmethod
+    def _known_w(cls, v):
+        if v is None:
+            return v
+        bad = [s for s in v if s not in W_GROUPS and not s.startswith(("n_", "w_"))]
+        if bad:
+            raise ValueError(f"unknown input(s) {bad}; expected groups {list(W_GROUPS)} or signal names")
+        return v
+
+    @field_validator("z")
+    @classmethod
+    def _known_z(cls, v):
+        if v is None:
+            return v
+        bad = [s for s in v if s not in Z_SIGNALS]
+        if bad:
+            raise ValueError(f"unknown performance output(s) {bad}; expected some of {list(Z_SIGNALS)}")
+        return v
+
+    @model_validator(mode="after")
+    def _weight_or_bound(self):
+        if self.kind == "poles":
+            if self.alpha is None and self.radius is None and self.angle is None:
+                raise ValueError("a 'poles' objective needs at least one of alpha, radius, angle")
+            return self
+        if self.weight is None and self.bound is None:
+            raise ValueError(f"objective of kind {self.kind!r} needs a 'weight' (minimize) or a 'bound'")
+        return self
+
+
+class SolverConfig(_Strict):
+    """Conic solver settings (recorded in every summary)."""
+
+    name: Literal["CLARABEL", "SCS", "MOSEK"] = "CLARABEL"
+    backoff: float = Field(0.01, ge=0.0, le=0.5, description="relative back-off from the optimum")
+    tol: PositiveFloat = Field(1e-8, description="solver feasibility / gap tolerance")
+    max_iter: int = Field(500, ge=10)
+    verify_rtol: PositiveFloat = Field(0.02, description="tolerance of verified vs. bound")
+    max_pole: PositiveFloat | None = Field(
+        5000.0, description="closed-loop pole disk radius in rad/s that keeps controller poles realizable"
+    )
+
+
+class ReductionConfig(_Strict):
+    max_order: int = Field(14, ge=1, le=14, description="largest n_c (eq. 4: Ts ≤ 0.01 s → n_c ≤ 14)")
+    tol: float = Field(0.05, gt=0.0, le=1.0, description="relative degradation allowed per objective")
+    methods: list[Literal["weighted", "balanced", "coprime"]] = Field(
+        default_factory=lambda: ["weighted", "balanced", "coprime"]
+    )
+
+
+class DiscretizationConfig(_Strict):
+    Ts: float | None = Field(None, gt=0.0, le=0.01, description="sample time, s; default eq. 4 at n_c")
+    prewarp: PositiveFloat | None = Field(None, description="Tustin prewarp frequency, rad/s")
+    delay_samples: Literal[0, 1] = 1
+
+
+class EvaluationConfig(_Strict):
+    loads: list[Annotated[float, Field(ge=0.0, le=1.0)]] = Field(default_factory=lambda: [1.0, 0.0])
+    roads: list[Literal["minor", "motorway"]] = Field(default_factory=lambda: ["minor", "motorway"])
+    pulses: list[Literal["tiny", "small", "medium", "large", "huge"]] = Field(
+        default_factory=lambda: ["tiny", "small", "medium", "large", "huge"]
+    )
+    forms: list[Literal["full", "reduced", "discrete"]] = Field(
+        default_factory=lambda: ["full", "reduced", "discrete"]
+    )
+
+
+class SweepAxis(_Strict):
+    """One swept quantity: ``objectives[<name>].weight`` or ``.bound``, over values."""
+
+    target: str = Field(..., description="'<objective name>.weight' or '<objective name>.bound'")
+    values: list[float] = Field(..., min_length=1)
+
+    @field_validator("target")
+    @classmethod
+    def _target_form(cls, v: str) -> str:
+        if v.count(".") != 1 or v.split(".")[1] not in ("weight", "bound"):
+            raise ValueError(f"target must be '<objective name>.weight' or '<objective name>.bound', got {v!r}")
+        return v
+
+
+class SweepConfig(_Strict):
+    axes: list[SweepAxis] = Field(..., min_length=1)
+    mode: Literal["grid", "zip"] = "grid"
+    front: list[str] = Field(
+        default_factory=list, description="objective names spanning the Pareto front (minimized)"
+    )
+
+
+class DesignConfig(_Strict):
+    """A complete design problem."""
+
+    name: str = Field(..., min_length=1)
+    description: str = ""
+    truck: TruckConfig = TruckConfig()
+    speed: float = Field(25.0, gt=0.0, le=60.0, description="forward speed, m/s")
+    road: RoadConfig = RoadConfig()
+    pulse_model: PulseModelConfig = PulseModelConfig()
+    noise: NoiseConfig = NoiseConfig()
+    weights: WeightsConfig = WeightsConfig()
+    objectives: list[ObjectiveConfig] = Field(..., min_length=1)
+    solver: SolverConfig = SolverConfig()
+    reduction: ReductionConfig = ReductionConfig()
+    discretization: DiscretizationConfig = DiscretizationConfig()
+    evaluation: EvaluationConfig = EvaluationConfig()
+    sweep: SweepConfig | None = None
+    output: str | None = Field(None, description="output folder (default results/runs/<name>)")
+    rng: int = Field(0, ge=0, description="seed of every random draw")
+
+    @model_validator(mode="after")
+    def _objective_names(self):
+        names = [o.name for o in self.objectives if o.name is not None]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"objective names must be unique, repeated: {dup}")
+        if not any(o.weight for o in self.objectives if o.kind != "poles"):
+            raise ValueError("at least one objective needs a positive 'weight' (something to minimize)")
+        if self.sweep is not None:
+            known = set(names)
+            for ax in self.sweep.axes:
+                if ax.target.split(".")[0] not in known:
+                    raise ValueError(
+                        f"sweep target {ax.target!r} names no objective; objective names are {sorted(known)}"
+                    )
+        return self
+
+    def objective_names(self) -> list[str]:
+        """Name of each objective (given, or ``<kind><index>``)."""
+        return [o.name or f"{o.kind}{i}" for i, o in enumerate(self.objectives)]
+
+
+def _loc(err: dict) -> str:
+    out = ""
+    for part in err["loc"]:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out or "<top level>"
+
+
+def _format_errors(exc: ValidationError, source: str) -> ConfigError:
+    problems = []
+    for err in exc.errors():
+        loc = _loc(err)
+        msg = err["msg"]
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key (typo?)"
+        elif err["type"] == "missing":
+            msg = "required key is missing"
+        if msg.startswith("Value error, "):
+            msg = msg[len("Value error, "):]
+        given = err.get("input")
+        if err["type"] not in ("missing",) and not isinstance(given, (dict, list)):
+            msg += f" (got {given!r})"
+        problems.append((loc, msg))
+    lines = [f"{source}: {len(problems)} problem(s) in the configuration:"]
+    lines += [f"  - {loc}: {msg}" for loc, msg in problems]
+    return ConfigError("\n".join(lines), problems)
+
+
+def parse_config(data: dict[str, Any], *, source: str = "<config>") -> DesignConfig:
+    """Validate a mapping (as read from YAML) into a :class:`DesignConfig`.
+
+    Raises
+    ------
+    ConfigError
+        With every problem found, each naming its place in the file.
+    """
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: the top level must be a mapping of keys, got {type(data).__name__}")
+    try:
+        return DesignConfig.model_validate(data)
+    except ValidationError as exc:
+        raise _format_errors(exc, source) from None
+
+
+def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> DesignConfig:
+    """Read and validate a YAML problem file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The YAML file.
+    overrides : dict, optional
+        Deep-merged over the file's content before validation (used by sweeps).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"config file {str(p)!r} does not exist (expected a YAML problem file, e.g. problems/default.yaml)")
+    try:
+        data = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{p}: not valid YAML: {exc}") from None
+    if overrides:
+        data = deep_merge(data or {}, overrides)
+    return parse_config(data or {}, source=str(p))
+
+
+def deep_merge(base: dict, over: dict) -> dict:
+    """Return ``base`` with ``over`` merged in recursively (``over`` wins)."""
+    out = dict(base)
+    for key, val in over.items():
+        if isinstance(val, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], val)
+        else:
+            out[key] = val
+    return out
+
+
+def config_hash(cfg: DesignConfig) -> str:
+    """SHA-256 (first 16 hex digits) of the resolved configuration.
+
+    Computed on the canonical JSON of every field including defaults, so two
+    files that resolve to the same problem have the same hash.
+    """
+    payload = json.dumps(cfg.model_dump(mode="json", by_alias=True), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(payload.encode()).hexdigest()[:16]
