@@ -1,0 +1,656 @@
+"""Sample time (SPEC eq. 4), Tustin discretization and the one-sample computation-delay check.
+
+Conventions
+-----------
+Controllers are ``control.StateSpace`` objects mapping the measurements ``y`` to the force ``u``
+with **u = K y** (positive feedback, as ``StateSpace.lft``), in SI units with named signals.
+
+**One-sample computation delay.** At the sampling instant ``t_k = k Ts`` the converter reads
+``y[k]``; the processor computes ``v[k] = Cc xc[k] + Dc y[k]`` and ``xc[k+1] = Ac xc[k] + Bc y[k]``;
+``v[k]`` reaches the actuator at ``t_{k+1}`` and is held (zero-order hold) over
+``[t_{k+1}, t_{k+2})``.  So the applied force sequence is ``u[k] = v[k-1]``, i.e. ``u = z^{-1} Kd y``.
+:func:`delayed` realizes ``z^{-1} Kd`` with the ``nu`` extra states ``v[k-1]`` and zero
+feedthrough: its output depends on the current state only ("output, then update"), which is the
+form the exported C code runs (:func:`synth.export.controller_to_c`).
+
+The sampled-data loop is the exact ZOH discretization of the continuous plant closed with
+``z^{-1} Kd``; its stability is decided by the spectral radius of the closed-loop matrix (for a
+non-pathological sampling this is the stability of the sampled-data system).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Literal
+
+import control
+import numpy as np
+import scipy.linalg as sla
+
+from .exceptions import DimensionError, ParameterError, RealizationError, SignalError
+
+__all__ = [
+    "TS_MAX",
+    "NC_MAX",
+    "sample_time",
+    "check_sample_time",
+    "tustin",
+    "from_tustin",
+    "zoh",
+    "delayed",
+    "delay_model",
+    "noise_covariance",
+    "SamplingCheck",
+    "sampling_check",
+    "DelayCheck",
+    "delay_check",
+]
+
+#: Largest admissible sample time, s (SPEC section 5, "Realization").
+TS_MAX = 0.01
+#: Largest controller order that eq. 4 admits with ``Ts <= TS_MAX``.
+NC_MAX = 14
+
+Signals = Sequence[str | int] | None
+
+
+def _check_order(n_c: int) -> int:
+    if isinstance(n_c, bool) or not isinstance(n_c, (int, np.integer)):
+        raise ParameterError(f"n_c must be an integer controller order, got {n_c!r}")
+    if n_c < 0:
+        raise ParameterError(f"n_c must be >= 0, got {n_c}")
+    if n_c > NC_MAX:
+        raise RealizationError(
+            f"n_c = {n_c} needs Ts = {0.002 + 0.00004 * n_c**2:.5f} s by eq. 4, above the "
+            f"{TS_MAX} s limit; the order must be <= {NC_MAX}"
+        )
+    return int(n_c)
+
+
+def sample_time(n_c: int) -> float:
+    """Fastest sample time a controller of order ``n_c`` may run at (SPEC eq. 4).
+
+    ``Ts = 0.002 + 0.00004 n_c**2`` s, which reaches 0.00984 s at ``n_c = 14``.
+
+    Parameters
+    ----------
+    n_c : int
+        Controller order, ``0 <= n_c <= 14``.
+
+    Returns
+    -------
+    float
+        Sample time, s.
+
+    Raises
+    ------
+    RealizationError
+        If ``n_c > 14`` (eq. 4 would need ``Ts > 0.01`` s).
+    ParameterError
+        If ``n_c`` is negative or not an integer.
+    """
+    n = _check_order(n_c)
+    return 0.002 + 0.00004 * n * n
+
+
+def check_sample_time(n_c: int, Ts: float) -> float:
+    """Validate a configured sample time against eq. 4 and the 0.01 s ceiling.
+
+    Parameters
+    ----------
+    n_c : int
+        Controller order.
+    Ts : float
+        Configured sample time, s.
+
+    Returns
+    -------
+    float
+        ``Ts`` (as float) when valid.
+
+    Raises
+    ------
+    RealizationError
+        If ``Ts`` is faster than ``sample_time(n_c)`` or above 0.01 s, or ``n_c > 14``.
+    """
+    Ts_min = sample_time(n_c)
+    Ts = float(Ts)
+    if not np.isfinite(Ts) or Ts <= 0:
+        raise ParameterError(f"Ts must be a positive finite time, got {Ts}")
+    if Ts < Ts_min * (1 - 1e-12):
+        raise RealizationError(
+            f"Ts = {Ts} s is faster than eq. 4 allows for n_c = {n_c}: Ts must be >= {Ts_min:.6g} s"
+        )
+    if Ts > TS_MAX * (1 + 1e-12):
+        raise RealizationError(f"Ts = {Ts} s exceeds the {TS_MAX} s ceiling of SPEC section 5")
+    return Ts
+
+
+def _check_cont(sys: control.StateSpace, name: str) -> None:
+    if not isinstance(sys, control.StateSpace):
+        raise ParameterError(f"{name} must be a control.StateSpace, got {type(sys).__name__}")
+    if not sys.isctime(strict=True):
+        raise ParameterError(f"{name} must be continuous-time (dt = 0), got dt = {sys.dt}")
+
+
+def _check_ts(Ts: float) -> float:
+    Ts = float(Ts)
+    if not np.isfinite(Ts) or Ts <= 0:
+        raise ParameterError(f"Ts must be a positive finite time, got {Ts}")
+    return Ts
+
+
+def _named(A, B, C, D, dt, like: control.StateSpace, name: str | None = None) -> control.StateSpace:
+    return control.StateSpace(
+        A, B, C, D, dt,
+        inputs=list(like.input_labels),
+        outputs=list(like.output_labels),
+        name=name if name is not None else like.name,
+    )
+
+
+def tustin(K: control.StateSpace, Ts: float, *, prewarp: float | None = None) -> control.StateSpace:
+    """Bilinear (Tustin) discretization, optionally prewarped, keeping the signal names.
+
+    ``s = c (z - 1)/(z + 1)`` with ``c = 2/Ts``, or ``c = ω0 / tan(ω0 Ts / 2)`` when prewarping at
+    ``ω0`` so that ``Kd(exp(j ω0 Ts)) = K(j ω0)`` exactly.  Tustin maps the open left half-plane
+    onto the open unit disc, so a stable ``K`` gives a stable ``Kd``.
+
+    Parameters
+    ----------
+    K : control.StateSpace
+        Continuous-time system.
+    Ts : float
+        Sample time, s.
+    prewarp : float, optional
+        Prewarping frequency, rad/s, ``0 < prewarp < π/Ts``.
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete-time system with ``dt = Ts`` and the names of ``K``.
+    """
+    _check_cont(K, "K")
+    Ts = _check_ts(Ts)
+    if prewarp is not None:
+        prewarp = float(prewarp)
+        if not 0 < prewarp < np.pi / Ts:
+            raise ParameterError(
+                f"prewarp must be in (0, π/Ts) = (0, {np.pi / Ts:.6g}) rad/s, got {prewarp}"
+            )
+    Kd = control.sample_system(K, Ts, method="bilinear", prewarp_frequency=prewarp)
+    return _named(Kd.A, Kd.B, Kd.C, Kd.D, Ts, K)
+
+
+def from_tustin(Kd: control.StateSpace, *, prewarp: float | None = None) -> control.StateSpace:
+    """Continuous system whose Tustin transform (same ``prewarp``) is ``Kd``: the inverse of :func:`tustin`.
+
+    With ``T = Ts`` (or the prewarped ``2 tan(ω0 Ts/2) / ω0``) and ``E = Ad + I``:
+    ``A = (2/T)(Ad - I) E^{-1}``, ``B = (2/T) E^{-1} Bd``, ``C = 2 Cd E^{-1}``,
+    ``D = Dd - Cd E^{-1} Bd`` (solve scipy's generalized-bilinear formulas for the continuous data).
+
+    Raises
+    ------
+    RealizationError
+        If ``Kd`` has a pole at ``z = -1`` (no continuous counterpart).
+    """
+    if not isinstance(Kd, control.StateSpace) or not Kd.isdtime(strict=True) or Kd.dt is True:
+        raise ParameterError("Kd must be a discrete-time control.StateSpace with a numeric dt")
+    Ts = float(Kd.dt)
+    T = Ts if prewarp is None else 2 * np.tan(float(prewarp) * Ts / 2) / float(prewarp)
+    n = Kd.nstates
+    Ad, Bd, Cd, Dd = (np.asarray(M, float) for M in (Kd.A, Kd.B, Kd.C, Kd.D))
+    Ep = Ad + np.eye(n)
+    if n and np.linalg.cond(Ep) > 1e12:
+        raise RealizationError("Kd has a pole at z = -1: it has no continuous Tustin pre-image")
+    Epi_B = np.linalg.solve(Ep, Bd) if n else Bd[:0]
+    Cd_Epi = np.linalg.solve(Ep.T, Cd.T).T if n else Cd[:, :0]
+    A = (2 / T) * (Ad - np.eye(n)) @ np.linalg.inv(Ep) if n else Ad
+    B = (2 / T) * Epi_B
+    C = 2 * Cd_Epi
+    D = Dd - Cd_Epi @ Bd
+    return _named(A, B, C, D, 0, Kd)
+
+
+def zoh(G: control.StateSpace, Ts: float) -> control.StateSpace:
+    """Exact zero-order-hold discretization of a continuous system, names kept.
+
+    ``Ad = exp(A Ts)``, ``Bd = ∫_0^Ts exp(A τ) dτ B``: with piecewise-constant inputs the samples of
+    the outputs are exact.
+    """
+    _check_cont(G, "G")
+    Ts = _check_ts(Ts)
+    Gd = control.sample_system(G, Ts, method="zoh")
+    return _named(Gd.A, Gd.B, Gd.C, Gd.D, Ts, G)
+
+
+def delayed(Kd: control.StateSpace) -> control.StateSpace:
+    """Realization of ``z^{-1} Kd`` (one-sample computation delay on the controller output).
+
+    State ``[xc; v]`` with ``v[k] = u[k]`` the value computed at the previous sample::
+
+        xc[k+1] = Ac xc[k] + Bc y[k]
+        v[k+1]  = Cc xc[k] + Dc y[k]
+        u[k]    = v[k]
+
+    Parameters
+    ----------
+    Kd : control.StateSpace
+        Discrete-time controller (``u = Kd y``).
+
+    Returns
+    -------
+    control.StateSpace
+        ``n_c + nu`` states, zero feedthrough, same ``dt`` and names.
+    """
+    if not isinstance(Kd, control.StateSpace) or not Kd.isdtime(strict=True):
+        raise ParameterError("Kd must be a discrete-time control.StateSpace")
+    n, nu, ny = Kd.nstates, Kd.noutputs, Kd.ninputs
+    A = np.block([[Kd.A, np.zeros((n, nu))], [Kd.C, np.zeros((nu, nu))]])
+    B = np.vstack([Kd.B, Kd.D])
+    C = np.hstack([np.zeros((nu, n)), np.eye(nu)])
+    D = np.zeros((nu, ny))
+    return _named(A, B, C, D, Kd.dt, Kd)
+
+
+def delay_model(
+    Ts: float,
+    *,
+    method: Literal["tustin", "pade"] = "tustin",
+    order: int = 3,
+    samples: float = 1.0,
+    n: int = 1,
+    inputs: Sequence[str] | str | None = None,
+    outputs: Sequence[str] | str | None = None,
+) -> control.StateSpace:
+    """Continuous model of a delay of ``samples * Ts`` s, to put in front of the plant input.
+
+    ``method="tustin"`` is the Tustin back-transform of ``z^{-1}`` (SPEC section 5),
+    ``(1 - s T/2) / (1 + s T/2)`` with ``T = samples * Ts`` (equal to the first-order Padé
+    approximant); ``method="pade"`` is the Padé approximant of ``exp(-s T)`` of degree ``order``
+    (python-control ``pade``).  Both are all-pass with unit gain.  ``samples = 1.5`` models the
+    computation delay plus the average ZOH delay.
+
+    Parameters
+    ----------
+    Ts : float
+        Sample time, s.
+    method : {"tustin", "pade"}
+    order : int
+        Padé degree (only for ``method="pade"``), >= 1.
+    samples : float
+        Delay in sample times, > 0.
+    n : int
+        Number of channels (a diagonal copy per channel).
+    inputs, outputs : str or list of str, optional
+        Signal names (default ``u_cmd`` / ``u`` for one channel, indexed for several).
+
+    Returns
+    -------
+    control.StateSpace
+    """
+    Ts = _check_ts(Ts)
+    if not samples > 0:
+        raise ParameterError(f"samples must be positive, got {samples}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ParameterError(f"n must be a positive integer, got {n!r}")
+    T = float(samples) * Ts
+    if method == "tustin":
+        num, den = [-T / 2, 1.0], [T / 2, 1.0]
+    elif method == "pade":
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
+            raise ParameterError(f"order must be a positive integer, got {order!r}")
+        num, den = control.pade(T, int(order))
+    else:
+        raise ParameterError(f"method must be 'tustin' or 'pade', got {method!r}")
+    one = control.tf2ss(control.tf(num, den))
+    A = np.kron(np.eye(n), one.A)
+    B = np.kron(np.eye(n), one.B)
+    C = np.kron(np.eye(n), one.C)
+    D = np.kron(np.eye(n), one.D)
+    if inputs is None:
+        inputs = "u_cmd" if n == 1 else [f"u_cmd[{i}]" for i in range(n)]
+    if outputs is None:
+        outputs = "u" if n == 1 else [f"u[{i}]" for i in range(n)]
+    return control.StateSpace(A, B, C, D, 0, inputs=inputs, outputs=outputs, name="delay")
+
+
+def noise_covariance(A: np.ndarray, B: np.ndarray, Ts: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact discretization of ``dx = A x dt + B dW`` (unit-intensity white noise) over ``Ts``.
+
+    Van Loan's method: ``Qd = ∫_0^Ts exp(A τ) B Bᵀ exp(Aᵀ τ) dτ``, from one matrix exponential.
+
+    Returns
+    -------
+    Ad, Qd : numpy.ndarray
+        ``exp(A Ts)`` and the covariance of the state increment noise.
+    """
+    A = np.atleast_2d(np.asarray(A, float))
+    B = np.asarray(B, float).reshape(A.shape[0], -1)
+    n = A.shape[0]
+    M = np.zeros((2 * n, 2 * n))
+    M[:n, :n] = -A
+    M[:n, n:] = B @ B.T
+    M[n:, n:] = A.T
+    F = sla.expm(M * _check_ts(Ts))
+    Ad = F[n:, n:].T
+    Qd = Ad @ F[:n, n:]
+    return Ad, (Qd + Qd.T) / 2
+
+
+# --------------------------------------------------------------------------------------------
+# sampling speed
+
+
+def _loop_bandwidth(K: control.StateSpace, Gyu: control.StateSpace, w_max: float) -> float:
+    """Highest frequency where σ_max(K(jω) Gyu(jω)) >= 1 (inf if still >= 1 at w_max; 0 if never)."""
+    w = np.logspace(-3, np.log10(w_max), 1500)
+    L = control.series(Gyu, K)
+    fr = np.asarray(L(1j * w, squeeze=False))  # (nu, nu, nw)
+    smax = np.array([np.linalg.norm(fr[:, :, i], 2) for i in range(w.size)])
+    above = np.nonzero(smax >= 1.0)[0]
+    if above.size == 0:
+        return 0.0
+    i = above[-1]
+    if i == w.size - 1:
+        return float("inf")
+    # refine the crossing between w[i] and w[i+1] by bisection on log ω
+    lo, hi = np.log(w[i]), np.log(w[i + 1])
+    for _ in range(40):
+        mid = (lo + hi) / 2
+        fm = np.asarray(L(1j * np.exp(mid), squeeze=False))
+        if np.linalg.norm(fm, 2) >= 1.0:
+            lo = mid
+        else:
+            hi = mid
+    return float(np.exp((lo + hi) / 2))
+
+
+@dataclass(frozen=True)
+class SamplingCheck:
+    """Is a controller slow enough for its sample time?
+
+    Attributes
+    ----------
+    Ts : float
+        Sample time, s.
+    max_pole_Ts : float
+        ``max |p| Ts`` over the continuous controller poles (``0`` for a static gain).
+    wb : float or None
+        Loop bandwidth, rad/s: the highest frequency where ``σ_max(K G_yu (jω)) >= 1`` (the last
+        gain crossover of the loop broken at the plant input); ``None`` without a plant.
+    wb_Ts : float or None
+        ``wb * Ts``; SPEC section 5 asks ``wb Ts << 1``.
+    ok : bool
+        ``max_pole_Ts <= pole_limit`` and (if known) ``wb_Ts <= wb_limit``.
+    messages : tuple of str
+        Why it is not ok.
+    """
+
+    Ts: float
+    max_pole_Ts: float
+    wb: float | None
+    wb_Ts: float | None
+    ok: bool
+    messages: tuple[str, ...] = ()
+
+
+def sampling_check(
+    K: control.StateSpace,
+    Ts: float,
+    *,
+    Gyu: control.StateSpace | None = None,
+    pole_limit: float = 1.0,
+    wb_limit: float = 0.2,
+) -> SamplingCheck:
+    """Flag a continuous controller whose poles or loop bandwidth are too fast for ``Ts``.
+
+    Parameters
+    ----------
+    K : control.StateSpace
+        Continuous controller, ``u = K y``.
+    Ts : float
+        Intended sample time, s.
+    Gyu : control.StateSpace, optional
+        Continuous plant from ``u`` to ``y`` (for the loop bandwidth).
+    pole_limit : float
+        Largest accepted ``max |p| Ts`` (1 by default: a pole at ``1/Ts`` is ~π times below the
+        Nyquist frequency; Tustin warps it by ~8 %).
+    wb_limit : float
+        Largest accepted ``wb Ts`` (0.2 by default: ~11.5° of phase lost per sample of delay).
+
+    Returns
+    -------
+    SamplingCheck
+    """
+    _check_cont(K, "K")
+    Ts = _check_ts(Ts)
+    poles = np.linalg.eigvals(K.A) if K.nstates else np.zeros(0)
+    mp = float(np.max(np.abs(poles)) * Ts) if poles.size else 0.0
+    wb = wbT = None
+    msgs = []
+    if mp > pole_limit:
+        msgs.append(f"max |p| Ts = {mp:.3g} > {pole_limit} (controller poles too fast for Ts = {Ts:g} s)")
+    if Gyu is not None:
+        _check_cont(Gyu, "Gyu")
+        if (Gyu.ninputs, Gyu.noutputs) != (K.noutputs, K.ninputs):
+            raise DimensionError(
+                f"Gyu must map the {K.noutputs} controller outputs to its {K.ninputs} inputs, "
+                f"got {Gyu.ninputs} inputs and {Gyu.noutputs} outputs"
+            )
+        wb = _loop_bandwidth(K, Gyu, 1e3 * np.pi / Ts)
+        wbT = wb * Ts
+        if wbT > wb_limit:
+            msgs.append(f"wb Ts = {wbT:.3g} > {wb_limit} (loop bandwidth {wb:.4g} rad/s too fast)")
+    return SamplingCheck(Ts=Ts, max_pole_Ts=mp, wb=wb, wb_Ts=wbT, ok=not msgs, messages=tuple(msgs))
+
+
+# --------------------------------------------------------------------------------------------
+# the sampled-data loop with the computation delay
+
+
+def _indices(labels: list[str], sel: Signals, what: str, default: Sequence[str]) -> list[int]:
+    chosen = list(default) if sel is None else list(sel)
+    out = []
+    for s in chosen:
+        if isinstance(s, (int, np.integer)) and not isinstance(s, bool):
+            if not 0 <= s < len(labels):
+                raise SignalError(f"{what} index {s} out of range 0..{len(labels) - 1}")
+            out.append(int(s))
+        elif s in labels:
+            out.append(labels.index(s))
+        else:
+            raise SignalError(f"{what} signal {s!r} is not one of {labels}")
+    if len(set(out)) != len(out):
+        raise SignalError(f"{what} selection {chosen} repeats a signal")
+    return out
+
+
+def _h2_cont(sys: control.StateSpace) -> float:
+    if sys.nstates and np.max(np.linalg.eigvals(sys.A).real) >= 0:
+        return float("inf")
+    if np.any(np.abs(sys.D) > 0):
+        return float("inf")
+    if sys.nstates == 0:
+        return 0.0
+    P = sla.solve_continuous_lyapunov(sys.A, -sys.B @ sys.B.T)
+    return float(np.sqrt(max(np.trace(sys.C @ P @ sys.C.T), 0.0)))
+
+
+def _hinf(sys: control.StateSpace, stable: bool) -> float:
+    if not stable:
+        return float("inf")
+    if sys.nstates == 0:
+        return float(np.linalg.norm(sys.D, 2))
+    return float(control.norm(sys, "inf", tol=1e-8))
+
+
+@dataclass(frozen=True)
+class DelayCheck:
+    """The sampled-data loop with the one-sample computation delay.
+
+    Attributes
+    ----------
+    stable : bool
+        Spectral radius of the discrete closed loop below 1.
+    spectral_radius : float
+        Of the ZOH plant closed with ``z^{-1} Kd`` (or ``Kd`` when ``delay=False``).
+    spectral_radius_no_delay : float
+        Same loop without the delay, for comparison.
+    Ts : float
+    n_c : int
+        Controller order (without the ``nu`` delay states).
+    Ts_min : float or None
+        ``sample_time(n_c)`` (None for ``n_c > 14``).
+    meets_eq4 : bool
+        ``Ts_min <= Ts <= 0.01``.
+    wb_Ts, max_pole_Ts : float or None
+        From :func:`sampling_check` on the continuous controller (``None`` without one).
+    norms : mapping
+        ``{"h2": {"continuous": ..., "discrete": ...}, "hinf": {...}}`` from ``w`` to ``z``.
+        Continuous: the continuous loop with ``K``.  Discrete H2: RMS of ``z`` at the samples with
+        ``w`` continuous unit white noise discretized exactly (Van Loan); channels of ``w`` with
+        direct feedthrough to ``y`` are sampled behind an ideal anti-alias filter (discrete white
+        noise of variance ``1/Ts``; their correlation with the state noise is neglected).
+        Discrete H∞: of the loop with ``w`` held by a ZOH (a sampled approximation of the
+        sampled-data L2 gain).  Unstable loops give ``inf``.
+    messages : tuple of str
+    """
+
+    stable: bool
+    spectral_radius: float
+    spectral_radius_no_delay: float
+    Ts: float
+    n_c: int
+    Ts_min: float | None
+    meets_eq4: bool
+    wb_Ts: float | None
+    max_pole_Ts: float | None
+    norms: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    messages: tuple[str, ...] = ()
+
+
+def delay_check(
+    G: control.StateSpace,
+    Kd: control.StateSpace,
+    *,
+    K: control.StateSpace | None = None,
+    u: Signals = None,
+    y: Signals = None,
+    w: Signals = None,
+    z: Signals = None,
+    delay: bool = True,
+) -> DelayCheck:
+    """Stability and norms of the sampled-data loop with the one-sample computation delay.
+
+    Parameters
+    ----------
+    G : control.StateSpace
+        Continuous plant with inputs ``w`` (disturbances, unit white noise for H2) and ``u``, and
+        outputs ``z`` (performance) and ``y``.
+    Kd : control.StateSpace
+        Discrete controller ``u = Kd y`` with ``dt = Ts`` (e.g. ``tustin(K, Ts)``).
+    K : control.StateSpace, optional
+        Continuous controller for the "continuous" norms and the speed check; default:
+        ``from_tustin(Kd)``.
+    u, y : list of str or int, optional
+        Plant inputs driven by the controller / plant outputs it reads (default: the output and
+        input names of ``Kd``).
+    w, z : list of str or int, optional
+        Disturbance inputs / performance outputs (default: all other inputs / outputs of ``G``).
+    delay : bool
+        Include the one-sample delay (default).  ``False`` closes the loop with ``Kd`` directly.
+
+    Returns
+    -------
+    DelayCheck
+
+    Raises
+    ------
+    SignalError
+        If a signal is not found.
+    DimensionError
+        If ``Kd`` does not fit the selected ``u``, ``y``.
+    """
+    _check_cont(G, "G")
+    if not isinstance(Kd, control.StateSpace) or not Kd.isdtime(strict=True) or Kd.dt is True:
+        raise ParameterError("Kd must be a discrete-time control.StateSpace with a numeric dt")
+    Ts = float(Kd.dt)
+    gin, gout = list(G.input_labels), list(G.output_labels)
+    iu = _indices(gin, u, "u", Kd.output_labels)
+    iy = _indices(gout, y, "y", Kd.input_labels)
+    iw = _indices(gin, w, "w", [s for i, s in enumerate(gin) if i not in iu])
+    iz = _indices(gout, z, "z", [s for i, s in enumerate(gout) if i not in iy])
+    if len(iu) != Kd.noutputs or len(iy) != Kd.ninputs:
+        raise DimensionError(
+            f"Kd has {Kd.ninputs} inputs and {Kd.noutputs} outputs, but {len(iy)} y and {len(iu)} u "
+            "signals were selected"
+        )
+    if set(iu) & set(iw) or set(iy) & set(iz):
+        raise SignalError("w and u (or z and y) selections overlap")
+    A = np.asarray(G.A, float)
+    B, C, D = np.asarray(G.B, float), np.asarray(G.C, float), np.asarray(G.D, float)
+    Bw, Bu = B[:, iw], B[:, iu]
+    Cz, Cy = C[iz], C[iy]
+    Dzw, Dzu, Dyw, Dyu = D[np.ix_(iz, iw)], D[np.ix_(iz, iu)], D[np.ix_(iy, iw)], D[np.ix_(iy, iu)]
+    n, nw, nu, ny, nz = A.shape[0], len(iw), len(iu), len(iy), len(iz)
+    names_in = [gin[i] for i in iw] + [gin[i] for i in iu]
+    names_out = [gout[i] for i in iz] + [gout[i] for i in iy]
+    Gp = control.StateSpace(A, np.hstack([Bw, Bu]), np.vstack([Cz, Cy]),
+                            np.block([[Dzw, Dzu], [Dyw, Dyu]]), 0,
+                            inputs=names_in, outputs=names_out)
+
+    # continuous reference
+    Kc = from_tustin(Kd) if K is None else K
+    _check_cont(Kc, "K")
+    cl_c = Gp.lft(Kc, nu, ny)
+    stable_c = bool(cl_c.nstates == 0 or np.max(np.linalg.eigvals(cl_c.A).real) < 0)
+    sc = sampling_check(Kc, Ts, Gyu=control.StateSpace(A, Bu, Cy, Dyu))
+
+    # exact ZOH plant (u and the H-infinity w held), with Van Loan noise for the H2 w
+    Gd = zoh(Gp, Ts)
+    Ad, Qd = noise_covariance(A, Bw, Ts)
+    Kloop = delayed(Kd) if delay else Kd
+    cl_d = Gd.lft(Kloop, nu, ny)
+    cl_nd = Gd.lft(Kd, nu, ny)
+    rho = float(np.max(np.abs(np.linalg.eigvals(cl_d.A)))) if cl_d.nstates else 0.0
+    rho_nd = float(np.max(np.abs(np.linalg.eigvals(cl_nd.A)))) if cl_nd.nstates else 0.0
+    stable = rho < 1.0
+
+    # discrete H2: noise inputs [ξ (state increment, cov Qd); v (feedthrough samples, cov I/Ts)]
+    h2_d = float("inf")
+    if stable and not np.any(Dzw):
+        Gn = control.StateSpace(
+            Ad, np.hstack([np.eye(n), np.zeros((n, nw)), Gd.B[:, nw:]]),
+            np.vstack([Cz, Cy]),
+            np.block([[np.zeros((nz, n)), Dzw, Dzu], [np.zeros((ny, n)), Dyw, Dyu]]), Ts,
+        )
+        cln = Gn.lft(Kloop, nu, ny)
+        W = sla.block_diag(Qd, np.eye(nw) / Ts)
+        S = sla.solve_discrete_lyapunov(cln.A, cln.B @ W @ cln.B.T)
+        h2_d = float(np.sqrt(max(np.trace(cln.C @ S @ cln.C.T + cln.D @ W @ cln.D.T), 0.0)))
+    norms = MappingProxyType({
+        "h2": MappingProxyType({"continuous": _h2_cont(cl_c) if stable_c else float("inf"),
+                                "discrete": h2_d}),
+        "hinf": MappingProxyType({"continuous": _hinf(cl_c, stable_c),
+                                  "discrete": _hinf(cl_d, stable)}),
+    })
+    n_c = Kd.nstates
+    Ts_min = sample_time(n_c) if n_c <= NC_MAX else None
+    meets = Ts_min is not None and Ts_min * (1 - 1e-12) <= Ts <= TS_MAX * (1 + 1e-12)
+    msgs = list(sc.messages)
+    if not stable:
+        msgs.append(f"sampled-data loop unstable: spectral radius {rho:.6g} >= 1"
+                    + (" (stable without the delay)" if delay and rho_nd < 1 else ""))
+    if not stable_c:
+        msgs.append("continuous closed loop with K is unstable")
+    if not meets:
+        msgs.append(f"Ts = {Ts:g} s violates eq. 4 for n_c = {n_c} "
+                    f"(needs {Ts_min if Ts_min is not None else 'n_c <= 14'} <= Ts <= {TS_MAX})")
+    return DelayCheck(
+        stable=stable, spectral_radius=rho, spectral_radius_no_delay=rho_nd, Ts=Ts, n_c=n_c,
+        Ts_min=Ts_min, meets_eq4=bool(meets), wb_Ts=sc.wb_Ts, max_pole_Ts=sc.max_pole_Ts,
+        norms=norms, messages=tuple(msgs),
+    )
