@@ -22,6 +22,7 @@ fine grid).  See ``docs/evaluation.md`` for the formulas, the approximations and
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -838,3 +839,787 @@ def _sample_time(K: control.StateSpace) -> float:
     if dt is None or dt is True or isinstance(dt, bool) or not float(dt) > 0.0:
         raise ParameterError(f"controller must be discrete with a numeric sample time Ts > 0, got dt={dt!r}")
     return float(dt)
+
+
+# =============================================================================================
+# the benchmark evaluation
+# =============================================================================================
+_PULSE_NAMES: tuple[str, ...] = ("tiny", "small", "medium", "large", "huge")
+_ROAD_NAMES: tuple[str, ...] = ("minor", "motorway")
+
+# stochastic signals: (name, truck output, weight "v"/"h"/None)
+_STOCHASTIC_SIGNALS: tuple[tuple[str, str, str | None], ...] = (
+    ("acc_cabin_w", "acc_cabin", "v"),
+    ("acc_driver_w", "acc_driver", "v"),
+    ("acc_cabin", "acc_cabin", None),
+    ("acc_cabin_pitch", "acc_cabin_pitch", None),
+    ("acc_trailer_w", "acc_trailer", "v"),
+    ("acc_trailer_x_w", "acc_trailer_x", "h"),
+    ("acc_trailer_pitch", "acc_trailer_pitch", None),
+    *((d, d, None) for d in DEFLECTIONS),
+    ("rate_susp_rear", "rate_susp_rear", None),
+    ("force_tire_rear", "force_tire_rear", None),
+)
+_UNITS = {
+    "acc_cabin_pitch": "rad/s²",
+    "acc_trailer_pitch": "rad/s²",
+    "rate_susp_rear": "m/s",
+    "force_tire_rear": "N",
+    "force_actuator": "N",
+}
+
+
+def _unit(name: str) -> str:
+    if name in _UNITS:
+        return _UNITS[name]
+    if name.startswith("acc"):
+        return "m/s²"
+    return "m"
+
+
+@dataclass(frozen=True)
+class _Controller:
+    """A validated controller form (internal)."""
+
+    K: control.StateSpace | None  # inputs in MEASUREMENTS order
+    Ts: float | None  # None: continuous
+    delay_samples: int
+    quantizers: tuple[Callable[[Any], Any], ...] | None
+    noise: np.ndarray  # two-sided white intensities per measurement (continuous band)
+    noise_band: float  # rad/s
+
+    @property
+    def form(self) -> str:
+        if self.K is None:
+            return "passive"
+        return "continuous" if self.Ts is None else "discrete"
+
+
+def _as_controller(
+    controller: Any,
+    *,
+    noise: Mapping[str, float] | Sequence[float] | None,
+    quantizers: Mapping[str, Callable[[Any], Any]] | Sequence[Callable[[Any], Any]] | None,
+    delay_samples: int,
+    noise_band: float,
+) -> _Controller:
+    if isinstance(delay_samples, bool) or not isinstance(delay_samples, (int, np.integer)) or delay_samples < 0:
+        raise ParameterError(f"delay_samples must be an integer >= 0, got {delay_samples!r}")
+    if not (math.isfinite(noise_band) and noise_band > 0):
+        raise ParameterError(f"noise_band must be a positive frequency in rad/s, got {noise_band}")
+    nvec = _per_measurement(noise, "noise", float)
+    nvec = np.zeros(4) if nvec is None else np.asarray(nvec, dtype=float)
+    if not np.all(np.isfinite(nvec)) or np.any(nvec < 0):
+        raise ParameterError(f"noise intensities must be finite and >= 0, got {list(nvec)}")
+    qs = _per_measurement(quantizers, "quantizers", None)
+    if qs is not None and not all(callable(q) for q in qs):
+        raise ParameterError("quantizers must be callables (e.g. synth.quantize.Quantizer), one per measurement")
+    if controller is None:
+        return _Controller(None, None, int(delay_samples), None, np.zeros(4), noise_band)
+    if isinstance(controller, control.TransferFunction):
+        controller = control.ss(controller)
+    if not isinstance(controller, control.StateSpace):
+        raise ParameterError(
+            f"controller must be a control.StateSpace, a TransferFunction or None, got {type(controller).__name__}"
+        )
+    if controller.ninputs != 4 or controller.noutputs != 1:
+        raise DimensionError(
+            f"controller must map the 4 measurements {list(MEASUREMENTS)} to the force u "
+            f"(4 inputs, 1 output), got {controller.ninputs} inputs and {controller.noutputs} outputs"
+        )
+    K = controller
+    labels = list(K.input_labels)
+    if sorted(labels) == sorted(MEASUREMENTS) and labels != list(MEASUREMENTS):
+        perm = [labels.index(m) for m in MEASUREMENTS]
+        K = control.ss(K.A, np.asarray(K.B)[:, perm], K.C, np.asarray(K.D)[:, perm], K.dt)
+    Ts = None
+    if K.isdtime(strict=True):
+        Ts = _sample_time(K)
+    elif not K.isctime(strict=True):
+        raise ParameterError(f"controller must be continuous (dt=0) or discrete with dt=Ts>0, got dt={K.dt!r}")
+    return _Controller(
+        K, Ts, int(delay_samples), None if qs is None else tuple(qs), nvec, noise_band
+    )
+
+
+def _per_measurement(value: Any, what: str, conv: Callable[[Any], Any] | None) -> list[Any] | None:
+    if value is None:
+        return None
+    if isinstance(value, Mapping):
+        unknown = sorted(set(value) - set(MEASUREMENTS))
+        if unknown:
+            raise SignalError(f"{what} names unknown measurement(s) {unknown}; measurements are {list(MEASUREMENTS)}")
+        if what == "quantizers" and set(value) != set(MEASUREMENTS):
+            raise SignalError(f"quantizers must give all of {list(MEASUREMENTS)}, got {sorted(value)}")
+        out = [value.get(m, 0.0) for m in MEASUREMENTS]
+    else:
+        out = list(value)
+        if len(out) != 4:
+            raise DimensionError(f"{what} must have one entry per measurement (4), got {len(out)}")
+    return [conv(v) for v in out] if conv is not None else out
+
+
+# ------------------------------------------------------------------------------ models (cached)
+@functools.lru_cache(maxsize=16)
+def _truck(params: Any, active: bool) -> control.StateSpace:
+    from .truck import truck_model
+
+    return truck_model(params, active=active, dof=10)
+
+
+def _delays(params: Any, v: float) -> tuple[float, float]:
+    """Delays of the rear and trailer axles behind the front one, s."""
+    from .road import axle_delays
+
+    tau = np.atleast_1d(np.asarray(axle_delays(params, v), dtype=float))
+    if tau.size == 3:  # (0, τ_r, τ_t)
+        tau = tau[1:]
+    return float(tau[0]), float(tau[1])
+
+
+@functools.lru_cache(maxsize=4)
+def _weights() -> tuple[control.StateSpace, control.StateSpace]:
+    from .comfort import horizontal_weight, vertical_weight
+
+    return control.ss(vertical_weight()), control.ss(horizontal_weight())
+
+
+def _limits(params: Any) -> dict[str, tuple[float, float]]:
+    from .limits import deflection_limits
+
+    lim = deflection_limits(params)
+    return {d: (float(lim[d][0]), float(lim[d][1])) for d in DEFLECTIONS}
+
+
+def _table7() -> dict[str, dict[str, float]]:
+    """Table 7 references in W / N (read from the benchmark data)."""
+    from .params import benchmark_data
+
+    act = benchmark_data()["limits"]["actuator"]
+    out = {
+        key: {
+            "dissipated": 1e3 * float(act[key]["power_dissipated_kw"]),
+            "supplied": 1e3 * float(act[key]["power_supplied_kw"]),
+        }
+        for key in ("minor", "motorway", "pulse")
+    }
+    out["force"] = {"peak": float(act["peak_force"])}
+    return out
+
+
+def _pulse_table() -> dict[str, tuple[float, float]]:
+    from .road import PULSES
+
+    out = {}
+    for name, p in PULSES.items():
+        q = getattr(p, "q_max", None)
+        ld = getattr(p, "ld_over_v", None)
+        if q is None and isinstance(p, Mapping):
+            q, ld = p["q_max"], p["ld_over_v"]
+        out[name] = (float(q), float(ld))
+    return out
+
+
+def _road_psd(omega: np.ndarray, road: str, v: float) -> np.ndarray:
+    from .road import temporal_psd
+
+    return np.asarray(temporal_psd(omega, road, v), dtype=float)
+
+
+def _road_names() -> tuple[str, ...]:
+    from .road import ROAD_CLASSES
+
+    return tuple(ROAD_CLASSES)
+
+
+# ------------------------------------------------------------------------------ frequency domain
+@functools.lru_cache(maxsize=16)
+def _base_grid(v: float, tau_t: float) -> np.ndarray:
+    return frequency_grid(0.1 * v, _OMEGA_MAX, delay=tau_t)
+
+
+@functools.lru_cache(maxsize=32)
+def _truck_fr(params: Any, active: bool, v: float) -> tuple[np.ndarray, np.ndarray]:
+    _, tau_t = _delays(params, v)
+    omega = _base_grid(v, tau_t)
+    return omega, frequency_response(_truck(params, active), 1j * omega)
+
+
+def _controller_fr(ctrl: _Controller, omega: np.ndarray) -> np.ndarray:
+    """Effective continuous-time controller response (N, 4) including hold and delay."""
+    if ctrl.Ts is None:
+        return frequency_response(ctrl.K, 1j * omega)[:, 0, :]
+    Ts = ctrl.Ts
+    z = np.exp(1j * omega * Ts)
+    Kd = frequency_response(ctrl.K, z)[:, 0, :]
+    zoh = (1.0 - np.exp(-1j * omega * Ts)) / (1j * omega * Ts)
+    return Kd * (np.exp(-1j * omega * Ts * ctrl.delay_samples) * zoh)[:, None]
+
+
+def _closed_loop_poles(params: Any, ctrl: _Controller) -> np.ndarray:
+    """Continuous-time closed-loop poles (for the discrete form: ln(z)/Ts of the sampled loop)."""
+    G = _truck(params, ctrl.K is not None)
+    if ctrl.K is None:
+        return np.linalg.eigvals(np.asarray(G.A, dtype=float))
+    names = list(G.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    if ctrl.Ts is None:
+        P = control.ss(A, B, np.vstack([C, C[iy]]), np.vstack([D, D[iy]]))
+        cl = P.lft(ctrl.K, nu=1, ny=4)
+        return np.linalg.eigvals(np.asarray(cl.A, dtype=float))
+    Phi, Gam, _ = _foh_matrices(A, B[:, 3:], ctrl.Ts)
+    T = _sampled_loop_matrix(Phi, Gam, C[iy], D[iy, 3], ctrl.K, ctrl.delay_samples)
+    z = np.linalg.eigvals(T)
+    z = z[np.abs(z) > 1e-12]
+    if np.any(np.abs(z) >= 1.0):
+        return np.log(z.astype(complex)) / ctrl.Ts  # unstable: report as is
+    return np.log(z.astype(complex)) / ctrl.Ts
+
+
+def _check_stable(params: Any, ctrl: _Controller, load: float) -> np.ndarray:
+    poles = _closed_loop_poles(params, ctrl)
+    worst = float(np.max(poles.real)) if poles.size else -np.inf
+    if worst >= 0.0:
+        raise UnstableError(
+            f"closed loop of the {ctrl.form} controller is unstable at load={load}: "
+            f"largest pole real part {worst:.4g} 1/s (must be < 0)"
+        )
+    return poles
+
+
+def _refinement(poles: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """Extra frequencies around lightly damped poles the base grid would not resolve."""
+    extra = []
+    lo, hi = omega[0], omega[-1]
+    for p in poles:
+        wp, sig = abs(p.imag), -p.real
+        if not lo < wp < hi or sig <= 0:
+            continue
+        i = int(np.searchsorted(omega, wp))
+        step = omega[min(i, omega.size - 1)] - omega[max(i - 1, 0)]
+        if sig < 8.0 * step:
+            pts = wp + sig * np.tan(np.linspace(-1.45, 1.45, 61))
+            extra.append(pts[(pts > lo) & (pts < hi)])
+    return np.concatenate(extra) if extra else np.zeros(0)
+
+
+@dataclass(frozen=True)
+class _Spectral:
+    """Closed-loop responses on a grid (internal): road transfer and noise transfer per signal."""
+
+    omega: np.ndarray
+    road: dict[str, np.ndarray]  # name -> (N,)
+    noise: dict[str, np.ndarray]  # name -> (N, 4)
+
+
+def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _Spectral:
+    active = ctrl.K is not None
+    omega, G = _truck_fr(params, active, v)
+    extra = _refinement(poles, omega)
+    if extra.size:
+        Ge = frequency_response(_truck(params, active), 1j * extra)
+        omega = np.concatenate([omega, extra])
+        order = np.argsort(omega, kind="stable")
+        omega, G = omega[order], np.concatenate([G, Ge])[order]
+    tau_r, tau_t = _delays(params, v)
+    r = np.stack([np.ones_like(omega), np.exp(-1j * omega * tau_r), np.exp(-1j * omega * tau_t)], axis=1)
+    names = list(_truck(params, active).output_labels)
+    Gwr = np.einsum("npk,nk->np", G[:, :, :3], r)
+    Gu = G[:, :, 3]
+    N = omega.size
+    if active:
+        iy = [names.index(m) for m in MEASUREMENTS]
+        Ke = _controller_fr(ctrl, omega)
+        S = 1.0 / (1.0 - np.einsum("nk,nk->n", Ke, Gu[:, iy]))
+        u_r = S * np.einsum("nk,nk->n", Ke, Gwr[:, iy])
+        Zr = Gwr + Gu * u_r[:, None]
+        u_n = S[:, None] * Ke
+        Zn = Gu[:, :, None] * u_n[:, None, :]
+        force_r, force_n = u_r, u_n
+    else:
+        Zr = Gwr
+        Zn = np.zeros((N, len(names), 4), dtype=complex)
+        ir = names.index("rate_susp_rear")
+        force_r, force_n = -params.b_sr * Zr[:, ir], np.zeros((N, 4), dtype=complex)
+    Wv, Wh = _weights()
+    wv = frequency_response(Wv, 1j * omega)[:, 0, 0]
+    wh = frequency_response(Wh, 1j * omega)[:, 0, 0]
+    road: dict[str, np.ndarray] = {}
+    noise: dict[str, np.ndarray] = {}
+    for name, out, wgt in _STOCHASTIC_SIGNALS:
+        i = names.index(out)
+        f = 1.0 if wgt is None else (wv if wgt == "v" else wh)
+        road[name] = Zr[:, i] * f
+        noise[name] = Zn[:, i, :] * (f if wgt is None else f[:, None])
+    road["force_actuator"], noise["force_actuator"] = force_r, force_n
+    return _Spectral(omega, road, noise)
+
+
+def _covariance(sp: _Spectral, a: str, b: str, psd: np.ndarray, ctrl: _Controller) -> float:
+    """``E[a b]`` from the one-sided road PSD and the two-sided white measurement noise."""
+    om = sp.omega
+    ra, rb = sp.road[a], sp.road[b]
+    integrand = np.real(ra * np.conj(rb)) * psd
+    total = float(_integrate(integrand, om))
+    # tail beyond the grid: the PSD falls as ω^-k; the response is taken at its mean over the
+    # last 5 % of the grid (where it is flat or falling: a slight overestimate)
+    k_loc = -math.log(psd[-1] / psd[-2]) / math.log(om[-1] / om[-2])
+    if k_loc > 1.0:
+        m = om >= 0.95 * om[-1]
+        total += float(np.mean(np.real(ra[m] * np.conj(rb[m])))) * psd[-1] * om[-1] / (k_loc - 1.0)
+    if np.any(ctrl.noise > 0):
+        band = min(ctrl.noise_band if ctrl.Ts is None else math.pi / ctrl.Ts, om[-1])
+        m = om <= band
+        na, nb = sp.noise[a][m], sp.noise[b][m]
+        inten = _noise_intensities(ctrl)
+        total += float(_integrate(np.real(na * np.conj(nb)) @ inten, om[m])) / math.pi
+    return total
+
+
+def _noise_intensities(ctrl: _Controller) -> np.ndarray:
+    """Intensities seen by the loop: as given (continuous), or per-sample variance · Ts (discrete)."""
+    if ctrl.Ts is None:
+        return ctrl.noise
+    # white noise over |ω| <= noise_band has variance N·band/π at the samples; sampled white noise of
+    # that variance has intensity variance·Ts over the Nyquist band |ω| <= π/Ts
+    return ctrl.noise * ctrl.noise_band / math.pi * ctrl.Ts
+
+
+def _stochastic_values(params: Any, v: float, road: str, ctrl: _Controller, sp: _Spectral) -> dict[str, Any]:
+    psd = _road_psd(sp.omega, road, v)
+    out: dict[str, Any] = {}
+    for name in sp.road:
+        out[name] = math.sqrt(max(0.0, _covariance(sp, name, name, psd, ctrl)))
+    cov = _covariance(sp, "force_actuator", "rate_susp_rear", psd, ctrl)
+    sf, sv = out["force_actuator"], out["rate_susp_rear"]
+    rho = cov / (sf * sv) if sf > 0 and sv > 0 else 0.0
+    out["power"] = gaussian_power(sf, sv, float(np.clip(rho, -1.0, 1.0)))
+    out["cov_force_rate"] = cov
+    return out
+
+
+# ------------------------------------------------------------------------------ time domain
+_PULSE_SIGNALS: tuple[str, ...] = (
+    *DEFLECTIONS,
+    "acc_cabin",
+    "acc_driver",
+    "acc_cabin_pitch",
+    "acc_trailer",
+    "rate_susp_rear",
+    "force_actuator",
+    *MEASUREMENTS,
+)
+_DT_MAX = 5e-4  # fine-grid step, s (≤ ld/v / 100 for the short pulses)
+_SETTLE_DECADES = 3.0  # simulate until the slowest mode has decayed by 10^3 ...
+_SETTLE_MIN, _SETTLE_MAX = 2.0, 30.0  # ... but at least / at most this long after the last axle
+_DECAY_TOL = 0.01  # last 10 % of the horizon must stay within 1 % of each peak
+
+
+def _with_weights(P: control.StateSpace, outs: Sequence[str], W: control.StateSpace) -> control.StateSpace:
+    """`P` with outputs restricted to the pulse signals and `W`-weighted copies of `outs` appended."""
+    names = list(P.output_labels)
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
+    Aw, Bw, Cw, Dw = (np.asarray(m, dtype=float) for m in (W.A, W.B, W.C, W.D))
+    keep = [names.index(s) for s in _PULSE_SIGNALS]
+    n, nw, k = A.shape[0], Aw.shape[0], len(outs)
+    At = np.zeros((n + nw * k, n + nw * k))
+    At[:n, :n] = A
+    Bt = np.vstack([B, np.zeros((nw * k, B.shape[1]))])
+    Ct = np.zeros((len(keep) + k, n + nw * k))
+    Ct[: len(keep), :n] = C[keep]
+    Dt = np.vstack([D[keep], np.zeros((k, D.shape[1]))])
+    for j, o in enumerate(outs):
+        i = names.index(o)
+        s = slice(n + j * nw, n + (j + 1) * nw)
+        At[s, :n] = Bw @ C[i : i + 1]
+        At[s, s] = Aw
+        Bt[s] = Bw @ D[i : i + 1]
+        Ct[len(keep) + j, :n] = (Dw @ C[i : i + 1])[0]
+        Ct[len(keep) + j, s] = Cw[0]
+        Dt[len(keep) + j] = (Dw @ D[i : i + 1])[0]
+    return control.ss(
+        At, Bt, Ct, Dt,
+        inputs=list(P.input_labels), outputs=[*_PULSE_SIGNALS, *(o + "_w" for o in outs)],
+    )
+
+
+def _pulse_grid(ld_over_v: float, tau_t: float, poles: np.ndarray, Ts: float | None, extend: int) -> tuple[float, int, int]:
+    """Fine step, number of fine steps, substeps per sample (1 for continuous)."""
+    dt = min(_DT_MAX, ld_over_v / 100.0)
+    sub = 1
+    if Ts is not None:
+        sub = max(1, int(math.ceil(Ts / dt - 1e-9)))
+        dt = Ts / sub
+    sigma = float(np.min(-poles.real)) if poles.size else 1.0
+    settle = min(max(_SETTLE_DECADES * math.log(10.0) / max(sigma, 1e-12), _SETTLE_MIN), _SETTLE_MAX)
+    horizon = (tau_t + 3.0 * ld_over_v + settle) * (2**extend)
+    n = int(math.ceil(horizon / dt))
+    n += (-n) % sub
+    return dt, n, sub
+
+
+def _road_inputs(t: np.ndarray, q_max: float, ld_over_v: float, tau_r: float, tau_t: float) -> np.ndarray:
+    from .road import rounded_pulse
+
+    return np.stack(
+        [rounded_pulse(t - tau, q_max, ld_over_v) for tau in (0.0, tau_r, tau_t)], axis=1
+    )
+
+
+def _decayed(y: np.ndarray) -> bool:
+    tail = y[int(0.9 * y.shape[0]) :]
+    pk = np.max(np.abs(y), axis=0)
+    return bool(np.all(np.max(np.abs(tail), axis=0) <= _DECAY_TOL * pk + 1e-15))
+
+
+@functools.lru_cache(maxsize=64)
+def _open_loop_road_response(params: Any, v: float, pulse: str, dt: float, n: int) -> np.ndarray:
+    """Active truck (with weights) response to the pulse with u = 0 on the fine grid (cached)."""
+    P = _with_weights(_truck(params, True), ("acc_cabin", "acc_driver"), _weights()[0])
+    q_max, ld = _pulse_table()[pulse]
+    tau_r, tau_t = _delays(params, v)
+    t = np.arange(n) * dt
+    w = _road_inputs(t, q_max, ld, tau_r, tau_t)
+    Pw = control.ss(P.A, np.asarray(P.B)[:, :3], P.C, np.asarray(P.D)[:, :3])
+    return simulate_lti(Pw, t, w)
+
+
+def _simulate_pulse(
+    params: Any, v: float, pulse: str, ctrl: _Controller, poles: np.ndarray
+) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Time series of the pulse response and info (decay, clipping)."""
+    q_max, ld = _pulse_table()[pulse]
+    tau_r, tau_t = _delays(params, v)
+    Wv = _weights()[0]
+    info: dict[str, Any] = {"clipped": None, "decayed": True}
+    for extend in range(3):
+        dt, n, sub = _pulse_grid(ld, tau_t, poles, ctrl.Ts, extend)
+        t = np.arange(n) * dt
+        if ctrl.K is None:
+            P = _with_weights(_truck(params, False), ("acc_cabin", "acc_driver"), Wv)
+            Pw = control.ss(P.A, np.asarray(P.B)[:, :3], P.C, np.asarray(P.D)[:, :3])
+            y = simulate_lti(Pw, t, _road_inputs(t, q_max, ld, tau_r, tau_t))
+            names = list(P.output_labels)
+            force = -params.b_sr * y[:, names.index("rate_susp_rear")]
+        elif ctrl.Ts is None:
+            P = _with_weights(_truck(params, True), ("acc_cabin", "acc_driver"), Wv)
+            names = list(P.output_labels)
+            iy = [names.index(m) for m in MEASUREMENTS]
+            A, B, C, D = (np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
+            Pa = control.ss(A, B, np.vstack([C, C[iy]]), np.vstack([D, D[iy]]))
+            cl = Pa.lft(ctrl.K, nu=1, ny=4)
+            y = simulate_lti(cl, t, _road_inputs(t, q_max, ld, tau_r, tau_t))
+            force = y[:, names.index("force_actuator")]
+        else:
+            P = _with_weights(_truck(params, True), ("acc_cabin", "acc_driver"), Wv)
+            names = list(P.output_labels)
+            yr = _open_loop_road_response(params, v, pulse, dt, n)
+            res = simulate_sampled_data(
+                P, ctrl.K, np.zeros((n, 3)), sub, delay_samples=ctrl.delay_samples,
+                quantizers=ctrl.quantizers, y_road=yr,
+            )
+            y = res.y
+            force = res.u
+            info["clipped"] = res.n_clipped
+            info["n_samples"] = res.y_sampled.shape[0]
+        if _decayed(y[:, : len(DEFLECTIONS)]):
+            break
+    else:
+        info["decayed"] = False
+    series = {name: y[:, names.index(name)] for name in names}
+    series["force_actuator"] = force
+    series["t"] = t
+    return series, info
+
+
+def _pulse_values(series: dict[str, np.ndarray]) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for d in DEFLECTIONS:
+        out[f"peak_{d}_ext"] = peak(series[d], upper=True)
+        out[f"peak_{d}_comp"] = peak(series[d], upper=False)
+    F = series["force_actuator"]
+    out["peak_force_actuator"] = max(peak(F), -peak(F, upper=False))
+    p = F * series["rate_susp_rear"]
+    out["peak_power_supplied"] = max(0.0, peak(p))
+    out["peak_power_dissipated"] = max(0.0, -peak(p, upper=False))
+    for s in ("acc_cabin", "acc_cabin_w", "acc_driver_w", "acc_cabin_pitch", "acc_trailer"):
+        x = series[s]
+        out[f"peak_{s}"] = max(peak(x), -peak(x, upper=False))
+    dt = float(series["t"][1] - series["t"][0])
+    out["vdv_acc_cabin_w"] = float((np.sum(series["acc_cabin_w"] ** 4) * dt) ** 0.25)
+    return out
+
+
+# ------------------------------------------------------------------------------ passive (cached)
+_PASSIVE = _Controller(None, None, 0, None, np.zeros(4), _OMEGA_MAX)
+
+
+@functools.lru_cache(maxsize=64)
+def _passive_stochastic(params: Any, v: float, road: str) -> dict[str, Any]:
+    poles = _closed_loop_poles(params, _PASSIVE)
+    return _stochastic_values(params, v, road, _PASSIVE, _spectral(params, v, _PASSIVE, poles))
+
+
+@functools.lru_cache(maxsize=64)
+def _passive_pulse(params: Any, v: float, pulse: str) -> tuple[dict[str, float], bool]:
+    poles = _closed_loop_poles(params, _PASSIVE)
+    series, info = _simulate_pulse(params, v, pulse, _PASSIVE, poles)
+    return _pulse_values(series), bool(info["decayed"])
+
+
+def _iso_boundaries() -> dict[str, tuple[float, float]]:
+    """(8 h, 1 h) FDP boundary in the band where the Table 4 weight is 1 (Table 3)."""
+    from .params import benchmark_data
+
+    fdp = benchmark_data()["comfort"]["iso2631_fdp"]
+    out = {}
+    for axis, band_hz in (("vertical", 4.0), ("horizontal", 2.0)):
+        vals = []
+        for hours in (8, 1):
+            pts = fdp[axis][hours] if hours in fdp[axis] else fdp[axis][str(hours)]
+            vals.append(float(dict((float(f), float(a)) for f, a in pts)[band_hz]))
+        out[axis] = (vals[0], vals[1])
+    return out
+
+
+def _stochastic_figures(
+    sc: Scenario, d: dict[str, Any], p: dict[str, Any], limits: dict[str, tuple[float, float]],
+    max_exceedance: float, force_limit: float,
+) -> list[Figure]:
+    figs: list[Figure] = []
+    for name in (
+        "acc_cabin_w", "acc_driver_w", "acc_cabin", "acc_cabin_pitch", "acc_trailer_w",
+        "acc_trailer_x_w", "acc_trailer_pitch",
+    ):
+        figs.append(_make_figure(f"rms_{name}", sc, d[name], _unit(name), "rms", passive_value=p[name]))
+    iso = _iso_boundaries()
+    for name in ("acc_cabin_w", "acc_driver_w"):
+        figs.append(
+            _make_figure(
+                f"exposure_{name.removesuffix('_w')}", sc, iso_exposure_hours(d[name], *iso["vertical"]),
+                "h", "exposure", passive_value=iso_exposure_hours(p[name], *iso["vertical"]),
+                larger_is_better=True,
+            )
+        )
+    for name in DEFLECTIONS:
+        figs.append(_make_figure(f"rms_{name}", sc, d[name], "m", "rms", passive_value=p[name]))
+        lo, hi = limits[name]
+        pd, pp = exceedance_probability(d[name], lo, hi), exceedance_probability(p[name], lo, hi)
+        figs.append(
+            _make_figure(
+                f"prob_{name}", sc, pd, "1", "probability", limit=max(max_exceedance, pp),
+                printed_limit=max_exceedance, passive_value=pp,
+            )
+        )
+    for name in ("rate_susp_rear", "force_tire_rear", "force_actuator"):
+        figs.append(_make_figure(f"rms_{name}", sc, d[name], _unit(name), "rms", passive_value=p[name]))
+    pf = exceedance_probability(d["force_actuator"], -force_limit, force_limit)
+    pfp = exceedance_probability(p["force_actuator"], -force_limit, force_limit)
+    figs.append(
+        _make_figure(
+            "prob_force_actuator", sc, pf, "1", "probability", limit=max(max_exceedance, pfp),
+            printed_limit=max_exceedance, passive_value=pfp,
+        )
+    )
+    t7 = _table7()
+    ref = t7[sc.road] if sc.road in t7 else None
+    for what in ("dissipated", "supplied"):
+        lim = printed = None
+        if ref is not None:
+            printed = ref[what]
+            # Table 7 prints "≈0" supplied power on the motorway; an exact 0 would fail any actuator
+            # that ever does work, so the (larger) minor-road reference is used as the effective limit
+            lim = printed if printed > 0 else t7["minor"][what]
+        figs.append(
+            _make_figure(
+                f"power_{what}", sc, getattr(d["power"], what), "W", "power", limit=lim,
+                printed_limit=printed, passive_value=getattr(p["power"], what),
+            )
+        )
+    return figs
+
+
+def _pulse_figures(
+    sc: Scenario, d: dict[str, float], p: dict[str, float], limits: dict[str, tuple[float, float]],
+    force_limit: float, info: dict[str, Any],
+) -> list[Figure]:
+    figs: list[Figure] = []
+    for name in DEFLECTIONS:
+        lo, hi = limits[name]
+        ext, comp = f"peak_{name}_ext", f"peak_{name}_comp"
+        figs.append(
+            _make_figure(ext, sc, d[ext], "m", "peak", limit=max(hi, p[ext]), printed_limit=hi, passive_value=p[ext])
+        )
+        figs.append(
+            _make_figure(
+                comp, sc, d[comp], "m", "peak", limit=min(lo, p[comp]), printed_limit=lo, bound="lower",
+                passive_value=p[comp],
+            )
+        )
+    figs.append(
+        _make_figure(
+            "peak_force_actuator", sc, d["peak_force_actuator"], "N", "peak", limit=force_limit,
+            passive_value=p["peak_force_actuator"],
+        )
+    )
+    t7 = _table7()["pulse"]
+    for what in ("dissipated", "supplied"):
+        key = f"peak_power_{what}"
+        figs.append(_make_figure(key, sc, d[key], "W", "power", limit=t7[what], passive_value=p[key]))
+    for s in ("acc_cabin", "acc_cabin_w", "acc_driver_w", "acc_cabin_pitch", "acc_trailer"):
+        key = f"peak_{s}"
+        figs.append(_make_figure(key, sc, d[key], _unit(s.removesuffix("_w")), "peak", passive_value=p[key]))
+    figs.append(
+        _make_figure("vdv_acc_cabin_w", sc, d["vdv_acc_cabin_w"], "m/s^1.75", "vdv", passive_value=p["vdv_acc_cabin_w"])
+    )
+    if info.get("clipped") is not None:
+        for m, c in zip(MEASUREMENTS, info["clipped"]):
+            if c is not None:
+                figs.append(_make_figure(f"clipped_{m}", sc, c / info["n_samples"], "1", "clipping"))
+    return figs
+
+
+def _check_names(values: Sequence[str], known: Sequence[str], what: str) -> tuple[str, ...]:
+    if isinstance(values, str):
+        values = (values,)
+    values = tuple(values)
+    for x in values:
+        if x not in known:
+            raise ParameterError(f"unknown {what} {x!r}; {what}s are {list(known)}")
+    return values
+
+
+def evaluate(
+    controller: control.StateSpace | control.TransferFunction | None,
+    *,
+    loads: Sequence[float] = (1.0, 0.0),
+    v: float = 25.0,
+    roads: Sequence[str] = _ROAD_NAMES,
+    pulses: Sequence[str] = _PULSE_NAMES,
+    noise: Mapping[str, float] | Sequence[float] | None = None,
+    quantizers: Mapping[str, Callable[[Any], Any]] | Sequence[Callable[[Any], Any]] | None = None,
+    delay_samples: int = 1,
+    params_factors: Mapping[str, float] | None = None,
+    noise_band: float = _OMEGA_MAX,
+    max_exceedance: float = DEFAULT_MAX_EXCEEDANCE,
+) -> Evaluation:
+    """Evaluate a controller (or the passive truck) against every limit of the benchmark.
+
+    Parameters
+    ----------
+    controller : control.StateSpace, control.TransferFunction or None
+        ``u = K y`` from :data:`MEASUREMENTS` (4 inputs, in that order or labelled with those names)
+        to the force ``u`` [N].  Continuous (``dt = 0``), discrete (``dt = Ts``: run with a ZOH,
+        `delay_samples` of computation delay and `quantizers`), or None for the passive truck.
+    loads : sequence of float
+        Trailer load fractions in [0, 1].
+    v : float
+        Forward speed, m/s (> 0).
+    roads : sequence of str
+        Stochastic road classes (``"minor"``, ``"motorway"``).
+    pulses : sequence of str
+        Rounded pulses of Table 2, at their Table 2 amplitudes.
+    noise : mapping or sequence of float, optional
+        Two-sided white measurement-noise intensities ``N_i`` [unit² s] per measurement, white over
+        ``|ω| ≤ noise_band`` (variance ``N_i · noise_band / π``).  Enter the RMS figures only.  For a
+        discrete controller the sampler folds the band into its Nyquist band; when `noise` is None
+        and the `quantizers` have a ``noise_variance``, that variance is used per sample.
+    quantizers : mapping or sequence of callables, optional
+        Measurement converters (e.g. :class:`synth.quantize.Quantizer`) used by the sampled-data
+        pulse simulation of a discrete controller.
+    delay_samples : int
+        Computation delay of a discrete controller, samples.
+    params_factors : mapping, optional
+        Relative parameter changes, :meth:`TruckParameters.perturbed` (applied to the design and
+        to its passive reference alike).
+    noise_band : float
+        Band of the white measurement noise, rad/s (default π/0.002 s, as
+        :func:`synth.quantize.noise_intensity`).
+    max_exceedance : float
+        Allowed probability of a stochastic deflection (or the force) exceeding its limit
+        (default ``2(1 - Φ(3))`` = 0.0027, a 3σ limit).
+
+    Returns
+    -------
+    Evaluation
+
+    Raises
+    ------
+    ParameterError
+        Unknown road or pulse, load outside [0, 1], non-positive speed, bad noise or delay.
+    DimensionError
+        A controller that does not map 4 measurements to 1 force.
+    UnstableError
+        The closed loop is unstable at one of the loads.
+    """
+    from .params import TruckParameters
+
+    if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and v > 0):
+        raise ParameterError(f"speed v must be a positive finite number in m/s, got {v!r}")
+    v = float(v)
+    roads = _check_names(roads, _road_names(), "road")
+    pulses = _check_names(pulses, tuple(_pulse_table()), "pulse")
+    loads_t = tuple(loads) if not isinstance(loads, (int, float)) else (loads,)
+    for L in loads_t:
+        if not (isinstance(L, (int, float, np.floating)) and 0.0 <= float(L) <= 1.0):
+            raise ParameterError(f"load fraction must be in [0, 1], got {L!r}")
+    if not 0.0 < max_exceedance < 1.0:
+        raise ParameterError(f"max_exceedance must be a probability in (0, 1), got {max_exceedance}")
+    ctrl = _as_controller(
+        controller, noise=noise, quantizers=quantizers, delay_samples=delay_samples, noise_band=noise_band
+    )
+    if ctrl.Ts is not None and noise is None and ctrl.quantizers is not None:
+        var = [getattr(q, "noise_variance", 0.0) for q in ctrl.quantizers]
+        ctrl = dataclasses.replace(ctrl, noise=np.asarray(var, dtype=float) * math.pi / ctrl.noise_band)
+    force_limit = _table7()["force"]["peak"]
+    figures: list[Figure] = []
+    warnings: list[str] = []
+    for L in loads_t:
+        L = float(L)
+        params = TruckParameters.at_load(L)
+        if params_factors:
+            params = params.perturbed(**dict(params_factors))
+        limits = _limits(params)
+        poles = _check_stable(params, ctrl, L) if ctrl.K is not None else None
+        sp = _spectral(params, v, ctrl, poles) if ctrl.K is not None else None
+        for road in roads:
+            sc = Scenario(L, v, road=road)
+            p = _passive_stochastic(params, v, road)
+            d = p if sp is None else _stochastic_values(params, v, road, ctrl, sp)
+            figures += _stochastic_figures(sc, d, p, limits, max_exceedance, force_limit)
+        for pulse in pulses:
+            sc = Scenario(L, v, pulse=pulse)
+            p, p_decayed = _passive_pulse(params, v, pulse)
+            if not p_decayed:
+                warnings.append(f"{sc.label()}: passive response has not decayed at the end of the horizon")
+            info: dict[str, Any] = {}
+            if ctrl.K is None:
+                d = p
+            else:
+                series, info = _simulate_pulse(params, v, pulse, ctrl, poles)
+                d = _pulse_values(series)
+                if not info["decayed"]:
+                    warnings.append(f"{sc.label()}: response has not decayed at the end of the horizon")
+                if info.get("clipped"):
+                    for m, c in zip(MEASUREMENTS, info["clipped"]):
+                        if c:
+                            warnings.append(f"{sc.label()}: measurement {m} clipped in {c} samples")
+            figures += _pulse_figures(sc, d, p, limits, force_limit, info)
+    return Evaluation(figures=tuple(figures), form=ctrl.form, warnings=tuple(warnings))
+
+
+def evaluate_forms(
+    forms: Mapping[str, control.StateSpace | None], **kwargs: Any
+) -> dict[str, Evaluation]:
+    """:func:`evaluate` for several controller forms (e.g. full, reduced, discrete) at once.
+
+    The passive reference is computed once and shared (it is cached).  Keyword arguments are those
+    of :func:`evaluate`; `quantizers` and `delay_samples` only act on discrete forms.
+
+    Returns
+    -------
+    dict of str to Evaluation
+        In the order of `forms`.
+    """
+    return {name: evaluate(K, **kwargs) for name, K in forms.items()}
