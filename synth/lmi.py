@@ -1,0 +1,760 @@
+"""Multiobjective output-feedback synthesis by LMIs (Scherer, Gahinet, Chilali 1997).
+
+One closed-loop Lyapunov matrix is shared by all objectives; with the change of variables
+
+    X, Y,  Â = N A_K Mᵀ + N B_K C2 X + Y B2 C_K Mᵀ + Y (A + B2 D_K C2) X,
+    B̂ = N B_K + Y B2 D_K,  Ĉ = C_K Mᵀ + D_K C2 X,  D̂ = D_K,   M Nᵀ = I − X Y,
+
+every objective becomes an LMI in ``(X, Y, Â, B̂, Ĉ, D̂)`` and its bound ``γ``:
+
+    𝒜 = [[A X + B2 Ĉ, A + B2 D̂ C2], [Â, Y A + B̂ C2]]         (= Π₁ᵀ P A_cl Π₁)
+    ℬ = [[B1 + B2 D̂ D21], [Y B1 + B̂ D21]],   𝒞 = [C1 X + D12 Ĉ, C1 + D12 D̂ C2],
+    𝒟 = D11 + D12 D̂ D21,   𝒳 = [[X, I], [I, Y]] ≻ 0.
+
+- H∞ < γ:   [[𝒜+𝒜ᵀ, ℬ, 𝒞ᵀ], [ℬᵀ, −γI, 𝒟ᵀ], [𝒞, 𝒟, −γI]] ≺ 0
+- H2 < γ:   [[𝒜+𝒜ᵀ, ℬ], [ℬᵀ, −γI]] ≺ 0, [[𝒳, 𝒞ᵀ], [𝒞, Q]] ≻ 0, tr Q < γ, 𝒟 = 0
+- gen. H2 < γ: as H2 with Q replaced by γI (or diag(Q) < γ per output), 𝒟 = 0
+- *-norm < γ (fixed λ): [[𝒜+𝒜ᵀ+λ𝒳, ℬ], [ℬᵀ, −μI]] ≺ 0, [[λ𝒳, 0, 𝒞ᵀ], [0, (γ−μ)I, 𝒟ᵀ], [𝒞, 𝒟, γI]] ≻ 0
+- pole regions (Chilali–Gahinet): half plane 𝒜+𝒜ᵀ+2α𝒳 ≺ 0, disk [[−r𝒳, 𝒜ᵀ], [𝒜, −r𝒳]] ≺ 0, sector.
+
+Each γ is linear in the LMIs, so the cost is the weighted sum of the norms themselves.
+The problem is built once with cvxpy Parameters (weights, bounds, λ) and is DPP.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import control
+import cvxpy as cp
+import numpy as np
+
+from . import analysis
+from .exceptions import InfeasibleError, ParameterError, SignalError, SolverError, VerificationError
+from .objectives import ChannelObjective, GenH2, H2, Hinf, Objective, ObjectiveResult, PoleRegion, StarNorm
+from .plant import GeneralizedPlant, resolve_signals
+from .scaling import Scaling, compute_scaling, identity_scaling
+from .verify import Verification, verify
+
+__all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "DEFAULT_SOLVER_OPTIONS"]
+
+#: Explicit tolerances per solver (merged with user options).
+DEFAULT_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
+    "CLARABEL": {"tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7, "max_iter": 300},
+    "SCS": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iters": 200_000},
+    "MOSEK": {},
+}
+
+_OK = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}
+_INFEASIBLE = {"infeasible", "infeasible_inaccurate"}
+
+
+@dataclass(frozen=True)
+class Diagnostics:
+    """Numerical record of a synthesis.
+
+    Attributes
+    ----------
+    solver : str
+    settings : tuple of (str, value)
+        Solver options used.
+    solve_time : float
+        Wall time of all conic solves (s), including the λ search and the re-solve.
+    setup_time : float
+        Time to build the cvxpy problem (s).
+    iterations : int
+        Interior-point iterations, summed over all solves.
+    solves : int
+        Number of conic solves.
+    optimum : float
+        Optimal cost of the first solve (before backing off).
+    backoff : float
+        Relative back-off from the optimum of the conditioning re-solve.
+    t : float
+        The conditioning margin ``t`` in ``[[X, tI], [tI, Y]] ⪰ 0`` of the returned solution.
+    cond_X, cond_Y, cond_I_XY : float
+        Condition numbers (2-norm) of X, Y and I − XY (scaled coordinates).
+    controller_fastest_pole : float
+        Largest ``|s|`` of the controller poles (rad/s).
+    plant_fastest_pole : float
+        Largest ``|s|`` of the plant poles (rad/s), for comparison.
+    loop_spectral_abscissa : float
+        Largest real part of the closed-loop poles.
+    scaling : tuple of float
+        Ratio max/min of the state, input and output scalings.
+    """
+
+    solver: str
+    settings: tuple[tuple[str, Any], ...]
+    solve_time: float
+    setup_time: float
+    iterations: int
+    solves: int
+    optimum: float
+    backoff: float
+    t: float
+    cond_X: float
+    cond_Y: float
+    cond_I_XY: float
+    controller_fastest_pole: float
+    plant_fastest_pole: float
+    loop_spectral_abscissa: float
+    scaling: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class SynthesisResult:
+    """Outcome of :func:`synthesize`.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        Continuous-time controller, ``u = K y`` (inputs named by ``P.y``, outputs by ``P.u``).
+    closed_loop : control.StateSpace
+        ``P.lft(controller)``.
+    objectives : tuple of ObjectiveResult
+        Claimed bound and verified value of each objective.
+    status : str
+        ``"optimal"`` or ``"optimal_inaccurate"`` (failures raise).
+    cost : float
+        Weighted sum of the claimed bounds.
+    diagnostics : Diagnostics
+    verification : Verification
+    """
+
+    controller: control.StateSpace
+    closed_loop: control.StateSpace
+    objectives: tuple[ObjectiveResult, ...]
+    status: str
+    cost: float
+    diagnostics: Diagnostics
+    verification: Verification
+
+    @property
+    def verified(self) -> bool:
+        """Whether the closed loop is stable and every objective verified."""
+        return self.verification.all_ok
+
+    def table(self) -> str:
+        """Plain-text table of the objectives and the key diagnostics."""
+        lines = [f"{'objective':<11} {'w':<18} {'z':<22} {'weight':>7} {'LMI bound':>11} {'verified':>11} {'lam':>9} ok"]
+        for r in self.objectives:
+            w = ",".join(r.w) if r.w else "-"
+            z = ",".join(r.z) if r.z else "-"
+            lam = f"{r.lam:9.3g}" if r.lam is not None else f"{'-':>9}"
+            lines.append(
+                f"{r.kind:<11} {w[:18]:<18} {z[:22]:<22} {r.weight:7.3g} {r.bound:11.5g} {r.verified:11.5g} {lam} "
+                f"{'yes' if r.ok else 'NO'}"
+            )
+        d = self.diagnostics
+        lines.append(
+            f"status {self.status}; cost {self.cost:.6g}; {d.solver} {d.solves} solves, {d.iterations} iterations, "
+            f"{d.solve_time:.2f} s (+{d.setup_time:.2f} s setup)"
+        )
+        lines.append(
+            f"cond X {d.cond_X:.3g}, Y {d.cond_Y:.3g}, I-XY {d.cond_I_XY:.3g}; t {d.t:.3g}; controller fastest pole "
+            f"{d.controller_fastest_pole:.4g} rad/s (plant {d.plant_fastest_pole:.4g}); loop spectral abscissa "
+            f"{d.loop_spectral_abscissa:.4g}"
+        )
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.table()
+
+
+def _sym(M: cp.Expression) -> cp.Expression:
+    return 0.5 * (M + M.T)
+
+
+@dataclass
+class _Channel:
+    obj: ChannelObjective
+    wi: tuple[int, ...]
+    zi: tuple[int, ...]
+    gamma: cp.Variable
+    weight: cp.Parameter
+    bound: cp.Parameter | None
+    lam: cp.Parameter | None = None
+    extra: list[Any] = field(default_factory=list)
+
+
+class SynthesisProblem:
+    """The multiobjective LMI problem of a plant, built once and re-solvable.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant
+    objectives : sequence of Objective
+        At least one; every channel objective has a weight and (if given) a bound
+        parameter, each *-norm a λ parameter.
+    solver : str
+        ``"CLARABEL"`` (default), ``"SCS"`` or ``"MOSEK"``.
+    solver_options : mapping, optional
+        Overrides of :data:`DEFAULT_SOLVER_OPTIONS`.
+    eps : float
+        Strictness margin: ``≺ 0`` is imposed as ``⪯ −eps I`` (scaled coordinates).
+    scale : bool
+        Balance states and normalize u and y (:mod:`synth.scaling`).
+    strictly_proper : bool
+        Force ``D_K = 0``.
+
+    Raises
+    ------
+    SignalError
+        For an unknown signal or an H2 / generalized H2 channel whose feedthrough
+        ``D11`` cannot be cancelled by ``D12 D_K D21``.
+    ParameterError
+        For no objectives or an unknown solver.
+    """
+
+    def __init__(
+        self,
+        plant: GeneralizedPlant,
+        objectives: Sequence[Objective],
+        *,
+        solver: str = "CLARABEL",
+        solver_options: Mapping[str, Any] | None = None,
+        eps: float = 1e-7,
+        scale: bool = True,
+        strictly_proper: bool = False,
+        pole_guard: float | None = 100.0,
+    ) -> None:
+        t0 = time.perf_counter()
+        if pole_guard is not None and not (math.isfinite(pole_guard) and pole_guard > 1):
+            raise ParameterError(f"pole_guard must be None or a finite factor > 1, got {pole_guard}")
+        self.pole_guard = pole_guard
+        if not isinstance(plant, GeneralizedPlant):
+            raise ParameterError(f"plant must be a GeneralizedPlant, got {type(plant).__name__}")
+        objectives = tuple(objectives)
+        if not objectives:
+            raise ParameterError("objectives must contain at least one objective, got none")
+        for o in objectives:
+            if not isinstance(o, Objective):
+                raise ParameterError(f"objectives must be Objective instances, got {o!r}")
+        if not any(isinstance(o, ChannelObjective) for o in objectives):
+            raise ParameterError("objectives need at least one channel objective (Hinf, H2, GenH2, StarNorm)")
+        solver = solver.upper()
+        if solver not in cp.installed_solvers():
+            raise ParameterError(f"solver {solver!r} is not installed; installed: {cp.installed_solvers()}")
+        if not eps > 0:
+            raise ParameterError(f"eps must be > 0, got {eps}")
+        self.plant = plant
+        self.objectives = objectives
+        self.solver = solver
+        self.solver_options = {**DEFAULT_SOLVER_OPTIONS.get(solver, {}), **dict(solver_options or {})}
+        self.eps = float(eps)
+        self.scaling: Scaling = compute_scaling(plant) if scale else identity_scaling(plant)
+        Ps = self.scaling.apply(plant, drop_d22=True)
+        self._Ps = Ps
+        self._build(Ps, strictly_proper)
+        self.setup_time = time.perf_counter() - t0
+        self.rho_factor = 1.0
+
+    # ------------------------------------------------------------------ formulation
+    def _build(self, Ps: GeneralizedPlant, strictly_proper: bool) -> None:
+        n, nu, ny = Ps.nx, Ps.nu, Ps.ny
+        A, B1, B2, C1, C2 = Ps.A, Ps.B1, Ps.B2, Ps.C1, Ps.C2
+        D11, D12, D21 = Ps.D11, Ps.D12, Ps.D21
+        eps = self.eps
+        X = cp.Variable((n, n), symmetric=True, name="X")
+        Y = cp.Variable((n, n), symmetric=True, name="Y")
+        Ah = cp.Variable((n, n), name="Ahat")
+        Bh = cp.Variable((n, ny), name="Bhat")
+        Ch = cp.Variable((nu, n), name="Chat")
+        # feedthrough: H2-type channels need D11 + D12 Dh D21 = 0
+        cons: list[cp.Constraint] = []
+        eq_rows = []
+        eq_rhs = []
+        for o in self.objectives:
+            if isinstance(o, (H2, GenH2)):
+                wi = list(resolve_signals(o.w, Ps.w, "w"))
+                zi = list(resolve_signals(o.z, Ps.z, "z"))
+                d11 = D11[np.ix_(zi, wi)]
+                Kr = np.kron(D21[:, wi].T, D12[zi, :])  # vec(D12 Dh D21) = Kr vec(Dh) (column-major)
+                sol, *_ = np.linalg.lstsq(Kr, -d11.flatten(order="F"), rcond=None) if Kr.size else (None,)
+                res = d11.flatten(order="F") + (Kr @ sol if Kr.size else 0)
+                if np.linalg.norm(res) > 1e-9 * max(1.0, np.linalg.norm(d11)):
+                    bad = np.argwhere(np.abs(d11) > 0)
+                    zname, wname = Ps.z[zi[bad[0][0]]], Ps.w[wi[bad[0][1]]]
+                    raise SignalError(
+                        f"{o.kind} channel needs zero closed-loop feedthrough, but D11 from {wname!r} to {zname!r} "
+                        f"is {d11[bad[0][0], bad[0][1]]:.3g} and D12 D_K D21 cannot cancel it (rule: "
+                        f"D11 + D12 D_K D21 = 0 must be solvable on the channel)"
+                    )
+                if np.any(d11 != 0) or np.any(Kr != 0):
+                    eq_rows.append(Kr)
+                    eq_rhs.append(-d11.flatten(order="F"))
+        if strictly_proper:
+            Dh: cp.Expression | np.ndarray = np.zeros((nu, ny))
+            for Kr, rhs in zip(eq_rows, eq_rhs):
+                if np.linalg.norm(rhs) > 0:
+                    raise SignalError("strictly_proper=True but an H2 channel needs a nonzero D_K to cancel D11")
+        elif eq_rows:
+            Kall = np.vstack(eq_rows)
+            rall = np.concatenate(eq_rhs)
+            rank = np.linalg.matrix_rank(Kall) if Kall.size else 0
+            if rank == nu * ny and np.linalg.norm(rall) == 0:
+                Dh = np.zeros((nu, ny))  # the constraints pin D_K = 0: fix it structurally
+            else:
+                Dv = cp.Variable((nu, ny), name="Dhat")
+                Dh = Dv
+                cons.append(Kall @ cp.vec(Dv, order="F") == rall)
+        else:
+            Dh = cp.Variable((nu, ny), name="Dhat")
+        self._vars = dict(X=X, Y=Y, Ah=Ah, Bh=Bh, Ch=Ch, Dh=Dh)
+        In = np.eye(n)
+        XX = cp.bmat([[X, In], [In, Y]])
+        AX = A @ X + B2 @ Ch
+        AA = cp.bmat([[AX, A + B2 @ Dh @ C2], [Ah, Y @ A + Bh @ C2]])
+        He = _sym(AA + AA.T)
+        cons.append(_sym(XX) >> eps * np.eye(2 * n))
+        # pole guard: closed-loop poles in the disk |s| < guard (keeps the controller bandwidth finite)
+        self._guard = cp.Parameter(pos=True, name="pole_guard_radius", value=self._guard_radius(Ps))
+        if self.pole_guard is not None:
+            cons.append(_sym(cp.bmat([[-self._guard * XX, AA.T], [AA, -self._guard * XX]])) << 0)
+        self._channels: list[_Channel] = []
+        cost_terms = []
+        for o in self.objectives:
+            if isinstance(o, PoleRegion):
+                if o.alpha is not None:
+                    cons.append(He + 2 * o.alpha * _sym(XX) << -eps * np.eye(2 * n))
+                if o.radius is not None:
+                    r = o.radius
+                    cons.append(_sym(cp.bmat([[-r * XX, AA.T], [AA, -r * XX]])) << -eps * np.eye(4 * n))
+                if o.angle is not None:
+                    s_, c_ = math.sin(o.angle), math.cos(o.angle)
+                    Sk = AA - AA.T
+                    cons.append(_sym(cp.bmat([[s_ * He, c_ * Sk], [-c_ * Sk, s_ * He]])) << -eps * np.eye(4 * n))
+                continue
+            wi = resolve_signals(o.w, Ps.w, "w")
+            zi = resolve_signals(o.z, Ps.z, "z")
+            wl, zl = list(wi), list(zi)
+            b1, d21 = B1[:, wl], D21[:, wl]
+            c1, d12, d11 = C1[zl, :], D12[zl, :], D11[np.ix_(zl, wl)]
+            mw, mz = len(wl), len(zl)
+            BB = cp.vstack([b1 + B2 @ Dh @ d21, Y @ b1 + Bh @ d21])
+            CC = cp.hstack([c1 @ X + d12 @ Ch, c1 + d12 @ Dh @ C2])
+            DD = d11 + d12 @ Dh @ d21
+            if not isinstance(DD, cp.Expression):
+                DD = cp.Constant(DD)
+            g = cp.Variable(name=f"gamma_{o.kind}_{len(self._channels)}")
+            wpar = cp.Parameter(nonneg=True, value=o.effective_weight, name=f"weight_{len(self._channels)}")
+            bpar = None
+            if o.bound is not None:
+                bpar = cp.Parameter(pos=True, value=o.bound, name=f"bound_{len(self._channels)}")
+                cons.append(g <= bpar)
+            ch = _Channel(o, wi, zi, g, wpar, bpar)
+            Iw, Iz = np.eye(mw), np.eye(mz)
+            if isinstance(o, Hinf):
+                M = cp.bmat([[He, BB, CC.T], [BB.T, -g * Iw, DD.T], [CC, DD, -g * Iz]])
+                cons.append(_sym(M) << -eps * np.eye(2 * n + mw + mz))
+            elif isinstance(o, (H2, GenH2)):
+                M1 = cp.bmat([[He, BB], [BB.T, -g * Iw]])
+                cons.append(_sym(M1) << -eps * np.eye(2 * n + mw))
+                if isinstance(o, H2) or o.per_output:
+                    Q = cp.Variable((mz, mz), symmetric=True, name=f"Q_{len(self._channels)}")
+                    M2 = cp.bmat([[XX, CC.T], [CC, Q]])
+                    cons.append(_sym(M2) >> eps * np.eye(2 * n + mz))
+                    cons.append(cp.trace(Q) <= g if isinstance(o, H2) else cp.diag(Q) <= g)
+                    ch.extra.append(Q)
+                else:
+                    M2 = cp.bmat([[XX, CC.T], [CC, g * Iz]])
+                    cons.append(_sym(M2) >> eps * np.eye(2 * n + mz))
+            elif isinstance(o, StarNorm):
+                lam0 = o.lam if o.lam is not None else 1.0
+                lpar = cp.Parameter(pos=True, value=lam0, name=f"lam_{len(self._channels)}")
+                ch.lam = lpar
+                mu = cp.Variable(nonneg=True, name=f"mu_{len(self._channels)}")
+                ch.extra.append(mu)
+                M1 = cp.bmat([[He + lpar * XX, BB], [BB.T, -mu * Iw]])
+                cons.append(_sym(M1) << -eps * np.eye(2 * n + mw))
+                M2 = cp.bmat(
+                    [
+                        [lpar * XX, np.zeros((2 * n, mw)), CC.T],
+                        [np.zeros((mw, 2 * n)), (g - mu) * Iw, DD.T],
+                        [CC, DD, g * Iz],
+                    ]
+                )
+                cons.append(_sym(M2) >> eps * np.eye(2 * n + mw + mz))
+            else:  # pragma: no cover - guarded in __init__
+                raise ParameterError(f"unsupported objective {o!r}")
+            cost_terms.append(wpar * g)
+            self._channels.append(ch)
+        self._cost = cp.sum(cp.hstack(cost_terms)) if cost_terms else cp.Constant(0.0)
+        self._cons = cons
+        self._prob = cp.Problem(cp.Minimize(self._cost), cons)
+        # conditioning re-solve: stay within (1 + backoff) of the optimum, maximize t
+        self._t = cp.Variable(name="t")
+        self._jmax = cp.Parameter(name="cost_max", value=1.0)
+        self._rho = cp.Parameter(pos=True, name="rho", value=1.0)
+        cons2 = list(cons) + [
+            self._cost <= self._jmax,
+            _sym(cp.bmat([[X, self._t * In], [self._t * In, Y]])) >> 0,
+            X << self._rho * In,
+            Y << self._rho * In,
+        ]
+
+        self._prob2 = cp.Problem(cp.Maximize(self._t), cons2)
+
+    def _guard_radius(self, Ps: GeneralizedPlant) -> float:
+        A_s = Ps.A
+        rad = float(np.max(np.abs(np.linalg.eigvals(A_s)))) if A_s.size else 0.0
+        if rad <= 0:
+            rad = float(np.linalg.norm(A_s, 2)) if A_s.size else 1.0
+        return (self.pole_guard or 1.0) * max(rad, 1e-9)
+
+    # ------------------------------------------------------------------ parameters
+    def _set_params(
+        self,
+        weights: Sequence[float | None] | Mapping[int, float] | None,
+        bounds: Sequence[float | None] | Mapping[int, float] | None,
+        lams: Sequence[float | None] | Mapping[int, float] | None,
+    ) -> None:
+        nch = len(self._channels)
+
+        def items(arg: Any, name: str) -> list[tuple[int, float]]:
+            if arg is None:
+                return []
+            if isinstance(arg, Mapping):
+                pairs = list(arg.items())
+            else:
+                arg = list(arg)
+                if len(arg) != nch:
+                    raise ParameterError(f"{name} must have one entry per channel objective ({nch}), got {len(arg)}")
+                pairs = [(i, v) for i, v in enumerate(arg) if v is not None]
+            for i, _ in pairs:
+                if not 0 <= i < nch:
+                    raise ParameterError(f"{name} index {i} is out of range for {nch} channel objectives")
+            return [(int(i), float(v)) for i, v in pairs]
+
+        for i, ch in enumerate(self._channels):
+            ch.weight.value = ch.obj.effective_weight
+            if ch.bound is not None:
+                ch.bound.value = ch.obj.bound
+        for i, v in items(weights, "weights"):
+            if not (math.isfinite(v) and v >= 0):
+                raise ParameterError(f"weights[{i}] must be finite and >= 0, got {v}")
+            self._channels[i].weight.value = v
+        for i, v in items(bounds, "bounds"):
+            ch = self._channels[i]
+            if ch.bound is None:
+                raise ParameterError(
+                    f"bounds[{i}]: objective {ch.obj.kind} was built without a bound; give it bound= at construction"
+                )
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"bounds[{i}] must be finite and > 0, got {v}")
+            ch.bound.value = v
+        for i, v in items(lams, "lams"):
+            ch = self._channels[i]
+            if ch.lam is None:
+                raise ParameterError(f"lams[{i}]: objective {ch.obj.kind} is not a StarNorm")
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"lams[{i}] must be finite and > 0, got {v}")
+            ch.lam.value = v
+
+    @property
+    def channel_objectives(self) -> tuple[ChannelObjective, ...]:
+        """The channel objectives, in the order of the ``weights``/``bounds``/``lams`` arguments."""
+        return tuple(ch.obj for ch in self._channels)
+
+    # ------------------------------------------------------------------ solving
+    def _solve(self, prob: cp.Problem, stats: dict[str, Any]) -> str:
+        t0 = time.perf_counter()
+        try:
+            prob.solve(solver=self.solver, **self.solver_options)
+        except cp.error.SolverError as exc:
+            stats["time"] += time.perf_counter() - t0
+            raise SolverError(f"solver {self.solver} failed: {exc}", status="solver_error") from exc
+        stats["time"] += time.perf_counter() - t0
+        stats["solves"] += 1
+        it = getattr(prob.solver_stats, "num_iters", None)
+        stats["iters"] += int(it or 0)
+        return str(prob.status)
+
+    def _bounded_names(self) -> list[str]:
+        return [
+            f"{ch.obj.kind}(w={list(self._Ps.w[i] for i in ch.wi)}, z={list(self._Ps.z[i] for i in ch.zi)}, "
+            f"bound={ch.bound.value:.6g})"
+            for ch in self._channels
+            if ch.bound is not None
+        ] + [repr(o) for o in self.objectives if isinstance(o, PoleRegion)]
+
+    def _raise_status(self, status: str) -> None:
+        if status in _INFEASIBLE:
+            names = self._bounded_names()
+            raise InfeasibleError(
+                "the LMI problem is infeasible"
+                + (f": no controller meets the bounds of {', '.join(names)}" if names else
+                   " (is the plant stabilizable and detectable from u and y?)"),
+                objectives=names,
+            )
+        raise SolverError(f"solver {self.solver} returned status {status!r}", status=status)
+
+    def _search_lams(self, stats: dict[str, Any]) -> None:
+        free = [ch for ch in self._channels if ch.lam is not None and ch.obj.lam is None]
+        if not free:
+            return
+        Ap = self._Ps.A
+        rho = max(float(np.max(np.abs(np.linalg.eigvals(Ap)))) if Ap.size else 1.0, 1e-6)
+        lo, hi = math.log(1e-4 * rho), math.log(2.0 * rho)
+
+        def crit() -> float:
+            status = self._solve(self._prob, stats)
+            if status not in _OK:
+                return math.inf
+            J = float(self._prob.value)
+            return J if J > 1e-12 else float(sum(c.gamma.value for c in free))
+
+        for ch in free:  # one coordinate pass, each λ in turn
+            def f(g: float) -> float:
+                ch.lam.value = math.exp(g)
+                return crit()
+
+            grid = np.linspace(lo, hi, 7)
+            vals = [f(g) for g in grid]
+            k = int(np.argmin(vals))
+            if not math.isfinite(vals[k]):
+                ch.lam.value = math.exp(grid[len(grid) // 2])
+                continue
+            a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+            best_g, best_v = grid[k], vals[k]
+            phi = (math.sqrt(5) - 1) / 2
+            x1, x2 = b - phi * (b - a), a + phi * (b - a)
+            f1, f2 = f(x1), f(x2)
+            for _ in range(8):
+                if f1 <= f2:
+                    b, x2, f2 = x2, x1, f1
+                    x1 = b - phi * (b - a)
+                    f1 = f(x1)
+                else:
+                    a, x1, f1 = x1, x2, f2
+                    x2 = a + phi * (b - a)
+                    f2 = f(x2)
+            for g, v in ((x1, f1), (x2, f2)):
+                if v < best_v:
+                    best_g, best_v = g, v
+            ch.lam.value = math.exp(best_g)
+
+    def solve(
+        self,
+        weights: Sequence[float | None] | Mapping[int, float] | None = None,
+        bounds: Sequence[float | None] | Mapping[int, float] | None = None,
+        lams: Sequence[float | None] | Mapping[int, float] | None = None,
+        *,
+        backoff: float = 0.01,
+        check: bool = True,
+        rtol: float = 2e-3,
+    ) -> SynthesisResult:
+        """Solve with the given parameters, reconstruct, verify.
+
+        Parameters
+        ----------
+        weights, bounds, lams : sequence (one entry per channel objective, None = keep) or mapping index→value
+            Overrides of the objectives' weights, bounds and *-norm λ for this solve.
+        backoff : float
+            Relative back-off from the optimal cost in the conditioning re-solve (0 disables it).
+        check : bool
+            Raise :class:`VerificationError` if a verified value exceeds its bound.
+        rtol : float
+            Relative tolerance of the verification.
+
+        Returns
+        -------
+        SynthesisResult
+
+        Raises
+        ------
+        InfeasibleError, SolverError, VerificationError
+        """
+        if not (math.isfinite(backoff) and backoff >= 0):
+            raise ParameterError(f"backoff must be finite and >= 0, got {backoff}")
+        self._set_params(weights, bounds, lams)
+        stats: dict[str, Any] = {"time": 0.0, "solves": 0, "iters": 0}
+        self._search_lams(stats)
+        status = self._solve(self._prob, stats)
+        if status not in _OK:
+            self._raise_status(status)
+        J = float(self._prob.value)
+        final_status = _OK[status]
+        if backoff > 0:
+            self._jmax.value = J + backoff * abs(J) + 1e-9
+            X1, Y1 = self._vars["X"].value, self._vars["Y"].value
+            self._rho.value = self.rho_factor * float(max(np.linalg.eigvalsh(X1)[-1], np.linalg.eigvalsh(Y1)[-1]))
+            try:
+                status2 = self._solve(self._prob2, stats)
+            except SolverError:
+                status2 = "solver_error"
+            if status2 not in _OK:  # keep the first solution: re-solve it
+                self._t.value = None
+                status = self._solve(self._prob, stats)
+                if status not in _OK:
+                    self._raise_status(status)
+                final_status = _OK[status]
+            elif status2 != "optimal":
+                final_status = _OK[status2]
+        return self._finish(J, final_status, stats, backoff, check, rtol)
+
+    # ------------------------------------------------------------------ reconstruction
+    def _controller_scaled(self) -> tuple[control.StateSpace, dict[str, float]]:
+        Ps = self._Ps
+        v = self._vars
+        X = np.asarray(v["X"].value)
+        Y = np.asarray(v["Y"].value)
+        X, Y = 0.5 * (X + X.T), 0.5 * (Y + Y.T)
+        Ah, Bh, Ch = (np.asarray(v[k].value) for k in ("Ah", "Bh", "Ch"))
+        Dh = v["Dh"].value if isinstance(v["Dh"], cp.Expression) else v["Dh"]
+        DK = np.asarray(Dh, dtype=float).reshape(Ps.nu, Ps.ny)
+        n = Ps.nx
+        A, B2, C2 = Ps.A, Ps.B2, Ps.C2
+        IXY = np.eye(n) - X @ Y
+        U, s, Vt = np.linalg.svd(IXY)
+        sq = np.sqrt(s)
+        M = U * sq[None, :]
+        N = Vt.T * sq[None, :]
+        # Ĉ = C_K Mᵀ + D_K C2 X  →  C_K = (Ĉ − D_K C2 X) M⁻ᵀ
+        CK = np.linalg.solve(M, (Ch - DK @ C2 @ X).T).T
+        # B̂ = N B_K + Y B2 D_K
+        BK = np.linalg.solve(N, Bh - Y @ B2 @ DK)
+        rhs = Ah - N @ BK @ C2 @ X - Y @ B2 @ CK @ M.T - Y @ (A + B2 @ DK @ C2) @ X
+        AK = np.linalg.solve(M, np.linalg.solve(N, rhs).T).T
+        info = {
+            "cond_X": float(np.linalg.cond(X)),
+            "cond_Y": float(np.linalg.cond(Y)),
+            "cond_I_XY": float(s[0] / s[-1]) if s[-1] > 0 else math.inf,
+            "t": float(self._t.value) if self._t.value is not None else math.nan,
+        }
+        return control.ss(AK, BK, CK, DK), info
+
+    def _finish(
+        self, J: float, status: str, stats: dict[str, Any], backoff: float, check: bool, rtol: float
+    ) -> SynthesisResult:
+        P = self.plant
+        Ks, info = self._controller_scaled()
+        K0 = self.scaling.unscale_controller(Ks)
+        if np.any(P.D22 != 0):
+            # designed for D22 = 0: u = K0 (y − D22 u)  ⇒  K = K0 (I + D22 K0)⁻¹
+            F = np.eye(P.nu) + np.asarray(K0.D) @ P.D22
+            if 1.0 / np.linalg.cond(F) < 1e-12:
+                raise VerificationError(
+                    "the loop with D22 is not well-posed: I + D_K0 D22 is singular (rule: must be invertible)"
+                )
+            K0 = control.feedback(K0, control.ss([], [], [], P.D22), sign=-1)
+        K = control.ss(K0.A, K0.B, K0.C, K0.D, inputs=list(P.y), outputs=list(P.u), name="K")
+        cl = P.lft(K)
+        results = []
+        cost = 0.0
+        chans = iter(self._channels)
+        for o in self.objectives:
+            if isinstance(o, PoleRegion):
+                results.append(ObjectiveResult(o, o.kind, (), (), 0.0, 0.0))
+                continue
+            ch = next(chans)
+            gval = float(ch.gamma.value)
+            cost += float(ch.weight.value) * gval
+            results.append(
+                ObjectiveResult(
+                    o,
+                    o.kind,
+                    tuple(P.w[i] for i in ch.wi),
+                    tuple(P.z[i] for i in ch.zi),
+                    float(ch.weight.value),
+                    gval,
+                    lam=(float(ch.lam.value) / self._time_unit() if ch.lam is not None else None),
+                    required=float(ch.bound.value) if ch.bound is not None else None,
+                )
+            )
+        ver = verify(P, K, results, rtol=rtol)
+        results = [replace(r, verified=v, ok=ok) for r, v, ok in zip(results, ver.values, ver.ok)]
+        kpoles = np.linalg.eigvals(np.asarray(K.A)) if K.nstates else np.zeros(0)
+        ppoles = np.linalg.eigvals(P.A) if P.nx else np.zeros(0)
+        sc = self.scaling
+        diag = Diagnostics(
+            solver=self.solver,
+            settings=tuple(sorted(self.solver_options.items())) + (("eps", self.eps),),
+            solve_time=stats["time"],
+            setup_time=self.setup_time,
+            iterations=stats["iters"],
+            solves=stats["solves"],
+            optimum=J,
+            backoff=backoff,
+            t=info["t"] if backoff > 0 else math.nan,
+            cond_X=info["cond_X"],
+            cond_Y=info["cond_Y"],
+            cond_I_XY=info["cond_I_XY"],
+            controller_fastest_pole=float(np.max(np.abs(kpoles))) if kpoles.size else 0.0,
+            plant_fastest_pole=float(np.max(np.abs(ppoles))) if ppoles.size else 0.0,
+            loop_spectral_abscissa=analysis.spectral_abscissa(cl),
+            scaling=tuple(float(np.max(s) / np.min(s)) for s in (sc.tx, sc.su, sc.sy)),  # type: ignore[arg-type]
+        )
+        res = SynthesisResult(K, cl, tuple(results), status, cost, diag, ver)
+        if check and not ver.all_ok:
+            raise VerificationError(
+                "verification failed: " + "; ".join(ver.messages or ("closed loop unstable",)) + "\n" + res.table()
+            )
+        return res
+
+    @staticmethod
+    def _time_unit() -> float:
+        # states are scaled by a similarity, time is not: λ is in 1/s already
+        return 1.0
+
+
+def synthesize(
+    plant: GeneralizedPlant,
+    objectives: Sequence[Objective],
+    *,
+    solver: str = "CLARABEL",
+    solver_options: Mapping[str, Any] | None = None,
+    backoff: float = 0.01,
+    eps: float = 1e-7,
+    scale: bool = True,
+    strictly_proper: bool = False,
+    check: bool = True,
+    rtol: float = 2e-3,
+) -> SynthesisResult:
+    """Multiobjective output-feedback synthesis with verified norms.
+
+    Minimizes the weighted sum of the objectives' norms subject to their bounds, with one
+    closed-loop Lyapunov matrix (Scherer, Gahinet, Chilali 1997), then backs off by
+    ``backoff`` from the optimum and re-solves for a well-conditioned reconstruction
+    (maximizing ``t`` in ``[[X, tI], [tI, Y]] ⪰ 0``), and verifies every norm on
+    ``P.lft(K)`` by :mod:`synth.verify`.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant
+    objectives : sequence of Objective
+        E.g. ``[Hinf()]``, ``[H2(z=[...]), Hinf(z=[...], bound=10)]``.
+    solver, solver_options, eps, scale, strictly_proper
+        See :class:`SynthesisProblem`.
+    backoff : float
+        Relative back-off of the conditioning re-solve (default 1 %).
+    check : bool
+        Raise :class:`VerificationError` when verification fails (default True).
+    rtol : float
+        Relative tolerance of the verification.
+
+    Returns
+    -------
+    SynthesisResult
+
+    Raises
+    ------
+    InfeasibleError
+        Bounds that cannot be met; the message and ``.objectives`` name them.
+    SolverError
+        Solver failure, with the solver status.
+    VerificationError
+        A verified value exceeds its bound (unless ``check=False``).
+    SignalError
+        Unknown signals or an H2 channel with uncancellable feedthrough.
+    """
+    prob = SynthesisProblem(
+        plant, objectives, solver=solver, solver_options=solver_options, eps=eps, scale=scale,
+        strictly_proper=strictly_proper,
+    )
+    return prob.solve(backoff=backoff, check=check, rtol=rtol)
