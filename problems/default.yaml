@@ -7,8 +7,9 @@
 #   - a *-norm (peak-to-peak) bound on the normalized rear suspension deflection for the bounded
 #     pulse input (rounded pulses modelled as a low-pass-filtered bounded signal), and on the force
 #     (normalized by 100 kN, Table 7),
-#   - an H-infinity bound from the measurement noise to the force (robustness to unmodelled
-#     high-frequency dynamics and the one-sample delay),
+#   - an H2 bound on the force driven by the measurement noise alone (<= 1 kN RMS, 0.01 x 100 kN),
+#   - an H-infinity bound on the input complementary sensitivity weighted by the one-sample-delay
+#     uncertainty W_delay (small gain: the loop stays stable with the computation delay),
 #   - a pole disk that keeps the closed loop realizable at the sample times of eq. 4.
 # Every figure is then verified on the 10-DOF truck with exact axle delays, loaded and unloaded.
 name: default
@@ -31,7 +32,8 @@ objectives:
   - {name: rear_susp_rms, kind: h2, w: [road], z: [defl_susp_rear], bound: 0.30}
   - {name: rear_tire_rms, kind: h2, w: [road], z: [defl_tire_rear], bound: 0.30}
   - {name: rear_susp_peak, kind: star, w: [pulse], z: [defl_susp_rear], bound: 3.0}
-  - {name: noise_to_force, kind: hinf, w: [noise], z: [force], bound: 1.0}
+  - {name: noise_force_rms, kind: h2, w: [noise], z: [force], bound: 0.01}
+  - {name: delay_robustness, kind: hinf, w: [actuator], z: [delay], bound: 0.9}
   - {name: realizable, kind: poles, radius: 3000.0}
 solver:
   name: CLARABEL

@@ -33,7 +33,7 @@ import numpy as np
 from .config import MEASUREMENTS, DesignConfig
 from .exceptions import ConfigError
 
-__all__ = ["TruckPlant", "build_plant", "expand_inputs", "noise_sigmas", "NYQUIST_TS"]
+__all__ = ["TruckPlant", "build_plant", "design_sample_time", "expand_inputs", "noise_sigmas", "NYQUIST_TS"]
 
 #: fastest sample time of eq. 4 (n_c = 0); measurement noise is flat up to its Nyquist rate
 NYQUIST_TS = 0.002
@@ -94,6 +94,13 @@ def _ss(sys, inputs, outputs, name):
 
 def _gain(k, inp, out, name):
     return control.ss([], [], [], [[k]], inputs=[inp], outputs=[out], name=name)
+
+
+def design_sample_time(cfg: DesignConfig) -> float:
+    """Sample time the design guards against: the configured Ts, else eq. 4 at the largest order."""
+    if cfg.discretization.Ts is not None:
+        return float(cfg.discretization.Ts)
+    return 0.002 + 0.00004 * cfg.reduction.max_order**2
 
 
 def build_plant(cfg: DesignConfig) -> TruckPlant:
@@ -177,9 +184,21 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
             blocks.append(_gain(w if w > 0 else 1.0, src, zname, f"W_{zname}"))
             z_names.append(zname)
             z_scales[zname] = 1.0 / (w if w > 0 else 1.0)
-    blocks.append(_gain(1.0 / cfg.weights.force_scale, "u", "force", "W_force"))
+    Fs = cfg.weights.force_scale
+    blocks.append(_gain(1.0 / Fs, "u", "force", "W_force"))
     z_names.append("force")
-    z_scales["force"] = cfg.weights.force_scale
+    z_scales["force"] = Fs
+    # robustness to the one-sample computation delay (small gain at the plant input):
+    # e^{-sTs} = 1 + Δ(s) with |Δ(jω)| = 2|sin(ωTs/2)| ≤ |W_Δ(jω)|, W_Δ = 1.2 Ts s / (1 + Ts s / 2)
+    # (the Tustin delay model's deviation from 1, inflated 20 % to cover the true delay at every ω).
+    # Channel actuator → delay is W_Δ T_i; an H∞ bound < 1 guarantees stability with the delay.
+    Ts = design_sample_time(cfg)
+    W_delay = control.tf([1.2 * Ts / Fs, 0.0], [Ts / 2.0, 1.0])
+    blocks.append(_ss(W_delay, ["u"], ["delay"], "W_delay"))
+    z_names.append("delay")
+    z_scales["delay"] = Fs
+    blocks.append(_gain(Fs, "w_actuator", "u_dist", "actuator_dist"))
+    blocks.append(control.summing_junction(inputs=["u", "u_dist"], output="u_truck", name="sum_u"))
     lim = limits.deflection_limits(params)
     for name in ("defl_susp_front", "defl_susp_rear", "defl_susp_trailer",
                  "defl_tire_front", "defl_tire_rear", "defl_tire_trailer",
@@ -195,6 +214,9 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     T_out = [f"{o}_phys" if o in z_scales and o not in ("comfort", "force") and o in outs else o for o in T_out]
     blocks[0] = _ss(T, list(T.input_labels), T_out, "truck")
 
+    w_inputs.append("w_actuator")
+    T_in = ["u_truck" if i == "u" else i for i in T.input_labels]
+    blocks[0] = _ss(T, T_in, T_out, "truck")
     sys = control.interconnect(
         blocks, inplist=w_inputs + ["u"], inputs=w_inputs + ["u"],
         outlist=z_names + y_names, outputs=z_names + y_names, name="P_truck",
@@ -206,6 +228,7 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     groups = {
         "road": tuple(n for n in w_inputs if n.startswith("n_road")),
         "pulse": ("w_pulse",),
+        "actuator": ("w_actuator",),
         "noise": tuple(f"n_{m}" for m in MEASUREMENTS),
     }
     return TruckPlant(plant=P, params=params, truck=T, road_fit_error=float(sf.fit_error),

@@ -52,7 +52,7 @@ __all__ = [
 ]
 
 #: exogenous input groups of the truck generalized plant (see synth.benchmark_plant)
-W_GROUPS = ("road", "pulse", "noise")
+W_GROUPS = ("road", "pulse", "noise", "actuator")
 #: performance output names of the truck generalized plant (see synth.benchmark_plant)
 Z_SIGNALS = (
     "comfort",          # Table-4-weighted cabin vertical acceleration (COM)
@@ -60,6 +60,7 @@ Z_SIGNALS = (
     "pitch",            # cabin pitch acceleration (weighted by weights.pitch)
     "trailer",          # trailer COM vertical acceleration (weighted by weights.trailer)
     "force",            # actuator force / weights.force_scale
+    "delay",            # W_delay(s) x force / force_scale: robustness channel of the one-sample delay
     "defl_susp_front", "defl_susp_rear", "defl_susp_trailer",
     "defl_tire_front", "defl_tire_rear", "defl_tire_trailer",
     "defl_cabin_front", "defl_cabin_rear",

@@ -109,3 +109,99 @@ def versions() -> dict[str, str]:
         except md.PackageNotFoundError:
             out[pkg] = "not installed"
     return out
+
+
+def design_summary(result, *, source: str | None = None) -> dict:
+    """The content of ``summary.json`` (documented in docs/results.md)."""
+    from .report import objective_rows
+
+    cfg = result.config
+    syn = result.synthesis
+    dc = result.delay
+    red = result.reduction
+    summary = {
+        "name": cfg.name,
+        "source": source,
+        "config_hash": result.config_hash,
+        "config": cfg.model_dump(mode="json", by_alias=True),
+        "versions": versions(),
+        "solver": {"name": cfg.solver.name, "backoff": cfg.solver.backoff, "tol": cfg.solver.tol,
+                   "max_iter": cfg.solver.max_iter, "status": syn.status,
+                   "diagnostics": dict(syn.diagnostics) if syn.diagnostics is not None else None},
+        "rng": cfg.rng,
+        "plant": {"states": result.plant.plant.nx, "design_dof": cfg.truck.design_dof,
+                  "road_fit_error": result.plant.road_fit_error,
+                  "noise_sigma": result.plant.noise_sigma, "z_scales": result.plant.z_scales},
+        "objectives": objective_rows(result),
+        "verified": result.verified,
+        "meets_spec": result.meets_spec,
+        "controller": {
+            "full_order": syn.controller.nstates,
+            "n_c": red.controller.nstates,
+            "reduction_method": red.method,
+            "reduction_error_bound": getattr(red, "error_bound", None),
+            "hankel_singular_values": getattr(red, "hsv", None),
+            "order_table": [to_jsonable(row) for row in (red.table or ())],
+            "Ts": result.Ts,
+            "closed_loop_poles_full": np.linalg.eigvals(syn.closed_loop.A) if syn.closed_loop is not None else None,
+        },
+        "delay_check": {
+            "stable": dc.stable, "spectral_radius": dc.spectral_radius,
+            "spectral_radius_no_delay": dc.spectral_radius_no_delay, "Ts": dc.Ts, "Ts_min": dc.Ts_min,
+            "meets_eq4": dc.meets_eq4, "wb_Ts": dc.wb_Ts, "max_pole_Ts": dc.max_pole_Ts,
+            "norms": {k: dict(v) for k, v in dc.norms.items()}, "messages": list(dc.messages),
+        },
+        "evaluation": None,
+        "timings": dict(result.timings),
+    }
+    ev = result.evaluation
+    if ev is not None:
+        summary["evaluation"] = {
+            "passed": ev.passed,
+            "figures": [
+                {"form": f.form, "name": f.name, "kind": f.kind, "load": f.scenario.load, "v": f.scenario.v,
+                 "road": f.scenario.road, "pulse": f.scenario.pulse, "value": f.value, "unit": f.unit,
+                 "limit": f.limit, "printed_limit": f.printed_limit, "passed": f.passed, "margin": f.margin,
+                 "passive_value": f.passive_value, "improvement": f.improvement}
+                for f in ev.figures
+            ],
+        }
+    return to_jsonable(summary)
+
+
+def write_design(result, outdir: str | Path, *, source: str | None = None) -> list[Path]:
+    """Write every output of one design into ``outdir`` (atomically, file by file).
+
+    Files: ``summary.json``, ``plant.json``, ``controller.json`` (full, reduced,
+    discrete), ``controller.mat``, ``controller.h`` / ``controller.c``
+    (discrete controller with the one-sample delay form), ``report.md`` and
+    its PNG plots.
+    """
+    from .export import controller_to_c, controller_to_dict, controller_to_mat_bytes
+    from .report import make_plots, report_markdown
+
+    out = Path(outdir)
+    written: list[Path] = []
+    P = result.plant.plant
+    plant_doc = system_to_dict(P.sys)
+    plant_doc.update({"w": list(P.w), "u": list(P.u), "z": list(P.z), "y": list(P.y)})
+    written.append(write_json(out / "plant.json", plant_doc))
+    ctrl = {
+        "convention": "u = K y; closed loop = lower LFT of plant.json with the controller (python-control lft)",
+        "full": controller_to_dict(result.synthesis.controller),
+        "reduced": controller_to_dict(result.reduction.controller),
+        "discrete": controller_to_dict(result.discrete),
+        "delay_samples": result.config.discretization.delay_samples,
+    }
+    written.append(write_json(out / "controller.json", ctrl))
+    written.append(atomic_write(out / "controller.mat", controller_to_mat_bytes(result.discrete)))
+    header, source_c = controller_to_c(result.discrete, name="synth_ctrl")
+    written.append(atomic_write(out / "synth_ctrl.h", header))
+    written.append(atomic_write(out / "synth_ctrl.c", source_c))
+    plots = make_plots(result)
+    for name, png in plots.items():
+        written.append(atomic_write(out / name, png))
+    written.append(atomic_write(out / "report.md", report_markdown(result, list(plots))))
+    # the summary last: its presence marks a complete run (sweeps rely on it)
+    written.append(write_json(out / "summary.json", design_summary(result, source=source)))
+    return written

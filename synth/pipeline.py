@@ -1,0 +1,263 @@
+"""One design end to end: the stages of ``synth run`` chained as pure functions.
+
+::
+
+    config ─► build_plant ─► objectives ─► synthesize (LMI, verified)
+           ─► reduce (n_c ≤ 14, verified on the 10-DOF plant) ─► Tustin at Ts(n_c)
+           ─► one-sample delay check ─► evaluation (full / reduced / discrete vs passive)
+
+Each stage returns an immutable value; :func:`run_design` returns them all in a
+:class:`DesignResult`. Nothing here touches files (see :mod:`synth.results`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from . import objectives as obj
+from .benchmark_plant import TruckPlant, build_plant, expand_inputs
+from .config import DesignConfig, config_hash
+from .exceptions import RealizationError, UnstableError
+
+__all__ = ["DesignResult", "make_objectives", "run_design", "realize", "Progress"]
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """Everything one design produced, stage by stage.
+
+    Attributes
+    ----------
+    config, config_hash
+        The resolved configuration and its hash.
+    plant : TruckPlant
+        The generalized plant used for design (and its blocks).
+    verify_plant : TruckPlant
+        The 10-DOF generalized plant the reduced controllers are verified on.
+    synthesis : synth.lmi.SynthesisResult
+        Full-order controller, LMI bounds and verified values.
+    reduction : synth.reduction.ReductionResult
+        Reduced controller, order table.
+    objective_names : tuple of str
+    reduced_values : tuple of float
+        Verified objective values of the reduced controller on ``verify_plant``.
+    Ts : float
+        Sample time (eq. 4 at n_c, or the configured slower one).
+    discrete : control.StateSpace
+        Tustin discretization of the reduced controller.
+    delay : synth.discretize.DelayCheck
+        Sampled-data loop with the one-sample delay.
+    evaluation : synth.evaluate.Evaluation or None
+        Figures against every limit, beside the passive truck.
+    timings : dict
+        Wall time per stage, s.
+    """
+
+    config: DesignConfig
+    config_hash: str
+    plant: TruckPlant
+    verify_plant: TruckPlant
+    synthesis: object
+    objective_names: tuple[str, ...]
+    objectives: tuple
+    reduction: object
+    reduced_values: tuple[float, ...]
+    Ts: float
+    discrete: control.StateSpace
+    delay: object
+    evaluation: object
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def verified(self) -> bool:
+        """Every objective verified within its bound on the full-order loop, stable realized loop."""
+        return bool(
+            all(o.ok for o in self.synthesis.objectives)
+            and self.delay.stable
+        )
+
+    @property
+    def meets_spec(self) -> bool | None:
+        """Every evaluated limit held (None when not evaluated)."""
+        return None if self.evaluation is None else bool(self.evaluation.passed)
+
+
+def make_objectives(cfg: DesignConfig, tp: TruckPlant) -> list[obj.Objective]:
+    """Translate the config's objectives into synth objectives on the plant's signal names."""
+    out: list[obj.Objective] = []
+    for oc in cfg.objectives:
+        if oc.kind == "poles":
+            out.append(obj.PoleRegion(
+                alpha=oc.alpha, radius=oc.radius,
+                angle=None if oc.angle is None else math.radians(oc.angle),
+            ))
+            continue
+        w = expand_inputs(oc.w, tp.groups)
+        kw = dict(w=w, z=oc.z, weight=oc.weight, bound=oc.bound)
+        if oc.kind == "h2":
+            out.append(obj.H2(**kw))
+        elif oc.kind == "hinf":
+            out.append(obj.Hinf(**kw))
+        elif oc.kind == "genh2":
+            out.append(obj.GenH2(per_output=oc.per_output, **kw))
+        elif oc.kind == "star":
+            out.append(obj.StarNorm(lam=oc.lam, **kw))
+    if cfg.solver.max_pole is not None and not any(isinstance(o, obj.PoleRegion) for o in out):
+        out.append(obj.PoleRegion(radius=cfg.solver.max_pole))
+    return out
+
+
+def _channel_objectives(objectives, names):
+    pairs = [(n, o) for n, o in zip(names, objectives) if not isinstance(o, obj.PoleRegion)]
+    return [p[0] for p in pairs], [p[1] for p in pairs]
+
+
+def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives, names,
+            full_values, *, progress: Progress | None = None):
+    """Reduce, discretize and delay-check a full-order controller.
+
+    Returns
+    -------
+    (reduction, reduced_values, Ts, discrete, delay_check)
+    """
+    from .discretize import check_sample_time, delay_check, sample_time, tustin
+    from .reduction import reduce_controller
+    from .verify import objective_values
+
+    ch_names, ch_obj = _channel_objectives(objectives, names)
+
+    def metrics(K):
+        vals = objective_values(P_verify, K, ch_obj)
+        return dict(zip(ch_names, vals))
+
+    reference = dict(zip(ch_names, full_values))
+    if progress:
+        progress("reducing the controller")
+    red = reduce_controller(
+        K_full, metrics=metrics, reference=reference, max_order=cfg.reduction.max_order,
+        tol=cfg.reduction.tol, methods=tuple(cfg.reduction.methods), plant=P_verify,
+    )
+    Kr = red.controller
+    nc = Kr.nstates
+    reduced_values = tuple(objective_values(P_verify, Kr, ch_obj))
+    if cfg.discretization.Ts is not None:
+        Ts = check_sample_time(nc, cfg.discretization.Ts)
+    else:
+        Ts = sample_time(nc)
+    if progress:
+        progress(f"discretizing (Tustin, n_c = {nc}, Ts = {Ts * 1e3:.2f} ms) and checking the delay")
+    Kd = tustin(Kr, Ts, prewarp=cfg.discretization.prewarp)
+    dc = delay_check(P_verify, Kd, delay_samples=cfg.discretization.delay_samples, objectives=ch_obj,
+                     names=ch_names)
+    return red, reduced_values, Ts, Kd, dc
+
+
+def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress | None = None) -> DesignResult:
+    """Run one design end to end.
+
+    Parameters
+    ----------
+    cfg : DesignConfig
+    evaluate : bool
+        Evaluate against the benchmark limits (the slowest stage after synthesis).
+    progress : callable, optional
+        Called with a short message at the start of each stage.
+
+    Returns
+    -------
+    DesignResult
+
+    Raises
+    ------
+    VerificationError
+        A verified value exceeds its LMI bound beyond ``solver.verify_rtol``.
+    UnstableError
+        The sampled-data loop with the one-sample delay is unstable.
+    """
+    from .lmi import synthesize
+
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    say = progress or (lambda msg: None)
+
+    say("building the generalized plant")
+    tp = build_plant(cfg)
+    if cfg.truck.design_dof != 10:
+        tp10 = build_plant(cfg.model_copy(update={"truck": cfg.truck.model_copy(update={"design_dof": 10})}))
+    else:
+        tp10 = tp
+    timings["plant"] = time.perf_counter() - t0
+
+    names = tuple(cfg.objective_names())
+    objectives = make_objectives(cfg, tp)
+    if len(objectives) > len(names):
+        names = names + ("realizable",)
+    say(f"synthesizing (LMI, {tp.plant.nx} plant states, {len(objectives)} objectives)")
+    t = time.perf_counter()
+    syn = synthesize(
+        tp.plant, objectives, solver=cfg.solver.name, backoff=cfg.solver.backoff,
+        rtol=cfg.solver.verify_rtol, solver_options=_solver_options(cfg), check=True,
+    )
+    timings["synthesis"] = time.perf_counter() - t
+
+    ch_names, ch_obj = _channel_objectives(objectives, names)
+    from .verify import objective_values
+
+    full_values = tuple(objective_values(tp10.plant, syn.controller, ch_obj))
+    t = time.perf_counter()
+    red, reduced_values, Ts, Kd, dc = realize(cfg, syn.controller, tp10.plant, objectives, names,
+                                              full_values, progress=say)
+    timings["realization"] = time.perf_counter() - t
+    if not dc.stable:
+        raise UnstableError(
+            f"the sampled-data loop with the one-sample delay is unstable (spectral radius "
+            f"{dc.spectral_radius:.6f} ≥ 1) at n_c = {red.controller.nstates}, Ts = {Ts:.4f} s"
+        )
+
+    ev = None
+    if evaluate:
+        say("evaluating against every limit of the benchmark (exact delays, loaded and unloaded)")
+        t = time.perf_counter()
+        ev = evaluate_design(cfg, syn.controller, red.controller, Kd)
+        timings["evaluation"] = time.perf_counter() - t
+    timings["total"] = time.perf_counter() - t0
+    return DesignResult(
+        config=cfg, config_hash=config_hash(cfg), plant=tp, verify_plant=tp10, synthesis=syn,
+        objective_names=names, objectives=tuple(objectives), reduction=red,
+        reduced_values=reduced_values, Ts=Ts, discrete=Kd, delay=dc, evaluation=ev, timings=timings,
+    )
+
+
+def evaluate_design(cfg: DesignConfig, K_full, K_red, K_disc):
+    """Evaluate the configured controller forms against every limit, beside the passive truck."""
+    from .evaluate import evaluate_forms
+    from .quantize import measurement_quantizers
+    from .benchmark_plant import noise_sigmas
+
+    forms = {"full": K_full, "reduced": K_red, "discrete": K_disc}
+    chosen = {k: forms[k] for k in cfg.evaluation.forms}
+    sig = noise_sigmas(cfg)
+    noise = {name: s**2 for name, s in sig.items()}  # unit-intensity white noise scaled by σ
+    quant = measurement_quantizers(dict(cfg.noise.ranges)) if cfg.noise.scale > 0 else None
+    return evaluate_forms(
+        chosen, loads=tuple(cfg.evaluation.loads), v=cfg.speed, roads=tuple(cfg.evaluation.roads),
+        pulses=tuple(cfg.evaluation.pulses), noise=noise, quantizers=quant,
+        delay_samples=cfg.discretization.delay_samples, params_factors=dict(cfg.truck.factors) or None,
+    )
+
+
+def _solver_options(cfg: DesignConfig) -> dict:
+    s = cfg.solver
+    if s.name == "CLARABEL":
+        return {"tol_gap_abs": s.tol, "tol_gap_rel": s.tol, "tol_feas": s.tol, "max_iter": s.max_iter}
+    if s.name == "SCS":
+        return {"eps": s.tol, "max_iters": s.max_iter * 20}
+    return {}

@@ -1,0 +1,270 @@
+"""Human-readable output of a design: the summary table, report.md and its plots.
+
+Pure functions: plots come back as PNG bytes and the report as text; the
+results writer (:mod:`synth.results`) puts them on disk.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import control
+import numpy as np
+
+__all__ = ["summary_text", "objective_rows", "make_plots", "report_markdown", "closed_loop_truck",
+           "comfort_response"]
+
+_FORMS = ("passive", "full", "reduced", "discrete")
+
+
+def _fmt(x, digits=4) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, str):
+        return x
+    if not math.isfinite(x):
+        return str(x)
+    return f"{x:.{digits}g}"
+
+
+def objective_rows(result) -> list[dict]:
+    """One row per objective: name, kind, channel, weight, LMI bound, verified (full and reduced)."""
+    rows = []
+    reduced = dict(zip([n for n, o in zip(result.objective_names, result.objectives) if o.kind != "poleregion"],
+                       result.reduced_values))
+    for name, o in zip(result.objective_names, result.synthesis.objectives):
+        rows.append({
+            "name": name,
+            "kind": o.kind,
+            "w": list(o.w) if o.w is not None else None,
+            "z": list(o.z) if o.z is not None else None,
+            "weight": o.weight,
+            "bound": o.bound,
+            "requested_bound": getattr(o, "requested_bound", None),
+            "verified": o.verified,
+            "verified_reduced": reduced.get(name),
+            "lam": getattr(o, "lam", None),
+            "ok": bool(o.ok),
+        })
+    return rows
+
+
+def summary_text(result) -> str:
+    """A readable summary: objectives (bound vs verified), realization, and the evaluation verdict."""
+    lines = [f"design {result.config.name!r}  (config {result.config_hash})", ""]
+    hdr = f"{'objective':<18} {'kind':<10} {'LMI bound':>11} {'verified':>11} {'reduced':>11}  ok"
+    lines += [hdr, "-" * len(hdr)]
+    for r in objective_rows(result):
+        lines.append(
+            f"{r['name']:<18} {r['kind']:<10} {_fmt(r['bound']):>11} {_fmt(r['verified']):>11} "
+            f"{_fmt(r['verified_reduced']):>11}  {'yes' if r['ok'] else 'NO'}"
+        )
+    red = result.reduction
+    dc = result.delay
+    lines += [
+        "",
+        f"controller: full order {result.synthesis.controller.nstates} → n_c = {red.controller.nstates} "
+        f"({red.method}), Ts = {result.Ts * 1e3:.2f} ms (eq. 4 minimum {_fmt(dc.Ts_min and dc.Ts_min * 1e3)} ms)",
+        f"one-sample delay: {'stable' if dc.stable else 'UNSTABLE'} (spectral radius {dc.spectral_radius:.5f}; "
+        f"ω_b·Ts = {_fmt(dc.wb_Ts, 3)})",
+    ]
+    ev = result.evaluation
+    if ev is not None:
+        n_lim = sum(1 for f in ev.figures if f.limit is not None and f.form != "passive")
+        fails = [f for f in ev.failures if f.form != "passive"]
+        lines += ["", f"evaluation: {n_lim - len(fails)}/{n_lim} limit checks passed"]
+        for f in fails[:15]:
+            lines.append(f"  FAIL {f.form:<9} {f.scenario.label():<22} {f.name:<26} {_fmt(f.value)} vs {_fmt(f.limit)}")
+        if len(fails) > 15:
+            lines.append(f"  … and {len(fails) - 15} more (see summary.json)")
+        for load in sorted({f.scenario.load for f in ev.figures}, reverse=True):
+            for form in ("full", "reduced", "discrete"):
+                cand = [f for f in ev.figures if f.form == form and f.scenario.load == load
+                        and f.name == "rms_comfort" and f.scenario.road == result.config.road.road_class]
+                if cand and cand[0].improvement is not None:
+                    lines.append(f"  comfort gain over passive, load {load:g}, {form}: "
+                                 f"{100 * cand[0].improvement:.1f} %")
+    lines.append("")
+    lines.append("verdict: " + ("VERIFIED" if result.verified else "NOT VERIFIED") + (
+        "" if ev is None else (", meets every limit" if ev.passed else ", misses at least one limit")))
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- closed loops
+def closed_loop_truck(params, K: control.StateSpace | None) -> control.StateSpace:
+    """The 10-DOF truck closed with ``u = K y`` (continuous), inputs ``w_front, w_rear, w_trailer``.
+
+    ``K = None`` gives the passive truck.
+    """
+    from .truck import truck_model
+
+    if K is None:
+        T = truck_model(params, active=False)
+        idx = [list(T.input_labels).index(n) for n in ("w_front", "w_rear", "w_trailer")]
+        return control.ss(T.A, T.B[:, idx], T.C, T.D[:, idx], inputs=["w_front", "w_rear", "w_trailer"],
+                          outputs=list(T.output_labels))
+    T = truck_model(params, active=True)
+    Kn = control.ss(K.A, K.B, K.C, K.D, inputs=["y_defl_front", "y_defl_rear", "y_acc_front", "y_acc_rear"],
+                    outputs=["u"], name="K")
+    return control.interconnect([T, Kn], inplist=["w_front", "w_rear", "w_trailer"],
+                                inputs=["w_front", "w_rear", "w_trailer"], outlist=list(T.output_labels),
+                                outputs=list(T.output_labels), check_unused=False)
+
+
+def comfort_response(params, K, v, omega, output="acc_cabin") -> np.ndarray:
+    """|output / w_front|(jω) with the exact axle delays (front road height to the output)."""
+    from .evaluate import frequency_response
+    from .road import axle_delays
+
+    tau_r, tau_t = axle_delays(params, v)
+    if K is not None and K.dt not in (0, None):
+        from .discretize import from_tustin
+
+        K = from_tustin(K)
+    sys = closed_loop_truck(params, K)
+    i = list(sys.output_labels).index(output)
+    H = frequency_response(sys, 1j * omega)  # (n_omega, outputs, inputs) or similar
+    H = np.asarray(H)
+    if H.shape[0] != len(omega):
+        H = np.moveaxis(H, -1, 0)
+    road = np.stack([np.ones_like(omega), np.exp(-1j * omega * tau_r), np.exp(-1j * omega * tau_t)], axis=-1)
+    return np.abs(np.einsum("fj,fj->f", H[:, i, :], road))
+
+
+# ----------------------------------------------------------------------------- plots
+def _png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def make_plots(result) -> dict[str, bytes]:
+    """Plots of the report as PNG bytes, by file name."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .comfort import vertical_weight
+    from .params import TruckParameters
+
+    cfg = result.config
+    out: dict[str, bytes] = {}
+    omega = np.logspace(np.log10(2 * np.pi * 0.3), np.log10(2 * np.pi * 100), 600)
+    forms = {"passive": None, "full": result.synthesis.controller, "reduced": result.reduction.controller,
+             "discrete": result.discrete}
+    for load in cfg.evaluation.loads:
+        params = TruckParameters.at_load(load)
+        if cfg.truck.factors:
+            params = params.perturbed(**cfg.truck.factors)
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        for name, K in forms.items():
+            mag = comfort_response(params, K, cfg.speed, omega)
+            ax.loglog(omega / (2 * np.pi), mag, label=name, lw=1.6 if name != "passive" else 2.2,
+                      ls="--" if name == "discrete" else "-")
+        Wv = vertical_weight()
+        wm = np.abs(np.asarray(Wv(1j * omega)).ravel())
+        ax2 = ax.twinx()
+        ax2.semilogx(omega / (2 * np.pi), wm, color="gray", lw=1, ls=":", label="Table 4 weight")
+        ax2.set_ylabel("comfort weight |W_v|")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("|cabin acceleration / front road height| [1/s²]")
+        ax.set_title(f"Comfort channel, load {load:g}, {cfg.speed:g} m/s (exact axle delays)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="lower left", fontsize=8)
+        out[f"comfort_load{load:g}.png"] = _png(fig)
+
+    # pulse responses against the limits
+    ev = result.evaluation
+    traces = getattr(ev, "traces", None) if ev is not None else None
+    if traces:
+        for key, tr in traces.items():
+            fig, axes = plt.subplots(len(tr["signals"]), 1, figsize=(7, 2.0 * len(tr["signals"])), sharex=True)
+            axes = np.atleast_1d(axes)
+            for ax, (sig, series) in zip(axes, tr["signals"].items()):
+                for form, y in series.items():
+                    ax.plot(tr["t"], y, label=form, lw=1.2)
+                lo, hi = tr["limits"].get(sig, (None, None))
+                for lv in (lo, hi):
+                    if lv is not None:
+                        ax.axhline(lv, color="r", ls="--", lw=0.8)
+                ax.set_ylabel(sig, fontsize=8)
+                ax.grid(alpha=0.3)
+            axes[0].legend(fontsize=7, ncol=4)
+            axes[0].set_title(f"{key}: responses against the effective limits (dashed)")
+            axes[-1].set_xlabel("time [s]")
+            out[f"pulse_{key}.png"] = _png(fig)
+
+    # order vs verified objectives
+    table = result.reduction.table
+    if table:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        metric_names = sorted({k for row in table for k in (row.metrics or {})})
+        methods = sorted({row.method for row in table})
+        ref = result.reduction.reference or {}
+        for m in methods:
+            rows = sorted([r for r in table if r.method == m], key=lambda r: r.order)
+            for k in metric_names:
+                xs = [r.order for r in rows]
+                ys = [(r.metrics.get(k, math.nan) / ref[k]) if ref.get(k) else math.nan for r in rows]
+                ys = [y if math.isfinite(y) else math.nan for y in ys]
+                ax.plot(xs, ys, marker="o", ms=3, label=f"{k} ({m})")
+        ax.axhline(1 + cfg.reduction.tol, color="k", ls="--", lw=0.8)
+        ax.axvline(result.reduction.controller.nstates, color="g", ls=":", lw=1)
+        ax.set_yscale("log")
+        ax.set_xlabel("controller order n_c")
+        ax.set_ylabel("verified value / full-order value")
+        ax.set_title("Reduction: order vs verified objectives (chosen order dotted)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, ncol=2)
+        out["order.png"] = _png(fig)
+    return out
+
+
+def report_markdown(result, plots: list[str]) -> str:
+    """The report as Markdown, referencing the plot files by name."""
+    cfg = result.config
+    lines = [f"# Design report: {cfg.name}", "", cfg.description or "", "",
+             f"Config hash `{result.config_hash}`; plant: {result.plant.plant.nx} states "
+             f"(design model {cfg.truck.design_dof} DOF, verified on 10 DOF); road filter fit error "
+             f"{_fmt(result.plant.road_fit_error, 3)}.", "",
+             "## Objectives: LMI bound vs verified value", "",
+             "| objective | kind | w | z | weight | LMI bound | verified (full) | verified (reduced) | ok |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in objective_rows(result):
+        lines.append(
+            f"| {r['name']} | {r['kind']} | {', '.join(r['w'] or ['all'])} | {', '.join(r['z'] or ['all'])} | "
+            f"{_fmt(r['weight'])} | {_fmt(r['bound'])} | {_fmt(r['verified'])} | {_fmt(r['verified_reduced'])} "
+            f"| {'yes' if r['ok'] else '**no**'} |")
+    dc = result.delay
+    red = result.reduction
+    lines += ["", "## Realization", "",
+              f"- full order {result.synthesis.controller.nstates}, reduced to **n_c = {red.controller.nstates}** "
+              f"by {red.method}; Ts = {result.Ts * 1e3:.3f} ms (eq. 4: Ts ≥ 0.002 + 0.00004 n_c²).",
+              f"- one-sample computation delay: {'stable' if dc.stable else '**unstable**'}, spectral radius "
+              f"{dc.spectral_radius:.5f} (without delay {dc.spectral_radius_no_delay:.5f}); ω_b·Ts = {_fmt(dc.wb_Ts, 3)}, "
+              f"max |p|·Ts = {_fmt(dc.max_pole_Ts, 3)}.", ""]
+    if dc.norms:
+        lines += ["| norm | continuous | sampled-data with delay |", "|---|---|---|"]
+        for k, v in dc.norms.items():
+            lines.append(f"| {k} | {_fmt(v.get('continuous'))} | {_fmt(v.get('discrete'))} |")
+        lines.append("")
+    for m in dc.messages:
+        lines.append(f"- {m}")
+    if "order.png" in plots:
+        lines += ["", "![order vs objectives](order.png)", ""]
+    ev = result.evaluation
+    if ev is not None:
+        lines += ["## Evaluation against the benchmark limits", "",
+                  "Exact axle delays; stochastic figures from spectra, pulses by time simulation; pulse limits "
+                  "are the effective limits of SPEC section 4 (max of printed limit and passive peak).", "",
+                  "```", ev.table(only_limits=True), "```", ""]
+    for p in plots:
+        if p.startswith(("comfort", "pulse")):
+            lines += [f"![{p}]({p})", ""]
+    lines += ["## Verdict", "", summary_text(result).splitlines()[-1], ""]
+    return "\n".join(lines)
