@@ -1098,10 +1098,16 @@ def _refinement(poles: np.ndarray, omega: np.ndarray) -> np.ndarray:
             continue
         i = int(np.searchsorted(omega, wp))
         step = omega[min(i, omega.size - 1)] - omega[max(i - 1, 0)]
-        if sig < 8.0 * step:
+        if sig < 4.0 * step:
             pts = wp + sig * np.tan(np.linspace(-1.45, 1.45, 61))
             extra.append(pts[(pts > lo) & (pts < hi)])
-    return np.concatenate(extra) if extra else np.zeros(0)
+    if not extra:
+        return np.zeros(0)
+    pts = np.unique(np.concatenate(extra))
+    # drop points that (nearly) coincide with the grid: Simpson needs strictly increasing abscissae
+    j = np.clip(np.searchsorted(omega, pts), 1, omega.size - 1)
+    gap = np.minimum(np.abs(pts - omega[j - 1]), np.abs(omega[j] - pts))
+    return pts[gap > 1e-6 * pts]
 
 
 @dataclass(frozen=True)
@@ -1119,9 +1125,8 @@ def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _S
     extra = _refinement(poles, omega)
     if extra.size:
         Ge = frequency_response(_truck(params, active), 1j * extra)
-        omega = np.concatenate([omega, extra])
-        order = np.argsort(omega, kind="stable")
-        omega, G = omega[order], np.concatenate([G, Ge])[order]
+        omega, idx = np.unique(np.concatenate([omega, extra]), return_index=True)
+        G = np.concatenate([G, Ge])[idx]
     tau_r, tau_t = _delays(params, v)
     r = np.stack([np.ones_like(omega), np.exp(-1j * omega * tau_r), np.exp(-1j * omega * tau_t)], axis=1)
     names = list(_truck(params, active).output_labels)
