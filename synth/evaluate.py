@@ -828,7 +828,7 @@ def simulate_sampled_data(
         if q is not None and hasattr(q, "report"):
             clipped.append(int(q.report(YS[:, i]).n_clipped))
         else:
-            clipped.append(None if q is not None else 0)
+            clipped.append(None)
     return SampledDataResponse(
         t=t, y=y_all, names=names, u=np.repeat(U, substeps), y_sampled=YS, n_clipped=tuple(clipped)
     )
@@ -1056,6 +1056,33 @@ def _controller_fr(ctrl: _Controller, omega: np.ndarray) -> np.ndarray:
     return Kd * (np.exp(-1j * omega * Ts * ctrl.delay_samples) * zoh)[:, None]
 
 
+def _close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) -> control.StateSpace:
+    """Continuous closed loop of ``P`` (inputs ``[w..., u]``) with ``u = K y``, ``y = P[iy]``.
+
+    Positive feedback, as :meth:`control.StateSpace.lft`; written out because the loop is scalar and
+    python-control's rank test of the well-posedness matrix fails for the large gains of physical
+    units (N per m).  Outputs: all outputs of ``P``; inputs: the road inputs.
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
+    Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
+    nw = B.shape[1] - 1
+    Bw, bu = B[:, :nw], B[:, nw:]
+    Cy, Dyw, dyu = C[iy], D[iy, :nw], D[iy, nw:]
+    den = 1.0 - float((Dk @ dyu)[0, 0])
+    if abs(den) < 1e-9:
+        raise ParameterError(f"closed loop is not well posed: 1 - D_K D_yu = {den:.3g} (must be nonzero)")
+    # u = Fx x + Fc xc + Fw w
+    Fx, Fc, Fw = Dk @ Cy / den, Ck / den, Dk @ Dyw / den
+    # y = Cy x + Dyw w + dyu u
+    Yx, Yc, Yw = Cy + dyu @ Fx, dyu @ Fc, Dyw + dyu @ Fw
+    Acl = np.block([[A + bu @ Fx, bu @ Fc], [Bk @ Yx, Ak + Bk @ Yc]])
+    Bcl = np.vstack([Bw + bu @ Fw, Bk @ Yw])
+    Du = D[:, nw:]
+    Ccl = np.hstack([C + Du @ Fx, Du @ Fc])
+    Dcl = D[:, :nw] + Du @ Fw
+    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=list(P.input_labels)[:nw], outputs=list(P.output_labels))
+
+
 def _closed_loop_poles(params: Any, ctrl: _Controller) -> np.ndarray:
     """Continuous-time closed-loop poles (for the discrete form: ln(z)/Ts of the sampled loop)."""
     G = _truck(params, ctrl.K is not None)
@@ -1065,8 +1092,7 @@ def _closed_loop_poles(params: Any, ctrl: _Controller) -> np.ndarray:
     iy = [names.index(m) for m in MEASUREMENTS]
     A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
     if ctrl.Ts is None:
-        P = control.ss(A, B, np.vstack([C, C[iy]]), np.vstack([D, D[iy]]))
-        cl = P.lft(ctrl.K, nu=1, ny=4)
+        cl = _close_loop(G, ctrl.K, iy)
         return np.linalg.eigvals(np.asarray(cl.A, dtype=float))
     Phi, Gam, _ = _foh_matrices(A, B[:, 3:], ctrl.Ts)
     T = _sampled_loop_matrix(Phi, Gam, C[iy], D[iy, 3], ctrl.K, ctrl.delay_samples)
@@ -1310,10 +1336,7 @@ def _simulate_pulse(
         elif ctrl.Ts is None:
             P = _with_weights(_truck(params, True), ("acc_cabin", "acc_driver"), Wv)
             names = list(P.output_labels)
-            iy = [names.index(m) for m in MEASUREMENTS]
-            A, B, C, D = (np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
-            Pa = control.ss(A, B, np.vstack([C, C[iy]]), np.vstack([D, D[iy]]))
-            cl = Pa.lft(ctrl.K, nu=1, ny=4)
+            cl = _close_loop(P, ctrl.K, [names.index(m) for m in MEASUREMENTS])
             y = simulate_lti(cl, t, _road_inputs(t, q_max, ld, tau_r, tau_t))
             force = y[:, names.index("force_actuator")]
         else:
