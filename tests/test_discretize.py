@@ -283,3 +283,12 @@ def test_truck_passive_emulation_sampled_with_delay(n_c):
                       z=["acc_cabin", "defl_susp_rear"])
     assert res.stable, res.messages
     assert res.spectral_radius < 1
+    assert res.max_pole_Ts == pytest.approx(wf * Ts)  # the filter pole -wf
+    h2c, h2d = res.norms["h2"]["continuous"], res.norms["h2"]["discrete"]
+    if n_c == 1:  # Ts = 2.04 ms: sampling and delay cost little
+        assert abs(h2d / h2c - 1) < 0.02
+        assert res.meets_eq4
+    else:  # Ts = 9.84 ms: the filter pole and the loop are too fast, and it shows
+        assert not sampling_check(Kc, Ts).ok
+        assert res.wb_Ts > 0.2
+        assert h2d > 1.2 * h2c
