@@ -1397,18 +1397,13 @@ def _passive_pulse(params: Any, v: float, pulse: str) -> tuple[dict[str, float],
 
 
 def _iso_boundaries() -> dict[str, tuple[float, float]]:
-    """(8 h, 1 h) FDP boundary in the band where the Table 4 weight is 1 (Table 3)."""
-    from .params import benchmark_data
+    """(8 h, 1 h) FDP boundary in the band where the Table 4 weight is 1 (Table 3, synth.comfort)."""
+    from .comfort import fatigue_boundary
 
-    fdp = benchmark_data()["comfort"]["iso2631_fdp"]
-    out = {}
-    for axis, band_hz in (("vertical", 4.0), ("horizontal", 2.0)):
-        vals = []
-        for hours in (8, 1):
-            pts = fdp[axis][hours] if hours in fdp[axis] else fdp[axis][str(hours)]
-            vals.append(float(dict((float(f), float(a)) for f, a in pts)[band_hz]))
-        out[axis] = (vals[0], vals[1])
-    return out
+    return {
+        axis: (float(fatigue_boundary(f, 8, axis)), float(fatigue_boundary(f, 1, axis)))
+        for axis, f in (("vertical", 4.0), ("horizontal", 2.0))
+    }
 
 
 def _stochastic_figures(
