@@ -796,11 +796,10 @@ def reduce_controller(
                         K, r, plant=plant, margin=margin, variant=weighted_variant,
                         weighting="performance" if m == "weighted" else "stability",
                     )
-            except (SynthError, np.linalg.LinAlgError) as exc:  # pragma: no cover - reported
-                row = ReductionRow(r, m, False, MappingProxyType({"error": math.nan}), False,
-                                   math.inf, math.nan)
-                rows.append(row)
-                del exc
+            except (SynthError, np.linalg.LinAlgError):
+                # a failed construction (e.g. an ill-conditioned split) is a failed candidate
+                rows.append(ReductionRow(r, m, False, MappingProxyType({k: math.inf for k in ref}),
+                                         False, math.inf, math.nan))
                 continue
             if red.order != r:  # non-minimal part: this order is realized by a smaller one
                 continue
