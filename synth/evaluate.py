@@ -992,18 +992,14 @@ def _limits(params: Any) -> dict[str, tuple[float, float]]:
 
 
 def _table7() -> dict[str, dict[str, float]]:
-    """Table 7 references in W / N (read from the benchmark data)."""
-    from .params import benchmark_data
+    """Table 7 references in W / N (``synth.limits.ACTUATOR``)."""
+    from .limits import ACTUATOR
 
-    act = benchmark_data()["limits"]["actuator"]
     out = {
-        key: {
-            "dissipated": 1e3 * float(act[key]["power_dissipated_kw"]),
-            "supplied": 1e3 * float(act[key]["power_supplied_kw"]),
-        }
-        for key in ("minor", "motorway", "pulse")
+        key: {"dissipated": 1e3 * ref.power_dissipated_kw, "supplied": 1e3 * ref.power_supplied_kw}
+        for key, ref in ACTUATOR.references.items()
     }
-    out["force"] = {"peak": float(act["peak_force"])}
+    out["force"] = {"peak": float(ACTUATOR.peak_force)}
     return out
 
 
@@ -1467,16 +1463,21 @@ def _pulse_figures(
     sc: Scenario, d: dict[str, float], p: dict[str, float], limits: dict[str, tuple[float, float]],
     force_limit: float, info: dict[str, Any],
 ) -> list[Figure]:
+    from .limits import effective_limits
+
     figs: list[Figure] = []
+    eff = effective_limits(
+        limits, {n: (p[f"peak_{n}_comp"], p[f"peak_{n}_ext"]) for n in DEFLECTIONS}
+    )
     for name in DEFLECTIONS:
         lo, hi = limits[name]
         ext, comp = f"peak_{name}_ext", f"peak_{name}_comp"
         figs.append(
-            _make_figure(ext, sc, d[ext], "m", "peak", limit=max(hi, p[ext]), printed_limit=hi, passive_value=p[ext])
+            _make_figure(ext, sc, d[ext], "m", "peak", limit=eff[name][1], printed_limit=hi, passive_value=p[ext])
         )
         figs.append(
             _make_figure(
-                comp, sc, d[comp], "m", "peak", limit=min(lo, p[comp]), printed_limit=lo, bound="lower",
+                comp, sc, d[comp], "m", "peak", limit=eff[name][0], printed_limit=lo, bound="lower",
                 passive_value=p[comp],
             )
         )
