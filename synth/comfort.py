@@ -94,8 +94,8 @@ def wk_weight(*, input: str = "acc", output: str = "acc_weighted") -> control.St
     Product of the band limiting (2nd-order Butterworth high-pass at
     f1 = 0.4 Hz, low-pass at f2 = 100 Hz), the acceleration-velocity transition
     ``(1 + s/ω3)/(1 + s/(Q4 ω4) + s²/ω4²)`` (f3 = f4 = 12.5 Hz, Q4 = 0.63) and
-    the upward step ``(1 + s/(Q5 ω5) + s²/ω5²)/(1 + s/(Q6 ω6) + s²/ω6²)``
-    (f5 = 2.37 Hz, Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91), gain 1 (ISO 2631-1:1997,
+    the upward step ``(ω5/ω6)² (1 + s/(Q5 ω5) + s²/ω5²)/(1 + s/(Q6 ω6) + s²/ω6²)``
+    (gain 1/2 below, 1 above the step; f5 = 2.37 Hz, Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91), gain 1 (ISO 2631-1:1997,
     Annex A, Table A.2). Order 8. Its magnitude matches the W_k column of
     ISO 2631-1 Table 3 (e.g. 0.482 at 1 Hz, 1.039 at 5 Hz, 0.768 at 16 Hz).
     """
@@ -105,7 +105,7 @@ def wk_weight(*, input: str = "acc", output: str = "acc_weighted") -> control.St
     hh = s**2 / (s**2 + math.sqrt(2) * w1 * s + w1**2)
     hl = w2**2 / (s**2 + math.sqrt(2) * w2 * s + w2**2)
     ht = (1 + s / w3) / (1 + s / (q4 * w4) + s**2 / w4**2)
-    hs = (1 + s / (q5 * w5) + s**2 / w5**2) / (1 + s / (q6 * w6) + s**2 / w6**2)
+    hs = (1 + s / (q5 * w5) + s**2 / w5**2) / (1 + s / (q6 * w6) + s**2 / w6**2) * (w5 / w6) ** 2
     return _named(hh * hl * ht * hs, input, output, "wk_weight")
 
 
