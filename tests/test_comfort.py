@@ -42,7 +42,7 @@ def test_weights_follow_the_asymptotes(axis, weight):
     assert np.max(db) > 2.9  # the corners are where they should be (an asymptote-free filter fails)
     # far from corners it is on the asymptote; 100 Hz within 2 %
     assert mag(W, 100.0)[0] == pytest.approx(sensitivity_asymptote(100.0, axis), rel=0.02)
-    assert mag(W, 0.05)[0] < 0.01 * sensitivity_asymptote(0.5, axis)  # the 0.5 Hz high-pass
+    assert mag(W, 0.05)[0] < 0.011 * sensitivity_asymptote(0.5, axis)  # 2nd-order high-pass: (0.05/0.5)^2
     assert np.all(W.poles().real < 0)
 
 
