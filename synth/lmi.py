@@ -73,7 +73,10 @@ class Diagnostics:
     optimum : float
         Optimal cost of the first solve (before backing off).
     backoff : float
-        Relative back-off from the optimum of the conditioning re-solve.
+        Relative back-off from the optimum of the conditioning re-solve actually used
+        (0: the first solution was kept).
+    pole_guard : float or None
+        Radius (rad/s) of the disk that held the closed-loop poles in the re-solve (None: no guard).
     t : float
         The conditioning margin ``t`` in ``[[X, tI], [tI, Y]] ⪰ 0`` of the returned solution.
     cond_X, cond_Y, cond_I_XY : float
@@ -96,6 +99,7 @@ class Diagnostics:
     solves: int
     optimum: float
     backoff: float
+    pole_guard: float | None
     t: float
     cond_X: float
     cond_Y: float
@@ -201,6 +205,12 @@ class SynthesisProblem:
         Balance states and normalize u and y (:mod:`synth.scaling`).
     strictly_proper : bool
         Force ``D_K = 0``.
+    pole_guard : float or None
+        In the conditioning re-solve, keep the closed-loop poles in the disk
+        ``|s| < pole_guard · ρ(A)`` (ρ the spectral radius of the plant), so that the
+        controller has no absurdly fast poles (singular problems otherwise drive them to
+        infinity).  If the guarded re-solve is infeasible the back-off grows (×3, ×10), then the
+        guard is dropped; ``Diagnostics.pole_guard`` records what was used.  None disables it.
 
     Raises
     ------
@@ -221,7 +231,7 @@ class SynthesisProblem:
         eps: float = 1e-7,
         scale: bool = True,
         strictly_proper: bool = False,
-        pole_guard: float | None = 100.0,
+        pole_guard: float | None = 20.0,
     ) -> None:
         t0 = time.perf_counter()
         if pole_guard is not None and not (math.isfinite(pole_guard) and pole_guard > 1):
@@ -252,7 +262,6 @@ class SynthesisProblem:
         self._Ps = Ps
         self._build(Ps, strictly_proper)
         self.setup_time = time.perf_counter() - t0
-        self.rho_factor = 1.0
 
     # ------------------------------------------------------------------ formulation
     def _build(self, Ps: GeneralizedPlant, strictly_proper: bool) -> None:
@@ -312,10 +321,6 @@ class SynthesisProblem:
         AA = cp.bmat([[AX, A + B2 @ Dh @ C2], [Ah, Y @ A + Bh @ C2]])
         He = _sym(AA + AA.T)
         cons.append(_sym(XX) >> eps * np.eye(2 * n))
-        # pole guard: closed-loop poles in the disk |s| < guard (keeps the controller bandwidth finite)
-        self._guard = cp.Parameter(pos=True, name="pole_guard_radius", value=self._guard_radius(Ps))
-        if self.pole_guard is not None:
-            cons.append(_sym(cp.bmat([[-self._guard * XX, AA.T], [AA, -self._guard * XX]])) << 0)
         self._channels: list[_Channel] = []
         cost_terms = []
         for o in self.objectives:
@@ -390,15 +395,18 @@ class SynthesisProblem:
         # conditioning re-solve: stay within (1 + backoff) of the optimum, maximize t
         self._t = cp.Variable(name="t")
         self._jmax = cp.Parameter(name="cost_max", value=1.0)
-        self._rho = cp.Parameter(pos=True, name="rho", value=1.0)
         cons2 = list(cons) + [
             self._cost <= self._jmax,
             _sym(cp.bmat([[X, self._t * In], [self._t * In, Y]])) >> 0,
-            X << self._rho * In,
-            Y << self._rho * In,
         ]
-
-        self._prob2 = cp.Problem(cp.Maximize(self._t), cons2)
+        # without the guard (last resort), and with it: closed-loop poles in |s| < guard radius
+        self._prob2_free = cp.Problem(cp.Maximize(self._t), cons2)
+        self._guard = cp.Parameter(pos=True, name="pole_guard_radius", value=self._guard_radius(Ps))
+        if self.pole_guard is not None:
+            disk = _sym(cp.bmat([[-self._guard * XX, AA.T], [AA, -self._guard * XX]])) << 0
+            self._prob2 = cp.Problem(cp.Maximize(self._t), [*cons2, disk])
+        else:
+            self._prob2 = self._prob2_free
 
     def _guard_radius(self, Ps: GeneralizedPlant) -> float:
         A_s = Ps.A
@@ -503,7 +511,10 @@ class SynthesisProblem:
         lo, hi = math.log(1e-4 * rho), math.log(2.0 * rho)
 
         def crit() -> float:
-            status = self._solve(self._prob, stats)
+            try:
+                status = self._solve(self._prob, stats)
+            except SolverError:
+                return math.inf
             if status not in _OK:
                 return math.inf
             J = float(self._prob.value)
@@ -580,23 +591,33 @@ class SynthesisProblem:
             self._raise_status(status)
         J = float(self._prob.value)
         final_status = _OK[status]
+        stats["guard"] = False
+        stats["backoff"] = backoff
         if backoff > 0:
-            self._jmax.value = J + backoff * abs(J) + 1e-9
-            X1, Y1 = self._vars["X"].value, self._vars["Y"].value
-            self._rho.value = self.rho_factor * float(max(np.linalg.eigvalsh(X1)[-1], np.linalg.eigvalsh(Y1)[-1]))
-            try:
-                status2 = self._solve(self._prob2, stats)
-            except SolverError:
-                status2 = "solver_error"
-            if status2 not in _OK:  # keep the first solution: re-solve it
+            # conditioning re-solve: back off, keep the poles in the guard disk, maximize t; if that
+            # is infeasible back off further, then drop the guard, then keep the first solution
+            attempts = [(backoff * f, self._prob2, self.pole_guard is not None) for f in (1, 3, 10)]
+            attempts.append((backoff, self._prob2_free, False))
+            done = False
+            for bo, prob, guarded in attempts:
+                self._jmax.value = J + bo * abs(J) + 1e-9
+                try:
+                    status2 = self._solve(prob, stats)
+                except SolverError:
+                    status2 = "solver_error"
+                if status2 in _OK:
+                    final_status = _OK[status2] if status2 != "optimal" else final_status
+                    stats["guard"], stats["backoff"] = guarded, bo
+                    done = True
+                    break
+            if not done:
                 self._t.value = None
+                stats["backoff"] = 0.0
                 status = self._solve(self._prob, stats)
                 if status not in _OK:
                     self._raise_status(status)
                 final_status = _OK[status]
-            elif status2 != "optimal":
-                final_status = _OK[status2]
-        return self._finish(J, final_status, stats, backoff, check, rtol)
+        return self._finish(J, final_status, stats, check, rtol)
 
     # ------------------------------------------------------------------ reconstruction
     def _controller_scaled(self) -> tuple[control.StateSpace, dict[str, float]]:
@@ -629,9 +650,7 @@ class SynthesisProblem:
         }
         return control.ss(AK, BK, CK, DK), info
 
-    def _finish(
-        self, J: float, status: str, stats: dict[str, Any], backoff: float, check: bool, rtol: float
-    ) -> SynthesisResult:
+    def _finish(self, J: float, status: str, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult:
         P = self.plant
         Ks, info = self._controller_scaled()
         K0 = self.scaling.unscale_controller(Ks)
@@ -680,8 +699,9 @@ class SynthesisProblem:
             iterations=stats["iters"],
             solves=stats["solves"],
             optimum=J,
-            backoff=backoff,
-            t=info["t"] if backoff > 0 else math.nan,
+            backoff=stats["backoff"],
+            pole_guard=(self._guard.value if stats["guard"] else None),
+            t=info["t"] if stats["backoff"] > 0 else math.nan,
             cond_X=info["cond_X"],
             cond_Y=info["cond_Y"],
             cond_I_XY=info["cond_I_XY"],
@@ -713,6 +733,7 @@ def synthesize(
     eps: float = 1e-7,
     scale: bool = True,
     strictly_proper: bool = False,
+    pole_guard: float | None = 20.0,
     check: bool = True,
     rtol: float = 2e-3,
 ) -> SynthesisResult:
@@ -729,7 +750,7 @@ def synthesize(
     plant : GeneralizedPlant
     objectives : sequence of Objective
         E.g. ``[Hinf()]``, ``[H2(z=[...]), Hinf(z=[...], bound=10)]``.
-    solver, solver_options, eps, scale, strictly_proper
+    solver, solver_options, eps, scale, strictly_proper, pole_guard
         See :class:`SynthesisProblem`.
     backoff : float
         Relative back-off of the conditioning re-solve (default 1 %).
@@ -755,6 +776,6 @@ def synthesize(
     """
     prob = SynthesisProblem(
         plant, objectives, solver=solver, solver_options=solver_options, eps=eps, scale=scale,
-        strictly_proper=strictly_proper,
+        strictly_proper=strictly_proper, pole_guard=pole_guard,
     )
     return prob.solve(backoff=backoff, check=check, rtol=rtol)

@@ -154,8 +154,8 @@ class GeneralizedPlant:
         nx = A.shape[0]
         if A.shape != (nx, nx):
             raise DimensionError(f"A must be square, got shape {A.shape}")
-        B1 = _as_2d("B1", B1).reshape(nx, -1) if np.size(B1) else np.zeros((nx, 0))
-        B2 = _as_2d("B2", B2).reshape(nx, -1) if np.size(B2) else np.zeros((nx, 0))
+        B1 = _as_2d("B1", B1) if np.size(B1) else np.zeros((nx, 0))
+        B2 = _as_2d("B2", B2) if np.size(B2) else np.zeros((nx, 0))
         for name, M in (("B1", B1), ("B2", B2)):
             if M.shape[0] != nx:
                 raise DimensionError(f"{name} must have {nx} rows (the number of states), got shape {M.shape}")
@@ -378,9 +378,9 @@ class GeneralizedPlant:
         return Kss
 
     def well_posed(self, K: Any, tol: float = 1e-10) -> bool:
-        """Whether ``I - D22 D_K`` is invertible (to ``tol`` in reciprocal condition)."""
+        """Whether ``I - D_K D22`` is invertible (to ``tol`` in reciprocal condition)."""
         Kss = self._check_controller(K)
-        F = np.eye(self.ny) - self.D22 @ np.asarray(Kss.D)
+        F = np.eye(self.nu) - np.asarray(Kss.D) @ self.D22
         return bool(1.0 / np.linalg.cond(F) > tol)
 
     def lft(self, K: Any) -> control.StateSpace:
@@ -401,13 +401,23 @@ class GeneralizedPlant:
         ------
         DimensionError
             For a controller of the wrong size or an ill-posed loop
-            (``I - D22 D_K`` singular).
+            (``I - D_K D22`` singular).
         """
         Kss = self._check_controller(K)
         if not self.well_posed(Kss):
-            raise DimensionError("the loop is not well-posed: I - D22 D_K is singular (rule: must be invertible)")
-        cl = self.sys.lft(Kss, nu=self.nu, ny=self.ny)
-        nk = Kss.nstates
+            raise DimensionError("the loop is not well-posed: I - D_K D22 is singular (rule: must be invertible)")
+        Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in (Kss.A, Kss.B, Kss.C, Kss.D))
+        nk = Ak.shape[0]
+        Bk, Ck = Bk.reshape(nk, self.ny), Ck.reshape(self.nu, nk)
+        # u = K y, y = C2 x + D21 w + D22 u  ⇒  u = F (Ck xk + Dk C2 x + Dk D21 w), F = (I − Dk D22)⁻¹
+        F = np.linalg.inv(np.eye(self.nu) - Dk @ self.D22)
+        Ux, Uk, Uw = F @ Dk @ self.C2, F @ Ck, F @ Dk @ self.D21
+        Yx, Yk, Yw = self.C2 + self.D22 @ Ux, self.D22 @ Uk, self.D21 + self.D22 @ Uw
+        Acl = np.block([[self.A + self.B2 @ Ux, self.B2 @ Uk], [Bk @ Yx, Ak + Bk @ Yk]])
+        Bcl = np.vstack([self.B1 + self.B2 @ Uw, Bk @ Yw])
+        Ccl = np.hstack([self.C1 + self.D12 @ Ux, self.D12 @ Uk])
+        Dcl = self.D11 + self.D12 @ Uw
+        cl = control.ss(Acl, Bcl, Ccl, Dcl)
         states = [*self.states, *(f"xK[{i}]" for i in range(nk))]
         return control.ss(cl.A, cl.B, cl.C, cl.D, inputs=list(self.w), outputs=list(self.z), states=states)
 
