@@ -277,3 +277,37 @@ def test_bad_arguments():
         second_order_model({"M_t": 1.0})  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="driver_x"):
         truck_model(P, driver_x=float("nan"))
+
+
+# ----------------------------------------------------------------- CLI
+def test_cli_model_table_and_json(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    import synth.cli
+    from synth.cli import app
+
+    synth.cli._register()
+    runner = CliRunner()
+    out = tmp_path / "model.json"
+    res = runner.invoke(app, ["model", "--load", "1", "--active", "--json", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "z_ar" in res.output and "0.0353" in res.output and "0.034" in res.output
+    data = json.loads(out.read_text())
+    assert data["dof_names"] == list(DOF_NAMES)
+    assert np.array(data["K"]) == pytest.approx(second_order_model(P).K)
+    assert data["state_space"]["inputs"] == list(INPUT_NAMES)
+    assert data["state_space"]["outputs"] == list(OUTPUT_NAMES)
+    assert np.array(data["state_space"]["A"]).shape == (20, 20)
+
+    res = runner.invoke(app, ["model", "--load", "0", "--passive", "--dof", "4"])
+    assert res.exit_code == 0, res.output
+    assert "4-DOF" in res.output and "passive" in res.output
+    assert "0.0282" in res.output  # unloaded front tire (SPEC 5.3)
+
+    res = runner.invoke(app, ["model", "--load", "1.3"])
+    assert res.exit_code == 1
+    assert "load fraction must be in [0, 1], got 1.3" in res.output
+    res = runner.invoke(app, ["model", "--dof", "5"])
+    assert res.exit_code == 1 and "dof must be one of" in res.output
