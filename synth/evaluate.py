@@ -76,6 +76,9 @@ DEFLECTIONS: tuple[str, ...] = (
 #: ``2 (1 - Φ(3))`` = 0.0027, i.e. a symmetric limit at 3σ (the criterion of SPEC section 7).
 DEFAULT_MAX_EXCEEDANCE: float = float(2.0 * scipy.stats.norm.sf(3.0))
 
+#: Default pass tolerance on the limit-relative margin (0.1 %, below the printed precision).
+DEFAULT_TOLERANCE: float = 1e-3
+
 #: Peak actuator force limit [N] (Table 7, SPEC section 5).
 DEFAULT_FORCE_LIMIT: float = 100e3
 
@@ -190,7 +193,9 @@ def _make_figure(
     improvement = None
     if passive_value is not None:
         passive_value = float(passive_value)
-        if passive_value != 0.0 and math.isfinite(passive_value) and math.isfinite(value):
+        # a passive value that is zero up to round-off (supplied power of a damper) has no ratio
+        tiny = abs(passive_value) <= 1e-9 * max(abs(value), abs(passive_value))
+        if not tiny and math.isfinite(passive_value) and math.isfinite(value):
             if larger_is_better:
                 improvement = (value - passive_value) / abs(passive_value)
             elif bound == "lower":  # compression peaks: value closer to 0 is better
@@ -1527,6 +1532,7 @@ def evaluate(
     params_factors: Mapping[str, float] | None = None,
     noise_band: float = _OMEGA_MAX,
     max_exceedance: float = DEFAULT_MAX_EXCEEDANCE,
+    tolerance: float = DEFAULT_TOLERANCE,
 ) -> Evaluation:
     """Evaluate a controller (or the passive truck) against every limit of the benchmark.
 
@@ -1563,6 +1569,9 @@ def evaluate(
     max_exceedance : float
         Allowed probability of a stochastic deflection (or the force) exceeding its limit
         (default ``2(1 - Φ(3))`` = 0.0027, a 3σ limit).
+    tolerance : float
+        A figure passes when its limit-relative margin is ≥ ``-tolerance`` (default 1e-3: 0.1 % of
+        the limit, below the printed precision of Tables 5-7; margins are reported unrounded).
 
     Returns
     -------
@@ -1588,6 +1597,8 @@ def evaluate(
     for L in loads_t:
         if not (isinstance(L, (int, float, np.floating)) and 0.0 <= float(L) <= 1.0):
             raise ParameterError(f"load fraction must be in [0, 1], got {L!r}")
+    if not (isinstance(tolerance, (int, float)) and 0.0 <= tolerance < 0.1):
+        raise ParameterError(f"tolerance must be in [0, 0.1), got {tolerance!r}")
     if not 0.0 < max_exceedance < 1.0:
         raise ParameterError(f"max_exceedance must be a probability in (0, 1), got {max_exceedance}")
     ctrl = _as_controller(
@@ -1630,6 +1641,10 @@ def evaluate(
                         if c:
                             warnings.append(f"{sc.label()}: measurement {m} clipped in {c} samples")
             figures += _pulse_figures(sc, d, p, limits, force_limit, info)
+    figures = [
+        f if f.margin is None else dataclasses.replace(f, passed=bool(f.margin >= -tolerance))
+        for f in figures
+    ]
     return Evaluation(figures=tuple(figures), form=ctrl.form, warnings=tuple(warnings))
 
 

@@ -394,3 +394,14 @@ def test_unstable_loop_is_rejected():
     K = -1.0 * _damper_controller()
     with pytest.raises(UnstableError, match="unstable at load=1.0"):
         evaluate(K, loads=(1.0,), roads=("minor",), pulses=())
+
+
+def test_pass_tolerance_and_zero_passive_improvement(damper):
+    # passive supplied power is zero (up to round-off): no relative improvement is defined
+    assert damper.figure("power_supplied", load=1.0, road="minor").improvement is None
+    # the verdict follows the margin and the tolerance
+    for f in damper.figures:
+        if f.margin is not None:
+            assert f.passed == (f.margin >= -1e-3)
+    with pytest.raises(ParameterError, match="tolerance"):
+        evaluate(None, tolerance=0.5)
