@@ -362,12 +362,12 @@ def gaussian_power(sigma_f: float, sigma_v: float, rho: float) -> GaussianPower:
     mean = rho * ss
     mean_abs = 2.0 * ss / math.pi * (math.sqrt(max(0.0, 1.0 - rho * rho)) + rho * math.asin(rho))
     mean_abs = max(mean_abs, abs(mean))  # E|p| ≥ |E p| (round-off at ρ = ±1)
-    return GaussianPower(
-        mean=mean,
-        mean_abs=mean_abs,
-        supplied=0.5 * (mean_abs + mean),
-        dissipated=0.5 * (mean_abs - mean),
-    )
+    supplied, dissipated = 0.5 * (mean_abs + mean), 0.5 * (mean_abs - mean)
+    # at ρ = ±1 one of them is zero in exact arithmetic: remove the cancellation residue
+    eps = 1e-12 * mean_abs
+    supplied = 0.0 if supplied < eps else supplied
+    dissipated = 0.0 if dissipated < eps else dissipated
+    return GaussianPower(mean=mean, mean_abs=mean_abs, supplied=supplied, dissipated=dissipated)
 
 
 def exceedance_probability(sigma: float, lower: float, upper: float) -> float:
