@@ -84,6 +84,7 @@ DEFAULT_FORCE_LIMIT: float = 100e3
 
 _ROAD_DELAY_POINTS_PER_PERIOD = 16
 _POINTS_PER_DECADE = 200
+_OMEGA_LOW = 1e-3  # rad/s, lower end of the measurement-noise integration
 _OMEGA_MAX = 2.0 * math.pi * 250.0  # = π / 0.002 s, the Nyquist band of the fastest eq. 4 sampling
 
 
@@ -1036,7 +1037,11 @@ def _road_names() -> tuple[str, ...]:
 # ------------------------------------------------------------------------------ frequency domain
 @functools.lru_cache(maxsize=16)
 def _base_grid(v: float, tau_t: float) -> np.ndarray:
-    return frequency_grid(0.1 * v, _OMEGA_MAX, delay=tau_t)
+    """Road band ``[0.1 v, π/0.002]`` plus a log grid below it down to ``_OMEGA_LOW`` for the
+    measurement noise, which is white down to 0 (the road PSD is zero there)."""
+    road = frequency_grid(0.1 * v, _OMEGA_MAX, delay=tau_t)
+    low = frequency_grid(_OMEGA_LOW, 0.1 * v)
+    return np.concatenate([low[:-1], road])
 
 
 @functools.lru_cache(maxsize=32)
@@ -1142,6 +1147,7 @@ class _Spectral:
     """Closed-loop responses on a grid (internal): road transfer and noise transfer per signal."""
 
     omega: np.ndarray
+    omega_road: float  # lower end of the road band, 0.1 v
     road: dict[str, np.ndarray]  # name -> (N,)
     noise: dict[str, np.ndarray]  # name -> (N, 4)
 
@@ -1185,13 +1191,15 @@ def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _S
         road[name] = Zr[:, i] * f
         noise[name] = Zn[:, i, :] * (f if wgt is None else f[:, None])
     road["force_actuator"], noise["force_actuator"] = force_r, force_n
-    return _Spectral(omega, road, noise)
+    return _Spectral(omega, 0.1 * v, road, noise)
 
 
 def _covariance(sp: _Spectral, a: str, b: str, psd: np.ndarray, ctrl: _Controller) -> float:
     """``E[a b]`` from the one-sided road PSD and the two-sided white measurement noise."""
-    om = sp.omega
-    ra, rb = sp.road[a], sp.road[b]
+    # road: only over its band ω ≥ 0.1 v (the PSD jumps there; Simpson must not straddle it)
+    r0 = int(np.searchsorted(sp.omega, sp.omega_road, side="left"))
+    om = sp.omega[r0:]
+    ra, rb, psd = sp.road[a][r0:], sp.road[b][r0:], psd[r0:]
     integrand = np.real(ra * np.conj(rb)) * psd
     total = float(_integrate(integrand, om))
     # tail beyond the grid: the PSD falls as ω^-k; the response is taken at its mean over the
@@ -1201,11 +1209,14 @@ def _covariance(sp: _Spectral, a: str, b: str, psd: np.ndarray, ctrl: _Controlle
         m = om >= 0.95 * om[-1]
         total += float(np.mean(np.real(ra[m] * np.conj(rb[m])))) * psd[-1] * om[-1] / (k_loc - 1.0)
     if np.any(ctrl.noise > 0):
-        band = min(ctrl.noise_band if ctrl.Ts is None else math.pi / ctrl.Ts, om[-1])
-        m = om <= band
+        omn = sp.omega
+        band = min(ctrl.noise_band if ctrl.Ts is None else math.pi / ctrl.Ts, omn[-1])
+        m = omn <= band
         na, nb = sp.noise[a][m], sp.noise[b][m]
         inten = _noise_intensities(ctrl)
-        total += float(_integrate(np.real(na * np.conj(nb)) @ inten, om[m])) / math.pi
+        spec = np.real(na * np.conj(nb)) @ inten
+        # [0, ω_low]: the spectrum is flat there (rectangle)
+        total += (float(_integrate(spec, omn[m])) + spec[0] * omn[0]) / math.pi
     return total
 
 

@@ -405,3 +405,33 @@ def test_pass_tolerance_and_zero_passive_improvement(damper):
             assert f.passed == (f.margin >= -1e-3)
     with pytest.raises(ParameterError, match="tolerance"):
         evaluate(None, tolerance=0.5)
+
+
+def test_measurement_noise_contribution_matches_h2_norm():
+    # u = k/(1 + s/ω) (y_defl_front + n), white n of intensity N: the force variance added by the
+    # noise is N ||T||²_2 with T = K/(1 - K G_y1u) (positive feedback), the H2 norm from python-control;
+    # the evaluation integrates to π/0.002 rad/s only, which misses (2/π)(ω/1571) ≈ 0.4 % of it
+    from synth.truck import truck_model
+
+    k, om = 2e5, 2 * math.pi * 1.0
+    K1 = control.ss(control.tf([k], [1 / om, 1]))
+    K = control.ss(K1.A, np.hstack([K1.B, np.zeros((1, 3))]), K1.C, np.hstack([K1.D, np.zeros((1, 3))]))
+    G = truck_model(TruckParameters.loaded(), active=True)
+    g = G[list(G.output_labels).index("y_defl_front"), 3]
+    T = control.feedback(K1, g, sign=1)
+    N = 1e-9
+    kw = dict(loads=(1.0,), roads=("minor",), pulses=())
+    quiet = evaluate(K, **kw).figure("rms_force_actuator", load=1.0, road="minor").value
+    noisy = evaluate(K, noise={"y_defl_front": N}, **kw).figure("rms_force_actuator", load=1.0, road="minor").value
+    assert noisy**2 - quiet**2 == pytest.approx(N * control.norm(T, p=2) ** 2, rel=0.01)
+
+
+def test_controller_inputs_are_matched_by_label():
+    K = _damper_controller()
+    perm = [2, 0, 3, 1]
+    Kp = control.ss(K.A, np.asarray(K.B)[:, perm], K.C, np.asarray(K.D)[:, perm],
+                    inputs=[MEASUREMENTS[i] for i in perm])
+    kw = dict(loads=(1.0,), roads=("minor",), pulses=())
+    a = evaluate(K, **kw).figure("rms_defl_susp_rear", load=1.0, road="minor").value
+    b = evaluate(Kp, **kw).figure("rms_defl_susp_rear", load=1.0, road="minor").value
+    assert a == pytest.approx(b, rel=1e-12)
