@@ -958,7 +958,7 @@ def _run_dask(todo: Sequence[SweepPoint], scheduler: str, runner: str, outdir: s
             for p in order
         ]
         try:
-            for fut in as_completed(futures):
+            for fut in as_completed(futures, loop=client.loop):
                 record(fut.result())
         except BaseException:
             client.cancel(futures)
