@@ -55,10 +55,14 @@ def test_basis_orthonormal_and_realized(basis):
     ss_resp = frequency_response(control.ss(A, B, C, 0), 1j * w)[:, :, 0]
     assert np.allclose(ss_resp, basis.response(1j * w), rtol=1e-10, atol=1e-12)
     # quadrature check of orthonormality from the product formula (independent of the state space)
-    om = np.linspace(-2e5, 2e5, 2_000_001)
+    # (ω = c tan θ maps the whole axis onto (-π/2, π/2); the integrand stays bounded)
+    c = math.sqrt(min(basis.poles) * max(basis.poles))
+    th = np.linspace(-math.pi / 2, math.pi / 2, 400_001)[1:-1]
+    om = c * np.tan(th)
     phi = basis.response(1j * om)
-    gram = (phi.conj().T * (om[1] - om[0])) @ phi / (2 * math.pi)
-    assert np.allclose(gram.real, np.eye(basis.size), atol=2e-3)
+    dw = c / np.cos(th) ** 2 * (th[1] - th[0])
+    gram = (phi.conj().T * dw) @ phi / (2 * math.pi)
+    assert np.allclose(gram.real, np.eye(basis.size), atol=1e-3)
 
 
 def test_basis_bad_input():
