@@ -1,0 +1,91 @@
+"""``synth limit config.yaml``: the limit of performance of a problem (convex Youla design)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import typer
+from rich.console import Console
+
+from . import app
+
+EXIT_OK = 0  # limit computed and its controller verified
+EXIT_ERROR = 1  # bad input, infeasible or solver failure
+EXIT_UNVERIFIED = 3  # the realized K(Q) fails its verification (unstable, mismatch, peaks)
+
+console = Console(stderr=True)
+
+
+def _sizes(text: str) -> tuple[int, ...]:
+    try:
+        sizes = tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise typer.BadParameter(f"--basis must be comma-separated integers, got {text!r}") from None
+    if not sizes or min(sizes) < 1:
+        raise typer.BadParameter(f"--basis sizes must be >= 1, got {text!r}")
+    return sizes
+
+
+@app.command("limit")
+def limit_cmd(
+    config: Path = typer.Argument(..., help="YAML design problem, e.g. problems/default.yaml"),
+    out: Path = typer.Option(None, "--out", help="output folder (default: results/limit/<name>)"),
+    basis: str = typer.Option("10,20,30", "--basis", help="poles per measurement channel, one solve per size"),
+    load: float = typer.Option(None, "--load", help="override truck.load of the config"),
+    realize: bool = typer.Option(False, "--realize", help="also reduce, discretize and evaluate the controller"),
+) -> None:
+    """Minimal weighted-comfort RMS over all stabilizing LTI controllers subject to the spec.
+
+    Writes limit.json (value, convergence history, binding constraints, verification) and the
+    attaining controller (controller_limit.json).  Exit code 0: verified; 3: verification failed;
+    1: bad input, infeasible or solver failure.
+    """
+    from ..config import load_config
+    from ..exceptions import SynthError
+    from ..export import controller_to_dict
+    from ..limit import LimitProblem, limit, realize_limit
+    from ..results import to_jsonable, versions, write_json
+
+    sizes = _sizes(basis)
+    start = time.perf_counter()
+
+    def say(msg: str) -> None:
+        console.print(f"[dim]{time.perf_counter() - start:6.1f} s[/dim]  {msg}")
+
+    try:
+        cfg = load_config(config)
+        problem = LimitProblem.from_config(cfg, load=load)
+        result = limit(problem, basis=sizes, progress=say)
+        realization = realize_limit(result) if realize else None
+    except SynthError as exc:
+        console.print(f"[red]error:[/red] {type(exc).__name__}: {exc}")
+        raise typer.Exit(EXIT_ERROR) from None
+    outdir = Path(out or Path("results") / "limit" / cfg.name)
+    v = result.verification
+    summary = {
+        "source": str(config),
+        "problem": {k: getattr(problem, k) for k in problem.__dataclass_fields__ if k != "road_filter"},
+        "value": result.value,
+        "passive": result.passive,
+        "nominal": result.nominal,
+        "improvement": result.improvement,
+        "history": [h.__dict__ for h in result.history],
+        "active": [a.__dict__ for a in result.active],
+        "values": dict(result.values),
+        "verification": None if v is None else {k: getattr(v, k) for k in v.__dataclass_fields__ if k != "evaluation"},
+        "warnings": list(result.warnings),
+        "controller_order": result.controller.nstates,
+        "seconds": time.perf_counter() - start,
+        "versions": versions(),
+    }
+    if realization is not None:
+        summary["realization"] = {
+            k: getattr(realization, k)
+            for k in ("order", "method", "Ts", "comfort_rms", "improvement", "worst_peak_ratio", "peak_force", "passed")
+        }
+    write_json(outdir / "limit.json", to_jsonable(summary))
+    write_json(outdir / "controller_limit.json", controller_to_dict(result.controller))
+    typer.echo(result.summary())
+    console.print(f"wrote {outdir}/limit.json and controller_limit.json")
+    raise typer.Exit(EXIT_OK if (v is None or v.passed) else EXIT_UNVERIFIED)
