@@ -1156,10 +1156,17 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
             lin = np.asarray(lin_rows) @ x <= np.asarray(lin_rhs)
             cons.append(lin)
         prob = cp.Problem(cp.Minimize(t), cons)
-        try:
-            prob.solve(solver=cp.CLARABEL, **options)
-        except cp.error.SolverError as exc:
-            raise SolverError(f"Clarabel failed on the limit SOCP (round {rnd}): {exc}", status="error") from exc
+        # Clarabel at the requested tolerance; on a numerical failure once more at 100x looser
+        # tolerances (the result is then "optimal_inaccurate" at worst, and checked below)
+        for attempt, opts in enumerate((options, {**options, "tol_gap_abs": 100 * tol, "tol_gap_rel": 100 * tol,
+                                                  "tol_feas": 100 * tol, "max_iter": 600})):
+            try:
+                prob.solve(solver=cp.CLARABEL, **opts)
+                break
+            except cp.error.SolverError as exc:
+                if attempt == 1:
+                    raise SolverError(f"Clarabel failed on the limit SOCP (round {rnd}, tolerances {tol:g} and "
+                                      f"{100 * tol:g}): {exc}", status="error") from exc
         status = prob.status
         if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
             names = [c.name for c in data.cones[1:]] + [f"pulse {pd.pulse}" for pd in data.pulses]
@@ -1665,7 +1672,7 @@ def full_information_h2(problem: LimitProblem, *, tol: float = 1e-9) -> float:
 
     def var_block(c: np.ndarray, d: np.ndarray, bound2: Any) -> Any:
         M = c @ Ti @ X + (d / fs) @ Y
-        return cp.bmat([[cp.reshape(bound2, (1, 1)), M], [M.T, X]]) >> 0
+        return cp.bmat([[cp.reshape(bound2, (1, 1), order="C"), M], [M.T, X]]) >> 0
 
     c, d = out_row("acc_cabin_w")
     oscale = 1.0

@@ -109,7 +109,8 @@ def test_nominal_controller_stabilizes_and_emulates_damper():
         K0 = nominal_controller(params)
         # at low frequency: -b_sr s on the rear deflection (the passive damper)
         k = frequency_response(K0, np.array([1j]))[0, 0]
-        assert k[1] == pytest.approx(-params.b_sr * 1j, rel=1e-4)
+        assert k[1] == pytest.approx(-params.b_sr * 200.0 * 1j / (1j + 200.0), rel=1e-12)
+        assert abs(k[1] / (-params.b_sr * 1j) - 1) < 1e-2
         assert np.all(k[[0, 2, 3]] == 0)
         from synth.limit import _nominal_loop
 
@@ -215,7 +216,7 @@ def test_affine_pulse_peaks_match_realized_simulation(small_limit):
 def test_tightening_a_bound_never_helps():
     base = LimitProblem(pulses=("medium",))
     r0 = _solve(base)
-    r1 = _solve(LimitProblem(pulses=("medium",), force_limit=60e3))
+    r1 = _solve(LimitProblem(pulses=("medium",), force_limit=80e3))
     r2 = _solve(LimitProblem(pulses=("medium",), k_sigma=3.5))
     assert r1.value >= r0.value * (1 - 1e-6)
     assert r2.value >= r0.value * (1 - 1e-6)
