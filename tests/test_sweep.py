@@ -371,3 +371,19 @@ def test_truck_sweep_two_points(tmp_path):
     assert res.records[1].reused
     assert res.records[0].bounds["comfort"] >= res.records[1].bounds["comfort"] * (1 - 1e-3)
     assert (tmp_path / "points" / res.points[0].key / "summary.json").is_file()
+
+
+def test_sweep_default_is_the_default_problem_with_a_front_sweep():
+    cfg = load_config(ROOT / "problems" / "sweep_default.yaml")
+    base = load_config(ROOT / "problems" / "default.yaml")
+    pts = expand_sweep(cfg)
+    assert len(pts) >= 12 and front_names(cfg) == ("comfort", "rear_susp_peak")
+    # every point is the default problem with only the swept bound changed
+    for p in pts:
+        d = p.config.model_dump()
+        b = base.model_dump()
+        i = cfg.objective_names().index("rear_susp_peak")
+        assert d["objectives"][i]["bound"] == p.params["rear_susp_peak.bound"]
+        d["objectives"][i]["bound"] = b["objectives"][i]["bound"]
+        d["name"], d["description"] = b["name"], b["description"]
+        assert d == b
