@@ -970,7 +970,10 @@ class LimitRealization:
     peak_force : dict of str to float
         Largest pulse force per form, N.
     passed : dict of str to bool
-        :attr:`synth.evaluate.Evaluation.passed` per form.
+        :attr:`synth.evaluate.Evaluation.passed` per form (every figure with a limit, including
+        Table 7 power references and cabin mounts).
+    reduction_ok : bool
+        Whether a reduced controller met the reduction rule (else the least-bad candidate).
     evaluations : dict
     """
 
@@ -984,6 +987,7 @@ class LimitRealization:
     worst_peak_ratio: Mapping[str, float]
     peak_force: Mapping[str, float]
     passed: Mapping[str, bool]
+    reduction_ok: bool = True
     evaluations: Mapping[str, Any] = field(repr=False, default_factory=dict)
 
 
@@ -1570,7 +1574,8 @@ def realize_limit(
     comfort["passive"] = result.passive
     return LimitRealization(
         order=int(Kr.nstates), method=red.method, Ts=float(Ts), reduced=Kr, discrete=Kd, comfort_rms=comfort,
-        improvement=imp, worst_peak_ratio=worst, peak_force=force, passed=passed, evaluations=evs,
+        improvement=imp, worst_peak_ratio=worst, peak_force=force, passed=passed, reduction_ok=bool(red.ok),
+        evaluations=evs,
     )
 
 

@@ -82,7 +82,7 @@ def limit_cmd(
     if realization is not None:
         summary["realization"] = {
             k: getattr(realization, k)
-            for k in ("order", "method", "Ts", "comfort_rms", "improvement", "worst_peak_ratio", "peak_force", "passed")
+            for k in ("order", "method", "Ts", "reduction_ok", "comfort_rms", "improvement", "worst_peak_ratio", "peak_force", "passed")
         }
     write_json(outdir / "limit.json", to_jsonable(summary))
     write_json(outdir / "controller_limit.json", controller_to_dict(result.controller))
