@@ -284,3 +284,30 @@ def test_full_size_loaded_limit_and_realization():
     rl = realize_limit(r)
     assert rl.order <= 14
     assert rl.comfort_rms["discrete"] >= r.value * 0.99
+
+
+# ------------------------------------------------------------------------------ CLI
+def _cli(args):
+    from typer.testing import CliRunner
+
+    from synth.cli import _register, app
+
+    _register()
+    return CliRunner().invoke(app, args)
+
+
+def test_cli_bad_input():
+    assert _cli(["limit", "does-not-exist.yaml"]).exit_code == 1
+    r = _cli(["limit", "problems/default.yaml", "--basis", "a,b"])
+    assert r.exit_code != 0 and "--basis" in r.output
+
+
+@pytest.mark.slow
+def test_cli_end_to_end(tmp_path):
+    import json
+
+    r = _cli(["limit", "problems/default.yaml", "--basis", "3", "--out", str(tmp_path)])
+    assert r.exit_code in (0, 3), r.output
+    out = json.loads((tmp_path / "limit.json").read_text())
+    assert out["value"] < out["passive"]
+    assert (tmp_path / "controller_limit.json").exists()
