@@ -572,7 +572,6 @@ def design_point(cfg: DesignConfig, *, outdir: str | Path | None = None, evaluat
         if len(objectives) > len(names):
             names = names + ("realizable",)
         channel = [o for o in objectives if not isinstance(o, PoleRegion)]
-        ch_names = [n for n, o in zip(names, objectives) if not isinstance(o, PoleRegion)]
         weights = [o.effective_weight for o in channel]
         bounds = [o.bound for o in channel]
         t = time.perf_counter()
@@ -594,7 +593,6 @@ def design_point(cfg: DesignConfig, *, outdir: str | Path | None = None, evaluat
             ev = evaluate_design(cfg, syn.controller, red.controller, Kd)
             timings["evaluation"] = time.perf_counter() - t
         timings["total"] = time.perf_counter() - t0
-        del ch_names
         result = DesignResult(
             config=cfg, config_hash=config_hash(cfg), plant=tp, verify_plant=tp10, synthesis=syn,
             objective_names=names, objectives=tuple(objectives), reduction=red,
