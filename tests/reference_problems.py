@@ -72,16 +72,19 @@ def quarter_car(noise: float = 1e-3, force_weight: float = 1e-4, road_corner: fl
     )
 
 
-def random_plant(nx: int, nw: int = 2, nu: int = 1, nz: int = 2, ny: int = 1, rng=0) -> synth.GeneralizedPlant:
+def random_plant(
+    nx: int, nw: int = 2, nu: int = 1, nz: int = 2, ny: int = 1, rng=0, shift: float = 0.5
+) -> synth.GeneralizedPlant:
     """A seeded random plant, regular for Riccati synthesis (D11 = D22 = 0).
 
     ``D12 = [0; I]`` on the last ``nu`` z rows with ``C1`` zero there, ``D21 = [0, I]`` on the
-    last ``ny`` w columns with ``B1`` zero there (so ``D12ᵀC1 = 0``, ``B1D21ᵀ = 0``), and A with
-    eigenvalues spread over [-1, 1] ± j (some unstable).
+    last ``ny`` w columns with ``B1`` zero there (so ``D12ᵀC1 = 0``, ``B1D21ᵀ = 0``), and
+    ``A = randn/sqrt(nx) - shift I`` (eigenvalues in a disk of radius ~1 around ``-shift``; some may be
+    unstable).
     """
     g = np.random.default_rng(rng)
     nz_tot, nw_tot = nz + nu, nw + ny
-    A = g.standard_normal((nx, nx)) / np.sqrt(nx)
+    A = g.standard_normal((nx, nx)) / np.sqrt(nx) - shift * np.eye(nx)
     B1 = np.hstack([g.standard_normal((nx, nw)), np.zeros((nx, ny))])
     B2 = g.standard_normal((nx, nu))
     C1 = np.vstack([g.standard_normal((nz, nx)), np.zeros((nu, nx))])
