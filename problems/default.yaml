@@ -20,7 +20,7 @@ truck:
 speed: 25.0
 road:
   class: minor
-  filter_order: 3
+  filter_order: 5
   delays: {treatment: pade, order: 2}
 pulse_model: {amplitude: 0.09, tau: 0.08}
 noise: {bits: 12}
@@ -34,7 +34,6 @@ objectives:
   - {name: rear_susp_peak, kind: star, w: [pulse], z: [defl_susp_rear], bound: 3.0}
   - {name: noise_force_rms, kind: h2, w: [noise], z: [force], bound: 0.01}
   - {name: delay_robustness, kind: hinf, w: [actuator], z: [delay], bound: 0.9}
-  - {name: realizable, kind: poles, radius: 3000.0}
 solver:
   name: CLARABEL
   backoff: 0.01

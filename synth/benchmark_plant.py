@@ -70,20 +70,21 @@ class TruckPlant:
     groups: dict
 
 
-def noise_sigmas(cfg: DesignConfig) -> dict[str, float]:
+def noise_sigmas(cfg: DesignConfig, *, design: bool = True) -> dict[str, float]:
     """Scale σ of each unit-intensity measurement-noise input.
 
     Quantization with ``bits`` inside ±range has LSB = 2·range / 2^bits and
     variance LSB²/12, taken flat up to the Nyquist rate π/Ts of the fastest
     allowed sample time (eq. 4 with n_c = 0). A unit-intensity white noise
     scaled by σ has one-sided PSD σ²/π (docs/architecture.md), hence
-    σ = LSB·sqrt(Ts/12).
+    σ = LSB·sqrt(Ts/12). With ``design=True`` σ is multiplied by ``noise.scale``
+    (the design plant's regularization); ``design=False`` gives the true noise.
     """
     out = {}
     for name in MEASUREMENTS:
         half = cfg.noise.ranges[name]
         lsb = 2.0 * half / 2 ** cfg.noise.bits
-        out[name] = cfg.noise.scale * lsb * np.sqrt(NYQUIST_TS / 12.0)
+        out[name] = (cfg.noise.scale if design else 1.0) * lsb * np.sqrt(NYQUIST_TS / 12.0)
     return out
 
 
@@ -119,6 +120,7 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     from .params import TruckParameters
     from .plant import GeneralizedPlant
 
+    used_z, used_w = _used_signals(cfg)
     params = TruckParameters.at_load(cfg.truck.load)
     if cfg.truck.factors:
         params = params.perturbed(**cfg.truck.factors)
@@ -134,6 +136,8 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     blocks.append(_ss(sf.sys, ["n_road"], ["road_front"], "road"))
     p = cfg.pulse_model
     F_p = control.tf([cfg.pulse_model.amplitude], [p.tau**2, 2 * p.tau, 1.0])
+    if "pulse" not in used_w:  # keep the input (zero gain) so the partition is the same for every problem
+        F_p = control.tf([0.0], [1.0])
     blocks.append(_ss(F_p, ["w_pulse"], ["pulse_front"], "pulse"))
     blocks.append(control.summing_junction(inputs=["road_front", "pulse_front"], output="w_front", name="sum_front"))
     tau_r, tau_t = road.axle_delays(params, v)
@@ -174,7 +178,7 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     blocks.append(_ss(Wv, ["acc_cabin"], ["comfort"], "W_comfort"))
     z_names = ["comfort"]
     z_scales = {"comfort": 1.0}
-    if "acc_driver" in outs:
+    if "acc_driver" in outs and "comfort_driver" in used_z:
         blocks.append(_ss(Wv, ["acc_driver"], ["comfort_driver"], "W_driver"))
         z_names.append("comfort_driver")
         z_scales["comfort_driver"] = 1.0
@@ -193,10 +197,11 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     # (the Tustin delay model's deviation from 1, inflated 20 % to cover the true delay at every ω).
     # Channel actuator → delay is W_Δ T_i; an H∞ bound < 1 guarantees stability with the delay.
     Ts = design_sample_time(cfg)
-    W_delay = control.tf([1.2 * Ts / Fs, 0.0], [Ts / 2.0, 1.0])
-    blocks.append(_ss(W_delay, ["u"], ["delay"], "W_delay"))
-    z_names.append("delay")
-    z_scales["delay"] = Fs
+    if "delay" in used_z:
+        W_delay = control.tf([1.2 * Ts / Fs, 0.0], [Ts / 2.0, 1.0])
+        blocks.append(_ss(W_delay, ["u"], ["delay"], "W_delay"))
+        z_names.append("delay")
+        z_scales["delay"] = Fs
     blocks.append(_gain(Fs, "w_actuator", "u_dist", "actuator_dist"))
     blocks.append(control.summing_junction(inputs=["u", "u_dist"], output="u_truck", name="sum_u"))
     lim = limits.deflection_limits(params)
@@ -233,6 +238,25 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     }
     return TruckPlant(plant=P, params=params, truck=T, road_fit_error=float(sf.fit_error),
                       z_scales=z_scales, noise_sigma=sig, groups=groups)
+
+
+def _used_signals(cfg: DesignConfig) -> tuple[set[str], set[str]]:
+    """Performance outputs and input groups that some objective uses.
+
+    Dynamic blocks only the unused signals need (the driver-position weight, the
+    delay weight, the pulse filter) are left out, so the LMI stays small; the
+    static outputs are always present.
+    """
+    from .config import W_GROUPS, Z_SIGNALS
+
+    z: set[str] = set()
+    w: set[str] = set()
+    for o in cfg.objectives:
+        if o.kind == "poles":
+            continue
+        z |= set(o.z or Z_SIGNALS)
+        w |= set(o.w or W_GROUPS)
+    return z, w
 
 
 def expand_inputs(names: list[str] | None, groups: dict) -> list[str] | None:

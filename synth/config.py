@@ -112,7 +112,7 @@ class RoadConfig(_Strict):
     """Stochastic road used for the H2 design (Table 1 class)."""
 
     road_class: Literal["minor", "motorway"] = Field("minor", alias="class")
-    filter_order: int = Field(3, ge=1, le=8)
+    filter_order: int = Field(5, ge=1, le=8, description="order of the rational road filter (5 fits eq. 2 within about 2 %)")
     band: tuple[PositiveFloat, PositiveFloat] | None = Field(
         None, description="fit band of the shaping filter in rad/s (default from the speed)"
     )
@@ -149,7 +149,11 @@ class NoiseConfig(_Strict):
         },
         description="half-range per measurement (±), in its unit",
     )
-    scale: float = Field(1.0, ge=0.0, description="multiplier on the quantization noise (0 = no noise)")
+    scale: float = Field(
+        30.0, ge=0.0,
+        description="multiplier on the quantization noise in the DESIGN plant (regularizes the estimator so the "
+        "controller has no absurdly fast poles; 0 = no noise). Evaluation always uses the true 12-bit noise.",
+    )
 
     @field_validator("ranges")
     @classmethod
@@ -229,8 +233,15 @@ class SolverConfig(_Strict):
     tol: PositiveFloat = Field(1e-8, description="solver feasibility / gap tolerance")
     max_iter: int = Field(500, ge=10)
     verify_rtol: PositiveFloat = Field(0.02, description="tolerance of verified vs. bound")
+    balance: Literal["lqg", "none"] = Field(
+        "lqg", description="state coordinates of the design plant: LQG-balanced (well-conditioned LMIs) or as built"
+    )
+    truncate: float | None = Field(
+        1e-9, gt=0.0, lt=1.0,
+        description="drop design-plant states with LQG characteristic value below this fraction of the largest",
+    )
     max_pole: PositiveFloat | None = Field(
-        5000.0, description="closed-loop pole disk radius in rad/s that keeps controller poles realizable"
+        None, description="closed-loop pole disk radius in rad/s that keeps controller poles realizable"
     )
 
 

@@ -200,11 +200,12 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     objectives = make_objectives(cfg, tp)
     if len(objectives) > len(names):
         names = names + ("realizable",)
-    say(f"synthesizing (LMI, {tp.plant.nx} plant states, {len(objectives)} objectives)")
+    design_plant, balanced = conditioned_plant(cfg, tp)
+    say(f"synthesizing (LMI, {design_plant.nx} design-plant states, {len(objectives)} objectives)")
     t = time.perf_counter()
     syn = synthesize(
-        tp.plant, objectives, solver=cfg.solver.name, backoff=cfg.solver.backoff,
-        rtol=cfg.solver.verify_rtol, solver_options=_solver_options(cfg), check=True,
+        design_plant, objectives, solver=cfg.solver.name, backoff=cfg.solver.backoff,
+        rtol=cfg.solver.verify_rtol, solver_options=_solver_options(cfg), check=True, pole_guard=None,
     )
     timings["synthesis"] = time.perf_counter() - t
 
@@ -236,6 +237,24 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     )
 
 
+def conditioned_plant(cfg: DesignConfig, tp: TruckPlant):
+    """The plant the LMIs see: LQG-balanced and truncated per ``solver.balance`` / ``solver.truncate``.
+
+    Returns
+    -------
+    (GeneralizedPlant, Balanced or None)
+    """
+    if cfg.solver.balance == "none":
+        return tp.plant, None
+    from .conditioning import lqg_balance
+
+    used_z = sorted({z for o in cfg.objectives if o.kind != "poles" for z in (o.z or tp.plant.z)})
+    if "force" not in used_z:
+        used_z.append("force")
+    bal = lqg_balance(tp.plant, w=None, z=used_z, truncate=cfg.solver.truncate)
+    return bal.plant, bal
+
+
 def evaluate_design(cfg: DesignConfig, K_full, K_red, K_disc):
     """Evaluate the configured controller forms against every limit, beside the passive truck."""
     from .evaluate import evaluate_forms
@@ -244,9 +263,9 @@ def evaluate_design(cfg: DesignConfig, K_full, K_red, K_disc):
 
     forms = {"full": K_full, "reduced": K_red, "discrete": K_disc}
     chosen = {k: forms[k] for k in cfg.evaluation.forms}
-    sig = noise_sigmas(cfg)
+    sig = noise_sigmas(cfg, design=False)  # the true 12-bit noise, whatever the design assumed
     noise = {name: s**2 for name, s in sig.items()}  # unit-intensity white noise scaled by σ
-    quant = measurement_quantizers(dict(cfg.noise.ranges)) if cfg.noise.scale > 0 else None
+    quant = measurement_quantizers(dict(cfg.noise.ranges))
     return evaluate_forms(
         chosen, loads=tuple(cfg.evaluation.loads), v=cfg.speed, roads=tuple(cfg.evaluation.roads),
         pulses=tuple(cfg.evaluation.pulses), noise=noise, quantizers=quant,
