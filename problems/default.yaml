@@ -1,42 +1,40 @@
-# The default mixed design of the DAF tractor-semitrailer active rear suspension benchmark.
+# The default design of the DAF tractor-semitrailer active rear suspension benchmark.
 #
-# Minimize the Table-4-weighted cabin vertical acceleration on the minor road (H2 from the
-# shaped road noise and the 12-bit measurement noise), subject to
-#   - H2 bounds on the rear suspension and tire deflections on the same road, each normalized by its
-#     Table 5/6 limit (smaller side), so a bound b keeps the RMS below b x limit (3-sigma rule: 1/3),
-#   - a *-norm (peak-to-peak) bound on the normalized rear suspension deflection for the bounded
-#     pulse input (rounded pulses modelled as a low-pass-filtered bounded signal), and on the force
-#     (normalized by 100 kN, Table 7),
-#   - an H2 bound on the force driven by the measurement noise alone (<= 1 kN RMS, 0.01 x 100 kN),
-#   - an H-infinity bound on the input complementary sensitivity weighted by the one-sample-delay
-#     uncertainty W_delay (small gain: the loop stays stable with the computation delay),
-#   - a pole disk that keeps the closed loop realizable at the sample times of eq. 4.
-# Every figure is then verified on the 10-DOF truck with exact axle delays, loaded and unloaded.
+# H2 (LQG-type) design on the 10-DOF truck, loaded, 25 m/s, minor road (Table 1), exact-delay
+# evaluation. One H2 objective from the shaped road noise and the 12-bit measurement noise to
+#   - the Table-4-weighted cabin vertical acceleration (comfort),
+#   - the actuator force normalized by 100 kN (Table 7),
+#   - the rear suspension and rear tire deflections normalized by their Table 5/6 limits (smaller
+#     side), with gains weights.z_gains: these bind first (SPEC section 7), so they carry the
+#     trade-off between comfort and working space / tire load.
+# A single H2 objective is exact (no shared-Lyapunov conservatism) and the fastest LMI; the mixed
+# problems (problems/mixed_small.yaml) show bounds combined on a smaller design model.
+# Robustness to the one-sample computation delay and to the load is verified afterwards:
+# the sampled-data loop with the delay, and the evaluation loaded AND unloaded.
 name: default
-description: mixed H2 comfort / H2 deflection / *-norm peak / H-inf robustness design, loaded truck, 25 m/s
+description: H2 comfort / effort / rear working-space design, loaded truck, 25 m/s, minor road
 truck:
   load: 1.0
   design_dof: 10
 speed: 25.0
 road:
   class: minor
-  filter_order: 5
-  delays: {treatment: pade, order: 2}
-pulse_model: {amplitude: 0.09, tau: 0.08}
-noise: {bits: 12}
+  filter_order: 3            # design only (evaluation uses the exact PSD of eq. 2)
+  delays: {treatment: pade, order: 1}
+noise: {bits: 12, scale: 30.0}
 weights:
   force_scale: 100000.0
+  z_gains: {defl_susp_rear: 1.0, defl_tire_rear: 1.0}
 objectives:
-  - {name: comfort, kind: h2, w: [road, noise], z: [comfort], weight: 1.0}
-  - {name: effort, kind: h2, w: [road, noise], z: [force], weight: 0.05}
-  - {name: rear_susp_rms, kind: h2, w: [road], z: [defl_susp_rear], bound: 0.30}
-  - {name: rear_tire_rms, kind: h2, w: [road], z: [defl_tire_rear], bound: 0.30}
-  - {name: rear_susp_peak, kind: star, w: [pulse], z: [defl_susp_rear], bound: 3.0}
-  - {name: noise_force_rms, kind: h2, w: [noise], z: [force], bound: 0.01}
-  - {name: delay_robustness, kind: hinf, w: [actuator], z: [delay], bound: 0.9}
+  - name: comfort
+    kind: h2
+    w: [road, noise]
+    z: [comfort, force, defl_susp_rear, defl_tire_rear]
+    weight: 1.0
 solver:
   name: CLARABEL
   backoff: 0.01
+  truncate: 1.0e-6
 reduction: {max_order: 14, tol: 0.05}
 discretization: {delay_samples: 1}
 evaluation:

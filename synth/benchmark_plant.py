@@ -219,6 +219,17 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     T_out = [f"{o}_phys" if o in z_scales and o not in ("comfort", "force") and o in outs else o for o in T_out]
     blocks[0] = _ss(T, list(T.input_labels), T_out, "truck")
 
+    # extra gains on named performance outputs (weights.z_gains): rename the signal, scale it back
+    for zname, gain in cfg.weights.z_gains.items():
+        if zname not in z_names:
+            continue
+        for i, b in enumerate(blocks):
+            if zname in b.output_labels:
+                labels = [f"{zname}_pre" if o == zname else o for o in b.output_labels]
+                blocks[i] = _ss(b, list(b.input_labels), labels, b.name)
+                break
+        blocks.append(_gain(gain, f"{zname}_pre", zname, f"G_{zname}"))
+        z_scales[zname] = z_scales[zname] / gain if gain > 0 else float("inf")
     w_inputs.append("w_actuator")
     T_in = ["u_truck" if i == "u" else i for i in T.input_labels]
     blocks[0] = _ss(T, T_in, T_out, "truck")

@@ -170,10 +170,22 @@ class NoiseConfig(_Strict):
 class WeightsConfig(_Strict):
     """Scalings of the performance outputs of the generalized plant."""
 
+    @field_validator("z_gains")
+    @classmethod
+    def _known_z(cls, v: dict[str, float]) -> dict[str, float]:
+        bad = sorted(set(v) - set(Z_SIGNALS))
+        if bad:
+            raise ValueError(f"unknown performance output(s) {bad}; expected some of {list(Z_SIGNALS)}")
+        return v
+
     comfort_filter: Literal["table4", "wk"] = "table4"
     pitch: float = Field(0.0, ge=0.0, description="weight on cabin pitch acceleration (rad/s² → m/s² equiv.)")
     trailer: float = Field(0.0, ge=0.0, description="weight on the trailer vertical acceleration")
     force_scale: PositiveFloat = Field(100e3, description="force normalization, N (Table 7 peak force)")
+    z_gains: dict[str, Annotated[float, Field(ge=0.0)]] = Field(
+        default_factory=dict,
+        description="extra gain on named performance outputs (after normalization), e.g. {defl_susp_rear: 2}",
+    )
     deflection_normalization: Literal["limits", "none"] = Field(
         "limits", description="limits: deflections divided by their Table 5/6 limits (smaller side)"
     )
@@ -248,8 +260,12 @@ class SolverConfig(_Strict):
 class ReductionConfig(_Strict):
     max_order: int = Field(14, ge=1, le=14, description="largest n_c (eq. 4: Ts ≤ 0.01 s → n_c ≤ 14)")
     tol: float = Field(0.05, gt=0.0, le=1.0, description="relative degradation allowed per objective")
-    methods: list[Literal["weighted", "balanced", "coprime"]] = Field(
-        default_factory=lambda: ["weighted", "balanced", "coprime"]
+    methods: list[Literal["weighted", "stability", "balanced", "coprime"]] = Field(
+        default_factory=lambda: ["weighted", "stability", "balanced", "coprime"]
+    )
+    strict: bool = Field(
+        False, description="fail when no order <= max_order meets tol; otherwise take the best stable candidate "
+        "and report the miss"
     )
 
 

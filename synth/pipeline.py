@@ -25,7 +25,7 @@ from .benchmark_plant import TruckPlant, build_plant, expand_inputs
 from .config import DesignConfig, config_hash
 from .exceptions import RealizationError, UnstableError
 
-__all__ = ["DesignResult", "make_objectives", "run_design", "realize", "Progress"]
+__all__ = ["DesignResult", "DesignEvaluation", "make_objectives", "run_design", "realize", "Progress"]
 
 Progress = Callable[[str], None]
 
@@ -144,6 +144,7 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
     red = reduce_controller(
         K_full, metrics=metrics, reference=reference, max_order=cfg.reduction.max_order,
         tol=cfg.reduction.tol, methods=tuple(cfg.reduction.methods), plant=P_verify,
+        strict=cfg.reduction.strict,
     )
     Kr = red.controller
     nc = Kr.nstates
@@ -155,8 +156,11 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
     if progress:
         progress(f"discretizing (Tustin, n_c = {nc}, Ts = {Ts * 1e3:.2f} ms) and checking the delay")
     Kd = tustin(Kr, Ts, prewarp=cfg.discretization.prewarp)
-    dc = delay_check(P_verify, Kd, delay_samples=cfg.discretization.delay_samples, objectives=ch_obj,
-                     names=ch_names)
+    first = ch_obj[0]
+    w_sel = list(first.w) if first.w is not None else list(P_verify.w)
+    z_sel = list(first.z) if first.z is not None else list(P_verify.z)
+    dc = delay_check(P_verify.sys, Kd, K=Kr, u=list(P_verify.u), y=list(P_verify.y), w=w_sel, z=z_sel,
+                     delay=cfg.discretization.delay_samples == 1)
     return red, reduced_values, Ts, Kd, dc
 
 
@@ -255,22 +259,78 @@ def conditioned_plant(cfg: DesignConfig, tp: TruckPlant):
     return bal.plant, bal
 
 
-def evaluate_design(cfg: DesignConfig, K_full, K_red, K_disc):
+@dataclass(frozen=True)
+class DesignEvaluation:
+    """The evaluation of every controller form of a design, per load.
+
+    Attributes
+    ----------
+    evaluations : tuple of (form, load, synth.evaluate.Evaluation)
+        One entry per controller form (``full``, ``reduced``, ``discrete``) and load
+        where the closed loop is stable.
+    instabilities : tuple of (form, load, message)
+        Form and load where the closed loop is unstable: nothing else is evaluated
+        there, and the design fails the spec.
+    """
+
+    evaluations: tuple
+    instabilities: tuple
+
+    @property
+    def figures(self) -> tuple:
+        """Every figure as ``(form, Figure)``."""
+        return tuple((form, f) for form, _load, ev in self.evaluations for f in ev.figures)
+
+    @property
+    def failures(self) -> tuple:
+        """Failing figures as ``(form, Figure)``."""
+        return tuple((form, f) for form, f in self.figures if f.passed is False)
+
+    @property
+    def passed(self) -> bool:
+        """Every form stable at every load and every limit held."""
+        return not self.instabilities and all(ev.passed for _f, _l, ev in self.evaluations)
+
+    @property
+    def warnings(self) -> tuple:
+        return tuple(f"{form}, load {load:g}: {w}" for form, load, ev in self.evaluations for w in ev.warnings)
+
+    def table(self, *, only_limits: bool = False) -> str:
+        """Plain-text tables per form and load."""
+        parts = []
+        for form, load, message in self.instabilities:
+            parts.append(f"== {form}, load {load:g}: UNSTABLE ({message})")
+        for form, load, ev in self.evaluations:
+            parts.append(f"== {form} controller, load {load:g}")
+            parts.append(ev.table(only_limits=only_limits))
+        return "\n".join(parts)
+
+
+def evaluate_design(cfg: DesignConfig, K_full, K_red, K_disc) -> DesignEvaluation:
     """Evaluate the configured controller forms against every limit, beside the passive truck."""
-    from .evaluate import evaluate_forms
-    from .quantize import measurement_quantizers
     from .benchmark_plant import noise_sigmas
+    from .evaluate import evaluate
+    from .quantize import measurement_quantizers
 
     forms = {"full": K_full, "reduced": K_red, "discrete": K_disc}
-    chosen = {k: forms[k] for k in cfg.evaluation.forms}
     sig = noise_sigmas(cfg, design=False)  # the true 12-bit noise, whatever the design assumed
     noise = {name: s**2 for name, s in sig.items()}  # unit-intensity white noise scaled by σ
     quant = measurement_quantizers(dict(cfg.noise.ranges))
-    return evaluate_forms(
-        chosen, loads=tuple(cfg.evaluation.loads), v=cfg.speed, roads=tuple(cfg.evaluation.roads),
-        pulses=tuple(cfg.evaluation.pulses), noise=noise, quantizers=quant,
-        delay_samples=cfg.discretization.delay_samples, params_factors=dict(cfg.truck.factors) or None,
-    )
+    evaluations, unstable = [], []
+    for form in cfg.evaluation.forms:
+        for load in cfg.evaluation.loads:
+            try:
+                ev = evaluate(
+                    forms[form], loads=(load,), v=cfg.speed, roads=tuple(cfg.evaluation.roads),
+                    pulses=tuple(cfg.evaluation.pulses), noise=noise, quantizers=quant,
+                    delay_samples=cfg.discretization.delay_samples,
+                    params_factors=dict(cfg.truck.factors) or None,
+                )
+            except UnstableError as exc:
+                unstable.append((form, float(load), str(exc)))
+                continue
+            evaluations.append((form, float(load), ev))
+    return DesignEvaluation(evaluations=tuple(evaluations), instabilities=tuple(unstable))
 
 
 def _solver_options(cfg: DesignConfig) -> dict:

@@ -12,10 +12,11 @@ import math
 import control
 import numpy as np
 
-__all__ = ["summary_text", "objective_rows", "make_plots", "report_markdown", "closed_loop_truck",
-           "comfort_response"]
+__all__ = ["summary_text", "objective_rows", "make_plots", "report_markdown", "comfort_response"]
 
 _FORMS = ("passive", "full", "reduced", "discrete")
+#: name of the evaluation figure that measures comfort (weighted cabin vertical RMS)
+COMFORT_FIGURE = "rms_acc_cabin_w"
 
 
 def _fmt(x, digits=4) -> str:
@@ -71,20 +72,22 @@ def summary_text(result) -> str:
     ]
     ev = result.evaluation
     if ev is not None:
-        n_lim = sum(1 for f in ev.figures if f.limit is not None and f.form != "passive")
-        fails = [f for f in ev.failures if f.form != "passive"]
-        lines += ["", f"evaluation: {n_lim - len(fails)}/{n_lim} limit checks passed"]
-        for f in fails[:15]:
-            lines.append(f"  FAIL {f.form:<9} {f.scenario.label():<22} {f.name:<26} {_fmt(f.value)} vs {_fmt(f.limit)}")
+        n_lim = sum(1 for _form, f in ev.figures if f.passed is not None)
+        fails = ev.failures
+        lines += ["", f"evaluation: {n_lim - len(fails)}/{n_lim} limit checks passed"
+                  + (f"; UNSTABLE in {len(ev.instabilities)} case(s)" if ev.instabilities else "")]
+        for form, load, msg in ev.instabilities:
+            lines.append(f"  UNSTABLE {form:<9} load {load:g}: {msg}")
+        for form, f in fails[:15]:
+            lines.append(f"  FAIL {form:<9} {f.scenario.label():<24} {f.name:<28} {_fmt(f.value)} vs {_fmt(f.limit)}")
         if len(fails) > 15:
             lines.append(f"  … and {len(fails) - 15} more (see summary.json)")
-        for load in sorted({f.scenario.load for f in ev.figures}, reverse=True):
-            for form in ("full", "reduced", "discrete"):
-                cand = [f for f in ev.figures if f.form == form and f.scenario.load == load
-                        and f.name == "rms_comfort" and f.scenario.road == result.config.road.road_class]
-                if cand and cand[0].improvement is not None:
-                    lines.append(f"  comfort gain over passive, load {load:g}, {form}: "
-                                 f"{100 * cand[0].improvement:.1f} %")
+        for form, load, e in ev.evaluations:
+            cand = [f for f in e.figures if f.name == COMFORT_FIGURE and f.scenario.road == result.config.road.road_class]
+            if cand and cand[0].improvement is not None:
+                lines.append(f"  comfort (weighted cabin RMS, {cand[0].scenario.road}) load {load:g}, {form}: "
+                             f"{_fmt(cand[0].value)} vs passive {_fmt(cand[0].passive_value)} "
+                             f"({100 * cand[0].improvement:+.1f} %)")
     lines.append("")
     lines.append("verdict: " + ("VERIFIED" if result.verified else "NOT VERIFIED") + (
         "" if ev is None else (", meets every limit" if ev.passed else ", misses at least one limit")))
@@ -92,44 +95,112 @@ def summary_text(result) -> str:
 
 
 # ----------------------------------------------------------------------------- closed loops
-def closed_loop_truck(params, K: control.StateSpace | None) -> control.StateSpace:
-    """The 10-DOF truck closed with ``u = K y`` (continuous), inputs ``w_front, w_rear, w_trailer``.
+_Y = ("y_defl_front", "y_defl_rear", "y_acc_front", "y_acc_rear")
 
+
+def comfort_response(params, K, v, omega, output="acc_cabin") -> np.ndarray:
+    """|output / w_front|(jω) of the truck closed with ``u = K y``, exact axle delays.
+
+    The loop is closed frequency by frequency (no state-space interconnection, so
+    the direct feedthrough of the axle accelerometers poses no algebraic loop):
+    ``H = G_ow + G_ou K (1 − G_yu K)⁻¹ G_yw``. A discrete ``K`` is evaluated at
+    ``z = e^{jωTs}`` with its one-sample delay and the zero-order hold. ``K = None``
+    is the passive truck.
+    """
+    from .evaluate import frequency_response
+    from .road import axle_delays
+    from .truck import truck_model
+
+    tau_r, tau_t = axle_delays(params, v)
+    road = np.stack([np.ones_like(omega), np.exp(-1j * omega * tau_r), np.exp(-1j * omega * tau_t)], axis=-1)
+    T = truck_model(params, active=K is not None)
+    outs, ins = list(T.output_labels), list(T.input_labels)
+    G = np.asarray(frequency_response(T, 1j * omega))  # (n_omega, outputs, inputs)
+    io = outs.index(output)
+    iw = [ins.index(n) for n in ("w_front", "w_rear", "w_trailer")]
+    Gow = np.einsum("fj,fj->f", G[:, io, iw], road)
+    if K is None:
+        return np.abs(Gow)
+    iu = ins.index("u")
+    iy = [outs.index(n) for n in _Y]
+    Gyw = np.einsum("fij,fj->fi", G[:, iy][:, :, iw], road)  # (f, 4)
+    Gyu = G[:, iy, iu]  # (f, 4)
+    Gou = G[:, io, iu]
+    if K.dt not in (0, None):
+        Ts = float(K.dt)
+        z = np.exp(1j * omega * Ts)
+        Kf = np.asarray(frequency_response(K, z))[:, 0, :]
+        zoh = np.where(omega * Ts > 1e-12, (1 - np.exp(-1j * omega * Ts)) / (1j * omega * Ts + 1e-300), 1.0)
+        Kf = Kf * (np.exp(-1j * omega * Ts) * zoh)[:, None]
+    else:
+        Kf = np.asarray(frequency_response(K, 1j * omega))[:, 0, :]  # (f, 4)
+    loop = 1.0 - np.einsum("fi,fi->f", Kf, Gyu)
+    u = np.einsum("fi,fi->f", Kf, Gyw) / loop
+    return np.abs(Gow + Gou * u)
+
+
+def close_truck_loop(params, K: control.StateSpace | None) -> control.StateSpace:
+    """The 10-DOF truck closed with a continuous ``u = K y`` (inputs w_front, w_rear, w_trailer).
+
+    Closed by matrix algebra, so the accelerometers' direct feedthrough of the
+    force is handled exactly: ``u = (1 − D_K D_yu)⁻¹ (C_K x_K + D_K (C_y x + D_yw w))``.
     ``K = None`` gives the passive truck.
     """
     from .truck import truck_model
 
+    T = truck_model(params, active=K is not None)
+    outs, ins = list(T.output_labels), list(T.input_labels)
+    iw = [ins.index(n) for n in ("w_front", "w_rear", "w_trailer")]
+    A, B, C, D = (np.asarray(m, float) for m in (T.A, T.B, T.C, T.D))
     if K is None:
-        T = truck_model(params, active=False)
-        idx = [list(T.input_labels).index(n) for n in ("w_front", "w_rear", "w_trailer")]
-        return control.ss(T.A, T.B[:, idx], T.C, T.D[:, idx], inputs=["w_front", "w_rear", "w_trailer"],
-                          outputs=list(T.output_labels))
-    T = truck_model(params, active=True)
-    Kn = control.ss(K.A, K.B, K.C, K.D, inputs=["y_defl_front", "y_defl_rear", "y_acc_front", "y_acc_rear"],
-                    outputs=["u"], name="K")
-    return control.interconnect([T, Kn], inplist=["w_front", "w_rear", "w_trailer"],
-                                inputs=["w_front", "w_rear", "w_trailer"], outlist=list(T.output_labels),
-                                outputs=list(T.output_labels), check_unused=False)
+        return control.ss(A, B[:, iw], C, D[:, iw], inputs=["w_front", "w_rear", "w_trailer"], outputs=outs)
+    iu = ins.index("u")
+    iy = [outs.index(n) for n in _Y]
+    Ak, Bk, Ck, Dk = (np.asarray(m, float) for m in (K.A, K.B, K.C, K.D))
+    Bw, Bu = B[:, iw], B[:, [iu]]
+    Dw, Du = D[:, iw], D[:, [iu]]
+    Cy, Dyw, Dyu = C[iy], Dw[iy], Du[iy]
+    E = np.linalg.inv(np.eye(1) - Dk @ Dyu)  # (1, 1)
+    # u = Fx x + Fk xk + Fw w
+    Fx, Fk, Fw = E @ Dk @ Cy, E @ Ck, E @ Dk @ Dyw
+    # y = Cy x + Dyw w + Dyu u
+    Yx, Yk, Yw = Cy + Dyu @ Fx, Dyu @ Fk, Dyw + Dyu @ Fw
+    Acl = np.block([[A + Bu @ Fx, Bu @ Fk], [Bk @ Yx, Ak + Bk @ Yk]])
+    Bcl = np.vstack([Bw + Bu @ Fw, Bk @ Yw])
+    Ccl = np.hstack([C + Du @ Fx, Du @ Fk])
+    Dcl = Dw + Du @ Fw
+    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=["w_front", "w_rear", "w_trailer"], outputs=outs)
 
 
-def comfort_response(params, K, v, omega, output="acc_cabin") -> np.ndarray:
-    """|output / w_front|(jω) with the exact axle delays (front road height to the output)."""
-    from .evaluate import frequency_response
-    from .road import axle_delays
+def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:
+    """Pulse responses (exact delays) of the passive truck and the continuous forms, with the limits."""
+    from .limits import deflection_limits
+    from .params import TruckParameters
+    from .road import PULSES, simulate_pulse
 
-    tau_r, tau_t = axle_delays(params, v)
-    if K is not None and K.dt not in (0, None):
-        from .discretize import from_tustin
-
-        K = from_tustin(K)
-    sys = closed_loop_truck(params, K)
-    i = list(sys.output_labels).index(output)
-    H = frequency_response(sys, 1j * omega)  # (n_omega, outputs, inputs) or similar
-    H = np.asarray(H)
-    if H.shape[0] != len(omega):
-        H = np.moveaxis(H, -1, 0)
-    road = np.stack([np.ones_like(omega), np.exp(-1j * omega * tau_r), np.exp(-1j * omega * tau_t)], axis=-1)
-    return np.abs(np.einsum("fj,fj->f", H[:, i, :], road))
+    params = TruckParameters.at_load(load)
+    if cfg.truck.factors:
+        params = params.perturbed(**cfg.truck.factors)
+    signals = ("defl_susp_rear", "defl_tire_rear", "defl_tire_trailer", "defl_cabin_front", "force_actuator")
+    series = {sig: {} for sig in signals}
+    t_ref = None
+    for name, K in forms.items():
+        if K is not None and K.dt not in (0, None):
+            continue  # the sampled-data response is in the evaluation figures
+        sys = close_truck_loop(params, K)
+        if np.max(np.linalg.eigvals(sys.A).real) >= 0:
+            continue
+        r = simulate_pulse(sys, PULSES[pulse], cfg.speed, params, t_end=4.0)
+        t_ref = r.t if t_ref is None else t_ref
+        for sig in signals:
+            y = r.outputs.get(sig)
+            if sig == "force_actuator" and K is None:
+                y = -params.b_sr * r.outputs["rate_susp_rear"]  # the passive damper's force
+            if y is not None:
+                series[sig][name] = np.interp(t_ref, r.t, y)
+    lim = dict(deflection_limits(params))
+    lim["force_actuator"] = (-100e3, 100e3)
+    return {"t": t_ref, "signals": series, "limits": lim}
 
 
 # ----------------------------------------------------------------------------- plots
@@ -179,10 +250,15 @@ def make_plots(result) -> dict[str, bytes]:
         out[f"comfort_load{load:g}.png"] = _png(fig)
 
     # pulse responses against the limits
-    ev = result.evaluation
-    traces = getattr(ev, "traces", None) if ev is not None else None
+    traces = {}
+    for load in cfg.evaluation.loads:
+        for pulse in ("medium", "huge"):
+            if pulse in cfg.evaluation.pulses:
+                traces[f"{pulse}_load{load:g}"] = pulse_traces(cfg, forms, load, pulse)
     if traces:
         for key, tr in traces.items():
+            if tr["t"] is None:
+                continue
             fig, axes = plt.subplots(len(tr["signals"]), 1, figsize=(7, 2.0 * len(tr["signals"])), sharex=True)
             axes = np.atleast_1d(axes)
             for ax, (sig, series) in zip(axes, tr["signals"].items()):

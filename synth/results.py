@@ -12,7 +12,8 @@ import math
 import os
 import platform
 import tempfile
-from dataclasses import asdict, is_dataclass
+from collections.abc import Mapping
+from dataclasses import fields, is_dataclass
 from pathlib import Path
 from typing import Any
 
@@ -49,8 +50,8 @@ def to_jsonable(obj: Any) -> Any:
     files stay strict JSON.
     """
     if is_dataclass(obj) and not isinstance(obj, type):
-        return to_jsonable(asdict(obj))
-    if isinstance(obj, dict):
+        return {f.name: to_jsonable(getattr(obj, f.name)) for f in fields(obj) if f.repr or True}
+    if isinstance(obj, Mapping):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [to_jsonable(v) for v in obj]
@@ -127,7 +128,7 @@ def design_summary(result, *, source: str | None = None) -> dict:
         "versions": versions(),
         "solver": {"name": cfg.solver.name, "backoff": cfg.solver.backoff, "tol": cfg.solver.tol,
                    "max_iter": cfg.solver.max_iter, "status": syn.status,
-                   "diagnostics": dict(syn.diagnostics) if syn.diagnostics is not None else None},
+                   "diagnostics": syn.diagnostics},
         "rng": cfg.rng,
         "plant": {"states": result.plant.plant.nx, "design_dof": cfg.truck.design_dof,
                   "road_fit_error": result.plant.road_fit_error,
@@ -158,12 +159,14 @@ def design_summary(result, *, source: str | None = None) -> dict:
     if ev is not None:
         summary["evaluation"] = {
             "passed": ev.passed,
+            "instabilities": [{"form": fo, "load": lo, "message": m} for fo, lo, m in ev.instabilities],
+            "warnings": list(ev.warnings),
             "figures": [
-                {"form": f.form, "name": f.name, "kind": f.kind, "load": f.scenario.load, "v": f.scenario.v,
+                {"form": form, "name": f.name, "kind": f.kind, "load": f.scenario.load, "v": f.scenario.v,
                  "road": f.scenario.road, "pulse": f.scenario.pulse, "value": f.value, "unit": f.unit,
                  "limit": f.limit, "printed_limit": f.printed_limit, "passed": f.passed, "margin": f.margin,
                  "passive_value": f.passive_value, "improvement": f.improvement}
-                for f in ev.figures
+                for form, f in ev.figures
             ],
         }
     return to_jsonable(summary)

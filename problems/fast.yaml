@@ -1,0 +1,15 @@
+# A fast design for tests, CI regression and quick looks: the same H2 objective as the default
+# problem, designed on the 4-DOF tractor model (trailer reduced to its kingpin load, docs/models.md)
+# with a 3rd-order road filter and 1st-order Pade delays (about 16 design-plant states).
+# The controller is still verified and evaluated on the 10-DOF truck with exact delays.
+name: fast
+description: H2 comfort / effort / rear working-space design on the 4-DOF model, verified on 10 DOF
+truck: {load: 1.0, design_dof: 4}
+speed: 25.0
+road: {class: minor, filter_order: 3, delays: {treatment: pade, order: 1}}
+noise: {bits: 12, scale: 30.0}
+weights: {z_gains: {defl_susp_rear: 1.0, defl_tire_rear: 1.0}}
+objectives:
+  - {name: comfort, kind: h2, w: [road, noise], z: [comfort, force, defl_susp_rear, defl_tire_rear], weight: 1.0}
+solver: {truncate: 1.0e-6}
+evaluation: {loads: [1.0, 0.0], roads: [minor], forms: [reduced, discrete]}
