@@ -271,7 +271,7 @@ def make_plots(result) -> dict[str, bytes]:
                 ax.set_ylabel(sig, fontsize=8)
                 ax.grid(alpha=0.3)
             axes[0].legend(fontsize=7, ncol=4)
-            axes[0].set_title(f"{key}: responses against the effective limits (dashed)")
+            axes[0].set_title(f"{key}: responses, printed Table 5/6/7 limits dashed")
             axes[-1].set_xlabel("time [s]")
             out[f"pulse_{key}.png"] = _png(fig)
 
