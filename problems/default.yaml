@@ -1,18 +1,19 @@
 # The default design of the DAF tractor-semitrailer active rear suspension benchmark.
 #
 # H2 (LQG-type) design on the 10-DOF truck, loaded, 25 m/s, minor road (Table 1), exact-delay
-# evaluation. One H2 objective from the shaped road noise and the 12-bit measurement noise to
-#   - the Table-4-weighted cabin vertical acceleration (comfort),
-#   - the actuator force normalized by 100 kN (Table 7),
-#   - the rear suspension and rear tire deflections normalized by their Table 5/6 limits (smaller
-#     side), with gains weights.z_gains: these bind first (SPEC section 7), so they carry the
-#     trade-off between comfort and working space / tire load.
-# A single H2 objective is exact (no shared-Lyapunov conservatism) and the fastest LMI; the mixed
-# problems (problems/mixed_small.yaml) show bounds combined on a smaller design model.
+# evaluation. Two H2 objectives from the shaped road noise and the 12-bit measurement noise:
+#   comfort:       the Table-4-weighted cabin vertical acceleration and the actuator force
+#                  normalized by 100 kN (Table 7),
+#   working_space: the rear suspension and rear tire deflections normalized by their Table 5/6
+#                  limits (smaller side); these bind first (SPEC section 7), so this objective
+#                  carries the trade-off between comfort and working space / tire load.
+# H2 channels with the same inputs share one closed-loop Gramian, so the weighted sum is solved
+# exactly (bounds tight to the verified values; see synth/lmi.py); problems/sweep_default.yaml
+# sweeps the working-space weight for the Pareto front.
 # Robustness to the one-sample computation delay and to the load is verified afterwards:
 # the sampled-data loop with the delay, and the evaluation loaded AND unloaded.
 name: default
-description: H2 comfort / effort / rear working-space design, loaded truck, 25 m/s, minor road
+description: H2 comfort + rear working-space design (weighted sum), loaded truck, 25 m/s, minor road
 truck:
   load: 1.0
   design_dof: 10
@@ -24,13 +25,9 @@ road:
 noise: {bits: 12, scale: 30.0}
 weights:
   force_scale: 100000.0
-  z_gains: {defl_susp_rear: 1.0, defl_tire_rear: 1.0}
 objectives:
-  - name: comfort
-    kind: h2
-    w: [road, noise]
-    z: [comfort, force, defl_susp_rear, defl_tire_rear]
-    weight: 1.0
+  - {name: comfort, kind: h2, w: [road, noise], z: [comfort, force], weight: 1.0}
+  - {name: working_space, kind: h2, w: [road, noise], z: [defl_susp_rear, defl_tire_rear], weight: 1.0}
 solver:
   name: CLARABEL
   backoff: 0.01

@@ -8,8 +8,8 @@ truck: {load: 1.0, design_dof: 4}
 speed: 25.0
 road: {class: minor, filter_order: 3, delays: {treatment: pade, order: 1}}
 noise: {bits: 12, scale: 30.0}
-weights: {z_gains: {defl_susp_rear: 1.0, defl_tire_rear: 1.0}}
 objectives:
-  - {name: comfort, kind: h2, w: [road, noise], z: [comfort, force, defl_susp_rear, defl_tire_rear], weight: 1.0}
+  - {name: comfort, kind: h2, w: [road, noise], z: [comfort, force], weight: 1.0}
+  - {name: working_space, kind: h2, w: [road, noise], z: [defl_susp_rear, defl_tire_rear], weight: 1.0}
 solver: {truncate: 1.0e-6}
 evaluation: {loads: [1.0, 0.0], roads: [minor], forms: [reduced, discrete]}

@@ -225,12 +225,13 @@ class LimitProblem:
         """The limit problem of a :class:`synth.config.DesignConfig`.
 
         Truck load and factors, speed, road class, pulses (``evaluation.pulses``), noise
-        (``noise.bits``, ``noise.ranges``, ``noise.scale``) are taken from `cfg`; `load` overrides
-        ``truck.load``; other keyword arguments override fields.
+        (``noise.bits``, ``noise.ranges``) are taken from `cfg`; `load` overrides
+        ``truck.load``; other keyword arguments override fields. The noise is the true
+        12-bit quantization noise: ``noise.scale`` regularizes the LMI design plant only.
         """
         from .benchmark_plant import noise_sigmas
 
-        sig = noise_sigmas(cfg)
+        sig = noise_sigmas(cfg, design=False)
         kw: dict[str, Any] = dict(
             load=float(cfg.truck.load if load is None else load),
             v=float(cfg.speed),

@@ -184,6 +184,17 @@ class _Channel:
     bound: cp.Parameter | None
     lam: cp.Parameter | None = None
     extra: list[Any] = field(default_factory=list)
+    #: the variable is the squared norm (H2 in the unscaled form); bound parameter holds bound²
+    squared: bool = False
+
+    def norm_value(self) -> float:
+        """The LMI bound on the norm (square root of the variable for squared channels)."""
+        g = float(self.gamma.value)
+        return math.sqrt(max(g, 0.0)) if self.squared else g
+
+    def set_bound(self, b: float) -> None:
+        assert self.bound is not None
+        self.bound.value = b * b if self.squared else b
 
 
 class SynthesisProblem:
@@ -323,6 +334,13 @@ class SynthesisProblem:
         cons.append(_sym(XX) >> eps * np.eye(2 * n))
         self._channels: list[_Channel] = []
         cost_terms = []
+        # H2 channels with the same inputs share one closed-loop Gramian, so a common Lyapunov
+        # matrix is exact for them: use the unscaled form with ONE LMI [[He, BB], [BB', -I]] < 0 per
+        # input set, and per channel [[XX, CC'], [CC, Q]] > 0, trace Q <= ν (ν = squared H2 norm).
+        # This is done when every channel objective is H2; mixed with other norms, every channel
+        # keeps the γ-scaled form of Scherer et al. (1997), whose shared matrix couples them.
+        h2_groups: dict[tuple[int, ...], bool] = {}
+        pure_h2 = all(isinstance(o, H2) for o in self.objectives if not isinstance(o, PoleRegion))
         for o in self.objectives:
             if isinstance(o, PoleRegion):
                 if o.alpha is not None:
@@ -357,6 +375,20 @@ class SynthesisProblem:
             if isinstance(o, Hinf):
                 M = cp.bmat([[He, BB, CC.T], [BB.T, -g * Iw, DD.T], [CC, DD, -g * Iz]])
                 cons.append(_sym(M) << -eps * np.eye(2 * n + mw + mz))
+            elif isinstance(o, H2) and pure_h2:
+                ch.squared = True
+                if bpar is not None:
+                    bpar.value = o.bound**2
+                key = tuple(wi)
+                if key not in h2_groups:
+                    M1 = cp.bmat([[He, BB], [BB.T, -Iw]])
+                    cons.append(_sym(M1) << -eps * np.eye(2 * n + mw))
+                    h2_groups[key] = True
+                Q = cp.Variable((mz, mz), symmetric=True, name=f"Q_{len(self._channels)}")
+                M2 = cp.bmat([[XX, CC.T], [CC, Q]])
+                cons.append(_sym(M2) >> eps * np.eye(2 * n + mz))
+                cons.append(cp.trace(Q) <= g)
+                ch.extra.append(Q)
             elif isinstance(o, (H2, GenH2)):
                 M1 = cp.bmat([[He, BB], [BB.T, -g * Iw]])
                 cons.append(_sym(M1) << -eps * np.eye(2 * n + mw))
@@ -442,7 +474,7 @@ class SynthesisProblem:
         for i, ch in enumerate(self._channels):
             ch.weight.value = ch.obj.effective_weight
             if ch.bound is not None:
-                ch.bound.value = ch.obj.bound
+                ch.set_bound(ch.obj.bound)
         for i, v in items(weights, "weights"):
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"weights[{i}] must be finite and >= 0, got {v}")
@@ -455,7 +487,7 @@ class SynthesisProblem:
                 )
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"bounds[{i}] must be finite and > 0, got {v}")
-            ch.bound.value = v
+            ch.set_bound(v)
         for i, v in items(lams, "lams"):
             ch = self._channels[i]
             if ch.lam is None:
@@ -486,7 +518,7 @@ class SynthesisProblem:
     def _bounded_names(self) -> list[str]:
         return [
             f"{ch.obj.kind}(w={list(self._Ps.w[i] for i in ch.wi)}, z={list(self._Ps.z[i] for i in ch.zi)}, "
-            f"bound={ch.bound.value:.6g})"
+            f"bound={ch.obj.bound if ch.obj.bound is not None else float('nan'):.6g})"
             for ch in self._channels
             if ch.bound is not None
         ] + [repr(o) for o in self.objectives if isinstance(o, PoleRegion)]
@@ -518,7 +550,7 @@ class SynthesisProblem:
             if status not in _OK:
                 return math.inf
             J = float(self._prob.value)
-            return J if J > 1e-12 else float(sum(c.gamma.value for c in free))
+            return J if J > 1e-12 else float(sum(c.norm_value() for c in free))
 
         for ch in free:  # one coordinate pass, each λ in turn
             def f(g: float) -> float:
@@ -672,8 +704,8 @@ class SynthesisProblem:
                 results.append(ObjectiveResult(o, o.kind, (), (), 0.0, 0.0))
                 continue
             ch = next(chans)
-            gval = float(ch.gamma.value)
-            cost += float(ch.weight.value) * gval
+            gval = ch.norm_value()
+            cost += float(ch.weight.value) * float(ch.gamma.value)
             results.append(
                 ObjectiveResult(
                     o,
@@ -683,7 +715,8 @@ class SynthesisProblem:
                     float(ch.weight.value),
                     gval,
                     lam=(float(ch.lam.value) / self._time_unit() if ch.lam is not None else None),
-                    required=float(ch.bound.value) if ch.bound is not None else None,
+                    required=(math.sqrt(float(ch.bound.value)) if ch.squared else float(ch.bound.value))
+                    if ch.bound is not None else None,
                 )
             )
         ver = verify(P, K, results, rtol=rtol)

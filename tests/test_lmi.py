@@ -58,7 +58,9 @@ def test_public_api_hinf_example7(ex7):
 )
 def test_example7_h2_and_genh2_optima(ex7, obj, known):
     res = synth.synthesize(ex7, [obj])
-    assert res.diagnostics.optimum == pytest.approx(known, rel=2e-3)  # SGC 1997 Ex. 7
+    # a pure H2 problem minimizes the squared norm (the exact shared-Gramian form), GenH2 the norm
+    opt = math.sqrt(res.diagnostics.optimum) if isinstance(obj, synth.H2) else res.diagnostics.optimum
+    assert opt == pytest.approx(known, rel=2e-3)  # SGC 1997 Ex. 7
     o = res.objectives[0]
     assert o.ok and known * 0.999 <= o.verified <= o.bound * (1 + 1e-6)
     assert res.diagnostics.controller_fastest_pole < 20 * res.diagnostics.plant_fastest_pole
@@ -134,7 +136,7 @@ def test_random_plants_match_riccati(seed, nx):
     # H2: verified LMI value vs verified h2syn value (python-control / slycot Riccati)
     h2_ric = synth.h2norm(P.lft(control.h2syn(G, 1, 1)))
     r2 = synth.synthesize(P, [synth.H2()])
-    assert r2.diagnostics.optimum == pytest.approx(h2_ric, rel=5e-3)
+    assert math.sqrt(r2.diagnostics.optimum) == pytest.approx(h2_ric, rel=5e-3)  # cost = squared H2
     assert h2_ric * (1 - 1e-4) <= r2.objectives[0].verified <= r2.objectives[0].bound * (1 + 1e-6)
     # H∞: the LMI optimum is a global optimum, so it is at most what hinfsyn's controller verifiably
     # achieves; where hinfsyn's claimed γ is verified by its own controller, they agree within 0.5 %
@@ -174,7 +176,7 @@ def test_quarter_car_h2_matches_h2syn_on_the_d22_free_plant():
     P0 = synth.GeneralizedPlant.from_matrices(P.A, P.B1, P.B2, P.C1, P.C2, P.D11, P.D12, P.D21, None)
     h2_ric = synth.h2norm(P0.lft(control.h2syn(riccati_plant(P0), 2, 1)))
     r = synth.synthesize(P0, [synth.H2()], pole_guard=None)
-    assert r.diagnostics.optimum == pytest.approx(h2_ric, rel=5e-3)
+    assert math.sqrt(r.diagnostics.optimum) == pytest.approx(h2_ric, rel=5e-3)  # cost = squared H2
 
 
 def test_d22_nonzero_equals_the_d22_free_design():
@@ -233,3 +235,23 @@ def test_verification_error_when_check(ex7, monkeypatch):
         synth.synthesize(ex7, [synth.Hinf(z=SGC7_ZINF)])
     res = synth.synthesize(ex7, [synth.Hinf(z=SGC7_ZINF)], check=False)
     assert not res.objectives[0].ok and not res.verified
+
+
+def test_pure_h2_channels_sharing_inputs_are_exact(ex7):
+    """Two H2 channels with the same inputs: a common Gramian is exact, so the LMI optimum of
+    w1·‖T1‖² + w2·‖T2‖² equals the Riccati optimum of the stacked, weighted output (LQG)."""
+    z = list(SGC7_Z2)
+    z1, z2 = z[:1], z[1:]
+    res = synth.synthesize(ex7, [synth.H2(z=z1, weight=1.0), synth.H2(z=z2, weight=4.0)])
+    # the same cost as a single H2 objective on the stacked output with z2 scaled by 2
+    n1, n2 = res.objectives[0].verified, res.objectives[1].verified
+    assert res.objectives[0].bound >= n1 * (1 - 1e-6) and res.objectives[1].bound >= n2 * (1 - 1e-6)
+    # bounds are tight: no shared-Lyapunov conservatism
+    assert res.objectives[0].bound == pytest.approx(n1, rel=2e-2)
+    assert res.objectives[1].bound == pytest.approx(n2, rel=2e-2)
+    scale = np.diag([1.0] * len(z1) + [2.0] * len(z2))
+    stacked = synth.GeneralizedPlant.from_matrices(
+        ex7.A, ex7.B1, ex7.B2, scale @ ex7.channel(z=z).C1, ex7.C2, scale @ ex7.channel(z=z).D11,
+        scale @ ex7.channel(z=z).D12, ex7.D21, ex7.D22)
+    single = synth.synthesize(stacked, [synth.H2()])
+    assert res.diagnostics.optimum == pytest.approx(single.diagnostics.optimum, rel=5e-3)
