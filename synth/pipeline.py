@@ -164,7 +164,42 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
     return red, reduced_values, Ts, Kd, dc
 
 
-def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress | None = None) -> DesignResult:
+def _prepare(cfg: DesignConfig, cache: dict | None):
+    """Plants, objectives and the compiled LMI problem of ``cfg`` (from ``cache`` when it has them).
+
+    The cache is keyed by :func:`synth.sweep.structure_key`: everything that shapes the
+    compiled problem, the weight and bound values excluded (they are cvxpy Parameters).
+
+    Returns
+    -------
+    (tp, tp10, objectives, problem, reused)
+    """
+    from .lmi import SynthesisProblem
+
+    key = None
+    if cache is not None:
+        from .sweep import structure_key
+
+        key = structure_key(cfg)
+        if key in cache:
+            tp, tp10, problem = cache[key]
+            return tp, tp10, make_objectives(cfg, tp), problem, True
+    tp = build_plant(cfg)
+    if cfg.truck.design_dof != 10:
+        tp10 = build_plant(cfg.model_copy(update={"truck": cfg.truck.model_copy(update={"design_dof": 10})}))
+    else:
+        tp10 = tp
+    objectives = make_objectives(cfg, tp)
+    design_plant, _bal = conditioned_plant(cfg, tp)
+    problem = SynthesisProblem(design_plant, objectives, solver=cfg.solver.name,
+                               solver_options=_solver_options(cfg), pole_guard=None)
+    if cache is not None:
+        cache[key] = (tp, tp10, problem)
+    return tp, tp10, objectives, problem, False
+
+
+def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress | None = None,
+               cache: dict | None = None) -> DesignResult:
     """Run one design end to end.
 
     Parameters
@@ -179,6 +214,10 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     -------
     DesignResult
 
+    cache : dict, optional
+        Compiled LMI problems by structure (sweeps pass one per worker): a problem of the same
+        structure is re-solved with new weight and bound Parameters instead of rebuilt.
+
     Raises
     ------
     VerificationError
@@ -186,30 +225,24 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     UnstableError
         The sampled-data loop with the one-sample delay is unstable.
     """
-    from .lmi import synthesize
-
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     say = progress or (lambda msg: None)
 
-    say("building the generalized plant")
-    tp = build_plant(cfg)
-    if cfg.truck.design_dof != 10:
-        tp10 = build_plant(cfg.model_copy(update={"truck": cfg.truck.model_copy(update={"design_dof": 10})}))
-    else:
-        tp10 = tp
+    say("building the generalized plant and the LMI problem")
+    tp, tp10, objectives, problem, reused = _prepare(cfg, cache)
     timings["plant"] = time.perf_counter() - t0
-
     names = tuple(cfg.objective_names())
-    objectives = make_objectives(cfg, tp)
     if len(objectives) > len(names):
         names = names + ("realizable",)
-    design_plant, balanced = conditioned_plant(cfg, tp)
-    say(f"synthesizing (LMI, {design_plant.nx} design-plant states, {len(objectives)} objectives)")
+    say(f"synthesizing (LMI, {problem.plant.nx} design-plant states, {len(objectives)} objectives"
+        + (", compiled problem reused)" if reused else ")"))
     t = time.perf_counter()
-    syn = synthesize(
-        design_plant, objectives, solver=cfg.solver.name, backoff=cfg.solver.backoff,
-        rtol=cfg.solver.verify_rtol, solver_options=_solver_options(cfg), check=True, pole_guard=None,
+    channel = [o for o in objectives if not isinstance(o, obj.PoleRegion)]
+    syn = problem.solve(
+        weights=[o.effective_weight for o in channel],
+        bounds=[o.bound if o.bound is not None else None for o in channel],
+        backoff=cfg.solver.backoff, check=True, rtol=cfg.solver.verify_rtol,
     )
     timings["synthesis"] = time.perf_counter() - t
 

@@ -205,9 +205,9 @@ def design_metrics(cfg: Any) -> dict[str, float]:
         from .sweep import _figure_key
 
         out["meets_spec"] = float(bool(res.evaluation.passed))
-        for f in res.evaluation.figures:
-            if f.form == "discrete" or "discrete" not in cfg.evaluation.forms:
-                out[f"eval.{_figure_key(f)}"] = float(f.value)
+        for form, f in res.evaluation.figures:
+            if form == "discrete" or "discrete" not in cfg.evaluation.forms:
+                out[f"eval.{_figure_key(f, form)}"] = float(f.value)
     return out
 
 

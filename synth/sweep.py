@@ -449,14 +449,14 @@ def _resolve_runner(path: str | Runner) -> Runner:
     return obj
 
 
-def _figure_key(f: Any) -> str:
+def _figure_key(f: Any, form: str) -> str:
     sc = f.scenario
     parts = [f"load={getattr(sc, 'load', '')}"]
     for attr in ("road", "pulse"):
         v = getattr(sc, attr, None)
         if v:
             parts.append(f"{attr}={v}")
-    return f"{f.form}/{f.name}/" + ",".join(parts)
+    return f"{form}/{f.name}/" + ",".join(parts)
 
 
 def outcome_from_design(result: Any, *, reused: bool = False) -> PointOutcome:
@@ -485,8 +485,8 @@ def outcome_from_design(result: Any, *, reused: bool = False) -> PointOutcome:
     figures: dict[str, dict[str, Any]] = {}
     ev = result.evaluation
     if ev is not None:
-        for f in ev.figures:
-            figures[_figure_key(f)] = {
+        for form, f in ev.figures:
+            figures[_figure_key(f, form)] = {
                 "value": float(f.value), "limit": None if f.limit is None else float(f.limit),
                 "passed": None if f.passed is None else bool(f.passed),
             }
@@ -495,28 +495,6 @@ def outcome_from_design(result: Any, *, reused: bool = False) -> PointOutcome:
         n_c=int(result.reduction.controller.nstates), meets_spec=result.meets_spec, figures=figures,
         reused=reused, solve_time=float(result.synthesis.diagnostics.solve_time),
     )
-
-
-def _compiled(cfg: DesignConfig, cache: dict[str, Any]) -> tuple[dict[str, Any], bool]:
-    """The cached (plant, objectives, compiled problem) entry of ``cfg``'s structure."""
-    from .benchmark_plant import build_plant
-    from .lmi import SynthesisProblem
-    from .pipeline import _solver_options, make_objectives
-
-    skey = structure_key(cfg)
-    entry = cache.get(skey)
-    if entry is not None:
-        return entry, True
-    tp = build_plant(cfg)
-    if cfg.truck.design_dof != 10:
-        tp10 = build_plant(cfg.model_copy(update={"truck": cfg.truck.model_copy(update={"design_dof": 10})}))
-    else:
-        tp10 = tp
-    objectives = make_objectives(cfg, tp)
-    problem = SynthesisProblem(tp.plant, objectives, solver=cfg.solver.name, solver_options=_solver_options(cfg))
-    entry = {"tp": tp, "tp10": tp10, "problem": problem}
-    cache[skey] = entry
-    return entry, False
 
 
 def design_point(cfg: DesignConfig, *, outdir: str | Path | None = None, evaluate: bool = True,
@@ -551,53 +529,17 @@ def design_point(cfg: DesignConfig, *, outdir: str | Path | None = None, evaluat
     InfeasibleError, SolverError, VerificationError, UnstableError
         As :func:`synth.pipeline.run_design`.
     """
-    from .pipeline import DesignResult, evaluate_design, realize, run_design
-    from .verify import objective_values
+    from .pipeline import run_design
 
-    if not reuse:
+    if reuse:
+        cache = _CACHE if cache is None else cache
+
+
+        reused = structure_key(cfg) in cache  # the pipeline caches by the same key
+        result = run_design(cfg, evaluate=evaluate, cache=cache)
+    else:
         result = run_design(cfg, evaluate=evaluate)
         reused = False
-    else:
-        from .exceptions import UnstableError
-        from .objectives import PoleRegion
-
-        t0 = time.perf_counter()
-        cache = _CACHE if cache is None else cache
-        entry, reused = _compiled(cfg, cache)
-        tp, tp10, problem = entry["tp"], entry["tp10"], entry["problem"]
-        from .pipeline import make_objectives
-
-        objectives = make_objectives(cfg, tp)
-        names = tuple(cfg.objective_names())
-        if len(objectives) > len(names):
-            names = names + ("realizable",)
-        channel = [o for o in objectives if not isinstance(o, PoleRegion)]
-        weights = [o.effective_weight for o in channel]
-        bounds = [o.bound for o in channel]
-        t = time.perf_counter()
-        syn = problem.solve(weights=weights, bounds=bounds, backoff=cfg.solver.backoff, check=True,
-                            rtol=cfg.solver.verify_rtol)
-        timings = {"plant+compile": t - t0, "synthesis": time.perf_counter() - t}
-        full_values = tuple(objective_values(tp10.plant, syn.controller, channel))
-        t = time.perf_counter()
-        red, reduced_values, Ts, Kd, dc = realize(cfg, syn.controller, tp10.plant, objectives, names, full_values)
-        timings["realization"] = time.perf_counter() - t
-        if not dc.stable:
-            raise UnstableError(
-                f"the sampled-data loop with the one-sample delay is unstable (spectral radius "
-                f"{dc.spectral_radius:.6f} ≥ 1) at n_c = {red.controller.nstates}, Ts = {Ts:.4f} s"
-            )
-        ev = None
-        if evaluate:
-            t = time.perf_counter()
-            ev = evaluate_design(cfg, syn.controller, red.controller, Kd)
-            timings["evaluation"] = time.perf_counter() - t
-        timings["total"] = time.perf_counter() - t0
-        result = DesignResult(
-            config=cfg, config_hash=config_hash(cfg), plant=tp, verify_plant=tp10, synthesis=syn,
-            objective_names=names, objectives=tuple(objectives), reduction=red,
-            reduced_values=reduced_values, Ts=Ts, discrete=Kd, delay=dc, evaluation=ev, timings=timings,
-        )
     if outdir is not None:
         from .results import write_design
 

@@ -190,7 +190,8 @@ def test_tighter_bound_never_improves_the_cost_and_reuse_matches_rebuild():
     opt = [prob.solve(bounds=[None, b], backoff=0.0).diagnostics.optimum for b in bounds]
     assert all(a >= b - 1e-6 * abs(b) for a, b in zip(opt, opt[1:])), opt
     assert opt[0] > opt[-1] * 1.2  # the bound really binds at the tight end
-    free = SynthesisProblem(P, [H2(z=z2, weight=1.0)]).solve(backoff=0.0).diagnostics.optimum
+    # a pure H2 problem's cost is the squared norm (exact shared-Gramian form): compare norms
+    free = SynthesisProblem(P, [H2(z=z2, weight=1.0)]).solve(backoff=0.0).objectives[0].bound
     assert free <= opt[-1] * (1 + 1e-6)
     fresh = SynthesisProblem(P, [H2(z=z2, weight=1.0), Hinf(z=zi, bound=13.0)]).solve(backoff=0.0)
     assert fresh.diagnostics.optimum == pytest.approx(opt[2], rel=1e-5)
@@ -377,13 +378,13 @@ def test_sweep_default_is_the_default_problem_with_a_front_sweep():
     cfg = load_config(ROOT / "problems" / "sweep_default.yaml")
     base = load_config(ROOT / "problems" / "default.yaml")
     pts = expand_sweep(cfg)
-    assert len(pts) >= 12 and front_names(cfg) == ("comfort", "rear_susp_peak")
-    # every point is the default problem with only the swept bound changed
+    assert len(pts) >= 12 and front_names(cfg) == ("comfort", "working_space")
+    # every point is the default problem with only the swept weight changed
     for p in pts:
         d = p.config.model_dump()
         b = base.model_dump()
-        i = cfg.objective_names().index("rear_susp_peak")
-        assert d["objectives"][i]["bound"] == p.params["rear_susp_peak.bound"]
-        d["objectives"][i]["bound"] = b["objectives"][i]["bound"]
+        i = cfg.objective_names().index("working_space")
+        assert d["objectives"][i]["weight"] == p.params["working_space.weight"]
+        d["objectives"][i]["weight"] = b["objectives"][i]["weight"]
         d["name"], d["description"] = b["name"], b["description"]
         assert d == b

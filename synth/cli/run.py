@@ -48,16 +48,16 @@ def run(
     try:
         cfg = load_config(config)
     except SynthError as exc:
-        console.print(f"[red]error:[/red] {exc}")
+        typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(EXIT_ERROR) from None
     outdir = Path(out or cfg.output or Path("results") / "runs" / cfg.name)
     try:
         result = run_design(cfg, evaluate=not no_eval, progress=_progress())
     except VerificationError as exc:
-        console.print(f"[red]verification failed:[/red] {exc}")
+        typer.echo(f"verification failed: {exc}", err=True)
         raise typer.Exit(EXIT_UNVERIFIED) from None
     except SynthError as exc:
-        console.print(f"[red]error:[/red] {type(exc).__name__}: {exc}")
+        typer.echo(f"error: {type(exc).__name__}: {exc}", err=True)
         raise typer.Exit(EXIT_ERROR) from None
     files = write_design(result, outdir, source=str(config))
     from ..report import summary_text
