@@ -33,7 +33,21 @@ CASES: dict[str, Case] = {
     "sgc_ex7_mixed": lambda: (sgc_example7(), [synth.H2(z=["z2_x2", "z2_x3", "z2_u"]),
                                                synth.Hinf(z=["zi_x1", "zi_u"], bound=15.0)]),
     "quarter_car_hinf": lambda: (quarter_car(), [synth.Hinf()]),
+    "truck_fast_h2": lambda: _truck("fast.yaml"),
+    "truck_default_h2": lambda: _truck("default.yaml"),
 }
+
+
+def _truck(problem: str):
+    """The truck design plant of a shipped problem (LQG-balanced, as `synth run` poses it)."""
+    from synth.benchmark_plant import build_plant
+    from synth.config import load_config
+    from synth.pipeline import conditioned_plant, make_objectives
+
+    cfg = load_config(ROOT / "problems" / problem)
+    tp = build_plant(cfg)
+    P, _ = conditioned_plant(cfg, tp)
+    return P, make_objectives(cfg, tp)
 
 
 def _f(x: float) -> float | None:
@@ -42,7 +56,9 @@ def _f(x: float) -> float | None:
 
 def run_case(name: str, plant: synth.GeneralizedPlant, objectives: list) -> dict:
     t0 = time.perf_counter()
-    res = synth.synthesize(plant, objectives, check=False)
+    # the truck plants are posed as `synth run` poses them: no pole-guard disk (a 4n×4n cone)
+    guard = None if name.startswith("truck") else 20.0
+    res = synth.synthesize(plant, objectives, check=False, pole_guard=guard)
     wall = time.perf_counter() - t0
     d = res.diagnostics
     return {

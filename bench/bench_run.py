@@ -1,0 +1,53 @@
+"""Benchmark of `synth run`: wall time per stage of one design, written to a results file.
+
+Run ``.venv/bin/python bench/bench_run.py [--problem problems/default.yaml] [--out results/bench_run.json]``.
+The goal set in the issue is under 60 s for the default problem on 2 cores; the file records the
+measured figures beside that goal (nothing here asserts it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--problem", action="append", default=None)
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "bench_run.json")
+    args = ap.parse_args(argv)
+    from synth.config import load_config
+    from synth.pipeline import run_design
+    from synth.results import versions, write_json
+
+    rows = []
+    for prob in args.problem or [str(ROOT / "problems" / "fast.yaml"), str(ROOT / "problems" / "default.yaml")]:
+        cfg = load_config(prob)
+        tracemalloc.start()
+        t0 = time.perf_counter()
+        res = run_design(cfg, evaluate=True)
+        wall = time.perf_counter() - t0
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        d = res.synthesis.diagnostics
+        rows.append({
+            "problem": prob, "wall_s": wall, "stages_s": dict(res.timings), "python_heap_peak_mb": peak / 2**20,
+            "design_plant_states": res.synthesis.controller.nstates, "n_c": res.reduction.controller.nstates,
+            "lmi_solves": d.solves, "lmi_iterations": d.iterations, "lmi_solve_s": d.solve_time,
+            "goal_s": 60.0, "meets_goal": wall < 60.0,
+        })
+        print(json.dumps(rows[-1], indent=1), flush=True)
+    write_json(args.out, {"benchmark": "synth run per stage", "machine": platform.platform(),
+                          "versions": versions(), "rows": rows})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
