@@ -660,14 +660,10 @@ def _cone(fm: Mapping[str, np.ndarray], phi: np.ndarray, scale: np.ndarray, psd:
 
 # ------------------------------------------------------------------------------ time domain
 def _foh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Exact step for inputs linear between samples: ``x⁺ = Φx + Γ1 u_k + Γ2 (u_{k+1} - u_k)``."""
-    n, m = B.shape
-    M = np.zeros((n + 2 * m, n + 2 * m))
-    M[:n, :n] = A * dt
-    M[:n, n:n + m] = B * dt
-    M[n:n + m, n + m:] = np.eye(m)
-    E = scipy.linalg.expm(M)
-    return E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
+    """Exact step for inputs linear between samples (the evaluation's discretization)."""
+    from .evaluate import _foh_matrices
+
+    return _foh_matrices(A, B, dt)
 
 
 def _lsim_states(A: np.ndarray, B: np.ndarray, dt: float, U: np.ndarray,
