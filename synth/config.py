@@ -242,7 +242,7 @@ class SolverConfig(_Strict):
 
     name: Literal["CLARABEL", "SCS", "MOSEK"] = "CLARABEL"
     backoff: float = Field(0.01, ge=0.0, le=0.5, description="relative back-off from the optimum")
-    tol: PositiveFloat = Field(1e-8, description="solver feasibility / gap tolerance")
+    tol: PositiveFloat = Field(1e-7, description="solver feasibility / gap tolerance")
     max_iter: int = Field(500, ge=10)
     verify_rtol: PositiveFloat = Field(0.02, description="tolerance of verified vs. bound")
     balance: Literal["lqg", "none"] = Field(
