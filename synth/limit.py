@@ -86,6 +86,12 @@ STOCHASTIC_SIGNALS: tuple[str, ...] = (
 )
 
 _PULSES: tuple[str, ...] = ("tiny", "small", "medium", "large", "huge")
+#: largest scaled coefficient norm ‖θ̃‖₂ the limit may use (a constraint of the SOCP; reaching it is reported)
+COEF_NORM_MAX = 1e5
+#: the design tightens the stochastic bounds and the pulse force bound by this fraction, so that the independent verification on finer
+#: time and frequency grids (tolerance 1 %) holds: without it the 20-pole design verified at 1.021
+#: (force on the tiny pulse) and 1.028 (a k-sigma bound)
+DESIGN_MARGIN = 0.025
 _OMEGA_NOISE = math.pi / 0.002  # Nyquist band of the fastest eq. 4 sampling, rad/s
 _DEFAULT_RANGES = {"y_defl_front": 0.15, "y_defl_rear": 0.15, "y_acc_front": 250.0, "y_acc_rear": 250.0}
 
@@ -1133,18 +1139,28 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
     options.update(solver_options or {})
     history_violation = math.inf
     for rnd in range(1, max_rounds + 1):
-        cons = []
+        # a bound on the scaled coefficient norm keeps the problem well-posed: directions of Q the
+        # road and noise barely excite are otherwise free, and the optimizer parks 1e7+ coefficients
+        # there whose realized loop violates the stochastic bounds between grid points (seen at 20
+        # poles: a verified k-sigma ratio of 742 for a design value of 1)
+        cons = [cp.norm(x, 2) <= COEF_NORM_MAX]
         obj = data.cones[0]
         oscale = max(obj.value(np.zeros(n)), 1e-12)
         cons.append(cp.SOC(t, cp.hstack([(obj.R @ x + obj.r) / oscale, np.array([obj.rest / oscale])])))
         cone_cons = []
         for c in data.cones[1:]:
-            cc = cp.SOC(cp.Constant(1.0), cp.hstack([(c.R @ x + c.r) / c.bound, np.array([c.rest / c.bound])]))
+            cb = c.bound * (1.0 - DESIGN_MARGIN)
+            cc = cp.SOC(cp.Constant(1.0), cp.hstack([(c.R @ x + c.r) / cb, np.array([c.rest / cb])]))
             cone_cons.append((c, cc))
             cons.append(cc)
         lin_rows, lin_rhs = [], []
         for pd, cset in zip(data.pulses, cuts):
             hi, lo = _bounds_in_time(pd, dec)
+            # the force bound is tightened; deflection limits are not (an effective limit can be the
+            # passive truck's own peak, which no controller can lower: SPEC section 4)
+            jf = PEAK_SIGNALS.index("force_actuator")
+            hi, lo = hi.copy(), lo.copy()
+            hi[jf], lo[jf] = hi[jf] * (1.0 - DESIGN_MARGIN), lo[jf] * (1.0 - DESIGN_MARGIN)
             for s, k, side in sorted(cset):
                 if side == 0:
                     lin_rows.append(pd.Z[s, k] / abs(pd.upper[s]))
@@ -1260,9 +1276,10 @@ def _worst_peak(ev: Any, load: float, pulses: Sequence[str], force_limit: float)
 def _active(data: LimitData, sol: _Solution, tol: float) -> tuple[ActiveConstraint, ...]:
     out: list[ActiveConstraint] = []
     x = sol.x
+    # binding = at the bound the design used (tightened by DESIGN_MARGIN for cones and the force)
     for c in data.cones[1:]:
         v = c.value(x)
-        if v >= (1 - tol) * c.bound:
+        if v >= (1 - tol) * c.bound * (1.0 - DESIGN_MARGIN):
             scen = "noise" if c.kind == "noise_force" else data.problem.road
             out.append(ActiveConstraint(c.name, scen, v, c.bound, v / c.bound, sol.duals.get(c.name)))
     for pd in data.pulses:
@@ -1272,7 +1289,7 @@ def _active(data: LimitData, sol: _Solution, tol: float) -> tuple[ActiveConstrai
             zmax, zmin = float(z[j, body].max()), float(z[j, body].min())
             if s == "force_actuator":
                 m = max(zmax, -zmin)
-                if m >= (1 - tol) * pd.upper[j]:
+                if m >= (1 - tol) * pd.upper[j] * (1.0 - DESIGN_MARGIN):
                     out.append(ActiveConstraint("peak_force_actuator", pd.pulse, m, pd.upper[j], m / pd.upper[j]))
                 continue
             if zmax >= (1 - tol) * pd.upper[j]:
@@ -1354,10 +1371,10 @@ def solve_limit(
     K = youla_controller(data.G, data.K0, data.basis, theta)
     warnings: list[str] = []
     coef_norm = float(np.linalg.norm(sol.x))
-    if coef_norm > 1e5:
+    if coef_norm > 0.999 * COEF_NORM_MAX:
         warnings.append(
-            f"scaled coefficient norm {coef_norm:.3g} > 1e5: the problem is ill-conditioned (directions of Q "
-            "the road does not excite; is the measurement noise modelled?)"
+            f"scaled coefficient norm {coef_norm:.3g} reached its bound {COEF_NORM_MAX:.0e}: the problem is "
+            "ill-conditioned (directions of Q the road does not excite; is the measurement noise modelled?)"
         )
     if sol.max_violation > data.frequency["decay_fraction"] and sol.iterations >= max_rounds:
         warnings.append(f"cutting planes stopped after {max_rounds} rounds with violation {sol.max_violation:.3g}")
