@@ -1149,7 +1149,7 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
         cons.append(cp.SOC(t, cp.hstack([(obj.R @ x + obj.r) / oscale, np.array([obj.rest / oscale])])))
         cone_cons = []
         for c in data.cones[1:]:
-            cb = c.bound * (1.0 - DESIGN_MARGIN)
+            cb = c.bound * (1.0 - _margin(data, c))
             cc = cp.SOC(cp.Constant(1.0), cp.hstack([(c.R @ x + c.r) / cb, np.array([c.rest / cb])]))
             cone_cons.append((c, cc))
             cons.append(cc)
@@ -1273,13 +1273,23 @@ def _worst_peak(ev: Any, load: float, pulses: Sequence[str], force_limit: float)
 # =============================================================================================
 # drivers
 # =============================================================================================
+def _margin(data: LimitData, c: Any) -> float:
+    """Design margin of a cone: none where the bound is the passive truck's own σ (which the rear
+    actuator may be unable to lower, e.g. the unloaded trailer tire), DESIGN_MARGIN elsewhere."""
+    if c.kind == "sigma":
+        sname = c.name[len("sigma_"):]
+        if c.bound <= data.passive_sigma.get(sname, 0.0) * (1 + 1e-9):
+            return 0.0
+    return DESIGN_MARGIN
+
+
 def _active(data: LimitData, sol: _Solution, tol: float) -> tuple[ActiveConstraint, ...]:
     out: list[ActiveConstraint] = []
     x = sol.x
     # binding = at the bound the design used (tightened by DESIGN_MARGIN for cones and the force)
     for c in data.cones[1:]:
         v = c.value(x)
-        if v >= (1 - tol) * c.bound * (1.0 - DESIGN_MARGIN):
+        if v >= (1 - tol) * c.bound * (1.0 - _margin(data, c)):
             scen = "noise" if c.kind == "noise_force" else data.problem.road
             out.append(ActiveConstraint(c.name, scen, v, c.bound, v / c.bound, sol.duals.get(c.name)))
     for pd in data.pulses:
