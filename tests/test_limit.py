@@ -192,7 +192,11 @@ def test_limit_beats_passive_and_is_verified(small_limit):
     # nested pole sets (geomspace of 3 ⊂ of 5 would be nested; 3 and 4 are not): report only
     assert all(h.value > 0 for h in r.history)
     assert r.active, "some constraint must bind at a limit of performance"
-    assert all(a.ratio > 0.99 for a in r.active)
+    # binding at the bound the design used: the spec bound, tightened by DESIGN_MARGIN on the
+    # stochastic and force bounds (so the independent verification holds on finer grids)
+    from synth.limit import DESIGN_MARGIN
+
+    assert all(a.ratio > 0.99 * (1 - DESIGN_MARGIN) for a in r.active)
     assert "binding constraints" in r.summary()
 
 
