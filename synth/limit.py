@@ -76,14 +76,7 @@ from .evaluate import DEFLECTIONS, MEASUREMENTS
 PEAK_SIGNALS: tuple[str, ...] = (*DEFLECTIONS, "force_actuator")
 
 #: Signals with a k·σ bound on the stochastic road (SPEC section 7: suspensions and tires).
-STOCHASTIC_SIGNALS: tuple[str, ...] = (
-    "defl_susp_front",
-    "defl_susp_rear",
-    "defl_susp_trailer",
-    "defl_tire_front",
-    "defl_tire_rear",
-    "defl_tire_trailer",
-)
+STOCHASTIC_SIGNALS: tuple[str, ...] = tuple(s for s in DEFLECTIONS if not s.startswith("defl_cabin"))
 
 _PULSES: tuple[str, ...] = ("tiny", "small", "medium", "large", "huge")
 #: largest scaled coefficient norm ‖θ̃‖₂ the limit may use (a constraint of the SOCP; reaching it is reported)
