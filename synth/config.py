@@ -112,7 +112,7 @@ class RoadConfig(_Strict):
     """Stochastic road used for the H2 design (Table 1 class)."""
 
     road_class: Literal["minor", "motorway"] = Field("minor", alias="class")
-    filter_order: int = Field(5, ge=1, le=8, description="order of the rational road filter (5 fits eq. 2 within about 2 %)")
+    filter_order: int = Field(5, ge=3, le=8, description="order of the rational road filter (k = 2.5 needs >= 3; 5 fits eq. 2 within about 2 %)")
     band: tuple[PositiveFloat, PositiveFloat] | None = Field(
         None, description="fit band of the shaping filter in rad/s (default from the speed)"
     )

@@ -53,6 +53,7 @@ BAD = [
     ("speed", "fast", "speed", "number"),
     ("road.class", "gravel", "road.class", "minor"),
     ("road.band", [100.0, 10.0], "road.band", "low < high"),
+    ("road.filter_order", 2, "road.filter_order", "greater than or equal to 3"),
     ("road.delays.treatment", "exact", "road.delays.treatment", "pade"),
     ("noise.bits", 2, "noise.bits", "greater than or equal to 4"),
     ("noise.ranges", {"y_defl_front": 0.15}, "noise.ranges", "missing range"),
