@@ -16,8 +16,9 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
+# exit 4 = verified design that misses a benchmark limit: the run itself succeeded (see its verdict)
 run: $(STAMP)
-	$(VENV)/bin/synth run $(PROBLEM)
+	$(VENV)/bin/synth run $(PROBLEM) || [ $$? -eq 4 ]
 
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n $(JOBS)
