@@ -1521,7 +1521,7 @@ def realize_limit(
     *,
     max_order: int = 14,
     tol: float = 0.05,
-    methods: Sequence[str] = ("weighted", "balanced", "coprime"),
+    methods: Sequence[str] = ("stability", "weighted", "balanced", "coprime"),
     bits: int = 12,
     delay_samples: int = 1,
 ) -> LimitRealization:
