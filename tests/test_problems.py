@@ -1,0 +1,38 @@
+"""Every shipped problem designs end to end (slow: each is a multi-minute LMI on the 10-DOF plant).
+
+The default suite runs problems/fast.yaml end to end (tests/test_pipeline.py) and validates every
+problem file (tests/test_config.py); `make test-all` runs these.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from synth.config import load_config
+from synth.exceptions import UnstableError
+from synth.pipeline import run_design
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ["default", "h2", "hinf"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_problem_designs_and_verifies(name):
+    res = run_design(load_config(ROOT / "problems" / f"{name}.yaml"), evaluate=False)
+    assert res.verified
+    for o in res.synthesis.objectives:
+        if o.kind != "poleregion":
+            assert o.verified <= o.bound * (1 + 2e-2)  # bound ≥ verified (solver.verify_rtol)
+    assert res.reduction.controller.nstates <= 14
+    assert res.delay.stable
+
+
+@pytest.mark.slow
+def test_mixed_problem_is_caught_by_the_delay_check():
+    """problems/mixed.yaml: the continuous design verifies, the realized loop with the one-sample
+    delay does not (documented open case); the pipeline must say so, not report a design."""
+    with pytest.raises(UnstableError, match="one-sample delay"):
+        run_design(load_config(ROOT / "problems" / "mixed.yaml"), evaluate=False)
