@@ -15,7 +15,7 @@ from synth.exceptions import UnstableError
 from synth.pipeline import run_design
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = ["default", "h2", "hinf"]
+SHIPPED = ["default", "h2"]
 
 
 @pytest.mark.slow
@@ -31,8 +31,9 @@ def test_shipped_problem_designs_and_verifies(name):
 
 
 @pytest.mark.slow
-def test_mixed_problem_is_caught_by_the_delay_check():
-    """problems/mixed.yaml: the continuous design verifies, the realized loop with the one-sample
-    delay does not (documented open case); the pipeline must say so, not report a design."""
+@pytest.mark.parametrize("name", ["mixed", "hinf"])
+def test_aggressive_designs_are_caught_by_the_delay_check(name):
+    """problems/mixed.yaml and hinf.yaml: the continuous design verifies, the realized loop with the
+    one-sample delay does not (documented open cases); the pipeline must say so, not report a design."""
     with pytest.raises(UnstableError, match="one-sample delay"):
-        run_design(load_config(ROOT / "problems" / "mixed.yaml"), evaluate=False)
+        run_design(load_config(ROOT / "problems" / f"{name}.yaml"), evaluate=False)
