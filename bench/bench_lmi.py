@@ -58,7 +58,12 @@ def run_case(name: str, plant: synth.GeneralizedPlant, objectives: list) -> dict
     t0 = time.perf_counter()
     # the truck plants are posed as `synth run` poses them: no pole-guard disk (a 4n×4n cone)
     guard = None if name.startswith("truck") else 20.0
-    res = synth.synthesize(plant, objectives, check=False, pole_guard=guard)
+    try:
+        res = synth.synthesize(plant, objectives, check=False, pole_guard=guard)
+    except synth.SynthError as exc:  # recorded, not fatal: a benchmark reports failures too
+        return {"case": name, "nx": plant.nx, "objectives": [o.kind for o in objectives],
+                "wall_s": time.perf_counter() - t0, "iterations": 0, "ok": False,
+                "status": f"{type(exc).__name__}: {str(exc)[:200]}", "bounds": [], "verified": []}
     wall = time.perf_counter() - t0
     d = res.diagnostics
     return {
@@ -66,6 +71,7 @@ def run_case(name: str, plant: synth.GeneralizedPlant, objectives: list) -> dict
         "wall_s": wall, "solve_s": d.solve_time, "setup_s": d.setup_time, "solves": d.solves,
         "iterations": d.iterations, "optimum": d.optimum,
         "bounds": [o.bound for o in res.objectives], "verified": [_f(o.verified) for o in res.objectives],
+        "note": "optimum is the cost: squared H2 norm for pure-H2 problems, norm otherwise; bounds are norms",
         "ok": res.verified, "status": res.status, "controller_fastest_pole": d.controller_fastest_pole,
         "plant_fastest_pole": d.plant_fastest_pole, "cond_I_XY": d.cond_I_XY, "t": _f(d.t),
     }
@@ -107,7 +113,8 @@ def main(argv: list[str] | None = None) -> int:
         for row in run_random(nx, args.seed):
             rows.append(row)
             print(f"{row['case']:>18} nx={nx:3d} {row['wall_s']:7.2f} s  {row['iterations']:4d} it  "
-                  f"LMI {row['optimum']:.6g}  Riccati verified {row['riccati_verified']} ({row['riccati_s']:.3f} s)")
+                  f"LMI {row.get('optimum', float('nan')):.6g} ({row['status']})  "
+                  f"Riccati verified {row.get('riccati_verified')} ({row.get('riccati_s', float('nan')):.3f} s)")
     meta = {"python": platform.python_version(), "numpy": np.__version__, "control": control.__version__,
             "machine": platform.machine(), "date": time.strftime("%Y-%m-%dT%H:%M:%S")}
     args.out.parent.mkdir(parents=True, exist_ok=True)
