@@ -39,6 +39,7 @@ import scipy.stats
 from .exceptions import DimensionError, ParameterError, SignalError, UnstableError
 
 __all__ = [
+    "close_loop",
     "MEASUREMENTS",
     "DEFLECTIONS",
     "Scenario",
@@ -1062,7 +1063,7 @@ def _controller_fr(ctrl: _Controller, omega: np.ndarray) -> np.ndarray:
     return Kd * (np.exp(-1j * omega * Ts * ctrl.delay_samples) * zoh)[:, None]
 
 
-def _close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) -> control.StateSpace:
+def close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) -> control.StateSpace:
     """Continuous closed loop of ``P`` (inputs ``[w..., u]``) with ``u = K y``, ``y = P[iy]``.
 
     Positive feedback, as :meth:`control.StateSpace.lft`; written out because the loop is scalar and
@@ -1098,7 +1099,7 @@ def _closed_loop_poles(params: Any, ctrl: _Controller) -> np.ndarray:
     iy = [names.index(m) for m in MEASUREMENTS]
     A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
     if ctrl.Ts is None:
-        cl = _close_loop(G, ctrl.K, iy)
+        cl = close_loop(G, ctrl.K, iy)
         return np.linalg.eigvals(np.asarray(cl.A, dtype=float))
     Phi, Gam, _ = _foh_matrices(A, B[:, 3:], ctrl.Ts)
     T = _sampled_loop_matrix(Phi, Gam, C[iy], D[iy, 3], ctrl.K, ctrl.delay_samples)
@@ -1348,7 +1349,7 @@ def _simulate_pulse(
         elif ctrl.Ts is None:
             P = _with_weights(_truck(params, True), ("acc_cabin", "acc_driver"), Wv)
             names = list(P.output_labels)
-            cl = _close_loop(P, ctrl.K, [names.index(m) for m in MEASUREMENTS])
+            cl = close_loop(P, ctrl.K, [names.index(m) for m in MEASUREMENTS])
             y = simulate_lti(cl, t, _road_inputs(t, q_max, ld, tau_r, tau_t))
             force = y[:, names.index("force_actuator")]
         else:

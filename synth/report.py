@@ -142,34 +142,19 @@ def comfort_response(params, K, v, omega, output="acc_cabin") -> np.ndarray:
 def close_truck_loop(params, K: control.StateSpace | None) -> control.StateSpace:
     """The 10-DOF truck closed with a continuous ``u = K y`` (inputs w_front, w_rear, w_trailer).
 
-    Closed by matrix algebra, so the accelerometers' direct feedthrough of the
-    force is handled exactly: ``u = (1 − D_K D_yu)⁻¹ (C_K x_K + D_K (C_y x + D_yw w))``.
-    ``K = None`` gives the passive truck.
+    ``K = None`` gives the passive truck. The loop is closed by :func:`synth.evaluate.close_loop`
+    (the evaluation's own closure, exact with the accelerometers' force feedthrough).
     """
+    from .evaluate import close_loop
     from .truck import truck_model
 
     T = truck_model(params, active=K is not None)
-    outs, ins = list(T.output_labels), list(T.input_labels)
-    iw = [ins.index(n) for n in ("w_front", "w_rear", "w_trailer")]
-    A, B, C, D = (np.asarray(m, float) for m in (T.A, T.B, T.C, T.D))
+    outs = list(T.output_labels)
     if K is None:
-        return control.ss(A, B[:, iw], C, D[:, iw], inputs=["w_front", "w_rear", "w_trailer"], outputs=outs)
-    iu = ins.index("u")
-    iy = [outs.index(n) for n in _Y]
-    Ak, Bk, Ck, Dk = (np.asarray(m, float) for m in (K.A, K.B, K.C, K.D))
-    Bw, Bu = B[:, iw], B[:, [iu]]
-    Dw, Du = D[:, iw], D[:, [iu]]
-    Cy, Dyw, Dyu = C[iy], Dw[iy], Du[iy]
-    E = np.linalg.inv(np.eye(1) - Dk @ Dyu)  # (1, 1)
-    # u = Fx x + Fk xk + Fw w
-    Fx, Fk, Fw = E @ Dk @ Cy, E @ Ck, E @ Dk @ Dyw
-    # y = Cy x + Dyw w + Dyu u
-    Yx, Yk, Yw = Cy + Dyu @ Fx, Dyu @ Fk, Dyw + Dyu @ Fw
-    Acl = np.block([[A + Bu @ Fx, Bu @ Fk], [Bk @ Yx, Ak + Bk @ Yk]])
-    Bcl = np.vstack([Bw + Bu @ Fw, Bk @ Yw])
-    Ccl = np.hstack([C + Du @ Fx, Du @ Fk])
-    Dcl = Dw + Du @ Fw
-    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=["w_front", "w_rear", "w_trailer"], outputs=outs)
+        iw = [list(T.input_labels).index(n) for n in ("w_front", "w_rear", "w_trailer")]
+        return control.ss(T.A, np.asarray(T.B)[:, iw], T.C, np.asarray(T.D)[:, iw],
+                          inputs=["w_front", "w_rear", "w_trailer"], outputs=outs)
+    return close_loop(T, K, [outs.index(n) for n in _Y])
 
 
 def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:
