@@ -44,7 +44,6 @@ from .exceptions import (
     ParameterError,
     SignalError,
     SolverError,
-    SynthError,
     UnstableError,
 )
 

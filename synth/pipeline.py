@@ -12,20 +12,20 @@ Each stage returns an immutable value; :func:`run_design` returns them all in a
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import control
-import numpy as np
 
 from . import objectives as obj
 from .benchmark_plant import TruckPlant, build_plant, expand_inputs
 from .config import DesignConfig, config_hash
-from .exceptions import RealizationError, UnstableError
+from .exceptions import UnstableError
 
-__all__ = ["DesignResult", "DesignEvaluation", "make_objectives", "run_design", "realize", "Progress"]
+__all__ = ["DesignResult", "DesignEvaluation", "structure_key", "make_objectives", "run_design", "realize", "Progress"]
 
 Progress = Callable[[str], None]
 
@@ -164,10 +164,38 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
     return red, reduced_values, Ts, Kd, dc
 
 
+def structure_key(cfg: DesignConfig) -> str:
+    """Hash of everything that shapes the compiled LMI problem, the swept values excluded.
+
+    Two points with equal keys differ only in objective weight and bound *values* (each
+    weight and bound present in both or absent in both), so one compiled
+    :class:`~synth.lmi.SynthesisProblem` serves both through its Parameters.
+
+    Parameters
+    ----------
+    cfg : DesignConfig
+
+    Returns
+    -------
+    str
+        16 hex digits.
+    """
+    import hashlib
+
+    data = cfg.model_dump(mode="json", by_alias=True)
+    for o in data["objectives"]:
+        o["weight"] = o["weight"] is not None
+        o["bound"] = o["bound"] is not None
+    for k in ("name", "description", "sweep", "output", "evaluation", "reduction", "discretization"):
+        data.pop(k, None)
+    payload = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(payload.encode()).hexdigest()[:16]
+
+
 def _prepare(cfg: DesignConfig, cache: dict | None):
     """Plants, objectives and the compiled LMI problem of ``cfg`` (from ``cache`` when it has them).
 
-    The cache is keyed by :func:`synth.sweep.structure_key`: everything that shapes the
+    The cache is keyed by :func:`structure_key`: everything that shapes the
     compiled problem, the weight and bound values excluded (they are cvxpy Parameters).
 
     Returns
@@ -178,8 +206,6 @@ def _prepare(cfg: DesignConfig, cache: dict | None):
 
     key = None
     if cache is not None:
-        from .sweep import structure_key
-
         key = structure_key(cfg)
         if key in cache:
             tp, tp10, problem = cache[key]

@@ -543,7 +543,7 @@ def coprime_factors(K: control.StateSpace) -> tuple[control.StateSpace, np.ndarr
     """
     _check_K(K)
     A, B, C, D = (np.asarray(M, float) for M in (K.A, K.B, K.C, K.D))
-    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    n, p = A.shape[0], C.shape[0]
     R = np.eye(p) + D @ D.T
     if n == 0:
         Y = np.zeros((0, 0))
@@ -580,7 +580,7 @@ def coprime_truncation(K: control.StateSpace, order: int) -> Reduced:
     _check_K(K)
     order = _check_order(order, K)
     NM, _ = coprime_factors(K)
-    ny, nu = K.ninputs, K.noutputs
+    ny = K.ninputs
     Ar, Br, Cr, hsv, nr = _slycot_bt(np.asarray(NM.A, float), np.asarray(NM.B, float),
                                      np.asarray(NM.C, float), order)
     Dn, Dm = np.asarray(NM.D)[:, :ny], np.asarray(NM.D)[:, ny:]

@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from .config import DesignConfig, SweepConfig, config_hash, parse_config
+from .pipeline import structure_key  # noqa: F401  (re-exported: sweeps key their cache by it)
 from .exceptions import (
     ConfigError,
     InfeasibleError,
@@ -404,34 +405,6 @@ _CACHE: dict[str, Any] = {}
 def clear_cache() -> None:
     """Forget every compiled problem of this process."""
     _CACHE.clear()
-
-
-def structure_key(cfg: DesignConfig) -> str:
-    """Hash of everything that shapes the compiled LMI problem, the swept values excluded.
-
-    Two points with equal keys differ only in objective weight and bound *values* (each
-    weight and bound present in both or absent in both), so one compiled
-    :class:`~synth.lmi.SynthesisProblem` serves both through its Parameters.
-
-    Parameters
-    ----------
-    cfg : DesignConfig
-
-    Returns
-    -------
-    str
-        16 hex digits.
-    """
-    import hashlib
-
-    data = cfg.model_dump(mode="json", by_alias=True)
-    for o in data["objectives"]:
-        o["weight"] = o["weight"] is not None
-        o["bound"] = o["bound"] is not None
-    for k in ("name", "description", "sweep", "output", "evaluation", "reduction", "discretization"):
-        data.pop(k, None)
-    payload = json.dumps(data, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
 
 def _resolve_runner(path: str | Runner) -> Runner:

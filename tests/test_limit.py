@@ -154,9 +154,9 @@ def test_affine_formula_equals_realized_loop(seed):
         assert np.allclose(aff_r, real_r, rtol=1e-7, atol=1e-12 * np.abs(real_r).max())
         assert np.allclose(aff_n, real_n, rtol=1e-7, atol=1e-9 * np.abs(real_n).max())
     # the realized K(Q) stabilizes: the loop holds the nominal poles twice, all stable
-    from synth.evaluate import _close_loop
+    from synth.evaluate import close_loop
 
-    cl = _close_loop(G, K, iy)
+    cl = close_loop(G, K, iy)
     assert np.max(np.linalg.eigvals(np.asarray(cl.A)).real) < 0
 
 
