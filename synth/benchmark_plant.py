@@ -169,9 +169,6 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
         blocks.append(_gain(sig[name], f"n_{name}", f"nz_{name}", f"noise_{name}"))
         w_inputs.append(f"n_{name}")
         y_names.append(name)
-    # rename the truck's measurement outputs so the noisy sums carry the public names
-    T_out = [f"{o}_truck" if o in MEASUREMENTS else o for o in T.output_labels]
-    blocks[0] = _ss(T, list(T.input_labels), T_out, "truck")
 
     # --- weights and normalizations ---------------------------------------------------
     Wv = comfort.vertical_weight() if cfg.weights.comfort_filter == "table4" else comfort.wk_weight()
@@ -216,8 +213,6 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
         blocks.append(_gain(1.0 / scale, f"{name}_phys", name, f"W_{name}"))
         z_names.append(name)
         z_scales[name] = scale
-    T_out = [f"{o}_phys" if o in z_scales and o not in ("comfort", "force") and o in outs else o for o in T_out]
-    blocks[0] = _ss(T, list(T.input_labels), T_out, "truck")
 
     # extra gains on named performance outputs (weights.z_gains): rename the signal, scale it back
     for zname, gain in cfg.weights.z_gains.items():
@@ -231,6 +226,10 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
         blocks.append(_gain(gain, f"{zname}_pre", zname, f"G_{zname}"))
         z_scales[zname] = z_scales[zname] / gain if gain > 0 else float("inf")
     w_inputs.append("w_actuator")
+    # the truck block, renamed once: its measurements feed the noise sums (<y>_truck), its deflections
+    # the normalizations (<z>_phys), and it is driven by the disturbed force u_truck
+    T_out = [f"{o}_truck" if o in MEASUREMENTS else f"{o}_phys" if o in z_scales else o
+             for o in T.output_labels]
     T_in = ["u_truck" if i == "u" else i for i in T.input_labels]
     blocks[0] = _ss(T, T_in, T_out, "truck")
     sys = control.interconnect(
