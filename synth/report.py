@@ -12,7 +12,7 @@ import math
 import control
 import numpy as np
 
-__all__ = ["summary_text", "objective_rows", "make_plots", "report_markdown", "comfort_response"]
+__all__ = ["summary_text", "objective_rows", "make_plots", "report_markdown", "attainable_markdown", "comfort_response"]
 
 _FORMS = ("passive", "full", "reduced", "discrete")
 #: name of the evaluation figure that measures comfort (weighted cabin vertical RMS)
@@ -286,8 +286,61 @@ def make_plots(result) -> dict[str, bytes]:
     return out
 
 
-def report_markdown(result, plots: list[str]) -> str:
-    """The report as Markdown, referencing the plot files by name."""
+def attainable_markdown(attainable) -> list[str]:
+    """The "Limit of performance" section of the report (empty when no limit record was found).
+
+    Parameters
+    ----------
+    attainable : synth.attainable.Attainable
+
+    Returns
+    -------
+    list of str
+        Markdown lines: the design's weighted cabin RMS per form beside the limit of its problem,
+        with the share of the attainable improvement, then the notes and the records not used.
+    """
+    if attainable is None or not (attainable.entries or attainable.rejected):
+        return []
+    lines = ["## Limit of performance", ""]
+    entries = attainable.entries
+    if entries:
+        forms = [f for f in ("full", "reduced", "discrete")  # the realized form always
+                 if f == "discrete" or any(e.design.get(f) is not None for e in entries)]
+        head = {"full": "full order", "reduced": "reduced", "discrete": "discrete (realized)"}
+        lines += [
+            f"Weighted cabin RMS ({COMFORT_FIGURE}, m/s²) beside the best any stabilizing LTI controller reaches "
+            "under the same specification (`synth limit`); in parentheses the share of the attainable "
+            "improvement, (passive − design)/(passive − limit).", "",
+            "| load | road | passive | limit | limit verified | " + " | ".join(head[f] for f in forms)
+            + " | limit file |",
+            "|---|---|---|---|---|" + "---|" * len(forms) + "---|",
+        ]
+        for e in entries:
+            cells = []
+            for f in forms:
+                x, fr = e.design.get(f), e.fraction.get(f)
+                cells.append("-" if x is None else _fmt(x) + ("" if fr is None else f" ({100 * fr:.0f} %)"))
+            lim = f"{_fmt(e.limit)} ({-100 * e.limit_improvement:+.1f} %)"
+            lines.append(f"| {e.load:g} | {e.road} | {_fmt(e.passive)} | {lim} | "
+                         f"{'yes' if e.verified else '**no**'} | " + " | ".join(cells) + f" | `{e.file}` |")
+        lines.append("")
+        for e in entries:
+            for c in e.conditions:
+                lines.append(f"- load {e.load:g}, `{e.file}`: computed with {c}.")
+            for n in e.notes:
+                lines.append(f"- load {e.load:g}, `{e.file}`: {n}.")
+    for f, reason in attainable.rejected:
+        lines.append(f"- not used: `{f}`: {reason}.")
+    lines.append("")
+    return lines
+
+
+def report_markdown(result, plots: list[str], attainable=None) -> str:
+    """The report as Markdown, referencing the plot files by name.
+
+    `attainable` (:class:`synth.attainable.Attainable`, optional) adds the "Limit of performance"
+    section after the evaluation (:func:`attainable_markdown`).
+    """
     cfg = result.config
     lines = [f"# Design report: {cfg.name}", "", cfg.description or "", "",
              f"Config hash `{result.config_hash}`; plant: {result.plant.plant.nx} states "
@@ -324,6 +377,7 @@ def report_markdown(result, plots: list[str]) -> str:
                   "Exact axle delays; stochastic figures from spectra, pulses by time simulation; pulse limits "
                   "are the effective limits of SPEC section 4 (max of printed limit and passive peak).", "",
                   "```", ev.table(only_limits=True), "```", ""]
+    lines += attainable_markdown(attainable)
     for p in plots:
         if p.startswith(("comfort", "pulse")):
             lines += [f"![{p}]({p})", ""]

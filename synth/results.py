@@ -12,14 +12,14 @@ import math
 import os
 import platform
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import fields, is_dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["atomic_write", "write_json", "read_json", "to_jsonable", "versions", "system_to_dict"]
+__all__ = ["atomic_write", "write_json", "read_json", "read_limit_records", "to_jsonable", "versions", "system_to_dict"]
 
 
 def atomic_write(path: str | Path, data: str | bytes) -> Path:
@@ -85,6 +85,47 @@ def read_json(path: str | Path) -> Any:
     return json.loads(Path(path).read_text())
 
 
+def read_limit_records(sources: Iterable[str | Path]) -> tuple[list[tuple[str, Any]], list[str]]:
+    """Read the limit records (``limit.json`` of ``synth limit``) a design is set beside.
+
+    Parameters
+    ----------
+    sources : iterable of path
+        ``limit.json`` files, or folders searched recursively for files of that name.  A source
+        that does not exist gives nothing (the default ``results/limit/`` may be absent).
+
+    Returns
+    -------
+    records : list of (file, content)
+        Parsed JSON, each file once, in the order found (sorted within a folder).  Whether a
+        record is a limit of the design's problem is for :func:`synth.attainable.attainable`.
+    warnings : list of str
+        One line per file that could not be read or is not valid JSON (that file is skipped).
+    """
+    files: list[Path] = []
+    for src in sources:
+        p = Path(src)
+        if p.is_dir():
+            files.extend(sorted(f for f in p.rglob("limit.json") if f.is_file()))
+        elif p.is_file():
+            files.append(p)
+    records: list[tuple[str, Any]] = []
+    warnings: list[str] = []
+    seen: set[Path] = set()
+    for f in files:
+        key = f.resolve()
+        if key in seen:
+            continue
+        seen.add(key)
+        try:
+            records.append((str(f), json.loads(f.read_text(encoding="utf-8"))))
+        except json.JSONDecodeError as exc:
+            warnings.append(f"{f}: not valid JSON ({exc}); limit ignored")
+        except (OSError, UnicodeDecodeError) as exc:
+            warnings.append(f"{f}: cannot be read ({exc}); limit ignored")
+    return records, warnings
+
+
 def system_to_dict(sys) -> dict:
     """State-space matrices with signal names (``A, B, C, D, dt, inputs, outputs, states``)."""
     return {
@@ -112,8 +153,12 @@ def versions() -> dict[str, str]:
     return out
 
 
-def design_summary(result, *, source: str | None = None) -> dict:
-    """The content of ``summary.json`` (documented in docs/results.md)."""
+def design_summary(result, *, source: str | None = None, attainable=None) -> dict:
+    """The content of ``summary.json`` (layout documented in README.md, "Results layout").
+
+    `attainable` (:class:`synth.attainable.Attainable`, optional) fills the ``attainable`` section:
+    the design beside the limits of performance of its problem (None: no limit was looked for).
+    """
     from .report import objective_rows
 
     cfg = result.config
@@ -153,6 +198,7 @@ def design_summary(result, *, source: str | None = None) -> dict:
             "norms": {k: dict(v) for k, v in dc.norms.items()}, "messages": list(dc.messages),
         },
         "evaluation": None,
+        "attainable": None if attainable is None else attainable.to_dict(),
         "timings": dict(result.timings),
     }
     ev = result.evaluation
@@ -172,13 +218,14 @@ def design_summary(result, *, source: str | None = None) -> dict:
     return to_jsonable(summary)
 
 
-def write_design(result, outdir: str | Path, *, source: str | None = None) -> list[Path]:
+def write_design(result, outdir: str | Path, *, source: str | None = None, attainable=None) -> list[Path]:
     """Write every output of one design into ``outdir`` (atomically, file by file).
 
     Files: ``summary.json``, ``plant.json``, ``controller.json`` (full, reduced,
     discrete), ``controller.mat``, ``controller.h`` / ``controller.c``
     (discrete controller with the one-sample delay form), ``report.md`` and
-    its PNG plots.
+    its PNG plots.  `attainable` (:class:`synth.attainable.Attainable`) adds the limit of performance
+    to ``summary.json`` and ``report.md``.
     """
     from .export import controller_to_c, controller_to_dict, controller_to_mat_bytes
     from .report import make_plots, report_markdown
@@ -204,7 +251,7 @@ def write_design(result, outdir: str | Path, *, source: str | None = None) -> li
     plots = make_plots(result)
     for name, png in plots.items():
         written.append(atomic_write(out / name, png))
-    written.append(atomic_write(out / "report.md", report_markdown(result, list(plots))))
+    written.append(atomic_write(out / "report.md", report_markdown(result, list(plots), attainable=attainable)))
     # the summary last: its presence marks a complete run (sweeps rely on it)
-    written.append(write_json(out / "summary.json", design_summary(result, source=source)))
+    written.append(write_json(out / "summary.json", design_summary(result, source=source, attainable=attainable)))
     return written

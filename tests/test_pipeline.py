@@ -23,11 +23,27 @@ ROOT = Path(__file__).resolve().parents[1]
 FAST = ROOT / "problems" / "fast.yaml"
 
 
+#: a hand-written limit of the fast problem at load 1 (the limit is the spec's: the default problem's)
+LIMIT_VALUE, PASSIVE_LOADED = 0.78, 1.011722975616844
+
+
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
+    from synth.config import load_config
+    from synth.limit import LimitProblem
+    from synth.results import to_jsonable
+
     out = tmp_path_factory.mktemp("fast_run")
+    limits = tmp_path_factory.mktemp("limits")
+    problem = LimitProblem.from_config(load_config(FAST), load=1.0)
+    record = {"problem": {k: getattr(problem, k) for k in problem.__dataclass_fields__ if k != "road_filter"},
+              "value": LIMIT_VALUE, "passive": PASSIVE_LOADED, "verification": {"passed": True}}
+    (limits / "fast_load1").mkdir()
+    (limits / "fast_load1" / "limit.json").write_text(json.dumps(to_jsonable(record)))
+    (limits / "broken").mkdir()
+    (limits / "broken" / "limit.json").write_text("{not json")
     cli._register()
-    res = CliRunner().invoke(cli.app, ["run", str(FAST), "--out", str(out)])
+    res = CliRunner().invoke(cli.app, ["run", str(FAST), "--out", str(out), "--limit", str(limits)])
     assert res.exit_code in (EXIT_OK, EXIT_MISSES_SPEC), res.output + str(res.exception)
     return out, res
 
@@ -130,6 +146,24 @@ def test_comfort_improves_over_passive(run_dir):
     for f in figs:
         assert f["passive_value"] == pytest.approx(1.012, rel=0.01)
         assert f["value"] < f["passive_value"]
+
+
+def test_run_reports_share_of_attainable_improvement(run_dir):
+    """`--limit`: summary.json, report.md and the terminal set the realized design beside the limit."""
+    out, res = run_dir
+    s = json.loads((out / "summary.json").read_text())
+    (entry,) = s["attainable"]["entries"]
+    assert entry["load"] == 1.0 and entry["limit"] == LIMIT_VALUE and entry["verified"] is True
+    fig = next(f for f in s["evaluation"]["figures"] if f["form"] == "discrete" and f["name"] == "rms_acc_cabin_w"
+               and f["road"] == "minor" and f["load"] == 1.0)
+    share = (fig["passive_value"] - fig["value"]) / (fig["passive_value"] - LIMIT_VALUE)
+    assert entry["fraction"]["discrete"] == pytest.approx(share, rel=1e-12)
+    assert entry["design"]["full"] is None  # fast.yaml evaluates the reduced and discrete forms only
+    assert f"load 1: realized design reaches {100 * share:.0f} % of the attainable comfort improvement" in res.output
+    assert "fast_load1" in res.output
+    assert "broken/limit.json: not valid JSON" in res.output  # one warning, the run went on
+    report = (out / "report.md").read_text()
+    assert "## Limit of performance" in report and f"({100 * share:.0f} %)" in report
 
 
 def test_bad_config_gives_one_clear_message(tmp_path):

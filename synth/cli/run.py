@@ -8,6 +8,7 @@ from pathlib import Path
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from . import app
 
@@ -18,6 +19,9 @@ EXIT_UNVERIFIED = 3      # a verified value exceeds its bound, or the realized l
 EXIT_MISSES_SPEC = 4     # verified, but at least one benchmark limit is missed
 
 console = Console(stderr=True)
+
+#: where ``synth run`` looks for limit records (``synth limit``'s default output) without ``--limit``
+DEFAULT_LIMIT_DIR = Path("results") / "limit"
 
 
 def _progress():
@@ -34,22 +38,35 @@ def run(
     config: Path = typer.Argument(..., help="YAML design problem, e.g. problems/default.yaml"),
     out: Path = typer.Option(None, "--out", help="output folder (default: results/runs/<name>)"),
     no_eval: bool = typer.Option(False, "--no-eval", help="skip the evaluation against the benchmark limits"),
+    limit: list[Path] = typer.Option(
+        None, "--limit",
+        help="limit.json of `synth limit`, or a folder searched for them (repeatable; default: results/limit/); "
+        "the design is reported as a share of the attainable improvement of every limit of its problem",
+    ),
 ) -> None:
     """Design, verify, realize and evaluate one controller; write results, controller files and a report.
 
     Exit code 0: verified and every limit held; 4: verified but a limit is missed;
     3: verification failed (a bound exceeded or an unstable loop); 1: bad input or a failed stage.
     """
+    from ..attainable import attainable
     from ..config import load_config
     from ..exceptions import SynthError, VerificationError
     from ..pipeline import run_design
-    from ..results import write_design
+    from ..results import read_limit_records, write_design
 
     try:
         cfg = load_config(config)
     except SynthError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(EXIT_ERROR) from None
+    for p in limit or ():
+        if not p.exists():
+            typer.echo(f"error: --limit {p}: no such file or folder", err=True)
+            raise typer.Exit(EXIT_ERROR)
+    records, warnings = read_limit_records(limit or [DEFAULT_LIMIT_DIR])
+    for w in warnings:
+        console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False, soft_wrap=True)
     outdir = Path(out or cfg.output or Path("results") / "runs" / cfg.name)
     try:
         result = run_design(cfg, evaluate=not no_eval, progress=_progress())
@@ -59,10 +76,15 @@ def run(
     except SynthError as exc:
         typer.echo(f"error: {type(exc).__name__}: {exc}", err=True)
         raise typer.Exit(EXIT_ERROR) from None
-    files = write_design(result, outdir, source=str(config))
+    att = attainable(cfg, result.evaluation, records)
+    files = write_design(result, outdir, source=str(config), attainable=att)
     from ..report import summary_text
 
     typer.echo(summary_text(result))
+    for line in att.lines():
+        typer.echo(line)
+    for file, reason in att.rejected:
+        console.print(f"[dim]limit {escape(file)} not used: {escape(reason)}[/dim]", highlight=False, soft_wrap=True)
     console.print(f"wrote {len(files)} files to {outdir}/")
     if not result.verified:
         raise typer.Exit(EXIT_UNVERIFIED)
