@@ -1374,16 +1374,27 @@ def _simulate_pulse(
     return series, info
 
 
-def _pulse_values(series: dict[str, np.ndarray]) -> dict[str, float]:
+def _pulse_values(series: dict[str, np.ndarray], *, held_force: bool = False) -> dict[str, float]:
+    """Peak figures of one pulse response.
+
+    `held_force`: the force is a zero-order-hold staircase (digital controller); its peak is then
+    its largest sample, and so is the power's: the parabolic refinement of :func:`peak` assumes a
+    smooth extremum and overshoots a jump (by 1/8 of the jump: 109.7 kN for a 97.5 kN staircase).
+    """
     out: dict[str, float] = {}
     for d in DEFLECTIONS:
         out[f"peak_{d}_ext"] = peak(series[d], upper=True)
         out[f"peak_{d}_comp"] = peak(series[d], upper=False)
     F = series["force_actuator"]
-    out["peak_force_actuator"] = max(peak(F), -peak(F, upper=False))
     p = F * series["rate_susp_rear"]
-    out["peak_power_supplied"] = max(0.0, peak(p))
-    out["peak_power_dissipated"] = max(0.0, -peak(p, upper=False))
+    if held_force:
+        out["peak_force_actuator"] = float(np.max(np.abs(F)))
+        out["peak_power_supplied"] = max(0.0, float(np.max(p)))
+        out["peak_power_dissipated"] = max(0.0, -float(np.min(p)))
+    else:
+        out["peak_force_actuator"] = max(peak(F), -peak(F, upper=False))
+        out["peak_power_supplied"] = max(0.0, peak(p))
+        out["peak_power_dissipated"] = max(0.0, -peak(p, upper=False))
     for s in ("acc_cabin", "acc_cabin_w", "acc_driver_w", "acc_cabin_pitch", "acc_trailer"):
         x = series[s]
         out[f"peak_{s}"] = max(peak(x), -peak(x, upper=False))
@@ -1645,7 +1656,7 @@ def evaluate(
                 d = p
             else:
                 series, info = _simulate_pulse(params, v, pulse, ctrl, poles)
-                d = _pulse_values(series)
+                d = _pulse_values(series, held_force=ctrl.Ts is not None)
                 if not info["decayed"]:
                     warnings.append(f"{sc.label()}: response has not decayed at the end of the horizon")
                 if info.get("clipped"):

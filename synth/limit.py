@@ -142,6 +142,21 @@ class LimitProblem:
         Replace the exact delays by Padé approximations of this order (None: exact ``e^{-jωτ}``).
     omega_min : float or None
         Lower end of the frequency grid, rad/s (default 0.1 v, SPEC eq. 2 for Table 1 roads).
+    sample_time : float or None
+        Digital implementation (None: the limit over continuous controllers).  The Youla design
+        is then one of the sampled loop (:mod:`synth.limit_digital`): ZOH at ``Ts``,
+        `delay_samples` of computation delay, a discrete ``Q(z)``; the attaining ``K(Q)`` is a
+        discrete controller, verified by the sampled-data evaluation.  Use :meth:`digital` to also
+        move the noise to the Nyquist band of ``Ts`` and bound the sensitivity.
+    delay_samples : int
+        Computation delay of the digital controller, samples (SPEC section 5: one).
+    max_sensitivity : float or None
+        Bound ``M`` on the input sensitivity ``|1/(1 - K(jω) G_yu(jω))|`` of the loop broken at the
+        actuator, on a log grid up to the Nyquist frequency (digital) or 2000 rad/s: a disk margin
+        ``1/M`` (M = 2: gain margin [0.67, 2], phase margin 29°).  The Youla design is nominal and
+        otherwise free to be arbitrarily fragile; this keeps the attaining controller realizable
+        (the Padé delay, Tustin warping and reduction are all perturbations of the loop).  The
+        constraint is affine in Q: ``S_Q = S_0 (1 + Q H_yv)``.  None: no bound.
     """
 
     load: float = 1.0
@@ -159,6 +174,9 @@ class LimitProblem:
     road_filter: Any = None
     pade_order: int | None = None
     omega_min: float | None = None
+    sample_time: float | None = None
+    delay_samples: int = 1
+    max_sensitivity: float | None = None
 
     def __post_init__(self) -> None:
         from .road import ROAD_CLASSES
@@ -210,6 +228,22 @@ class LimitProblem:
             raise ParameterError(f"pade_order must be an integer in [1, 10] or None, got {self.pade_order!r}")
         if self.omega_min is not None and not (math.isfinite(self.omega_min) and self.omega_min > 0):
             raise ParameterError(f"omega_min must be a positive frequency in rad/s, got {self.omega_min}")
+        if self.sample_time is not None:
+            from .discretize import sample_time as _ts_min
+
+            if not (isinstance(self.sample_time, (int, float)) and math.isfinite(self.sample_time)
+                    and _ts_min(0) <= self.sample_time <= 0.01):
+                raise ParameterError(
+                    f"sample_time must be in [{_ts_min(0)}, 0.01] s (SPEC eq. 4 and its ceiling), got {self.sample_time!r}"
+                )
+            object.__setattr__(self, "sample_time", float(self.sample_time))
+        if not (isinstance(self.delay_samples, (int, np.integer)) and 0 <= self.delay_samples <= 3):
+            raise ParameterError(f"delay_samples must be an integer in [0, 3], got {self.delay_samples!r}")
+        if self.max_sensitivity is not None and not (
+            isinstance(self.max_sensitivity, (int, float)) and math.isfinite(self.max_sensitivity)
+            and self.max_sensitivity > 1.0
+        ):
+            raise ParameterError(f"max_sensitivity must be a number > 1 or None, got {self.max_sensitivity!r}")
         if self.road_filter is not None:
             F = control.ss(self.road_filter)
             if F.ninputs != 1 or F.noutputs != 1 or not F.isctime(strict=True):
@@ -241,6 +275,20 @@ class LimitProblem:
         )
         kw.update(overrides)
         return cls(**kw)
+
+    def digital(self, Ts: float, *, delay_samples: int = 1, max_sensitivity: float | None = 2.0) -> LimitProblem:
+        """This problem for a controller run at ``Ts`` with `delay_samples` of computation delay.
+
+        Sets :attr:`sample_time` and :attr:`max_sensitivity`, and moves the white measurement
+        noise to the Nyquist band ``π/Ts`` with the same variance per sample
+        (``N' = N · noise_band · Ts / π``): a sampled quantizer's noise is white at the sampling rate.
+        """
+        import dataclasses
+
+        band = math.pi / float(Ts)
+        noise = tuple(float(x) * self.noise_band / band for x in self.noise)
+        return dataclasses.replace(self, sample_time=float(Ts), delay_samples=int(delay_samples),
+                                   noise=noise, noise_band=band, max_sensitivity=max_sensitivity)
 
     def params(self) -> Any:
         """The truck parameters at this load (with the factors)."""
@@ -334,8 +382,13 @@ def laguerre(n: int, pole: float) -> OrthonormalBasis:
 # =============================================================================================
 # nominal controller and the Youla realization
 # =============================================================================================
-def nominal_controller(params: Any, *, omega_f: float = 200.0) -> control.StateSpace:
-    """Emulated passive damper: ``u = -b_sr · s ω_f/(s + ω_f) · y_defl_rear``.
+def nominal_controller(params: Any, *, omega_f: float = 200.0, filter_order: int = 1,
+                       gain: float = 1.0) -> control.StateSpace:
+    """Emulated passive damper: a filtered derivative of the rear suspension deflection.
+
+    ``filter_order=1``: ``u = -b_sr · s ω_f/(s + ω_f) · y_defl_rear`` (feedthrough ``-b_sr ω_f``);
+    ``filter_order=2``: ``u = -b_sr · s ω_f²/(s² + √2 ω_f s + ω_f²) · y_defl_rear``, strictly proper
+    (for digital designs: a strictly proper Q keeps ``K(Q)`` rolled off above the Nyquist band).
 
     Parameters
     ----------
@@ -343,22 +396,38 @@ def nominal_controller(params: Any, *, omega_f: float = 200.0) -> control.StateS
         Provides the passive damping ``b_sr``.
     omega_f : float
         Corner of the derivative filter, rad/s.
+    filter_order : int
+        1 or 2.
+    gain : float
+        Fraction of the passive damping ``b_sr`` emulated (a digital loop with its delay needs less).
 
     Returns
     -------
     control.StateSpace
-        One state, inputs :data:`synth.evaluate.MEASUREMENTS`, output ``u``.
+        `filter_order` states, inputs :data:`synth.evaluate.MEASUREMENTS`, output ``u``.
     """
     if not (math.isfinite(omega_f) and omega_f > 0):
         raise ParameterError(f"omega_f must be a positive frequency in rad/s, got {omega_f}")
-    b = float(params.b_sr)
-    # -b ωf s/(s+ωf) = -b ωf + b ωf²/(s+ωf)
-    A = np.array([[-omega_f]])
-    B = np.zeros((1, 4))
-    B[0, 1] = 1.0
-    C = np.array([[b * omega_f**2]])
-    D = np.zeros((1, 4))
-    D[0, 1] = -b * omega_f
+    if filter_order not in (1, 2):
+        raise ParameterError(f"filter_order must be 1 or 2, got {filter_order!r}")
+    if not (math.isfinite(gain) and gain > 0):
+        raise ParameterError(f"gain must be a positive fraction of b_sr, got {gain!r}")
+    b = float(params.b_sr) * float(gain)
+    if filter_order == 1:
+        # -b ωf s/(s+ωf) = -b ωf + b ωf²/(s+ωf)
+        A = np.array([[-omega_f]])
+        B = np.zeros((1, 4))
+        B[0, 1] = 1.0
+        C = np.array([[b * omega_f**2]])
+        D = np.zeros((1, 4))
+        D[0, 1] = -b * omega_f
+    else:
+        # controllable form of -b ωf² s/(s² + √2 ωf s + ωf²)
+        A = np.array([[0.0, 1.0], [-(omega_f**2), -math.sqrt(2.0) * omega_f]])
+        B = np.zeros((2, 4))
+        B[1, 1] = 1.0
+        C = np.array([[0.0, -b * omega_f**2]])
+        D = np.zeros((1, 4))
     return control.ss(A, B, C, D, inputs=list(MEASUREMENTS), outputs=["u"], name="K0")
 
 
@@ -448,7 +517,7 @@ def youla_controller(
     A = A * (1.0 / sc)[:, None] * sc[None, :]
     B = B / sc[:, None]
     C = C * sc[None, :]
-    return control.ss(A, B, C, D0.copy(), inputs=list(MEASUREMENTS), outputs=["u"], name="K_youla")
+    return control.ss(A, B, C, D0.copy(), G.dt, inputs=list(MEASUREMENTS), outputs=["u"], name="K_youla")
 
 
 # =============================================================================================
@@ -480,6 +549,9 @@ class _PulseData:
     upper: np.ndarray  # (S,) effective upper limit
     lower: np.ndarray  # (S,) effective lower limit (negative)
     t_decay: float
+    dt: float = 0.0  # fine simulation step, s
+    n_fine: int = 0  # fine steps of the horizon
+    substeps: int = 1  # fine steps per sample (digital designs)
 
 
 @dataclass(frozen=True)
@@ -516,6 +588,11 @@ class LimitData:
     G: control.StateSpace
     passive_sigma: Mapping[str, float]
     frequency: Mapping[str, np.ndarray] = field(repr=False, default_factory=dict)
+    #: input sensitivity on its grid, ``S(jω) = s0 + Ms @ θ̃`` (None without max_sensitivity)
+    sensitivity: Mapping[str, np.ndarray] | None = field(repr=False, default=None)
+    #: digital design: the sampled truck (:func:`synth.limit_digital.sampled_plant`); `K0` is then
+    #: the discrete nominal controller and `basis` a :class:`synth.limit_digital.DiscreteBasis`
+    Gd: control.StateSpace | None = None
 
 
 def _road_vector(problem: LimitProblem, params: Any, omega: np.ndarray) -> np.ndarray:
@@ -584,8 +661,14 @@ def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per
 
 
 def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray,
-                    omega: np.ndarray) -> dict[str, np.ndarray]:
-    """Nominal closed-loop maps on the grid by direct solves (scalar loop)."""
+                    omega: np.ndarray, *, K0j: np.ndarray | None = None,
+                    hold: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """Nominal closed-loop maps on the grid by direct solves (scalar loop).
+
+    For a digital design `K0j` is the discrete nominal controller at ``e^{jωTs}`` and `hold` the
+    hold-and-delay factor (:func:`synth.limit_digital.hold_response`) between the command ``c``
+    and the force; the force maps (``u_*``) are then those of the applied force.
+    """
     from .comfort import vertical_weight
     from .evaluate import frequency_response
 
@@ -593,9 +676,11 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
     Gj = frequency_response(G, s)  # (n, p, 4)
     names = list(G.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
-    K0j = frequency_response(K0, s)[:, 0, :]  # (n, 4)
+    if K0j is None:
+        K0j = frequency_response(K0, s)[:, 0, :]  # (n, 4)
+    Dh = np.ones(omega.size, dtype=complex) if hold is None else hold
     Gw = np.einsum("npk,nk->np", Gj[:, :, :3], r)  # road response of every output
-    Gu = Gj[:, :, 3]
+    Gu = Gj[:, :, 3] * Dh[:, None]  # from the command c
     S = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gu[:, iy]))
     u_w = S * np.einsum("nk,nk->n", K0j, Gw[:, iy])
     u_n = S[:, None] * K0j  # (n, 4)
@@ -607,7 +692,7 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
     E_n = Z_n[:, iy, :] + np.eye(4)[None]  # (n, 4 (e_i), 4 (n_j))
     Wv = frequency_response(control.ss(vertical_weight()), s)[:, 0, 0]
     return {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n,
-            "u_w": u_w, "u_n": u_n, "u_v": u_v, "Wv": Wv, "names": np.array(names)}
+            "u_w": u_w * Dh, "u_n": u_n * Dh[:, None], "u_v": u_v * Dh, "Wv": Wv, "names": np.array(names)}
 
 
 def _signal_maps(fm: Mapping[str, np.ndarray], name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -694,6 +779,9 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
                 decay_window: float) -> _PulseData:
     from .road import PULSES, axle_delays, rounded_pulse
 
+    if problem.sample_time is not None:
+        return _pulse_data_sampled(problem, params, G, K0, basis, scale, passive, pulse, horizon=horizon,
+                                   dt_max=dt_max, dt_store_slow=dt_store_slow, decay_window=decay_window)
     q_max, ld = float(PULSES[pulse].q_max), float(PULSES[pulse].ld_over_v)
     tau_r, tau_t = (float(x) for x in axle_delays(params, problem.v))
     dt = min(dt_max, ld / 20.0)
@@ -724,15 +812,111 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
     zeta = np.einsum("kn,tnb->tkb", Cb, Xb).reshape(keep.size, Nb, S, 4)  # (Tk, N, S, 4)
     Z = np.transpose(zeta, (2, 0, 3, 1)).reshape(S, keep.size, 4 * Nb)  # column i*N + k
     Z = Z * np.repeat(scale, Nb)[None, None, :]
-    upper, lower = np.empty(S), np.empty(S)
+    upper, lower = _peak_limits(problem, passive, pulse)
+    return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, upper, lower,
+                      t_decay=horizon - decay_window)
+
+
+def _peak_limits(problem: LimitProblem, passive: Any, pulse: str) -> tuple[np.ndarray, np.ndarray]:
+    """Effective (upper, lower) limits of :data:`PEAK_SIGNALS` on one pulse."""
+    upper, lower = np.empty(len(PEAK_SIGNALS)), np.empty(len(PEAK_SIGNALS))
     for j, sname in enumerate(PEAK_SIGNALS):
         if sname == "force_actuator":
             upper[j], lower[j] = problem.force_limit, -problem.force_limit
         else:
             upper[j] = passive.figure(f"peak_{sname}_ext", load=float(problem.load), pulse=pulse).limit
             lower[j] = passive.figure(f"peak_{sname}_comp", load=float(problem.load), pulse=pulse).limit
+    return upper, lower
+
+
+def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpace, K0d: control.StateSpace,
+                        basis: Any, scale: np.ndarray, passive: Any, pulse: str, *, horizon: float,
+                        dt_max: float, dt_store_slow: float, decay_window: float) -> _PulseData:
+    """Exact sampled-data pulse responses of the digital Youla loop (see :mod:`synth.limit_digital`).
+
+    The lifted loop (one sample → the fine grid in between) is LTI in the sample index, so the
+    response to ``v = φ_k(z) e_i`` is ``φ_k`` applied along the samples to the response to
+    ``v = e_i``.
+    """
+    from .limit_digital import simulate_sampled_loop
+    from .road import PULSES, axle_delays, rounded_pulse
+
+    Ts, d = float(problem.sample_time), int(problem.delay_samples)
+    q_max, ld = float(PULSES[pulse].q_max), float(PULSES[pulse].ld_over_v)
+    tau_r, tau_t = (float(x) for x in axle_delays(params, problem.v))
+    M = max(1, int(math.ceil(Ts / min(dt_max, ld / 20.0))))
+    dt = Ts / M
+    n_s = int(math.ceil(horizon / Ts)) + 1
+    T = n_s * M
+    t = np.arange(T) * dt
+    names = list(G.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    iz = [names.index(s) for s in PEAK_SIGNALS]
+    A, B, C, D = _mats(G)
+    w = np.stack([rounded_pulse(t - tau, q_max, ld) for tau in (0.0, tau_r, tau_t)], axis=1)
+    X = _lsim_states(A, B[:, :3], dt, w[:, :, None], np.arange(T))[:, :, 0]
+    Y = X @ C.T + w @ D[:, :3].T  # road-only truck response on the fine grid
+    yr = Y[::M, iy]
+    S = len(iz)
+    # nominal loop (v = 0) and the responses to v = e_i (no road)
+    e, zn = simulate_sampled_loop(G, K0d, iy, iz, Ts, M, d, yr[:, :, None], np.zeros((n_s, 1)))
+    e = e[:, :, 0]
+    z0 = Y[:, iz] + zn[:, :, :, 0].reshape(T, S)
+    _, g = simulate_sampled_loop(G, K0d, iy, iz, Ts, M, d, np.zeros((n_s, 4, 4)), e)  # (n_s, M, S, 4)
+    # basis filters along the samples, every (substep, signal, channel) at once
+    Ab, Bb, Cb = basis.state_space()
+    Nb = basis.size
+    gk = g.reshape(n_s, -1)
+    xb = np.zeros((Nb, gk.shape[1]))
+    zeta = np.empty((n_s, Nb, gk.shape[1]))
+    for k in range(n_s):
+        zeta[k] = Cb @ xb
+        xb = Ab @ xb + Bb @ gk[k][None, :]
+    zeta = zeta.reshape(n_s, Nb, M, S, 4)
+    zeta = np.transpose(zeta, (0, 2, 3, 4, 1)).reshape(T, S, 4 * Nb)  # fine time, signal, column i*N + k
+    t_fast = tau_t + 3.0 * ld + 1.0
+    stride = max(1, int(round(dt_store_slow / dt)))
+    idx = np.arange(T)
+    keep = idx[(t <= t_fast) | (idx % stride == 0)]
+    Z = np.ascontiguousarray(np.transpose(zeta[keep], (1, 0, 2))) * np.repeat(scale, Nb)[None, None, :]
+    upper, lower = _peak_limits(problem, passive, pulse)
     return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, upper, lower,
-                      t_decay=horizon - decay_window)
+                      t_decay=t[-1] - decay_window, dt=dt, n_fine=T, substeps=M)
+
+
+def pulse_peak_ratios(data: LimitData, K: control.StateSpace) -> dict[str, float]:
+    """Largest peak / effective limit over :data:`PEAK_SIGNALS` per pulse, by simulation of `K`.
+
+    A discrete `K` runs in the sampled-data loop (:func:`synth.evaluate.simulate_sampled_data`,
+    hold, ``delay_samples``) on the design's fine grid and horizon; a continuous one in the
+    continuous loop.  A fast check for the reduction (the evaluation verifies on longer horizons).
+    """
+    from .evaluate import close_loop, simulate_lti, simulate_sampled_data
+    from .road import PULSES, axle_delays, rounded_pulse
+
+    p = data.problem
+    G = data.G
+    names = list(G.output_labels)
+    iz = [names.index(s) for s in PEAK_SIGNALS]
+    tau_r, tau_t = (float(x) for x in axle_delays(p.params(), p.v))
+    out: dict[str, float] = {}
+    for pd in data.pulses:
+        q = PULSES[pd.pulse]
+        dt = pd.dt or float(pd.t[1] - pd.t[0])
+        n = pd.n_fine or pd.t.size
+        t = np.arange(n) * dt
+        w = np.stack([rounded_pulse(t - tau, float(q.q_max), float(q.ld_over_v)) for tau in (0.0, tau_r, tau_t)],
+                     axis=1)
+        if K.isdtime(strict=True):
+            z = simulate_sampled_data(G, K, w, pd.substeps, delay_samples=p.delay_samples).y[:, iz]
+        else:
+            z = simulate_lti(close_loop(G, K, [names.index(m) for m in MEASUREMENTS]), t, w)[:, iz]
+        if not np.all(np.isfinite(z)):
+            out[pd.pulse] = float("inf")
+            continue
+        ratio = np.maximum(z / pd.upper[None, :], z / pd.lower[None, :])
+        out[pd.pulse] = float(np.max(ratio))
+    return out
 
 
 def prepare(
@@ -746,7 +930,9 @@ def prepare(
     dt_store_slow: float = 0.01,
     decay_fraction: float = 0.05,
     decay_window: float = 2.0,
-    omega_f: float = 200.0,
+    omega_f: float | None = None,
+    filter_order: int = 1,
+    nominal_gain: float | None = None,
     _passive: Any = None,
 ) -> LimitData:
     """Build the data of the SOCP: frequency-domain cones and stored pulse responses.
@@ -766,8 +952,14 @@ def prepare(
     decay_fraction, decay_window : float
         On the last `decay_window` seconds of the horizon every bounded signal must stay within
         `decay_fraction` of its limit (no slow tails parked beyond the horizon).
-    omega_f : float
-        Filter corner of the nominal controller, rad/s.
+    omega_f : float, optional
+        Filter corner of the nominal controller, rad/s (default 200, digital problems 100).
+    filter_order : int
+        Of the nominal controller (:func:`nominal_controller`).
+    nominal_gain : float, optional
+        Fraction of the passive damping the nominal controller emulates (default 1; for digital
+        problems the value in [0.02, 1] with the most stable sampled nominal loop: the hold and
+        the delay make the full damper unstable at Ts ≥ 6 ms).
 
     Returns
     -------
@@ -781,15 +973,46 @@ def prepare(
         raise ParameterError(f"decay_fraction must be in (0, 1], got {decay_fraction}")
     params = problem.params()
     G = truck_model(params, active=True)
-    K0 = nominal_controller(params, omega_f=omega_f)
-    nl = _nominal_loop(G, K0)
-    if np.max(np.linalg.eigvals(nl["A"]).real) >= 0:
+    Gd = K0d = None
+    if problem.sample_time is None:
+        omega_f = 200.0 if omega_f is None else omega_f
+        K0 = nominal_controller(params, omega_f=omega_f, filter_order=filter_order,
+                                gain=1.0 if nominal_gain is None else nominal_gain)
+        nl = _nominal_loop(G, K0)
+        unstable = np.max(np.linalg.eigvals(nl["A"]).real) >= 0
+    else:
+        from .discretize import tustin
+        from .limit_digital import discrete_basis, sampled_plant
+
+        Ts = problem.sample_time
+        omega_f = 100.0 if omega_f is None else omega_f
+        basis = discrete_basis(basis, Ts)
+        Gd = sampled_plant(G, Ts, problem.delay_samples)
+
+        def radius(g: float) -> tuple[float, control.StateSpace, control.StateSpace]:
+            k0 = nominal_controller(params, omega_f=omega_f, filter_order=filter_order, gain=g)
+            k0d = tustin(k0, Ts)
+            return float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, k0d)["A"])))), k0, k0d
+
+        gains = [nominal_gain] if nominal_gain is not None else list(np.geomspace(0.02, 1.0, 15))
+        rho, K0, K0d = min((radius(float(g)) for g in gains), key=lambda x: x[0])
+        unstable = rho >= 1.0
+    if unstable:
         raise UnstableError(f"nominal controller (omega_f={omega_f}) does not stabilize the truck at load {problem.load}")
     passive = _passive_reference(problem) if _passive is None else _passive
     omega = _grid(problem, params, points_per_decade, points_per_period)
     r = _road_vector(problem, params, omega)
-    fm = _frequency_maps(G, K0, r, omega)
-    phi = basis.response(1j * omega)
+    if Gd is None:
+        fm = _frequency_maps(G, K0, r, omega)
+        phi = basis.response(1j * omega)
+    else:
+        from .evaluate import frequency_response
+        from .limit_digital import hold_response
+
+        z = np.exp(1j * omega * Ts)
+        fm = _frequency_maps(G, K0, r, omega, K0j=frequency_response(K0d, z)[:, 0, :],
+                             hold=hold_response(omega, Ts, problem.delay_samples))
+        phi = basis.response(z)
     psd = _road_psd(problem, omega)
     wq = _trapezoid_weights(omega)
     scale = 1e5 / np.asarray(problem.ranges)
@@ -819,19 +1042,54 @@ def prepare(
         R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, "force_actuator", road=False)
         cones.append(_Cone("noise_force_rms", R, rr, rest, float(problem.noise_force_rms), "noise_force"))
     pulses = tuple(
-        _pulse_data(problem, params, G, K0, basis, scale, passive, p, horizon=horizon, dt_max=dt_max,
-                    dt_store_slow=dt_store_slow, decay_fraction=decay_fraction, decay_window=decay_window)
+        _pulse_data(problem, params, G, K0 if K0d is None else K0d, basis, scale, passive, p, horizon=horizon,
+                    dt_max=dt_max, dt_store_slow=dt_store_slow, decay_fraction=decay_fraction,
+                    decay_window=decay_window)
         for p in problem.pulses
     )
+    sens = None
+    if problem.max_sensitivity is not None:
+        sens = _sensitivity_data(problem, G if Gd is None else Gd, K0 if K0d is None else K0d, basis, scale)
     x0 = np.zeros(4 * basis.size)
     pas = float("nan")
     if problem.road_filter is None:
         pas = float(passive.figure("rms_acc_cabin_w", load=float(problem.load), road=problem.road).value)
     return LimitData(
         problem=problem, basis=basis, scale=scale, omega=omega, cones=tuple(cones), pulses=pulses,
-        passive_rms=pas, nominal_rms=cones[0].value(x0), K0=K0, G=G, passive_sigma=passive_sigma,
+        passive_rms=pas, nominal_rms=cones[0].value(x0), K0=K0 if K0d is None else K0d, G=G,
+        passive_sigma=passive_sigma, Gd=Gd,
         frequency={**fm, "phi": phi, "psd": psd, "r": r, "decay_fraction": np.array(decay_fraction)},
+        sensitivity=sens,
     )
+
+
+def sensitivity_grid(problem: LimitProblem, n: int = 400) -> np.ndarray:
+    """Log grid of the sensitivity bound: 0.1 rad/s to the Nyquist frequency (digital) or 2000 rad/s."""
+    hi = math.pi / problem.sample_time if problem.sample_time is not None else 2000.0
+    return np.logspace(-1.0, math.log10(hi), int(n))
+
+
+def _sensitivity_data(problem: LimitProblem, G: control.StateSpace, K0: control.StateSpace,
+                      basis: Any, scale: np.ndarray) -> dict[str, np.ndarray]:
+    """``S_Q = S_0 (1 + Q H_yv)`` with ``H_yv`` the nominal map from v to the measurements.
+
+    Continuous problems at ``jω``; digital ones on the exact sampled loop (`G` the sampled truck,
+    `K0` discrete) at ``e^{jωTs}``.
+    """
+    from .evaluate import frequency_response
+
+    omega = sensitivity_grid(problem)
+    pts = 1j * omega if problem.sample_time is None else np.exp(1j * omega * problem.sample_time)
+    Gj = frequency_response(G, pts)
+    names = list(G.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    K0j = frequency_response(K0, pts)[:, 0, :]
+    Gyu = Gj[:, iy, 3]
+    S0 = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gyu))
+    Hyv = Gyu * S0[:, None]  # (n, 4)
+    phi = basis.response(pts)  # (n, N)
+    M = (S0[:, None, None] * Hyv[:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(omega.size, -1)
+    return {"omega": omega, "s0": S0, "M": M, "bound": np.array(float(problem.max_sensitivity))}
 
 
 # =============================================================================================
@@ -1145,6 +1403,12 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
             cc = cp.SOC(cp.Constant(1.0), cp.hstack([(c.R @ x + c.r) / cb, np.array([c.rest / cb])]))
             cone_cons.append((c, cc))
             cons.append(cc)
+        if data.sensitivity is not None:
+            sd = data.sensitivity
+            Sm = float(sd["bound"]) * (1.0 - DESIGN_MARGIN)
+            re = sd["M"].real @ x + sd["s0"].real
+            im = sd["M"].imag @ x + sd["s0"].imag
+            cons.append(cp.norm(cp.vstack([re, im]), 2, axis=0) <= Sm)
         lin_rows, lin_rhs = [], []
         for pd, cset in zip(data.pulses, cuts):
             hi, lo = _bounds_in_time(pd, dec)
@@ -1218,15 +1482,16 @@ def _verify(data: LimitData, K: control.StateSpace, value: float, tol: float) ->
     p = data.problem
     L = float(p.load)
     noise = dict(zip(MEASUREMENTS, p.noise))
+    d = p.delay_samples if p.sample_time is not None else 0
     try:
         ev = evaluate(K, loads=(L,), v=p.v, roads=(p.road,), pulses=p.pulses, noise=noise,
-                      noise_band=p.noise_band, params_factors=dict(p.factors) or None)
+                      noise_band=p.noise_band, params_factors=dict(p.factors) or None, delay_samples=d)
     except UnstableError as exc:
         return LimitVerification(False, float("nan"), float("nan"), float("nan"), float("inf"), str(exc),
                                  float("inf"), False, tol, None)
     from .evaluate import _closed_loop_poles, _as_controller  # same loop the evaluation used
 
-    ctrl = _as_controller(K, noise=None, quantizers=None, delay_samples=0, noise_band=p.noise_band)
+    ctrl = _as_controller(K, noise=None, quantizers=None, delay_samples=d, noise_band=p.noise_band)
     poles = _closed_loop_poles(p.params(), ctrl)
     comfort = ev.figure("rms_acc_cabin_w", load=L, road=p.road).value
     worst, where = _worst_peak(ev, L, p.pulses, p.force_limit)
@@ -1370,7 +1635,7 @@ def solve_limit(
     sol = _solve_socp(data, tol=tol, max_rounds=max_rounds, cut_tol=cut_tol, cuts_per_signal=cuts_per_signal,
                       solver_options=solver_options)
     theta = (sol.x.reshape(4, data.basis.size) * data.scale[:, None])
-    K = youla_controller(data.G, data.K0, data.basis, theta)
+    K = youla_controller(data.G if data.Gd is None else data.Gd, data.K0, data.basis, theta)
     warnings: list[str] = []
     coef_norm = float(np.linalg.norm(sol.x))
     if coef_norm > 0.999 * COEF_NORM_MAX:
@@ -1482,7 +1747,14 @@ def _fast_metrics(data: LimitData, K: control.StateSpace) -> dict[str, float]:
     Gj = frequency_response(G, s)
     names = list(G.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
-    Kj = frequency_response(K, s)[:, 0, :]
+    p = data.problem
+    if K.isdtime(strict=True):  # the evaluation's model of a digital controller: hold and delay
+        from .limit_digital import hold_response
+
+        Kj = frequency_response(K, np.exp(s * p.sample_time))[:, 0, :]
+        Kj = Kj * hold_response(omega, p.sample_time, p.delay_samples)[:, None]
+    else:
+        Kj = frequency_response(K, s)[:, 0, :]
     r = fm["r"]
     Gw = np.einsum("npk,nk->np", Gj[:, :, :3], r)
     Gu = Gj[:, :, 3]
@@ -1512,7 +1784,35 @@ def _fast_metrics(data: LimitData, K: control.StateSpace) -> dict[str, float]:
                 out[c.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[:, j, None] * u_n)
         elif c.kind == "noise_force":
             out[c.name] = rms(u_w, u_n, road=False)
+    if data.sensitivity is not None:
+        out["max_sensitivity"] = input_sensitivity_peak(data, K)
     return out
+
+
+def _realization_metrics(data: LimitData, K: control.StateSpace) -> dict[str, float]:
+    """:func:`_fast_metrics` plus the worst pulse peak ratio (for the reduction of a limit controller)."""
+    out = _fast_metrics(data, K)
+    if data.pulses:
+        out["pulse_peak_ratio"] = max(pulse_peak_ratios(data, K).values())
+    return out
+
+
+def input_sensitivity_peak(data: LimitData, K: control.StateSpace) -> float:
+    """Peak of ``|1/(1 - K G_yu)|`` on the sensitivity grid (a discrete `K` with the sampled truck)."""
+    from .evaluate import frequency_response
+
+    omega = sensitivity_grid(data.problem)
+    if K.isdtime(strict=True):
+        if data.Gd is None:
+            raise ParameterError("a discrete controller needs a digital limit problem (sample_time)")
+        P, pts = data.Gd, np.exp(1j * omega * float(K.dt))
+    else:
+        P, pts = data.G, 1j * omega
+    names = list(P.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    Gyu = frequency_response(P, pts)[:, iy, 3]
+    Kj = frequency_response(K, pts)[:, 0, :]
+    return float(np.max(np.abs(1.0 / (1.0 - np.einsum("nk,nk->n", Kj, Gyu)))))
 
 
 def realize_limit(
@@ -1541,7 +1841,7 @@ def realize_limit(
     RealizationError
         No reduced controller of order ≤ `max_order` passes (from the reduction).
     """
-    from .discretize import sample_time, tustin
+    from .discretize import check_sample_time, sample_time, tustin
     from .evaluate import evaluate
     from .quantize import measurement_quantizers
     from .reduction import reduce_controller
@@ -1550,14 +1850,26 @@ def realize_limit(
     if data is None:
         raise ParameterError("result has no problem data (result.data is None); compute it with synth.limit")
     p = result.problem
+    if p.sample_time is not None:  # the orders eq. 4 allows at the design's Ts
+        max_order = min(max_order, max(n for n in range(15) if sample_time(n) <= p.sample_time * (1 + 1e-12)))
     names = list(data.G.output_labels)
-    plant = data.G[[names.index("acc_cabin"), *[names.index(m) for m in MEASUREMENTS]], :]
-    ref = _fast_metrics(data, result.controller)
-    red = reduce_controller(result.controller, metrics=lambda K: _fast_metrics(data, K), reference=ref,
-                            max_order=max_order, tol=tol, methods=tuple(methods), plant=plant,
-                            direction="upper", strict=False)
+    rows = [names.index("acc_cabin"), *[names.index(m) for m in MEASUREMENTS]]
+    if p.sample_time is None:
+        plant, K_full = data.G[rows, :], result.controller
+        metrics = lambda K: _realization_metrics(data, K)  # noqa: E731
+    else:
+        # a digital K(Q) is reduced in the Tustin w-plane, where the sampled loop is a continuous
+        # loop with the same stability (the bilinear map takes the unit disc onto the left half-plane)
+        from .discretize import from_tustin
+
+        plant, K_full = from_tustin(data.Gd[rows, :]), from_tustin(result.controller)
+        metrics = lambda K: _realization_metrics(data, tustin(K, p.sample_time))  # noqa: E731
+    ref = metrics(K_full)
+    red = reduce_controller(K_full, metrics=metrics, reference=ref, max_order=max_order, tol=tol,
+                            methods=tuple(methods), plant=plant, direction="upper", strict=False)
     Kr = red.controller
-    Ts = sample_time(Kr.nstates)
+    # a digital limit was designed for its own Ts (any order up to the one eq. 4 allows there)
+    Ts = check_sample_time(Kr.nstates, p.sample_time) if p.sample_time is not None else sample_time(Kr.nstates)
     Kd = tustin(Kr, Ts)
     L = float(p.load)
     noise = dict(zip(MEASUREMENTS, p.noise))
@@ -1565,8 +1877,10 @@ def realize_limit(
               params_factors=dict(p.factors) or None)
     evs: dict[str, Any] = {}
     evs["limit"] = result.verification.evaluation if (result.verification and result.verification.evaluation) else \
-        evaluate(result.controller, noise=noise, **kw)
+        evaluate(result.controller, noise=noise, delay_samples=p.delay_samples, **kw)
     for name, K in (("reduced", Kr),):
+        if p.sample_time is not None:  # the reduced digital controller is the discrete one
+            continue
         try:
             evs[name] = evaluate(K, noise=noise, **kw)
         except UnstableError:

@@ -365,7 +365,16 @@ def _plant_parts(plant: Any, K: control.StateSpace) -> tuple[control.StateSpace,
 
 
 def _closed_loop(P: control.StateSpace, K: control.StateSpace, nu: int, ny: int) -> control.StateSpace:
-    return P.lft(K, nu, ny)
+    """``P`` closed by ``u = K y`` (last `nu` inputs, last `ny` outputs), through
+    :meth:`synth.plant.GeneralizedPlant.lft`: python-control's ``lft`` rank test rejects the loops
+    of physical units (feedthroughs of 1e7 N/m, e.g. a Tustin w-plane controller) as ill-posed."""
+    from .plant import GeneralizedPlant
+
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
+    nw, nz = B.shape[1] - nu, C.shape[0] - ny
+    gp = GeneralizedPlant.from_matrices(A, B[:, :nw], B[:, nw:], C[:nz], C[nz:], D[:nz, :nw], D[:nz, nw:],
+                                        D[nz:, :nw], D[nz:, nw:])
+    return gp.lft(K)
 
 
 def closed_loop_weights(
@@ -395,7 +404,7 @@ def closed_loop_weights(
         A, np.hstack([B1, B2, B2]), np.vstack([C1, C2, C2]),
         np.block([[D11, D12, D12], [D21, D22, D22], [D21, D22, D22]]), 0,
     )
-    cl = Pa.lft(K, nu, ny)
+    cl = _closed_loop(Pa, K, nu, ny)
     if cl.nstates and np.max(np.linalg.eigvals(cl.A).real) >= 0:
         raise VerificationError(
             "closed_loop_weights: K does not stabilize the plant (rule: weights must be stable)"
@@ -669,7 +678,7 @@ def _rel_change(value: float, ref: float, direction: str) -> float:
 
 
 def _cl_stable(P: control.StateSpace, K: control.StateSpace) -> bool:
-    cl = P.lft(K, K.noutputs, K.ninputs)
+    cl = _closed_loop(P, K, K.noutputs, K.ninputs)
     return bool(cl.nstates == 0 or np.max(np.linalg.eigvals(cl.A).real) < 0)
 
 

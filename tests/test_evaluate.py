@@ -339,6 +339,37 @@ def test_tustin_discretized_damper_converges_to_continuous(damper):
     assert errs[2.5e-4] < 0.5 * errs[2e-3]  # ... and converges as Ts -> 0
 
 
+def test_held_force_peak_is_its_largest_sample():
+    """A digital controller's force is a ZOH staircase: its peak is the largest held value.
+
+    The parabolic refinement of `peak` (right for smooth extrema) overshoots a jump by 1/8 of it;
+    it once reported 109.7 kN for a force held at 97.5 kN.
+    """
+    from synth.evaluate import _pulse_values, simulate_sampled_data
+    from synth.truck import truck_model
+
+    K = control.sample_system(_damper_controller(), 0.006, method="tustin")
+    G = truck_model(TruckParameters.at_load(1.0), active=True)
+    sub, n_s = 12, 300
+    t = np.arange(n_s * sub) * (0.006 / sub)
+    from synth.road import axle_delays, rounded_pulse
+
+    tau_r, tau_t = axle_delays(TruckParameters.at_load(1.0), 25.0)
+    w = np.stack([rounded_pulse(t - tau, 0.0315, 0.049) for tau in (0.0, tau_r, tau_t)], axis=1)
+    r = simulate_sampled_data(G, K, w, sub, delay_samples=1)
+    names = list(G.output_labels)
+    series = {n: r.y[:, i] for i, n in enumerate(names)}
+    series["force_actuator"], series["t"] = r.u, t
+    series["acc_cabin_w"] = series["acc_driver_w"] = series["acc_cabin"]  # not under test here
+    held = _pulse_values(series, held_force=True)
+    assert held["peak_force_actuator"] == pytest.approx(np.max(np.abs(r.u)), rel=1e-15)
+    smooth = _pulse_values(series)  # the refinement treats the staircase as smooth: too high
+    assert smooth["peak_force_actuator"] > held["peak_force_actuator"] * (1 + 1e-3)
+    # the evaluation of a discrete controller uses the held value
+    ev = evaluate(K, loads=(1.0,), roads=(), pulses=("small",), delay_samples=1)
+    assert ev.figure("peak_force_actuator", load=1.0, pulse="small").value <= 1.0005 * held["peak_force_actuator"]
+
+
 def test_discrete_with_quantizers_reports_clipping():
     from synth.quantize import measurement_quantizers
 

@@ -1,0 +1,258 @@
+"""Sampled-data pieces of the limit of performance: the Youla design of a *digital* controller.
+
+The continuous limit (:mod:`synth.limit`) is the best any LTI controller can do; the controller the
+benchmark accepts is digital: run at ``Ts`` behind a zero-order hold with one sample of computation
+delay (SPEC section 5).  A continuous ``K(Q)`` holds a copy of the plant and cancels its modes, and
+such a controller does not survive Tustin's frequency warping and the hold (seen: a stable designed
+loop whose Tustin realization with the delay is unstable).  So the digital limit parametrizes the
+*sampled* loop exactly:
+
+* ``Gd``: the truck discretized with a ZOH at ``Ts`` (exact at the samples), with the computation
+  delay as a buffer of past commands; the measurement at ``t_k`` is taken just before the hold
+  switches (its feedthrough sees the previous force), as in
+  :func:`synth.evaluate.sampled_data_response`;
+* ``K0d``: Tustin of the (strictly proper) emulated damper, stabilizing ``Gd``;
+* ``Q(z)``: a discrete Takenaka–Malmquist basis (:class:`DiscreteBasis`), orthonormal in H2 of the
+  disc, with the continuous basis poles mapped by ``a = e^{-p Ts}``;
+* ``K(Q)`` (:func:`synth.limit.youla_controller` on ``Gd``) is a discrete controller and the
+  sampled loop is stable for every stable ``Q``.
+
+The pulse constraints are exact: the responses are computed by a sampled-data simulation (exact
+ZOH response of the continuous truck, reconstructed on a fine grid between the samples), linear in
+the coefficients because the lifted loop is LTI in the sample index.  The RMS cones use the
+evaluation's frequency-domain model of a digital controller, ``K_d(e^{jωTs}) e^{-jωTs d} ZOH(jω)``
+(:func:`synth.evaluate.evaluate`), which neglects aliasing; the realized controller is verified by
+the sampled-data evaluation.  The input-sensitivity bound uses the exact discrete loop.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import control
+import numpy as np
+import scipy.linalg
+
+from .exceptions import DimensionError, ParameterError
+
+__all__ = ["DiscreteBasis", "discrete_basis", "sampled_plant", "hold_response", "simulate_sampled_loop"]
+
+
+@dataclass(frozen=True)
+class DiscreteBasis:
+    """Discrete Takenaka–Malmquist basis of real poles ``a_k = e^{-p_k Ts}`` (orthonormal in H2).
+
+    ``φ_k(z) = √(1 - a_k²)/(z - a_k) · Π_{j<k} (1 - a_j z)/(z - a_j)``.
+
+    Attributes
+    ----------
+    poles : tuple of float
+        Continuous-equivalent poles ``p_k > 0``, rad/s.
+    Ts : float
+        Sample time, s.
+    """
+
+    poles: tuple[float, ...]
+    Ts: float
+
+    def __post_init__(self) -> None:
+        p = tuple(float(x) for x in self.poles)
+        if not p or not all(math.isfinite(x) and x > 0 for x in p):
+            raise ParameterError(f"basis poles must be positive finite rad/s values, got {list(self.poles)}")
+        if not (math.isfinite(self.Ts) and self.Ts > 0):
+            raise ParameterError(f"Ts must be a positive sample time in s, got {self.Ts}")
+        object.__setattr__(self, "poles", p)
+
+    @property
+    def size(self) -> int:
+        """Number of basis functions."""
+        return len(self.poles)
+
+    @property
+    def a(self) -> np.ndarray:
+        """Discrete poles ``e^{-p Ts}``."""
+        return np.exp(-np.asarray(self.poles) * self.Ts)
+
+    def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B, C)`` of the chain: ``φ(z) = C (zI - A)^{-1} B`` (all N functions, D = 0).
+
+        Section k holds ``s_k = in_k/(z - a_k)``; its all-pass output
+        ``in_{k+1} = (1 - a_k²) s_k - a_k in_k`` drives the next section.
+        """
+        a = self.a
+        N = a.size
+        A = np.zeros((N, N))
+        B = np.zeros((N, 1))
+        c, d = np.zeros(N), 1.0  # in_k = c @ s + d u
+        for k in range(N):
+            A[k] = c
+            A[k, k] += a[k]
+            B[k, 0] = d
+            c = -a[k] * c
+            c[k] += 1.0 - a[k] ** 2
+            d = -a[k] * d
+        C = np.diag(np.sqrt(1.0 - a**2))
+        return A, B, C
+
+    def response(self, z: np.ndarray) -> np.ndarray:
+        """Values ``φ_k(z)`` at the points `z` (``e^{jωTs}``), shape ``(len(z), N)``."""
+        z = np.atleast_1d(np.asarray(z, dtype=complex))
+        a = self.a
+        out = np.empty((z.size, a.size), dtype=complex)
+        allpass = np.ones_like(z)
+        for k, ak in enumerate(a):
+            out[:, k] = math.sqrt(1.0 - ak**2) / (z - ak) * allpass
+            allpass = allpass * (1.0 - ak * z) / (z - ak)
+        return out
+
+
+def discrete_basis(basis: Any, Ts: float) -> DiscreteBasis:
+    """The discrete counterpart of a continuous :class:`synth.limit.OrthonormalBasis` (same poles)."""
+    if isinstance(basis, DiscreteBasis):
+        if abs(basis.Ts - Ts) > 1e-12 * Ts:
+            raise ParameterError(f"basis has Ts = {basis.Ts} s, the problem {Ts} s")
+        return basis
+    return DiscreteBasis(tuple(basis.poles), float(Ts))
+
+
+def _zoh_step(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    n, m = B.shape
+    M = np.zeros((n + m, n + m))
+    M[:n, :n], M[:n, n:] = A * h, B * h
+    E = scipy.linalg.expm(M)
+    return E[:n, :n], E[:n, n:]
+
+
+def sampled_plant(G: control.StateSpace, Ts: float, delay_samples: int) -> control.StateSpace:
+    """The truck as the digital controller sees it: ZOH at ``Ts`` and a command buffer.
+
+    States ``[x, c_{k-1}, ..., c_{k-d-1}]``; the command ``c_k`` computed at ``t_k`` is applied
+    on ``[t_{k+d}, t_{k+d+1})``; the outputs at ``t_k`` are taken before the hold switches, so
+    their feedthrough sees ``c_{k-d-1}``.  The road inputs are ZOH-discretized too (an
+    approximation, used only by the reduction weights; the pulse constraints use the exact
+    continuous road response).  Strictly proper from the command.
+
+    Parameters
+    ----------
+    G : control.StateSpace
+        Continuous truck, inputs ``[w..., u]``.
+    Ts : float
+        Sample time, s.
+    delay_samples : int
+        Computation delay ``d`` in samples (>= 0).
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete (``dt = Ts``), same input and output names as `G`.
+    """
+    if G.isdtime(strict=True):
+        raise ParameterError("G must be continuous-time")
+    if delay_samples < 0:
+        raise ParameterError(f"delay_samples must be >= 0, got {delay_samples}")
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    n, m = B.shape
+    nw = m - 1
+    Phi, Gam = _zoh_step(A, B, Ts)
+    L = delay_samples + 1
+    Ad = np.zeros((n + L, n + L))
+    Bd = np.zeros((n + L, m))
+    Ad[:n, :n] = Phi
+    Bd[:n, :nw] = Gam[:, :nw]
+    if delay_samples == 0:
+        Bd[:n, nw] = Gam[:, nw]
+    else:
+        Ad[:n, n + delay_samples - 1] = Gam[:, nw]
+    Bd[n, nw] = 1.0
+    for j in range(1, L):
+        Ad[n + j, n + j - 1] = 1.0
+    Cd = np.hstack([C, np.zeros((C.shape[0], L))])
+    Cd[:, n + L - 1] = D[:, nw]
+    Dd = np.hstack([D[:, :nw], np.zeros((C.shape[0], 1))])
+    return control.ss(Ad, Bd, Cd, Dd, Ts, inputs=list(G.input_labels), outputs=list(G.output_labels),
+                      states=[*G.state_labels, *[f"c_past_{j + 1}" for j in range(L)]], name=f"{G.name}_sampled")
+
+
+def hold_response(omega: np.ndarray, Ts: float, delay_samples: int) -> np.ndarray:
+    """``e^{-jωTs d} (1 - e^{-jωTs})/(jωTs)``: hold and delay in the evaluation's frequency model."""
+    omega = np.asarray(omega, dtype=float)
+    x = omega * Ts
+    zoh = np.where(x > 1e-12, (1.0 - np.exp(-1j * x)) / (1j * np.where(x > 1e-12, x, 1.0)), 1.0)
+    return np.exp(-1j * x * delay_samples) * zoh
+
+
+def simulate_sampled_loop(
+    G: control.StateSpace,
+    K0d: control.StateSpace,
+    iy: list[int],
+    iz: list[int],
+    Ts: float,
+    substeps: int,
+    delay_samples: int,
+    yr: np.ndarray,
+    v: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Batched sampled-data simulation of the truck with ``c = K0d y + v``.
+
+    Parameters
+    ----------
+    G : control.StateSpace
+        Continuous truck, inputs ``[w..., u]``.
+    K0d : control.StateSpace
+        Discrete nominal controller (inputs: the measurements ``iy``).
+    iy, iz : list of int
+        Output indices of the measurements and of the signals to return on the fine grid.
+    Ts : float
+    substeps : int
+        Fine steps per sample.
+    delay_samples : int
+    yr : numpy.ndarray
+        Road part of the measurements at the samples, shape ``(n_s, 4, nb)`` (``nb`` runs).
+    v : numpy.ndarray
+        Additive command input at the samples, shape ``(n_s, nb)``.
+
+    Returns
+    -------
+    e : numpy.ndarray
+        Measurements at the samples, ``(n_s, 4, nb)``.
+    z : numpy.ndarray
+        Force-driven part of the signals `iz` on the fine grid, ``(n_s, substeps, len(iz), nb)``
+        (add the road-only response for the total).
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    n = A.shape[0]
+    bu = B[:, -1:]
+    du = D[:, -1]
+    Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (K0d.A, K0d.B, K0d.C, K0d.D))
+    if yr.ndim != 3 or yr.shape[1] != len(iy) or v.shape != (yr.shape[0], yr.shape[2]):
+        raise DimensionError(f"yr must be (n_s, {len(iy)}, nb) and v (n_s, nb); got {yr.shape} and {v.shape}")
+    h = Ts / substeps
+    Phi1, G1 = _zoh_step(A, bu, h)
+    Phis = [np.eye(n)]
+    Gams = [np.zeros((n, 1))]
+    for _ in range(substeps):
+        Phis.append(Phi1 @ Phis[-1])
+        Gams.append(Phi1 @ Gams[-1] + G1)
+    PhiS, GamS = Phis[-1], Gams[-1][:, 0]
+    Cz, dz = C[iz], du[iz]
+    CzPhi = np.stack([Cz @ P for P in Phis[:substeps]])  # (M, S, n)
+    CzGam = np.stack([Cz @ g[:, 0] + dz for g in Gams[:substeps]])  # (M, S)
+    Cy, dyu = C[iy], du[iy]
+    n_s, _, nb = yr.shape
+    x = np.zeros((n, nb))
+    xc = np.zeros((Ak.shape[0], nb))
+    buf = np.zeros((delay_samples + 1, nb))  # c_{k-1}, ..., c_{k-d-1}
+    E = np.empty((n_s, len(iy), nb))
+    Z = np.empty((n_s, substeps, len(iz), nb))
+    for k in range(n_s):
+        y = yr[k] + Cy @ x + dyu[:, None] * buf[-1][None, :]
+        E[k] = y
+        c = Ck @ xc + Dk @ y + v[k][None, :]
+        xc = Ak @ xc + Bk @ y
+        applied = c[0] if delay_samples == 0 else buf[delay_samples - 1]
+        Z[k] = np.einsum("jsn,nb->jsb", CzPhi, x) + CzGam[:, :, None] * applied[None, None, :]
+        x = PhiS @ x + GamS[:, None] * applied[None, :]
+        buf = np.vstack([c, buf[:-1]])
+    return E, Z
