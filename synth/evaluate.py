@@ -1052,15 +1052,36 @@ def _truck_fr(params: Any, active: bool, v: float) -> tuple[np.ndarray, np.ndarr
     return omega, frequency_response(_truck(params, active), 1j * omega)
 
 
-def _controller_fr(ctrl: _Controller, omega: np.ndarray) -> np.ndarray:
-    """Effective continuous-time controller response (N, 4) including hold and delay."""
+def _controller_fr(ctrl: _Controller, omega: np.ndarray, params: Any = None,
+                   Gyu: np.ndarray | None = None) -> np.ndarray:
+    """Effective continuous-time controller response (N, 4) including hold and delay.
+
+    A discrete controller acts through the hold: ``u(jω) = h(jω) c(e^{jωTs})`` with
+    ``h = e^{-jωTs d} (1 - e^{-jωTs})/(jωTs)``.  The loop it closes is the exact sampled one,
+    ``c = K_d (y_s + n)/(1 - K_d G_d)`` with ``G_d`` the truck with hold and delay at the samples
+    (:func:`synth.discretize.sampled_plant`; the measurement before the switch sees the previous
+    force), so the sampled-data stability test and this frequency model agree; only the aliasing of
+    the road into the samples is neglected (``y_s ≈ y(jω)`` in the Nyquist band).  Returned is the
+    continuous ``K_e`` that gives the same ``u = A (y_w + n)``, ``A = h K_d/(1 - K_d G_d)``, through
+    the continuous loop formulas: ``K_e = A/(1 + A G_yu)`` (`Gyu`: continuous truck, (N, 4)).
+    Without `params` and `Gyu` the fundamental-harmonic loop ``h K_d`` is returned.
+    """
     if ctrl.Ts is None:
         return frequency_response(ctrl.K, 1j * omega)[:, 0, :]
+    from .discretize import hold_response, sampled_plant
+
     Ts = ctrl.Ts
     z = np.exp(1j * omega * Ts)
     Kd = frequency_response(ctrl.K, z)[:, 0, :]
-    zoh = (1.0 - np.exp(-1j * omega * Ts)) / (1j * omega * Ts)
-    return Kd * (np.exp(-1j * omega * Ts * ctrl.delay_samples) * zoh)[:, None]
+    h = hold_response(omega, Ts, ctrl.delay_samples)
+    if params is None or Gyu is None:
+        return Kd * h[:, None]
+    G = _truck(params, True)
+    names = list(G.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    Gd = frequency_response(sampled_plant(G, Ts, ctrl.delay_samples), z)[:, iy, 3]
+    A = h[:, None] * Kd / (1.0 - np.einsum("nk,nk->n", Kd, Gd))[:, None]
+    return A / (1.0 + np.einsum("nk,nk->n", A, Gyu))[:, None]
 
 
 def close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) -> control.StateSpace:
@@ -1169,7 +1190,7 @@ def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _S
     N = omega.size
     if active:
         iy = [names.index(m) for m in MEASUREMENTS]
-        Ke = _controller_fr(ctrl, omega)
+        Ke = _controller_fr(ctrl, omega, params, Gu[:, iy])
         S = 1.0 / (1.0 - np.einsum("nk,nk->n", Ke, Gu[:, iy]))
         u_r = S * np.einsum("nk,nk->n", Ke, Gwr[:, iy])
         Zr = Gwr + Gu * u_r[:, None]

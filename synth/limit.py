@@ -85,6 +85,7 @@ COEF_NORM_MAX = 1e5
 #: (force on the tiny pulse) and 1.028 (a k-sigma bound)
 DESIGN_MARGIN = 0.025
 _OMEGA_NOISE = math.pi / 0.002  # Nyquist band of the fastest eq. 4 sampling, rad/s
+_OMEGA_NOISE_LOW = 1e-3  # rad/s: the noise is integrated from here (plus the flat rectangle below), as in synth.evaluate
 _DEFAULT_RANGES = {"y_defl_front": 0.15, "y_defl_rear": 0.15, "y_acc_front": 250.0, "y_acc_rear": 250.0}
 
 
@@ -631,6 +632,13 @@ def _trapezoid_weights(x: np.ndarray) -> np.ndarray:
     return w
 
 
+def _noise_weights(omega: np.ndarray) -> np.ndarray:
+    """Trapezoid weights plus the rectangle ``[0, ω_0]`` (white noise, flat response at the bottom)."""
+    w = _trapezoid_weights(omega)
+    w[0] += omega[0]
+    return w
+
+
 def _compress(M: np.ndarray, m: np.ndarray, ncols: int) -> tuple[np.ndarray, np.ndarray, float]:
     """``||M x + m||² = ||R x + r||² + rest²`` with R square upper triangular (QR)."""
     Qm, R = np.linalg.qr(M, mode="reduced")
@@ -654,20 +662,34 @@ def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per
     from .road import axle_delays
 
     tau_t = float(axle_delays(params, problem.v)[1])
-    lo = problem.omega_min if problem.omega_min is not None else 0.1 * problem.v
     hi = max(problem.noise_band, 2.0 * math.pi * 250.0)
-    return frequency_grid(lo, hi, delay=tau_t, points_per_decade=points_per_decade,
+    if problem.omega_min is not None:
+        return frequency_grid(problem.omega_min, hi, delay=tau_t, points_per_decade=points_per_decade,
+                              points_per_period=points_per_period)
+    # the road starts at 0.1 v (SPEC eq. 2); the measurement noise is white down to 0, and a
+    # controller with low-frequency gain on an accelerometer turns it into deflection drift (seen: a
+    # verified rear-suspension σ 22 % above the design's when the grid started at 0.1 v).  Below the
+    # road band a coarser log grid down to 1e-3 rad/s, as the evaluation integrates the noise, and a
+    # point just below 0.1 v so that no trapezoid straddles the PSD's jump.
+    lo = 0.1 * problem.v
+    road = frequency_grid(lo, hi, delay=tau_t, points_per_decade=points_per_decade,
                           points_per_period=points_per_period)
+    low = frequency_grid(_OMEGA_NOISE_LOW, lo, points_per_decade=max(10, points_per_decade // 4))[:-1]
+    return np.concatenate([low, [lo * (1.0 - 1e-9)], road])
 
 
 def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray,
-                    omega: np.ndarray, *, K0j: np.ndarray | None = None,
-                    hold: np.ndarray | None = None) -> dict[str, np.ndarray]:
+                    omega: np.ndarray, *, Gd: control.StateSpace | None = None,
+                    delay_samples: int = 1) -> dict[str, np.ndarray]:
     """Nominal closed-loop maps on the grid by direct solves (scalar loop).
 
-    For a digital design `K0j` is the discrete nominal controller at ``e^{jωTs}`` and `hold` the
-    hold-and-delay factor (:func:`synth.limit_digital.hold_response`) between the command ``c``
-    and the force; the force maps (``u_*``) are then those of the applied force.
+    For a digital design (`K0` discrete, `Gd` the sampled truck) the model is the evaluation's
+    (:func:`synth.evaluate.evaluate`): the command ``c = S_d (K0 (y_s + n) + v)`` closes the exact
+    sampled loop, ``S_d = 1/(1 - K0 G_d)``, the measurements seen by Q are
+    ``e = y_w + n + G_d c`` (the road's aliasing into the samples neglected) and the force is
+    ``h c`` with ``h`` the hold and delay (:func:`synth.discretize.hold_response`).  Then
+    ``H_yv = G_d S_d`` is the rational map the realized ``K(Q)`` holds, and the maps are exactly
+    affine in Q for that model.
     """
     from .comfort import vertical_weight
     from .evaluate import frequency_response
@@ -676,23 +698,42 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
     Gj = frequency_response(G, s)  # (n, p, 4)
     names = list(G.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
-    if K0j is None:
-        K0j = frequency_response(K0, s)[:, 0, :]  # (n, 4)
-    Dh = np.ones(omega.size, dtype=complex) if hold is None else hold
     Gw = np.einsum("npk,nk->np", Gj[:, :, :3], r)  # road response of every output
-    Gu = Gj[:, :, 3] * Dh[:, None]  # from the command c
-    S = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gu[:, iy]))
-    u_w = S * np.einsum("nk,nk->n", K0j, Gw[:, iy])
-    u_n = S[:, None] * K0j  # (n, 4)
-    u_v = S
-    Z_w = Gw + Gu * u_w[:, None]  # (n, p)
-    Z_n = Gu[:, :, None] * u_n[:, None, :]  # (n, p, 4)
-    Z_v = Gu * u_v[:, None]  # (n, p)
-    E_w = Z_w[:, iy]  # (n, 4)
-    E_n = Z_n[:, iy, :] + np.eye(4)[None]  # (n, 4 (e_i), 4 (n_j))
+    Gu = Gj[:, :, 3]
     Wv = frequency_response(control.ss(vertical_weight()), s)[:, 0, 0]
-    return {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n,
-            "u_w": u_w * Dh, "u_n": u_n * Dh[:, None], "u_v": u_v * Dh, "Wv": Wv, "names": np.array(names)}
+    if Gd is None:
+        K0j = frequency_response(K0, s)[:, 0, :]  # (n, 4)
+        S = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gu[:, iy]))
+        u_w = S * np.einsum("nk,nk->n", K0j, Gw[:, iy])
+        u_n = S[:, None] * K0j  # (n, 4)
+        u_v = S
+        Z_w = Gw + Gu * u_w[:, None]  # (n, p)
+        Z_n = Gu[:, :, None] * u_n[:, None, :]  # (n, p, 4)
+        Z_v = Gu * u_v[:, None]  # (n, p)
+        E_w = Z_w[:, iy]  # (n, 4)
+        E_n = Z_n[:, iy, :] + np.eye(4)[None]  # (n, 4 (e_i), 4 (n_j))
+        Hyv = Z_v[:, iy]
+    else:
+        from .discretize import hold_response
+
+        Ts = float(Gd.dt)
+        z = np.exp(s * Ts)
+        d = int(delay_samples)
+        K0j = frequency_response(K0, z)[:, 0, :]
+        Gdy = frequency_response(Gd, z)[:, iy, 3]  # exact sampled truck, (n, 4)
+        h = hold_response(omega, Ts, d)
+        Sd = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gdy))
+        c_w = Sd * np.einsum("nk,nk->n", K0j, Gw[:, iy])  # command per road / noise / v
+        c_n = Sd[:, None] * K0j
+        u_w, u_n, u_v = h * c_w, h[:, None] * c_n, h * Sd  # applied force
+        Z_w = Gw + Gu * u_w[:, None]
+        Z_n = Gu[:, :, None] * u_n[:, None, :]
+        Z_v = Gu * u_v[:, None]
+        E_w = Gw[:, iy] + Gdy * c_w[:, None]
+        E_n = np.eye(4)[None] + Gdy[:, :, None] * c_n[:, None, :]
+        Hyv = Gdy * Sd[:, None]
+    return {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n, "H_yv": Hyv,
+            "u_w": u_w, "u_n": u_n, "u_v": u_v, "Wv": Wv, "names": np.array(names)}
 
 
 def _signal_maps(fm: Mapping[str, np.ndarray], name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -726,7 +767,7 @@ def _cone(fm: Mapping[str, np.ndarray], phi: np.ndarray, scale: np.ndarray, psd:
     if noise and np.any(inten > 0):
         band = fm["omega"] <= problem.noise_band
         om_n = fm["omega"][band]
-        wn = _trapezoid_weights(om_n)
+        wn = _noise_weights(om_n)
         for j in range(4):
             if inten[j] == 0:
                 continue
@@ -738,7 +779,25 @@ def _cone(fm: Mapping[str, np.ndarray], phi: np.ndarray, scale: np.ndarray, psd:
             blocks_m += [mc.real, mc.imag]
     if not blocks_M:
         return np.zeros((1, 4 * N)), np.zeros(1), 0.0
-    return _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N)
+    R, r, rest = _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N)
+    if road:  # the road beyond the grid (as the evaluation: PSD ~ ω^-k, response at its last value)
+        rest = math.sqrt(rest**2 + _road_tail(fm["omega"], psd, zr))
+    return R, r, rest
+
+
+def _road_tail(omega: np.ndarray, psd: np.ndarray, zr: np.ndarray) -> float:
+    """Variance of the road response beyond the grid for a PSD falling as ``ω^-k`` (k > 1).
+
+    The response is taken at its mean over the last 5 % of the grid, where the controller no
+    longer acts (so the tail does not depend on Q): tire deflections follow the road there.
+    """
+    if psd[-1] <= 0 or psd[-2] <= 0:
+        return 0.0
+    k = -math.log(psd[-1] / psd[-2]) / math.log(omega[-1] / omega[-2])
+    if k <= 1.0:
+        return 0.0
+    m = omega >= 0.95 * omega[-1]
+    return float(np.mean(np.abs(zr[m]) ** 2)) * float(psd[-1]) * float(omega[-1]) / (k - 1.0)
 
 
 # ------------------------------------------------------------------------------ time domain
@@ -981,8 +1040,8 @@ def prepare(
         nl = _nominal_loop(G, K0)
         unstable = np.max(np.linalg.eigvals(nl["A"]).real) >= 0
     else:
-        from .discretize import tustin
-        from .limit_digital import discrete_basis, sampled_plant
+        from .discretize import sampled_plant, tustin
+        from .limit_digital import discrete_basis
 
         Ts = problem.sample_time
         omega_f = 100.0 if omega_f is None else omega_f
@@ -996,23 +1055,29 @@ def prepare(
 
         gains = [nominal_gain] if nominal_gain is not None else list(np.geomspace(0.02, 1.0, 15))
         rho, K0, K0d = min((radius(float(g)) for g in gains), key=lambda x: x[0])
+        nl = _nominal_loop(Gd, K0d)
         unstable = rho >= 1.0
     if unstable:
         raise UnstableError(f"nominal controller (omega_f={omega_f}) does not stabilize the truck at load {problem.load}")
     passive = _passive_reference(problem) if _passive is None else _passive
     omega = _grid(problem, params, points_per_decade, points_per_period)
+    # the nominal loop's poles are poles of every closed-loop map: resolve the lightly damped ones
+    # (the digital nominal loop has one at ~ -0.2 1/s) as the evaluation does
+    from .evaluate import _refinement
+
+    ev_nom = np.linalg.eigvals(nl["A"]).astype(complex)
+    if Gd is not None:
+        ev_nom = np.log(ev_nom[np.abs(ev_nom) > 1e-12]) / Ts
+    extra = _refinement(ev_nom, omega)
+    if extra.size:
+        omega = np.unique(np.concatenate([omega, extra]))
     r = _road_vector(problem, params, omega)
     if Gd is None:
         fm = _frequency_maps(G, K0, r, omega)
         phi = basis.response(1j * omega)
     else:
-        from .evaluate import frequency_response
-        from .limit_digital import hold_response
-
-        z = np.exp(1j * omega * Ts)
-        fm = _frequency_maps(G, K0, r, omega, K0j=frequency_response(K0d, z)[:, 0, :],
-                             hold=hold_response(omega, Ts, problem.delay_samples))
-        phi = basis.response(z)
+        fm = _frequency_maps(G, K0d, r, omega, Gd=Gd, delay_samples=problem.delay_samples)
+        phi = basis.response(np.exp(1j * omega * Ts))
     psd = _road_psd(problem, omega)
     wq = _trapezoid_weights(omega)
     scale = 1e5 / np.asarray(problem.ranges)
@@ -1748,11 +1813,12 @@ def _fast_metrics(data: LimitData, K: control.StateSpace) -> dict[str, float]:
     names = list(G.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
     p = data.problem
-    if K.isdtime(strict=True):  # the evaluation's model of a digital controller: hold and delay
-        from .limit_digital import hold_response
+    if K.isdtime(strict=True):  # the evaluation's model of a digital controller (hold, delay, sampled loop)
+        from .evaluate import _as_controller, _controller_fr
 
-        Kj = frequency_response(K, np.exp(s * p.sample_time))[:, 0, :]
-        Kj = Kj * hold_response(omega, p.sample_time, p.delay_samples)[:, None]
+        ctrl = _as_controller(K, noise=None, quantizers=None, delay_samples=p.delay_samples,
+                              noise_band=p.noise_band)
+        Kj = _controller_fr(ctrl, omega, p.params(), Gj[:, iy, 3])
     else:
         Kj = frequency_response(K, s)[:, 0, :]
     r = fm["r"]
@@ -1763,11 +1829,11 @@ def _fast_metrics(data: LimitData, K: control.StateSpace) -> dict[str, float]:
     u_n = S[:, None] * Kj
     psd, wq = fm["psd"], _trapezoid_weights(omega)
     band = omega <= data.problem.noise_band
-    wn = _trapezoid_weights(omega[band])
+    wn = _noise_weights(omega[band])
     inten = np.asarray(data.problem.noise)
 
     def rms(zr: np.ndarray, zn: np.ndarray, road: bool = True) -> float:
-        var = float(np.sum(wq * psd * np.abs(zr) ** 2)) if road else 0.0
+        var = float(np.sum(wq * psd * np.abs(zr) ** 2)) + _road_tail(omega, psd, zr) if road else 0.0
         var += float(np.sum(wn[:, None] * np.abs(zn[band]) ** 2 * inten[None, :])) / math.pi
         return math.sqrt(var)
 

@@ -8,7 +8,7 @@ loop whose Tustin realization with the delay is unstable).  So the digital limit
 *sampled* loop exactly:
 
 * ``Gd``: the truck discretized with a ZOH at ``Ts`` (exact at the samples), with the computation
-  delay as a buffer of past commands; the measurement at ``t_k`` is taken just before the hold
+  delay as a buffer of past commands (:func:`synth.discretize.sampled_plant`); the measurement at ``t_k`` is taken just before the hold
   switches (its feedthrough sees the previous force), as in
   :func:`synth.evaluate.sampled_data_response`;
 * ``K0d``: Tustin of the (strictly proper) emulated damper, stabilizing ``Gd``;
@@ -33,11 +33,11 @@ from typing import Any
 
 import control
 import numpy as np
-import scipy.linalg
 
+from .discretize import _zoh_step
 from .exceptions import DimensionError, ParameterError
 
-__all__ = ["DiscreteBasis", "discrete_basis", "sampled_plant", "hold_response", "simulate_sampled_loop"]
+__all__ = ["DiscreteBasis", "discrete_basis", "simulate_sampled_loop"]
 
 
 @dataclass(frozen=True)
@@ -115,72 +115,6 @@ def discrete_basis(basis: Any, Ts: float) -> DiscreteBasis:
             raise ParameterError(f"basis has Ts = {basis.Ts} s, the problem {Ts} s")
         return basis
     return DiscreteBasis(tuple(basis.poles), float(Ts))
-
-
-def _zoh_step(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
-    n, m = B.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = A * h, B * h
-    E = scipy.linalg.expm(M)
-    return E[:n, :n], E[:n, n:]
-
-
-def sampled_plant(G: control.StateSpace, Ts: float, delay_samples: int) -> control.StateSpace:
-    """The truck as the digital controller sees it: ZOH at ``Ts`` and a command buffer.
-
-    States ``[x, c_{k-1}, ..., c_{k-d-1}]``; the command ``c_k`` computed at ``t_k`` is applied
-    on ``[t_{k+d}, t_{k+d+1})``; the outputs at ``t_k`` are taken before the hold switches, so
-    their feedthrough sees ``c_{k-d-1}``.  The road inputs are ZOH-discretized too (an
-    approximation, used only by the reduction weights; the pulse constraints use the exact
-    continuous road response).  Strictly proper from the command.
-
-    Parameters
-    ----------
-    G : control.StateSpace
-        Continuous truck, inputs ``[w..., u]``.
-    Ts : float
-        Sample time, s.
-    delay_samples : int
-        Computation delay ``d`` in samples (>= 0).
-
-    Returns
-    -------
-    control.StateSpace
-        Discrete (``dt = Ts``), same input and output names as `G`.
-    """
-    if G.isdtime(strict=True):
-        raise ParameterError("G must be continuous-time")
-    if delay_samples < 0:
-        raise ParameterError(f"delay_samples must be >= 0, got {delay_samples}")
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
-    n, m = B.shape
-    nw = m - 1
-    Phi, Gam = _zoh_step(A, B, Ts)
-    L = delay_samples + 1
-    Ad = np.zeros((n + L, n + L))
-    Bd = np.zeros((n + L, m))
-    Ad[:n, :n] = Phi
-    Bd[:n, :nw] = Gam[:, :nw]
-    if delay_samples == 0:
-        Bd[:n, nw] = Gam[:, nw]
-    else:
-        Ad[:n, n + delay_samples - 1] = Gam[:, nw]
-    Bd[n, nw] = 1.0
-    for j in range(1, L):
-        Ad[n + j, n + j - 1] = 1.0
-    Cd = np.hstack([C, np.zeros((C.shape[0], L))])
-    Cd[:, n + L - 1] = D[:, nw]
-    Dd = np.hstack([D[:, :nw], np.zeros((C.shape[0], 1))])
-    return control.ss(Ad, Bd, Cd, Dd, Ts, inputs=list(G.input_labels), outputs=list(G.output_labels),
-                      states=[*G.state_labels, *[f"c_past_{j + 1}" for j in range(L)]], name=f"{G.name}_sampled")
-
-
-def hold_response(omega: np.ndarray, Ts: float, delay_samples: int) -> np.ndarray:
-    """``e^{-jωTs d} (1 - e^{-jωTs})/(jωTs)``: hold and delay in the evaluation's frequency model."""
-    omega = np.asarray(omega, dtype=float)
-    x = omega * Ts
-    zoh = np.where(x > 1e-12, (1.0 - np.exp(-1j * x)) / (1j * np.where(x > 1e-12, x, 1.0)), 1.0)
-    return np.exp(-1j * x * delay_samples) * zoh
 
 
 def simulate_sampled_loop(

@@ -34,6 +34,11 @@ def limit_cmd(
     basis: str = typer.Option("10,20,30", "--basis", help="poles per measurement channel, one solve per size"),
     load: float = typer.Option(None, "--load", help="override truck.load of the config"),
     realize: bool = typer.Option(False, "--realize", help="also reduce, discretize and evaluate the controller"),
+    order: int = typer.Option(None, "--order", min=0, max=14,
+                              help="digital limit: controller run at Ts(order) of eq. 4 with the one-sample delay"),
+    sample_time: float = typer.Option(None, "--sample-time", help="digital limit at this Ts [s] (instead of --order)"),
+    max_sensitivity: float = typer.Option(2.0, "--max-sensitivity",
+                                          help="digital limit: bound on the input sensitivity (disk margin 1/M)"),
 ) -> None:
     """Minimal weighted-comfort RMS over all stabilizing LTI controllers subject to the spec.
 
@@ -48,6 +53,8 @@ def limit_cmd(
     from ..results import to_jsonable, versions, write_json
 
     sizes = _sizes(basis)
+    if order is not None and sample_time is not None:
+        raise typer.BadParameter("give --order or --sample-time, not both")
     start = time.perf_counter()
 
     def say(msg: str) -> None:
@@ -56,6 +63,11 @@ def limit_cmd(
     try:
         cfg = load_config(config)
         problem = LimitProblem.from_config(cfg, load=load)
+        if order is not None or sample_time is not None:
+            from ..discretize import sample_time as ts_of_order
+
+            Ts = ts_of_order(order) if order is not None else sample_time
+            problem = problem.digital(Ts, max_sensitivity=max_sensitivity)
         result = limit(problem, basis=sizes, progress=say)
         realization = realize_limit(result) if realize else None
     except SynthError as exc:
