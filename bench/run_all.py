@@ -3,7 +3,7 @@
 - bench_run.py   — `synth run` wall time per stage (fast and default problems)
 - bench_lmi.py   — LMI solve times / iterations, random plants of order 10, 20 (40 is slow), LMI vs Riccati
 - bench_sweep.py — sweep throughput with 1 and 2 workers, compiled-problem reuse vs rebuild
-- bench_limit.py — time, memory and value of the Youla limit per basis size
+- bench_limit.py — time, memory and value of the Youla limit per basis size (continuous and digital)
 
 ``--out`` names an index file listing what ran and where each result went.
 """
@@ -22,7 +22,8 @@ BENCHES = [
     ("bench_run.py", ["--out", "results/bench_run.json"]),
     ("bench_lmi.py", ["--orders", "10", "20", "--out", "results/bench_lmi.json"]),
     ("bench_sweep.py", ["--out", "results/bench_sweep.json"]),
-    ("bench_limit.py", ["--sizes", "10,20", "--loads", "1,0", "--out", "results/bench_limit.json"]),
+    ("bench_limit.py", ["--sizes", "10,20", "--loads", "1,0", "--digital-orders", "14",
+                        "--out", "results/bench_limit.json"]),
 ]
 
 

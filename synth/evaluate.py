@@ -807,6 +807,11 @@ def simulate_sampled_data(
     yr = y_road[::substeps, iy]
     for k in range(n_s):
         y = yr[k] + Cy @ xu + Dyu * up
+        if not np.all(np.isfinite(y)):
+            raise UnstableError(
+                f"sampled-data simulation diverged at t = {k * Ts:.3g} s (sample {k}): the loop with "
+                "clipped measurements is unstable (an unstable controller winds up when a converter clips)"
+            )
         YS[k] = y
         if qs is None:
             yq = y

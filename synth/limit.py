@@ -84,6 +84,10 @@ COEF_NORM_MAX = 1e5
 #: time and frequency grids (tolerance 1 %) holds: without it the 20-pole design verified at 1.021
 #: (force on the tiny pulse) and 1.028 (a k-sigma bound)
 DESIGN_MARGIN = 0.025
+#: the design tightens a printed deflection limit on the pulses by this fraction: the cutting planes
+#: hold the stored grid to 1e-4 of the limit, and the evaluation's finer grid and longer horizon
+#: found 1.0012 x the limit (the evaluation's pass tolerance is 1e-3)
+PEAK_MARGIN = 0.003
 _OMEGA_NOISE = math.pi / 0.002  # Nyquist band of the fastest eq. 4 sampling, rad/s
 _OMEGA_NOISE_LOW = 1e-3  # rad/s: the noise is integrated from here (plus the flat rectangle below), as in synth.evaluate
 _DEFAULT_RANGES = {"y_defl_front": 0.15, "y_defl_rear": 0.15, "y_acc_front": 250.0, "y_acc_rear": 250.0}
@@ -553,6 +557,8 @@ class _PulseData:
     dt: float = 0.0  # fine simulation step, s
     n_fine: int = 0  # fine steps of the horizon
     substeps: int = 1  # fine steps per sample (digital designs)
+    margin_upper: np.ndarray | None = None  # (S,) design tightening of the upper / lower limits
+    margin_lower: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -871,21 +877,32 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
     zeta = np.einsum("kn,tnb->tkb", Cb, Xb).reshape(keep.size, Nb, S, 4)  # (Tk, N, S, 4)
     Z = np.transpose(zeta, (2, 0, 3, 1)).reshape(S, keep.size, 4 * Nb)  # column i*N + k
     Z = Z * np.repeat(scale, Nb)[None, None, :]
-    upper, lower = _peak_limits(problem, passive, pulse)
-    return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, upper, lower,
-                      t_decay=horizon - decay_window)
+    lim = _peak_limits(problem, passive, pulse)
+    return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, lim["upper"], lim["lower"],
+                      t_decay=horizon - decay_window, margin_upper=lim["margin_upper"],
+                      margin_lower=lim["margin_lower"])
 
 
-def _peak_limits(problem: LimitProblem, passive: Any, pulse: str) -> tuple[np.ndarray, np.ndarray]:
-    """Effective (upper, lower) limits of :data:`PEAK_SIGNALS` on one pulse."""
-    upper, lower = np.empty(len(PEAK_SIGNALS)), np.empty(len(PEAK_SIGNALS))
+def _peak_limits(problem: LimitProblem, passive: Any, pulse: str) -> dict[str, np.ndarray]:
+    """Effective limits of :data:`PEAK_SIGNALS` on one pulse and the design's tightening of each.
+
+    The force bound is tightened by :data:`DESIGN_MARGIN`, a deflection limit by
+    :data:`PEAK_MARGIN` where it is the printed limit, and not at all where it is the passive
+    truck's own peak (the effective-limit rule of SPEC section 4: no controller can lower that peak).
+    """
+    S = len(PEAK_SIGNALS)
+    upper, lower, mu, ml = np.empty(S), np.empty(S), np.zeros(S), np.zeros(S)
     for j, sname in enumerate(PEAK_SIGNALS):
         if sname == "force_actuator":
             upper[j], lower[j] = problem.force_limit, -problem.force_limit
-        else:
-            upper[j] = passive.figure(f"peak_{sname}_ext", load=float(problem.load), pulse=pulse).limit
-            lower[j] = passive.figure(f"peak_{sname}_comp", load=float(problem.load), pulse=pulse).limit
-    return upper, lower
+            mu[j] = ml[j] = DESIGN_MARGIN
+            continue
+        fu = passive.figure(f"peak_{sname}_ext", load=float(problem.load), pulse=pulse)
+        fl = passive.figure(f"peak_{sname}_comp", load=float(problem.load), pulse=pulse)
+        upper[j], lower[j] = fu.limit, fl.limit
+        mu[j] = PEAK_MARGIN if fu.printed_limit is None else 0.0
+        ml[j] = PEAK_MARGIN if fl.printed_limit is None else 0.0
+    return {"upper": upper, "lower": lower, "margin_upper": mu, "margin_lower": ml}
 
 
 def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpace, K0d: control.StateSpace,
@@ -938,9 +955,10 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
     idx = np.arange(T)
     keep = idx[(t <= t_fast) | (idx % stride == 0)]
     Z = np.ascontiguousarray(np.transpose(zeta[keep], (1, 0, 2))) * np.repeat(scale, Nb)[None, None, :]
-    upper, lower = _peak_limits(problem, passive, pulse)
-    return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, upper, lower,
-                      t_decay=t[-1] - decay_window, dt=dt, n_fine=T, substeps=M)
+    lim = _peak_limits(problem, passive, pulse)
+    return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, lim["upper"], lim["lower"],
+                      t_decay=t[-1] - decay_window, dt=dt, n_fine=T, substeps=M,
+                      margin_upper=lim["margin_upper"], margin_lower=lim["margin_lower"])
 
 
 def pulse_peak_ratios(data: LimitData, K: control.StateSpace) -> dict[str, float]:
@@ -992,6 +1010,7 @@ def prepare(
     omega_f: float | None = None,
     filter_order: int = 1,
     nominal_gain: float | None = None,
+    nominal: control.StateSpace | None = None,
     _passive: Any = None,
 ) -> LimitData:
     """Build the data of the SOCP: frequency-domain cones and stored pulse responses.
@@ -1019,6 +1038,10 @@ def prepare(
         Fraction of the passive damping the nominal controller emulates (default 1; for digital
         problems the value in [0.02, 1] with the most stable sampled nominal loop: the hold and
         the delay make the full damper unstable at Ts ≥ 6 ms).
+    nominal : control.StateSpace, optional
+        Any stabilizing controller to parametrize around instead of the emulated damper
+        (continuous, or discrete at ``problem.sample_time`` for a digital problem), e.g. a
+        realized LMI design: ``Q = 0`` is then that design, and a small ``Q`` a correction of it.
 
     Returns
     -------
@@ -1035,8 +1058,8 @@ def prepare(
     Gd = K0d = None
     if problem.sample_time is None:
         omega_f = 200.0 if omega_f is None else omega_f
-        K0 = nominal_controller(params, omega_f=omega_f, filter_order=filter_order,
-                                gain=1.0 if nominal_gain is None else nominal_gain)
+        K0 = nominal if nominal is not None else nominal_controller(
+            params, omega_f=omega_f, filter_order=filter_order, gain=1.0 if nominal_gain is None else nominal_gain)
         nl = _nominal_loop(G, K0)
         unstable = np.max(np.linalg.eigvals(nl["A"]).real) >= 0
     else:
@@ -1053,8 +1076,14 @@ def prepare(
             k0d = tustin(k0, Ts)
             return float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, k0d)["A"])))), k0, k0d
 
-        gains = [nominal_gain] if nominal_gain is not None else list(np.geomspace(0.02, 1.0, 15))
-        rho, K0, K0d = min((radius(float(g)) for g in gains), key=lambda x: x[0])
+        if nominal is not None:
+            if not (nominal.isdtime(strict=True) and abs(float(nominal.dt) - Ts) <= 1e-9 * Ts):
+                raise ParameterError(f"nominal must be a discrete controller at Ts = {Ts} s for this problem")
+            K0 = K0d = nominal
+            rho = float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, K0d)["A"]))))
+        else:
+            gains = [nominal_gain] if nominal_gain is not None else list(np.geomspace(0.02, 1.0, 15))
+            rho, K0, K0d = min((radius(float(g)) for g in gains), key=lambda x: x[0])
         nl = _nominal_loop(Gd, K0d)
         unstable = rho >= 1.0
     if unstable:
@@ -1415,6 +1444,15 @@ def _local_maxima(v: np.ndarray, count: int) -> np.ndarray:
     return c
 
 
+def _pulse_margins(pd: _PulseData) -> tuple[np.ndarray, np.ndarray]:
+    S = pd.upper.size
+    if pd.margin_upper is None or pd.margin_lower is None:  # force only (data built without margins)
+        m = np.zeros(S)
+        m[PEAK_SIGNALS.index("force_actuator")] = DESIGN_MARGIN
+        return m, m
+    return pd.margin_upper, pd.margin_lower
+
+
 def _bounds_in_time(pd: _PulseData, decay_fraction: float) -> tuple[np.ndarray, np.ndarray]:
     """Upper/lower bound per (signal, stored time): the limit, shrunk on the decay window."""
     f = np.where(pd.t >= pd.t_decay, decay_fraction, 1.0)
@@ -1477,11 +1515,10 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
         lin_rows, lin_rhs = [], []
         for pd, cset in zip(data.pulses, cuts):
             hi, lo = _bounds_in_time(pd, dec)
-            # the force bound is tightened; deflection limits are not (an effective limit can be the
+            # tightened by the design margins of _peak_limits (none where the effective limit is the
             # passive truck's own peak, which no controller can lower: SPEC section 4)
-            jf = PEAK_SIGNALS.index("force_actuator")
-            hi, lo = hi.copy(), lo.copy()
-            hi[jf], lo[jf] = hi[jf] * (1.0 - DESIGN_MARGIN), lo[jf] * (1.0 - DESIGN_MARGIN)
+            mu, ml = _pulse_margins(pd)
+            hi, lo = hi * (1.0 - mu)[:, None], lo * (1.0 - ml)[:, None]
             for s, k, side in sorted(cset):
                 if side == 0:
                     lin_rows.append(pd.Z[s, k] / abs(pd.upper[s]))
@@ -1617,16 +1654,17 @@ def _active(data: LimitData, sol: _Solution, tol: float) -> tuple[ActiveConstrai
     for pd in data.pulses:
         z = pd.z0 + pd.Z @ x
         body = pd.t < pd.t_decay
+        mu, ml = _pulse_margins(pd)
         for j, s in enumerate(PEAK_SIGNALS):
             zmax, zmin = float(z[j, body].max()), float(z[j, body].min())
             if s == "force_actuator":
                 m = max(zmax, -zmin)
-                if m >= (1 - tol) * pd.upper[j] * (1.0 - DESIGN_MARGIN):
+                if m >= (1 - tol) * pd.upper[j] * (1.0 - mu[j]):
                     out.append(ActiveConstraint("peak_force_actuator", pd.pulse, m, pd.upper[j], m / pd.upper[j]))
                 continue
-            if zmax >= (1 - tol) * pd.upper[j]:
+            if zmax >= (1 - tol) * pd.upper[j] * (1.0 - mu[j]):
                 out.append(ActiveConstraint(f"peak_{s}_ext", pd.pulse, zmax, pd.upper[j], zmax / pd.upper[j]))
-            if zmin <= (1 - tol) * pd.lower[j]:
+            if zmin <= (1 - tol) * pd.lower[j] * (1.0 - ml[j]):
                 out.append(ActiveConstraint(f"peak_{s}_comp", pd.pulse, zmin, pd.lower[j], zmin / pd.lower[j]))
     return tuple(out)
 

@@ -181,7 +181,10 @@ def test_limit_beats_passive_and_is_verified(small_limit):
     # the passive damper (≈ the nominal Q = 0) is feasible: the limit is no worse
     assert r.value <= r.passive
     assert r.value <= r.nominal
-    assert 0.05 < r.improvement < 0.5
+    # a sanity band for 4 poles on a coarse grid (the converged figure is ~23 %, SPEC section 7 and
+    # the slow test); 4.8 % since the measurement noise is integrated down to 1e-3 rad/s as in the
+    # evaluation (before: from 0.1 v, blind to low-frequency accelerometer gain)
+    assert 0.03 < r.improvement < 0.5
     v = r.verification
     assert v.stable and v.max_pole_real < 0
     assert v.comfort_mismatch < 0.01
@@ -194,9 +197,9 @@ def test_limit_beats_passive_and_is_verified(small_limit):
     assert r.active, "some constraint must bind at a limit of performance"
     # binding at the bound the design used: the spec bound, tightened by DESIGN_MARGIN on the
     # stochastic and force bounds (so the independent verification holds on finer grids)
-    from synth.limit import DESIGN_MARGIN
+    from synth.limit import DESIGN_MARGIN, PEAK_MARGIN
 
-    assert all(a.ratio > 0.99 * (1 - DESIGN_MARGIN) for a in r.active)
+    assert all(a.ratio > 0.99 * (1 - max(DESIGN_MARGIN, PEAK_MARGIN)) for a in r.active)
     assert "binding constraints" in r.summary()
 
 
@@ -277,6 +280,7 @@ def test_full_information_needs_rational_road():
 # ------------------------------------------------------------------------------ full size
 @pytest.mark.slow
 def test_full_size_loaded_limit_and_realization():
+    from synth.discretize import sample_time
     from synth.limit import realize_limit
 
     r = limit(LimitProblem(), basis=(20, 30), verify=True)
@@ -286,8 +290,13 @@ def test_full_size_loaded_limit_and_realization():
     names = {a.name for a in r.active}
     assert "peak_force_actuator" in names
     rl = realize_limit(r)
-    assert rl.order <= 14
-    assert rl.comfort_rms["discrete"] >= r.value * 0.99
+    assert rl.order <= 14 and rl.Ts >= sample_time(rl.order) * (1 - 1e-12)
+    # what survives is reported, not promised (the Youla controller does not reduce to 14 states
+    # with its guarantees: docs/limit.md); but a realized controller that holds every pulse limit
+    # cannot beat the limit (grid tolerance 1 %)
+    if rl.worst_peak_ratio["discrete"] <= 1.001:
+        assert rl.comfort_rms["discrete"] >= r.value * 0.99
+    assert set(rl.comfort_rms) >= {"limit", "discrete", "passive"}
 
 
 # ------------------------------------------------------------------------------ CLI

@@ -216,3 +216,16 @@ def test_digital_problem_bad_input():
     assert d.noise_band == pytest.approx(math.pi / TS)
     for a, b in zip(p.noise, d.noise):
         assert b * d.noise_band == pytest.approx(a * p.noise_band, rel=1e-12)
+
+
+@pytest.mark.slow
+def test_full_size_digital_limit_loaded():
+    """16 poles per channel, every pulse, loaded: the digital limit at Ts(14) verifies to the grid
+    and lies between the passive truck and the continuous limit's neighbourhood (SPEC section 7: ≈ 24 %)."""
+    from synth.limit import limit
+
+    r = limit(LimitProblem(load=1.0).digital(TS), basis=(10, 16), verify=True)
+    v = r.verification
+    assert v.passed and v.comfort_mismatch < 0.01 and v.worst_peak_ratio <= 1.01
+    assert 0.15 < r.improvement < 0.26
+    assert all(h.value < r.passive for h in r.history)

@@ -96,8 +96,21 @@ def limit_cmd(
             k: getattr(realization, k)
             for k in ("order", "method", "Ts", "reduction_ok", "comfort_rms", "improvement", "worst_peak_ratio", "peak_force", "passed")
         }
+        summary["realization"]["failed"] = {
+            form: None if ev is None else sorted({f"{f.name}@{f.scenario.pulse or f.scenario.road}"
+                                                   for f in ev.figures if f.passed is False})
+            for form, ev in realization.evaluations.items()
+        }
     write_json(outdir / "limit.json", to_jsonable(summary))
     write_json(outdir / "controller_limit.json", controller_to_dict(result.controller))
+    written = ["limit.json", "controller_limit.json"]
+    if realization is not None:
+        write_json(outdir / "controller_realized.json", controller_to_dict(realization.discrete))
+        written.append("controller_realized.json")
+        r = realization
+        typer.echo(f"realized: n_c = {r.order} ({r.method}), Ts = {1e3 * r.Ts:.2f} ms, comfort "
+                   f"{r.comfort_rms.get('discrete', float('nan')):.4g} m/s², worst pulse peak / limit "
+                   f"{r.worst_peak_ratio.get('discrete', float('nan')):.3g}, every limit held: {r.passed.get('discrete')}")
     typer.echo(result.summary())
-    console.print(f"wrote {outdir}/limit.json and controller_limit.json")
+    console.print(f"wrote {outdir}/" + ", ".join(written))
     raise typer.Exit(EXIT_OK if (v is None or v.passed) else EXIT_UNVERIFIED)
