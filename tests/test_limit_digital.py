@@ -229,3 +229,17 @@ def test_full_size_digital_limit_loaded():
     assert v.passed and v.comfort_mismatch < 0.01 and v.worst_peak_ratio <= 1.01
     assert 0.15 < r.improvement < 0.26
     assert all(h.value < r.passive for h in r.history)
+
+
+def test_nominal_controller_option_is_q_zero():
+    """prepare(nominal=K): Q = 0 is K itself, so the nominal comfort is K's evaluated comfort."""
+    from synth.evaluate import evaluate
+
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS)
+    K = tustin(nominal_controller(problem.params(), omega_f=100.0, gain=0.2), TS)
+    data = prepare(problem, takenaka_malmquist(3), nominal=K)
+    ev = evaluate(K, loads=(1.0,), roads=("minor",), pulses=(), delay_samples=1,
+                  noise=dict(zip(MEASUREMENTS, problem.noise)), noise_band=problem.noise_band)
+    assert data.nominal_rms == pytest.approx(ev.figure("rms_acc_cabin_w", load=1.0, road="minor").value, rel=3e-3)
+    with pytest.raises(ParameterError, match="nominal"):
+        prepare(problem, takenaka_malmquist(3), nominal=tustin(nominal_controller(problem.params(), gain=0.2), 0.005))
