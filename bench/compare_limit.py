@@ -96,6 +96,10 @@ def main() -> int:
             real = None if rec is None else rec.get("realization")
             if real is None:
                 continue
+            if "error" in real:
+                survive.append("| " + " | ".join([f"{load:g}", label, str(rec["controller_order"]), "-", "-", "-",
+                                                 "no reduction ≤ 14 keeps the loop stable: " + real["error"][:90]]) + " |")
+                continue
             failed = (real.get("failed") or {}).get("discrete")
             other, power = _split(failed or [])
             c = real["comfort_rms"].get("discrete", float("inf"))

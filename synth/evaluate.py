@@ -243,6 +243,16 @@ class Evaluation:
         return all(f.passed for f in self.figures if f.passed is not None)
 
     @property
+    def passed_limits(self) -> bool:
+        """True when every figure with a limit passes it, the Table 7 power references apart.
+
+        SPEC section 5.5: the power figures come from another study and are order-of-magnitude
+        references, not limits of this model (the passive damper supplies no power; any active
+        design does), so they are reported beside the limits of Tables 5-7 rather than mixed in.
+        """
+        return all(f.passed for f in self.figures if f.passed is not None and f.kind != "power")
+
+    @property
     def failures(self) -> tuple[Figure, ...]:
         """The figures that fail their limit."""
         return tuple(f for f in self.figures if f.passed is False)

@@ -87,7 +87,7 @@ DESIGN_MARGIN = 0.025
 #: the design tightens a printed deflection limit on the pulses by this fraction: the cutting planes
 #: hold the stored grid to 1e-4 of the limit, and the evaluation's finer grid and longer horizon
 #: found 1.0012 x the limit (the evaluation's pass tolerance is 1e-3)
-PEAK_MARGIN = 0.003
+PEAK_MARGIN = 0.002
 _OMEGA_NOISE = math.pi / 0.002  # Nyquist band of the fastest eq. 4 sampling, rad/s
 _OMEGA_NOISE_LOW = 1e-3  # rad/s: the noise is integrated from here (plus the flat rectangle below), as in synth.evaluate
 _DEFAULT_RANGES = {"y_defl_front": 0.15, "y_defl_rear": 0.15, "y_acc_front": 250.0, "y_acc_rear": 250.0}
@@ -886,9 +886,10 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
 def _peak_limits(problem: LimitProblem, passive: Any, pulse: str) -> dict[str, np.ndarray]:
     """Effective limits of :data:`PEAK_SIGNALS` on one pulse and the design's tightening of each.
 
-    The force bound is tightened by :data:`DESIGN_MARGIN`, a deflection limit by
-    :data:`PEAK_MARGIN` where it is the printed limit, and not at all where it is the passive
-    truck's own peak (the effective-limit rule of SPEC section 4: no controller can lower that peak).
+    The force bound is tightened by :data:`DESIGN_MARGIN`, a deflection limit by up to
+    :data:`PEAK_MARGIN` where it is the printed limit (never below the passive truck's own peak),
+    and not at all where it is the passive truck's own peak (the effective-limit rule of SPEC
+    section 4: no controller can lower that peak).
     """
     S = len(PEAK_SIGNALS)
     upper, lower, mu, ml = np.empty(S), np.empty(S), np.zeros(S), np.zeros(S)
@@ -900,9 +901,18 @@ def _peak_limits(problem: LimitProblem, passive: Any, pulse: str) -> dict[str, n
         fu = passive.figure(f"peak_{sname}_ext", load=float(problem.load), pulse=pulse)
         fl = passive.figure(f"peak_{sname}_comp", load=float(problem.load), pulse=pulse)
         upper[j], lower[j] = fu.limit, fl.limit
-        mu[j] = PEAK_MARGIN if fu.printed_limit is None else 0.0
-        ml[j] = PEAK_MARGIN if fl.printed_limit is None else 0.0
+        # never tighten below the passive truck's own peak: a peak set before the rear actuator can
+        # act (the tiny pulse) is the passive one, and a margin there costs the whole design (a
+        # 0.3 % margin on a limit 0.1 % above such a peak took the loaded limit from 0.780 to 0.938)
+        mu[j] = _margin_to_passive(fu) if fu.printed_limit is None else 0.0
+        ml[j] = _margin_to_passive(fl) if fl.printed_limit is None else 0.0
     return {"upper": upper, "lower": lower, "margin_upper": mu, "margin_lower": ml}
+
+
+def _margin_to_passive(f: Any) -> float:
+    """:data:`PEAK_MARGIN`, reduced so that the tightened limit stays beyond the passive truck's peak."""
+    room = 1.0 - float(f.passive_value) / float(f.limit) if f.passive_value is not None and f.limit else 1.0
+    return float(min(PEAK_MARGIN, max(room, 0.0)))
 
 
 def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpace, K0d: control.StateSpace,

@@ -89,6 +89,11 @@ class DesignResult:
         """Every evaluated limit held (None when not evaluated)."""
         return None if self.evaluation is None else bool(self.evaluation.passed)
 
+    @property
+    def meets_limits(self) -> bool | None:
+        """Every evaluated limit held but the Table 7 power references (None when not evaluated)."""
+        return None if self.evaluation is None else bool(self.evaluation.passed_limits)
+
 
 def make_objectives(cfg: DesignConfig, tp: TruckPlant) -> list[obj.Objective]:
     """Translate the config's objectives into synth objectives on the plant's signal names."""
@@ -349,6 +354,11 @@ class DesignEvaluation:
     def passed(self) -> bool:
         """Every form stable at every load and every limit held."""
         return not self.instabilities and all(ev.passed for _f, _l, ev in self.evaluations)
+
+    @property
+    def passed_limits(self) -> bool:
+        """As :attr:`passed`, the Table 7 power references apart (:attr:`Evaluation.passed_limits`)."""
+        return not self.instabilities and all(ev.passed_limits for _f, _l, ev in self.evaluations)
 
     @property
     def warnings(self) -> tuple:

@@ -90,7 +90,9 @@ def summary_text(result) -> str:
                              f"({100 * cand[0].improvement:+.1f} %)")
     lines.append("")
     lines.append("verdict: " + ("VERIFIED" if result.verified else "NOT VERIFIED") + (
-        "" if ev is None else (", meets every limit" if ev.passed else ", misses at least one limit")))
+        "" if ev is None else (", meets every limit" if ev.passed else (
+            ", holds every limit but misses Table 7 power references" if ev.passed_limits
+            else ", misses at least one limit"))))
     return "\n".join(lines)
 
 

@@ -181,6 +181,7 @@ def design_summary(result, *, source: str | None = None, attainable=None) -> dic
         "objectives": objective_rows(result),
         "verified": result.verified,
         "meets_spec": result.meets_spec,
+        "meets_limits_except_power_references": result.meets_limits,
         "controller": {
             "full_order": syn.controller.nstates,
             "n_c": red.controller.nstates,

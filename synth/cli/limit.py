@@ -69,10 +69,17 @@ def limit_cmd(
             Ts = ts_of_order(order) if order is not None else sample_time
             problem = problem.digital(Ts, max_sensitivity=max_sensitivity)
         result = limit(problem, basis=sizes, progress=say)
-        realization = realize_limit(result) if realize else None
     except SynthError as exc:
         console.print(f"[red]error:[/red] {type(exc).__name__}: {exc}")
         raise typer.Exit(EXIT_ERROR) from None
+    realization, realization_error = None, None
+    if realize:  # a failed realization is a finding about the limit controller, not a lost limit
+        say("realizing: reduction to n_c <= 14, Tustin, one-sample delay, 12-bit")
+        try:
+            realization = realize_limit(result)
+        except SynthError as exc:
+            realization_error = f"{type(exc).__name__}: {exc}"
+            console.print(f"[yellow]realization failed:[/yellow] {realization_error}")
     outdir = Path(out or Path("results") / "limit" / cfg.name)
     v = result.verification
     summary = {
@@ -91,6 +98,8 @@ def limit_cmd(
         "seconds": time.perf_counter() - start,
         "versions": versions(),
     }
+    if realization_error is not None:
+        summary["realization"] = {"error": realization_error}
     if realization is not None:
         summary["realization"] = {
             k: getattr(realization, k)
