@@ -377,16 +377,25 @@ class DesignEvaluation:
 
 def evaluate_design(cfg: DesignConfig, K_full, K_red, K_disc) -> DesignEvaluation:
     """Evaluate the configured controller forms against every limit, beside the passive truck."""
+    forms = {"full": K_full, "reduced": K_red, "discrete": K_disc}
+    return evaluate_controllers(cfg, {f: forms[f] for f in cfg.evaluation.forms})
+
+
+def evaluate_controllers(cfg: DesignConfig, forms: dict) -> DesignEvaluation:
+    """Evaluate named controllers against every limit of the config's evaluation section.
+
+    Each controller at every configured load (an unstable loop is recorded, not raised), with the
+    true 12-bit noise and, for discrete ones, the configured converters and computation delay.
+    """
     from .benchmark_plant import noise_sigmas
     from .evaluate import evaluate
     from .quantize import measurement_quantizers
 
-    forms = {"full": K_full, "reduced": K_red, "discrete": K_disc}
     sig = noise_sigmas(cfg, design=False)  # the true 12-bit noise, whatever the design assumed
     noise = {name: s**2 for name, s in sig.items()}  # unit-intensity white noise scaled by σ
     quant = measurement_quantizers(dict(cfg.noise.ranges))
     evaluations, unstable = [], []
-    for form in cfg.evaluation.forms:
+    for form in forms:
         for load in cfg.evaluation.loads:
             try:
                 ev = evaluate(

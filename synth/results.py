@@ -202,21 +202,26 @@ def design_summary(result, *, source: str | None = None, attainable=None) -> dic
         "attainable": None if attainable is None else attainable.to_dict(),
         "timings": dict(result.timings),
     }
-    ev = result.evaluation
-    if ev is not None:
-        summary["evaluation"] = {
-            "passed": ev.passed,
-            "instabilities": [{"form": fo, "load": lo, "message": m} for fo, lo, m in ev.instabilities],
-            "warnings": list(ev.warnings),
-            "figures": [
-                {"form": form, "name": f.name, "kind": f.kind, "load": f.scenario.load, "v": f.scenario.v,
-                 "road": f.scenario.road, "pulse": f.scenario.pulse, "value": f.value, "unit": f.unit,
-                 "limit": f.limit, "printed_limit": f.printed_limit, "passed": f.passed, "margin": f.margin,
-                 "passive_value": f.passive_value, "improvement": f.improvement}
-                for form, f in ev.figures
-            ],
-        }
+    if result.evaluation is not None:
+        summary["evaluation"] = evaluation_dict(result.evaluation)
     return to_jsonable(summary)
+
+
+def evaluation_dict(ev) -> dict:
+    """JSON layout of a :class:`synth.pipeline.DesignEvaluation` (the ``evaluation`` of summary.json)."""
+    return {
+        "passed": ev.passed,
+        "passed_limits_except_power_references": ev.passed_limits,
+        "instabilities": [{"form": fo, "load": lo, "message": m} for fo, lo, m in ev.instabilities],
+        "warnings": list(ev.warnings),
+        "figures": [
+            {"form": form, "name": f.name, "kind": f.kind, "load": f.scenario.load, "v": f.scenario.v,
+             "road": f.scenario.road, "pulse": f.scenario.pulse, "value": f.value, "unit": f.unit,
+             "limit": f.limit, "printed_limit": f.printed_limit, "passed": f.passed, "margin": f.margin,
+             "passive_value": f.passive_value, "improvement": f.improvement}
+            for form, f in ev.figures
+        ],
+    }
 
 
 def write_design(result, outdir: str | Path, *, source: str | None = None, attainable=None) -> list[Path]:

@@ -20,7 +20,7 @@ app = typer.Typer(
 )
 
 # subcommand modules; a missing one (work in progress) is skipped
-_COMMANDS = ["model", "run", "sweep", "regress", "limit"]
+_COMMANDS = ["model", "run", "sweep", "regress", "limit", "tune"]
 
 
 def _register() -> None:

@@ -1,0 +1,152 @@
+"""``synth tune config.yaml``: fixed-order tuning of a realized controller against the spec."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from . import app
+
+EXIT_OK = 0  # the tuned controller holds every limit at every load (Table 7 power references apart)
+EXIT_ERROR = 1  # bad input or a failed stage
+EXIT_UNSTABLE = 3  # the tuned loop is unstable at some evaluated load
+EXIT_MISSES_SPEC = 4  # stable, but a limit is missed
+
+console = Console(stderr=True)
+
+
+def _loads(text: str) -> tuple[float, ...]:
+    try:
+        loads = tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise typer.BadParameter(f"--loads must be comma-separated load fractions, got {text!r}") from None
+    if not loads or not all(0.0 <= x <= 1.0 for x in loads):
+        raise typer.BadParameter(f"--loads must be fractions in [0, 1], got {text!r}")
+    return loads
+
+
+@app.command("tune")
+def tune_cmd(
+    config: Path = typer.Argument(..., help="YAML design problem whose spec the controller must meet"),
+    controller: Path = typer.Option(..., "--controller", help="controller.json of `synth run` (or a controller file)"),
+    form: str = typer.Option("discrete", "--form", help="which form of controller.json to start from"),
+    loads: str = typer.Option("1,0", "--loads", help="trailer loads whose spec the tuning holds"),
+    out: Path = typer.Option(None, "--out", help="output folder (default: results/tuned/<name>)"),
+    max_iter: int = typer.Option(150, "--max-iter", min=1, help="SLSQP iterations"),
+    max_sensitivity: float = typer.Option(2.5, "--max-sensitivity", help="input-sensitivity peak bound"),
+    limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
+) -> None:
+    """Tune a realized digital controller (same order, same Ts) to hold every limit at the given loads
+    with the best comfort, then evaluate it independently beside the start and the limits.
+
+    Exit code 0: every limit held at every evaluated load (Table 7 power references apart); 4: a limit
+    missed; 3: an unstable loop; 1: bad input or a failed stage.
+    """
+    from ..attainable import attainable
+    from ..config import load_config
+    from ..exceptions import SynthError
+    from ..export import controller_from_dict, controller_to_c, controller_to_dict
+    from ..limit import LimitProblem
+    from ..pipeline import DesignEvaluation, evaluate_controllers
+    from ..config import config_hash
+    from ..results import (
+        atomic_write,
+        evaluation_dict,
+        read_json,
+        read_limit_records,
+        to_jsonable,
+        versions,
+        write_json,
+    )
+    from ..tune import tune
+
+    start = time.perf_counter()
+
+    def say(msg: str) -> None:
+        console.print(f"[dim]{time.perf_counter() - start:6.1f} s[/dim]  {escape(msg)}", highlight=False)
+
+    load_list = _loads(loads)
+    try:
+        cfg = load_config(config)
+        if not controller.is_file():
+            raise typer.BadParameter(f"--controller {controller}: no such file")
+        d = read_json(controller)
+        if "A" not in d:
+            if form not in d:
+                raise typer.BadParameter(f"--form {form!r}: {controller} has forms {[k for k in d if isinstance(d[k], dict)]}")
+            d = d[form]
+        K0 = controller_from_dict(d)
+        if not K0.isdtime(strict=True):
+            raise typer.BadParameter(f"--form {form!r} of {controller} is continuous: tune needs the discrete controller")
+        Ts = float(K0.dt)
+        problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in load_list]
+        say(f"tuning a {K0.nstates}-state controller at Ts = {1e3 * Ts:.2f} ms for loads {list(load_list)}")
+        res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity,
+                   progress=lambda m: say(m) if m.split(":")[0].endswith("0") else None)
+        say("evaluating the start and the tuned controller against every limit (independent path)")
+        ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller})
+    except SynthError as exc:
+        console.print(f"[red]error:[/red] {type(exc).__name__}: {escape(str(exc))}", highlight=False)
+        raise typer.Exit(EXIT_ERROR) from None
+    records, warnings = read_limit_records(limit or [Path("results") / "limit"])
+    for w in warnings:
+        console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False)
+    tuned_ev = DesignEvaluation(
+        evaluations=tuple(("discrete", L, e) for f, L, e in ev.evaluations if f == "tuned"),
+        instabilities=tuple(("discrete", L, m) for f, L, m in ev.instabilities if f == "tuned"),
+    )
+    att = attainable(cfg, tuned_ev, records)
+    outdir = Path(out or Path("results") / "tuned" / cfg.name)
+    per_load = {}
+    for f, L, e in ev.evaluations:
+        c = e.figure("rms_acc_cabin_w", load=L, road=cfg.evaluation.roads[0])
+        per_load.setdefault(str(L), {})[f] = {
+            "comfort": c.value, "passive": c.passive_value, "improvement": c.improvement,
+            "holds_limits_except_power_references": e.passed_limits, "holds_every_limit": e.passed,
+            "failed": sorted(f"{x.name}@{x.scenario.pulse or x.scenario.road}" for x in e.failures),
+        }
+    for f, L, m in ev.instabilities:
+        per_load.setdefault(str(L), {})[f] = {"unstable": m}
+    summary = {
+        "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
+        "form": form, "order": res.controller.nstates, "Ts": Ts, "loads": list(load_list),
+        "method": {"optimizer": "SLSQP (scipy), finite differences", "max_iter": max_iter,
+                   "max_sensitivity": max_sensitivity, "iterations": res.iterations, "message": res.message,
+                   "feasible_on_design_model": res.feasible, "seconds": res.seconds},
+        "design_model": {str(L): {"comfort": res.comfort[L], "passive": res.passive[L],
+                                  "constraints": {k: {"start": a, "tuned": b, "bound": c}
+                                                  for k, (a, b, c) in res.constraints[L].items()}}
+                         for L in res.loads},
+        "evaluation": per_load,
+        "evaluation_figures": evaluation_dict(ev),
+        "attainable": att.to_dict(),
+        "seconds": time.perf_counter() - start, "versions": versions(),
+    }
+    write_json(outdir / "tune.json", to_jsonable(summary))
+    write_json(outdir / "controller_tuned.json", controller_to_dict(res.controller))
+    h, c = controller_to_c(res.controller, "synth_ctrl")
+    atomic_write(outdir / "synth_ctrl.h", h)
+    atomic_write(outdir / "synth_ctrl.c", c)
+    for L, forms in per_load.items():
+        for f in ("start", "tuned"):
+            r = forms.get(f)
+            if r is None:
+                continue
+            if "unstable" in r:
+                typer.echo(f"load {L}, {f}: UNSTABLE ({r['unstable'][:80]})")
+            else:
+                typer.echo(f"load {L}, {f}: comfort {r['comfort']:.4f} m/s² ({100 * (r['comfort'] / r['passive'] - 1):+.1f} % "
+                           f"vs passive), every limit held but the power references: "
+                           f"{'yes' if r['holds_limits_except_power_references'] else 'NO'}"
+                           + ("" if r["holds_limits_except_power_references"] else
+                              f" ({', '.join(x for x in r['failed'] if 'power' not in x)[:160]})"))
+    for line in att.lines():
+        typer.echo(line)
+    console.print(f"wrote {outdir}/tune.json, controller_tuned.json, synth_ctrl.h, synth_ctrl.c")
+    if tuned_ev.instabilities:
+        raise typer.Exit(EXIT_UNSTABLE)
+    raise typer.Exit(EXIT_OK if tuned_ev.passed_limits else EXIT_MISSES_SPEC)

@@ -1,0 +1,547 @@
+"""Fixed-order tuning of a realized digital controller against the benchmark spec, loaded and unloaded.
+
+The convex stages of synth (LMI synthesis, the Youla limit) either ignore the pulses (H2) or give
+controllers of unbounded order (the limit). A controller the benchmark accepts has ``n_c ≤ 14``,
+runs at ``Ts ≥ Ts(n_c)`` with one sample of delay, and must hold every limit on every pulse for the
+loaded *and* the unloaded truck. Over that set the problem is not convex; this module searches it
+locally, in the way of structured H∞ tuning (``hinfstruct``/``systune``), starting from a realized
+convex design:
+
+* the controller keeps its order and sample time; it is parametrized in real modal form
+  (``A`` block diagonal with 1×1 and 2×2 blocks ``[[α, β], [-β, α]]``, free ``B``, ``D``, fixed
+  ``C``), with every pole radius bounded (a stable controller does not wind up when a 12-bit
+  converter clips);
+* objective: the weighted cabin RMS on the configured road, summed over the loads relative to each
+  load's passive truck;
+* constraints, per load, with the exact models of :mod:`synth.limit` (sampled loop, hold and delay,
+  12-bit noise): every Table 2 pulse peak within its effective limit (exact sampled-data simulation
+  on a fine grid), 3σ of every suspension and tire deflection within its limit, noise-driven force
+  RMS ≤ 1 kN, input-sensitivity peak ≤ ``max_sensitivity``, closed-loop spectral radius ≤ ``rho_max``;
+* SLSQP (scipy) with finite-difference gradients, all perturbed controllers simulated as one batch;
+  a pulse constraint per (pulse, signal, side) (the max over time of one signal is smoother than the
+  max over all); an unstable trial point gets large finite violations so the line search backs off;
+  the best iterate (least violation, then comfort) is returned.
+
+A local method: no optimality claim, and the result is only as good as it verifies.
+:func:`tune` returns the tuned controller with the constraint values it reached;
+``synth tune`` (:mod:`synth.cli.tune`) evaluates it with :func:`synth.evaluate.evaluate`, the
+independent path, and sets it beside the limits of performance.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import control
+import numpy as np
+
+from .exceptions import DimensionError, ParameterError, UnstableError
+
+__all__ = ["ModalController", "TuneResult", "tune"]
+
+
+# =============================================================================================
+# modal parametrization
+# =============================================================================================
+@dataclass(frozen=True)
+class ModalController:
+    """A discrete SIMO-transposed controller (4 inputs, 1 output) in real modal form.
+
+    Attributes
+    ----------
+    blocks : tuple of int
+        Block sizes (1 or 2) along the diagonal of ``A``.
+    C : numpy.ndarray
+        Fixed output row, shape ``(n,)``.
+    Ts : float
+        Sample time, s.
+    inputs : tuple of str
+    """
+
+    blocks: tuple[int, ...]
+    C: np.ndarray
+    Ts: float
+    inputs: tuple[str, ...]
+
+    @property
+    def n(self) -> int:
+        return int(sum(self.blocks))
+
+    @property
+    def n_params(self) -> int:
+        return self.n + self.n * 4 + 4  # block entries (α or α, β), B, D
+
+    @classmethod
+    def from_ss(cls, K: control.StateSpace) -> tuple[ModalController, np.ndarray]:
+        """Modal form of a discrete controller and its parameter vector ``[a-params, B, D]``.
+
+        Raises
+        ------
+        ParameterError
+            For a continuous controller or one with a defective (non-diagonalizable) ``A``.
+        """
+        if not K.isdtime(strict=True):
+            raise ParameterError("tune needs a discrete controller (dt = Ts > 0)")
+        if K.ninputs != 4 or K.noutputs != 1:
+            raise DimensionError(f"controller must map 4 measurements to 1 force, got {K.ninputs} -> {K.noutputs}")
+        A, B, C, D = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
+        lam, V = np.linalg.eig(A)
+        if np.linalg.cond(V) > 1e10:
+            raise ParameterError("controller A is (nearly) defective: no modal form")
+        order = np.argsort(-np.abs(lam.imag) + 1e-9 * lam.real)  # complex pairs first
+        T_cols, blocks, aparams = [], [], []
+        used = np.zeros(lam.size, dtype=bool)
+        for i in order:
+            if used[i]:
+                continue
+            if abs(lam[i].imag) > 1e-10 * max(1.0, abs(lam[i])):
+                j = int(np.argmin(np.abs(lam - np.conj(lam[i])) + used * 1e9 + (np.arange(lam.size) == i) * 1e9))
+                used[i] = used[j] = True
+                v = V[:, i] if lam[i].imag > 0 else V[:, j]
+                lv = lam[i] if lam[i].imag > 0 else lam[j]
+                T_cols += [v.real, v.imag]
+                blocks.append(2)
+                aparams += [lv.real, lv.imag]
+            else:
+                used[i] = True
+                T_cols.append(V[:, i].real)
+                blocks.append(1)
+                aparams.append(lam[i].real)
+        T = np.column_stack(T_cols)
+        Bm = np.linalg.solve(T, B)
+        Cm = C @ T
+        # normalize: each block's C part to unit norm (the scale moves into B)
+        k = 0
+        for b in blocks:
+            s = float(np.linalg.norm(Cm[0, k:k + b])) or 1.0
+            Cm[0, k:k + b] /= s
+            Bm[k:k + b] *= s
+            k += b
+        mc = cls(tuple(blocks), Cm[0].copy(), float(K.dt), tuple(K.input_labels))
+        return mc, np.concatenate([np.asarray(aparams), Bm.ravel(), D.ravel()])
+
+    def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(a-params (n,), B (n, 4), D (4,))`` of a parameter vector."""
+        n = self.n
+        return x[:n], x[n:n + 4 * n].reshape(n, 4), x[n + 4 * n:]
+
+    def A(self, a: np.ndarray) -> np.ndarray:
+        n = self.n
+        A = np.zeros((n, n))
+        k = 0
+        for b in self.blocks:
+            if b == 1:
+                A[k, k] = a[k]
+            else:
+                A[k, k] = A[k + 1, k + 1] = a[k]
+                A[k, k + 1], A[k + 1, k] = a[k + 1], -a[k + 1]
+            k += b
+        return A
+
+    def radii(self, a: np.ndarray) -> np.ndarray:
+        """Pole radius of each block."""
+        out, k = [], 0
+        for b in self.blocks:
+            out.append(abs(a[k]) if b == 1 else math.hypot(a[k], a[k + 1]))
+            k += b
+        return np.asarray(out)
+
+    def to_ss(self, x: np.ndarray) -> control.StateSpace:
+        a, B, D = self.split(x)
+        return control.ss(self.A(a), B, self.C[None, :], D[None, :], self.Ts, inputs=list(self.inputs),
+                          outputs=["u"], name="K_tuned")
+
+    def response(self, X: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``K(z)`` for a batch of parameter vectors: ``X`` (nb, p) → (nb, len(z), 4)."""
+        nb = X.shape[0]
+        out = np.repeat(X[:, None, -4:], z.size, axis=1).astype(complex)
+        k = 0
+        n = self.n
+        for b in self.blocks:
+            Bb = X[:, n + 4 * k:n + 4 * (k + b)].reshape(nb, b, 4)
+            if b == 1:
+                a = X[:, k][:, None]
+                out += (self.C[k] / (z[None, :] - a))[:, :, None] * Bb[:, None, 0, :]
+            else:
+                al, be = X[:, k][:, None], X[:, k + 1][:, None]
+                w = z[None, :] - al
+                den = w**2 + be**2
+                c1, c2 = self.C[k], self.C[k + 1]
+                # C (zI - M)^{-1} = [c1 w - c2 β, c1 β + c2 w] / den  for M = [[α, β], [-β, α]]
+                r1 = (c1 * w - c2 * be) / den
+                r2 = (c1 * be + c2 * w) / den
+                out += r1[:, :, None] * Bb[:, None, 0, :] + r2[:, :, None] * Bb[:, None, 1, :]
+            k += b
+        return out
+
+
+# =============================================================================================
+# batched evaluation of the spec for one load
+# =============================================================================================
+class _LoadModel:
+    """Everything one load needs to evaluate a batch of controllers fast (see :func:`tune`)."""
+
+    def __init__(self, problem: Any, horizon: float, dt_max: float) -> None:
+        from .discretize import hold_response
+        from .evaluate import MEASUREMENTS, frequency_response
+        from .limit import PEAK_SIGNALS, _noise_weights, _trapezoid_weights, prepare, sensitivity_grid, takenaka_malmquist
+
+        self.problem = problem
+        data = prepare(problem, takenaka_malmquist(1), horizon=horizon, dt_max=dt_max)
+        self.data = data
+        fm = data.frequency
+        om = fm["omega"]
+        self.omega = om
+        Ts, d = problem.sample_time, problem.delay_samples
+        self.z = np.exp(1j * om * Ts)
+        G, Gd = data.G, data.Gd
+        names = list(G.output_labels)
+        self.names = names
+        iy = [names.index(m) for m in MEASUREMENTS]
+        Gj = frequency_response(G, 1j * om)
+        self.Gw = np.einsum("npk,nk->np", Gj[:, :, :3], fm["r"])
+        self.Gu = Gj[:, :, 3]
+        self.Gyu = self.Gu[:, iy]
+        self.Gw_y = self.Gw[:, iy]
+        self.Gd = frequency_response(Gd, self.z)[:, iy, 3]
+        self.h = hold_response(om, Ts, d)
+        self.psd, self.wq = fm["psd"], _trapezoid_weights(om)
+        self.band = om <= problem.noise_band
+        self.wn = _noise_weights(om[self.band])
+        self.inten = np.asarray(problem.noise)
+        self.Wv = fm["Wv"]
+        self.cones = [(c.name, c.bound) for c in data.cones[1:]]
+        self.passive = data.passive_rms
+        # sensitivity grid (exact sampled loop)
+        self.om_s = sensitivity_grid(problem)
+        self.z_s = np.exp(1j * self.om_s * Ts)
+        self.Gd_s = frequency_response(Gd, self.z_s)[:, iy, 3]
+        # sampled-data pulse machinery
+        A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+        self.iy, self.iz = iy, [names.index(s) for s in PEAK_SIGNALS]
+        self.pulses = []
+        for pd in data.pulses:
+            self.pulses.append(self._pulse_model(pd, A, B, C, D))
+        # closed-loop spectral radius: sampled truck + buffer (Gd) with the controller
+        self.Ad, self.Bd = np.asarray(Gd.A), np.asarray(Gd.B)[:, 3]
+        self.Cdy = np.asarray(Gd.C)[iy]
+
+    def _pulse_model(self, pd: Any, A, B, C, D) -> dict[str, Any]:
+        from .discretize import _zoh_step
+        from .evaluate import simulate_lti
+        from .road import PULSES, axle_delays, rounded_pulse
+
+        p = self.problem
+        q = PULSES[pd.pulse]
+        tau_r, tau_t = (float(x) for x in axle_delays(p.params(), p.v))
+        M, dt = pd.substeps, pd.dt
+        T = pd.n_fine
+        t = np.arange(T) * dt
+        w = np.stack([rounded_pulse(t - tau, float(q.q_max), float(q.ld_over_v)) for tau in (0.0, tau_r, tau_t)], axis=1)
+        Y = simulate_lti(control.ss(A, B[:, :3], C, D[:, :3]), t, w)
+        n = A.shape[0]
+        Phi1, G1 = _zoh_step(A, B[:, 3:4], dt)
+        Phis, Gams = [np.eye(n)], [np.zeros((n, 1))]
+        for _ in range(M):
+            Phis.append(Phi1 @ Phis[-1])
+            Gams.append(Phi1 @ Gams[-1] + G1)
+        Cz, dz = C[self.iz], D[self.iz, 3]
+        mu, ml = (pd.margin_upper, pd.margin_lower) if pd.margin_upper is not None else (0.0, 0.0)
+        return {
+            "pulse": pd.pulse, "M": M, "n_s": T // M, "yr": Y[::M, self.iy], "z_road": Y[:, self.iz],
+            "PhiS": Phis[-1], "GamS": Gams[-1][:, 0],
+            "CzPhi": np.stack([Cz @ P for P in Phis[:M]]), "CzGam": np.stack([Cz @ g[:, 0] + dz for g in Gams[:M]]),
+            "Cy": C[self.iy], "dyu": D[self.iy, 3],
+            "upper": pd.upper * (1.0 - mu), "lower": pd.lower * (1.0 - ml),
+        }
+
+    # ------------------------------------------------------------------ frequency domain
+    def stochastic(self, Kz: np.ndarray, Kz_s: np.ndarray) -> dict[str, np.ndarray]:
+        """Comfort, σ's, noise force and sensitivity peak for controller responses ``(nb, nω, 4)``."""
+        A = self.h[None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, self.Gd))[:, :, None]
+        # applied force per road and per noise: u = A (y_w + n)
+        u_w = np.einsum("bnk,nk->bn", A, self.Gw_y)
+        u_n = A
+        band, wq, psd, wn, inten = self.band, self.wq, self.psd, self.wn, self.inten
+
+        def var(zr: np.ndarray, zn: np.ndarray, road: bool = True) -> np.ndarray:
+            v = np.sum(wq[None] * psd[None] * np.abs(zr) ** 2, axis=1) if road else 0.0
+            return v + np.sum(wn[None, :, None] * np.abs(zn[:, band]) ** 2 * inten[None, None, :], axis=(1, 2)) / math.pi
+
+        out: dict[str, np.ndarray] = {}
+        i = self.names.index("acc_cabin")
+        zr = (self.Gw[None, :, i] + self.Gu[None, :, i] * u_w) * self.Wv[None]
+        zn = self.Gu[None, :, i, None] * u_n * self.Wv[None, :, None]
+        out["rms_acc_cabin_w"] = np.sqrt(var(zr, zn))
+        for name, _bound in self.cones:
+            s = name.split("_", 1)[1]
+            if name.startswith("noise_force"):
+                out[name] = np.sqrt(var(u_w, u_n, road=False))
+            elif s == "force_actuator":
+                out[name] = np.sqrt(var(u_w, u_n))
+            else:
+                j = self.names.index(s)
+                out[name] = np.sqrt(var(self.Gw[None, :, j] + self.Gu[None, :, j] * u_w, self.Gu[None, :, j, None] * u_n))
+        S = 1.0 / (1.0 - np.einsum("bnk,nk->bn", Kz_s, self.Gd_s))
+        out["max_sensitivity"] = np.max(np.abs(S), axis=1)
+        return out
+
+    # ------------------------------------------------------------------ loop and pulses
+    def spectral_radius(self, Ks: list[control.StateSpace]) -> np.ndarray:
+        out = []
+        for K in Ks:
+            Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
+            Acl = np.block([[self.Ad + np.outer(self.Bd, Dk @ self.Cdy), np.outer(self.Bd, Ck)],
+                            [Bk @ self.Cdy, Ak]])
+            out.append(float(np.max(np.abs(np.linalg.eigvals(Acl)))))
+        return np.asarray(out)
+
+    def pulse_ratios(self, mc: ModalController, X: np.ndarray, *, per_signal: bool = False) -> np.ndarray:
+        """Worst peak / (tightened) effective limit per pulse, shape (nb, n_pulses), or with
+        `per_signal` per (pulse, signal, side), shape (nb, n_pulses · S · 2) (smoother constraints)."""
+        nb = X.shape[0]
+        a, Bs, Ds = [], [], []
+        for x in X:
+            ai, Bi, Di = mc.split(x)
+            a.append(mc.A(ai))
+            Bs.append(Bi)
+            Ds.append(Di)
+        Ak, Bk, Dk = np.stack(a), np.stack(Bs), np.stack(Ds)  # (nb, n, n), (nb, n, 4), (nb, 4)
+        Ck = mc.C
+        d = self.problem.delay_samples
+        S = len(self.iz)
+        out = np.empty((nb, len(self.pulses), S, 2))
+        for ip, pm in enumerate(self.pulses):
+            n = pm["PhiS"].shape[0]
+            x = np.zeros((n, nb))
+            xc = np.zeros((nb, mc.n))
+            buf = np.zeros((d + 1, nb))
+            worst = np.full((nb, S, 2), -np.inf)
+            M, n_s = pm["M"], pm["n_s"]
+            z_road = pm["z_road"].reshape(n_s, M, -1)
+            up, lo = pm["upper"], pm["lower"]
+            for k in range(n_s):
+                y = pm["yr"][k][None, :] + (pm["Cy"] @ x).T + pm["dyu"][None, :] * buf[-1][:, None]  # (nb, 4)
+                if not np.all(np.isfinite(y)):
+                    bad = ~np.all(np.isfinite(y), axis=1)
+                    worst[bad] = np.inf
+                    y = np.where(np.isfinite(y), y, 0.0)
+                c = xc @ Ck + np.einsum("bk,bk->b", Dk, y)
+                xc = np.einsum("bij,bj->bi", Ak, xc) + np.einsum("bik,bk->bi", Bk, y)
+                applied = c if d == 0 else buf[d - 1].copy()
+                z = z_road[k][None] + np.einsum("jsn,nb->bjs", pm["CzPhi"], x) + pm["CzGam"][None] * applied[:, None, None]
+                worst[:, :, 0] = np.maximum(worst[:, :, 0], (z / up[None, None, :]).max(axis=1))
+                worst[:, :, 1] = np.maximum(worst[:, :, 1], (z / lo[None, None, :]).max(axis=1))
+                x = pm["PhiS"] @ x + pm["GamS"][:, None] * applied[None, :]
+                buf = np.vstack([c[None, :], buf[:-1]])
+            out[:, ip] = worst
+        return out.reshape(nb, -1) if per_signal else out.max(axis=(2, 3))
+
+
+# =============================================================================================
+# result and driver
+# =============================================================================================
+@dataclass(frozen=True)
+class TuneResult:
+    """Outcome of :func:`tune`.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        The tuned discrete controller (same order and sample time as the start).
+    start : control.StateSpace
+        The starting controller.
+    loads : tuple of float
+    comfort : dict
+        ``{load: (start, tuned)}`` weighted cabin RMS (design model).
+    passive : dict
+        ``{load: passive weighted cabin RMS}``.
+    constraints : dict
+        ``{load: {name: (start value, tuned value, bound)}}`` on the design model.
+    feasible : bool
+        Every constraint held (to 1e-6) by the tuned controller on the design model.
+    iterations : int
+    seconds : float
+    message : str
+        The optimizer's message.
+    history : tuple of float
+        Objective per iteration.
+    """
+
+    controller: control.StateSpace
+    start: control.StateSpace
+    loads: tuple[float, ...]
+    comfort: dict[float, tuple[float, float]]
+    passive: dict[float, float]
+    constraints: dict[float, dict[str, tuple[float, float, float]]]
+    feasible: bool
+    iterations: int
+    seconds: float
+    message: str
+    history: tuple[float, ...] = field(default=())
+
+
+def _check(name: str, value: float, lo: float, hi: float) -> float:
+    if not (math.isfinite(value) and lo < value < hi):
+        raise ParameterError(f"{name} must be in ({lo}, {hi}), got {value!r}")
+    return float(value)
+
+
+def tune(
+    controller: control.StateSpace,
+    problems: Sequence[Any],
+    *,
+    max_sensitivity: float = 2.5,
+    rho_max: float = 0.9995,
+    pole_radius_max: float = 0.998,
+    max_iter: int = 80,
+    horizon: float = 8.0,
+    dt_max: float = 1.5e-3,
+    fd_step: float = 1e-4,
+    progress: Callable[[str], None] | None = None,
+) -> TuneResult:
+    """Tune a realized discrete controller against the spec of one or more loads (see module doc).
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        Discrete controller (``dt = Ts``), inputs :data:`synth.evaluate.MEASUREMENTS`, ``u = K y``.
+    problems : sequence of synth.limit.LimitProblem
+        One per load, digital at the controller's ``Ts`` (:meth:`LimitProblem.digital`): the spec.
+    max_sensitivity : float
+        Bound on the input-sensitivity peak of the sampled loop (robustness).
+    rho_max : float
+        Bound on the closed-loop spectral radius.
+    pole_radius_max : float
+        Bound on every controller pole radius (a stable controller).
+    max_iter : int
+        SLSQP iterations.
+    horizon, dt_max : float
+        Pulse simulation horizon and largest fine step, s.
+    fd_step : float
+        Relative finite-difference step.
+    progress : callable, optional
+        Called with a message per iteration.
+
+    Returns
+    -------
+    TuneResult
+
+    Raises
+    ------
+    ParameterError
+        Bad input (continuous controller, a problem at another Ts or not digital).
+    UnstableError
+        The starting controller does not stabilize the sampled loop of some load.
+    """
+    import scipy.optimize
+
+    t0 = time.perf_counter()
+    mc, x0 = ModalController.from_ss(controller)
+    Ts = mc.Ts
+    if not problems:
+        raise ParameterError("problems must name at least one load (a digital LimitProblem each)")
+    for p in problems:
+        if p.sample_time is None or abs(p.sample_time - Ts) > 1e-9 * Ts:
+            raise ParameterError(f"every problem must be digital at the controller's Ts = {Ts} s, got {p.sample_time}")
+    _check("max_sensitivity", max_sensitivity, 1.0, 1e6)
+    _check("rho_max", rho_max, 0.0, 1.0)
+    _check("pole_radius_max", pole_radius_max, 0.0, 1.0)
+    models = [_LoadModel(p, horizon, dt_max) for p in problems]
+    for m, p in zip(models, problems):
+        rho = m.spectral_radius([controller])[0]
+        if rho >= 1.0:
+            raise UnstableError(f"the starting controller does not stabilize the sampled loop at load {p.load} "
+                                f"(spectral radius {rho:.6f})")
+    scale = np.maximum(np.abs(x0), 1e-6 * max(1.0, float(np.max(np.abs(x0)))))
+    scale[: mc.n] = 1.0  # pole parameters: absolute (they live in (-1, 1))
+    cache: dict[bytes, tuple[float, np.ndarray]] = {}
+
+    def evaluate_batch(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Objective (nb,) and constraint vectors (nb, m) for parameter rows (unscaled)."""
+        f = np.zeros(Xs.shape[0])
+        cons = []
+        for m in models:
+            Kz, Kz_s = mc.response(Xs, m.z), mc.response(Xs, m.z_s)
+            st = m.stochastic(Kz, Kz_s)
+            f += st["rms_acc_cabin_w"] / m.passive
+            rows = [1.0 - m.pulse_ratios(mc, Xs, per_signal=True)]
+            rows.append(np.stack([1.0 - st[name] / bound for name, bound in m.cones], axis=1))
+            rows.append((1.0 - st["max_sensitivity"] / max_sensitivity)[:, None])
+            rho = m.spectral_radius([mc.to_ss(x) for x in Xs])
+            rows.append((rho_max - rho)[:, None] * 100.0)
+            cons.append(np.hstack(rows))
+        radii = np.stack([mc.radii(mc.split(x)[0]) for x in Xs])
+        cons.append((pole_radius_max - radii) * 100.0)
+        return f, np.hstack(cons)
+
+    def at(y: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        """Objective, constraints and their finite-difference gradients at scaled parameters `y`."""
+        key = y.tobytes()
+        if key not in cache:
+            steps = fd_step * np.maximum(1.0, np.abs(y))
+            Y = np.vstack([y, y[None, :] + np.diag(steps)])
+            f, c = evaluate_batch(Y * scale[None, :])
+            # a diverged trial point (unstable loop) is "far off", with a finite value
+            f = np.where(np.isfinite(f), f, 1e3)
+            c = np.where(np.isfinite(c), c, -1e3)
+            gf = (f[1:] - f[0]) / steps
+            gc = ((c[1:] - c[0][None, :]) / steps[:, None]).T
+            cache.clear()
+            cache[key] = (float(f[0]), c[0], gf, gc)
+        return cache[key]
+
+    history: list[float] = []
+    y0 = x0 / scale
+    f_start, c_start, _, _ = at(y0)
+    best = {"y": y0, "f": f_start, "viol": float(-min(np.min(c_start), 0.0))}  # never worse than the start
+
+    def keep(y: np.ndarray) -> None:
+        """Best iterate so far: least violation first, then the objective (SLSQP's last iterate
+        can be a worse trial point when it stops on the iteration limit)."""
+        fv, cv, _, _ = at(y)
+        viol = float(-min(np.min(cv), 0.0))
+        if (viol < 1e-4 and (best["viol"] >= 1e-4 or fv < best["f"])) or (best["viol"] >= 1e-4 and viol < best["viol"]):
+            best.update(y=y.copy(), f=fv, viol=viol)
+        history.append(fv)
+        if progress:
+            progress(f"iteration {len(history)}: objective {fv:.4f}, worst constraint {-viol:+.5f}")
+
+    res = scipy.optimize.minimize(
+        lambda y: at(y)[0], y0, jac=lambda y: at(y)[2], method="SLSQP",
+        constraints=[{"type": "ineq", "fun": lambda y: at(y)[1], "jac": lambda y: at(y)[3]}],
+        options={"maxiter": int(max_iter), "ftol": 1e-7}, callback=keep,
+    )
+    keep(res.x)
+    y = best["y"]
+    message, nit = str(res.message), int(res.nit)
+    y_best = y
+    f_end, c_end, _, _ = at(y_best)
+    K = mc.to_ss(y_best * scale)
+    # report per load on the design model
+    comfort, passive, constraints = {}, {}, {}
+    Xs = np.vstack([x0, y_best * scale])
+    for m, p in zip(models, problems):
+        st = m.stochastic(mc.response(Xs, m.z), mc.response(Xs, m.z_s))
+        pr = m.pulse_ratios(mc, Xs)
+        rho = m.spectral_radius([controller, K])
+        L = float(p.load)
+        comfort[L] = (float(st["rms_acc_cabin_w"][0]), float(st["rms_acc_cabin_w"][1]))
+        passive[L] = float(m.passive)
+        cs: dict[str, tuple[float, float, float]] = {}
+        for j, pm in enumerate(m.pulses):
+            cs[f"pulse_{pm['pulse']}"] = (float(pr[0, j]), float(pr[1, j]), 1.0)
+        for name, bound in m.cones:
+            cs[name] = (float(st[name][0]), float(st[name][1]), float(bound))
+        cs["max_sensitivity"] = (float(st["max_sensitivity"][0]), float(st["max_sensitivity"][1]), max_sensitivity)
+        cs["spectral_radius"] = (float(rho[0]), float(rho[1]), rho_max)
+        constraints[L] = cs
+    return TuneResult(
+        controller=K, start=controller, loads=tuple(float(p.load) for p in problems), comfort=comfort,
+        passive=passive, constraints=constraints, feasible=bool(np.min(c_end) >= -1e-6),
+        iterations=nit, seconds=time.perf_counter() - t0, message=message, history=tuple(history),
+    )

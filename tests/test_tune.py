@@ -1,0 +1,184 @@
+"""Tests of synth.tune: fixed-order tuning of a realized controller against the spec.
+
+The fast batched models of the tuner are checked against the independent paths they replace
+(synth.evaluate: frequency-domain RMS, sampled-data simulation, the sampled loop's poles); the
+optimizer on a small case (one pulse, a 2-state controller) must improve a feasible start without
+breaking a constraint, and its result must verify in the evaluation.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import control
+import numpy as np
+import pytest
+
+from synth.discretize import sample_time, tustin
+from synth.evaluate import MEASUREMENTS, evaluate, frequency_response, simulate_sampled_data
+from synth.exceptions import ParameterError, UnstableError
+from synth.limit import PEAK_SIGNALS, LimitProblem, nominal_controller
+from synth.tune import ModalController, _LoadModel, tune
+
+TS = sample_time(10)  # 6 ms
+
+
+def _damper(load: float = 1.0, gain: float = 0.4, omega_f: float = 100.0) -> control.StateSpace:
+    p = LimitProblem(load=load).params()
+    return tustin(nominal_controller(p, omega_f=omega_f, gain=gain), TS)
+
+
+def _two_state(load: float = 1.0) -> control.StateSpace:
+    """A 2-state stabilizing controller: the damper plus a slow filtered path on the rear accelerometer."""
+    K = _damper(load)
+    extra = tustin(control.ss([[-5.0]], [[0.0, 0.0, 0.0, 1.0]], [[-30.0]], [[0.0, 0.0, 0.0, 0.0]]), TS)
+    S = control.parallel(K, extra)
+    return control.ss(S.A, S.B, S.C, S.D, TS, inputs=list(MEASUREMENTS), outputs=["u"])
+
+
+@pytest.fixture(scope="module")
+def model():
+    return _LoadModel(LimitProblem(load=1.0, pulses=("small", "medium")).digital(TS, max_sensitivity=None), 8.0, 1.5e-3)
+
+
+# ------------------------------------------------------------------------------ modal form
+def test_modal_form_reproduces_the_controller():
+    rng = np.random.default_rng(3)
+    A = np.diag([0.9, 0.5]) + 0.0
+    A = np.block([[A, np.zeros((2, 2))], [np.zeros((2, 2)), np.array([[0.8, 0.3], [-0.3, 0.8]])]])
+    T = rng.normal(size=(4, 4))
+    K = control.ss(T @ A @ np.linalg.inv(T), rng.normal(size=(4, 4)), rng.normal(size=(1, 4)), rng.normal(size=(1, 4)),
+                   TS, inputs=list(MEASUREMENTS), outputs=["u"])
+    mc, x0 = ModalController.from_ss(K)
+    assert sorted(mc.blocks) == [1, 1, 2] and mc.n_params == x0.size
+    z = np.exp(1j * np.array([0.3, 10.0, 200.0, math.pi / TS]) * TS)
+    ref = frequency_response(K, z)[:, 0, :]
+    assert np.allclose(frequency_response(mc.to_ss(x0), z)[:, 0, :], ref, rtol=1e-10, atol=1e-12)
+    assert np.allclose(mc.response(x0[None], z)[0], ref, rtol=1e-10, atol=1e-12)  # the closed form
+    assert np.allclose(np.sort(mc.radii(mc.split(x0)[0])), np.sort([0.5, 0.9, math.hypot(0.8, 0.3)]))
+
+
+def test_modal_form_bad_input():
+    with pytest.raises(ParameterError, match="discrete"):
+        ModalController.from_ss(control.ss([[-1.0]], [[1.0, 0, 0, 0]], [[1.0]], [[0.0, 0, 0, 0]]))
+    with pytest.raises(ParameterError, match="defective"):
+        ModalController.from_ss(control.ss([[0.5, 1.0], [0.0, 0.5]], np.ones((2, 4)), [[1.0, 0.0]], np.zeros((1, 4)), TS))
+
+
+# ------------------------------------------------------------------------------ fast models = independent paths
+def test_batched_stochastic_model_matches_the_evaluation(model):
+    K = _two_state()
+    mc, x0 = ModalController.from_ss(K)
+    st = model.stochastic(mc.response(x0[None], model.z), mc.response(x0[None], model.z_s))
+    p = model.problem
+    ev = evaluate(K, loads=(1.0,), roads=("minor",), pulses=(), delay_samples=1,
+                  noise=dict(zip(MEASUREMENTS, p.noise)), noise_band=p.noise_band)
+    assert st["rms_acc_cabin_w"][0] == pytest.approx(ev.figure("rms_acc_cabin_w", load=1.0, road="minor").value, rel=3e-3)
+    assert st["sigma_defl_susp_rear"][0] == pytest.approx(ev.figure("rms_defl_susp_rear", load=1.0, road="minor").value,
+                                                          rel=3e-3)
+
+
+def test_batched_pulse_model_matches_the_sampled_data_simulator(model):
+    K = _two_state()
+    mc, x0 = ModalController.from_ss(K)
+    ratios = model.pulse_ratios(mc, np.vstack([x0, x0]), per_signal=True)
+    assert np.allclose(ratios[0], ratios[1])  # the batch does not mix its members
+    from synth.road import PULSES, axle_delays, rounded_pulse
+
+    p = model.problem
+    tau_r, tau_t = axle_delays(p.params(), p.v)
+    names = list(model.data.G.output_labels)
+    iz = [names.index(s) for s in PEAK_SIGNALS]
+    expect = []
+    for pd, pm in zip(model.data.pulses, model.pulses):
+        q = PULSES[pd.pulse]
+        t = np.arange(pd.n_fine) * pd.dt
+        w = np.stack([rounded_pulse(t - tau, q.q_max, q.ld_over_v) for tau in (0.0, tau_r, tau_t)], axis=1)
+        z = simulate_sampled_data(model.data.G, K, w, pd.substeps, delay_samples=1).y[:, iz]
+        expect.append(np.stack([(z / pm["upper"]).max(axis=0), (z / pm["lower"]).max(axis=0)], axis=1).ravel())
+    assert np.allclose(ratios[0], np.concatenate(expect), rtol=1e-9, atol=1e-12)
+
+
+def test_spectral_radius_matches_the_evaluation_poles(model):
+    from synth.evaluate import _as_controller, _closed_loop_poles
+
+    K = _two_state()
+    rho = model.spectral_radius([K])[0]
+    ctrl = _as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=1.0)
+    poles = _closed_loop_poles(model.problem.params(), ctrl)
+    assert rho == pytest.approx(float(np.exp(np.max(poles.real) * TS)), rel=1e-9)
+
+
+# ------------------------------------------------------------------------------ the tuner
+@pytest.fixture(scope="module")
+def tuned():
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=None)
+    return tune(_two_state(), [problem], max_iter=12, max_sensitivity=4.0)
+
+
+def _violation(cons: dict, which: int) -> float:
+    worst = 0.0
+    for name, vals in cons.items():
+        v, bound = vals[which], vals[2]
+        worst = max(worst, v / bound - 1.0)
+    return worst
+
+
+def test_tuning_never_returns_worse_than_its_start(tuned):
+    """The start (a low-gain damper) violates the small pulse (1.26 x) and two 3σ bounds; the
+    tuner returns its best iterate: least violation first, so never worse than the start."""
+    (L,) = tuned.loads
+    cons = tuned.constraints[L]
+    before, after = _violation(cons, 0), _violation(cons, 1)
+    assert before > 0.2  # an infeasible start
+    assert after <= before
+    assert after < 0.5 * before  # and 12 iterations do reduce it
+    assert tuned.controller.nstates == 2 and float(tuned.controller.dt) == pytest.approx(TS)
+    assert len(tuned.history) >= 1 and tuned.seconds > 0
+
+
+def test_tuned_controller_verifies_in_the_evaluation(tuned):
+    (L,) = tuned.loads
+    ev = evaluate(tuned.controller, loads=(L,), roads=("minor",), pulses=("small",), delay_samples=1,
+                  noise=dict(zip(MEASUREMENTS, LimitProblem().digital(TS).noise)), noise_band=math.pi / TS)
+    c = ev.figure("rms_acc_cabin_w", load=L, road="minor").value
+    assert c == pytest.approx(tuned.comfort[L][1], rel=3e-3)
+    for side in ("ext", "comp"):
+        for s in ("defl_susp_rear", "defl_tire_rear", "defl_tire_trailer"):
+            f = ev.figure(f"peak_{s}_{side}", load=L, pulse="small")
+            assert f.margin >= -1e-3, f.name
+
+
+def test_tune_bad_input():
+    K = _two_state()
+    with pytest.raises(ParameterError, match="at least one"):
+        tune(K, [])
+    with pytest.raises(ParameterError, match="digital"):
+        tune(K, [LimitProblem(pulses=("small",))])
+    with pytest.raises(ParameterError, match="max_sensitivity"):
+        tune(K, [LimitProblem(pulses=("small",)).digital(TS)], max_sensitivity=0.5)
+    D = _damper()
+    unstable = control.ss(D.A, D.B, -np.asarray(D.C), -np.asarray(D.D), TS)  # negative damping
+    with pytest.raises(UnstableError, match="does not stabilize"):
+        tune(unstable, [LimitProblem(pulses=("small",)).digital(TS)])
+
+
+def test_cli_tune_end_to_end(tmp_path):
+    from typer.testing import CliRunner
+
+    from synth.cli import _register, app
+    from synth.export import controller_to_dict
+
+    _register()
+    ctrl = tmp_path / "controller.json"
+    ctrl.write_text(json.dumps({"discrete": controller_to_dict(_two_state())}))
+    r = CliRunner().invoke(app, ["tune", "problems/fast.yaml", "--controller", str(ctrl), "--loads", "1",
+                                 "--max-iter", "2", "--out", str(tmp_path / "out")])
+    assert r.exit_code in (0, 4), r.output
+    out = json.loads((tmp_path / "out" / "tune.json").read_text())
+    assert out["order"] == 2 and out["loads"] == [1.0] and "1.0" in out["evaluation"]
+    assert (tmp_path / "out" / "controller_tuned.json").exists() and (tmp_path / "out" / "synth_ctrl.c").exists()
+    bad = CliRunner().invoke(app, ["tune", "problems/fast.yaml", "--controller", str(tmp_path / "none.json")])
+    text = "".join(ch for ch in bad.output if ch.isalnum())  # rich boxes wrap long paths
+    assert bad.exit_code == 2 and "nosuchfile" in text and "none" in text
