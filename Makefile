@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 PROBLEM ?= problems/default.yaml
 JOBS   ?= 2
 
-.PHONY: install run test test-all bench regress clean
+.PHONY: install run tune test test-all bench regress clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,6 +19,11 @@ install: $(STAMP)
 # exit 4 = verified design that misses a benchmark limit: the run itself succeeded (see its verdict)
 run: $(STAMP)
 	$(VENV)/bin/synth run $(PROBLEM) || [ $$? -eq 4 ]
+
+# fixed-order tuning of the realized default design against the spec, loaded and unloaded (~12 min)
+tune: $(STAMP)
+	$(VENV)/bin/synth tune $(PROBLEM) --controller results/default/controller.json --loads 1,0 \
+		--max-iter 150 --out results/default/tuned || [ $$? -eq 4 ]
 
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n $(JOBS)

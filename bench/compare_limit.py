@@ -5,6 +5,7 @@ Run after
 * ``synth run problems/default.yaml --out results/default``,
 * ``synth limit problems/default.yaml --load L --basis 10,20 --realize --out results/limit/default_loadL``,
 * ``synth limit problems/default.yaml --load L --order 14 --basis 10,16 --realize --out results/limit/default_digital_loadL``
+* ``make tune`` (``synth tune``: the realized default design tuned against the spec, loads 1 and 0)
 
 (L = 1, 0): ``.venv/bin/python bench/compare_limit.py`` writes ``results/limit/comparison.md``.
 Every figure is read from the verified result files; nothing is recomputed or typed in.
@@ -110,6 +111,20 @@ def main() -> int:
             survive.append("| " + " | ".join([
                 f"{load:g}", label, str(rec["controller_order"]), f"{real['order']}, {1e3 * real['Ts']:.2f} ms", comfort,
                 "-" if worst == float("inf") else f"{worst:.3f}", text]) + " |")
+        tuned = _read(ROOT / "results" / "default" / "tuned" / "tune.json")
+        if tuned is not None and str(load) in tuned["evaluation"]:
+            t = tuned["evaluation"][str(load)].get("tuned", {})
+            if "unstable" in t:
+                survive.append(f"| {load:g} | LMI default, tuned (`synth tune`, loads {tuned['loads']}) | - | - | unstable | - | - |")
+            else:
+                figs = [f for f in tuned["evaluation_figures"]["figures"] if f["form"] == "tuned" and f["load"] == load]
+                tw = max((abs(f["value"] / f["limit"]) for f in figs if f["pulse"] and f["limit"]
+                          and f["name"].startswith(("peak_defl", "peak_force"))), default=float("nan"))
+                other, power = _split(t["failed"])
+                survive.append("| " + " | ".join([
+                    f"{load:g}", f"LMI default, tuned (`synth tune`, loads {', '.join(f'{x:g}' for x in tuned['loads'])})",
+                    str(tuned["order"]), f"{tuned['order']}, {1e3 * tuned['Ts']:.2f} ms", _pct(t["comfort"], passive),
+                    f"{tw:.3f}", f"{len(other)}: {', '.join(other[:8])}; power: {len(power)}"]) + " |")
         fails = [f for f in run["evaluation"]["figures"] if f["form"] == "discrete" and f["load"] == load
                  and f["passed"] is False]
         names = sorted({f"{f['name']}@{f['pulse'] or f['road']}" for f in fails})

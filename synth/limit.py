@@ -849,7 +849,9 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
                                    dt_max=dt_max, dt_store_slow=dt_store_slow, decay_window=decay_window)
     q_max, ld = float(PULSES[pulse].q_max), float(PULSES[pulse].ld_over_v)
     tau_r, tau_t = (float(x) for x in axle_delays(params, problem.v))
-    dt = min(dt_max, ld / 20.0)
+    # l_d/v / 50: the continuous limit controller's force follows the tiny pulse (11.6 ms) with
+    # transients of a few samples at l_d/v / 20 (verified 1.011-1.015 x 100 kN with the 2.5 % margin)
+    dt = min(dt_max, ld / 50.0)
     T = int(math.ceil(horizon / dt)) + 1
     t = np.arange(T) * dt
     t_fast = tau_t + 3.0 * ld + 1.0
@@ -1035,7 +1037,7 @@ def prepare(
     horizon : float
         Design horizon of the pulse responses, s (must outlast the responses: see `decay_fraction`).
     dt_max : float
-        Largest simulation step, s (also ≤ l_d/v / 20 per pulse); samples are kept at every step
+        Largest simulation step, s (also ≤ l_d/v / 50 per pulse, continuous problems; digital ones ≤ l_d/v / 20 in whole substeps of Ts); samples are kept at every step
         until ``τ_t + 3 l_d/v + 1 s`` and every `dt_store_slow` after.
     decay_fraction, decay_window : float
         On the last `decay_window` seconds of the horizon every bounded signal must stay within

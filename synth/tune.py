@@ -315,31 +315,38 @@ class _LoadModel:
         d = self.problem.delay_samples
         S = len(self.iz)
         out = np.empty((nb, len(self.pulses), S, 2))
-        for ip, pm in enumerate(self.pulses):
-            n = pm["PhiS"].shape[0]
-            x = np.zeros((n, nb))
-            xc = np.zeros((nb, mc.n))
-            buf = np.zeros((d + 1, nb))
-            worst = np.full((nb, S, 2), -np.inf)
-            M, n_s = pm["M"], pm["n_s"]
-            z_road = pm["z_road"].reshape(n_s, M, -1)
-            up, lo = pm["upper"], pm["lower"]
-            for k in range(n_s):
-                y = pm["yr"][k][None, :] + (pm["Cy"] @ x).T + pm["dyu"][None, :] * buf[-1][:, None]  # (nb, 4)
-                if not np.all(np.isfinite(y)):
-                    bad = ~np.all(np.isfinite(y), axis=1)
-                    worst[bad] = np.inf
-                    y = np.where(np.isfinite(y), y, 0.0)
-                c = xc @ Ck + np.einsum("bk,bk->b", Dk, y)
-                xc = np.einsum("bij,bj->bi", Ak, xc) + np.einsum("bik,bk->bi", Bk, y)
-                applied = c if d == 0 else buf[d - 1].copy()
-                z = z_road[k][None] + np.einsum("jsn,nb->bjs", pm["CzPhi"], x) + pm["CzGam"][None] * applied[:, None, None]
-                worst[:, :, 0] = np.maximum(worst[:, :, 0], (z / up[None, None, :]).max(axis=1))
-                worst[:, :, 1] = np.maximum(worst[:, :, 1], (z / lo[None, None, :]).max(axis=1))
-                x = pm["PhiS"] @ x + pm["GamS"][:, None] * applied[None, :]
-                buf = np.vstack([c[None, :], buf[:-1]])
-            out[:, ip] = worst
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverging member is marked inf below
+            for ip, pm in enumerate(self.pulses):
+                out[:, ip] = self._one_pulse(pm, Ak, Bk, Ck, Dk, d, nb, S)
         return out.reshape(nb, -1) if per_signal else out.max(axis=(2, 3))
+
+    def _one_pulse(self, pm: dict[str, Any], Ak: np.ndarray, Bk: np.ndarray, Ck: np.ndarray, Dk: np.ndarray,
+                   d: int, nb: int, S: int) -> np.ndarray:
+        """Worst ratio per (signal, side) of one pulse for the batch: the sampled-data recurrence of
+        :func:`synth.evaluate.simulate_sampled_data`, every member at once."""
+        n = pm["PhiS"].shape[0]
+        x = np.zeros((n, nb))
+        xc = np.zeros((nb, Ak.shape[1]))
+        buf = np.zeros((d + 1, nb))
+        worst = np.full((nb, S, 2), -np.inf)
+        M, n_s = pm["M"], pm["n_s"]
+        z_road = pm["z_road"].reshape(n_s, M, -1)
+        up, lo = pm["upper"], pm["lower"]
+        for k in range(n_s):
+            y = pm["yr"][k][None, :] + (pm["Cy"] @ x).T + pm["dyu"][None, :] * buf[-1][:, None]  # (nb, 4)
+            if not np.all(np.isfinite(y)):
+                bad = ~np.all(np.isfinite(y), axis=1)
+                worst[bad] = np.inf
+                y = np.where(np.isfinite(y), y, 0.0)
+            c = xc @ Ck + np.einsum("bk,bk->b", Dk, y)
+            xc = np.einsum("bij,bj->bi", Ak, xc) + np.einsum("bik,bk->bi", Bk, y)
+            applied = c if d == 0 else buf[d - 1].copy()
+            z = z_road[k][None] + np.einsum("jsn,nb->bjs", pm["CzPhi"], x) + pm["CzGam"][None] * applied[:, None, None]
+            worst[:, :, 0] = np.maximum(worst[:, :, 0], (z / up[None, None, :]).max(axis=1))
+            worst[:, :, 1] = np.maximum(worst[:, :, 1], (z / lo[None, None, :]).max(axis=1))
+            x = pm["PhiS"] @ x + pm["GamS"][:, None] * applied[None, :]
+            buf = np.vstack([c[None, :], buf[:-1]])
+        return worst
 
 
 # =============================================================================================

@@ -232,7 +232,7 @@ def test_digital_limits_match_the_same_problem():
         pytest.skip("no committed digital limit")
     m = match_limit(json.loads(path.read_text()), cfg, load=1.0)
     assert m.matched, m.reasons
-    assert any("sample_time" in c for c in m.conditions)
+    assert any("digital controller at Ts = 9.84 ms" in c for c in m.conditions)
 
 
 def test_section_rejects_other_problems_and_flags_unverified(tmp_path):
@@ -251,7 +251,7 @@ def test_section_rejects_other_problems_and_flags_unverified(tmp_path):
     assert [e.file for e in att.entries] == ["u.json"]
     e = att.entries[0]
     assert not e.verified and "failed its verification" in e.notes[0]
-    assert e.realized == pytest.approx(0.744, abs=1e-3)  # reported anyway
+    assert e.realized == pytest.approx((e.passive - e.design["discrete"]) / (e.passive - unverified["value"]))  # reported anyway
     assert "limit UNVERIFIED" in att.lines()[0]
     reasons = dict(att.rejected)
     assert reasons["v.json"].startswith("not the same problem: v: limit 30")
