@@ -5,7 +5,9 @@ Run after
 * ``synth run problems/default.yaml --out results/default``,
 * ``synth limit problems/default.yaml --load L --basis 10,20 --realize --out results/limit/default_loadL``,
 * ``synth limit problems/default.yaml --load L --order 14 --basis 10,16 --realize --out results/limit/default_digital_loadL``
-* ``make tune`` (``synth tune``: the realized default design tuned against the spec, loads 1 and 0)
+* ``make tune`` (``synth tune``: the realized default design tuned against the spec, loads 1 and 0) and
+  ``synth tune problems/default.yaml --controller results/default/controller.json --loads 1 --max-iter 80
+  --out results/default/tuned_loaded``
 
 (L = 1, 0): ``.venv/bin/python bench/compare_limit.py`` writes ``results/limit/comparison.md``.
 Every figure is read from the verified result files; nothing is recomputed or typed in.
@@ -34,6 +36,11 @@ def _read(path: Path) -> dict | None:
 
 def _pct(value: float, passive: float) -> str:
     return f"{value:.4f} ({100 * (value / passive - 1):+.1f} %)"
+
+
+def _failed_text(other: list[str], power: list[str]) -> str:
+    head = "none" if not other else f"{len(other)}: {', '.join(other[:8])}{' …' if len(other) > 8 else ''}"
+    return f"{head}; power references: {len(power)}"
 
 
 def _split(failed: list[str]) -> tuple[list[str], list[str]]:
@@ -67,7 +74,9 @@ def main() -> int:
         "* **digital**: any LTI controller run at Ts = 9.84 ms (eq. 4 for n_c = 14) behind a ZOH with one",
         "  sample of computation delay, input-sensitivity peak ≤ 2 (exact sampled-data pulses); no order bound.",
         "",
-        "The LMI rows are `synth run problems/default.yaml` (H2 comfort + rear working space).",
+        "The LMI rows are `synth run problems/default.yaml` (H2 comfort + rear working space); the tuned rows",
+        "are that realized controller tuned against the exact spec by `synth tune` (same order and Ts,",
+        "`docs/tuning.md`), for the loaded truck only or for both loads with one controller.",
         "",
         "| load | passive | continuous limit | digital limit (Ts = 9.84 ms) | LMI full order | LMI discrete (realized) |",
         "|---|---|---|---|---|---|",
@@ -103,28 +112,31 @@ def main() -> int:
                 continue
             failed = (real.get("failed") or {}).get("discrete")
             other, power = _split(failed or [])
-            c = real["comfort_rms"].get("discrete", float("inf"))
-            comfort = "unstable" if c == float("inf") else _pct(c, passive)
-            worst = real["worst_peak_ratio"].get("discrete", float("inf"))
-            text = ("loop unstable" if failed is None else
-                    f"{len(other)}: {', '.join(other[:8])}{' …' if len(other) > 8 else ''}; power: {len(power)}")
+            c = float(real["comfort_rms"].get("discrete", "inf"))  # JSON writes non-finite numbers as strings
+            comfort = "unstable / diverged" if c == float("inf") else _pct(c, passive)
+            worst = float(real["worst_peak_ratio"].get("discrete", "inf"))
+            text = "loop unstable" if failed is None else _failed_text(other, power)
             survive.append("| " + " | ".join([
                 f"{load:g}", label, str(rec["controller_order"]), f"{real['order']}, {1e3 * real['Ts']:.2f} ms", comfort,
-                "-" if worst == float("inf") else f"{worst:.3f}", text]) + " |")
-        tuned = _read(ROOT / "results" / "default" / "tuned" / "tune.json")
-        if tuned is not None and str(load) in tuned["evaluation"]:
+                "-" if worst == float("inf") else f"{worst:.3g}", text]) + " |")
+        for folder in ("tuned", "tuned_loaded"):
+            tuned = _read(ROOT / "results" / "default" / folder / "tune.json")
+            if tuned is None or str(load) not in tuned["evaluation"]:
+                continue
+            label = f"LMI default, tuned for loads {', '.join(f'{x:g}' for x in tuned['loads'])} (`synth tune`)"
             t = tuned["evaluation"][str(load)].get("tuned", {})
             if "unstable" in t:
-                survive.append(f"| {load:g} | LMI default, tuned (`synth tune`, loads {tuned['loads']}) | - | - | unstable | - | - |")
-            else:
-                figs = [f for f in tuned["evaluation_figures"]["figures"] if f["form"] == "tuned" and f["load"] == load]
-                tw = max((abs(f["value"] / f["limit"]) for f in figs if f["pulse"] and f["limit"]
-                          and f["name"].startswith(("peak_defl", "peak_force"))), default=float("nan"))
-                other, power = _split(t["failed"])
-                survive.append("| " + " | ".join([
-                    f"{load:g}", f"LMI default, tuned (`synth tune`, loads {', '.join(f'{x:g}' for x in tuned['loads'])})",
-                    str(tuned["order"]), f"{tuned['order']}, {1e3 * tuned['Ts']:.2f} ms", _pct(t["comfort"], passive),
-                    f"{tw:.3f}", f"{len(other)}: {', '.join(other[:8])}; power: {len(power)}"]) + " |")
+                survive.append(f"| {load:g} | {label} | {tuned['order']} | {tuned['order']}, {1e3 * tuned['Ts']:.2f} ms "
+                               "| loop unstable at this load | - | - |")
+                continue
+            figs = [f for f in tuned["evaluation_figures"]["figures"] if f["form"] == "tuned" and f["load"] == load]
+            tw = max((abs(f["value"] / f["limit"]) for f in figs if f["pulse"] and f["limit"]
+                      and f["name"].startswith(("peak_defl", "peak_force"))), default=float("nan"))
+            other, power = _split(t["failed"])
+            survive.append("| " + " | ".join([
+                f"{load:g}", label, str(tuned["order"]), f"{tuned['order']}, {1e3 * tuned['Ts']:.2f} ms",
+                _pct(t["comfort"], passive), f"{tw:.3f}",
+                _failed_text(other, power)]) + " |")
         fails = [f for f in run["evaluation"]["figures"] if f["form"] == "discrete" and f["load"] == load
                  and f["passed"] is False]
         names = sorted({f"{f['name']}@{f['pulse'] or f['road']}" for f in fails})
@@ -136,7 +148,7 @@ def main() -> int:
             f"{load:g}", "LMI default", str(run["controller"].get("full_order", "-")),
             f"{run['controller']['n_c']}, {1e3 * run['controller']['Ts']:.2f} ms",
             "-" if f_dis is None else _pct(f_dis["value"], passive), f"{worst:.3f}",
-            f"{len(other)}: {', '.join(other[:8])}{' …' if len(other) > 8 else ''}; power: {len(power)}"]) + " |")
+            _failed_text(other, power)]) + " |")
     lines += survive
     lines += [
         "",
