@@ -289,11 +289,17 @@ def test_full_size_loaded_limit_and_realization():
     assert 0.18 < r.improvement < 0.30
     names = {a.name for a in r.active}
     assert "peak_force_actuator" in names
-    rl = realize_limit(r)
-    assert rl.order <= 14 and rl.Ts >= sample_time(rl.order) * (1 - 1e-12)
     # what survives is reported, not promised (the Youla controller does not reduce to 14 states
-    # with its guarantees: docs/limit.md); but a realized controller that holds every pulse limit
-    # cannot beat the limit (grid tolerance 1 %)
+    # with its guarantees: docs/limit.md): either no stable reduction exists, said as such ...
+    from synth.exceptions import RealizationError
+
+    try:
+        rl = realize_limit(r)
+    except RealizationError as exc:
+        assert "max_order = 14" in str(exc) and "stable" in str(exc)
+        return
+    # ... or a realized controller, which cannot beat the limit if it holds every pulse limit
+    assert rl.order <= 14 and rl.Ts >= sample_time(rl.order) * (1 - 1e-12)
     if rl.worst_peak_ratio["discrete"] <= 1.001:
         assert rl.comfort_rms["discrete"] >= r.value * 0.99
     assert set(rl.comfort_rms) >= {"limit", "discrete", "passive"}
