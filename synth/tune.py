@@ -370,7 +370,9 @@ class TuneResult:
     constraints : dict
         ``{load: {name: (start value, tuned value, bound)}}`` on the design model.
     feasible : bool
-        Every constraint held (to 1e-6) by the tuned controller on the design model.
+        Every constraint held by the tuned controller on the design model to 1e-4 of its bound (the
+        threshold of the best-iterate selection; the pulse limits of the design model are already
+        tightened by the margins of :func:`synth.limit._peak_limits`).
     iterations : int
     seconds : float
     message : str
@@ -549,6 +551,6 @@ def tune(
         constraints[L] = cs
     return TuneResult(
         controller=K, start=controller, loads=tuple(float(p.load) for p in problems), comfort=comfort,
-        passive=passive, constraints=constraints, feasible=bool(np.min(c_end) >= -1e-6),
+        passive=passive, constraints=constraints, feasible=bool(np.min(c_end) >= -1e-4),
         iterations=nit, seconds=time.perf_counter() - t0, message=message, history=tuple(history),
     )
