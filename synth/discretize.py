@@ -40,6 +40,7 @@ __all__ = [
     "from_tustin",
     "zoh",
     "delayed",
+    "hold_substeps",
     "sampled_plant",
     "hold_response",
     "delay_model",
@@ -263,6 +264,30 @@ def _zoh_step(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.nd
     M[:n, :n], M[:n, n:] = A * h, B * h
     E = sla.expm(M)
     return E[:n, :n], E[:n, n:]
+
+
+def hold_substeps(A: np.ndarray, Bu: np.ndarray, Ts: float, substeps: int) -> tuple[np.ndarray, np.ndarray]:
+    """State transition and held-input response at the fine steps of one sample.
+
+    ``x(t_k + j h) = Φ_j x_k + Γ_j u_k`` for ``j = 0..substeps`` with ``h = Ts/substeps`` and ``u``
+    held over the sample (exact ZOH): the reconstruction every sampled-data simulation of synth uses.
+
+    Returns
+    -------
+    Phis : numpy.ndarray
+        ``(substeps + 1, n, n)``, ``Phis[0] = I``.
+    Gams : numpy.ndarray
+        ``(substeps + 1, n, m)``, ``Gams[0] = 0``.
+    """
+    n, m = Bu.shape
+    Phi1, G1 = _zoh_step(A, Bu, Ts / substeps)
+    Phis = np.empty((substeps + 1, n, n))
+    Gams = np.empty((substeps + 1, n, m))
+    Phis[0], Gams[0] = np.eye(n), np.zeros((n, m))
+    for j in range(substeps):
+        Phis[j + 1] = Phi1 @ Phis[j]
+        Gams[j + 1] = Phi1 @ Gams[j] + G1
+    return Phis, Gams
 
 
 def sampled_plant(G: control.StateSpace, Ts: float, delay_samples: int) -> control.StateSpace:

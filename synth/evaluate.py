@@ -791,14 +791,9 @@ def simulate_sampled_data(
     Bw, Bu = B[:, :nw], B[:, nw:]
     if y_road is None:
         y_road = simulate_lti(control.ss(A, Bw, C, D[:, :nw]), t, w)
-    # ZOH matrices for one fine step, then powers over a sample
-    Phi1, G1, _ = _foh_matrices(A, Bu, dt)
-    Phis = np.empty((substeps + 1, n, n))
-    Gams = np.empty((substeps + 1, n, 1))
-    Phis[0], Gams[0] = np.eye(n), np.zeros((n, 1))
-    for j in range(substeps):
-        Phis[j + 1] = Phi1 @ Phis[j]
-        Gams[j + 1] = Phi1 @ Gams[j] + G1
+    from .discretize import hold_substeps
+
+    Phis, Gams = hold_substeps(A, Bu, Ts, substeps)  # ZOH over the fine steps of a sample
     PhiS, GamS = Phis[-1], Gams[-1][:, 0]
     Cy, Dyu = C[iy], D[iy, nw]
     Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (controller.A, controller.B, controller.C, controller.D))

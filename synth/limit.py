@@ -718,7 +718,6 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
         Z_v = Gu * u_v[:, None]  # (n, p)
         E_w = Z_w[:, iy]  # (n, 4)
         E_n = Z_n[:, iy, :] + np.eye(4)[None]  # (n, 4 (e_i), 4 (n_j))
-        Hyv = Z_v[:, iy]
     else:
         from .discretize import hold_response
 
@@ -737,8 +736,7 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
         Z_v = Gu * u_v[:, None]
         E_w = Gw[:, iy] + Gdy * c_w[:, None]
         E_n = np.eye(4)[None] + Gdy[:, :, None] * c_n[:, None, :]
-        Hyv = Gdy * Sd[:, None]
-    return {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n, "H_yv": Hyv,
+    return {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n,
             "u_w": u_w, "u_n": u_n, "u_v": u_v, "Wv": Wv, "names": np.array(names)}
 
 

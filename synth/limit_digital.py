@@ -34,7 +34,7 @@ from typing import Any
 import control
 import numpy as np
 
-from .discretize import _zoh_step
+from .discretize import hold_substeps
 from .exceptions import DimensionError, ParameterError
 
 __all__ = ["DiscreteBasis", "discrete_basis", "simulate_sampled_loop"]
@@ -162,17 +162,11 @@ def simulate_sampled_loop(
     Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (K0d.A, K0d.B, K0d.C, K0d.D))
     if yr.ndim != 3 or yr.shape[1] != len(iy) or v.shape != (yr.shape[0], yr.shape[2]):
         raise DimensionError(f"yr must be (n_s, {len(iy)}, nb) and v (n_s, nb); got {yr.shape} and {v.shape}")
-    h = Ts / substeps
-    Phi1, G1 = _zoh_step(A, bu, h)
-    Phis = [np.eye(n)]
-    Gams = [np.zeros((n, 1))]
-    for _ in range(substeps):
-        Phis.append(Phi1 @ Phis[-1])
-        Gams.append(Phi1 @ Gams[-1] + G1)
+    Phis, Gams = hold_substeps(A, bu, Ts, substeps)
     PhiS, GamS = Phis[-1], Gams[-1][:, 0]
     Cz, dz = C[iz], du[iz]
-    CzPhi = np.stack([Cz @ P for P in Phis[:substeps]])  # (M, S, n)
-    CzGam = np.stack([Cz @ g[:, 0] + dz for g in Gams[:substeps]])  # (M, S)
+    CzPhi = np.einsum("sn,jnk->jsk", Cz, Phis[:substeps])  # (M, S, n)
+    CzGam = np.einsum("sn,jn->js", Cz, Gams[:substeps, :, 0]) + dz[None, :]  # (M, S)
     Cy, dyu = C[iy], du[iy]
     n_s, _, nb = yr.shape
     x = np.zeros((n, nb))

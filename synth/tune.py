@@ -231,7 +231,7 @@ class _LoadModel:
         self.Cdy = np.asarray(Gd.C)[iy]
 
     def _pulse_model(self, pd: Any, A, B, C, D) -> dict[str, Any]:
-        from .discretize import _zoh_step
+        from .discretize import hold_substeps
         from .evaluate import simulate_lti
         from .road import PULSES, axle_delays, rounded_pulse
 
@@ -243,18 +243,14 @@ class _LoadModel:
         t = np.arange(T) * dt
         w = np.stack([rounded_pulse(t - tau, float(q.q_max), float(q.ld_over_v)) for tau in (0.0, tau_r, tau_t)], axis=1)
         Y = simulate_lti(control.ss(A, B[:, :3], C, D[:, :3]), t, w)
-        n = A.shape[0]
-        Phi1, G1 = _zoh_step(A, B[:, 3:4], dt)
-        Phis, Gams = [np.eye(n)], [np.zeros((n, 1))]
-        for _ in range(M):
-            Phis.append(Phi1 @ Phis[-1])
-            Gams.append(Phi1 @ Gams[-1] + G1)
+        Phis, Gams = hold_substeps(A, B[:, 3:4], float(p.sample_time), M)
         Cz, dz = C[self.iz], D[self.iz, 3]
         mu, ml = (pd.margin_upper, pd.margin_lower) if pd.margin_upper is not None else (0.0, 0.0)
         return {
             "pulse": pd.pulse, "M": M, "n_s": T // M, "yr": Y[::M, self.iy], "z_road": Y[:, self.iz],
             "PhiS": Phis[-1], "GamS": Gams[-1][:, 0],
-            "CzPhi": np.stack([Cz @ P for P in Phis[:M]]), "CzGam": np.stack([Cz @ g[:, 0] + dz for g in Gams[:M]]),
+            "CzPhi": np.einsum("sn,jnk->jsk", Cz, Phis[:M]),
+            "CzGam": np.einsum("sn,jn->js", Cz, Gams[:M, :, 0]) + dz[None, :],
             "Cy": C[self.iy], "dyu": D[self.iy, 3],
             "upper": pd.upper * (1.0 - mu), "lower": pd.lower * (1.0 - ml),
         }
