@@ -736,8 +736,11 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
         Z_v = Gu * u_v[:, None]
         E_w = Gw[:, iy] + Gdy * c_w[:, None]
         E_n = np.eye(4)[None] + Gdy[:, :, None] * c_n[:, None, :]
-    return {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n,
-            "u_w": u_w, "u_n": u_n, "u_v": u_v, "Wv": Wv, "names": np.array(names)}
+    out = {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n,
+           "u_w": u_w, "u_n": u_n, "u_v": u_v, "Wv": Wv, "names": np.array(names), "Gw": Gw, "Gu": Gu}
+    if Gd is not None:  # the sampled truck's measurements per command, and the hold
+        out.update(Gdy=Gdy, hold=h)
+    return out
 
 
 def _signal_maps(fm: Mapping[str, np.ndarray], name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -785,15 +788,16 @@ def _cone(fm: Mapping[str, np.ndarray], phi: np.ndarray, scale: np.ndarray, psd:
         return np.zeros((1, 4 * N)), np.zeros(1), 0.0
     R, r, rest = _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N)
     if road:  # the road beyond the grid (as the evaluation: PSD ~ ω^-k, response at its last value)
-        rest = math.sqrt(rest**2 + _road_tail(fm["omega"], psd, zr))
+        rest = math.sqrt(rest**2 + float(_road_tail(fm["omega"], psd, zr)))
     return R, r, rest
 
 
-def _road_tail(omega: np.ndarray, psd: np.ndarray, zr: np.ndarray) -> float:
+def _road_tail(omega: np.ndarray, psd: np.ndarray, zr: np.ndarray) -> Any:
     """Variance of the road response beyond the grid for a PSD falling as ``ω^-k`` (k > 1).
 
     The response is taken at its mean over the last 5 % of the grid, where the controller no
     longer acts (so the tail does not depend on Q): tire deflections follow the road there.
+    `zr` may carry leading batch axes (frequency last); the result has their shape.
     """
     if psd[-1] <= 0 or psd[-2] <= 0:
         return 0.0
@@ -801,7 +805,7 @@ def _road_tail(omega: np.ndarray, psd: np.ndarray, zr: np.ndarray) -> float:
     if k <= 1.0:
         return 0.0
     m = omega >= 0.95 * omega[-1]
-    return float(np.mean(np.abs(zr[m]) ** 2)) * float(psd[-1]) * float(omega[-1]) / (k - 1.0)
+    return np.mean(np.abs(zr[..., m]) ** 2, axis=-1) * float(psd[-1]) * float(omega[-1]) / (k - 1.0)
 
 
 # ------------------------------------------------------------------------------ time domain
@@ -1849,55 +1853,68 @@ def limit(
 # =============================================================================================
 # from limit to realizable design
 # =============================================================================================
-def _fast_metrics(data: LimitData, K: control.StateSpace) -> dict[str, float]:
-    """Comfort RMS, k·σ-bounded deflection σ's and noise force of a general controller on the grid."""
+def force_map(data: LimitData, K: control.StateSpace) -> np.ndarray:
+    """``A(jω)`` with ``u = A (y_w + n)``: the applied force per (road-driven measurement + noise).
+
+    Continuous `K`: ``A = K/(1 - K G_yu)``; discrete `K` (a digital problem): the evaluation's
+    model, ``A = h K_d/(1 - K_d G_d)`` with the exact sampled truck ``G_d`` and the hold ``h``.
+    Shape ``(nω, 4)`` on the problem's grid.
+    """
     from .evaluate import frequency_response
 
     fm = data.frequency
     omega = fm["omega"]
-    s = 1j * omega
-    G = data.G
-    Gj = frequency_response(G, s)
-    names = list(G.output_labels)
-    iy = [names.index(m) for m in MEASUREMENTS]
-    p = data.problem
-    if K.isdtime(strict=True):  # the evaluation's model of a digital controller (hold, delay, sampled loop)
-        from .evaluate import _as_controller, _controller_fr
+    if K.isdtime(strict=True):
+        if "Gdy" not in fm:
+            raise ParameterError("a discrete controller needs a digital limit problem (sample_time)")
+        Kd = frequency_response(K, np.exp(1j * omega * float(K.dt)))[:, 0, :]
+        return fm["hold"][:, None] * Kd / (1.0 - np.einsum("nk,nk->n", Kd, fm["Gdy"]))[:, None]
+    names = list(fm["names"])
+    Gyu = fm["Gu"][:, [names.index(m) for m in MEASUREMENTS]]
+    Kj = frequency_response(K, 1j * omega)[:, 0, :]
+    return Kj / (1.0 - np.einsum("nk,nk->n", Kj, Gyu))[:, None]
 
-        ctrl = _as_controller(K, noise=None, quantizers=None, delay_samples=p.delay_samples,
-                              noise_band=p.noise_band)
-        Kj = _controller_fr(ctrl, omega, p.params(), Gj[:, iy, 3])
-    else:
-        Kj = frequency_response(K, s)[:, 0, :]
-    r = fm["r"]
-    Gw = np.einsum("npk,nk->np", Gj[:, :, :3], r)
-    Gu = Gj[:, :, 3]
-    S = 1.0 / (1.0 - np.einsum("nk,nk->n", Kj, Gu[:, iy]))
-    u_w = S * np.einsum("nk,nk->n", Kj, Gw[:, iy])
-    u_n = S[:, None] * Kj
-    psd, wq = fm["psd"], _trapezoid_weights(omega)
+
+def closed_loop_rms(data: LimitData, A: np.ndarray) -> dict[str, np.ndarray]:
+    """Comfort RMS and the RMS of every bounded signal of the problem for force maps ``A``.
+
+    ``A`` (:func:`force_map`) has shape ``(nb, nω, 4)``: a batch of controllers at once (the
+    tuner's finite differences); the values have shape ``(nb,)``.  Road (one-sided PSD, its tail
+    beyond the grid) plus measurement noise (two-sided, over the noise band), as the cones.
+    """
+    fm = data.frequency
+    omega, psd, Wv = fm["omega"], fm["psd"], fm["Wv"]
+    names = list(fm["names"])
+    Gw, Gu = fm["Gw"], fm["Gu"]
+    wq = _trapezoid_weights(omega)
     band = omega <= data.problem.noise_band
     wn = _noise_weights(omega[band])
     inten = np.asarray(data.problem.noise)
+    u_w = np.einsum("bnk,nk->bn", A, Gw[:, [names.index(m) for m in MEASUREMENTS]])  # force per road
+    u_n = A  # force per noise
 
-    def rms(zr: np.ndarray, zn: np.ndarray, road: bool = True) -> float:
-        var = float(np.sum(wq * psd * np.abs(zr) ** 2)) + _road_tail(omega, psd, zr) if road else 0.0
-        var += float(np.sum(wn[:, None] * np.abs(zn[band]) ** 2 * inten[None, :])) / math.pi
-        return math.sqrt(var)
+    def rms(zr: np.ndarray, zn: np.ndarray, road: bool = True) -> np.ndarray:
+        var = np.sum(wq * psd * np.abs(zr) ** 2, axis=1) + _road_tail(omega, psd, zr) if road else 0.0
+        return np.sqrt(var + np.sum(wn[None, :, None] * np.abs(zn[:, band]) ** 2 * inten, axis=(1, 2)) / math.pi)
 
-    out = {}
     i = names.index("acc_cabin")
-    out["rms_acc_cabin_w"] = rms((Gw[:, i] + Gu[:, i] * u_w) * fm["Wv"], Gu[:, i, None] * u_n * fm["Wv"][:, None])
+    out = {"rms_acc_cabin_w": rms((Gw[:, i] + Gu[:, i] * u_w) * Wv, Gu[None, :, i, None] * u_n * Wv[None, :, None])}
     for c in data.cones[1:]:
-        if c.kind in ("sigma", "rms"):
+        if c.kind == "noise_force":
+            out[c.name] = rms(u_w, u_n, road=False)
+        elif c.kind in ("sigma", "rms"):
             sname = c.name.split("_", 1)[1]
             if sname == "force_actuator":
                 out[c.name] = rms(u_w, u_n)
             else:
                 j = names.index(sname)
-                out[c.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[:, j, None] * u_n)
-        elif c.kind == "noise_force":
-            out[c.name] = rms(u_w, u_n, road=False)
+                out[c.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[None, :, j, None] * u_n)
+    return out
+
+
+def _fast_metrics(data: LimitData, K: control.StateSpace) -> dict[str, float]:
+    """Comfort RMS, k·σ-bounded deflection σ's and noise force of a general controller on the grid."""
+    out = {name: float(v[0]) for name, v in closed_loop_rms(data, force_map(data, K)[None]).items()}
     if data.sensitivity is not None:
         out["max_sensitivity"] = input_sensitivity_peak(data, K)
     return out

@@ -186,46 +186,27 @@ class _LoadModel:
     """Everything one load needs to evaluate a batch of controllers fast (see :func:`tune`)."""
 
     def __init__(self, problem: Any, horizon: float, dt_max: float) -> None:
-        from .discretize import hold_response
         from .evaluate import MEASUREMENTS, frequency_response
-        from .limit import PEAK_SIGNALS, _noise_weights, _trapezoid_weights, prepare, sensitivity_grid, takenaka_malmquist
+        from .limit import PEAK_SIGNALS, prepare, sensitivity_grid, takenaka_malmquist
 
         self.problem = problem
+        # the limit problem's data holds the grids, truck maps and pulse limits (basis unused)
         data = prepare(problem, takenaka_malmquist(1), horizon=horizon, dt_max=dt_max)
         self.data = data
-        fm = data.frequency
-        om = fm["omega"]
-        self.omega = om
-        Ts, d = problem.sample_time, problem.delay_samples
-        self.z = np.exp(1j * om * Ts)
+        Ts = problem.sample_time
+        self.z = np.exp(1j * data.frequency["omega"] * Ts)
         G, Gd = data.G, data.Gd
         names = list(G.output_labels)
-        self.names = names
         iy = [names.index(m) for m in MEASUREMENTS]
-        Gj = frequency_response(G, 1j * om)
-        self.Gw = np.einsum("npk,nk->np", Gj[:, :, :3], fm["r"])
-        self.Gu = Gj[:, :, 3]
-        self.Gyu = self.Gu[:, iy]
-        self.Gw_y = self.Gw[:, iy]
-        self.Gd = frequency_response(Gd, self.z)[:, iy, 3]
-        self.h = hold_response(om, Ts, d)
-        self.psd, self.wq = fm["psd"], _trapezoid_weights(om)
-        self.band = om <= problem.noise_band
-        self.wn = _noise_weights(om[self.band])
-        self.inten = np.asarray(problem.noise)
-        self.Wv = fm["Wv"]
         self.cones = [(c.name, c.bound) for c in data.cones[1:]]
         self.passive = data.passive_rms
         # sensitivity grid (exact sampled loop)
-        self.om_s = sensitivity_grid(problem)
-        self.z_s = np.exp(1j * self.om_s * Ts)
+        self.z_s = np.exp(1j * sensitivity_grid(problem) * Ts)
         self.Gd_s = frequency_response(Gd, self.z_s)[:, iy, 3]
         # sampled-data pulse machinery
         A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
         self.iy, self.iz = iy, [names.index(s) for s in PEAK_SIGNALS]
-        self.pulses = []
-        for pd in data.pulses:
-            self.pulses.append(self._pulse_model(pd, A, B, C, D))
+        self.pulses = [self._pulse_model(pd, A, B, C, D) for pd in data.pulses]
         # closed-loop spectral radius: sampled truck + buffer (Gd) with the controller
         self.Ad, self.Bd = np.asarray(Gd.A), np.asarray(Gd.B)[:, 3]
         self.Cdy = np.asarray(Gd.C)[iy]
@@ -258,30 +239,12 @@ class _LoadModel:
     # ------------------------------------------------------------------ frequency domain
     def stochastic(self, Kz: np.ndarray, Kz_s: np.ndarray) -> dict[str, np.ndarray]:
         """Comfort, σ's, noise force and sensitivity peak for controller responses ``(nb, nω, 4)``."""
-        A = self.h[None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, self.Gd))[:, :, None]
-        # applied force per road and per noise: u = A (y_w + n)
-        u_w = np.einsum("bnk,nk->bn", A, self.Gw_y)
-        u_n = A
-        band, wq, psd, wn, inten = self.band, self.wq, self.psd, self.wn, self.inten
+        from .limit import closed_loop_rms
 
-        def var(zr: np.ndarray, zn: np.ndarray, road: bool = True) -> np.ndarray:
-            v = np.sum(wq[None] * psd[None] * np.abs(zr) ** 2, axis=1) if road else 0.0
-            return v + np.sum(wn[None, :, None] * np.abs(zn[:, band]) ** 2 * inten[None, None, :], axis=(1, 2)) / math.pi
-
-        out: dict[str, np.ndarray] = {}
-        i = self.names.index("acc_cabin")
-        zr = (self.Gw[None, :, i] + self.Gu[None, :, i] * u_w) * self.Wv[None]
-        zn = self.Gu[None, :, i, None] * u_n * self.Wv[None, :, None]
-        out["rms_acc_cabin_w"] = np.sqrt(var(zr, zn))
-        for name, _bound in self.cones:
-            s = name.split("_", 1)[1]
-            if name.startswith("noise_force"):
-                out[name] = np.sqrt(var(u_w, u_n, road=False))
-            elif s == "force_actuator":
-                out[name] = np.sqrt(var(u_w, u_n))
-            else:
-                j = self.names.index(s)
-                out[name] = np.sqrt(var(self.Gw[None, :, j] + self.Gu[None, :, j] * u_w, self.Gu[None, :, j, None] * u_n))
+        fm = self.data.frequency
+        # the force map of synth.limit.force_map, for the whole batch
+        A = fm["hold"][None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, fm["Gdy"]))[:, :, None]
+        out = closed_loop_rms(self.data, A)
         S = 1.0 / (1.0 - np.einsum("bnk,nk->bn", Kz_s, self.Gd_s))
         out["max_sensitivity"] = np.max(np.abs(S), axis=1)
         return out
