@@ -392,8 +392,7 @@ def nominal_controller(params: Any, *, omega_f: float = 200.0, filter_order: int
     """Emulated passive damper: a filtered derivative of the rear suspension deflection.
 
     ``filter_order=1``: ``u = -b_sr · s ω_f/(s + ω_f) · y_defl_rear`` (feedthrough ``-b_sr ω_f``);
-    ``filter_order=2``: ``u = -b_sr · s ω_f²/(s² + √2 ω_f s + ω_f²) · y_defl_rear``, strictly proper
-    (for digital designs: a strictly proper Q keeps ``K(Q)`` rolled off above the Nyquist band).
+    ``filter_order=2``: ``u = -b_sr · s ω_f²/(s² + √2 ω_f s + ω_f²) · y_defl_rear``, strictly proper.
 
     Parameters
     ----------

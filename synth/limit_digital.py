@@ -8,10 +8,11 @@ loop whose Tustin realization with the delay is unstable).  So the digital limit
 *sampled* loop exactly:
 
 * ``Gd``: the truck discretized with a ZOH at ``Ts`` (exact at the samples), with the computation
-  delay as a buffer of past commands (:func:`synth.discretize.sampled_plant`); the measurement at ``t_k`` is taken just before the hold
-  switches (its feedthrough sees the previous force), as in
-  :func:`synth.evaluate.sampled_data_response`;
-* ``K0d``: Tustin of the (strictly proper) emulated damper, stabilizing ``Gd``;
+  delay as a buffer of past commands (:func:`synth.discretize.sampled_plant`); the measurement at
+  ``t_k`` is taken just before the hold switches (its feedthrough sees the previous force), as in
+  :func:`synth.evaluate.simulate_sampled_data`;
+* ``K0d``: Tustin of the emulated damper at the gain with the most stable sampled loop (or any
+  given stabilizing discrete controller);
 * ``Q(z)``: a discrete Takenaka–Malmquist basis (:class:`DiscreteBasis`), orthonormal in H2 of the
   disc, with the continuous basis poles mapped by ``a = e^{-p Ts}``;
 * ``K(Q)`` (:func:`synth.limit.youla_controller` on ``Gd``) is a discrete controller and the
@@ -20,9 +21,10 @@ loop whose Tustin realization with the delay is unstable).  So the digital limit
 The pulse constraints are exact: the responses are computed by a sampled-data simulation (exact
 ZOH response of the continuous truck, reconstructed on a fine grid between the samples), linear in
 the coefficients because the lifted loop is LTI in the sample index.  The RMS cones use the
-evaluation's frequency-domain model of a digital controller, ``K_d(e^{jωTs}) e^{-jωTs d} ZOH(jω)``
-(:func:`synth.evaluate.evaluate`), which neglects aliasing; the realized controller is verified by
-the sampled-data evaluation.  The input-sensitivity bound uses the exact discrete loop.
+evaluation's frequency-domain model of a digital loop (:func:`synth.evaluate.evaluate`): the exact
+sampled loop, the hold and delay ``e^{-jωTs d} ZOH(jω)`` on the force, the road's aliasing into the
+samples neglected; in it ``K(Q)`` is exactly affine.  The realized controller is verified by the
+sampled-data evaluation.  The input-sensitivity bound uses the exact discrete loop.
 """
 
 from __future__ import annotations
