@@ -1,0 +1,1 @@
+"""Realization of a designed controller: reduction, quantization, export (general toolkit)."""

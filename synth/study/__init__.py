@@ -1,0 +1,1 @@
+"""Studies over many designs: Pareto fronts (general toolkit)."""

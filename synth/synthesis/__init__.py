@@ -1,0 +1,1 @@
+"""Controller synthesis of the general toolkit: objectives, LMI and exact (Riccati) solvers, verification."""
