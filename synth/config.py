@@ -29,6 +29,7 @@ from pydantic import (
     model_validator,
 )
 
+from .benchmark.spec import benchmark_spec
 from .exceptions import ConfigError
 
 __all__ = [
@@ -142,12 +143,11 @@ class PulseModelConfig(_Strict):
 class NoiseConfig(_Strict):
     """Measurement noise from quantization (12 bit inside each measurement range)."""
 
-    bits: int = Field(12, ge=4, le=24)
+    bits: int = Field(default_factory=lambda: benchmark_spec().adc_bits, ge=4, le=24,
+                      description="converter resolution, bits (default: the data file's adc_bits, 12)")
     ranges: dict[str, PositiveFloat] = Field(
-        default_factory=lambda: {
-            "y_defl_front": 0.15, "y_defl_rear": 0.15, "y_acc_front": 250.0, "y_acc_rear": 250.0,
-        },
-        description="half-range per measurement (±), in its unit",
+        default_factory=lambda: {r.name: r.half_range for r in benchmark_spec().measurement_ranges},
+        description="half-range per measurement (±), in its unit (default: the data file's measurement_ranges)",
     )
     scale: float = Field(
         30.0, ge=0.0,
@@ -181,7 +181,10 @@ class WeightsConfig(_Strict):
     comfort_filter: Literal["table4", "wk"] = "table4"
     pitch: float = Field(0.0, ge=0.0, description="weight on cabin pitch acceleration (rad/s² → m/s² equiv.)")
     trailer: float = Field(0.0, ge=0.0, description="weight on the trailer vertical acceleration")
-    force_scale: PositiveFloat = Field(100e3, description="force normalization, N (Table 7 peak force)")
+    force_scale: PositiveFloat = Field(
+        default_factory=lambda: benchmark_spec().peak_force.value,
+        description="force normalization, N (default: the Table 7 peak force of the data file, 100 kN)",
+    )
     z_gains: dict[str, Annotated[float, Field(ge=0.0)]] = Field(
         default_factory=dict,
         description="extra gain on named performance outputs (after normalization), e.g. {defl_susp_rear: 2}",
@@ -258,7 +261,10 @@ class SolverConfig(_Strict):
 
 
 class ReductionConfig(_Strict):
-    max_order: int = Field(14, ge=1, le=14, description="largest n_c (eq. 4: Ts ≤ 0.01 s → n_c ≤ 14)")
+    max_order: int = Field(
+        benchmark_spec().sample_time.nc_max, ge=1, le=benchmark_spec().sample_time.nc_max,
+        description="largest n_c (eq. 4: Ts ≤ 0.01 s → n_c ≤ 14; both from the data file)",
+    )
     tol: float = Field(0.05, gt=0.0, le=1.0, description="relative degradation allowed per objective")
     methods: list[Literal["weighted", "stability", "balanced", "coprime"]] = Field(
         default_factory=lambda: ["weighted", "stability", "balanced", "coprime"]
@@ -270,7 +276,8 @@ class ReductionConfig(_Strict):
 
 
 class DiscretizationConfig(_Strict):
-    Ts: float | None = Field(None, gt=0.0, le=0.01, description="sample time, s; default eq. 4 at n_c")
+    Ts: float | None = Field(None, gt=0.0, le=benchmark_spec().sample_time.ts_max,
+                             description="sample time, s (≤ ts_max = 0.01 s); default eq. 4 at n_c")
     prewarp: PositiveFloat | None = Field(None, description="Tustin prewarp frequency, rad/s")
     delay_samples: Literal[0, 1] = 1
 

@@ -1,4 +1,4 @@
-"""12-bit measurement quantization with clipping (SPEC section 3, "Measurements").
+"""12-bit measurement quantization with clipping (docs/benchmark.md §3, "Measurements").
 
 The benchmark measures y1..y4 with 12-bit resolution inside a measurement range.  This module models
 that converter as a uniform **mid-tread** quantizer with saturation and gives the equivalent
@@ -27,25 +27,30 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from .benchmark.spec import benchmark_spec
 from .exceptions import ParameterError, SignalError
 
 __all__ = [
     "Quantizer",
     "ClipReport",
     "MEASUREMENT_RANGES",
+    "ADC_BITS",
+    "TS_FASTEST",
     "measurement_quantizers",
     "noise_intensity",
     "measurement_noise_intensities",
 ]
 
-#: Default measurement ranges ``(lo, hi)`` of the four truck measurements (SI units):
-#: ±0.15 m for the suspension deflections, ±250 m/s² for the axle accelerations.
+#: Default measurement ranges ``(lo, hi)`` of the four truck measurements (SI units), read from
+#: ``synth/data/benchmark.yaml`` through :mod:`synth.benchmark.spec` (today ±0.15 m for the
+#: suspension deflections, ±250 m/s² for the axle accelerations).
 MEASUREMENT_RANGES: dict[str, tuple[float, float]] = {
-    "y_defl_front": (-0.15, 0.15),
-    "y_defl_rear": (-0.15, 0.15),
-    "y_acc_front": (-250.0, 250.0),
-    "y_acc_rear": (-250.0, 250.0),
+    r.name: (r.lo, r.hi) for r in benchmark_spec().measurement_ranges
 }
+#: Converter resolution of the benchmark, bits (12; read from the data file).
+ADC_BITS: int = benchmark_spec().adc_bits
+#: Fastest sample time eq. 4 allows (``n_c = 0``), s (0.002; read from the data file).
+TS_FASTEST: float = benchmark_spec().sample_time.ts_base
 
 
 @dataclass(frozen=True)
@@ -191,7 +196,7 @@ class Quantizer:
 
 
 def measurement_quantizers(
-    ranges: Mapping[str, tuple[float, float] | float] | None = None, *, bits: int = 12
+    ranges: Mapping[str, tuple[float, float] | float] | None = None, *, bits: int = ADC_BITS
 ) -> dict[str, Quantizer]:
     """Quantizers of the four truck measurements, in the order y1..y4.
 
@@ -201,7 +206,7 @@ def measurement_quantizers(
         Overrides of :data:`MEASUREMENT_RANGES` by signal name: a pair ``(lo, hi)`` or a positive
         half-range ``R`` meaning ``(-R, R)``.
     bits : int
-        Converter resolution (12 in the benchmark).
+        Converter resolution, default :data:`ADC_BITS` (12 in the benchmark).
 
     Returns
     -------
@@ -232,7 +237,7 @@ def measurement_quantizers(
     return {name: Quantizer(bits, lo, hi) for name, (lo, hi) in merged.items()}
 
 
-def noise_intensity(quantizer: Quantizer, Ts_min: float = 0.002) -> float:
+def noise_intensity(quantizer: Quantizer, Ts_min: float = TS_FASTEST) -> float:
     """Equivalent continuous white-noise intensity of the quantization error.
 
     The rounding error is modelled as white with variance ``lsb**2 / 12`` spread flat over the band
@@ -250,7 +255,7 @@ def noise_intensity(quantizer: Quantizer, Ts_min: float = 0.002) -> float:
     ----------
     quantizer : Quantizer
     Ts_min : float
-        Fastest sample time allowed, s (> 0).
+        Fastest sample time allowed, s (> 0); default :data:`TS_FASTEST` (eq. 4, ``n_c = 0``).
 
     Returns
     -------
@@ -264,7 +269,7 @@ def noise_intensity(quantizer: Quantizer, Ts_min: float = 0.002) -> float:
 
 
 def measurement_noise_intensities(
-    quantizers: Mapping[str, Quantizer] | None = None, Ts_min: float = 0.002
+    quantizers: Mapping[str, Quantizer] | None = None, Ts_min: float = TS_FASTEST
 ) -> dict[str, float]:
     """:func:`noise_intensity` of each measurement (default: :func:`measurement_quantizers`)."""
     qs = measurement_quantizers() if quantizers is None else quantizers

@@ -12,6 +12,8 @@ import math
 import control
 import numpy as np
 
+from .benchmark.spec import benchmark_spec
+
 __all__ = ["summary_text", "objective_rows", "make_plots", "report_markdown", "attainable_markdown", "comfort_response"]
 
 _FORMS = ("passive", "full", "reduced", "discrete")
@@ -186,7 +188,8 @@ def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:
             if y is not None:
                 series[sig][name] = np.interp(t_ref, r.t, y)
     lim = dict(deflection_limits(params))
-    lim["force_actuator"] = (-100e3, 100e3)
+    f_max = benchmark_spec().peak_force.value  # Table 7, from the data file
+    lim["force_actuator"] = (-f_max, f_max)
     return {"t": t_ref, "signals": series, "limits": lim}
 
 

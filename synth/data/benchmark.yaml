@@ -130,8 +130,22 @@ limits:
     peak_force_provenance: "Table 7: upward-rounded passive rear damper force on the medium pulse (SPEC: 95.9 kN)"
 
 realization:
-  provenance: "eq. 4 (SPEC section 5.5): Ts >= 0.002 + 0.00004 n_c^2, Ts <= 0.01 s, 12-bit measurements"
+  provenance: "eq. 4 (docs/benchmark.md section 5, Realization): Ts >= 0.002 + 0.00004 n_c^2, Ts <= 0.01 s, 12-bit measurements"
   ts_base: 0.002
+  ts_base_provenance: "eq. 4, reconstructed: the only round coefficients consistent with 'Ts <= 0.01 s limits n_c to 14'"
   ts_per_order2: 0.00004
+  ts_per_order2_provenance: "eq. 4, reconstructed (as ts_base)"
   ts_max: 0.01
+  ts_max_provenance: "paper section 5.5 (Realization): the maximum allowable sample time Ts = 0.01 s"
   adc_bits: 12
+  adc_bits_provenance: "paper section 5.5: measurement data with 12 bit accuracy inside the measurement range"
+  measurement_ranges:
+    provenance: >-
+      design choice of this project, not a number of the paper (which asks for 12 bit 'inside the
+      measurement range' and gives none): symmetric half-ranges in the unit of each signal; +-0.15 m
+      covers the suspension working space of Table 5 (+0.14 / -0.09 m), +-250 m/s^2 is the chosen
+      axle-accelerometer range (clipping outside it is counted by synth.quantize.Quantizer.report)
+    y_defl_front: {value: 0.15, unit: m}
+    y_defl_rear: {value: 0.15, unit: m}
+    y_acc_front: {value: 250.0, unit: m/s^2}
+    y_acc_rear: {value: 250.0, unit: m/s^2}
