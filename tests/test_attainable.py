@@ -2,7 +2,8 @@
 
 No design is run here: the evaluation of the committed default design (results/default/summary.json)
 is rebuilt from its figures, and the committed limits (results/limit/default_load*/limit.json) are the
-real records.  The end-to-end `synth run --limit` check rides on the fast run of tests/test_pipeline.py.
+real records.  Tests named ``test_committed_files_*`` check those committed files (they are regression
+checks of results/, not correctness tests) and FAIL when a file is missing.  The end-to-end `synth run --limit` check rides on the fast run of tests/test_pipeline.py.
 """
 
 from __future__ import annotations
@@ -36,8 +37,24 @@ FAST = ROOT / "problems" / "fast.yaml"
 LIMITS = ROOT / "results" / "limit"
 
 
+def _committed(path: Path) -> Path:
+    """A committed result file; a missing one FAILS the test (these are checks of the committed files)."""
+    assert path.is_file(), f"committed result {path.relative_to(ROOT)} is missing (regenerate it, see README)"
+    return path
+
+
 def _record(name: str) -> dict:
-    return json.loads((LIMITS / name / "limit.json").read_text())
+    return json.loads(_committed(LIMITS / name / "limit.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def passive_loaded() -> float:
+    """Passive loaded weighted cabin RMS on the minor road at 25 m/s, recomputed (docs/benchmark.md §7: 1.012)."""
+    from synth.evaluate import evaluate
+
+    v = evaluate(None, loads=(1.0,), roads=("minor",), pulses=()).figure("rms_acc_cabin_w", load=1.0, road="minor").value
+    assert v == pytest.approx(1.012, abs=5e-4)  # the printed reference, to its last digit
+    return v
 
 
 def limit_record(cfg, load: float, *, value: float, passive: float, passed: bool = True) -> dict:
@@ -53,7 +70,7 @@ def limit_record(cfg, load: float, *, value: float, passive: float, passed: bool
 
 def _default_evaluation() -> DesignEvaluation:
     """The evaluation of results/default/ rebuilt from its summary.json (comfort figures only)."""
-    s = json.loads((ROOT / "results" / "default" / "summary.json").read_text())
+    s = json.loads(_committed(ROOT / "results" / "default" / "summary.json").read_text())
     groups: dict[tuple[str, float], list[Figure]] = {}
     for f in s["evaluation"]["figures"]:
         if f["name"] != "rms_acc_cabin_w":
@@ -82,7 +99,7 @@ def test_fraction_undefined_raises(args):
 
 
 # ------------------------------------------------------------------------------ the same problem?
-def test_committed_limits_match_the_default_problem():
+def test_committed_files_limits_match_the_default_problem():
     # real regression check: the committed limits are limits of problems/default.yaml
     cfg = load_config(DEFAULT)
     for load, name in ((1.0, "default_load1"), (0.0, "default_load0")):
@@ -193,16 +210,17 @@ def test_malformed_file_gives_one_warning_not_a_crash(tmp_path):
 
 
 # ------------------------------------------------------------------------------ the section
-def test_default_design_beside_the_committed_limits():
-    """The committed default design beside the committed continuous limits (regression on the files:
-    every number is read from results/, none is typed in)."""
+def test_committed_files_default_design_beside_the_limits(passive_loaded):
+    """The committed default design beside the committed continuous limits (a check of the committed
+    files, not of correctness: every number is read from results/, none is typed in; the passive
+    value is recomputed)."""
     cfg = load_config(DEFAULT)
     records, _ = read_limit_records([LIMITS / "default_load1", LIMITS / "default_load0"])
     att = attainable(cfg, _default_evaluation(), records)
     assert att.rejected == ()
     e1, e0 = att.entries  # in the order of evaluation.loads: loaded, then unloaded
     assert (e1.load, e0.load) == (1.0, 0.0) and e1.verified and e0.verified
-    assert e1.passive == pytest.approx(1.011722975616844)  # SPEC section 7: 1.012
+    assert e1.passive == pytest.approx(passive_loaded, rel=1e-9)  # the files hold today's passive truck
     rec1 = _record("default_load1")
     assert e1.limit == pytest.approx(rec1["value"])
     assert e1.realized == pytest.approx((e1.passive - e1.design["discrete"]) / (e1.passive - e1.limit))
@@ -223,16 +241,16 @@ def test_default_design_beside_the_committed_limits():
     assert f"| 1 | minor | 1.012 | {rec1['value']:.4f} ({-100 * rec1['improvement']:+.1f} %) | yes |" in md
 
 
-def test_digital_limits_match_the_same_problem():
-    """A digital limit (synth limit --order 14) is a limit of the same spec: matched, its sampling
-    reported as a condition."""
+def test_committed_files_digital_limit_matches_the_same_problem():
+    """The committed digital limit (synth limit --order 14) is a limit of the same spec: matched, its
+    sampling reported as a condition.  Fails if the file is missing."""
+    from synth.discretize import sample_time
+
     cfg = load_config(DEFAULT)
-    path = LIMITS / "default_digital_load1" / "limit.json"
-    if not path.is_file():
-        pytest.skip("no committed digital limit")
-    m = match_limit(json.loads(path.read_text()), cfg, load=1.0)
+    m = match_limit(_record("default_digital_load1"), cfg, load=1.0)
     assert m.matched, m.reasons
-    assert any("digital controller at Ts = 9.84 ms" in c for c in m.conditions)
+    # --order 14 runs at eq. 4's sample time for n_c = 14 (9.84 ms)
+    assert any(f"digital controller at Ts = {1e3 * sample_time(14):.2f} ms" in c for c in m.conditions), m.conditions
 
 
 def test_section_rejects_other_problems_and_flags_unverified(tmp_path):
@@ -289,15 +307,18 @@ def test_unstable_realized_form_is_said():
 def test_design_beating_the_limit_is_noted():
     cfg = load_config(DEFAULT)
     rec = _record("default_load1")
-    rec["value"] = 0.85  # above the realized 0.8359
-    (e,) = attainable(cfg, _default_evaluation(), [("l.json", rec)]).entries
+    ev = _default_evaluation()
+    realized = next(f.value for form, load, e in ev.evaluations if (form, load) == ("discrete", 1.0)
+                    for f in e.figures if f.scenario.road == "minor")
+    rec["value"] = realized + 0.01  # a "limit" above the realized design
+    (e,) = attainable(cfg, ev, [("l.json", rec)]).entries
     assert e.realized > 1 and any("beats the limit" in n for n in e.notes)
 
 
-def test_hand_written_record_matches_its_config():
+def test_hand_written_record_matches_its_config(passive_loaded):
     # the helper tests/test_pipeline.py uses for the end-to-end run
     cfg = load_config(FAST)
-    rec = limit_record(cfg, 1.0, value=0.78, passive=1.011722975616844)
+    rec = limit_record(cfg, 1.0, value=0.78, passive=passive_loaded)
     assert match_limit(copy.deepcopy(rec), cfg, load=1.0).matched
     assert isinstance(attainable(cfg, None, [("r", rec)]).entries[0], AttainableEntry)
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
-
 import control
 import numpy as np
 import pytest
@@ -262,10 +260,6 @@ def test_sampling_check_flags_fast_pole():
 
 # --- the truck ----------------------------------------------------------------------------
 
-_HAS_TRUCK = importlib.util.find_spec("synth.truck") is not None
-
-
-@pytest.mark.skipif(not _HAS_TRUCK, reason="synth.truck (truck_model) not delivered yet")
 @pytest.mark.parametrize("n_c", [1, 14])
 def test_truck_passive_emulation_sampled_with_delay(n_c):
     from synth.params import TruckParameters

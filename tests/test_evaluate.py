@@ -249,25 +249,30 @@ def test_passive_tiny_pulse_effective_limit(passive):
 
 # ------------------------------------------------------------------------- passive truck, roads
 @pytest.mark.parametrize(
-    "name, ref",
+    "name, ref, half_unit",
     [
-        # SPEC section 7 (loaded, 25 m/s, minor road, exact delays)
-        ("rms_acc_cabin", 1.757),
-        ("rms_acc_cabin_w", 1.012),
-        ("rms_defl_susp_front", 12.07e-3),
-        ("rms_defl_susp_rear", 19.35e-3),
-        ("rms_defl_susp_trailer", 15.49e-3),
-        ("rms_defl_tire_front", 5.25e-3),
-        ("rms_defl_tire_rear", 4.73e-3),
-        ("rms_defl_tire_trailer", 4.16e-3),
-        ("rms_defl_cabin_front", 10.77e-3),
-        ("rms_defl_cabin_rear", 5.76e-3),
-        ("rms_rate_susp_rear", 0.263),
-        ("power_dissipated", 3.46e3),
+        # docs/benchmark.md §7 (loaded, 25 m/s, minor road, exact delays), as printed; half_unit is
+        # half a unit of the last printed digit (1.757 m/s² -> 5e-4, 12.07 mm -> 5e-6 m, 3.46 kW -> 5 W)
+        ("rms_acc_cabin", 1.757, 5e-4),
+        ("rms_acc_cabin_w", 1.012, 5e-4),
+        ("rms_defl_susp_front", 12.07e-3, 5e-6),
+        ("rms_defl_susp_rear", 19.35e-3, 5e-6),
+        ("rms_defl_susp_trailer", 15.49e-3, 5e-6),
+        ("rms_defl_tire_front", 5.25e-3, 5e-6),
+        ("rms_defl_tire_rear", 4.73e-3, 5e-6),
+        ("rms_defl_tire_trailer", 4.16e-3, 5e-6),
+        ("rms_defl_cabin_front", 10.77e-3, 5e-6),
+        ("rms_defl_cabin_rear", 5.76e-3, 5e-6),
+        ("rms_rate_susp_rear", 0.263, 5e-4),
+        ("power_dissipated", 3.46e3, 5.0),
     ],
 )
-def test_passive_spec_section7_figures(passive, name, ref):
-    assert passive.figure(name, load=1.0, road="minor").value == pytest.approx(ref, rel=0.01)
+def test_passive_spec_section7_figures(passive, name, ref, half_unit):
+    # every figure reproduces to all printed digits. Measured deviations: at most 0.07 %, except the
+    # 3-digit damper power (3456.1 W vs 3.46 kW, -0.11 %, inside its printed half unit of 0.14 %)
+    v = passive.figure(name, load=1.0, road="minor").value
+    assert abs(v - ref) <= half_unit, (name, v, ref)
+    assert v == pytest.approx(ref, rel=1.2e-3)
 
 
 def test_passive_power_bookkeeping(passive):

@@ -280,29 +280,21 @@ def test_full_information_needs_rational_road():
 # ------------------------------------------------------------------------------ full size
 @pytest.mark.slow
 def test_full_size_loaded_limit_and_realization():
-    from synth.discretize import sample_time
     from synth.limit import realize_limit
 
     r = limit(LimitProblem(), basis=(20, 30), verify=True)
     assert r.verification.passed
-    # SPEC section 7 guide: ≈ 24 % loaded (independent computation, 30 real poles per channel)
+    # docs/benchmark.md §7 guide: ≈ 24 % loaded (independent computation, 30 real poles per channel)
     assert 0.18 < r.improvement < 0.30
     names = {a.name for a in r.active}
     assert "peak_force_actuator" in names
-    # what survives is reported, not promised (the Youla controller does not reduce to 14 states
-    # with its guarantees: docs/limit.md): either no stable reduction exists, said as such ...
+    # what survives is reported, not promised: the Youla controller does not reduce to 14 states with
+    # its guarantees (docs/limit.md, "What survives realization"; the committed
+    # results/limit/default_load*/limit.json record the same error), and that is said as such
     from synth.exceptions import RealizationError
 
-    try:
-        rl = realize_limit(r)
-    except RealizationError as exc:
-        assert "max_order = 14" in str(exc) and "stable" in str(exc)
-        return
-    # ... or a realized controller, which cannot beat the limit if it holds every pulse limit
-    assert rl.order <= 14 and rl.Ts >= sample_time(rl.order) * (1 - 1e-12)
-    if rl.worst_peak_ratio["discrete"] <= 1.001:
-        assert rl.comfort_rms["discrete"] >= r.value * 0.99
-    assert set(rl.comfort_rms) >= {"limit", "discrete", "passive"}
+    with pytest.raises(RealizationError, match=r"max_order = 14 keeps the loop stable"):
+        realize_limit(r)
 
 
 # ------------------------------------------------------------------------------ CLI

@@ -153,10 +153,23 @@ def test_hinfsyn_claim_is_not_trusted():
     # seeded case where python-control's hinfsyn claims γ = 8.91 but its controller gives 21.3;
     # the LMI optimum 13.81 is verified on its own closed loop (numbers from this test's run)
     P = random_plant(6, rng=0)
-    _, _, gamma, _ = control.hinfsyn(riccati_plant(P), 1, 1)
     res = synth.synthesize(P, [synth.Hinf()])
     o = res.objectives[0]
     assert o.ok and o.verified <= o.bound * (1 + 2e-3)
+
+
+#: python-control versions whose hinfsyn behaviour the next test documents (checked with slycot 0.7.1)
+_HINFSYN_DOCUMENTED = ("0.10.2",)
+
+
+@pytest.mark.xfail(control.__version__ not in _HINFSYN_DOCUMENTED, strict=True,
+                   reason="documents upstream behaviour of python-control 0.10.2; on another version it may be "
+                   "fixed (xfail). If it still holds there (XPASS, strict), add that version to _HINFSYN_DOCUMENTED")
+def test_upstream_hinfsyn_claims_an_unattainable_gamma():
+    """Upstream behaviour, not synth's: python-control's hinfsyn claims a γ that no controller attains."""
+    P = random_plant(6, rng=0)
+    _, _, gamma, _ = control.hinfsyn(riccati_plant(P), 1, 1)
+    res = synth.synthesize(P, [synth.Hinf()])
     assert res.diagnostics.optimum > 1.3 * gamma  # the claim is not attainable: LMI is exact for one objective
 
 

@@ -9,6 +9,7 @@ controller, u = K y.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import control
@@ -17,21 +18,26 @@ import pytest
 from typer.testing import CliRunner
 
 import synth.cli as cli
-from synth.cli.run import EXIT_MISSES_SPEC, EXIT_OK
+from synth.cli.run import EXIT_MISSES_SPEC
 
 ROOT = Path(__file__).resolve().parents[1]
 FAST = ROOT / "problems" / "fast.yaml"
 
 
 #: a hand-written limit of the fast problem at load 1 (the limit is the spec's: the default problem's)
-LIMIT_VALUE, PASSIVE_LOADED = 0.78, 1.011722975616844
+LIMIT_VALUE = 0.78
 
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
     from synth.config import load_config
+    from synth.evaluate import evaluate
     from synth.limit import LimitProblem
     from synth.results import to_jsonable
+
+    # the passive loaded weighted cabin RMS, recomputed (docs/benchmark.md §7 prints 1.012)
+    PASSIVE_LOADED = evaluate(None, loads=(1.0,), roads=("minor",), pulses=()).figure(
+        "rms_acc_cabin_w", load=1.0, road="minor").value
 
     out = tmp_path_factory.mktemp("fast_run")
     limits = tmp_path_factory.mktemp("limits")
@@ -44,7 +50,10 @@ def run_dir(tmp_path_factory):
     (limits / "broken" / "limit.json").write_text("{not json")
     cli._register()
     res = CliRunner().invoke(cli.app, ["run", str(FAST), "--out", str(out), "--limit", str(limits)])
-    assert res.exit_code in (EXIT_OK, EXIT_MISSES_SPEC), res.output + str(res.exception)
+    # the fast design (4-DOF design model) is verified but misses pulse limits (rear tire lift-off,
+    # force): exit 4, not 0; a change of that verdict must be a conscious change of this test
+    assert res.exit_code == EXIT_MISSES_SPEC, res.output + str(res.exception)
+    assert "verdict: VERIFIED, misses at least one limit" in res.output
     return out, res
 
 
@@ -97,7 +106,7 @@ def test_summary_records_reproducibility_data(run_dir):
     assert s["solver"]["name"] == "CLARABEL" and s["solver"]["tol"] > 0
     assert s["controller"]["n_c"] <= 14
     Ts, nc = s["controller"]["Ts"], s["controller"]["n_c"]
-    assert Ts >= 0.002 + 0.00004 * nc**2 - 1e-12 and Ts <= 0.01  # SPEC eq. 4
+    assert Ts >= 0.002 + 0.00004 * nc**2 - 1e-12 and Ts <= 0.01  # eq. 4 (docs/benchmark.md §5)
     assert s["delay_check"]["stable"] is True
     assert s["evaluation"]["figures"]
 
@@ -115,7 +124,7 @@ def test_verified_norms_recomputed_from_files(run_dir):
         h2 = float(control.norm(cl, 2))
         assert h2 == pytest.approx(obj["verified"], rel=1e-4)
         assert obj["bound"] >= obj["verified"] * (1 - 1e-6)
-        # the reduced controller, verified on the same plant, stays near the full one
+        # the reduced controller keeps the design-plant loop stable (its figures are the evaluation's)
         clr = lower_lft(plant, ctrl["reduced"], obj["w"], obj["z"])
         assert np.max(np.linalg.eigvals(clr.A).real) < 0
 
@@ -137,14 +146,14 @@ def test_discrete_controller_file_is_tustin_of_reduced(run_dir):
 
 
 def test_comfort_improves_over_passive(run_dir):
-    """The fast design must beat the passive truck on the weighted cabin RMS (SPEC section 7: ~1.012)."""
+    """The fast design must beat the passive truck on the weighted cabin RMS (docs/benchmark.md §7: 1.012)."""
     out, _ = run_dir
     s = json.loads((out / "summary.json").read_text())
     figs = [f for f in s["evaluation"]["figures"]
             if f["name"] == "rms_acc_cabin_w" and f["road"] == "minor" and f["load"] == 1.0]
     assert figs
     for f in figs:
-        assert f["passive_value"] == pytest.approx(1.012, rel=0.01)
+        assert f["passive_value"] == pytest.approx(1.012, abs=5e-4)  # to the printed digits
         assert f["value"] < f["passive_value"]
 
 
@@ -180,3 +189,60 @@ def test_missing_file(tmp_path):
     cli._register()
     res = CliRunner().invoke(cli.app, ["run", str(tmp_path / "none.yaml")])
     assert res.exit_code == 1 and "does not exist" in res.output
+
+
+def test_headline_comfort_figure_recomputed_independently(run_dir):
+    """The fast run's headline figure (reduced controller, loaded, minor road: weighted cabin RMS) recomputed
+    from controller.json alone on the 10-DOF truck, by a path that shares nothing with synth.evaluate but the
+    truck model and the Table 4 weight: python-control frequency responses, the eq. 2 PSD written out here,
+    exact axle delays, a uniform grid (trapezoid) and the 12-bit noise of every measurement.
+
+    Error bound of this recomputation: halving the grid step (0.05 -> 0.025 rad/s) changes it by 2e-7
+    relative; the part above 2π·300 rad/s is 5e-13 of the variance (both measured); so rel 1e-5.
+    """
+    from synth.comfort import vertical_weight
+    from synth.params import TruckParameters
+    from synth.quantize import measurement_quantizers
+    from synth.truck import truck_model
+
+    out, _ = run_dir
+    s = json.loads((out / "summary.json").read_text())
+    (fig,) = [f for f in s["evaluation"]["figures"] if f["name"] == "rms_acc_cabin_w" and f["form"] == "reduced"
+              and f["road"] == "minor" and f["load"] == 1.0 and f["v"] == 25.0]
+    K = json.loads((out / "controller.json").read_text())["reduced"]
+    assert K["convention"] == "u = K y" and K["dt"] == 0.0
+    Ksys = control.ss(*_ss(K))
+    p, v = TruckParameters.loaded(), 25.0
+    G = truck_model(p, active=True)
+    ins, outs = list(G.input_labels), list(G.output_labels)
+    iw = [ins.index(x) for x in ("w_front", "w_rear", "w_trailer")]
+    iu, iz = ins.index("u"), outs.index("acc_cabin")
+    iy = [outs.index(x) for x in K["inputs"]]
+    tau_r, tau_t = (p.a + p.b) / v, (p.a + p.c + p.e) / v  # 3.5 m and 10.4 m behind the front axle
+    W = control.ss(vertical_weight())
+
+    def transfer(w):
+        Gf = control.frequency_response(G, w).complex  # (outputs, inputs, ω)
+        Kf = control.frequency_response(Ksys, w).complex[0]  # (measurements, ω)
+        Wf = control.frequency_response(W, w).complex.reshape(-1)
+        r = np.stack([np.ones_like(w), np.exp(-1j * w * tau_r), np.exp(-1j * w * tau_t)])
+        Gzw, Gzu = np.sum(Gf[iz][iw] * r, axis=0), Gf[iz][iu]
+        Gyw, Gyu = np.sum(Gf[iy][:, iw] * r[None], axis=1), Gf[iy][:, iu]
+        S = 1.0 / (1.0 - np.sum(Kf * Gyu, axis=0))  # u = K (y + n)
+        return (Gzw + Gzu * S * np.sum(Kf * Gyw, axis=0)) * Wf, (Gzu * S)[None] * Kf * Wf[None]
+
+    phi0, k = 18.8e-6, 2.5  # Table 1, minor road
+    w = np.append(np.arange(0.1 * v, 2 * np.pi * 300, 0.05), 2 * np.pi * 300)
+    Tr, _ = transfer(w)
+    road = np.trapezoid(np.abs(Tr) ** 2 * phi0 * v ** (k - 1) * w ** (-k), w)
+    wt = np.geomspace(2 * np.pi * 300, 1e5, 2000)
+    Trt, _ = transfer(wt)
+    road += np.trapezoid(np.abs(Trt) ** 2 * phi0 * v ** (k - 1) * wt ** (-k), wt)
+    # 12-bit noise: two-sided intensity lsb²/12 · 0.002 s, white in |ω| <= π/0.002 (variance N·band/π)
+    qs = measurement_quantizers()
+    wn = np.concatenate([np.geomspace(1e-3, 0.1 * v, 400)[:-1], np.arange(0.1 * v, np.pi / 0.002, 0.05)])
+    _, Tn = transfer(wn)
+    noise = sum(qs[m].noise_variance * 0.002 * np.trapezoid(np.abs(Tn[i]) ** 2, wn)
+                for i, m in enumerate(K["inputs"])) / np.pi
+    assert math.sqrt(road + noise) == pytest.approx(fig["value"], rel=1e-5)
+    assert fig["value"] < 0.8 * fig["passive_value"]  # the fast design: about -24 % on the passive truck

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
-
 import control
 import numpy as np
 import pytest
@@ -296,10 +294,6 @@ def test_reduce_controller_bad_inputs(h2_loop):
         reduce_controller(control.StateSpace(K.A, K.B, K.C, K.D * 0 + 1e6), metrics=metrics, plant=P)
 
 
-_HAS_VERIFY = all(importlib.util.find_spec(m) is not None for m in ("synth.verify", "synth.plant"))
-
-
-@pytest.mark.skipif(not _HAS_VERIFY, reason="synth.verify / synth.plant not delivered yet")
 def test_objective_metrics_adapter(h2_loop):
     from synth.objectives import H2, Hinf
     from synth.plant import GeneralizedPlant

@@ -195,7 +195,10 @@ def test_table2_reproduced(unit_responses, name):
             if q < best[0]:
                 best = (q, var, side)
     pulse = PULSES[name]
-    assert best[0] == pytest.approx(pulse.q_max, rel=0.01)
+    # this simulator (python-control, its own grid) lands within 0.11 % of the printed amplitudes
+    # (measured: tiny -0.073 %, small +0.106 %, medium/large/huge <= 0.01 %); the match to all printed
+    # digits is asserted on the evaluation's simulator in tests/test_evaluate.py
+    assert best[0] == pytest.approx(pulse.q_max, rel=1.1e-3)
     assert (best[1], best[2]) == (pulse.binding, pulse.side)
     assert pulse.binding == {"tiny": "defl_tire_front", "small": "defl_tire_trailer"}.get(name, "defl_susp_rear")
 
@@ -269,13 +272,13 @@ def test_spectral_rms_reference_figures(passive):
            "defl_susp_trailer": 15.49e-3, "defl_tire_front": 5.25e-3, "defl_tire_rear": 4.73e-3,
            "defl_tire_trailer": 4.16e-3, "defl_cabin_front": 10.77e-3, "defl_cabin_rear": 5.76e-3,
            "rate_susp_rear": 0.263}
-    for name, value in ref.items():
-        assert r[name] == pytest.approx(value, rel=0.01), name
-    assert P.b_sr * r["rate_susp_rear"] ** 2 == pytest.approx(3.46e3, rel=0.01)
+    for name, value in ref.items():  # measured: all within 0.07 % (to the printed digits)
+        assert r[name] == pytest.approx(value, rel=1e-3), name
+    assert P.b_sr * r["rate_susp_rear"] ** 2 == pytest.approx(3.46e3, abs=5.0)  # 3456.1 W, printed 3.46 kW
     weighted = control.series(passive[list(passive.output_labels).index("acc_cabin"), :], vertical_weight())
     weighted = control.ss(weighted.A, weighted.B, weighted.C, weighted.D,
                           inputs=list(passive.input_labels), outputs=["acc_cabin_w"])
-    assert spectral_rms(weighted, "minor", V, P)["acc_cabin_w"] == pytest.approx(1.012, rel=0.01)
+    assert spectral_rms(weighted, "minor", V, P)["acc_cabin_w"] == pytest.approx(1.012, abs=5e-4)  # 1.01172
 
 
 def test_spectral_rms_against_brute_force_grid(passive):
