@@ -5,7 +5,7 @@
 #   comfort:       the Table-4-weighted cabin vertical acceleration and the actuator force
 #                  normalized by 100 kN (Table 7),
 #   working_space: the rear suspension and rear tire deflections normalized by their Table 5/6
-#                  limits (smaller side); these bind first (SPEC section 7), so this objective
+#                  limits (smaller side); these bind first (docs/benchmark.md §7), so this objective
 #                  carries the trade-off between comfort and working space / tire load.
 # H2 channels with the same inputs share one closed-loop Gramian, so the weighted sum is solved
 # exactly (bounds tight to the verified values; see synth/lmi.py); problems/sweep_default.yaml

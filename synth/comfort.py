@@ -64,7 +64,7 @@ def _butter_hp(f_hz: float) -> control.TransferFunction:
 
 
 def vertical_weight(*, input: str = "acc", output: str = "acc_weighted") -> control.StateSpace:
-    """Table 4 vertical sensitivity asymptotes as a filter (SPEC section 7 form).
+    """Table 4 vertical sensitivity asymptotes as a filter (docs/benchmark.md §7 form).
 
     ``W(s) = 0.4 (1 + s/(2π·2)) / ((1 + s/(2π·5)) (1 + s/(2π·16)))`` times a
     2nd-order Butterworth high-pass at 0.5 Hz: 0.4 for 0.5-2 Hz, rising ∝ f to

@@ -7,7 +7,7 @@ The generated C runs the controller in the **one-sample-delay form** of
 :func:`synth.discretize.delayed`: at each sample, ``step`` first writes the output computed
 from the current state only (the force computed at the previous sample), then updates the
 state with the new measurements.  The output is therefore available immediately at the start
-of the sample and the computation may take the whole sample time (SPEC section 5).
+of the sample and the computation may take the whole sample time (docs/benchmark.md §5).
 """
 
 from __future__ import annotations

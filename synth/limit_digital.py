@@ -2,7 +2,7 @@
 
 The continuous limit (:mod:`synth.limit`) is the best any LTI controller can do; the controller the
 benchmark accepts is digital: run at ``Ts`` behind a zero-order hold with one sample of computation
-delay (SPEC section 5).  A continuous ``K(Q)`` holds a copy of the plant and cancels its modes, and
+delay (docs/benchmark.md §5).  A continuous ``K(Q)`` holds a copy of the plant and cancels its modes, and
 such a controller does not survive Tustin's frequency warping and the hold (seen: a stable designed
 loop whose Tustin realization with the delay is unstable).  So the digital limit parametrizes the
 *sampled* loop exactly:

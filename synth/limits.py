@@ -95,7 +95,7 @@ ACTUATOR = ActuatorLimits(
     peak_force=float(_L["actuator"]["peak_force"]),
     provenance=str(_L["actuator"]["provenance"]),
 )
-"""Table 7 data (order-of-magnitude references, SPEC section 5.5)."""
+"""Table 7 data (order-of-magnitude references, docs/benchmark.md §5)."""
 
 _WHEELS = ("front", "rear", "trailer")
 
@@ -108,8 +108,8 @@ def deflection_limits(
     """Deflection limits ``(lower, upper)`` (m) by output name.
 
     Suspension and cabin mounts: Table 5 (load independent: self-levelling air
-    springs, SPEC 5.3). Tires: upper = static compression (no lift-off),
-    lower = −(0.103 − static compression) (SPEC 5.3).
+    springs, paper 5.3, docs/benchmark.md §5). Tires: upper = static compression (no lift-off),
+    lower = −(0.103 − static compression) (paper 5.3, docs/benchmark.md §5).
 
     Parameters
     ----------
@@ -151,7 +151,7 @@ def effective_limits(
 ) -> dict[str, tuple[float, float]]:
     """Effective pulse limits ``(min(lower, passive min), max(upper, passive max))``.
 
-    SPEC section 4: no controller can change the first few ms of the response
+    docs/benchmark.md §4: no controller can change the first few ms of the response
     to a pulse, so a design is judged against the printed limit or the
     passive truck's own peak, whichever is looser, per variable and pulse.
 

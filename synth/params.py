@@ -2,7 +2,7 @@
 
 The numbers live in ``synth/data/benchmark.yaml`` with their provenance; this
 module reads them into the frozen :class:`TruckParameters`, whose field names
-are exactly the symbols of SPEC section 2.
+are exactly the symbols of docs/benchmark.md §2.
 
 Examples
 --------
@@ -60,14 +60,14 @@ def benchmark_data() -> dict[str, Any]:
 
 
 GRAVITY: float = float(_load_yaml()["gravity"]["value"])
-"""Gravitational acceleration, m/s² (SPEC section 3)."""
+"""Gravitational acceleration, m/s² (docs/benchmark.md §3)."""
 
 
 @dataclass(frozen=True)
 class TruckParameters:
     """Table 9 parameters of the 10-DOF tractor-semitrailer model (SI units).
 
-    Field names are the symbols of SPEC section 2: stiffnesses ``k_*`` [N/m],
+    Field names are the symbols of docs/benchmark.md §2: stiffnesses ``k_*`` [N/m],
     dampings ``b_*`` [N s/m], masses ``m_*``/``M_*`` [kg], pitch inertias
     ``J_*`` [kg m²] and the lengths ``a`` ... ``o`` [m].
 
@@ -122,7 +122,7 @@ class TruckParameters:
     i: float
     j: float
     k: float
-    l: float  # noqa: E741  (SPEC symbol)
+    l: float  # noqa: E741  (Table 9 symbol)
     m: float
     n: float
     o: float
@@ -166,7 +166,7 @@ class TruckParameters:
         ----------
         fraction : float
             1 = loaded, 0 = unloaded. Only ``M_t`` and ``J_t`` depend on it
-            (SPEC section 2: linear interpolation).
+            (docs/benchmark.md §2: linear interpolation).
 
         Returns
         -------

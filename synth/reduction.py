@@ -212,7 +212,7 @@ def stable_unstable_split(
 
     A pole ``p`` goes to ``K_u`` when ``Re p >= -margin |p|`` (damping ratio below ``margin``)
     -- so unstable, marginal and barely damped modes such as the truck's rear-axle hop
-    (``ζ ≈ 6e-5``, SPEC section 7) are never balanced, where their near-singular Gramians would
+    (``ζ ≈ 6e-5``, docs/benchmark.md §7) are never balanced, where their near-singular Gramians would
     make the truncation unreliable.  Method: ordered real Schur form (LAPACK via scipy), then the
     Sylvester equation ``A11 X - X A22 = -A12`` decouples the blocks.
 
@@ -714,7 +714,7 @@ def reduce_controller(
     reference : mapping, optional
         Full-order values; default ``metrics(K)``.
     max_order : int
-        Largest admissible order (14 by SPEC eq. 4).
+        Largest admissible order (14 by eq. 4, docs/benchmark.md §5).
     tol : float
         Relative tolerance on every metric, ``> 0``.
     methods : sequence of str

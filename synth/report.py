@@ -380,7 +380,7 @@ def report_markdown(result, plots: list[str], attainable=None) -> str:
     if ev is not None:
         lines += ["## Evaluation against the benchmark limits", "",
                   "Exact axle delays; stochastic figures from spectra, pulses by time simulation; pulse limits "
-                  "are the effective limits of SPEC section 4 (max of printed limit and passive peak).", "",
+                  "are the effective limits of docs/benchmark.md §4 (max of printed limit and passive peak).", "",
                   "```", ev.table(only_limits=True), "```", ""]
     lines += attainable_markdown(attainable)
     for p in plots:

@@ -48,7 +48,7 @@ __all__ = [
 
 _ROADS = _load_yaml()["roads"]
 OMEGA_SPATIAL_MIN: float = float(_ROADS["omega_spatial_min"]["value"])
-"""Lowest spatial frequency of the road irregularities, rad/m (SPEC section 4)."""
+"""Lowest spatial frequency of the road irregularities, rad/m (docs/benchmark.md §4)."""
 
 _ROAD_INPUTS = ("w_front", "w_rear", "w_trailer")
 _HP_MIN = 0.5  # high-pass corner and lowest pole of a shaping filter >= _HP_MIN * v * Omega_min
@@ -116,7 +116,7 @@ def _speed(v: float) -> float:
 
 
 def temporal_psd(omega: np.ndarray | float, road: RoadClass | str, v: float) -> np.ndarray:
-    """One-sided temporal road PSD of SPEC eq. 2, ``Φ0 v^(k-1) ω^(-k)`` (m² s/rad).
+    """One-sided temporal road PSD of eq. 2, docs/benchmark.md §4, ``Φ0 v^(k-1) ω^(-k)`` (m² s/rad).
 
     Parameters
     ----------
@@ -168,7 +168,7 @@ class ShapingFilter:
     total_variance_ratio : float
         The filter's whole variance (H2 norm squared, including the part below
         ``vΩ_min`` that the high-pass lets through) over the exact variance;
-        above 1. That part is the nominal road of SPEC section 4, which the
+        above 1. That part is the nominal road of docs/benchmark.md §4, which the
         truck follows quasi-statically, so it barely changes output RMS values.
     road : RoadClass
     v : float
@@ -206,7 +206,7 @@ def shaping_filter(
     order: int = 5,
     band: tuple[float, float] | None = None,
 ) -> ShapingFilter:
-    """Fit a rational shaping filter ``|G(jω)|² ≈ π Φ(ω)`` (SPEC eq. 2).
+    """Fit a rational shaping filter ``|G(jω)|² ≈ π Φ(ω)`` (eq. 2, docs/benchmark.md §4).
 
     Structure (``n = floor(k/2)``, 1 for k = 2.5): ``G(s) = g (s/(s+ω_c))^n
     (1/(s+p₀))^n Π_{i=1}^{m} (s+z_i)/(s+p_i)``. The ``m`` interlaced pole-zero
@@ -215,7 +215,7 @@ def shaping_filter(
     replaces the hard cut-off at ``v Ω_min``. All of ``g, ω_c, p₀, p_i, z_i``
     are refined by nonlinear least squares on ``log(|G|²/(πΦ))`` over `band`
     together with the condition that the filter's variance over
-    ``ω ≥ v Ω_min`` equal the exact road variance (SPEC section 7 integrates
+    ``ω ≥ v Ω_min`` equal the exact road variance (docs/benchmark.md §7 integrates
     over ``ω ≥ 2.5 rad/s`` at 25 m/s).
 
     Parameters
@@ -314,7 +314,7 @@ def road_realization(
     *,
     rng: np.random.Generator | int | None,
 ) -> np.ndarray:
-    """A Gaussian road height realization with the PSD of SPEC eq. 2.
+    """A Gaussian road height realization with the PSD of eq. 2, docs/benchmark.md §4.
 
     Random-phase sum of cosines on the FFT grid of `t` (computed by an inverse
     real FFT): component ``ω_j = jΔω`` has amplitude ``sqrt(2 Φ(ω_j) Δω)``,
@@ -373,7 +373,7 @@ class Pulse:
     provenance : str
     binding : str
         Deflection that reaches its limit first on the passive loaded truck at
-        25 m/s (SPEC section 4).
+        25 m/s (docs/benchmark.md §4).
     side : {"lower", "upper"}
         Which limit binds (compression = lower).
     """
@@ -411,7 +411,7 @@ PULSES: Mapping[str, Pulse] = MappingProxyType({
 
 
 def rounded_pulse(t: np.ndarray | float, q_max: float, ld_over_v: float) -> np.ndarray:
-    """Rounded pulse of SPEC eq. 3 in time: ``q_max (π t/T)² exp(2 − 2π t/T)``, ``T = l_d/v``.
+    """Rounded pulse of eq. 3, docs/benchmark.md §4 in time: ``q_max (π t/T)² exp(2 − 2π t/T)``, ``T = l_d/v``.
 
     Zero for ``t < 0``; peak ``q_max`` at ``t = T/π``.
     """
@@ -426,7 +426,7 @@ def rounded_pulse(t: np.ndarray | float, q_max: float, ld_over_v: float) -> np.n
 def axle_delays(params: TruckParameters, v: float) -> tuple[float, float]:
     """Delays of the rear and trailer road inputs behind the front one, s.
 
-    ``((a + b)/v, (a + c + e)/v)`` (SPEC section 3): 3.5 m and 10.4 m behind
+    ``((a + b)/v, (a + c + e)/v)`` (docs/benchmark.md §3): 3.5 m and 10.4 m behind
     the front axle.
     """
     vv = _speed(v)
@@ -632,7 +632,7 @@ def spectral_rms(
 
     ``RMS² = ∫_{vΩ_min}^{∞} |H_f + H_r e^{−jωτ_r} + H_t e^{−jωτ_t}|² Φ(ω) dω`` with
     ``H_*`` the responses from ``w_front``, ``w_rear``, ``w_trailer`` (those the
-    system has; other inputs are zero), Φ of SPEC eq. 2 and the delays of
+    system has; other inputs are zero), Φ of eq. 2, docs/benchmark.md §4 and the delays of
     :func:`axle_delays`. Trapezoidal rule on `omega` plus the analytic tail
     ``Σ|D_i|² ∫_{ω_max}^∞ Φ dω`` of the direct feedthrough.
 

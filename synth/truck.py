@@ -1,6 +1,6 @@
 """The tractor-semitrailer model: M, B, K assembly and the named state space.
 
-The 10-DOF model is SPEC section 3 (appendix of the benchmark paper): a
+The 10-DOF model is docs/benchmark.md §3 (appendix of the benchmark paper): a
 tractor chassis (heave + pitch) on three axles, a trailer pitching about the
 kingpin, a cabin and an engine each on two mounts. Every spring/damper pair
 acts on one deflection ``δ = r·q`` so ``K = Σ k r rᵀ`` and ``B = Σ b r rᵀ``.
@@ -221,7 +221,7 @@ def _unit(*terms: tuple[str, float]) -> np.ndarray:
 
 
 def _mass_matrix_10(p: TruckParameters, *, M_t: float, J_t: float, d: float, f: float) -> np.ndarray:
-    """SPEC section 3 mass matrix, trailer data passed explicitly (used for 4 DOF)."""
+    """docs/benchmark.md §3 mass matrix, trailer data passed explicitly (used for 4 DOF)."""
     M = np.diag([p.m_af, p.m_ar, p.m_at, 0.0, 0.0, 0.0, p.M_cb, p.J_cb, p.M_m, p.J_m])
     c, g = p.c, p.g
     block = np.array([
@@ -323,7 +323,7 @@ def _project(
 def _rigid_cabin_engine(p: TruckParameters, red_dofs: tuple[str, ...]) -> np.ndarray:
     """``T`` mapping ``red_dofs`` (a subset of the 10) to the 10 DOFs with rigid cabin/engine.
 
-    Cabin COM ``h − l`` and engine COM ``j − n`` ahead of COM_ch (SPEC section 2);
+    Cabin COM ``h − l`` and engine COM ``j − n`` ahead of COM_ch (docs/benchmark.md §2);
     DOFs of the 10 not in ``red_dofs`` (and not cabin/engine) are held at zero.
     """
     T = np.zeros((len(DOF_NAMES), len(red_dofs)))
@@ -572,7 +572,7 @@ def static_deflections(model: SecondOrderModel) -> dict[str, float]:
 def static_tire_compression(params: TruckParameters) -> np.ndarray:
     """Static compression of the front, rear and trailer tires (m, positive).
 
-    From the 10-DOF model under gravity (SPEC section 3): loaded truck
+    From the 10-DOF model under gravity (docs/benchmark.md §3): loaded truck
     0.0353 / 0.0229 / 0.0204 m (Table 6 prints the rounded 0.034 / 0.024 / 0.020).
     """
     static = static_deflections(second_order_model(params, active=False, dof=10))

@@ -6,7 +6,7 @@
   ``z∞ = (x1, u)``, the H2 channel ``z2 = (x2, x3, u)``, both driven by the single ``w``.
 - :func:`quarter_car` — a badly scaled physical plant (forces ~1e4 N, stiffness 5e6 N/m, states
   mixing m and m/s) with the active suspension's undamped structure (no passive damper), built from
-  the SPEC Table 9 rear-axle numbers.
+  the Table 9 rear-axle numbers.
 - :func:`random_plant` — seeded random plants, regular for the Riccati solvers (D12 full column
   rank, D21 full row rank, D11 = D22 = 0).
 """
@@ -46,8 +46,8 @@ def quarter_car(noise: float = 1e-3, force_weight: float = 1e-4, road_corner: fl
 
     States ``[z_s, z_u, v_s, v_u, z_r]`` (m, m, m/s, m/s, m): sprung mass 4000 kg on a 5e5 N/m
     spring (no damper: the actuator force ``u`` [N] replaces it), unsprung 1500 kg on a 5e6 N/m
-    tire (SPEC Table 9 rear axle); road height ``z_r = w_road / (s + road_corner)`` (first-order
-    road filter, SPEC section 4 cut-off 0.1 rad/m at 25 m/s = 2.5 rad/s).  ``z = (acc_s [m/s²], defl_susp [m]·100, defl_tire [m]·1000, force [N]·force_weight)``;
+    tire (Table 9 rear axle); road height ``z_r = w_road / (s + road_corner)`` (first-order
+    road filter, docs/benchmark.md §4 cut-off 0.1 rad/m at 25 m/s = 2.5 rad/s).  ``z = (acc_s [m/s²], defl_susp [m]·100, defl_tire [m]·1000, force [N]·force_weight)``;
     ``y = (defl_susp [m], acc_s [m/s²])`` with noises ``w_n1, w_n2`` of size ``noise``.
     """
     ms, mu, ks, kt = 4000.0, 1500.0, 5e5, 5e6

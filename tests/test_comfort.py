@@ -47,7 +47,7 @@ def test_weights_follow_the_asymptotes(axis, weight):
 
 
 def test_vertical_weight_exact_form():
-    # SPEC section 7: 0.4 (1+s/(2π2)) / ((1+s/(2π5))(1+s/(2π16))) × Butterworth HP at 0.5 Hz
+    # docs/benchmark.md §7: 0.4 (1+s/(2π2)) / ((1+s/(2π5))(1+s/(2π16))) × Butterworth HP at 0.5 Hz
     f = 8.0
     s = 2j * np.pi * f
     w0 = 2 * np.pi * 0.5
@@ -68,7 +68,7 @@ def test_wk_matches_iso2631_table():
 
 
 def test_table3_boundaries():
-    # Table 3 / SPEC 5.2
+    # Table 3 / paper 5.2, docs/benchmark.md §5
     assert ISO2631_BOUNDARIES["vertical"][8][0] == (1.0, 0.63)
     assert fatigue_boundary([1, 4, 8, 80]) == pytest.approx([0.63, 0.315, 0.315, 3.15])
     assert fatigue_boundary([1, 4, 8, 80], hours=1) == pytest.approx([2.36, 1.18, 1.18, 11.8])

@@ -1,4 +1,4 @@
-"""Tests of synth.discretize: eq. 4, Tustin, ZOH, the one-sample delay check (SPEC section 5)."""
+"""Tests of synth.discretize: eq. 4, Tustin, ZOH, the one-sample delay check (docs/benchmark.md §5)."""
 
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ def _random_stable(rng: np.random.Generator, n: int, m: int, p: int) -> control.
 
 @pytest.mark.parametrize("n_c", range(15))
 def test_sample_time_eq4(n_c):
-    # SPEC eq. 4: Ts = 0.002 + 0.00004 n_c², and Ts <= 0.01 s for n_c <= 14
+    # eq. 4, docs/benchmark.md §5: Ts = 0.002 + 0.00004 n_c², and Ts <= 0.01 s for n_c <= 14
     Ts = sample_time(n_c)
     assert Ts == pytest.approx(0.002 + 0.00004 * n_c**2, rel=1e-14)
     assert Ts <= 0.01
@@ -97,7 +97,7 @@ def test_tustin_names_and_dc_gain():
 
 @pytest.mark.parametrize("w0", [10.0, 60.6, 250.0, 315.0])
 def test_prewarped_gain_exact(w0):
-    # lightly damped resonance at 60.6 rad/s (the rear-axle hop of SPEC section 7) and a lag
+    # lightly damped resonance at 60.6 rad/s (the rear-axle hop of docs/benchmark.md §7) and a lag
     G = control.ss(control.tf([1, 0, 60.6**2], [1, 2, 60.6**2]) * control.tf([200], [1, 200]))
     Ts = 0.00984
     Gd = tustin(G, Ts, prewarp=w0)
@@ -267,7 +267,7 @@ def test_truck_passive_emulation_sampled_with_delay(n_c):
 
     p = TruckParameters.loaded()
     G = truck_model(p, active=True)
-    b_sr = 50e3  # SPEC Table 9, the passive rear damper the actuator replaces
+    b_sr = 50e3  # Table 9, the passive rear damper the actuator replaces
     wf = 250.0
     # u = -b_sr s/(1 + s/wf) y_defl_rear: a filtered derivative emulating the damper
     Kc = control.ss(control.tf([-b_sr, 0.0], [1 / wf, 1.0]))

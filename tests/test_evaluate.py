@@ -1,4 +1,4 @@
-"""Tests of synth.evaluate: benchmark evaluation against every limit (SPEC sections 4, 5, 7)."""
+"""Tests of synth.evaluate: benchmark evaluation against every limit (docs/benchmark.md §4, §5, §7)."""
 
 from __future__ import annotations
 
@@ -71,7 +71,7 @@ def test_gaussian_power_matches_monte_carlo(rho):
 
 
 def test_gaussian_power_passive_damper_supplies_nothing():
-    # F = -b δ̇ (ρ = -1): E[p] = -b σ², supplied 0, dissipated b σ² (SPEC section 7: b_sr E[δ̇²])
+    # F = -b δ̇ (ρ = -1): E[p] = -b σ², supplied 0, dissipated b σ² (docs/benchmark.md §7: b_sr E[δ̇²])
     sv = 0.263
     g = gaussian_power(B_SR * sv, sv, -1.0)
     assert g.supplied == pytest.approx(0.0, abs=1e-9)
@@ -109,7 +109,7 @@ def test_iso_exposure_hours_hits_table3_corners():
 
 # ------------------------------------------------------------------------- numerical core
 def test_frequency_grid_resolves_delay_ripple():
-    tau = 10.4 / 25.0  # trailer axle delay at 25 m/s (SPEC section 3)
+    tau = 10.4 / 25.0  # trailer axle delay at 25 m/s (docs/benchmark.md §3)
     om = frequency_grid(2.5, 1571.0, delay=tau)
     assert om[0] == pytest.approx(2.5) and om[-1] == pytest.approx(1571.0)
     assert np.all(np.diff(om) > 0)
@@ -199,7 +199,7 @@ def _printed_limits() -> dict[str, tuple[float, float]]:
 
 @pytest.mark.parametrize("pulse", ["tiny", "small", "medium", "large", "huge"])
 def test_passive_pulse_peaks_reproduce_table2_criticality(passive, pulse):
-    # SPEC section 4 (validation, confirmed): the smallest q_max at which any suspension or tire
+    # docs/benchmark.md §4 (validation, confirmed): the smallest q_max at which any suspension or tire
     # deflection of the passive loaded truck reaches its printed limit reproduces Table 2 to all
     # printed digits; binding variables: tiny front tire compression, small trailer tire lift-off,
     # medium/large/huge rear suspension compression.
@@ -221,13 +221,13 @@ def test_passive_pulse_peaks_reproduce_table2_criticality(passive, pulse):
 
 
 def test_passive_cabin_mount_and_damper_peaks(passive):
-    # SPEC section 4: passive front cabin mount peaks 0.056 / 0.070 / 0.065 m on medium/large/huge
+    # docs/benchmark.md §4: passive front cabin mount peaks 0.056 / 0.070 / 0.065 m on medium/large/huge
     for pulse, ref in (("medium", 0.056), ("large", 0.070), ("huge", 0.065)):
         f = passive.figure("peak_defl_cabin_front_ext", load=1.0, pulse=pulse)
         assert f.value == pytest.approx(ref, abs=0.0005)
         # the effective limit is the passive peak itself, the printed 0.05 m is reported beside it
         assert f.limit == pytest.approx(f.value) and f.printed_limit == pytest.approx(0.05)
-    # SPEC section 5: passive rear damper force peaks at 95.9 kN on medium (largest of the five),
+    # docs/benchmark.md §5: passive rear damper force peaks at 95.9 kN on medium (largest of the five),
     # peak power 184 kW
     forces = {p: passive.figure("peak_force_actuator", load=1.0, pulse=p).value for p in
               ("tiny", "small", "medium", "large", "huge")}
@@ -239,7 +239,7 @@ def test_passive_cabin_mount_and_damper_peaks(passive):
 
 
 def test_passive_tiny_pulse_effective_limit(passive):
-    # SPEC section 4: at the rounded Table 2 amplitude the passive truck is a hair over the printed
+    # docs/benchmark.md §4: at the rounded Table 2 amplitude the passive truck is a hair over the printed
     # front tire compression limit (-0.06907 vs -0.069 m); the effective limit is its own peak
     f = passive.figure("peak_defl_tire_front_comp", load=1.0, pulse="tiny")
     assert f.value == pytest.approx(-0.06907, abs=5e-5)
@@ -281,7 +281,7 @@ def test_passive_power_bookkeeping(passive):
         dis = passive.figure("power_dissipated", load=1.0, road=road).value
         rate = passive.figure("rms_rate_susp_rear", load=1.0, road=road).value
         assert sup == pytest.approx(0.0, abs=1e-9 * dis)
-        # passive damper: dissipated = b_sr E[δ̇²] = -E[F δ̇] (SPEC section 7)
+        # passive damper: dissipated = b_sr E[δ̇²] = -E[F δ̇] (docs/benchmark.md §7)
         assert dis == pytest.approx(B_SR * rate**2, rel=1e-9)
 
 
@@ -391,7 +391,7 @@ def test_evaluate_forms_and_unloaded():
     out = evaluate_forms({"passive": None}, loads=(0.0,), roads=("motorway",), pulses=("small",))
     ev = out["passive"]
     assert ev.form == "passive"
-    # SPEC section 5: the unloaded trailer tire lifts off on every pulse even on the passive truck;
+    # docs/benchmark.md §5: the unloaded trailer tire lifts off on every pulse even on the passive truck;
     # the effective-limit rule keeps the passive truck passing
     f = ev.figure("peak_defl_tire_trailer_ext", load=0.0, pulse="small")
     assert f.value > f.printed_limit and f.passed

@@ -176,12 +176,12 @@ def small_limit():
 
 def test_limit_beats_passive_and_is_verified(small_limit):
     r = small_limit
-    # SPEC section 7: passive loaded weighted cabin RMS 1.012 m/s² (minor road, 25 m/s)
+    # docs/benchmark.md §7: passive loaded weighted cabin RMS 1.012 m/s² (minor road, 25 m/s)
     assert r.passive == pytest.approx(1.012, abs=1e-3)
     # the passive damper (≈ the nominal Q = 0) is feasible: the limit is no worse
     assert r.value <= r.passive
     assert r.value <= r.nominal
-    # a sanity band for 4 poles on a coarse grid (the converged figure is ~23 %, SPEC section 7 and
+    # a sanity band for 4 poles on a coarse grid (the converged figure is ~23 %, docs/benchmark.md §7 and
     # the slow test); 4.8 % since the measurement noise is integrated down to 1e-3 rad/s as in the
     # evaluation (before: from 0.1 v, blind to low-frequency accelerometer gain)
     assert 0.03 < r.improvement < 0.5

@@ -221,7 +221,7 @@ def test_digital_problem_bad_input():
 @pytest.mark.slow
 def test_full_size_digital_limit_loaded():
     """16 poles per channel, every pulse, loaded: the digital limit at Ts(14) verifies to the grid
-    and lies between the passive truck and the continuous limit's neighbourhood (SPEC section 7: ≈ 24 %)."""
+    and lies between the passive truck and the continuous limit's neighbourhood (docs/benchmark.md §7: ≈ 24 %)."""
     from synth.limit import limit
 
     r = limit(LimitProblem(load=1.0).digital(TS), basis=(10, 16), verify=True)

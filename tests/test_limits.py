@@ -1,4 +1,4 @@
-"""Tests of synth.limits (Tables 5, 6, 7; SPEC sections 4, 5.3, 5.5)."""
+"""Tests of synth.limits (Tables 5, 6, 7; docs/benchmark.md §4, §5)."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ def test_table5():
 
 
 def test_table6_is_consistent():
-    # compression limit = 0.103 - static (SPEC 5.3), within the printed rounding
+    # compression limit = 0.103 - static (paper 5.3, docs/benchmark.md §5), within the printed rounding
     assert TIRE.max_compression == 0.103 and TIRE.force_limit == 0.0
     for key, static in TIRE.static_compression.items():
         assert TIRE.compression[key] == pytest.approx(-(0.103 - static), abs=1e-12)
@@ -41,7 +41,7 @@ def test_loaded_truck_uses_printed_table6():
 
 
 def test_other_loads_use_the_model():
-    # SPEC 5.3: unloaded static compressions 0.0282 / 0.0057 / 0.0029 m from the model
+    # paper 5.3, docs/benchmark.md §5: unloaded static compressions 0.0282 / 0.0057 / 0.0029 m from the model
     lim = deflection_limits(TruckParameters.unloaded())
     assert lim["defl_tire_trailer"][1] == pytest.approx(0.0029, abs=5e-5)
     assert lim["defl_tire_rear"] == pytest.approx((-(0.103 - 0.0057), 0.0057), abs=5e-5)
@@ -57,7 +57,7 @@ def test_other_loads_use_the_model():
 def test_effective_limits():
     lim = {"defl_tire_front": (-0.069, 0.034), "defl_susp_rear": (-0.09, 0.14)}
     eff = effective_limits(lim, {"defl_tire_front": (-0.06907, 0.01)})
-    assert eff["defl_tire_front"] == (-0.06907, 0.034)  # SPEC section 4 example
+    assert eff["defl_tire_front"] == (-0.06907, 0.034)  # docs/benchmark.md §4 example
     assert eff["defl_susp_rear"] == (-0.09, 0.14)
     with pytest.raises(ParameterError, match="finite"):
         effective_limits(lim, {"defl_susp_rear": (float("nan"), 0.0)})

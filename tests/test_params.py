@@ -1,4 +1,4 @@
-"""Tests of synth.params (Table 9, SPEC section 2)."""
+"""Tests of synth.params (Table 9, docs/benchmark.md §2)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from synth.exceptions import ParameterError
 from synth.params import GRAVITY, LOAD_DEPENDENT, PARAMETER_NAMES, TruckParameters, benchmark_data
 
-# Table 9 symbols (SPEC section 2), in table order
+# Table 9 symbols (docs/benchmark.md §2), in table order
 TABLE9 = (
     "k_tf k_tr k_tt k_sf k_sr k_st k_cf k_cr k_mf k_mr b_sf b_sr b_st b_cf b_cr b_mf b_mr "
     "m_af m_ar m_at M_ch M_t M_cb M_m J_ch J_t J_cb J_m a b c d e f g h i j k l m n o"
@@ -22,7 +22,7 @@ def test_field_names_are_the_table9_symbols():
 
 
 def test_loaded_and_unloaded_values():
-    # Table 9 (SPEC section 2)
+    # Table 9 (docs/benchmark.md §2)
     lo, un = TruckParameters.loaded(), TruckParameters.unloaded()
     assert (lo.M_t, lo.J_t) == (30000.0, 300000.0)
     assert (un.M_t, un.J_t) == (1600.0, 16000.0)
@@ -37,7 +37,7 @@ def test_loaded_and_unloaded_values():
 
 
 def test_geometry_consistency_of_table9():
-    # SPEC section 2: cabin COM 2.2-0.7 = 0.8+0.7 = 1.5 m, engine COM 1.5-0.7 = 0.3+0.5 = 0.8 m ahead
+    # docs/benchmark.md §2: cabin COM 2.2-0.7 = 0.8+0.7 = 1.5 m, engine COM 1.5-0.7 = 0.3+0.5 = 0.8 m ahead
     p = TruckParameters.loaded()
     assert p.h - p.l == pytest.approx(p.i + p.m) == pytest.approx(1.5)
     assert p.j - p.n == pytest.approx(p.k + p.o) == pytest.approx(0.8)

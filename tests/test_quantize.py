@@ -1,4 +1,4 @@
-"""Tests of synth.quantize (12-bit measurement model, SPEC section 3)."""
+"""Tests of synth.quantize (12-bit measurement model, docs/benchmark.md §3)."""
 
 from __future__ import annotations
 

@@ -99,7 +99,7 @@ def h2_loop():
 
 def test_split_is_exact_and_keeps_barely_damped_mode():
     K0 = _random_K(1, n=8)
-    # add the truck's rear-axle hop mode -0.0035 ± 60.6j (SPEC section 7, ζ ≈ 6e-5)
+    # add the truck's rear-axle hop mode -0.0035 ± 60.6j (docs/benchmark.md §7, ζ ≈ 6e-5)
     hop = np.array([[-0.0035, 60.6], [-60.6, -0.0035]])
     rng = np.random.default_rng(2)
     A = sla.block_diag(K0.A, hop)

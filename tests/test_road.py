@@ -28,7 +28,7 @@ from synth.truck import truck_model
 P = TruckParameters.loaded()
 V = 25.0
 
-# Tables 5 and 6 as printed (SPEC sections 4 and 5.3): (lower, upper), m
+# Tables 5 and 6 as printed (docs/benchmark.md §4 and §5): (lower, upper), m
 PRINTED_LIMITS = {
     "defl_susp_front": (-0.09, 0.14), "defl_susp_rear": (-0.09, 0.14),
     "defl_susp_trailer": (-0.09, 0.14),
@@ -44,7 +44,7 @@ def passive():
 
 # ----------------------------------------------------------------------------- PSD
 def test_table1_roads():
-    # Table 1 / SPEC section 4
+    # Table 1 / docs/benchmark.md §4
     assert ROAD_CLASSES["minor"].phi0 == 18.8e-6 and ROAD_CLASSES["minor"].k == 2.5
     assert ROAD_CLASSES["motorway"].phi0 == 4.6e-7 and ROAD_CLASSES["motorway"].k == 2.5
     assert all(r.omega_spatial_min == 0.1 and r.provenance for r in ROAD_CLASSES.values())
@@ -53,7 +53,7 @@ def test_table1_roads():
 def test_temporal_psd_formula_and_cutoff():
     w = np.array([1.0, 2.49, 2.5, 10.0])
     S = temporal_psd(w, "minor", V)
-    # SPEC eq. 2: Phi0 v^(k-1) w^-k, zero below v*0.1 = 2.5 rad/s
+    # eq. 2, docs/benchmark.md §4: Phi0 v^(k-1) w^-k, zero below v*0.1 = 2.5 rad/s
     assert S[:2] == pytest.approx([0, 0])
     assert S[2] == pytest.approx(18.8e-6 * 25**1.5 * 2.5**-2.5)
     assert S[3] == pytest.approx(18.8e-6 * 25**1.5 * 10**-2.5)
@@ -109,7 +109,7 @@ def test_shaping_filter_bad_args():
 
 @pytest.mark.slow
 def test_filtered_road_rms_with_pade_delays_close_to_exact(passive):
-    """Rational road filter + Padé delays vs exact delays and exact PSD (SPEC section 7: 'a few percent')."""
+    """Rational road filter + Padé delays vs exact delays and exact PSD (docs/benchmark.md §7: 'a few percent')."""
     outs = ["acc_cabin", "defl_susp_rear", "defl_tire_rear", "defl_tire_front", "defl_cabin_front",
             "rate_susp_rear"]
     exact = spectral_rms(passive, "minor", V, P, outs)
@@ -155,7 +155,7 @@ def test_rounded_pulse_shape():
     t = np.array([-0.1, 0.0, T / np.pi, 2 * T])
     q = rounded_pulse(t, 0.0909, T)
     assert q[0] == 0 and q[1] == 0
-    assert q[2] == pytest.approx(0.0909)  # peak q_max at r = l_d / pi (SPEC eq. 3)
+    assert q[2] == pytest.approx(0.0909)  # peak q_max at r = l_d / pi (eq. 3, docs/benchmark.md §4)
     tt = np.linspace(0, 5 * T, 100001)
     assert tt[np.argmax(rounded_pulse(tt, 1.0, T))] == pytest.approx(T / np.pi, abs=1e-4)
     assert np.all(rounded_pulse(tt, 1.0, T) <= 1.0 + 1e-12)
@@ -163,14 +163,14 @@ def test_rounded_pulse_shape():
 
 
 def test_table2_pulses():
-    # Table 2 (SPEC section 4)
+    # Table 2 (docs/benchmark.md §4)
     assert {k: (p.q_max, p.ld_over_v) for k, p in PULSES.items()} == {
         "tiny": (0.0695, 0.0116), "small": (0.0315, 0.049), "medium": (0.0909, 0.237),
         "large": (0.1216, 0.500), "huge": (0.1886, 1.000)}
 
 
 def test_axle_delays():
-    # SPEC section 3: 3.5 m and 10.4 m behind the front axle
+    # docs/benchmark.md §3: 3.5 m and 10.4 m behind the front axle
     assert axle_delays(P, 25.0) == pytest.approx((3.5 / 25, 10.4 / 25))
 
 
@@ -183,8 +183,8 @@ def unit_responses(passive):
 def test_table2_reproduced(unit_responses, name):
     """Critical amplitude = min over deflections and sign of limit / peak per unit amplitude.
 
-    SPEC section 4: passive loaded truck, 25 m/s, exact delays, Tables 5/6 as printed; the binding
-    variable is the one SPEC names (tiny: front tire compression, small: trailer tire lift-off,
+    docs/benchmark.md §4: passive loaded truck, 25 m/s, exact delays, Tables 5/6 as printed; the binding
+    variable is the one docs/benchmark.md §4 names (tiny: front tire compression, small: trailer tire lift-off,
     medium/large/huge: rear suspension compression).
     """
     resp = unit_responses[name]
@@ -204,14 +204,14 @@ def test_table2_reproduced(unit_responses, name):
 
 
 def test_table2_tiny_pulse_hair_over(passive):
-    # SPEC section 4: at the rounded amplitude the front tire reaches -0.06907 m vs the -0.069 limit
+    # docs/benchmark.md §4: at the rounded amplitude the front tire reaches -0.06907 m vs the -0.069 limit
     resp = simulate_pulse(passive, "tiny", V, P)
     assert resp.peak("defl_tire_front")[0] == pytest.approx(-0.06907, abs=2e-5)
 
 
 def test_passive_cabin_mount_and_damper_force_peaks(passive):
-    # SPEC section 4: front cabin mount 0.056 / 0.070 / 0.065 m on medium / large / huge;
-    # SPEC section 5: rear damper force peak 95.9 kN on medium (its largest of the five)
+    # docs/benchmark.md §4: front cabin mount 0.056 / 0.070 / 0.065 m on medium / large / huge;
+    # docs/benchmark.md §5: rear damper force peak 95.9 kN on medium (its largest of the five)
     peaks = {}
     for name, ref in (("medium", 0.056), ("large", 0.070), ("huge", 0.065)):
         r = simulate_pulse(passive, name, V, P)
@@ -264,7 +264,7 @@ def test_pade_delay_and_error():
 
 # ----------------------------------------------------------------------------- spectral RMS
 def test_spectral_rms_reference_figures(passive):
-    """SPEC section 7 reference RMS values (passive loaded, minor road, 25 m/s, exact delays)."""
+    """docs/benchmark.md §7 reference RMS values (passive loaded, minor road, 25 m/s, exact delays)."""
     from synth.comfort import vertical_weight
 
     r = spectral_rms(passive, "minor", V, P)

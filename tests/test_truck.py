@@ -1,4 +1,4 @@
-"""Tests of synth.truck: SPEC section 3 matrix checks, statics, modes, state space."""
+"""Tests of synth.truck: docs/benchmark.md §3 matrix checks, statics, modes, state space."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def model():
 
 
 def test_stiffness_entries_printed_in_the_paper(model):
-    # SPEC section 3, "checks that the paper states or prints"
+    # docs/benchmark.md §3, "checks that the paper states or prints"
     K, p = model.K, P
     assert K[idx("z_ch"), idx("z_ch")] == pytest.approx(
         p.k_sf + p.k_sr + p.k_st + p.k_cf + p.k_cr + p.k_mf + p.k_mr)
@@ -59,7 +59,7 @@ def test_stiffness_entries_printed_in_the_paper(model):
 
 
 def test_mass_matrix_block(model):
-    # SPEC section 3: (q4, q5, q6) block, diagonal elsewhere
+    # docs/benchmark.md §3: (q4, q5, q6) block, diagonal elsewhere
     p, M = P, model.M
     blk = M[3:6, 3:6]
     expected = [[p.M_ch + p.M_t, p.M_t * p.c, p.M_t * p.d],
@@ -84,7 +84,7 @@ def test_symmetry_definiteness_and_damping_rank(load, active):
     eb = np.linalg.eigvalsh(m.B)
     tol = 1e-9 * eb.max()
     assert eb.min() > -tol
-    # SPEC section 3: exactly three zero eigenvalues (no tire damping) for the passive truck; the
+    # docs/benchmark.md §3: exactly three zero eigenvalues (no tire damping) for the passive truck; the
     # active plant also loses the rear damper, whose deflection vector is independent of the others
     nzero = int(np.sum(np.abs(eb) < tol))
     assert nzero == (4 if active else 3)
@@ -92,7 +92,7 @@ def test_symmetry_definiteness_and_damping_rank(load, active):
 
 def test_input_distributions(model):
     p = P
-    # SPEC section 3: B_u = r_sr, B_w = diag(k_tf, k_tr, k_tt) on rows q1-q3
+    # docs/benchmark.md §3: B_u = r_sr, B_w = diag(k_tf, k_tr, k_tt) on rows q1-q3
     assert model.B_u[:, 0] == pytest.approx(model.deflections["susp_rear"])
     assert model.B_u[idx("z_ar"), 0] == -1.0 and model.B_u[idx("th_ch"), 0] == pytest.approx(p.b)
     assert model.B_w[:3] == pytest.approx(np.diag([p.k_tf, p.k_tr, p.k_tt]))
@@ -100,7 +100,7 @@ def test_input_distributions(model):
 
 
 def test_static_tire_compression_loaded_and_unloaded():
-    # SPEC section 3 / 5.3: model 0.0353/0.0229/0.0204 (loaded), 0.0282/0.0057/0.0029 (unloaded)
+    # docs/benchmark.md §3 / §5: model 0.0353/0.0229/0.0204 (loaded), 0.0282/0.0057/0.0029 (unloaded)
     assert static_tire_compression(P) == pytest.approx([0.0353, 0.0229, 0.0204], abs=5e-5)
     assert static_tire_compression(TruckParameters.unloaded()) == pytest.approx(
         [0.0282, 0.0057, 0.0029], abs=5e-5)
@@ -118,7 +118,7 @@ def test_static_equilibrium_carries_the_whole_weight():
 
 
 def test_active_rear_axle_mode_barely_damped():
-    # SPEC section 7: -0.0035 ± 60.6j loaded, -0.0098 ± 60.9j unloaded (9.6 Hz, zeta ~ 6e-5)
+    # docs/benchmark.md §7: -0.0035 ± 60.6j loaded, -0.0098 ± 60.9j unloaded (9.6 Hz, zeta ~ 6e-5)
     for params, pole in ((P, -0.0035 + 60.6j), (TruckParameters.unloaded(), -0.0098 + 60.9j)):
         modes = modal_analysis(params, active=True)
         weakest = min(modes, key=lambda md: md.damping)
@@ -177,7 +177,7 @@ def test_accelerations_consistent_with_second_order_form(active):
     assert y["acc_driver"] == pytest.approx(qdd[idx("z_cb")] - 0.5 * qdd[idx("th_cb")])
     assert y["acc_trailer"] == pytest.approx(qdd[idx("z_ch")] + p.c * qdd[idx("th_ch")] + p.d * qdd[idx("th_t")])
     assert y["acc_trailer_x"] == pytest.approx(-(p.g * qdd[idx("th_ch")] + p.f * qdd[idx("th_t")]))
-    # deflections (SPEC section 3 table), extension positive
+    # deflections (docs/benchmark.md §3 table), extension positive
     assert y["defl_susp_front"] == pytest.approx(q[idx("z_ch")] - p.a * q[idx("th_ch")] - q[idx("z_af")])
     assert y["defl_susp_rear"] == y["y_defl_rear"] == pytest.approx(q[idx("z_ch")] + p.b * q[idx("th_ch")] - q[idx("z_ar")])
     assert y["defl_susp_trailer"] == pytest.approx(
@@ -263,7 +263,7 @@ def test_six_dof_low_modes_near_ten_dof():
 
 
 def test_rear_quarter_car_hop_frequency():
-    # 2 DOF: rear axle hop ~ sqrt((k_tr + k_sr)/m_ar) / 2pi = 9.6 Hz like the 10-DOF (SPEC section 7)
+    # 2 DOF: rear axle hop ~ sqrt((k_tr + k_sr)/m_ar) / 2pi = 9.6 Hz like the 10-DOF (docs/benchmark.md §7)
     modes = modal_analysis(P, active=True, dof=2)
     hop = max(modes, key=lambda md: md.freq_hz)
     assert hop.freq_hz == pytest.approx(np.sqrt((P.k_tr + P.k_sr) / P.m_ar) / (2 * np.pi), rel=0.02)
@@ -304,7 +304,7 @@ def test_cli_model_table_and_json(tmp_path):
     res = runner.invoke(app, ["model", "--load", "0", "--passive", "--dof", "4"])
     assert res.exit_code == 0, res.output
     assert "4-DOF" in res.output and "passive" in res.output
-    assert "0.0282" in res.output  # unloaded front tire (SPEC 5.3)
+    assert "0.0282" in res.output  # unloaded front tire (paper 5.3, docs/benchmark.md §5)
 
     res = runner.invoke(app, ["model", "--load", "1.3"])
     assert res.exit_code == 1

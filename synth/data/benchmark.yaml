@@ -1,16 +1,16 @@
 # Every number of the DAF tractor-semitrailer active suspension benchmark, with provenance.
-# Source of truth: /work/shared/benchmark/SPEC.md (a clean restatement of the benchmark paper;
-# where the paper's OCR text is garbled, SPEC.md reconstructs it and says how it was confirmed).
+# The benchmark is stated in docs/benchmark.md (a clean restatement of the benchmark paper; where the
+# paper's text is garbled, it reconstructs it and says how it was confirmed). Section numbers (§N) below are its.
 # SI units throughout (m, s, kg, N, rad), unless a key says otherwise (_hz, _kw).
 # Owned by the models engineer; read it through synth.params / synth.road / synth.comfort / synth.limits.
 
 gravity:
   value: 9.81
   unit: m/s^2
-  provenance: "SPEC section 3 (static tire compression under gravity, g = 9.81)"
+  provenance: "docs/benchmark.md §3 (static tire compression under gravity, g = 9.81)"
 
 parameters:
-  provenance: "Table 9 (SPEC section 2); loaded / unloaded trailer, linear interpolation in between"
+  provenance: "Table 9 (docs/benchmark.md §2); loaded / unloaded trailer, linear interpolation in between"
   # a single `value` is load independent; `loaded` / `unloaded` pairs depend on the trailer load
   k_tf: {value: 2.5e6, unit: N/m, meaning: tire stiffness front}
   k_tr: {value: 5.0e6, unit: N/m, meaning: tire stiffness rear}
@@ -57,22 +57,22 @@ parameters:
   o: {value: 0.5, unit: m, meaning: rear engine mount behind the engine COM}
 
 roads:
-  provenance: "Table 1 and eq. 2 (SPEC section 4): one-sided spatial PSD Phi(Omega) = phi0 Omega^-k, Omega >= 0.1 rad/m"
-  omega_spatial_min: {value: 0.1, unit: rad/m, provenance: "SPEC section 4 (waves longer than 62.8 m are the nominal road)"}
+  provenance: "Table 1 and eq. 2 (docs/benchmark.md §4): one-sided spatial PSD Phi(Omega) = phi0 Omega^-k, Omega >= 0.1 rad/m"
+  omega_spatial_min: {value: 0.1, unit: rad/m, provenance: "docs/benchmark.md §4 (waves longer than 62.8 m are the nominal road)"}
   classes:
     minor:
       name: minor road
       phi0: 18.8e-6
       k: 2.5
-      provenance: "Table 1, printed; exponent of 10 garbled, -6 confirmed by power and ISO 8608 class C (SPEC section 4)"
+      provenance: "Table 1, printed; exponent of 10 garbled, -6 confirmed by power and ISO 8608 class C (docs/benchmark.md §4)"
     motorway:
       name: fair motorway
       phi0: 4.6e-7
       k: 2.5
-      provenance: "Table 1 row lost; reconstructed from Table 7's power ratio 0.22 / 8.98 at equal k (SPEC section 4)"
+      provenance: "Table 1 row lost; reconstructed from Table 7's power ratio 0.22 / 8.98 at equal k (docs/benchmark.md §4)"
 
 pulses:
-  provenance: "Table 2 (SPEC section 4): critical rounded pulses of eq. 3, passive loaded truck at 25 m/s"
+  provenance: "Table 2 (docs/benchmark.md §4): critical rounded pulses of eq. 3, passive loaded truck at 25 m/s"
   reference_speed: 25.0
   items:
     tiny:   {q_max: 0.0695, ld_over_v: 0.0116, binding: defl_tire_front, side: lower}
@@ -83,12 +83,12 @@ pulses:
 
 comfort:
   sensitivity_contours:
-    provenance: "Table 4 (SPEC section 5.2): asymptotic corner points, BS 6841 W_b / W_d shapes, valid 0.5-100 Hz"
+    provenance: "Table 4 (paper 5.2, docs/benchmark.md §5): asymptotic corner points, BS 6841 W_b / W_d shapes, valid 0.5-100 Hz"
     vertical:   [[0.5, 0.4], [2.0, 0.4], [5.0, 1.0], [16.0, 1.0], [100.0, 0.16]]
     horizontal: [[0.5, 1.0], [2.0, 1.0], [100.0, 0.02]]
     highpass_hz: 0.5
   iso2631_fdp:
-    provenance: "Table 3 (SPEC section 5.2): ISO 2631 fatigue-decreased proficiency boundary, RMS m/s^2 at corner frequencies [Hz]"
+    provenance: "Table 3 (paper 5.2, docs/benchmark.md §5): ISO 2631 fatigue-decreased proficiency boundary, RMS m/s^2 at corner frequencies [Hz]"
     vertical:
       8: [[1.0, 0.63], [4.0, 0.315], [8.0, 0.315], [80.0, 3.15]]
       1: [[1.0, 2.36], [4.0, 1.18], [8.0, 1.18], [80.0, 11.8]]
@@ -102,14 +102,14 @@ comfort:
 
 limits:
   suspension:
-    provenance: "Table 5 (SPEC section 5.3): working space, extension (+) / compression (-), m"
+    provenance: "Table 5 (docs/benchmark.md §5): working space, extension (+) / compression (-), m"
     defl_susp_front: [-0.09, 0.14]
     defl_susp_rear: [-0.09, 0.14]
     defl_susp_trailer: [-0.09, 0.14]
     defl_cabin_front: [-0.05, 0.05]
     defl_cabin_rear: [-0.05, 0.05]
   tire:
-    provenance: "Table 6 (SPEC section 5.3): loaded truck, tire force >= 0; extension = static compression, compression = 0.103 - static"
+    provenance: "Table 6 (docs/benchmark.md §5): loaded truck, tire force >= 0; extension = static compression, compression = 0.103 - static"
     max_compression: 0.103
     max_compression_provenance: "paper section 5.3: half the 0.206 m rim-to-road distance of the inflated tire"
     force_limit: 0.0
@@ -122,15 +122,15 @@ limits:
       defl_tire_rear: -0.079
       defl_tire_trailer: -0.083
   actuator:
-    provenance: "Table 7 (SPEC section 5.5): reference values from another study, order-of-magnitude limits"
+    provenance: "Table 7 (docs/benchmark.md §5): reference values from another study, order-of-magnitude limits"
     minor:    {power_dissipated_kw: 8.98, power_supplied_kw: 0.01, kind: average}
     motorway: {power_dissipated_kw: 0.22, power_supplied_kw: 0.0, kind: average}
     pulse:    {power_dissipated_kw: 235.0, power_supplied_kw: 8.0, kind: peak}
     peak_force: 100.0e3
-    peak_force_provenance: "Table 7: upward-rounded passive rear damper force on the medium pulse (SPEC: 95.9 kN)"
+    peak_force_provenance: "Table 7: upward-rounded passive rear damper force on the medium pulse (docs/benchmark.md §5: 95.9 kN)"
 
 realization:
-  provenance: "eq. 4 (docs/benchmark.md section 5, Realization): Ts >= 0.002 + 0.00004 n_c^2, Ts <= 0.01 s, 12-bit measurements"
+  provenance: "eq. 4 (docs/benchmark.md §5, Realization): Ts >= 0.002 + 0.00004 n_c^2, Ts <= 0.01 s, 12-bit measurements"
   ts_base: 0.002
   ts_base_provenance: "eq. 4, reconstructed: the only round coefficients consistent with 'Ts <= 0.01 s limits n_c to 14'"
   ts_per_order2: 0.00004
