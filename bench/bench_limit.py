@@ -15,7 +15,7 @@ import time
 import tracemalloc
 from pathlib import Path
 
-from synth.limit import LimitProblem, limit
+from synth.benchmark.limit import LimitProblem, limit
 from synth.results import to_jsonable, versions, write_json
 
 
@@ -34,7 +34,7 @@ def main() -> None:
     for load, order in ((ld, o) for o in orders for ld in loads):
         problem = LimitProblem(load=load)
         if order is not None:
-            from synth.discretize import sample_time
+            from synth.lti.discretize import sample_time
 
             problem = problem.digital(sample_time(order))
         for n in sizes:

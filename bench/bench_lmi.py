@@ -40,9 +40,9 @@ CASES: dict[str, Case] = {
 
 def _truck(problem: str):
     """The truck design plant of a shipped problem (LQG-balanced, as `synth run` poses it)."""
-    from synth.benchmark_plant import build_plant
-    from synth.config import load_config
-    from synth.pipeline import conditioned_plant, make_objectives
+    from synth.benchmark.plant import build_plant
+    from synth.benchmark.config import load_config
+    from synth.benchmark.pipeline import conditioned_plant, make_objectives
 
     cfg = load_config(ROOT / "problems" / problem)
     tp = build_plant(cfg)

@@ -23,8 +23,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--problem", action="append", default=None)
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "bench_run.json")
     args = ap.parse_args(argv)
-    from synth.config import load_config
-    from synth.pipeline import run_design
+    from synth.benchmark.config import load_config
+    from synth.benchmark.pipeline import run_design
     from synth.results import versions, write_json
 
     rows = []

@@ -4,15 +4,15 @@ Usage::
 
     .venv/bin/python bench/bench_sweep.py                       # small LMI problem (tests/sweep_toy.py)
     .venv/bin/python bench/bench_sweep.py --problem problems/sweep_default.yaml \\
-        --runner synth.sweep:design_point --points 4 --no-eval  # the truck (minutes per point)
+        --runner synth.benchmark.sweep:design_point --points 4 --no-eval  # the truck (minutes per point)
 
 Writes ``results/bench_sweep.json`` (or ``--out``). Three measurements on the problem's sweep,
 its first axis resampled to ``--points`` values (geometric between its smallest and largest):
 
 1. ``reuse``: every point solved in this process by the runner with ``reuse=True`` (one compiled
-   :class:`synth.lmi.SynthesisProblem`, re-solved with new Parameter values) and with
+   :class:`synth.synthesis.lmi.SynthesisProblem`, re-solved with new Parameter values) and with
    ``reuse=False`` (problem rebuilt per point); per-point wall time of each, and the ratio.
-2. ``throughput``: :func:`synth.sweep.run_sweep` from an empty folder with 1 and with 2 worker
+2. ``throughput``: :func:`synth.benchmark.sweep.run_sweep` from an empty folder with 1 and with 2 worker
    processes (process start-up included, as a user sees it), points per minute.
 """
 
@@ -31,9 +31,9 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]  # the default runner lives in t
 
 import numpy as np  # noqa: E402
 
-from synth.config import load_config  # noqa: E402
+from synth.benchmark.config import load_config  # noqa: E402
 from synth.results import versions, write_json  # noqa: E402
-from synth.sweep import _resolve_runner, expand_sweep, run_sweep  # noqa: E402
+from synth.benchmark.sweep import _resolve_runner, expand_sweep, run_sweep  # noqa: E402
 
 
 def resampled(cfg, n: int):

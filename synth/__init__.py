@@ -8,36 +8,36 @@ from __future__ import annotations
 
 import importlib
 
-from .exceptions import *  # noqa: F401,F403
-from .exceptions import __all__ as _exc_all
+from synth.exceptions import *  # noqa: F401,F403
+from synth.exceptions import __all__ as _exc_all
 
 __version__ = "0.1.0"
 
 # public name -> module that defines it
 _LAZY = {
     # generalized plant and synthesis (issue: LMI engine)
-    "GeneralizedPlant": "synth.plant",
-    "H2": "synth.objectives",
-    "Hinf": "synth.objectives",
-    "GenH2": "synth.objectives",
-    "StarNorm": "synth.objectives",
-    "PoleRegion": "synth.objectives",
-    "synthesize": "synth.lmi",
-    "SynthesisResult": "synth.lmi",
-    "h2norm": "synth.analysis",
-    "hinfnorm": "synth.analysis",
-    "genh2norm": "synth.analysis",
-    "starnorm": "synth.analysis",
-    "l1norm": "synth.analysis",
+    "GeneralizedPlant": "synth.lti.plant",
+    "H2": "synth.synthesis.objectives",
+    "Hinf": "synth.synthesis.objectives",
+    "GenH2": "synth.synthesis.objectives",
+    "StarNorm": "synth.synthesis.objectives",
+    "PoleRegion": "synth.synthesis.objectives",
+    "synthesize": "synth.synthesis.lmi",
+    "SynthesisResult": "synth.synthesis.lmi",
+    "h2norm": "synth.lti.analysis",
+    "hinfnorm": "synth.lti.analysis",
+    "genh2norm": "synth.lti.analysis",
+    "starnorm": "synth.lti.analysis",
+    "l1norm": "synth.lti.analysis",
     # benchmark models
-    "TruckParameters": "synth.params",
-    "truck_model": "synth.truck",
+    "TruckParameters": "synth.benchmark.params",
+    "truck_model": "synth.benchmark.truck",
     # realization
-    "reduce_controller": "synth.reduction",
-    "sample_time": "synth.discretize",
-    "tustin": "synth.discretize",
+    "reduce_controller": "synth.realize.reduction",
+    "sample_time": "synth.lti.discretize",
+    "tustin": "synth.lti.discretize",
     # limits of performance
-    "limit": "synth.limit",
+    "limit": "synth.benchmark.limit",
 }
 
 __all__ = ["__version__", *_exc_all, *_LAZY]

@@ -98,7 +98,7 @@ def read_limit_records(sources: Iterable[str | Path]) -> tuple[list[tuple[str, A
     -------
     records : list of (file, content)
         Parsed JSON, each file once, in the order found (sorted within a folder).  Whether a
-        record is a limit of the design's problem is for :func:`synth.attainable.attainable`.
+        record is a limit of the design's problem is for :func:`synth.benchmark.attainable.attainable`.
     warnings : list of str
         One line per file that could not be read or is not valid JSON (that file is skipped).
     """
@@ -156,10 +156,10 @@ def versions() -> dict[str, str]:
 def design_summary(result, *, source: str | None = None, attainable=None) -> dict:
     """The content of ``summary.json`` (layout documented in README.md, "Results layout").
 
-    `attainable` (:class:`synth.attainable.Attainable`, optional) fills the ``attainable`` section:
+    `attainable` (:class:`synth.benchmark.attainable.Attainable`, optional) fills the ``attainable`` section:
     the design beside the limits of performance of its problem (None: no limit was looked for).
     """
-    from .report import objective_rows
+    from synth.benchmark.report import objective_rows
 
     cfg = result.config
     syn = result.synthesis
@@ -208,7 +208,7 @@ def design_summary(result, *, source: str | None = None, attainable=None) -> dic
 
 
 def evaluation_dict(ev) -> dict:
-    """JSON layout of a :class:`synth.pipeline.DesignEvaluation` (the ``evaluation`` of summary.json)."""
+    """JSON layout of a :class:`synth.benchmark.pipeline.DesignEvaluation` (the ``evaluation`` of summary.json)."""
     return {
         "passed": ev.passed,
         "passed_limits_except_power_references": ev.passed_limits,
@@ -230,11 +230,11 @@ def write_design(result, outdir: str | Path, *, source: str | None = None, attai
     Files: ``summary.json``, ``plant.json``, ``controller.json`` (full, reduced,
     discrete), ``controller.mat``, ``controller.h`` / ``controller.c``
     (discrete controller with the one-sample delay form), ``report.md`` and
-    its PNG plots.  `attainable` (:class:`synth.attainable.Attainable`) adds the limit of performance
+    its PNG plots.  `attainable` (:class:`synth.benchmark.attainable.Attainable`) adds the limit of performance
     to ``summary.json`` and ``report.md``.
     """
-    from .export import controller_to_c, controller_to_dict, controller_to_mat_bytes
-    from .report import make_plots, report_markdown
+    from synth.realize.export import controller_to_c, controller_to_dict, controller_to_mat_bytes
+    from synth.benchmark.report import make_plots, report_markdown
 
     out = Path(outdir)
     written: list[Path] = []

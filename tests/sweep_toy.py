@@ -5,7 +5,7 @@ optimum 9.51) with its signals renamed to names of the truck plant, so that ordi
 (``tests/data/toy_sweep.yaml``) describe it: the single input ``w_road`` (group ``road``), the H∞
 channel ``z∞ = (x1, u)`` as ``[defl_susp_rear, force]``, the H2 channel ``z2 = (x2, x3, u)`` as
 ``[comfort, pitch, trailer]``.  The runners below are used by dotted path
-(``sweep_toy:toy_point``), exactly like the truck runner ``synth.sweep:design_point``.
+(``sweep_toy:toy_point``), exactly like the truck runner ``synth.benchmark.sweep:design_point``.
 """
 
 from __future__ import annotations
@@ -18,10 +18,10 @@ from types import SimpleNamespace
 import numpy as np
 
 import synth
-from synth import analysis
-from synth.pipeline import make_objectives
-from synth.objectives import PoleRegion
-from synth.sweep import PointOutcome, structure_key
+from synth.lti import analysis
+from synth.benchmark.pipeline import make_objectives
+from synth.synthesis.objectives import PoleRegion
+from synth.benchmark.sweep import PointOutcome, structure_key
 from synth.results import write_json
 
 from reference_problems import sgc_example7
@@ -40,7 +40,7 @@ def toy_plant() -> synth.GeneralizedPlant:
 
 
 def _solve(cfg, cache, reuse=True):
-    from synth.lmi import SynthesisProblem
+    from synth.synthesis.lmi import SynthesisProblem
 
     objectives = make_objectives(cfg, SimpleNamespace(groups=GROUPS))
     names = list(cfg.objective_names())
@@ -85,7 +85,7 @@ def toy_point(cfg, *, outdir=None, evaluate=True, cache=None, reuse=True):
 
 def toy_metrics(cfg):
     """Regression runner: metrics of the quarter-car design of ``cfg``."""
-    from synth.regress import synthesis_metrics
+    from synth.benchmark.regress import synthesis_metrics
 
     syn, ch_names, _ = _solve(cfg, {}, reuse=False)
     return synthesis_metrics(syn, names=ch_names)

@@ -1,4 +1,4 @@
-"""Tests of synth.analysis: known closed-form answers and cross-checks with other code paths."""
+"""Tests of synth.lti.analysis: known closed-form answers and cross-checks with other code paths."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import quad
 
 import synth
-from synth.analysis import l1norm, spectral_abscissa, starnorm_fixed_lam
+from synth.lti.analysis import l1norm, spectral_abscissa, starnorm_fixed_lam
 
 
 def second_order(zeta: float, wn: float = 1.0) -> control.StateSpace:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from synth.attainable import (
+from synth.benchmark.attainable import (
     Attainable,
     AttainableEntry,
     attainable,
@@ -22,12 +22,12 @@ from synth.attainable import (
     limit_verified,
     match_limit,
 )
-from synth.config import load_config
-from synth.evaluate import Evaluation, Figure, Scenario
+from synth.benchmark.config import load_config
+from synth.benchmark.evaluate import Evaluation, Figure, Scenario
 from synth.exceptions import ParameterError
-from synth.limit import LimitProblem
-from synth.pipeline import DesignEvaluation
-from synth.report import attainable_markdown
+from synth.benchmark.limit import LimitProblem
+from synth.benchmark.pipeline import DesignEvaluation
+from synth.benchmark.report import attainable_markdown
 from synth.results import read_limit_records, to_jsonable
 
 ROOT = Path(__file__).resolve().parents[1]

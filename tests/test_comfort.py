@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from synth.comfort import (
+from synth.benchmark.comfort import (
     ISO2631_BOUNDARIES,
     fatigue_boundary,
     horizontal_weight,

@@ -1,4 +1,4 @@
-"""LQG balancing of a generalized plant (synth.conditioning): invariants."""
+"""LQG balancing of a generalized plant (synth.synthesis.conditioning): invariants."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 import scipy.linalg as sla
 
 import synth
-from synth.conditioning import lqg_balance
+from synth.synthesis.conditioning import lqg_balance
 from reference_problems import random_plant
 
 

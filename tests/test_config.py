@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from synth.config import config_hash, load_config, parse_config
+from synth.benchmark.config import config_hash, load_config, parse_config
 from synth.exceptions import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]

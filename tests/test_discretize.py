@@ -1,4 +1,4 @@
-"""Tests of synth.discretize: eq. 4, Tustin, ZOH, the one-sample delay check (SPEC section 5)."""
+"""Tests of synth.lti.discretize: eq. 4, Tustin, ZOH, the one-sample delay check (SPEC section 5)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import scipy.linalg as sla
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from synth.discretize import (
+from synth.lti.discretize import (
     check_sample_time,
     delay_check,
     delay_model,
@@ -262,14 +262,14 @@ def test_sampling_check_flags_fast_pole():
 
 # --- the truck ----------------------------------------------------------------------------
 
-_HAS_TRUCK = importlib.util.find_spec("synth.truck") is not None
+_HAS_TRUCK = importlib.util.find_spec("synth.benchmark.truck") is not None
 
 
 @pytest.mark.skipif(not _HAS_TRUCK, reason="synth.truck (truck_model) not delivered yet")
 @pytest.mark.parametrize("n_c", [1, 14])
 def test_truck_passive_emulation_sampled_with_delay(n_c):
-    from synth.params import TruckParameters
-    from synth.truck import truck_model
+    from synth.benchmark.params import TruckParameters
+    from synth.benchmark.truck import truck_model
 
     p = TruckParameters.loaded()
     G = truck_model(p, active=True)

@@ -1,4 +1,4 @@
-"""Tests of synth.evaluate: benchmark evaluation against every limit (SPEC sections 4, 5, 7)."""
+"""Tests of synth.benchmark.evaluate: benchmark evaluation against every limit (SPEC sections 4, 5, 7)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.stats
 
-from synth.evaluate import (
+from synth.benchmark.evaluate import (
     DEFLECTIONS,
     MEASUREMENTS,
     Evaluation,
@@ -26,7 +26,7 @@ from synth.evaluate import (
     simulate_sampled_data,
 )
 from synth.exceptions import DimensionError, ParameterError, SignalError, UnstableError
-from synth.params import TruckParameters, benchmark_data
+from synth.benchmark.params import TruckParameters, benchmark_data
 
 B_SR = 50e3  # Table 9 rear damper, N s/m
 
@@ -177,7 +177,7 @@ def test_sampled_data_converges_to_continuous_loop(delay):
 
 
 def test_fast_quantizer_equals_quantizer():
-    from synth.quantize import measurement_quantizers
+    from synth.realize.quantize import measurement_quantizers
 
     qs = list(measurement_quantizers().values())
     fast = _fast_quantizer(qs)
@@ -203,7 +203,7 @@ def test_passive_pulse_peaks_reproduce_table2_criticality(passive, pulse):
     # deflection of the passive loaded truck reaches its printed limit reproduces Table 2 to all
     # printed digits; binding variables: tiny front tire compression, small trailer tire lift-off,
     # medium/large/huge rear suspension compression.
-    from synth.road import PULSES
+    from synth.benchmark.road import PULSES
 
     lim = _printed_limits()
     crit = {}
@@ -282,8 +282,8 @@ def test_passive_power_bookkeeping(passive):
 
 def test_spectral_rms_matches_simulated_road_realization():
     # a long seeded realization of the minor road through the passive truck with the exact delays
-    from synth.road import road_realization
-    from synth.truck import truck_model
+    from synth.benchmark.road import road_realization
+    from synth.benchmark.truck import truck_model
 
     p = TruckParameters.loaded()
     v, dt, T = 25.0, 1e-3, 600.0
@@ -345,14 +345,14 @@ def test_held_force_peak_is_its_largest_sample():
     The parabolic refinement of `peak` (right for smooth extrema) overshoots a jump by 1/8 of it;
     it once reported 109.7 kN for a force held at 97.5 kN.
     """
-    from synth.evaluate import _pulse_values, simulate_sampled_data
-    from synth.truck import truck_model
+    from synth.benchmark.evaluate import _pulse_values, simulate_sampled_data
+    from synth.benchmark.truck import truck_model
 
     K = control.sample_system(_damper_controller(), 0.006, method="tustin")
     G = truck_model(TruckParameters.at_load(1.0), active=True)
     sub, n_s = 12, 300
     t = np.arange(n_s * sub) * (0.006 / sub)
-    from synth.road import axle_delays, rounded_pulse
+    from synth.benchmark.road import axle_delays, rounded_pulse
 
     tau_r, tau_t = axle_delays(TruckParameters.at_load(1.0), 25.0)
     w = np.stack([rounded_pulse(t - tau, 0.0315, 0.049) for tau in (0.0, tau_r, tau_t)], axis=1)
@@ -371,7 +371,7 @@ def test_held_force_peak_is_its_largest_sample():
 
 
 def test_discrete_with_quantizers_reports_clipping():
-    from synth.quantize import measurement_quantizers
+    from synth.realize.quantize import measurement_quantizers
 
     K = control.sample_system(_damper_controller(2 * math.pi * 50), 2e-3, method="tustin")
     tight = measurement_quantizers({"y_defl_rear": 0.02})  # ±2 cm range: the medium pulse clips it
@@ -442,7 +442,7 @@ def test_measurement_noise_contribution_matches_h2_norm():
     # u = k/(1 + s/ω) (y_defl_front + n), white n of intensity N: the force variance added by the
     # noise is N ||T||²_2 with T = K/(1 - K G_y1u) (positive feedback), the H2 norm from python-control;
     # the evaluation integrates to π/0.002 rad/s only, which misses (2/π)(ω/1571) ≈ 0.4 % of it
-    from synth.truck import truck_model
+    from synth.benchmark.truck import truck_model
 
     k, om = 2e5, 2 * math.pi * 1.0
     K1 = control.ss(control.tf([k], [1 / om, 1]))

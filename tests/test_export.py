@@ -1,4 +1,4 @@
-"""Tests of synth.export: dict / .mat round trips and the generated C code against Python."""
+"""Tests of synth.realize.export: dict / .mat round trips and the generated C code against Python."""
 
 from __future__ import annotations
 
@@ -10,16 +10,16 @@ import control
 import numpy as np
 import pytest
 
-from synth.discretize import delayed, tustin
+from synth.lti.discretize import delayed, tustin
 from synth.exceptions import DimensionError, ParameterError
-from synth.export import (
+from synth.realize.export import (
     controller_from_dict,
     controller_from_mat_bytes,
     controller_to_c,
     controller_to_dict,
     controller_to_mat_bytes,
 )
-from synth.reduction import balanced_truncation
+from synth.realize.reduction import balanced_truncation
 
 NAMES_Y = ["y_defl_front", "y_defl_rear", "y_acc_front", "y_acc_rear"]
 

@@ -1,4 +1,4 @@
-"""Tests of synth.limit: the convex Youla limit of performance.
+"""Tests of synth.benchmark.limit: the convex Youla limit of performance.
 
 Default tests use small bases (3-8 poles per channel), coarse grids and a subset of the pulses; the
 full-size case (30 poles, every pulse, loaded) is marked slow.
@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from synth.evaluate import MEASUREMENTS, frequency_response
+from synth.benchmark.evaluate import MEASUREMENTS, frequency_response
 from synth.exceptions import DimensionError, ParameterError, SignalError
-from synth.limit import (
+from synth.benchmark.limit import (
     LimitProblem,
     OrthonormalBasis,
     full_information_h2,
@@ -27,9 +27,9 @@ from synth.limit import (
     takenaka_malmquist,
     youla_controller,
 )
-from synth.limit import _frequency_maps, _road_vector, _signal_maps
-from synth.params import TruckParameters
-from synth.truck import truck_model
+from synth.benchmark.limit import _frequency_maps, _road_vector, _signal_maps
+from synth.benchmark.params import TruckParameters
+from synth.benchmark.truck import truck_model
 
 COARSE = dict(points_per_decade=50, points_per_period=6, dt_max=1e-3)
 
@@ -92,12 +92,12 @@ def test_problem_bad_input():
 
 
 def test_problem_from_config():
-    from synth.config import load_config
+    from synth.benchmark.config import load_config
 
     cfg = load_config("problems/default.yaml")
     p = LimitProblem.from_config(cfg, load=0.0)
     assert p.load == 0.0 and p.v == cfg.speed and p.road == "minor"
-    # 12-bit, ±0.15 m: σ² = LSB²/12 · 0.002 s (synth.quantize.noise_intensity)
+    # 12-bit, ±0.15 m: σ² = LSB²/12 · 0.002 s (synth.realize.quantize.noise_intensity)
     lsb = 0.3 / 4096
     assert p.noise[0] == pytest.approx(lsb**2 / 12 * 0.002, rel=1e-9)
     assert LimitProblem().noise == pytest.approx(p.noise)
@@ -112,7 +112,7 @@ def test_nominal_controller_stabilizes_and_emulates_damper():
         assert k[1] == pytest.approx(-params.b_sr * 200.0 * 1j / (1j + 200.0), rel=1e-12)
         assert abs(k[1] / (-params.b_sr * 1j) - 1) < 1e-2
         assert np.all(k[[0, 2, 3]] == 0)
-        from synth.limit import _nominal_loop
+        from synth.benchmark.limit import _nominal_loop
 
         nl = _nominal_loop(truck_model(params), K0)
         assert np.max(np.linalg.eigvals(nl["A"]).real) < -0.1
@@ -154,7 +154,7 @@ def test_affine_formula_equals_realized_loop(seed):
         assert np.allclose(aff_r, real_r, rtol=1e-7, atol=1e-12 * np.abs(real_r).max())
         assert np.allclose(aff_n, real_n, rtol=1e-7, atol=1e-9 * np.abs(real_n).max())
     # the realized K(Q) stabilizes: the loop holds the nominal poles twice, all stable
-    from synth.evaluate import close_loop
+    from synth.benchmark.evaluate import close_loop
 
     cl = close_loop(G, K, iy)
     assert np.max(np.linalg.eigvals(np.asarray(cl.A)).real) < 0
@@ -169,7 +169,7 @@ def test_youla_controller_bad_theta():
 # ------------------------------------------------------------------------------ the limit
 @pytest.fixture(scope="module")
 def small_limit():
-    """Loaded truck, 4 poles per channel, three pulses, verified by synth.evaluate."""
+    """Loaded truck, 4 poles per channel, three pulses, verified by synth.benchmark.evaluate."""
     prob = LimitProblem(pulses=("small", "medium", "huge"))
     return limit(prob, basis=(3, 4), grid=COARSE, verify=True)
 
@@ -197,21 +197,21 @@ def test_limit_beats_passive_and_is_verified(small_limit):
     assert r.active, "some constraint must bind at a limit of performance"
     # binding at the bound the design used: the spec bound, tightened by DESIGN_MARGIN on the
     # stochastic and force bounds (so the independent verification holds on finer grids)
-    from synth.limit import DESIGN_MARGIN, PEAK_MARGIN
+    from synth.benchmark.limit import DESIGN_MARGIN, PEAK_MARGIN
 
     assert all(a.ratio > 0.99 * (1 - max(DESIGN_MARGIN, PEAK_MARGIN)) for a in r.active)
     assert "binding constraints" in r.summary()
 
 
 def test_affine_pulse_peaks_match_realized_simulation(small_limit):
-    """Stored affine pulse responses (design grid) vs synth.evaluate's simulation of K(Q)."""
+    """Stored affine pulse responses (design grid) vs synth.benchmark.evaluate's simulation of K(Q)."""
     r = small_limit
     data, ev = r.data, r.verification.evaluation
     x = (r.coefficients / data.scale[:, None]).ravel()
     for pd in data.pulses:
         z = pd.z0 + pd.Z @ x
         for j, s in enumerate(("defl_susp_rear", "defl_tire_rear", "defl_tire_trailer")):
-            from synth.limit import PEAK_SIGNALS
+            from synth.benchmark.limit import PEAK_SIGNALS
 
             k = PEAK_SIGNALS.index(s)
             ext = ev.figure(f"peak_{s}_ext", load=1.0, pulse=pd.pulse).value
@@ -250,7 +250,7 @@ def test_nested_bases_monotone():
 
 
 def _rational_road() -> control.StateSpace:
-    from synth.road import road_variance
+    from synth.benchmark.road import road_variance
 
     a, b = 2.5, 150.0
     F0 = control.ss(control.tf([a * b], [1.0, a + b, a * b]))
@@ -280,8 +280,8 @@ def test_full_information_needs_rational_road():
 # ------------------------------------------------------------------------------ full size
 @pytest.mark.slow
 def test_full_size_loaded_limit_and_realization():
-    from synth.discretize import sample_time
-    from synth.limit import realize_limit
+    from synth.lti.discretize import sample_time
+    from synth.benchmark.limit import realize_limit
 
     r = limit(LimitProblem(), basis=(20, 30), verify=True)
     assert r.verification.passed

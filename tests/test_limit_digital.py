@@ -1,7 +1,7 @@
-"""Tests of the digital (sampled-data) limit of performance: synth.limit_digital and its use in synth.limit.
+"""Tests of the digital (sampled-data) limit of performance: synth.benchmark.limit_digital and its use in synth.benchmark.limit.
 
 Small bases, coarse grids and two pulses keep the default tests fast; every check is against an
-independent code path: the evaluation's sampled-data simulator (synth.evaluate.simulate_sampled_data),
+independent code path: the evaluation's sampled-data simulator (synth.benchmark.evaluate.simulate_sampled_data),
 the exact discrete Lyapunov Gramian, or the invariants of the convex problem.
 """
 
@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from synth.discretize import sample_time, tustin
-from synth.evaluate import MEASUREMENTS, frequency_response, simulate_sampled_data
+from synth.lti.discretize import sample_time, tustin
+from synth.benchmark.evaluate import MEASUREMENTS, frequency_response, simulate_sampled_data
 from synth.exceptions import ParameterError
-from synth.limit import (
+from synth.benchmark.limit import (
     PEAK_SIGNALS,
     LimitProblem,
     input_sensitivity_peak,
@@ -28,11 +28,11 @@ from synth.limit import (
     takenaka_malmquist,
     youla_controller,
 )
-from synth.discretize import hold_response, sampled_plant
-from synth.limit_digital import DiscreteBasis, discrete_basis
-from synth.params import TruckParameters
-from synth.road import PULSES, axle_delays, rounded_pulse
-from synth.truck import truck_model
+from synth.lti.discretize import hold_response, sampled_plant
+from synth.benchmark.limit_digital import DiscreteBasis, discrete_basis
+from synth.benchmark.params import TruckParameters
+from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
+from synth.benchmark.truck import truck_model
 
 TS = sample_time(14)  # 9.84 ms: the slowest sampling eq. 4 allows, any n_c <= 14 runs at it
 COARSE = dict(points_per_decade=50, points_per_period=6, dt_max=1e-3)
@@ -146,7 +146,7 @@ def test_digital_youla_affine_pulse_response_equals_sampled_data_loop(truck):
 def test_digital_nominal_loop_needs_reduced_damping():
     """The full emulated damper with hold and delay destabilizes the sampled loop; prepare finds a
     gain that does not (the scan is part of the design, not a silent fallback)."""
-    from synth.limit import _nominal_loop
+    from synth.benchmark.limit import _nominal_loop
 
     p = TruckParameters.at_load(1.0)
     Gd = sampled_plant(truck_model(p, active=True), TS, 1)
@@ -222,7 +222,7 @@ def test_digital_problem_bad_input():
 def test_full_size_digital_limit_loaded():
     """16 poles per channel, every pulse, loaded: the digital limit at Ts(14) verifies to the grid
     and lies between the passive truck and the continuous limit's neighbourhood (SPEC section 7: ≈ 24 %)."""
-    from synth.limit import limit
+    from synth.benchmark.limit import limit
 
     r = limit(LimitProblem(load=1.0).digital(TS), basis=(10, 16), verify=True)
     v = r.verification
@@ -233,7 +233,7 @@ def test_full_size_digital_limit_loaded():
 
 def test_nominal_controller_option_is_q_zero():
     """prepare(nominal=K): Q = 0 is K itself, so the nominal comfort is K's evaluated comfort."""
-    from synth.evaluate import evaluate
+    from synth.benchmark.evaluate import evaluate
 
     problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS)
     K = tustin(nominal_controller(problem.params(), omega_f=100.0, gain=0.2), TS)

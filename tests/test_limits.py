@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from synth.exceptions import ParameterError
-from synth.limits import ACTUATOR, SUSPENSION_LIMITS, TIRE, deflection_limits, effective_limits
-from synth.params import TruckParameters
-from synth.truck import static_tire_compression
+from synth.benchmark.limits import ACTUATOR, SUSPENSION_LIMITS, TIRE, deflection_limits, effective_limits
+from synth.benchmark.params import TruckParameters
+from synth.benchmark.truck import static_tire_compression
 
 
 def test_table5():

@@ -1,4 +1,4 @@
-"""Tests of synth.lmi: known optima (SGC 1997 Ex. 7, Riccati), invariants, bad input."""
+"""Tests of synth.synthesis.lmi: known optima (SGC 1997 Ex. 7, Riccati), invariants, bad input."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import synth
-from synth.analysis import l1norm
+from synth.lti.analysis import l1norm
 from synth.exceptions import InfeasibleError, ParameterError, SignalError, VerificationError
-from synth.lmi import SynthesisProblem
+from synth.synthesis.lmi import SynthesisProblem
 
 from reference_problems import (
     SGC7_GENH2_OPT,
@@ -221,7 +221,7 @@ def test_h2_with_uncancellable_feedthrough_is_a_signal_error():
 
 def test_verification_error_when_check(ex7, monkeypatch):
     # a corrupted claim (bound halved after the solve) must be caught by the independent check
-    import synth.lmi as L
+    import synth.synthesis.lmi as L
 
     orig = L.SynthesisProblem._finish
 

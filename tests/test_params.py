@@ -7,7 +7,7 @@ import math
 import pytest
 
 from synth.exceptions import ParameterError
-from synth.params import GRAVITY, LOAD_DEPENDENT, PARAMETER_NAMES, TruckParameters, benchmark_data
+from synth.benchmark.params import GRAVITY, LOAD_DEPENDENT, PARAMETER_NAMES, TruckParameters, benchmark_data
 
 # Table 9 symbols (SPEC section 2), in table order
 TABLE9 = (

@@ -1,4 +1,4 @@
-"""Tests of synth.pareto: nondominated sets (minimization) and the Pareto plot."""
+"""Tests of synth.study.pareto: nondominated sets (minimization) and the Pareto plot."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from synth.exceptions import DimensionError
-from synth.pareto import dominates, nondominated, pareto_plot
+from synth.study.pareto import dominates, nondominated, pareto_plot
 
 
 def test_dominates_basic():

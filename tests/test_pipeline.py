@@ -29,8 +29,8 @@ LIMIT_VALUE, PASSIVE_LOADED = 0.78, 1.011722975616844
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
-    from synth.config import load_config
-    from synth.limit import LimitProblem
+    from synth.benchmark.config import load_config
+    from synth.benchmark.limit import LimitProblem
     from synth.results import to_jsonable
 
     out = tmp_path_factory.mktemp("fast_run")

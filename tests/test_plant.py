@@ -1,4 +1,4 @@
-"""Tests of synth.plant.GeneralizedPlant."""
+"""Tests of synth.lti.plant.GeneralizedPlant."""
 
 from __future__ import annotations
 

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from synth.config import load_config
+from synth.benchmark.config import load_config
 from synth.exceptions import UnstableError
-from synth.pipeline import run_design
+from synth.benchmark.pipeline import run_design
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ["default", "h2"]

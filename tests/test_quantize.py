@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from synth.exceptions import ParameterError, SignalError
-from synth.quantize import (
+from synth.realize.quantize import (
     Quantizer,
     measurement_noise_intensities,
     measurement_quantizers,

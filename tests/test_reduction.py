@@ -1,4 +1,4 @@
-"""Tests of synth.reduction: balanced / weighted / coprime truncation and the order selection."""
+"""Tests of synth.realize.reduction: balanced / weighted / coprime truncation and the order selection."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 import scipy.linalg as sla
 
 from synth.exceptions import ParameterError, RealizationError, VerificationError
-from synth.reduction import (
+from synth.realize.reduction import (
     balanced_truncation,
     closed_loop_weights,
     coprime_factors,
@@ -296,14 +296,14 @@ def test_reduce_controller_bad_inputs(h2_loop):
         reduce_controller(control.StateSpace(K.A, K.B, K.C, K.D * 0 + 1e6), metrics=metrics, plant=P)
 
 
-_HAS_VERIFY = all(importlib.util.find_spec(m) is not None for m in ("synth.verify", "synth.plant"))
+_HAS_VERIFY = all(importlib.util.find_spec(m) is not None for m in ("synth.synthesis.verify", "synth.lti.plant"))
 
 
-@pytest.mark.skipif(not _HAS_VERIFY, reason="synth.verify / synth.plant not delivered yet")
+@pytest.mark.skipif(not _HAS_VERIFY, reason="synth.synthesis.verify / synth.lti.plant not delivered yet")
 def test_objective_metrics_adapter(h2_loop):
-    from synth.objectives import H2, Hinf
-    from synth.plant import GeneralizedPlant
-    from synth.reduction import objective_metrics
+    from synth.synthesis.objectives import H2, Hinf
+    from synth.lti.plant import GeneralizedPlant
+    from synth.realize.reduction import objective_metrics
 
     P, K, metrics = h2_loop
     GP = GeneralizedPlant.from_system(P, w=["w1", "w2", "v"], u=["u"], z=["z1", "z2", "zu"], y=["y"])

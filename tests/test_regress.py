@@ -1,8 +1,8 @@
-"""Tests of synth.regress and ``synth regress``: baselines of invariant metrics, tolerances, update.
+"""Tests of synth.benchmark.regress and ``synth regress``: baselines of invariant metrics, tolerances, update.
 
 The problem is the small LMI design of :mod:`sweep_toy` (SGC 1997 Example 7), whose metric
 function ``sweep_toy:toy_metrics`` is given in the baseline, exactly as the truck baselines
-name ``synth.regress:design_metrics``.
+name ``synth.benchmark.regress:design_metrics``.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import pytest
 import yaml
 
 from synth.exceptions import ConfigError, ParameterError
-from synth.regress import (
+from synth.benchmark.regress import (
     Tolerance,
     compare_metrics,
     make_baseline,

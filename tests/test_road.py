@@ -1,4 +1,4 @@
-"""Tests of synth.road: Table 1 PSDs, shaping filters, pulses (Table 2), delays, spectral RMS."""
+"""Tests of synth.benchmark.road: Table 1 PSDs, shaping filters, pulses (Table 2), delays, spectral RMS."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from synth.exceptions import DimensionError, ParameterError, SignalError
-from synth.params import TruckParameters
-from synth.road import (
+from synth.benchmark.params import TruckParameters
+from synth.benchmark.road import (
     PULSES,
     ROAD_CLASSES,
     axle_delays,
@@ -23,7 +23,7 @@ from synth.road import (
     spectral_rms,
     temporal_psd,
 )
-from synth.truck import truck_model
+from synth.benchmark.truck import truck_model
 
 P = TruckParameters.loaded()
 V = 25.0
@@ -262,7 +262,7 @@ def test_pade_delay_and_error():
 # ----------------------------------------------------------------------------- spectral RMS
 def test_spectral_rms_reference_figures(passive):
     """SPEC section 7 reference RMS values (passive loaded, minor road, 25 m/s, exact delays)."""
-    from synth.comfort import vertical_weight
+    from synth.benchmark.comfort import vertical_weight
 
     r = spectral_rms(passive, "minor", V, P)
     ref = {"acc_cabin": 1.757, "defl_susp_front": 12.07e-3, "defl_susp_rear": 19.35e-3,

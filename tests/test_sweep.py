@@ -1,4 +1,4 @@
-"""Tests of synth.sweep and ``synth sweep``: expansion, monotone fronts, failures, resume, Dask.
+"""Tests of synth.benchmark.sweep and ``synth sweep``: expansion, monotone fronts, failures, resume, Dask.
 
 The sweeps run on the small problem of :mod:`sweep_toy` (SGC 1997 Example 7, H2 optimum
 7.748, H∞ optimum 9.51, renamed to truck signal names) through its runner
@@ -22,11 +22,11 @@ import numpy as np
 import pytest
 import yaml
 
-from synth.config import config_hash, load_config, parse_config
+from synth.benchmark.config import config_hash, load_config, parse_config
 from synth.exceptions import ConfigError, ParameterError
-from synth.objectives import H2, Hinf
-from synth.pareto import dominates
-from synth.sweep import (
+from synth.synthesis.objectives import H2, Hinf
+from synth.study.pareto import dominates
+from synth.benchmark.sweep import (
     PointRecord,
     execute_point,
     expand_sweep,
@@ -181,7 +181,7 @@ def test_tighter_bound_never_improves_the_cost_and_reuse_matches_rebuild():
     """ε-constraint on SGC Example 7: min H2 s.t. H∞ ≤ b. The LMI optimum is nonincreasing in b
     (a looser bound enlarges the feasible set), bounded below by the unconstrained H2 LMI optimum,
     and a re-solved compiled problem gives the optimum of a freshly built one."""
-    from synth.lmi import SynthesisProblem
+    from synth.synthesis.lmi import SynthesisProblem
 
     P = sweep_toy.toy_plant()
     z2, zi = ["comfort", "pitch", "trailer"], ["defl_susp_rear", "force"]

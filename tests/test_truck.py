@@ -1,4 +1,4 @@
-"""Tests of synth.truck: SPEC section 3 matrix checks, statics, modes, state space."""
+"""Tests of synth.benchmark.truck: SPEC section 3 matrix checks, statics, modes, state space."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from synth.exceptions import ParameterError
-from synth.params import GRAVITY, TruckParameters
-from synth.truck import (
+from synth.benchmark.params import GRAVITY, TruckParameters
+from synth.benchmark.truck import (
     DOF_NAMES,
     INPUT_NAMES,
     OUTPUT_NAMES,

@@ -1,7 +1,7 @@
-"""Tests of synth.tune: fixed-order tuning of a realized controller against the spec.
+"""Tests of synth.benchmark.tune: fixed-order tuning of a realized controller against the spec.
 
 The fast batched models of the tuner are checked against the independent paths they replace
-(synth.evaluate: frequency-domain RMS, sampled-data simulation, the sampled loop's poles); the
+(synth.benchmark.evaluate: frequency-domain RMS, sampled-data simulation, the sampled loop's poles); the
 optimizer on a small case (one pulse, a 2-state controller) must improve a feasible start without
 breaking a constraint, and its result must verify in the evaluation.
 """
@@ -15,11 +15,11 @@ import control
 import numpy as np
 import pytest
 
-from synth.discretize import sample_time, tustin
-from synth.evaluate import MEASUREMENTS, evaluate, frequency_response, simulate_sampled_data
+from synth.lti.discretize import sample_time, tustin
+from synth.benchmark.evaluate import MEASUREMENTS, evaluate, frequency_response, simulate_sampled_data
 from synth.exceptions import ParameterError, UnstableError
-from synth.limit import PEAK_SIGNALS, LimitProblem, nominal_controller
-from synth.tune import ModalController, _LoadModel, tune
+from synth.benchmark.limit import PEAK_SIGNALS, LimitProblem, nominal_controller
+from synth.benchmark.tune import ModalController, _LoadModel, tune
 
 TS = sample_time(10)  # 6 ms
 
@@ -84,7 +84,7 @@ def test_batched_pulse_model_matches_the_sampled_data_simulator(model):
     mc, x0 = ModalController.from_ss(K)
     ratios = model.pulse_ratios(mc, np.vstack([x0, x0]), per_signal=True)
     assert np.allclose(ratios[0], ratios[1])  # the batch does not mix its members
-    from synth.road import PULSES, axle_delays, rounded_pulse
+    from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
 
     p = model.problem
     tau_r, tau_t = axle_delays(p.params(), p.v)
@@ -101,7 +101,7 @@ def test_batched_pulse_model_matches_the_sampled_data_simulator(model):
 
 
 def test_spectral_radius_matches_the_evaluation_poles(model):
-    from synth.evaluate import _as_controller, _closed_loop_poles
+    from synth.benchmark.evaluate import _as_controller, _closed_loop_poles
 
     K = _two_state()
     rho = model.spectral_radius([K])[0]
@@ -168,7 +168,7 @@ def test_cli_tune_end_to_end(tmp_path):
     from typer.testing import CliRunner
 
     from synth.cli import _register, app
-    from synth.export import controller_to_dict
+    from synth.realize.export import controller_to_dict
 
     _register()
     ctrl = tmp_path / "controller.json"

@@ -1,4 +1,4 @@
-"""Tests of synth.verify: independent recomputation of objectives on P.lft(K)."""
+"""Tests of synth.synthesis.verify: independent recomputation of objectives on P.lft(K)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import synth
-from synth.objectives import ObjectiveResult
-from synth.verify import is_stable, objective_values, verify
+from synth.synthesis.objectives import ObjectiveResult
+from synth.synthesis.verify import is_stable, objective_values, verify
 
 from reference_problems import SGC7_Z2, SGC7_ZINF, riccati_plant, sgc_example7
 

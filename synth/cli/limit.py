@@ -8,7 +8,7 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
-from . import app
+from synth.cli import app
 
 EXIT_OK = 0  # limit computed and its controller verified
 EXIT_ERROR = 1  # bad input, infeasible or solver failure
@@ -46,11 +46,11 @@ def limit_cmd(
     attaining controller (controller_limit.json).  Exit code 0: verified; 3: verification failed;
     1: bad input, infeasible or solver failure.
     """
-    from ..config import load_config
-    from ..exceptions import SynthError
-    from ..export import controller_to_dict
-    from ..limit import LimitProblem, limit, realize_limit
-    from ..results import to_jsonable, versions, write_json
+    from synth.benchmark.config import load_config
+    from synth.exceptions import SynthError
+    from synth.realize.export import controller_to_dict
+    from synth.benchmark.limit import LimitProblem, limit, realize_limit
+    from synth.results import to_jsonable, versions, write_json
 
     sizes = _sizes(basis)
     if order is not None and sample_time is not None:
@@ -64,7 +64,7 @@ def limit_cmd(
         cfg = load_config(config)
         problem = LimitProblem.from_config(cfg, load=load)
         if order is not None or sample_time is not None:
-            from ..discretize import sample_time as ts_of_order
+            from synth.lti.discretize import sample_time as ts_of_order
 
             Ts = ts_of_order(order) if order is not None else sample_time
             problem = problem.digital(Ts, max_sensitivity=max_sensitivity)

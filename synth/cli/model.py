@@ -8,7 +8,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from . import app
+from synth.cli import app
 
 console = Console()
 err_console = Console(stderr=True)
@@ -23,11 +23,11 @@ def model(
     json_file: Path = typer.Option(None, "--json", help="write M, B, K, B_u, B_w and the state space to this JSON file"),
 ) -> None:
     """Print natural frequencies, damping ratios, dominant DOF and static tire compressions."""
-    from ..exceptions import SynthError
-    from ..limits import TIRE
-    from ..params import TruckParameters
-    from ..results import system_to_dict, write_json
-    from ..truck import modal_analysis, second_order_model, static_deflections, truck_model
+    from synth.exceptions import SynthError
+    from synth.benchmark.limits import TIRE
+    from synth.benchmark.params import TruckParameters
+    from synth.results import system_to_dict, write_json
+    from synth.benchmark.truck import modal_analysis, second_order_model, static_deflections, truck_model
 
     try:
         params = TruckParameters.at_load(load)

@@ -8,7 +8,7 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
-from . import app
+from synth.cli import app
 
 #: exit codes of ``synth regress``
 EXIT_OK = 0          # every check passed (or baselines updated)
@@ -26,17 +26,17 @@ def regress(
     only: list[str] = typer.Option(None, "--only", help="only these baselines (file stem or problem name)"),
     add: Path = typer.Option(None, "--add", help="create a baseline for this problem file (runs it)"),
     mark_fast: bool = typer.Option(False, "--mark-fast", help="with --add: mark the new baseline fast"),
-    runner: str = typer.Option("synth.regress:design_metrics", "--runner", help="with --add: metric function"),
+    runner: str = typer.Option("synth.benchmark.regress:design_metrics", "--runner", help="with --add: metric function"),
 ) -> None:
     """Rerun every problem of results/baselines/ and compare verified norms, poles, n_c, HSVs, figures.
 
     Exit code 0: all within tolerance; 5: a regression (the failing metrics are listed);
     1: bad input or a problem that failed to run.
     """
-    from ..config import load_config
-    from ..exceptions import SynthError
-    from ..regress import make_baseline, run_regression
-    from ..results import write_json
+    from synth.benchmark.config import load_config
+    from synth.exceptions import SynthError
+    from synth.benchmark.regress import make_baseline, run_regression
+    from synth.results import write_json
 
     if add is not None:
         try:

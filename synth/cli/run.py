@@ -10,7 +10,7 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
-from . import app
+from synth.cli import app
 
 #: exit codes of ``synth run``
 EXIT_OK = 0              # verified and every limit held
@@ -49,11 +49,11 @@ def run(
     Exit code 0: verified and every limit held; 4: verified but a limit is missed;
     3: verification failed (a bound exceeded or an unstable loop); 1: bad input or a failed stage.
     """
-    from ..attainable import attainable
-    from ..config import load_config
-    from ..exceptions import SynthError, VerificationError
-    from ..pipeline import run_design
-    from ..results import read_limit_records, write_design
+    from synth.benchmark.attainable import attainable
+    from synth.benchmark.config import load_config
+    from synth.exceptions import SynthError, VerificationError
+    from synth.benchmark.pipeline import run_design
+    from synth.results import read_limit_records, write_design
 
     try:
         cfg = load_config(config)
@@ -78,7 +78,7 @@ def run(
         raise typer.Exit(EXIT_ERROR) from None
     att = attainable(cfg, result.evaluation, records)
     files = write_design(result, outdir, source=str(config), attainable=att)
-    from ..report import summary_text
+    from synth.benchmark.report import summary_text
 
     typer.echo(summary_text(result))
     for line in att.lines():

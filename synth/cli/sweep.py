@@ -8,7 +8,7 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
-from . import app
+from synth.cli import app
 
 #: exit codes of ``synth sweep``
 EXIT_OK = 0            # every point computed and ok
@@ -24,7 +24,7 @@ def sweep(
     out: Path = typer.Option(None, "--out", help="sweep folder (default: results/sweeps/<name>)"),
     workers: int = typer.Option(0, "--workers", "-j", help="worker processes (0: every core; 1: in this process)"),
     scheduler: str = typer.Option(None, "--scheduler", help="Dask distributed scheduler address, tcp://host:port"),
-    runner: str = typer.Option("synth.sweep:design_point", "--runner",
+    runner: str = typer.Option("synth.benchmark.sweep:design_point", "--runner",
                                help="point runner 'module:function' (default: the truck pipeline)"),
     no_eval: bool = typer.Option(False, "--no-eval", help="skip the benchmark evaluation of each point"),
     retry_failed: bool = typer.Option(False, "--retry-failed", help="recompute points recorded as failed"),
@@ -40,9 +40,9 @@ def sweep(
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-    from ..config import load_config
-    from ..exceptions import SynthError
-    from ..sweep import run_sweep
+    from synth.benchmark.config import load_config
+    from synth.exceptions import SynthError
+    from synth.benchmark.sweep import run_sweep
 
     try:
         cfg = load_config(config)

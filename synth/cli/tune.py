@@ -9,7 +9,7 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
-from . import app
+from synth.cli import app
 
 EXIT_OK = 0  # the tuned controller holds every limit at every load (Table 7 power references apart)
 EXIT_ERROR = 1  # bad input or a failed stage
@@ -46,14 +46,14 @@ def tune_cmd(
     Exit code 0: every limit held at every evaluated load (Table 7 power references apart); 4: a limit
     missed; 3: an unstable loop; 1: bad input or a failed stage.
     """
-    from ..attainable import attainable
-    from ..config import load_config
-    from ..exceptions import SynthError
-    from ..export import controller_from_dict, controller_to_c, controller_to_dict
-    from ..limit import LimitProblem
-    from ..pipeline import DesignEvaluation, evaluate_controllers
-    from ..config import config_hash
-    from ..results import (
+    from synth.benchmark.attainable import attainable
+    from synth.benchmark.config import load_config
+    from synth.exceptions import SynthError
+    from synth.realize.export import controller_from_dict, controller_to_c, controller_to_dict
+    from synth.benchmark.limit import LimitProblem
+    from synth.benchmark.pipeline import DesignEvaluation, evaluate_controllers
+    from synth.benchmark.config import config_hash
+    from synth.results import (
         atomic_write,
         evaluation_dict,
         read_json,
@@ -62,7 +62,7 @@ def tune_cmd(
         versions,
         write_json,
     )
-    from ..tune import tune
+    from synth.benchmark.tune import tune
 
     start = time.perf_counter()
 

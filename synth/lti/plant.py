@@ -20,7 +20,7 @@ from typing import Any
 import control
 import numpy as np
 
-from .exceptions import DimensionError, SignalError
+from synth.exceptions import DimensionError, SignalError
 
 __all__ = ["GeneralizedPlant", "resolve_signals"]
 

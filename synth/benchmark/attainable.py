@@ -1,6 +1,6 @@
 """How much of the attainable comfort improvement a design reaches, judged against a computed limit.
 
-A limit of performance (``synth limit``, :mod:`synth.limit`) is the smallest weighted cabin RMS
+A limit of performance (``synth limit``, :mod:`synth.benchmark.limit`) is the smallest weighted cabin RMS
 acceleration any stabilizing LTI controller reaches under the specification.  Beside it a design's
 comfort reads as the fraction of the attainable improvement
 
@@ -8,12 +8,12 @@ comfort reads as the fraction of the attainable improvement
 
 1 at the limit, 0 at the passive truck, negative when worse than passive.  It is reported only
 against a limit of the same problem: the ``problem`` stored in the limit record (``limit.json``)
-must equal :meth:`synth.limit.LimitProblem.from_config` of the design's configuration, at the
+must equal :meth:`synth.benchmark.limit.LimitProblem.from_config` of the design's configuration, at the
 record's load, in every field that defines the specification (:data:`SPEC_FIELDS`).  A record that
 does not match, or is not a limit record at all, is set aside with the reason -- never an error.
 
 Pure functions: :func:`synth.results.read_limit_records` reads the files, the CLI and
-:mod:`synth.results` / :mod:`synth.report` write what :func:`attainable` returns.
+:mod:`synth.results` / :mod:`synth.benchmark.report` write what :func:`attainable` returns.
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from .exceptions import ParameterError, SignalError, SynthError
-from .report import COMFORT_FIGURE
+from synth.exceptions import ParameterError, SignalError, SynthError
+from synth.benchmark.report import COMFORT_FIGURE
 
 __all__ = [
     "SPEC_FIELDS",
@@ -38,7 +38,7 @@ __all__ = [
     "attainable",
 ]
 
-#: fields of :class:`synth.limit.LimitProblem` that define the specification a limit is computed for
+#: fields of :class:`synth.benchmark.limit.LimitProblem` that define the specification a limit is computed for
 SPEC_FIELDS = ("load", "v", "road", "pulses", "k_sigma", "force_limit", "factors", "noise", "ranges")
 #: fields that change how (or under which extra conditions) the limit was computed; a difference is
 #: reported beside the value, it does not reject the record
@@ -183,10 +183,10 @@ def match_limit(record: Any, cfg: Any, *, load: float | None = None) -> LimitMat
     ----------
     record : mapping
         The content of a ``limit.json`` written by ``synth limit``.
-    cfg : synth.config.DesignConfig
+    cfg : synth.benchmark.config.DesignConfig
     load : float, optional
         Load fraction of the configuration's problem (default ``cfg.truck.load``), as
-        :meth:`synth.limit.LimitProblem.from_config`.
+        :meth:`synth.benchmark.limit.LimitProblem.from_config`.
 
     Returns
     -------
@@ -196,12 +196,12 @@ def match_limit(record: Any, cfg: Any, *, load: float | None = None) -> LimitMat
     Notes
     -----
     The noise intensities agree within :data:`NOISE_RTOL` (with their band).  A digital limit
-    (``sample_time`` set, :meth:`synth.limit.LimitProblem.digital`) moves the same quantization noise
+    (``sample_time`` set, :meth:`synth.benchmark.limit.LimitProblem.digital`) moves the same quantization noise
     to the Nyquist band of its ``Ts``; there the variances ``N · noise_band`` are compared.
     Pulses are compared as a set, factors as a mapping.  A spec field missing from the record is a
     mismatch.
     """
-    from .limit import LimitProblem
+    from synth.benchmark.limit import LimitProblem
 
     err = _record_error(record)
     if err is not None:
@@ -402,9 +402,9 @@ def attainable(cfg: Any, evaluation: Any, records: Iterable[tuple[str, Any]]) ->
 
     Parameters
     ----------
-    cfg : synth.config.DesignConfig
+    cfg : synth.benchmark.config.DesignConfig
         The design's configuration.
-    evaluation : synth.pipeline.DesignEvaluation or None
+    evaluation : synth.benchmark.pipeline.DesignEvaluation or None
         The design's evaluation (None: not evaluated; the limits are still listed).
     records : iterable of (file, record)
         Limit records (``limit.json`` contents) with where they came from,

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .exceptions import DimensionError
+from synth.exceptions import DimensionError
 
 __all__ = ["dominates", "nondominated", "pareto_plot"]
 

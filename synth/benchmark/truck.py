@@ -29,8 +29,8 @@ from typing import Mapping
 import control
 import numpy as np
 
-from .exceptions import ParameterError
-from .params import GRAVITY, TruckParameters
+from synth.exceptions import ParameterError
+from synth.benchmark.params import GRAVITY, TruckParameters
 
 __all__ = [
     "DOF_NAMES",

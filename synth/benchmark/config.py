@@ -6,7 +6,7 @@ file (``objectives[2].bound``) and what was expected.
 
 Examples
 --------
->>> from synth.config import load_config
+>>> from synth.benchmark.config import load_config
 >>> cfg = load_config("problems/default.yaml")        # doctest: +SKIP
 >>> cfg.truck.load, cfg.speed
 (1.0, 25.0)
@@ -29,7 +29,7 @@ from pydantic import (
     model_validator,
 )
 
-from .exceptions import ConfigError
+from synth.exceptions import ConfigError
 
 __all__ = [
     "TruckConfig",
@@ -51,9 +51,9 @@ __all__ = [
     "config_hash",
 ]
 
-#: exogenous input groups of the truck generalized plant (see synth.benchmark_plant)
+#: exogenous input groups of the truck generalized plant (see synth.benchmark.plant)
 W_GROUPS = ("road", "pulse", "noise", "actuator")
-#: performance output names of the truck generalized plant (see synth.benchmark_plant)
+#: performance output names of the truck generalized plant (see synth.benchmark.plant)
 Z_SIGNALS = (
     "comfort",          # Table-4-weighted cabin vertical acceleration (COM)
     "comfort_driver",   # Table-4-weighted vertical acceleration at the driver position

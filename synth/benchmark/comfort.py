@@ -14,8 +14,8 @@ from typing import Mapping
 import control
 import numpy as np
 
-from .exceptions import ParameterError
-from .params import _load_yaml
+from synth.exceptions import ParameterError
+from synth.benchmark.params import _load_yaml
 
 __all__ = [
     "SENSITIVITY_CONTOURS",

@@ -1,7 +1,7 @@
 """Independent verification of a closed loop against the bounds the LMI solver claims.
 
 Nothing here uses the synthesis variables: the closed loop ``P.lft(K)`` is formed by
-python-control, and every norm is recomputed by :mod:`synth.analysis` (slycot H∞,
+python-control, and every norm is recomputed by :mod:`synth.lti.analysis` (slycot H∞,
 Gramians from scipy's Lyapunov solver, the *-norm analysis LMI solved exactly per λ).
 """
 
@@ -14,10 +14,10 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from . import analysis
-from .exceptions import DimensionError, ParameterError
-from .objectives import GenH2, H2, Hinf, Objective, ObjectiveResult, PoleRegion, StarNorm
-from .plant import GeneralizedPlant, resolve_signals
+from synth.lti import analysis
+from synth.exceptions import DimensionError, ParameterError
+from synth.synthesis.objectives import GenH2, H2, Hinf, Objective, ObjectiveResult, PoleRegion, StarNorm
+from synth.lti.plant import GeneralizedPlant, resolve_signals
 
 __all__ = ["Verification", "is_stable", "objective_values", "objective_value", "verify"]
 

@@ -1,6 +1,6 @@
 """Sampled-data pieces of the limit of performance: the Youla design of a *digital* controller.
 
-The continuous limit (:mod:`synth.limit`) is the best any LTI controller can do; the controller the
+The continuous limit (:mod:`synth.benchmark.limit`) is the best any LTI controller can do; the controller the
 benchmark accepts is digital: run at ``Ts`` behind a zero-order hold with one sample of computation
 delay (SPEC section 5).  A continuous ``K(Q)`` holds a copy of the plant and cancels its modes, and
 such a controller does not survive Tustin's frequency warping and the hold (seen: a stable designed
@@ -8,20 +8,20 @@ loop whose Tustin realization with the delay is unstable).  So the digital limit
 *sampled* loop exactly:
 
 * ``Gd``: the truck discretized with a ZOH at ``Ts`` (exact at the samples), with the computation
-  delay as a buffer of past commands (:func:`synth.discretize.sampled_plant`); the measurement at
+  delay as a buffer of past commands (:func:`synth.lti.discretize.sampled_plant`); the measurement at
   ``t_k`` is taken just before the hold switches (its feedthrough sees the previous force), as in
-  :func:`synth.evaluate.simulate_sampled_data`;
+  :func:`synth.benchmark.evaluate.simulate_sampled_data`;
 * ``K0d``: Tustin of the emulated damper at the gain with the most stable sampled loop (or any
   given stabilizing discrete controller);
 * ``Q(z)``: a discrete Takenaka–Malmquist basis (:class:`DiscreteBasis`), orthonormal in H2 of the
   disc, with the continuous basis poles mapped by ``a = e^{-p Ts}``;
-* ``K(Q)`` (:func:`synth.limit.youla_controller` on ``Gd``) is a discrete controller and the
+* ``K(Q)`` (:func:`synth.benchmark.limit.youla_controller` on ``Gd``) is a discrete controller and the
   sampled loop is stable for every stable ``Q``.
 
 The pulse constraints are exact: the responses are computed by a sampled-data simulation (exact
 ZOH response of the continuous truck, reconstructed on a fine grid between the samples), linear in
 the coefficients because the lifted loop is LTI in the sample index.  The RMS cones use the
-evaluation's frequency-domain model of a digital loop (:func:`synth.evaluate.evaluate`): the exact
+evaluation's frequency-domain model of a digital loop (:func:`synth.benchmark.evaluate.evaluate`): the exact
 sampled loop, the hold and delay ``e^{-jωTs d} ZOH(jω)`` on the force, the road's aliasing into the
 samples neglected; in it ``K(Q)`` is exactly affine.  The realized controller is verified by the
 sampled-data evaluation.  The input-sensitivity bound uses the exact discrete loop.
@@ -36,8 +36,8 @@ from typing import Any
 import control
 import numpy as np
 
-from .discretize import hold_substeps
-from .exceptions import DimensionError, ParameterError
+from synth.lti.discretize import hold_substeps
+from synth.exceptions import DimensionError, ParameterError
 
 __all__ = ["DiscreteBasis", "discrete_basis", "simulate_sampled_loop"]
 
@@ -111,7 +111,7 @@ class DiscreteBasis:
 
 
 def discrete_basis(basis: Any, Ts: float) -> DiscreteBasis:
-    """The discrete counterpart of a continuous :class:`synth.limit.OrthonormalBasis` (same poles)."""
+    """The discrete counterpart of a continuous :class:`synth.benchmark.limit.OrthonormalBasis` (same poles)."""
     if isinstance(basis, DiscreteBasis):
         if abs(basis.Ts - Ts) > 1e-12 * Ts:
             raise ParameterError(f"basis has Ts = {basis.Ts} s, the problem {Ts} s")

@@ -20,7 +20,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import minimize_scalar
 
-from .exceptions import DimensionError, ParameterError
+from synth.exceptions import DimensionError, ParameterError
 
 __all__ = [
     "spectral_abscissa",

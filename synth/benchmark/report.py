@@ -109,9 +109,9 @@ def comfort_response(params, K, v, omega, output="acc_cabin") -> np.ndarray:
     ``z = e^{jωTs}`` with its one-sample delay and the zero-order hold. ``K = None``
     is the passive truck.
     """
-    from .evaluate import frequency_response
-    from .road import axle_delays
-    from .truck import truck_model
+    from synth.benchmark.evaluate import frequency_response
+    from synth.benchmark.road import axle_delays
+    from synth.benchmark.truck import truck_model
 
     tau_r, tau_t = axle_delays(params, v)
     road = np.stack([np.ones_like(omega), np.exp(-1j * omega * tau_r), np.exp(-1j * omega * tau_t)], axis=-1)
@@ -144,11 +144,11 @@ def comfort_response(params, K, v, omega, output="acc_cabin") -> np.ndarray:
 def close_truck_loop(params, K: control.StateSpace | None) -> control.StateSpace:
     """The 10-DOF truck closed with a continuous ``u = K y`` (inputs w_front, w_rear, w_trailer).
 
-    ``K = None`` gives the passive truck. The loop is closed by :func:`synth.evaluate.close_loop`
+    ``K = None`` gives the passive truck. The loop is closed by :func:`synth.benchmark.evaluate.close_loop`
     (the evaluation's own closure, exact with the accelerometers' force feedthrough).
     """
-    from .evaluate import close_loop
-    from .truck import truck_model
+    from synth.benchmark.evaluate import close_loop
+    from synth.benchmark.truck import truck_model
 
     T = truck_model(params, active=K is not None)
     outs = list(T.output_labels)
@@ -161,9 +161,9 @@ def close_truck_loop(params, K: control.StateSpace | None) -> control.StateSpace
 
 def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:
     """Pulse responses (exact delays) of the passive truck and the continuous forms, with the limits."""
-    from .limits import deflection_limits
-    from .params import TruckParameters
-    from .road import PULSES, simulate_pulse
+    from synth.benchmark.limits import deflection_limits
+    from synth.benchmark.params import TruckParameters
+    from synth.benchmark.road import PULSES, simulate_pulse
 
     params = TruckParameters.at_load(load)
     if cfg.truck.factors:
@@ -207,8 +207,8 @@ def make_plots(result) -> dict[str, bytes]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .comfort import vertical_weight
-    from .params import TruckParameters
+    from synth.benchmark.comfort import vertical_weight
+    from synth.benchmark.params import TruckParameters
 
     cfg = result.config
     out: dict[str, bytes] = {}
@@ -293,7 +293,7 @@ def attainable_markdown(attainable) -> list[str]:
 
     Parameters
     ----------
-    attainable : synth.attainable.Attainable
+    attainable : synth.benchmark.attainable.Attainable
 
     Returns
     -------
@@ -340,7 +340,7 @@ def attainable_markdown(attainable) -> list[str]:
 def report_markdown(result, plots: list[str], attainable=None) -> str:
     """The report as Markdown, referencing the plot files by name.
 
-    `attainable` (:class:`synth.attainable.Attainable`, optional) adds the "Limit of performance"
+    `attainable` (:class:`synth.benchmark.attainable.Attainable`, optional) adds the "Limit of performance"
     section after the evaluation (:func:`attainable_markdown`).
     """
     cfg = result.config

@@ -48,7 +48,7 @@ import numpy as np
 import scipy.linalg as sla
 import slycot
 
-from .exceptions import (
+from synth.exceptions import (
     DimensionError,
     ParameterError,
     RealizationError,
@@ -338,7 +338,7 @@ def balanced_truncation(K: control.StateSpace, order: int, *, margin: float = 1e
 def _plant_parts(plant: Any, K: control.StateSpace) -> tuple[control.StateSpace, int, int]:
     """``(P, nw, nz)`` with ``P`` inputs ``[w, u]`` and outputs ``[z, y]``.
 
-    ``plant`` is a :class:`synth.plant.GeneralizedPlant` (anything with ``sys``, ``nu``, ``ny``), or a
+    ``plant`` is a :class:`synth.lti.plant.GeneralizedPlant` (anything with ``sys``, ``nu``, ``ny``), or a
     continuous StateSpace whose last ``K.noutputs`` inputs are ``u`` and last ``K.ninputs`` outputs
     are ``y`` (python-control's ``lft`` partition); a plant with exactly those is ``G_yu``.
     """
@@ -366,9 +366,9 @@ def _plant_parts(plant: Any, K: control.StateSpace) -> tuple[control.StateSpace,
 
 def _closed_loop(P: control.StateSpace, K: control.StateSpace, nu: int, ny: int) -> control.StateSpace:
     """``P`` closed by ``u = K y`` (last `nu` inputs, last `ny` outputs), through
-    :meth:`synth.plant.GeneralizedPlant.lft`: python-control's ``lft`` rank test rejects the loops
+    :meth:`synth.lti.plant.GeneralizedPlant.lft`: python-control's ``lft`` rank test rejects the loops
     of physical units (feedthroughs of 1e7 N/m, e.g. a Tustin w-plane controller) as ill-posed."""
-    from .plant import GeneralizedPlant
+    from synth.lti.plant import GeneralizedPlant
 
     A, B, C, D = (np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
     nw, nz = B.shape[1] - nu, C.shape[0] - ny
@@ -853,12 +853,12 @@ def reduce_controller(
 
 def objective_metrics(P: Any, objectives: Sequence[Any],
                       names: Sequence[str] | None = None) -> Metrics:
-    """Adapter: ``metrics(K)`` from :func:`synth.verify.objective_values` on ``P.lft(K)``.
+    """Adapter: ``metrics(K)`` from :func:`synth.synthesis.verify.objective_values` on ``P.lft(K)``.
 
     Parameters
     ----------
-    P : synth.plant.GeneralizedPlant
-    objectives : sequence of synth.objectives.Objective
+    P : synth.lti.plant.GeneralizedPlant
+    objectives : sequence of synth.synthesis.objectives.Objective
     names : sequence of str, optional
         Metric names; default ``"<i>:<kind>"`` (e.g. ``"0:h2"``).
 
@@ -867,7 +867,7 @@ def objective_metrics(P: Any, objectives: Sequence[Any],
     callable
         ``K -> {name: value}``.
     """
-    from .verify import objective_values
+    from synth.synthesis.verify import objective_values
 
     objs = tuple(objectives)
     keys = (tuple(names) if names is not None

@@ -16,7 +16,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .exceptions import ParameterError
+from synth.exceptions import ParameterError
 
 __all__ = ["Objective", "H2", "Hinf", "GenH2", "StarNorm", "PoleRegion", "ChannelObjective", "ObjectiveResult"]
 
@@ -213,7 +213,7 @@ class ObjectiveResult:
         The LMI bound: the value of the norm the solver claims for the returned controller
         (for a pole region: 0, the largest allowed violation).
     verified : float
-        The value recomputed on the closed loop by :mod:`synth.verify` (``nan`` before
+        The value recomputed on the closed loop by :mod:`synth.synthesis.verify` (``nan`` before
         verification; for a pole region the largest violation of the region by a pole).
     lam : float or None
         λ of a *-norm objective.

@@ -15,7 +15,7 @@ import control
 import numpy as np
 import scipy.linalg as sla
 
-from .plant import GeneralizedPlant
+from synth.lti.plant import GeneralizedPlant
 
 __all__ = ["Scaling", "compute_scaling", "identity_scaling"]
 

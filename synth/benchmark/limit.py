@@ -21,7 +21,7 @@ combination of an orthonormal Takenaka–Malmquist basis (real poles spread geom
   added by cutting planes), and a decay constraint at the end of the horizon.
 
 The attaining controller ``K(Q)`` is realized in state space (order ``n_K0 + n_H + n_Q``; the loop
-holds the nominal poles twice) and verified independently by :func:`synth.evaluate.evaluate`
+holds the nominal poles twice) and verified independently by :func:`synth.benchmark.evaluate.evaluate`
 (direct frequency-response solves, time simulation with exact delays over a longer horizon).
 See ``docs/limit.md`` for the formulas and the evidence.
 """
@@ -38,7 +38,7 @@ import control
 import numpy as np
 import scipy.linalg
 
-from .exceptions import (
+from synth.exceptions import (
     DimensionError,
     InfeasibleError,
     ParameterError,
@@ -69,7 +69,7 @@ __all__ = [
     "full_information_h2",
 ]
 
-from .evaluate import DEFLECTIONS, MEASUREMENTS
+from synth.benchmark.evaluate import DEFLECTIONS, MEASUREMENTS
 
 #: Signals whose peak is bounded on every pulse (8 deflections and the actuator force).
 PEAK_SIGNALS: tuple[str, ...] = (*DEFLECTIONS, "force_actuator")
@@ -89,12 +89,12 @@ DESIGN_MARGIN = 0.025
 #: found 1.0012 x the limit (the evaluation's pass tolerance is 1e-3)
 PEAK_MARGIN = 0.002
 _OMEGA_NOISE = math.pi / 0.002  # Nyquist band of the fastest eq. 4 sampling, rad/s
-_OMEGA_NOISE_LOW = 1e-3  # rad/s: the noise is integrated from here (plus the flat rectangle below), as in synth.evaluate
+_OMEGA_NOISE_LOW = 1e-3  # rad/s: the noise is integrated from here (plus the flat rectangle below), as in synth.benchmark.evaluate
 _DEFAULT_RANGES = {"y_defl_front": 0.15, "y_defl_rear": 0.15, "y_acc_front": 250.0, "y_acc_rear": 250.0}
 
 
 def _default_noise() -> tuple[float, ...]:
-    from .quantize import measurement_noise_intensities, measurement_quantizers
+    from synth.realize.quantize import measurement_noise_intensities, measurement_quantizers
 
     qs = measurement_quantizers(_DEFAULT_RANGES, bits=12)
     inten = measurement_noise_intensities(qs, 0.002)
@@ -121,13 +121,13 @@ class LimitProblem:
     noise : tuple of float
         Two-sided white measurement-noise intensities ``N_i`` [unit² s] of y1..y4, white over
         ``|ω| ≤ noise_band`` (default: 12-bit quantization of ±0.15 m, ±250 m/s², variance LSB²/12
-        spread to π/0.002 s, :func:`synth.quantize.noise_intensity`).
+        spread to π/0.002 s, :func:`synth.realize.quantize.noise_intensity`).
     noise_band : float
         Band of the measurement noise, rad/s.
     k_sigma : float or None
         ``k σ ≤ min(upper, -lower)`` for each of :data:`STOCHASTIC_SIGNALS` (None: no such bound).
         Where the passive truck itself exceeds the bound, its own σ is the effective bound (the
-        effective-limit rule of SPEC section 4, as in :func:`synth.evaluate.evaluate`).
+        effective-limit rule of SPEC section 4, as in :func:`synth.benchmark.evaluate.evaluate`).
     rms_bounds : mapping of str to float
         Explicit RMS bounds (road + noise) on truck outputs, e.g. ``{"force_actuator": 26e3}``;
         they replace the k·σ rule for the signals they name.
@@ -136,7 +136,7 @@ class LimitProblem:
     noise_force_rms : float or None
         Bound on the RMS of the force driven by the measurement noise alone, N (None: no bound).
     factors : tuple of (str, float)
-        Relative parameter factors, :meth:`synth.params.TruckParameters.perturbed`.
+        Relative parameter factors, :meth:`synth.benchmark.params.TruckParameters.perturbed`.
     ranges : tuple of float
         Half-ranges of y1..y4 (only scale the coefficients; the noise is given by `noise`).
     road_filter : control.StateSpace or None
@@ -149,7 +149,7 @@ class LimitProblem:
         Lower end of the frequency grid, rad/s (default 0.1 v, SPEC eq. 2 for Table 1 roads).
     sample_time : float or None
         Digital implementation (None: the limit over continuous controllers).  The Youla design
-        is then one of the sampled loop (:mod:`synth.limit_digital`): ZOH at ``Ts``,
+        is then one of the sampled loop (:mod:`synth.benchmark.limit_digital`): ZOH at ``Ts``,
         `delay_samples` of computation delay, a discrete ``Q(z)``; the attaining ``K(Q)`` is a
         discrete controller, verified by the sampled-data evaluation.  Use :meth:`digital` to also
         move the noise to the Nyquist band of ``Ts`` and bound the sensitivity.
@@ -184,7 +184,7 @@ class LimitProblem:
     max_sensitivity: float | None = None
 
     def __post_init__(self) -> None:
-        from .road import ROAD_CLASSES
+        from synth.benchmark.road import ROAD_CLASSES
 
         if not (isinstance(self.load, (int, float)) and 0.0 <= float(self.load) <= 1.0):
             raise ParameterError(f"load fraction must be in [0, 1], got {self.load!r}")
@@ -234,7 +234,7 @@ class LimitProblem:
         if self.omega_min is not None and not (math.isfinite(self.omega_min) and self.omega_min > 0):
             raise ParameterError(f"omega_min must be a positive frequency in rad/s, got {self.omega_min}")
         if self.sample_time is not None:
-            from .discretize import sample_time as _ts_min
+            from synth.lti.discretize import sample_time as _ts_min
 
             if not (isinstance(self.sample_time, (int, float)) and math.isfinite(self.sample_time)
                     and _ts_min(0) <= self.sample_time <= 0.01):
@@ -259,14 +259,14 @@ class LimitProblem:
 
     @classmethod
     def from_config(cls, cfg: Any, *, load: float | None = None, **overrides: Any) -> LimitProblem:
-        """The limit problem of a :class:`synth.config.DesignConfig`.
+        """The limit problem of a :class:`synth.benchmark.config.DesignConfig`.
 
         Truck load and factors, speed, road class, pulses (``evaluation.pulses``), noise
         (``noise.bits``, ``noise.ranges``) are taken from `cfg`; `load` overrides
         ``truck.load``; other keyword arguments override fields. The noise is the true
         12-bit quantization noise: ``noise.scale`` regularizes the LMI design plant only.
         """
-        from .benchmark_plant import noise_sigmas
+        from synth.benchmark.plant import noise_sigmas
 
         sig = noise_sigmas(cfg, design=False)
         kw: dict[str, Any] = dict(
@@ -297,7 +297,7 @@ class LimitProblem:
 
     def params(self) -> Any:
         """The truck parameters at this load (with the factors)."""
-        from .params import TruckParameters
+        from synth.benchmark.params import TruckParameters
 
         p = TruckParameters.at_load(float(self.load))
         return p.perturbed(**dict(self.factors)) if self.factors else p
@@ -408,7 +408,7 @@ def nominal_controller(params: Any, *, omega_f: float = 200.0, filter_order: int
     Returns
     -------
     control.StateSpace
-        `filter_order` states, inputs :data:`synth.evaluate.MEASUREMENTS`, output ``u``.
+        `filter_order` states, inputs :data:`synth.benchmark.evaluate.MEASUREMENTS`, output ``u``.
     """
     if not (math.isfinite(omega_f) and omega_f > 0):
         raise ParameterError(f"omega_f must be a positive frequency in rad/s, got {omega_f}")
@@ -480,7 +480,7 @@ def youla_controller(
     Parameters
     ----------
     G : control.StateSpace
-        Active truck (:func:`synth.truck.truck_model`).
+        Active truck (:func:`synth.benchmark.truck.truck_model`).
     K0 : control.StateSpace
         Nominal stabilizing controller.
     basis : OrthonormalBasis
@@ -490,7 +490,7 @@ def youla_controller(
     Returns
     -------
     control.StateSpace
-        Inputs :data:`synth.evaluate.MEASUREMENTS`, output ``u``.
+        Inputs :data:`synth.benchmark.evaluate.MEASUREMENTS`, output ``u``.
     """
     theta = np.asarray(theta, dtype=float)
     if theta.shape != (4, basis.size):
@@ -577,7 +577,7 @@ class LimitData:
     pulses : tuple
         Stored pulse responses and effective limits.
     passive_rms : float
-        Passive truck's weighted cabin RMS (same grid, :func:`synth.evaluate.evaluate`).
+        Passive truck's weighted cabin RMS (same grid, :func:`synth.benchmark.evaluate.evaluate`).
     nominal_rms : float
         Weighted cabin RMS of the nominal loop (``Q = 0``), noise included.
     """
@@ -596,21 +596,21 @@ class LimitData:
     frequency: Mapping[str, np.ndarray] = field(repr=False, default_factory=dict)
     #: input sensitivity on its grid, ``S(jω) = s0 + Ms @ θ̃`` (None without max_sensitivity)
     sensitivity: Mapping[str, np.ndarray] | None = field(repr=False, default=None)
-    #: digital design: the sampled truck (:func:`synth.limit_digital.sampled_plant`); `K0` is then
-    #: the discrete nominal controller and `basis` a :class:`synth.limit_digital.DiscreteBasis`
+    #: digital design: the sampled truck (:func:`synth.benchmark.limit_digital.sampled_plant`); `K0` is then
+    #: the discrete nominal controller and `basis` a :class:`synth.benchmark.limit_digital.DiscreteBasis`
     Gd: control.StateSpace | None = None
 
 
 def _road_vector(problem: LimitProblem, params: Any, omega: np.ndarray) -> np.ndarray:
-    from .road import axle_delays
+    from synth.benchmark.road import axle_delays
 
     tau_r, tau_t = (float(x) for x in axle_delays(params, problem.v))
     s = 1j * omega
     if problem.pade_order is None:
         dr, dt = np.exp(-s * tau_r), np.exp(-s * tau_t)
     else:
-        from .road import pade_delay
-        from .evaluate import frequency_response
+        from synth.benchmark.road import pade_delay
+        from synth.benchmark.evaluate import frequency_response
 
         dr = frequency_response(pade_delay(tau_r, problem.pade_order), s)[:, 0, 0]
         dt = frequency_response(pade_delay(tau_t, problem.pade_order), s)[:, 0, 0]
@@ -620,10 +620,10 @@ def _road_vector(problem: LimitProblem, params: Any, omega: np.ndarray) -> np.nd
 def _road_psd(problem: LimitProblem, omega: np.ndarray) -> np.ndarray:
     """One-sided PSD of the front road height (variance = ∫₀^∞ Φ dω)."""
     if problem.road_filter is None:
-        from .road import temporal_psd
+        from synth.benchmark.road import temporal_psd
 
         return np.asarray(temporal_psd(omega, problem.road, problem.v), dtype=float)
-    from .evaluate import frequency_response
+    from synth.benchmark.evaluate import frequency_response
 
     F = frequency_response(problem.road_filter, 1j * omega)[:, 0, 0]
     return np.abs(F) ** 2 / math.pi
@@ -653,7 +653,7 @@ def _compress(M: np.ndarray, m: np.ndarray, ncols: int) -> tuple[np.ndarray, np.
 
 
 def _passive_reference(problem: LimitProblem) -> Any:
-    from .evaluate import evaluate
+    from synth.benchmark.evaluate import evaluate
 
     roads = () if problem.road_filter is not None else (problem.road,)
     return evaluate(
@@ -663,8 +663,8 @@ def _passive_reference(problem: LimitProblem) -> Any:
 
 
 def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per_period: int) -> np.ndarray:
-    from .evaluate import frequency_grid
-    from .road import axle_delays
+    from synth.benchmark.evaluate import frequency_grid
+    from synth.benchmark.road import axle_delays
 
     tau_t = float(axle_delays(params, problem.v)[1])
     hi = max(problem.noise_band, 2.0 * math.pi * 250.0)
@@ -689,15 +689,15 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
     """Nominal closed-loop maps on the grid by direct solves (scalar loop).
 
     For a digital design (`K0` discrete, `Gd` the sampled truck) the model is the evaluation's
-    (:func:`synth.evaluate.evaluate`): the command ``c = S_d (K0 (y_s + n) + v)`` closes the exact
+    (:func:`synth.benchmark.evaluate.evaluate`): the command ``c = S_d (K0 (y_s + n) + v)`` closes the exact
     sampled loop, ``S_d = 1/(1 - K0 G_d)``, the measurements seen by Q are
     ``e = y_w + n + G_d c`` (the road's aliasing into the samples neglected) and the force is
-    ``h c`` with ``h`` the hold and delay (:func:`synth.discretize.hold_response`).  Then
+    ``h c`` with ``h`` the hold and delay (:func:`synth.lti.discretize.hold_response`).  Then
     ``H_yv = G_d S_d`` is the rational map the realized ``K(Q)`` holds, and the maps are exactly
     affine in Q for that model.
     """
-    from .comfort import vertical_weight
-    from .evaluate import frequency_response
+    from synth.benchmark.comfort import vertical_weight
+    from synth.benchmark.evaluate import frequency_response
 
     s = 1j * omega
     Gj = frequency_response(G, s)  # (n, p, 4)
@@ -718,7 +718,7 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
         E_w = Z_w[:, iy]  # (n, 4)
         E_n = Z_n[:, iy, :] + np.eye(4)[None]  # (n, 4 (e_i), 4 (n_j))
     else:
-        from .discretize import hold_response
+        from synth.lti.discretize import hold_response
 
         Ts = float(Gd.dt)
         z = np.exp(s * Ts)
@@ -810,7 +810,7 @@ def _road_tail(omega: np.ndarray, psd: np.ndarray, zr: np.ndarray) -> Any:
 # ------------------------------------------------------------------------------ time domain
 def _foh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Exact step for inputs linear between samples (the evaluation's discretization)."""
-    from .evaluate import _foh_matrices
+    from synth.benchmark.evaluate import _foh_matrices
 
     return _foh_matrices(A, B, dt)
 
@@ -843,7 +843,7 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
                 basis: OrthonormalBasis, scale: np.ndarray, passive: Any, pulse: str, *,
                 horizon: float, dt_max: float, dt_store_slow: float, decay_fraction: float,
                 decay_window: float) -> _PulseData:
-    from .road import PULSES, axle_delays, rounded_pulse
+    from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
 
     if problem.sample_time is not None:
         return _pulse_data_sampled(problem, params, G, K0, basis, scale, passive, pulse, horizon=horizon,
@@ -921,14 +921,14 @@ def _margin_to_passive(f: Any) -> float:
 def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpace, K0d: control.StateSpace,
                         basis: Any, scale: np.ndarray, passive: Any, pulse: str, *, horizon: float,
                         dt_max: float, dt_store_slow: float, decay_window: float) -> _PulseData:
-    """Exact sampled-data pulse responses of the digital Youla loop (see :mod:`synth.limit_digital`).
+    """Exact sampled-data pulse responses of the digital Youla loop (see :mod:`synth.benchmark.limit_digital`).
 
     The lifted loop (one sample → the fine grid in between) is LTI in the sample index, so the
     response to ``v = φ_k(z) e_i`` is ``φ_k`` applied along the samples to the response to
     ``v = e_i``.
     """
-    from .limit_digital import simulate_sampled_loop
-    from .road import PULSES, axle_delays, rounded_pulse
+    from synth.benchmark.limit_digital import simulate_sampled_loop
+    from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
 
     Ts, d = float(problem.sample_time), int(problem.delay_samples)
     q_max, ld = float(PULSES[pulse].q_max), float(PULSES[pulse].ld_over_v)
@@ -977,12 +977,12 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
 def pulse_peak_ratios(data: LimitData, K: control.StateSpace) -> dict[str, float]:
     """Largest peak / effective limit over :data:`PEAK_SIGNALS` per pulse, by simulation of `K`.
 
-    A discrete `K` runs in the sampled-data loop (:func:`synth.evaluate.simulate_sampled_data`,
+    A discrete `K` runs in the sampled-data loop (:func:`synth.benchmark.evaluate.simulate_sampled_data`,
     hold, ``delay_samples``) on the design's fine grid and horizon; a continuous one in the
     continuous loop.  A fast check for the reduction (the evaluation verifies on longer horizons).
     """
-    from .evaluate import close_loop, simulate_lti, simulate_sampled_data
-    from .road import PULSES, axle_delays, rounded_pulse
+    from synth.benchmark.evaluate import close_loop, simulate_lti, simulate_sampled_data
+    from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
 
     p = data.problem
     G = data.G
@@ -1033,7 +1033,7 @@ def prepare(
     problem : LimitProblem
     basis : OrthonormalBasis
     points_per_decade, points_per_period : int
-        Frequency grid (:func:`synth.evaluate.frequency_grid`): log density and points per period
+        Frequency grid (:func:`synth.benchmark.evaluate.frequency_grid`): log density and points per period
         of the trailer-axle delay ripple.
     horizon : float
         Design horizon of the pulse responses, s (must outlast the responses: see `decay_fraction`).
@@ -1060,7 +1060,7 @@ def prepare(
     -------
     LimitData
     """
-    from .truck import truck_model
+    from synth.benchmark.truck import truck_model
 
     if not (horizon > decay_window > 0):
         raise ParameterError(f"horizon must exceed decay_window > 0, got horizon={horizon}, decay_window={decay_window}")
@@ -1076,8 +1076,8 @@ def prepare(
         nl = _nominal_loop(G, K0)
         unstable = np.max(np.linalg.eigvals(nl["A"]).real) >= 0
     else:
-        from .discretize import sampled_plant, tustin
-        from .limit_digital import discrete_basis
+        from synth.lti.discretize import sampled_plant, tustin
+        from synth.benchmark.limit_digital import discrete_basis
 
         Ts = problem.sample_time
         omega_f = 100.0 if omega_f is None else omega_f
@@ -1105,7 +1105,7 @@ def prepare(
     omega = _grid(problem, params, points_per_decade, points_per_period)
     # the nominal loop's poles are poles of every closed-loop map: resolve the lightly damped ones
     # (the digital nominal loop has one at ~ -0.2 1/s) as the evaluation does
-    from .evaluate import _refinement
+    from synth.benchmark.evaluate import _refinement
 
     ev_nom = np.linalg.eigvals(nl["A"]).astype(complex)
     if Gd is not None:
@@ -1129,7 +1129,7 @@ def prepare(
     passive_sigma: dict[str, float] = {}
     explicit = dict(problem.rms_bounds)
     if problem.road_filter is None:
-        from .limits import deflection_limits
+        from synth.benchmark.limits import deflection_limits
 
         lim = deflection_limits(params)
         for sname in STOCHASTIC_SIGNALS:
@@ -1183,7 +1183,7 @@ def _sensitivity_data(problem: LimitProblem, G: control.StateSpace, K0: control.
     Continuous problems at ``jω``; digital ones on the exact sampled loop (`G` the sampled truck,
     `K0` discrete) at ``e^{jωTs}``.
     """
-    from .evaluate import frequency_response
+    from synth.benchmark.evaluate import frequency_response
 
     omega = sensitivity_grid(problem)
     pts = 1j * omega if problem.sample_time is None else np.exp(1j * omega * problem.sample_time)
@@ -1230,7 +1230,7 @@ class ActiveConstraint:
 
 @dataclass(frozen=True)
 class LimitVerification:
-    """Independent verification of the realized ``K(Q)`` (:func:`synth.evaluate.evaluate`).
+    """Independent verification of the realized ``K(Q)`` (:func:`synth.benchmark.evaluate.evaluate`).
 
     Attributes
     ----------
@@ -1255,7 +1255,7 @@ class LimitVerification:
         Stable, every pulse ratio ≤ 1 + tol and comfort mismatch ≤ tol.
     tol : float
     evaluation : Any
-        The full :class:`synth.evaluate.Evaluation`.
+        The full :class:`synth.benchmark.evaluate.Evaluation`.
     """
 
     stable: bool
@@ -1330,7 +1330,7 @@ class LimitRealization:
     peak_force : dict of str to float
         Largest pulse force per form, N.
     passed : dict of str to bool
-        :attr:`synth.evaluate.Evaluation.passed` per form (every figure with a limit, including
+        :attr:`synth.benchmark.evaluate.Evaluation.passed` per form (every figure with a limit, including
         Table 7 power references and cabin mounts).
     reduction_ok : bool
         Whether a reduced controller met the reduction rule (else the least-bad candidate).
@@ -1592,7 +1592,7 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
 # verification
 # =============================================================================================
 def _verify(data: LimitData, K: control.StateSpace, value: float, tol: float) -> LimitVerification:
-    from .evaluate import evaluate
+    from synth.benchmark.evaluate import evaluate
 
     p = data.problem
     L = float(p.load)
@@ -1604,14 +1604,14 @@ def _verify(data: LimitData, K: control.StateSpace, value: float, tol: float) ->
     except UnstableError as exc:
         return LimitVerification(False, float("nan"), float("nan"), float("nan"), float("inf"), str(exc),
                                  float("inf"), False, tol, None)
-    from .evaluate import _closed_loop_poles, _as_controller  # same loop the evaluation used
+    from synth.benchmark.evaluate import _closed_loop_poles, _as_controller  # same loop the evaluation used
 
     ctrl = _as_controller(K, noise=None, quantizers=None, delay_samples=d, noise_band=p.noise_band)
     poles = _closed_loop_poles(p.params(), ctrl)
     comfort = ev.figure("rms_acc_cabin_w", load=L, road=p.road).value
     worst, where = _worst_peak(ev, L, p.pulses, p.force_limit)
     lim = None
-    from .limits import deflection_limits
+    from synth.benchmark.limits import deflection_limits
 
     lim = deflection_limits(p.params())
     ws = 0.0
@@ -1685,12 +1685,12 @@ def _active(data: LimitData, sol: _Solution, tol: float) -> tuple[ActiveConstrai
 def _as_problem(problem: Any) -> LimitProblem:
     if isinstance(problem, LimitProblem):
         return problem
-    from .config import DesignConfig
+    from synth.benchmark.config import DesignConfig
 
     if isinstance(problem, DesignConfig):
         return LimitProblem.from_config(problem)
     raise ParameterError(
-        f"problem must be a LimitProblem or a synth.config.DesignConfig, got {type(problem).__name__}"
+        f"problem must be a LimitProblem or a synth.benchmark.config.DesignConfig, got {type(problem).__name__}"
     )
 
 
@@ -1728,7 +1728,7 @@ def solve_limit(
     data : LimitData
         From :func:`prepare`.
     verify : bool
-        Verify the realized controller with :func:`synth.evaluate.evaluate`.
+        Verify the realized controller with :func:`synth.benchmark.evaluate.evaluate`.
     tol : float
         Clarabel gap and feasibility tolerances.
     max_rounds : int
@@ -1805,12 +1805,12 @@ def limit(
 
     Parameters
     ----------
-    problem : LimitProblem or synth.config.DesignConfig
+    problem : LimitProblem or synth.benchmark.config.DesignConfig
     basis : int, OrthonormalBasis or sequence of them
     pole_range : (float, float)
         Range of the basis poles for integer sizes, rad/s.
     verify : bool
-        Verify the final controller (:func:`synth.evaluate.evaluate`).
+        Verify the final controller (:func:`synth.benchmark.evaluate.evaluate`).
     verify_all : bool
         Verify every basis size (slower).
     grid : mapping, optional
@@ -1859,7 +1859,7 @@ def force_map(data: LimitData, K: control.StateSpace) -> np.ndarray:
     model, ``A = h K_d/(1 - K_d G_d)`` with the exact sampled truck ``G_d`` and the hold ``h``.
     Shape ``(nω, 4)`` on the problem's grid.
     """
-    from .evaluate import frequency_response
+    from synth.benchmark.evaluate import frequency_response
 
     fm = data.frequency
     omega = fm["omega"]
@@ -1929,7 +1929,7 @@ def _realization_metrics(data: LimitData, K: control.StateSpace) -> dict[str, fl
 
 def input_sensitivity_peak(data: LimitData, K: control.StateSpace) -> float:
     """Peak of ``|1/(1 - K G_yu)|`` on the sensitivity grid (a discrete `K` with the sampled truck)."""
-    from .evaluate import frequency_response
+    from synth.benchmark.evaluate import frequency_response
 
     omega = sensitivity_grid(data.problem)
     if K.isdtime(strict=True):
@@ -1956,10 +1956,10 @@ def realize_limit(
 ) -> LimitRealization:
     """Feed the attaining controller through the realization chain and evaluate what survives.
 
-    Closed-loop-aware reduction to ``n_c ≤ max_order`` (:func:`synth.reduction.reduce_controller`
+    Closed-loop-aware reduction to ``n_c ≤ max_order`` (:func:`synth.realize.reduction.reduce_controller`
     with the comfort, σ and noise-force metrics of the limit problem, ``tol`` relative growth),
     Tustin at ``Ts(n_c)`` (eq. 4), one sample of computation delay, `bits`-bit quantized
-    measurements; each form evaluated with :func:`synth.evaluate.evaluate` on the problem's road and
+    measurements; each form evaluated with :func:`synth.benchmark.evaluate.evaluate` on the problem's road and
     pulses.
 
     Returns
@@ -1971,14 +1971,14 @@ def realize_limit(
     RealizationError
         No reduced controller of order ≤ `max_order` passes (from the reduction).
     """
-    from .discretize import check_sample_time, sample_time, tustin
-    from .evaluate import evaluate
-    from .quantize import measurement_quantizers
-    from .reduction import reduce_controller
+    from synth.lti.discretize import check_sample_time, sample_time, tustin
+    from synth.benchmark.evaluate import evaluate
+    from synth.realize.quantize import measurement_quantizers
+    from synth.realize.reduction import reduce_controller
 
     data = result.data
     if data is None:
-        raise ParameterError("result has no problem data (result.data is None); compute it with synth.limit")
+        raise ParameterError("result has no problem data (result.data is None); compute it with synth.benchmark.limit")
     p = result.problem
     if p.sample_time is not None:  # the orders eq. 4 allows at the design's Ts
         max_order = min(max_order, max(n for n in range(15) if sample_time(n) <= p.sample_time * (1 + 1e-12)))
@@ -1990,7 +1990,7 @@ def realize_limit(
     else:
         # a digital K(Q) is reduced in the Tustin w-plane, where the sampled loop is a continuous
         # loop with the same stability (the bilinear map takes the unit disc onto the left half-plane)
-        from .discretize import from_tustin
+        from synth.lti.discretize import from_tustin
 
         plant, K_full = from_tustin(data.Gd[rows, :]), from_tustin(result.controller)
         metrics = lambda K: _realization_metrics(data, tustin(K, p.sample_time))  # noqa: E731
@@ -2068,9 +2068,9 @@ def full_information_h2(problem: LimitProblem, *, tol: float = 1e-9) -> float:
     """
     import cvxpy as cp
 
-    from .comfort import vertical_weight
-    from .road import axle_delays, pade_delay
-    from .truck import truck_model
+    from synth.benchmark.comfort import vertical_weight
+    from synth.benchmark.road import axle_delays, pade_delay
+    from synth.benchmark.truck import truck_model
 
     if problem.road_filter is None or problem.pade_order is None:
         raise ParameterError("full_information_h2 needs problem.road_filter and problem.pade_order (rational road)")

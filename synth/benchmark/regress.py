@@ -2,7 +2,7 @@
 
 A baseline is one JSON file per problem under ``results/baselines/``::
 
-    {"problem": "problems/h2.yaml", "fast": true, "runner": "synth.regress:design_metrics",
+    {"problem": "problems/h2.yaml", "fast": true, "runner": "synth.benchmark.regress:design_metrics",
      "config_hash": "…", "date": "2025-…", "versions": {…},
      "metrics": {"verified.comfort": {"value": 1.23, "rtol": 0.02, "atol": 1e-09}, …}}
 
@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .exceptions import ConfigError, ParameterError
+from synth.exceptions import ConfigError, ParameterError
 
 __all__ = [
     "Tolerance",
@@ -49,7 +49,7 @@ __all__ = [
 ]
 
 #: metric function of the truck problems
-DEFAULT_RUNNER = "synth.regress:design_metrics"
+DEFAULT_RUNNER = "synth.benchmark.regress:design_metrics"
 #: number of slowest / fastest closed-loop poles and of Hankel singular values recorded
 N_POLES = 3
 N_HSV = 6
@@ -144,7 +144,7 @@ def pole_metrics(poles: Sequence[complex] | np.ndarray, *, n: int = N_POLES) -> 
 
 
 def synthesis_metrics(syn: Any, *, names: Sequence[str] | None = None) -> dict[str, float]:
-    """Metrics of a :class:`synth.lmi.SynthesisResult`.
+    """Metrics of a :class:`synth.synthesis.lmi.SynthesisResult`.
 
     Parameters
     ----------
@@ -173,7 +173,7 @@ def synthesis_metrics(syn: Any, *, names: Sequence[str] | None = None) -> dict[s
 
 
 def design_metrics(cfg: Any) -> dict[str, float]:
-    """Metrics of one truck design: :func:`synth.pipeline.run_design` with evaluation.
+    """Metrics of one truck design: :func:`synth.benchmark.pipeline.run_design` with evaluation.
 
     Parameters
     ----------
@@ -186,8 +186,8 @@ def design_metrics(cfg: Any) -> dict[str, float]:
         ``Ts``, ``delay.spectral_radius``, ``meets_spec`` and ``eval.<form>/<name>/<scenario>``
         for every evaluated figure of the discrete controller (the one that would run).
     """
-    from .objectives import PoleRegion
-    from .pipeline import run_design
+    from synth.synthesis.objectives import PoleRegion
+    from synth.benchmark.pipeline import run_design
 
     res = run_design(cfg, evaluate=True)
     names = [n for n, o in zip(res.objective_names, res.objectives) if not isinstance(o, PoleRegion)]
@@ -202,7 +202,7 @@ def design_metrics(cfg: Any) -> dict[str, float]:
     out["Ts"] = float(res.Ts)
     out["delay.spectral_radius"] = float(res.delay.spectral_radius)
     if res.evaluation is not None:
-        from .sweep import _figure_key
+        from synth.benchmark.sweep import _figure_key
 
         out["meets_spec"] = float(bool(res.evaluation.passed))
         for form, f in res.evaluation.figures:
@@ -368,7 +368,7 @@ def make_baseline(problem: str | Path, *, fast: bool = False, runner: str = DEFA
     fast : bool
         Part of ``synth regress --fast`` (CI).
     runner : str
-        ``"module:function"`` mapping a :class:`~synth.config.DesignConfig` to metrics.
+        ``"module:function"`` mapping a :class:`~synth.benchmark.config.DesignConfig` to metrics.
     metrics : mapping, optional
         Precomputed metrics.
     old : mapping, optional
@@ -381,8 +381,8 @@ def make_baseline(problem: str | Path, *, fast: bool = False, runner: str = DEFA
     dict
         JSON-ready baseline (write it with :func:`synth.results.write_json`).
     """
-    from .config import config_hash, load_config
-    from .results import versions
+    from synth.benchmark.config import config_hash, load_config
+    from synth.results import versions
 
     cfg = config if config is not None else load_config(problem)
     values = dict(metrics) if metrics is not None else dict(_resolve_metric_fn(runner)(cfg))
@@ -452,9 +452,9 @@ def run_regression(
     """
     import time
 
-    from .config import config_hash, load_config
-    from .exceptions import SynthError
-    from .results import write_json
+    from synth.benchmark.config import config_hash, load_config
+    from synth.exceptions import SynthError
+    from synth.results import write_json
 
     d = Path(directory)
     if not d.is_dir():

@@ -20,10 +20,10 @@ from dataclasses import dataclass, field
 
 import control
 
-from . import objectives as obj
-from .benchmark_plant import TruckPlant, build_plant, expand_inputs
-from .config import DesignConfig, config_hash
-from .exceptions import UnstableError
+from synth.synthesis import objectives as obj
+from synth.benchmark.plant import TruckPlant, build_plant, expand_inputs
+from synth.benchmark.config import DesignConfig, config_hash
+from synth.exceptions import UnstableError
 
 __all__ = ["DesignResult", "DesignEvaluation", "structure_key", "make_objectives", "run_design", "realize", "Progress"]
 
@@ -42,9 +42,9 @@ class DesignResult:
         The generalized plant used for design (and its blocks).
     verify_plant : TruckPlant
         The 10-DOF generalized plant the reduced controllers are verified on.
-    synthesis : synth.lmi.SynthesisResult
+    synthesis : synth.synthesis.lmi.SynthesisResult
         Full-order controller, LMI bounds and verified values.
-    reduction : synth.reduction.ReductionResult
+    reduction : synth.realize.reduction.ReductionResult
         Reduced controller, order table.
     objective_names : tuple of str
     reduced_values : tuple of float
@@ -53,9 +53,9 @@ class DesignResult:
         Sample time (eq. 4 at n_c, or the configured slower one).
     discrete : control.StateSpace
         Tustin discretization of the reduced controller.
-    delay : synth.discretize.DelayCheck
+    delay : synth.lti.discretize.DelayCheck
         Sampled-data loop with the one-sample delay.
-    evaluation : synth.evaluate.Evaluation or None
+    evaluation : synth.benchmark.evaluate.Evaluation or None
         Figures against every limit, beside the passive truck.
     timings : dict
         Wall time per stage, s.
@@ -133,9 +133,9 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
     -------
     (reduction, reduced_values, Ts, discrete, delay_check)
     """
-    from .discretize import check_sample_time, delay_check, sample_time, tustin
-    from .reduction import reduce_controller
-    from .verify import objective_values
+    from synth.lti.discretize import check_sample_time, delay_check, sample_time, tustin
+    from synth.realize.reduction import reduce_controller
+    from synth.synthesis.verify import objective_values
 
     ch_names, ch_obj = _channel_objectives(objectives, names)
 
@@ -174,7 +174,7 @@ def structure_key(cfg: DesignConfig) -> str:
 
     Two points with equal keys differ only in objective weight and bound *values* (each
     weight and bound present in both or absent in both), so one compiled
-    :class:`~synth.lmi.SynthesisProblem` serves both through its Parameters.
+    :class:`~synth.synthesis.lmi.SynthesisProblem` serves both through its Parameters.
 
     Parameters
     ----------
@@ -207,7 +207,7 @@ def _prepare(cfg: DesignConfig, cache: dict | None):
     -------
     (tp, tp10, objectives, problem, reused)
     """
-    from .lmi import SynthesisProblem
+    from synth.synthesis.lmi import SynthesisProblem
 
     key = None
     if cache is not None:
@@ -278,7 +278,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     timings["synthesis"] = time.perf_counter() - t
 
     ch_names, ch_obj = _channel_objectives(objectives, names)
-    from .verify import objective_values
+    from synth.synthesis.verify import objective_values
 
     full_values = tuple(objective_values(tp10.plant, syn.controller, ch_obj))
     t = time.perf_counter()
@@ -314,7 +314,7 @@ def conditioned_plant(cfg: DesignConfig, tp: TruckPlant):
     """
     if cfg.solver.balance == "none":
         return tp.plant, None
-    from .conditioning import lqg_balance
+    from synth.synthesis.conditioning import lqg_balance
 
     used_z = sorted({z for o in cfg.objectives if o.kind != "poles" for z in (o.z or tp.plant.z)})
     if "force" not in used_z:
@@ -329,7 +329,7 @@ class DesignEvaluation:
 
     Attributes
     ----------
-    evaluations : tuple of (form, load, synth.evaluate.Evaluation)
+    evaluations : tuple of (form, load, synth.benchmark.evaluate.Evaluation)
         One entry per controller form (``full``, ``reduced``, ``discrete``) and load
         where the closed loop is stable.
     instabilities : tuple of (form, load, message)
@@ -387,9 +387,9 @@ def evaluate_controllers(cfg: DesignConfig, forms: dict) -> DesignEvaluation:
     Each controller at every configured load (an unstable loop is recorded, not raised), with the
     true 12-bit noise and, for discrete ones, the configured converters and computation delay.
     """
-    from .benchmark_plant import noise_sigmas
-    from .evaluate import evaluate
-    from .quantize import measurement_quantizers
+    from synth.benchmark.plant import noise_sigmas
+    from synth.benchmark.evaluate import evaluate
+    from synth.realize.quantize import measurement_quantizers
 
     sig = noise_sigmas(cfg, design=False)  # the true 12-bit noise, whatever the design assumed
     noise = {name: s**2 for name, s in sig.items()}  # unit-intensity white noise scaled by σ

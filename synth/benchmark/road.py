@@ -22,8 +22,8 @@ import control
 import numpy as np
 import scipy.optimize
 
-from .exceptions import DimensionError, ParameterError, SignalError
-from .params import TruckParameters, _load_yaml
+from synth.exceptions import DimensionError, ParameterError, SignalError
+from synth.benchmark.params import TruckParameters, _load_yaml
 
 __all__ = [
     "OMEGA_SPATIAL_MIN",

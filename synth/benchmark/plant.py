@@ -17,7 +17,7 @@ input of the peak channels), ``n_y_*`` (unit white measurement noise, one per
 measurement, scaled to the 12-bit quantization of its range).
 Control input ``u`` (N). Measurements ``y`` in physical units
 (``y_defl_front``, ``y_defl_rear``, ``y_acc_front``, ``y_acc_rear``).
-Performance outputs ``z``: :data:`synth.config.Z_SIGNALS`.
+Performance outputs ``z``: :data:`synth.benchmark.config.Z_SIGNALS`.
 
 The input groups of the config (``road``, ``pulse``, ``noise``) expand to
 these names through :func:`expand_inputs`.
@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from .config import MEASUREMENTS, DesignConfig
-from .exceptions import ConfigError
+from synth.benchmark.config import MEASUREMENTS, DesignConfig
+from synth.exceptions import ConfigError
 
 __all__ = ["TruckPlant", "build_plant", "design_sample_time", "expand_inputs", "noise_sigmas", "NYQUIST_TS"]
 
@@ -45,9 +45,9 @@ class TruckPlant:
 
     Attributes
     ----------
-    plant : synth.plant.GeneralizedPlant
+    plant : synth.lti.plant.GeneralizedPlant
         w, u, z, y partition by signal names.
-    params : synth.params.TruckParameters
+    params : synth.benchmark.params.TruckParameters
         Parameters at the configured load and factors.
     truck : control.StateSpace
         The truck model used for design (``design_dof``).
@@ -116,9 +116,12 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     -------
     TruckPlant
     """
-    from . import comfort, limits, road, truck
-    from .params import TruckParameters
-    from .plant import GeneralizedPlant
+    from synth.benchmark import comfort
+    from synth.benchmark import limits
+    from synth.benchmark import road
+    from synth.benchmark import truck
+    from synth.benchmark.params import TruckParameters
+    from synth.lti.plant import GeneralizedPlant
 
     used_z, used_w = _used_signals(cfg)
     params = TruckParameters.at_load(cfg.truck.load)
@@ -257,7 +260,7 @@ def _used_signals(cfg: DesignConfig) -> tuple[set[str], set[str]]:
     delay weight, the pulse filter) are left out, so the LMI stays small; the
     static outputs are always present.
     """
-    from .config import W_GROUPS, Z_SIGNALS
+    from synth.benchmark.config import W_GROUPS, Z_SIGNALS
 
     z: set[str] = set()
     w: set[str] = set()

@@ -25,8 +25,8 @@ import control
 import numpy as np
 import scipy.linalg as sla
 
-from .exceptions import DimensionError, SynthError
-from .plant import GeneralizedPlant
+from synth.exceptions import DimensionError, SynthError
+from synth.lti.plant import GeneralizedPlant
 
 __all__ = ["Balanced", "lqg_balance"]
 

@@ -1,19 +1,19 @@
 """Pareto sweeps over objective weights and bounds: expansion, resumable parallel execution, front.
 
-A problem file's ``sweep:`` section (:class:`synth.config.SweepConfig`) lists axes
+A problem file's ``sweep:`` section (:class:`synth.benchmark.config.SweepConfig`) lists axes
 ``<objective>.weight`` / ``<objective>.bound`` with values, combined as a grid (Cartesian
 product) or zipped. Sweeping bounds on some objectives while one objective carries the
 weight is the epsilon-constraint form; sweeping weights is the weighted-sum form.
 
-Each point is a complete :class:`~synth.config.DesignConfig` (the base problem with the
-point's values, ``sweep`` removed) keyed by :func:`~synth.config.config_hash`, so a point
+Each point is a complete :class:`~synth.benchmark.config.DesignConfig` (the base problem with the
+point's values, ``sweep`` removed) keyed by :func:`~synth.benchmark.config.config_hash`, so a point
 is identified by what it computes, not by its position in the sweep.
 
 Execution (:func:`run_sweep`):
 
 - points run in-process (``workers=1``), in a process pool (``workers=N``) or on a Dask
   distributed cluster (``scheduler="tcp://host:port"``);
-- every worker process keeps a cache of compiled :class:`synth.lmi.SynthesisProblem` s keyed
+- every worker process keeps a cache of compiled :class:`synth.synthesis.lmi.SynthesisProblem` s keyed
   by the *structure* of the problem (everything except the swept weight and bound values), and
   re-solves it with new cvxpy Parameter values instead of rebuilding it;
 - each finished point is written atomically to ``points/<key>.json`` (a failed point too, with
@@ -22,7 +22,7 @@ Execution (:func:`run_sweep`):
 - at the end ``front.json``, ``front.csv`` and ``pareto.png`` are (re)written from all records.
 
 A *runner* computes one point. The default, :func:`design_point`, runs the truck pipeline
-(:mod:`synth.pipeline`) with the compiled-problem cache and writes the point's design folder
+(:mod:`synth.benchmark.pipeline`) with the compiled-problem cache and writes the point's design folder
 (``points/<key>/summary.json`` etc., :func:`synth.results.write_design`). Other problems can
 plug in a runner by dotted path ``"module:function"`` with the signature of
 :data:`Runner`.
@@ -46,9 +46,9 @@ from typing import Any
 
 import numpy as np
 
-from .config import DesignConfig, SweepConfig, config_hash, parse_config
-from .pipeline import structure_key  # noqa: F401  (re-exported: sweeps key their cache by it)
-from .exceptions import (
+from synth.benchmark.config import DesignConfig, SweepConfig, config_hash, parse_config
+from synth.benchmark.pipeline import structure_key  # noqa: F401  (re-exported: sweeps key their cache by it)
+from synth.exceptions import (
     ConfigError,
     InfeasibleError,
     ParameterError,
@@ -78,7 +78,7 @@ __all__ = [
 ]
 
 #: default point runner: the truck pipeline with compiled-problem reuse
-DEFAULT_RUNNER = "synth.sweep:design_point"
+DEFAULT_RUNNER = "synth.benchmark.sweep:design_point"
 #: status of a point record. ``ok``: synthesized and verified (pass/fail against the benchmark
 #: limits is separate); the others are failures with a reason
 STATUSES = ("ok", "unverified", "infeasible", "solver_error", "error")
@@ -100,7 +100,7 @@ class SweepPoint:
     config : DesignConfig
         The resolved design problem of the point (no ``sweep`` section).
     key : str
-        :func:`~synth.config.config_hash` of ``config``: names the point's files.
+        :func:`~synth.benchmark.config.config_hash` of ``config``: names the point's files.
     """
 
     index: int
@@ -348,7 +348,7 @@ class PointRecord:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready mapping (with the record format version)."""
-        from .results import to_jsonable
+        from synth.results import to_jsonable
 
         return {"version": RECORD_VERSION, **to_jsonable(asdict(self))}
 
@@ -433,7 +433,7 @@ def _figure_key(f: Any, form: str) -> str:
 
 
 def outcome_from_design(result: Any, *, reused: bool = False) -> PointOutcome:
-    """The :class:`PointOutcome` of a :class:`synth.pipeline.DesignResult`.
+    """The :class:`PointOutcome` of a :class:`synth.benchmark.pipeline.DesignResult`.
 
     Parameters
     ----------
@@ -472,13 +472,13 @@ def outcome_from_design(result: Any, *, reused: bool = False) -> PointOutcome:
 
 def design_point(cfg: DesignConfig, *, outdir: str | Path | None = None, evaluate: bool = True,
                  cache: dict[str, Any] | None = None, reuse: bool = True) -> PointOutcome:
-    """Runner of the truck problems: :func:`synth.pipeline.run_design` with compiled-problem reuse.
+    """Runner of the truck problems: :func:`synth.benchmark.pipeline.run_design` with compiled-problem reuse.
 
-    The plant and the compiled :class:`~synth.lmi.SynthesisProblem` are taken from ``cache``
+    The plant and the compiled :class:`~synth.synthesis.lmi.SynthesisProblem` are taken from ``cache``
     when a point of the same structure (:func:`structure_key`) was solved before in this
     process; the solve then only sets the weight and bound Parameters. Reduction, Tustin,
-    delay check and evaluation are the pipeline's (:func:`synth.pipeline.realize`,
-    :func:`synth.pipeline.evaluate_design`).
+    delay check and evaluation are the pipeline's (:func:`synth.benchmark.pipeline.realize`,
+    :func:`synth.benchmark.pipeline.evaluate_design`).
 
     Parameters
     ----------
@@ -491,7 +491,7 @@ def design_point(cfg: DesignConfig, *, outdir: str | Path | None = None, evaluat
     cache : dict, optional
         Compiled problems (default: this process's cache).
     reuse : bool
-        False: run :func:`synth.pipeline.run_design` from scratch (the benchmark's baseline).
+        False: run :func:`synth.benchmark.pipeline.run_design` from scratch (the benchmark's baseline).
 
     Returns
     -------
@@ -500,9 +500,9 @@ def design_point(cfg: DesignConfig, *, outdir: str | Path | None = None, evaluat
     Raises
     ------
     InfeasibleError, SolverError, VerificationError, UnstableError
-        As :func:`synth.pipeline.run_design`.
+        As :func:`synth.benchmark.pipeline.run_design`.
     """
-    from .pipeline import run_design
+    from synth.benchmark.pipeline import run_design
 
     if reuse:
         cache = _CACHE if cache is None else cache
@@ -514,7 +514,7 @@ def design_point(cfg: DesignConfig, *, outdir: str | Path | None = None, evaluat
         result = run_design(cfg, evaluate=evaluate)
         reused = False
     if outdir is not None:
-        from .results import write_design
+        from synth.results import write_design
 
         write_design(result, outdir, source=f"sweep point {config_hash(cfg)}")
     return outcome_from_design(result, reused=reused)
@@ -621,7 +621,7 @@ def front_table(records: Sequence[PointRecord], names: Sequence[str]) -> tuple[n
     mask : ndarray of bool (n,)
         Nondominated among the ``ok`` points.
     """
-    from .pareto import nondominated
+    from synth.study.pareto import nondominated
 
     V = np.full((len(records), len(names)), np.nan)
     for i, r in enumerate(records):
@@ -707,8 +707,8 @@ def write_front(cfg: DesignConfig, outdir: str | Path, points: Sequence[SweepPoi
     -------
     files, front names, nondominated mask
     """
-    from .pareto import pareto_plot
-    from .results import atomic_write, write_json
+    from synth.study.pareto import pareto_plot
+    from synth.results import atomic_write, write_json
 
     out = Path(outdir)
     names = front_names(cfg)
@@ -794,7 +794,7 @@ def run_sweep(
     total = len(points)
     if start is not None:
         start(len(done), total)
-    from .results import write_json
+    from synth.results import write_json
 
     finished = dict(done)
 

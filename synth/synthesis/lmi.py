@@ -33,12 +33,12 @@ import control
 import cvxpy as cp
 import numpy as np
 
-from . import analysis
-from .exceptions import InfeasibleError, ParameterError, SignalError, SolverError, VerificationError
-from .objectives import ChannelObjective, GenH2, H2, Hinf, Objective, ObjectiveResult, PoleRegion, StarNorm
-from .plant import GeneralizedPlant, resolve_signals
-from .scaling import Scaling, compute_scaling, identity_scaling
-from .verify import Verification, verify
+from synth.lti import analysis
+from synth.exceptions import InfeasibleError, ParameterError, SignalError, SolverError, VerificationError
+from synth.synthesis.objectives import ChannelObjective, GenH2, H2, Hinf, Objective, ObjectiveResult, PoleRegion, StarNorm
+from synth.lti.plant import GeneralizedPlant, resolve_signals
+from synth.synthesis.scaling import Scaling, compute_scaling, identity_scaling
+from synth.synthesis.verify import Verification, verify
 
 __all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "DEFAULT_SOLVER_OPTIONS"]
 
@@ -213,7 +213,7 @@ class SynthesisProblem:
     eps : float
         Strictness margin: ``≺ 0`` is imposed as ``⪯ −eps I`` (scaled coordinates).
     scale : bool
-        Balance states and normalize u and y (:mod:`synth.scaling`).
+        Balance states and normalize u and y (:mod:`synth.synthesis.scaling`).
     strictly_proper : bool
         Force ``D_K = 0``.
     pole_guard : float or None
@@ -776,7 +776,7 @@ def synthesize(
     closed-loop Lyapunov matrix (Scherer, Gahinet, Chilali 1997), then backs off by
     ``backoff`` from the optimum and re-solves for a well-conditioned reconstruction
     (maximizing ``t`` in ``[[X, tI], [tI, Y]] ⪰ 0``), and verifies every norm on
-    ``P.lft(K)`` by :mod:`synth.verify`.
+    ``P.lft(K)`` by :mod:`synth.synthesis.verify`.
 
     Parameters
     ----------

@@ -13,7 +13,7 @@ convex design:
   converter clips);
 * objective: the weighted cabin RMS on the configured road, summed over the loads relative to each
   load's passive truck;
-* constraints, per load, with the exact models of :mod:`synth.limit` (sampled loop, hold and delay,
+* constraints, per load, with the exact models of :mod:`synth.benchmark.limit` (sampled loop, hold and delay,
   12-bit noise): every Table 2 pulse peak within its effective limit (exact sampled-data simulation
   on a fine grid), 3σ of every suspension and tire deflection within its limit, noise-driven force
   RMS ≤ 1 kN, input-sensitivity peak ≤ ``max_sensitivity``, closed-loop spectral radius ≤ ``rho_max``;
@@ -24,7 +24,7 @@ convex design:
 
 A local method: no optimality claim, and the result is only as good as it verifies.
 :func:`tune` returns the tuned controller with the constraint values it reached;
-``synth tune`` (:mod:`synth.cli.tune`) evaluates it with :func:`synth.evaluate.evaluate`, the
+``synth tune`` (:mod:`synth.cli.tune`) evaluates it with :func:`synth.benchmark.evaluate.evaluate`, the
 independent path, and sets it beside the limits of performance.
 """
 
@@ -39,7 +39,7 @@ from typing import Any
 import control
 import numpy as np
 
-from .exceptions import DimensionError, ParameterError, UnstableError
+from synth.exceptions import DimensionError, ParameterError, UnstableError
 
 __all__ = ["ModalController", "TuneResult", "tune"]
 
@@ -186,8 +186,8 @@ class _LoadModel:
     """Everything one load needs to evaluate a batch of controllers fast (see :func:`tune`)."""
 
     def __init__(self, problem: Any, horizon: float, dt_max: float) -> None:
-        from .evaluate import MEASUREMENTS, frequency_response
-        from .limit import PEAK_SIGNALS, prepare, sensitivity_grid, takenaka_malmquist
+        from synth.benchmark.evaluate import MEASUREMENTS, frequency_response
+        from synth.benchmark.limit import PEAK_SIGNALS, prepare, sensitivity_grid, takenaka_malmquist
 
         self.problem = problem
         # the limit problem's data holds the grids, truck maps and pulse limits (basis unused)
@@ -212,9 +212,9 @@ class _LoadModel:
         self.Cdy = np.asarray(Gd.C)[iy]
 
     def _pulse_model(self, pd: Any, A, B, C, D) -> dict[str, Any]:
-        from .discretize import hold_substeps
-        from .evaluate import simulate_lti
-        from .road import PULSES, axle_delays, rounded_pulse
+        from synth.lti.discretize import hold_substeps
+        from synth.benchmark.evaluate import simulate_lti
+        from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
 
         p = self.problem
         q = PULSES[pd.pulse]
@@ -239,10 +239,10 @@ class _LoadModel:
     # ------------------------------------------------------------------ frequency domain
     def stochastic(self, Kz: np.ndarray, Kz_s: np.ndarray) -> dict[str, np.ndarray]:
         """Comfort, σ's, noise force and sensitivity peak for controller responses ``(nb, nω, 4)``."""
-        from .limit import closed_loop_rms
+        from synth.benchmark.limit import closed_loop_rms
 
         fm = self.data.frequency
-        # the force map of synth.limit.force_map, for the whole batch
+        # the force map of synth.benchmark.limit.force_map, for the whole batch
         A = fm["hold"][None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, fm["Gdy"]))[:, :, None]
         out = closed_loop_rms(self.data, A)
         S = 1.0 / (1.0 - np.einsum("bnk,nk->bn", Kz_s, self.Gd_s))
@@ -282,7 +282,7 @@ class _LoadModel:
     def _one_pulse(self, pm: dict[str, Any], Ak: np.ndarray, Bk: np.ndarray, Ck: np.ndarray, Dk: np.ndarray,
                    d: int, nb: int, S: int) -> np.ndarray:
         """Worst ratio per (signal, side) of one pulse for the batch: the sampled-data recurrence of
-        :func:`synth.evaluate.simulate_sampled_data`, every member at once."""
+        :func:`synth.benchmark.evaluate.simulate_sampled_data`, every member at once."""
         n = pm["PhiS"].shape[0]
         x = np.zeros((n, nb))
         xc = np.zeros((nb, Ak.shape[1]))
@@ -331,7 +331,7 @@ class TuneResult:
     feasible : bool
         Every constraint held by the tuned controller on the design model to 1e-4 of its bound (the
         threshold of the best-iterate selection; the pulse limits of the design model are already
-        tightened by the margins of :func:`synth.limit._peak_limits`).
+        tightened by the margins of :func:`synth.benchmark.limit._peak_limits`).
     iterations : int
     seconds : float
     message : str
@@ -377,8 +377,8 @@ def tune(
     Parameters
     ----------
     controller : control.StateSpace
-        Discrete controller (``dt = Ts``), inputs :data:`synth.evaluate.MEASUREMENTS`, ``u = K y``.
-    problems : sequence of synth.limit.LimitProblem
+        Discrete controller (``dt = Ts``), inputs :data:`synth.benchmark.evaluate.MEASUREMENTS`, ``u = K y``.
+    problems : sequence of synth.benchmark.limit.LimitProblem
         One per load, digital at the controller's ``Ts`` (:meth:`LimitProblem.digital`): the spec.
     max_sensitivity : float
         Bound on the input-sensitivity peak of the sampled loop (robustness).

@@ -36,7 +36,7 @@ import scipy.integrate
 import scipy.linalg
 import scipy.stats
 
-from .exceptions import DimensionError, ParameterError, SignalError, UnstableError
+from synth.exceptions import DimensionError, ParameterError, SignalError, UnstableError
 
 __all__ = [
     "close_loop",
@@ -628,9 +628,9 @@ def peak(y: np.ndarray, *, upper: bool = True) -> float:
 
 
 def _fast_quantizer(quantizers: Sequence[Callable[[Any], Any]]) -> Callable[[np.ndarray], np.ndarray] | None:
-    """A vectorized equivalent of a list of :class:`synth.quantize.Quantizer` (same rounding rule)."""
+    """A vectorized equivalent of a list of :class:`synth.realize.quantize.Quantizer` (same rounding rule)."""
     try:
-        from .quantize import Quantizer
+        from synth.realize.quantize import Quantizer
     except ImportError:  # pragma: no cover - quantize ships with synth
         return None
     if not all(type(q) is Quantizer for q in quantizers):
@@ -791,7 +791,7 @@ def simulate_sampled_data(
     Bw, Bu = B[:, :nw], B[:, nw:]
     if y_road is None:
         y_road = simulate_lti(control.ss(A, Bw, C, D[:, :nw]), t, w)
-    from .discretize import hold_substeps
+    from synth.lti.discretize import hold_substeps
 
     Phis, Gams = hold_substeps(A, Bu, Ts, substeps)  # ZOH over the fine steps of a sample
     PhiS, GamS = Phis[-1], Gams[-1][:, 0]
@@ -930,7 +930,7 @@ def _as_controller(
         raise ParameterError(f"noise intensities must be finite and >= 0, got {list(nvec)}")
     qs = _per_measurement(quantizers, "quantizers", None)
     if qs is not None and not all(callable(q) for q in qs):
-        raise ParameterError("quantizers must be callables (e.g. synth.quantize.Quantizer), one per measurement")
+        raise ParameterError("quantizers must be callables (e.g. synth.realize.quantize.Quantizer), one per measurement")
     if controller is None:
         return _Controller(None, None, int(delay_samples), None, np.zeros(4), noise_band)
     if isinstance(controller, control.TransferFunction):
@@ -979,14 +979,14 @@ def _per_measurement(value: Any, what: str, conv: Callable[[Any], Any] | None) -
 # ------------------------------------------------------------------------------ models (cached)
 @functools.lru_cache(maxsize=16)
 def _truck(params: Any, active: bool) -> control.StateSpace:
-    from .truck import truck_model
+    from synth.benchmark.truck import truck_model
 
     return truck_model(params, active=active, dof=10)
 
 
 def _delays(params: Any, v: float) -> tuple[float, float]:
     """Delays of the rear and trailer axles behind the front one, s."""
-    from .road import axle_delays
+    from synth.benchmark.road import axle_delays
 
     tau = np.atleast_1d(np.asarray(axle_delays(params, v), dtype=float))
     if tau.size == 3:  # (0, τ_r, τ_t)
@@ -996,21 +996,21 @@ def _delays(params: Any, v: float) -> tuple[float, float]:
 
 @functools.lru_cache(maxsize=4)
 def _weights() -> tuple[control.StateSpace, control.StateSpace]:
-    from .comfort import horizontal_weight, vertical_weight
+    from synth.benchmark.comfort import horizontal_weight, vertical_weight
 
     return control.ss(vertical_weight()), control.ss(horizontal_weight())
 
 
 def _limits(params: Any) -> dict[str, tuple[float, float]]:
-    from .limits import deflection_limits
+    from synth.benchmark.limits import deflection_limits
 
     lim = deflection_limits(params)
     return {d: (float(lim[d][0]), float(lim[d][1])) for d in DEFLECTIONS}
 
 
 def _table7() -> dict[str, dict[str, float]]:
-    """Table 7 references in W / N (``synth.limits.ACTUATOR``)."""
-    from .limits import ACTUATOR
+    """Table 7 references in W / N (``synth.benchmark.limits.ACTUATOR``)."""
+    from synth.benchmark.limits import ACTUATOR
 
     out = {
         key: {"dissipated": 1e3 * ref.power_dissipated_kw, "supplied": 1e3 * ref.power_supplied_kw}
@@ -1021,7 +1021,7 @@ def _table7() -> dict[str, dict[str, float]]:
 
 
 def _pulse_table() -> dict[str, tuple[float, float]]:
-    from .road import PULSES
+    from synth.benchmark.road import PULSES
 
     out = {}
     for name, p in PULSES.items():
@@ -1034,13 +1034,13 @@ def _pulse_table() -> dict[str, tuple[float, float]]:
 
 
 def _road_psd(omega: np.ndarray, road: str, v: float) -> np.ndarray:
-    from .road import temporal_psd
+    from synth.benchmark.road import temporal_psd
 
     return np.asarray(temporal_psd(omega, road, v), dtype=float)
 
 
 def _road_names() -> tuple[str, ...]:
-    from .road import ROAD_CLASSES
+    from synth.benchmark.road import ROAD_CLASSES
 
     return tuple(ROAD_CLASSES)
 
@@ -1069,7 +1069,7 @@ def _controller_fr(ctrl: _Controller, omega: np.ndarray, params: Any = None,
     A discrete controller acts through the hold: ``u(jω) = h(jω) c(e^{jωTs})`` with
     ``h = e^{-jωTs d} (1 - e^{-jωTs})/(jωTs)``.  The loop it closes is the exact sampled one,
     ``c = K_d (y_s + n)/(1 - K_d G_d)`` with ``G_d`` the truck with hold and delay at the samples
-    (:func:`synth.discretize.sampled_plant`; the measurement before the switch sees the previous
+    (:func:`synth.lti.discretize.sampled_plant`; the measurement before the switch sees the previous
     force), so the sampled-data stability test and this frequency model agree; only the aliasing of
     the road into the samples is neglected (``y_s ≈ y(jω)`` in the Nyquist band).  Returned is the
     continuous ``K_e`` that gives the same ``u = A (y_w + n)``, ``A = h K_d/(1 - K_d G_d)``, through
@@ -1078,7 +1078,7 @@ def _controller_fr(ctrl: _Controller, omega: np.ndarray, params: Any = None,
     """
     if ctrl.Ts is None:
         return frequency_response(ctrl.K, 1j * omega)[:, 0, :]
-    from .discretize import hold_response, sampled_plant
+    from synth.lti.discretize import hold_response, sampled_plant
 
     Ts = ctrl.Ts
     z = np.exp(1j * omega * Ts)
@@ -1335,7 +1335,7 @@ def _pulse_grid(ld_over_v: float, tau_t: float, poles: np.ndarray, Ts: float | N
 
 
 def _road_inputs(t: np.ndarray, q_max: float, ld_over_v: float, tau_r: float, tau_t: float) -> np.ndarray:
-    from .road import rounded_pulse
+    from synth.benchmark.road import rounded_pulse
 
     return np.stack(
         [rounded_pulse(t - tau, q_max, ld_over_v) for tau in (0.0, tau_r, tau_t)], axis=1
@@ -1452,8 +1452,8 @@ def _passive_pulse(params: Any, v: float, pulse: str) -> tuple[dict[str, float],
 
 
 def _iso_boundaries() -> dict[str, tuple[float, float]]:
-    """(8 h, 1 h) FDP boundary in the band where the Table 4 weight is 1 (Table 3, synth.comfort)."""
-    from .comfort import fatigue_boundary
+    """(8 h, 1 h) FDP boundary in the band where the Table 4 weight is 1 (Table 3, synth.benchmark.comfort)."""
+    from synth.benchmark.comfort import fatigue_boundary
 
     return {
         axis: (float(fatigue_boundary(f, 8, axis)), float(fatigue_boundary(f, 1, axis)))
@@ -1522,7 +1522,7 @@ def _pulse_figures(
     sc: Scenario, d: dict[str, float], p: dict[str, float], limits: dict[str, tuple[float, float]],
     force_limit: float, info: dict[str, Any],
 ) -> list[Figure]:
-    from .limits import effective_limits
+    from synth.benchmark.limits import effective_limits
 
     figs: list[Figure] = []
     eff = effective_limits(
@@ -1610,7 +1610,7 @@ def evaluate(
         discrete controller the sampler folds the band into its Nyquist band; when `noise` is None
         and the `quantizers` have a ``noise_variance``, that variance is used per sample.
     quantizers : mapping or sequence of callables, optional
-        Measurement converters (e.g. :class:`synth.quantize.Quantizer`) used by the sampled-data
+        Measurement converters (e.g. :class:`synth.realize.quantize.Quantizer`) used by the sampled-data
         pulse simulation of a discrete controller.
     delay_samples : int
         Computation delay of a discrete controller, samples.
@@ -1619,7 +1619,7 @@ def evaluate(
         to its passive reference alike).
     noise_band : float
         Band of the white measurement noise, rad/s (default π/0.002 s, as
-        :func:`synth.quantize.noise_intensity`).
+        :func:`synth.realize.quantize.noise_intensity`).
     max_exceedance : float
         Allowed probability of a stochastic deflection (or the force) exceeding its limit
         (default ``2(1 - Φ(3))`` = 0.0027, a 3σ limit).
@@ -1640,7 +1640,7 @@ def evaluate(
     UnstableError
         The closed loop is unstable at one of the loads.
     """
-    from .params import TruckParameters
+    from synth.benchmark.params import TruckParameters
 
     if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and v > 0):
         raise ParameterError(f"speed v must be a positive finite number in m/s, got {v!r}")

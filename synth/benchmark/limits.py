@@ -12,8 +12,8 @@ from typing import Literal, Mapping
 
 import numpy as np
 
-from .exceptions import ParameterError
-from .params import TruckParameters, _load_yaml
+from synth.exceptions import ParameterError
+from synth.benchmark.params import TruckParameters, _load_yaml
 
 __all__ = [
     "SUSPENSION_LIMITS",
@@ -117,7 +117,7 @@ def deflection_limits(
     tire : {"auto", "printed", "model"}
         Where the static tire compressions come from. ``"printed"``: Table 6
         (rounded, valid for the loaded truck only). ``"model"``: the 10-DOF
-        model under gravity (:func:`synth.truck.static_tire_compression`).
+        model under gravity (:func:`synth.benchmark.truck.static_tire_compression`).
         ``"auto"`` (default): printed if `params` is exactly the loaded
         benchmark truck (Table 2 was computed with the printed values), model
         otherwise (any other load or a perturbed truck).
@@ -137,7 +137,7 @@ def deflection_limits(
             key = f"defl_tire_{w}"
             out[key] = (TIRE.compression[key], TIRE.static_compression[key])
     else:
-        from .truck import static_tire_compression
+        from synth.benchmark.truck import static_tire_compression
 
         static = static_tire_compression(params)
         for w, s in zip(_WHEELS, static):

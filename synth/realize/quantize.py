@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import ParameterError, SignalError
+from synth.exceptions import ParameterError, SignalError
 
 __all__ = [
     "Quantizer",

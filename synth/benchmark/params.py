@@ -1,12 +1,12 @@
 """Physical parameters of the DAF tractor-semitrailer (Table 9 of the benchmark).
 
-The numbers live in ``synth/data/benchmark.yaml`` with their provenance; this
+The numbers live in ``synth/benchmark/data/benchmark.yaml`` with their provenance; this
 module reads them into the frozen :class:`TruckParameters`, whose field names
 are exactly the symbols of SPEC section 2.
 
 Examples
 --------
->>> from synth.params import TruckParameters
+>>> from synth.benchmark.params import TruckParameters
 >>> p = TruckParameters.loaded()
 >>> p.M_t
 30000.0
@@ -27,7 +27,7 @@ from typing import Any
 
 import yaml
 
-from .exceptions import ParameterError
+from synth.exceptions import ParameterError
 
 __all__ = [
     "GRAVITY",
@@ -41,7 +41,7 @@ __all__ = [
 
 @functools.cache
 def _load_yaml() -> dict[str, Any]:
-    text = resources.files("synth").joinpath("data", "benchmark.yaml").read_text(encoding="utf-8")
+    text = resources.files("synth.benchmark").joinpath("data", "benchmark.yaml").read_text(encoding="utf-8")
     return yaml.safe_load(text)
 
 
@@ -52,7 +52,7 @@ def benchmark_data() -> dict[str, Any]:
     -------
     dict
         Every number of the benchmark with its provenance string, as stored in
-        ``synth/data/benchmark.yaml``.
+        ``synth/benchmark/data/benchmark.yaml``.
     """
     import copy
 

@@ -11,7 +11,7 @@ with **u = K y** (positive feedback, as ``StateSpace.lft``), in SI units with na
 ``[t_{k+1}, t_{k+2})``.  So the applied force sequence is ``u[k] = v[k-1]``, i.e. ``u = z^{-1} Kd y``.
 :func:`delayed` realizes ``z^{-1} Kd`` with the ``nu`` extra states ``v[k-1]`` and zero
 feedthrough: its output depends on the current state only ("output, then update"), which is the
-form the exported C code runs (:func:`synth.export.controller_to_c`).
+form the exported C code runs (:func:`synth.realize.export.controller_to_c`).
 
 The sampled-data loop is the exact ZOH discretization of the continuous plant closed with
 ``z^{-1} Kd``; its stability is decided by the spectral radius of the closed-loop matrix (for a
@@ -29,7 +29,7 @@ import control
 import numpy as np
 import scipy.linalg as sla
 
-from .exceptions import DimensionError, ParameterError, RealizationError, SignalError
+from synth.exceptions import DimensionError, ParameterError, RealizationError, SignalError
 
 __all__ = [
     "TS_MAX",
