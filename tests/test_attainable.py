@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from synth.attainable import (
+from synth.benchmark.attainable import (
     Attainable,
     AttainableEntry,
     attainable,
@@ -23,12 +23,12 @@ from synth.attainable import (
     limit_verified,
     match_limit,
 )
-from synth.config import load_config
-from synth.evaluate import Evaluation, Figure, Scenario
+from synth.benchmark.config import load_config
+from synth.benchmark.evaluate import Evaluation, Figure, Scenario
 from synth.exceptions import ParameterError
-from synth.limit import LimitProblem
-from synth.pipeline import DesignEvaluation
-from synth.report import attainable_markdown
+from synth.benchmark.limit import LimitProblem
+from synth.benchmark.pipeline import DesignEvaluation
+from synth.benchmark.report import attainable_markdown
 from synth.results import read_limit_records, to_jsonable
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,7 +50,7 @@ def _record(name: str) -> dict:
 @pytest.fixture(scope="module")
 def passive_loaded() -> float:
     """Passive loaded weighted cabin RMS on the minor road at 25 m/s, recomputed (docs/benchmark.md §7: 1.012)."""
-    from synth.evaluate import evaluate
+    from synth.benchmark.evaluate import evaluate
 
     v = evaluate(None, loads=(1.0,), roads=("minor",), pulses=()).figure("rms_acc_cabin_w", load=1.0, road="minor").value
     assert v == pytest.approx(1.012, abs=5e-4)  # the printed reference, to its last digit
@@ -244,7 +244,7 @@ def test_committed_files_default_design_beside_the_limits(passive_loaded):
 def test_committed_files_digital_limit_matches_the_same_problem():
     """The committed digital limit (synth limit --order 14) is a limit of the same spec: matched, its
     sampling reported as a condition.  Fails if the file is missing."""
-    from synth.discretize import sample_time
+    from synth.lti.discretize import sample_time
 
     cfg = load_config(DEFAULT)
     m = match_limit(_record("default_digital_load1"), cfg, load=1.0)

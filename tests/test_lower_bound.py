@@ -1,4 +1,4 @@
-"""The only lower bound, synth.limit.full_information_h2, recomputed by an independent path.
+"""The only lower bound, synth.benchmark.limit.full_information_h2, recomputed by an independent path.
 
 ``full_information_h2`` solves an SDP (state feedback in the Gramian) and returns only its value; its
 solver may report "optimal_inaccurate".  Here the same full-information H2 problem is rebuilt with
@@ -25,10 +25,10 @@ import pytest
 import scipy.linalg as sla
 import scipy.optimize as so
 
-from synth.comfort import vertical_weight
-from synth.limit import LimitProblem, full_information_h2
-from synth.road import axle_delays, pade_delay, road_variance
-from synth.truck import truck_model
+from synth.benchmark.comfort import vertical_weight
+from synth.benchmark.limit import LimitProblem, full_information_h2
+from synth.benchmark.road import axle_delays, pade_delay, road_variance
+from synth.benchmark.truck import truck_model
 
 BOUNDS = (("force_actuator", 26e3), ("defl_tire_rear", 0.004), ("defl_susp_rear", 0.02))
 

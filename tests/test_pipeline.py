@@ -30,9 +30,9 @@ LIMIT_VALUE = 0.78
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
-    from synth.config import load_config
-    from synth.evaluate import evaluate
-    from synth.limit import LimitProblem
+    from synth.benchmark.config import load_config
+    from synth.benchmark.evaluate import evaluate
+    from synth.benchmark.limit import LimitProblem
     from synth.results import to_jsonable
 
     # the passive loaded weighted cabin RMS, recomputed (docs/benchmark.md §7 prints 1.012)
@@ -193,17 +193,17 @@ def test_missing_file(tmp_path):
 
 def test_headline_comfort_figure_recomputed_independently(run_dir):
     """The fast run's headline figure (reduced controller, loaded, minor road: weighted cabin RMS) recomputed
-    from controller.json alone on the 10-DOF truck, by a path that shares nothing with synth.evaluate but the
+    from controller.json alone on the 10-DOF truck, by a path that shares nothing with synth.benchmark.evaluate but the
     truck model and the Table 4 weight: python-control frequency responses, the eq. 2 PSD written out here,
     exact axle delays, a uniform grid (trapezoid) and the 12-bit noise of every measurement.
 
     Error bound of this recomputation: halving the grid step (0.05 -> 0.025 rad/s) changes it by 2e-7
     relative; the part above 2π·300 rad/s is 5e-13 of the variance (both measured); so rel 1e-5.
     """
-    from synth.comfort import vertical_weight
-    from synth.params import TruckParameters
-    from synth.quantize import measurement_quantizers
-    from synth.truck import truck_model
+    from synth.benchmark.comfort import vertical_weight
+    from synth.benchmark.params import TruckParameters
+    from synth.benchmark.truck import truck_model
+    from synth.realize.quantize import measurement_quantizers
 
     out, _ = run_dir
     s = json.loads((out / "summary.json").read_text())

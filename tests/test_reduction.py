@@ -1,4 +1,4 @@
-"""Tests of synth.reduction: balanced / weighted / coprime truncation and the order selection."""
+"""Tests of synth.realize.reduction: balanced / weighted / coprime truncation and the order selection."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 import scipy.linalg as sla
 
 from synth.exceptions import ParameterError, RealizationError, VerificationError
-from synth.reduction import (
+from synth.realize.reduction import (
     balanced_truncation,
     closed_loop_weights,
     coprime_factors,
@@ -295,9 +295,9 @@ def test_reduce_controller_bad_inputs(h2_loop):
 
 
 def test_objective_metrics_adapter(h2_loop):
-    from synth.objectives import H2, Hinf
-    from synth.plant import GeneralizedPlant
-    from synth.reduction import objective_metrics
+    from synth.synthesis.objectives import H2, Hinf
+    from synth.lti.plant import GeneralizedPlant
+    from synth.realize.reduction import objective_metrics
 
     P, K, metrics = h2_loop
     GP = GeneralizedPlant.from_system(P, w=["w1", "w2", "v"], u=["u"], z=["z1", "z2", "zu"], y=["y"])

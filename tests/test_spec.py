@@ -11,14 +11,14 @@ from importlib import resources
 
 import pytest
 
-from synth.benchmark.spec import SampleTimeRule, benchmark_spec, load_spec
-from synth.config import NoiseConfig, ReductionConfig, WeightsConfig
+from synth.benchmark.config import NoiseConfig, ReductionConfig, WeightsConfig
+from synth.benchmark.spec import SampleTimeRule, benchmark_spec, load_spec, measurement_quantizers
 from synth.exceptions import ParameterError, SignalError
-from synth.quantize import ADC_BITS, MEASUREMENT_RANGES, TS_FASTEST, measurement_quantizers
+from synth.realize import quantize
 
 
 def _packaged_yaml():
-    return resources.files("synth").joinpath("data", "benchmark.yaml")
+    return resources.files("synth.benchmark").joinpath("data", "benchmark.yaml")
 
 
 def test_packaged_numbers_are_the_papers():
@@ -38,10 +38,13 @@ def test_packaged_numbers_are_the_papers():
 
 def test_readers_use_the_spec():
     s = benchmark_spec()
-    assert MEASUREMENT_RANGES == {r.name: (r.lo, r.hi) for r in s.measurement_ranges}
-    assert ADC_BITS == s.adc_bits and TS_FASTEST == s.sample_time.ts_base
     q = measurement_quantizers()
-    assert q["y_defl_front"].bits == 12 and q["y_defl_front"].hi == 0.15
+    assert list(q) == list(s.measurement_names)
+    assert q["y_defl_front"].bits == 12 and q["y_defl_front"].hi == 0.15 and q["y_acc_rear"].lo == -250.0
+    # the toolkit's defaults (synth.realize.quantize may not import the application) equal the data file's
+    assert quantize.MEASUREMENT_RANGES == {r.name: (r.lo, r.hi) for r in s.measurement_ranges}
+    assert {k: (v.bits, v.lo, v.hi) for k, v in quantize.measurement_quantizers().items()} == \
+        {k: (v.bits, v.lo, v.hi) for k, v in q.items()}
     assert NoiseConfig().bits == s.adc_bits
     assert NoiseConfig().ranges == {r.name: r.half_range for r in s.measurement_ranges}
     assert WeightsConfig().force_scale == s.peak_force.value
@@ -68,6 +71,7 @@ def test_a_changed_copy_of_the_yaml_changes_what_spec_reads(tmp_path):
     assert s.peak_force.value == 80e3
     assert s.measurement_range("y_acc_rear").hi == 300.0
     assert s.measurement_range("y_acc_front").hi == 250.0  # untouched entries stay
+    assert measurement_quantizers(s)["y_acc_rear"].bits == 16 and measurement_quantizers(s)["y_acc_rear"].hi == 300.0
     # the packaged file is unchanged
     assert benchmark_spec().sample_time.nc_max == 14 and load_spec().adc_bits == 12
 

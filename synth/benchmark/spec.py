@@ -1,4 +1,4 @@
-"""The benchmark's realization and actuator numbers, read once from ``synth/data/benchmark.yaml``.
+"""The benchmark's realization and actuator numbers, read once from ``synth/benchmark/data/benchmark.yaml``.
 
 The data file holds every number of the benchmark with its provenance (the paper's table or
 equation, or "design choice of this project"); docs/benchmark.md states the benchmark in full.
@@ -11,7 +11,10 @@ This module turns the numbers that code elsewhere used to type by hand into froz
 * the peak actuator force of Table 7 (100 kN).
 
 Nothing here is a literal: change the YAML and every reader changes with it
-(``tests/test_spec.py`` checks that on a copy of the file).
+(``tests/test_spec.py`` checks that on a copy of the file).  :func:`measurement_quantizers` builds the
+four converters from the data file (``adc_bits`` inside each measurement range); the toolkit's
+``synth.realize.quantize`` may not import this application module, so its own default ranges are
+checked against these by ``tests/test_spec.py``.
 
 Examples
 --------
@@ -40,7 +43,8 @@ from typing import Any
 
 import yaml
 
-from ..exceptions import ParameterError, SignalError
+from synth.exceptions import ParameterError, SignalError
+from synth.realize.quantize import Quantizer
 
 __all__ = [
     "Quantity",
@@ -49,6 +53,7 @@ __all__ = [
     "BenchmarkSpec",
     "load_spec",
     "benchmark_spec",
+    "measurement_quantizers",
 ]
 
 
@@ -278,7 +283,7 @@ def load_spec(path: str | PathLike[str] | None = None) -> BenchmarkSpec:
     Parameters
     ----------
     path : path-like, optional
-        A benchmark data file; default the packaged ``synth/data/benchmark.yaml``.
+        A benchmark data file; default the packaged ``synth/benchmark/data/benchmark.yaml``.
 
     Returns
     -------
@@ -290,7 +295,7 @@ def load_spec(path: str | PathLike[str] | None = None) -> BenchmarkSpec:
         If a number is missing or invalid (the message names its key).
     """
     if path is None:
-        text = resources.files("synth").joinpath("data", "benchmark.yaml").read_text(encoding="utf-8")
+        text = resources.files("synth.benchmark").joinpath("data", "benchmark.yaml").read_text(encoding="utf-8")
     else:
         text = Path(path).read_text(encoding="utf-8")
     return _parse(yaml.safe_load(text))
@@ -305,3 +310,20 @@ def benchmark_spec() -> BenchmarkSpec:
     BenchmarkSpec
     """
     return load_spec()
+
+
+def measurement_quantizers(spec: BenchmarkSpec | None = None) -> dict[str, Quantizer]:
+    """The converters of the four measurements: ``adc_bits`` inside each measurement range.
+
+    Parameters
+    ----------
+    spec : BenchmarkSpec, optional
+        Default :func:`benchmark_spec` (the packaged data file).
+
+    Returns
+    -------
+    dict of str to Quantizer
+        Keys ``y_defl_front, y_defl_rear, y_acc_front, y_acc_rear`` (the data file's order).
+    """
+    s = benchmark_spec() if spec is None else spec
+    return {r.name: Quantizer(s.adc_bits, r.lo, r.hi) for r in s.measurement_ranges}

@@ -27,30 +27,25 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .benchmark.spec import benchmark_spec
-from .exceptions import ParameterError, SignalError
+from synth.exceptions import ParameterError, SignalError
 
 __all__ = [
     "Quantizer",
     "ClipReport",
     "MEASUREMENT_RANGES",
-    "ADC_BITS",
-    "TS_FASTEST",
     "measurement_quantizers",
     "noise_intensity",
     "measurement_noise_intensities",
 ]
 
-#: Default measurement ranges ``(lo, hi)`` of the four truck measurements (SI units), read from
-#: ``synth/data/benchmark.yaml`` through :mod:`synth.benchmark.spec` (today ±0.15 m for the
-#: suspension deflections, ±250 m/s² for the axle accelerations).
+#: Default measurement ranges ``(lo, hi)`` of the four truck measurements (SI units):
+#: ±0.15 m for the suspension deflections, ±250 m/s² for the axle accelerations.
 MEASUREMENT_RANGES: dict[str, tuple[float, float]] = {
-    r.name: (r.lo, r.hi) for r in benchmark_spec().measurement_ranges
+    "y_defl_front": (-0.15, 0.15),
+    "y_defl_rear": (-0.15, 0.15),
+    "y_acc_front": (-250.0, 250.0),
+    "y_acc_rear": (-250.0, 250.0),
 }
-#: Converter resolution of the benchmark, bits (12; read from the data file).
-ADC_BITS: int = benchmark_spec().adc_bits
-#: Fastest sample time eq. 4 allows (``n_c = 0``), s (0.002; read from the data file).
-TS_FASTEST: float = benchmark_spec().sample_time.ts_base
 
 
 @dataclass(frozen=True)
@@ -196,7 +191,7 @@ class Quantizer:
 
 
 def measurement_quantizers(
-    ranges: Mapping[str, tuple[float, float] | float] | None = None, *, bits: int = ADC_BITS
+    ranges: Mapping[str, tuple[float, float] | float] | None = None, *, bits: int = 12
 ) -> dict[str, Quantizer]:
     """Quantizers of the four truck measurements, in the order y1..y4.
 
@@ -206,7 +201,7 @@ def measurement_quantizers(
         Overrides of :data:`MEASUREMENT_RANGES` by signal name: a pair ``(lo, hi)`` or a positive
         half-range ``R`` meaning ``(-R, R)``.
     bits : int
-        Converter resolution, default :data:`ADC_BITS` (12 in the benchmark).
+        Converter resolution (12 in the benchmark).
 
     Returns
     -------
@@ -237,7 +232,7 @@ def measurement_quantizers(
     return {name: Quantizer(bits, lo, hi) for name, (lo, hi) in merged.items()}
 
 
-def noise_intensity(quantizer: Quantizer, Ts_min: float = TS_FASTEST) -> float:
+def noise_intensity(quantizer: Quantizer, Ts_min: float = 0.002) -> float:
     """Equivalent continuous white-noise intensity of the quantization error.
 
     The rounding error is modelled as white with variance ``lsb**2 / 12`` spread flat over the band
@@ -255,7 +250,7 @@ def noise_intensity(quantizer: Quantizer, Ts_min: float = TS_FASTEST) -> float:
     ----------
     quantizer : Quantizer
     Ts_min : float
-        Fastest sample time allowed, s (> 0); default :data:`TS_FASTEST` (eq. 4, ``n_c = 0``).
+        Fastest sample time allowed, s (> 0).
 
     Returns
     -------
@@ -269,7 +264,7 @@ def noise_intensity(quantizer: Quantizer, Ts_min: float = TS_FASTEST) -> float:
 
 
 def measurement_noise_intensities(
-    quantizers: Mapping[str, Quantizer] | None = None, Ts_min: float = TS_FASTEST
+    quantizers: Mapping[str, Quantizer] | None = None, Ts_min: float = 0.002
 ) -> dict[str, float]:
     """:func:`noise_intensity` of each measurement (default: :func:`measurement_quantizers`)."""
     qs = measurement_quantizers() if quantizers is None else quantizers
