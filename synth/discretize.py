@@ -13,9 +13,12 @@ with **u = K y** (positive feedback, as ``StateSpace.lft``), in SI units with na
 feedthrough: its output depends on the current state only ("output, then update"), which is the
 form the exported C code runs (:func:`synth.export.controller_to_c`).
 
-The sampled-data loop is the exact ZOH discretization of the continuous plant closed with
-``z^{-1} Kd``; its stability is decided by the spectral radius of the closed-loop matrix (for a
-non-pathological sampling this is the stability of the sampled-data system).
+The sampled-data loop is the one of the kernel :mod:`synth.lti.sampled` (the evaluation, the
+digital limit and the tuner use the same): the measurement ``y[k]`` is taken just *before* the hold
+switches, so its direct feedthrough ``D_yu`` sees the force held on ``[t_{k-1}, t_k)``.  Its
+stability is decided by the spectral radius of the closed-loop matrix (for a non-pathological
+sampling this is the stability of the sampled-data system).  ``hold_substeps``, ``sampled_plant``
+and ``hold_response`` live in the kernel and are re-exported here.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .exceptions import DimensionError, ParameterError, RealizationError, SignalError
+from .lti.sampled import closed_loop, hold_response, hold_substeps, sampled_loop, sampled_plant, spectral_radius
 
 __all__ = [
     "TS_MAX",
@@ -256,96 +260,6 @@ def delayed(Kd: control.StateSpace) -> control.StateSpace:
     C = np.hstack([np.zeros((nu, n)), np.eye(nu)])
     D = np.zeros((nu, ny))
     return _named(A, B, C, D, Kd.dt, Kd)
-
-
-def _zoh_step(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
-    n, m = B.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = A * h, B * h
-    E = sla.expm(M)
-    return E[:n, :n], E[:n, n:]
-
-
-def hold_substeps(A: np.ndarray, Bu: np.ndarray, Ts: float, substeps: int) -> tuple[np.ndarray, np.ndarray]:
-    """State transition and held-input response at the fine steps of one sample.
-
-    ``x(t_k + j h) = Φ_j x_k + Γ_j u_k`` for ``j = 0..substeps`` with ``h = Ts/substeps`` and ``u``
-    held over the sample (exact ZOH): the reconstruction every sampled-data simulation of synth uses.
-
-    Returns
-    -------
-    Phis : numpy.ndarray
-        ``(substeps + 1, n, n)``, ``Phis[0] = I``.
-    Gams : numpy.ndarray
-        ``(substeps + 1, n, m)``, ``Gams[0] = 0``.
-    """
-    n, m = Bu.shape
-    Phi1, G1 = _zoh_step(A, Bu, Ts / substeps)
-    Phis = np.empty((substeps + 1, n, n))
-    Gams = np.empty((substeps + 1, n, m))
-    Phis[0], Gams[0] = np.eye(n), np.zeros((n, m))
-    for j in range(substeps):
-        Phis[j + 1] = Phi1 @ Phis[j]
-        Gams[j + 1] = Phi1 @ Gams[j] + G1
-    return Phis, Gams
-
-
-def sampled_plant(G: control.StateSpace, Ts: float, delay_samples: int) -> control.StateSpace:
-    """The truck as the digital controller sees it: ZOH at ``Ts`` and a command buffer.
-
-    States ``[x, c_{k-1}, ..., c_{k-d-1}]``; the command ``c_k`` computed at ``t_k`` is applied
-    on ``[t_{k+d}, t_{k+d+1})``; the outputs at ``t_k`` are taken before the hold switches, so
-    their feedthrough sees ``c_{k-d-1}``.  The road inputs are ZOH-discretized too (an
-    approximation, used only by the reduction weights; the pulse constraints use the exact
-    continuous road response).  Strictly proper from the command.
-
-    Parameters
-    ----------
-    G : control.StateSpace
-        Continuous truck, inputs ``[w..., u]``.
-    Ts : float
-        Sample time, s.
-    delay_samples : int
-        Computation delay ``d`` in samples (>= 0).
-
-    Returns
-    -------
-    control.StateSpace
-        Discrete (``dt = Ts``), same input and output names as `G`.
-    """
-    if G.isdtime(strict=True):
-        raise ParameterError("G must be continuous-time")
-    if delay_samples < 0:
-        raise ParameterError(f"delay_samples must be >= 0, got {delay_samples}")
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
-    n, m = B.shape
-    nw = m - 1
-    Phi, Gam = _zoh_step(A, B, Ts)
-    L = delay_samples + 1
-    Ad = np.zeros((n + L, n + L))
-    Bd = np.zeros((n + L, m))
-    Ad[:n, :n] = Phi
-    Bd[:n, :nw] = Gam[:, :nw]
-    if delay_samples == 0:
-        Bd[:n, nw] = Gam[:, nw]
-    else:
-        Ad[:n, n + delay_samples - 1] = Gam[:, nw]
-    Bd[n, nw] = 1.0
-    for j in range(1, L):
-        Ad[n + j, n + j - 1] = 1.0
-    Cd = np.hstack([C, np.zeros((C.shape[0], L))])
-    Cd[:, n + L - 1] = D[:, nw]
-    Dd = np.hstack([D[:, :nw], np.zeros((C.shape[0], 1))])
-    return control.ss(Ad, Bd, Cd, Dd, Ts, inputs=list(G.input_labels), outputs=list(G.output_labels),
-                      states=[*G.state_labels, *[f"c_past_{j + 1}" for j in range(L)]], name=f"{G.name}_sampled")
-
-
-def hold_response(omega: np.ndarray, Ts: float, delay_samples: int) -> np.ndarray:
-    """``e^{-jωTs d} (1 - e^{-jωTs})/(jωTs)``: hold and delay in the evaluation's frequency model."""
-    omega = np.asarray(omega, dtype=float)
-    x = omega * Ts
-    zoh = np.where(x > 1e-12, (1.0 - np.exp(-1j * x)) / (1j * np.where(x > 1e-12, x, 1.0)), 1.0)
-    return np.exp(-1j * x * delay_samples) * zoh
 
 
 def delay_model(
@@ -589,9 +503,10 @@ class DelayCheck:
     stable : bool
         Spectral radius of the discrete closed loop below 1.
     spectral_radius : float
-        Of the ZOH plant closed with ``z^{-1} Kd`` (or ``Kd`` when ``delay=False``).
+        Of the kernel's loop matrix (:func:`synth.lti.sampled.loop_matrix`): the ZOH plant, the
+        measurement before the hold switches, one sample of delay (none when ``delay=False``).
     spectral_radius_no_delay : float
-        Same loop without the delay, for comparison.
+        Same loop with ``d = 0`` (the command applied at its own sample), for comparison.
     Ts : float
     n_c : int
         Controller order (without the ``nu`` delay states).
@@ -702,28 +617,28 @@ def delay_check(
     stable_c = bool(cl_c.nstates == 0 or np.max(np.linalg.eigvals(cl_c.A).real) < 0)
     sc = sampling_check(Kc, Ts, Gyu=control.StateSpace(A, Bu, Cy, Dyu))
 
-    # exact ZOH plant (u and the H-infinity w held), with Van Loan noise for the H2 w
-    Gd = zoh(Gp, Ts)
-    Ad, Qd = noise_covariance(A, Bw, Ts)
-    Kloop = delayed(Kd) if delay else Kd
-    cl_d = Gd.lft(Kloop, nu, ny)
-    cl_nd = Gd.lft(Kd, nu, ny)
-    rho = float(np.max(np.abs(np.linalg.eigvals(cl_d.A)))) if cl_d.nstates else 0.0
-    rho_nd = float(np.max(np.abs(np.linalg.eigvals(cl_nd.A)))) if cl_nd.nstates else 0.0
+    # the kernel's loop (synth.lti.sampled): measurements just before the hold switches
+    d = 1 if delay else 0
+    sel = dict(w=list(range(nw)), u=list(range(nw, nw + nu)), y=list(range(nz, nz + ny)))
+    loop = sampled_loop(Gp, Ts, delay_samples=d, **sel)
+    rho = float(spectral_radius(loop, Kd))
+    rho_nd = rho if d == 0 else float(spectral_radius(sampled_loop(Gp, Ts, delay_samples=0, **sel), Kd))
     stable = rho < 1.0
+    # closed loop at the samples; inputs [w (held), state increments, measurement errors], outputs [z; y]
+    cl = closed_loop(loop, Kd)
+    Acl, Bcl, Ccl, Dcl = (np.asarray(m, float) for m in (cl.A, cl.B, cl.C, cl.D))
+    cl_d = control.StateSpace(Acl, Bcl[:, :nw], Ccl[:nz], Dcl[:nz, :nw], Ts)
 
     # discrete H2: noise inputs [ξ (state increment, cov Qd); v (feedthrough samples, cov I/Ts)]
     h2_d = float("inf")
     if stable and not np.any(Dzw):
-        Gn = control.StateSpace(
-            Ad, np.hstack([np.eye(n), np.zeros((n, nw)), Gd.B[:, nw:]]),
-            np.vstack([Cz, Cy]),
-            np.block([[np.zeros((nz, n)), Dzw, Dzu], [np.zeros((ny, n)), Dyw, Dyu]]), Ts,
-        )
-        cln = Gn.lft(Kloop, nu, ny)
+        _, Qd = noise_covariance(A, Bw, Ts)
+        Bn = np.hstack([Bcl[:, nw:nw + n], Bcl[:, nw + n:] @ Dyw])
+        Dn = np.hstack([Dcl[:nz, nw:nw + n], Dcl[:nz, nw + n:] @ Dyw])
         W = sla.block_diag(Qd, np.eye(nw) / Ts)
-        S = sla.solve_discrete_lyapunov(cln.A, cln.B @ W @ cln.B.T)
-        h2_d = float(np.sqrt(max(np.trace(cln.C @ S @ cln.C.T + cln.D @ W @ cln.D.T), 0.0)))
+        S = sla.solve_discrete_lyapunov(Acl, Bn @ W @ Bn.T)
+        Cz_cl = Ccl[:nz]
+        h2_d = float(np.sqrt(max(np.trace(Cz_cl @ S @ Cz_cl.T + Dn @ W @ Dn.T), 0.0)))
     norms = MappingProxyType({
         "h2": MappingProxyType({"continuous": _h2_cont(cl_c) if stable_c else float("inf"),
                                 "discrete": h2_d}),

@@ -37,6 +37,7 @@ import scipy.linalg
 import scipy.stats
 
 from .exceptions import DimensionError, ParameterError, SignalError, UnstableError
+from .lti.sampled import loop_matrix, sampled_loop, simulate
 
 __all__ = [
     "close_loop",
@@ -76,9 +77,6 @@ DEFLECTIONS: tuple[str, ...] = (
 #: Allowed probability that a Gaussian deflection exceeds its limit on a stochastic road:
 #: ``2 (1 - Φ(3))`` = 0.0027, i.e. a symmetric limit at 3σ (the criterion of SPEC section 7).
 DEFAULT_MAX_EXCEEDANCE: float = float(2.0 * scipy.stats.norm.sf(3.0))
-
-#: Default pass tolerance on the limit-relative margin (0.1 %, below the printed precision).
-DEFAULT_TOLERANCE: float = 1e-3
 
 #: Peak actuator force limit [N] (Table 7, SPEC section 5).
 DEFAULT_FORCE_LIMIT: float = 100e3
@@ -188,8 +186,8 @@ def _make_figure(
         limit = float(limit)
         scale = abs(limit) if limit != 0.0 else 1.0
         margin = (limit - value) / scale if bound == "upper" else (value - limit) / scale
-        # a hair of round-off must not fail a limit that the value equals by construction
-        passed = bool(margin >= -1e-9)
+        # a limit holds or it does not: no pass tolerance (a design carries its margin instead)
+        passed = bool(margin >= 0.0)
     if printed_limit is not None and limit is not None and math.isclose(printed_limit, limit):
         printed_limit = None
     improvement = None
@@ -627,27 +625,6 @@ def peak(y: np.ndarray, *, upper: bool = True) -> float:
     return float(sgn * best)
 
 
-def _fast_quantizer(quantizers: Sequence[Callable[[Any], Any]]) -> Callable[[np.ndarray], np.ndarray] | None:
-    """A vectorized equivalent of a list of :class:`synth.quantize.Quantizer` (same rounding rule)."""
-    try:
-        from .quantize import Quantizer
-    except ImportError:  # pragma: no cover - quantize ships with synth
-        return None
-    if not all(type(q) is Quantizer for q in quantizers):
-        return None
-    lo = np.array([q.lo for q in quantizers])
-    lsb = np.array([q.lsb for q in quantizers])
-    top = np.array([q.n_levels - 1 for q in quantizers], dtype=float)
-
-    def apply(y: np.ndarray) -> np.ndarray:
-        if np.isnan(y).any():
-            raise ParameterError("x must not contain NaN (a converter has no code for it)")
-        k = np.clip(np.floor((y - lo) / lsb + 0.5), 0.0, top)
-        return lo + k * lsb
-
-    return apply
-
-
 @dataclass(frozen=True)
 class SampledDataResponse:
     """Result of :func:`simulate_sampled_data`.
@@ -682,41 +659,6 @@ class SampledDataResponse:
             raise SignalError(f"no output {name!r}; outputs are {list(self.names)}") from None
 
 
-def _sampled_loop_matrix(
-    Phi: np.ndarray,
-    Gam: np.ndarray,
-    Cy: np.ndarray,
-    Dyu: np.ndarray,
-    K: control.StateSpace,
-    delay_samples: int,
-) -> np.ndarray:
-    """Transition matrix of the linear sampled-data loop (state ``[x, x_c, c_{k-1..k-d}, u_{k-1}]``).
-
-    One step ``k`` (the same as :func:`simulate_sampled_data` without quantization):
-    ``y_k = C_y x + D_yu u_{k-1}`` (sampled just before the hold switches),
-    ``c_k = C_c x_c + D_c y_k``, ``u_k = c_{k-d}``, ``x⁺ = Φ x + Γ u_k``, ``x_c⁺ = A_c x_c + B_c y_k``.
-    """
-    n, nc, d = Phi.shape[0], K.nstates, delay_samples
-    Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
-    gam = np.asarray(Gam, dtype=float).reshape(n)
-    N = n + nc + d + 1
-    T = np.zeros((N, N))
-    for i in range(N):
-        s = np.zeros(N)
-        s[i] = 1.0
-        x, xc, buf, up = s[:n], s[n : n + nc], s[n + nc : n + nc + d], s[-1]
-        y = Cy @ x + Dyu * up
-        c = float((Ck @ xc + Dk @ y)[0])
-        u = buf[-1] if d else c
-        T[:n, i] = Phi @ x + gam * u
-        T[n : n + nc, i] = Ak @ xc + Bk @ y
-        if d:
-            T[n + nc, i] = c
-            T[n + nc + 1 : n + nc + d, i] = buf[:-1]
-        T[-1, i] = u
-    return T
-
-
 def simulate_sampled_data(
     plant: control.StateSpace,
     controller: control.StateSpace,
@@ -737,7 +679,8 @@ def simulate_sampled_data(
     the command computed at ``t_k`` is applied on ``[t_{k+d}, t_{k+d+1})`` (``d = delay_samples``),
     held constant.  By superposition the plant response is the road response with ``u = 0`` (one
     fine-grid simulation, which the caller may pass as `y_road`) plus the exact ZOH response to the
-    held force, which is computed at the samples and reconstructed in between.
+    held force, which is computed at the samples and reconstructed in between.  A single-run view
+    of the kernel :func:`synth.lti.sampled.simulate` (the one sampled-data simulator of synth).
 
     Parameters
     ----------
@@ -763,91 +706,30 @@ def simulate_sampled_data(
     SampledDataResponse
     """
     Ts = _sample_time(controller)
-    if substeps < 1:
-        raise ParameterError(f"substeps must be >= 1, got {substeps}")
-    if delay_samples < 0:
-        raise ParameterError(f"delay_samples must be >= 0, got {delay_samples}")
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+        raise ParameterError(f"substeps must be an integer >= 1, got {substeps!r}")
     names = tuple(plant.output_labels)
-    try:
-        iy = [names.index(m) for m in measurements]
-    except ValueError:
-        raise SignalError(f"measurements {list(measurements)} not all among plant outputs {list(names)}") from None
-    if controller.ninputs != len(iy) or controller.noutputs != 1:
+    missing = [m for m in measurements if m not in names]
+    if missing:
+        raise SignalError(f"measurements {list(measurements)} not all among plant outputs {list(names)}")
+    if controller.ninputs != len(measurements) or controller.noutputs != 1:
         raise DimensionError(
-            f"controller must map {len(iy)} measurements to 1 force, got "
+            f"controller must map {len(measurements)} measurements to 1 force, got "
             f"{controller.ninputs} inputs and {controller.noutputs} outputs"
         )
     w = np.asarray(w, dtype=float)
     nw = plant.ninputs - 1
     w = w.reshape(w.shape[0], nw)
-    N = w.shape[0]
-    if N % substeps:
-        raise DimensionError(f"w must have a multiple of substeps={substeps} rows, got {N}")
-    n_s = N // substeps
-    dt = Ts / substeps
-    t = np.arange(N) * dt
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (plant.A, plant.B, plant.C, plant.D))
-    n = A.shape[0]
-    Bw, Bu = B[:, :nw], B[:, nw:]
+    if w.shape[0] % substeps:
+        raise DimensionError(f"w must have a multiple of substeps={substeps} rows, got {w.shape[0]}")
+    loop = sampled_loop(plant, Ts, y=list(measurements), delay_samples=delay_samples)
     if y_road is None:
-        y_road = simulate_lti(control.ss(A, Bw, C, D[:, :nw]), t, w)
-    from .discretize import hold_substeps
-
-    Phis, Gams = hold_substeps(A, Bu, Ts, substeps)  # ZOH over the fine steps of a sample
-    PhiS, GamS = Phis[-1], Gams[-1][:, 0]
-    Cy, Dyu = C[iy], D[iy, nw]
-    Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (controller.A, controller.B, controller.C, controller.D))
-    qs = list(quantizers) if quantizers is not None else None
-    if qs is not None and len(qs) != len(iy):
-        raise DimensionError(f"quantizers must have {len(iy)} entries, got {len(qs)}")
-    fast = _fast_quantizer(qs) if qs is not None else None
-
-    xu = np.zeros(n)
-    xc = np.zeros(Ak.shape[0])
-    buf = [0.0] * delay_samples
-    up = 0.0
-    XU = np.empty((n_s, n))
-    U = np.empty(n_s)
-    YS = np.empty((n_s, len(iy)))
-    yr = y_road[::substeps, iy]
-    for k in range(n_s):
-        y = yr[k] + Cy @ xu + Dyu * up
-        if not np.all(np.isfinite(y)):
-            raise UnstableError(
-                f"sampled-data simulation diverged at t = {k * Ts:.3g} s (sample {k}): the loop with "
-                "clipped measurements is unstable (an unstable controller winds up when a converter clips)"
-            )
-        YS[k] = y
-        if qs is None:
-            yq = y
-        elif fast is not None:
-            yq = fast(y)
-        else:
-            yq = np.array([float(np.asarray(q(float(v)))) for q, v in zip(qs, y)])
-        c = float((Ck @ xc + Dk @ yq)[0])
-        xc = Ak @ xc + Bk @ yq
-        if delay_samples:
-            u = buf.pop()
-            buf.insert(0, c)
-        else:
-            u = c
-        XU[k], U[k] = xu, u
-        xu = PhiS @ xu + GamS * u
-        up = u
-    # reconstruction between samples: x(t_k + j dt) = Φ_j x_k + Γ_j u_k
-    CPhi = np.einsum("pi,jik->jpk", C, Phis[:substeps])  # (substeps, p, n)
-    CGam = np.einsum("pi,ji->jp", C, Gams[:substeps, :, 0]) + D[None, :, nw]
-    yu = np.einsum("jpk,sk->sjp", CPhi, XU) + U[:, None, None] * CGam[None, :, :]
-    y_all = y_road + yu.reshape(N, -1)
-    clipped: list[int | None] = []
-    for i in range(len(iy)):
-        q = qs[i] if qs is not None else None
-        if q is not None and hasattr(q, "report"):
-            clipped.append(int(q.report(YS[:, i]).n_clipped))
-        else:
-            clipped.append(None)
+        r = simulate(loop, controller, substeps, w=w, quantizers=quantizers)
+    else:
+        r = simulate(loop, controller, substeps, road=y_road, quantizers=quantizers)
     return SampledDataResponse(
-        t=t, y=y_all, names=names, u=np.repeat(U, substeps), y_sampled=YS, n_clipped=tuple(clipped)
+        t=r.t, y=r.y[:, :, 0], names=names, u=r.u_fine[:, 0, 0], y_sampled=r.y_sampled[:, :, 0],
+        n_clipped=r.n_clipped,
     )
 
 
@@ -1128,16 +1010,12 @@ def _closed_loop_poles(params: Any, ctrl: _Controller) -> np.ndarray:
         return np.linalg.eigvals(np.asarray(G.A, dtype=float))
     names = list(G.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
     if ctrl.Ts is None:
         cl = close_loop(G, ctrl.K, iy)
         return np.linalg.eigvals(np.asarray(cl.A, dtype=float))
-    Phi, Gam, _ = _foh_matrices(A, B[:, 3:], ctrl.Ts)
-    T = _sampled_loop_matrix(Phi, Gam, C[iy], D[iy, 3], ctrl.K, ctrl.delay_samples)
+    T = loop_matrix(sampled_loop(G, ctrl.Ts, y=iy, delay_samples=ctrl.delay_samples), ctrl.K)
     z = np.linalg.eigvals(T)
     z = z[np.abs(z) > 1e-12]
-    if np.any(np.abs(z) >= 1.0):
-        return np.log(z.astype(complex)) / ctrl.Ts  # unstable: report as is
     return np.log(z.astype(complex)) / ctrl.Ts
 
 
@@ -1586,7 +1464,6 @@ def evaluate(
     params_factors: Mapping[str, float] | None = None,
     noise_band: float = _OMEGA_MAX,
     max_exceedance: float = DEFAULT_MAX_EXCEEDANCE,
-    tolerance: float = DEFAULT_TOLERANCE,
 ) -> Evaluation:
     """Evaluate a controller (or the passive truck) against every limit of the benchmark.
 
@@ -1623,10 +1500,6 @@ def evaluate(
     max_exceedance : float
         Allowed probability of a stochastic deflection (or the force) exceeding its limit
         (default ``2(1 - Φ(3))`` = 0.0027, a 3σ limit).
-    tolerance : float
-        A figure passes when its limit-relative margin is ≥ ``-tolerance`` (default 1e-3: 0.1 % of
-        the limit, below the printed precision of Tables 5-7; margins are reported unrounded).
-
     Returns
     -------
     Evaluation
@@ -1651,8 +1524,6 @@ def evaluate(
     for L in loads_t:
         if not (isinstance(L, (int, float, np.floating)) and 0.0 <= float(L) <= 1.0):
             raise ParameterError(f"load fraction must be in [0, 1], got {L!r}")
-    if not (isinstance(tolerance, (int, float)) and 0.0 <= tolerance < 0.1):
-        raise ParameterError(f"tolerance must be in [0, 0.1), got {tolerance!r}")
     if not 0.0 < max_exceedance < 1.0:
         raise ParameterError(f"max_exceedance must be a probability in (0, 1), got {max_exceedance}")
     ctrl = _as_controller(
@@ -1695,10 +1566,6 @@ def evaluate(
                         if c:
                             warnings.append(f"{sc.label()}: measurement {m} clipped in {c} samples")
             figures += _pulse_figures(sc, d, p, limits, force_limit, info)
-    figures = [
-        f if f.margin is None else dataclasses.replace(f, passed=bool(f.margin >= -tolerance))
-        for f in figures
-    ]
     return Evaluation(figures=tuple(figures), form=ctrl.form, warnings=tuple(warnings))
 
 

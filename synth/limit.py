@@ -927,7 +927,7 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
     response to ``v = φ_k(z) e_i`` is ``φ_k`` applied along the samples to the response to
     ``v = e_i``.
     """
-    from .limit_digital import simulate_sampled_loop
+    from .lti.sampled import sampled_loop, simulate
     from .road import PULSES, axle_delays, rounded_pulse
 
     Ts, d = float(problem.sample_time), int(problem.delay_samples)
@@ -945,13 +945,14 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
     w = np.stack([rounded_pulse(t - tau, q_max, ld) for tau in (0.0, tau_r, tau_t)], axis=1)
     X = _lsim_states(A, B[:, :3], dt, w[:, :, None], np.arange(T))[:, :, 0]
     Y = X @ C.T + w @ D[:, :3].T  # road-only truck response on the fine grid
-    yr = Y[::M, iy]
     S = len(iz)
     # nominal loop (v = 0) and the responses to v = e_i (no road)
-    e, zn = simulate_sampled_loop(G, K0d, iy, iz, Ts, M, d, yr[:, :, None], np.zeros((n_s, 1)))
-    e = e[:, :, 0]
-    z0 = Y[:, iz] + zn[:, :, :, 0].reshape(T, S)
-    _, g = simulate_sampled_loop(G, K0d, iy, iz, Ts, M, d, np.zeros((n_s, 4, 4)), e)  # (n_s, M, S, 4)
+    loop = sampled_loop(G, Ts, y=iy, delay_samples=d)
+    nominal = simulate(loop, K0d, M, road=Y, outputs=iz)
+    e = nominal.y_sampled[:, :, 0]
+    z0 = nominal.y[:, :, 0]
+    # one run per measurement channel i: the command v = e_i along the samples, no road
+    g = simulate(loop, K0d, M, command=e[:, None, :], outputs=iz).y.reshape(n_s, M, S, 4)
     # basis filters along the samples, every (substep, signal, channel) at once
     Ab, Bb, Cb = basis.state_space()
     Nb = basis.size

@@ -8,9 +8,9 @@ loop whose Tustin realization with the delay is unstable).  So the digital limit
 *sampled* loop exactly:
 
 * ``Gd``: the truck discretized with a ZOH at ``Ts`` (exact at the samples), with the computation
-  delay as a buffer of past commands (:func:`synth.discretize.sampled_plant`); the measurement at
-  ``t_k`` is taken just before the hold switches (its feedthrough sees the previous force), as in
-  :func:`synth.evaluate.simulate_sampled_data`;
+  delay as a buffer of past commands (:func:`synth.lti.sampled.sampled_plant`); the measurement at
+  ``t_k`` is taken just before the hold switches (its feedthrough sees the previous force): the one
+  convention of the sampled-data kernel :mod:`synth.lti.sampled`;
 * ``K0d``: Tustin of the emulated damper at the gain with the most stable sampled loop (or any
   given stabilizing discrete controller);
 * ``Q(z)``: a discrete Takenaka–Malmquist basis (:class:`DiscreteBasis`), orthonormal in H2 of the
@@ -18,9 +18,10 @@ loop whose Tustin realization with the delay is unstable).  So the digital limit
 * ``K(Q)`` (:func:`synth.limit.youla_controller` on ``Gd``) is a discrete controller and the
   sampled loop is stable for every stable ``Q``.
 
-The pulse constraints are exact: the responses are computed by a sampled-data simulation (exact
-ZOH response of the continuous truck, reconstructed on a fine grid between the samples), linear in
-the coefficients because the lifted loop is LTI in the sample index.  The RMS cones use the
+The pulse constraints are exact: the responses are computed by the kernel's sampled-data simulation
+(:func:`synth.lti.sampled.simulate`: exact ZOH response of the continuous truck, reconstructed on a
+fine grid between the samples), linear in the coefficients because the lifted loop is LTI in the
+sample index.  The RMS cones use the
 evaluation's frequency-domain model of a digital loop (:func:`synth.evaluate.evaluate`): the exact
 sampled loop, the hold and delay ``e^{-jωTs d} ZOH(jω)`` on the force, the road's aliasing into the
 samples neglected; in it ``K(Q)`` is exactly affine.  The realized controller is verified by the
@@ -33,13 +34,11 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import control
 import numpy as np
 
-from .discretize import hold_substeps
-from .exceptions import DimensionError, ParameterError
+from .exceptions import ParameterError
 
-__all__ = ["DiscreteBasis", "discrete_basis", "simulate_sampled_loop"]
+__all__ = ["DiscreteBasis", "discrete_basis"]
 
 
 @dataclass(frozen=True)
@@ -117,72 +116,3 @@ def discrete_basis(basis: Any, Ts: float) -> DiscreteBasis:
             raise ParameterError(f"basis has Ts = {basis.Ts} s, the problem {Ts} s")
         return basis
     return DiscreteBasis(tuple(basis.poles), float(Ts))
-
-
-def simulate_sampled_loop(
-    G: control.StateSpace,
-    K0d: control.StateSpace,
-    iy: list[int],
-    iz: list[int],
-    Ts: float,
-    substeps: int,
-    delay_samples: int,
-    yr: np.ndarray,
-    v: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Batched sampled-data simulation of the truck with ``c = K0d y + v``.
-
-    Parameters
-    ----------
-    G : control.StateSpace
-        Continuous truck, inputs ``[w..., u]``.
-    K0d : control.StateSpace
-        Discrete nominal controller (inputs: the measurements ``iy``).
-    iy, iz : list of int
-        Output indices of the measurements and of the signals to return on the fine grid.
-    Ts : float
-    substeps : int
-        Fine steps per sample.
-    delay_samples : int
-    yr : numpy.ndarray
-        Road part of the measurements at the samples, shape ``(n_s, 4, nb)`` (``nb`` runs).
-    v : numpy.ndarray
-        Additive command input at the samples, shape ``(n_s, nb)``.
-
-    Returns
-    -------
-    e : numpy.ndarray
-        Measurements at the samples, ``(n_s, 4, nb)``.
-    z : numpy.ndarray
-        Force-driven part of the signals `iz` on the fine grid, ``(n_s, substeps, len(iz), nb)``
-        (add the road-only response for the total).
-    """
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
-    n = A.shape[0]
-    bu = B[:, -1:]
-    du = D[:, -1]
-    Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (K0d.A, K0d.B, K0d.C, K0d.D))
-    if yr.ndim != 3 or yr.shape[1] != len(iy) or v.shape != (yr.shape[0], yr.shape[2]):
-        raise DimensionError(f"yr must be (n_s, {len(iy)}, nb) and v (n_s, nb); got {yr.shape} and {v.shape}")
-    Phis, Gams = hold_substeps(A, bu, Ts, substeps)
-    PhiS, GamS = Phis[-1], Gams[-1][:, 0]
-    Cz, dz = C[iz], du[iz]
-    CzPhi = np.einsum("sn,jnk->jsk", Cz, Phis[:substeps])  # (M, S, n)
-    CzGam = np.einsum("sn,jn->js", Cz, Gams[:substeps, :, 0]) + dz[None, :]  # (M, S)
-    Cy, dyu = C[iy], du[iy]
-    n_s, _, nb = yr.shape
-    x = np.zeros((n, nb))
-    xc = np.zeros((Ak.shape[0], nb))
-    buf = np.zeros((delay_samples + 1, nb))  # c_{k-1}, ..., c_{k-d-1}
-    E = np.empty((n_s, len(iy), nb))
-    Z = np.empty((n_s, substeps, len(iz), nb))
-    for k in range(n_s):
-        y = yr[k] + Cy @ x + dyu[:, None] * buf[-1][None, :]
-        E[k] = y
-        c = Ck @ xc + Dk @ y + v[k][None, :]
-        xc = Ak @ xc + Bk @ y
-        applied = c[0] if delay_samples == 0 else buf[delay_samples - 1]
-        Z[k] = np.einsum("jsn,nb->jsb", CzPhi, x) + CzGam[:, :, None] * applied[None, None, :]
-        x = PhiS @ x + GamS[:, None] * applied[None, :]
-        buf = np.vstack([c, buf[:-1]])
-    return E, Z

@@ -14,8 +14,9 @@ convex design:
 * objective: the weighted cabin RMS on the configured road, summed over the loads relative to each
   load's passive truck;
 * constraints, per load, with the exact models of :mod:`synth.limit` (sampled loop, hold and delay,
-  12-bit noise): every Table 2 pulse peak within its effective limit (exact sampled-data simulation
-  on a fine grid), 3σ of every suspension and tire deflection within its limit, noise-driven force
+  12-bit noise): every Table 2 pulse peak within its effective limit tightened by
+  :data:`TUNE_PEAK_MARGIN` (the sampled-data kernel :mod:`synth.lti.sampled` on a fine grid), 3σ
+  of every suspension and tire deflection within its limit (same margin), noise-driven force
   RMS ≤ 1 kN, input-sensitivity peak ≤ ``max_sensitivity``, closed-loop spectral radius ≤ ``rho_max``;
 * SLSQP (scipy) with finite-difference gradients, all perturbed controllers simulated as one batch;
   a pulse constraint per (pulse, signal, side) (the max over time of one signal is smoother than the
@@ -40,8 +41,17 @@ import control
 import numpy as np
 
 from .exceptions import DimensionError, ParameterError, UnstableError
+from .lti.sampled import ControllerBatch, RatioMax, sampled_loop, simulate, spectral_radius
 
-__all__ = ["ModalController", "TuneResult", "tune"]
+__all__ = ["ModalController", "TuneResult", "tune", "TUNE_PEAK_MARGIN"]
+
+#: Design margin of the tuner on every pulse limit: each effective limit (already tightened by the
+#: limit's :data:`synth.limit.PEAK_MARGIN` where it is a printed one) is tightened by this fraction
+#: more.  It covers the difference between the design model (fine step <= ``dt_max``, 8 s horizon,
+#: peaks at the fine samples) and the evaluation (finer step, longer horizon, refined peaks) and the
+#: optimizer's 1e-4 constraint slack: the committed tuned designs passed only with the 0.1 % pass
+#: tolerance the evaluation once had, five peaks 0.03-0.07 % over their effective limits.
+TUNE_PEAK_MARGIN = 2e-3
 
 
 # =============================================================================================
@@ -203,37 +213,28 @@ class _LoadModel:
         # sensitivity grid (exact sampled loop)
         self.z_s = np.exp(1j * sensitivity_grid(problem) * Ts)
         self.Gd_s = frequency_response(Gd, self.z_s)[:, iy, 3]
-        # sampled-data pulse machinery
-        A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+        # sampled-data pulses and the loop matrix: the kernel (synth.lti.sampled), one loop per load
         self.iy, self.iz = iy, [names.index(s) for s in PEAK_SIGNALS]
-        self.pulses = [self._pulse_model(pd, A, B, C, D) for pd in data.pulses]
-        # closed-loop spectral radius: sampled truck + buffer (Gd) with the controller
-        self.Ad, self.Bd = np.asarray(Gd.A), np.asarray(Gd.B)[:, 3]
-        self.Cdy = np.asarray(Gd.C)[iy]
+        self.loop = sampled_loop(G, Ts, y=iy, delay_samples=problem.delay_samples)
+        self.pulses = [self._pulse_road(pd) for pd in data.pulses]
 
-    def _pulse_model(self, pd: Any, A, B, C, D) -> dict[str, Any]:
-        from .discretize import hold_substeps
+    def _pulse_road(self, pd: Any) -> dict[str, Any]:
+        """Road-only truck response of one pulse on the fine grid and its limits (spec and design)."""
         from .evaluate import simulate_lti
         from .road import PULSES, axle_delays, rounded_pulse
 
-        p = self.problem
+        p, loop = self.problem, self.loop
         q = PULSES[pd.pulse]
         tau_r, tau_t = (float(x) for x in axle_delays(p.params(), p.v))
-        M, dt = pd.substeps, pd.dt
-        T = pd.n_fine
-        t = np.arange(T) * dt
+        t = np.arange(pd.n_fine) * pd.dt
         w = np.stack([rounded_pulse(t - tau, float(q.q_max), float(q.ld_over_v)) for tau in (0.0, tau_r, tau_t)], axis=1)
-        Y = simulate_lti(control.ss(A, B[:, :3], C, D[:, :3]), t, w)
-        Phis, Gams = hold_substeps(A, B[:, 3:4], float(p.sample_time), M)
-        Cz, dz = C[self.iz], D[self.iz, 3]
+        Pw = control.ss(loop.A, loop.B[:, list(loop.iw)], loop.C, loop.D[:, list(loop.iw)])
         mu, ml = (pd.margin_upper, pd.margin_lower) if pd.margin_upper is not None else (0.0, 0.0)
+        keep = 1.0 - TUNE_PEAK_MARGIN
         return {
-            "pulse": pd.pulse, "M": M, "n_s": T // M, "yr": Y[::M, self.iy], "z_road": Y[:, self.iz],
-            "PhiS": Phis[-1], "GamS": Gams[-1][:, 0],
-            "CzPhi": np.einsum("sn,jnk->jsk", Cz, Phis[:M]),
-            "CzGam": np.einsum("sn,jn->js", Cz, Gams[:M, :, 0]) + dz[None, :],
-            "Cy": C[self.iy], "dyu": D[self.iy, 3],
-            "upper": pd.upper * (1.0 - mu), "lower": pd.lower * (1.0 - ml),
+            "pulse": pd.pulse, "M": pd.substeps, "road": simulate_lti(Pw, t, w),
+            "upper_spec": np.asarray(pd.upper, float), "lower_spec": np.asarray(pd.lower, float),
+            "upper": pd.upper * (1.0 - mu) * keep, "lower": pd.lower * (1.0 - ml) * keep,
         }
 
     # ------------------------------------------------------------------ frequency domain
@@ -251,17 +252,17 @@ class _LoadModel:
 
     # ------------------------------------------------------------------ loop and pulses
     def spectral_radius(self, Ks: list[control.StateSpace]) -> np.ndarray:
-        out = []
-        for K in Ks:
-            Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
-            Acl = np.block([[self.Ad + np.outer(self.Bd, Dk @ self.Cdy), np.outer(self.Bd, Ck)],
-                            [Bk @ self.Cdy, Ak]])
-            out.append(float(np.max(np.abs(np.linalg.eigvals(Acl)))))
-        return np.asarray(out)
+        """Closed-loop spectral radius per controller (:func:`synth.lti.sampled.spectral_radius`)."""
+        return np.asarray(spectral_radius(self.loop, Ks))
 
-    def pulse_ratios(self, mc: ModalController, X: np.ndarray, *, per_signal: bool = False) -> np.ndarray:
+    def pulse_ratios(self, mc: ModalController, X: np.ndarray, *, per_signal: bool = False,
+                     spec: bool = False) -> np.ndarray:
         """Worst peak / (tightened) effective limit per pulse, shape (nb, n_pulses), or with
-        `per_signal` per (pulse, signal, side), shape (nb, n_pulses · S · 2) (smoother constraints)."""
+        `per_signal` per (pulse, signal, side), shape (nb, n_pulses · S · 2) (smoother constraints).
+
+        `spec`: against the spec's effective limits themselves (no design margin).  A diverging
+        member gets ``inf``.
+        """
         nb = X.shape[0]
         a, Bs, Ds = [], [], []
         for x in X:
@@ -269,43 +270,16 @@ class _LoadModel:
             a.append(mc.A(ai))
             Bs.append(Bi)
             Ds.append(Di)
-        Ak, Bk, Dk = np.stack(a), np.stack(Bs), np.stack(Ds)  # (nb, n, n), (nb, n, 4), (nb, 4)
-        Ck = mc.C
-        d = self.problem.delay_samples
+        Kb = ControllerBatch(np.stack(a), np.stack(Bs), np.repeat(mc.C[None, None, :], nb, axis=0),
+                             np.stack(Ds)[:, None, :], mc.Ts)
         S = len(self.iz)
         out = np.empty((nb, len(self.pulses), S, 2))
-        with np.errstate(over="ignore", invalid="ignore"):  # a diverging member is marked inf below
-            for ip, pm in enumerate(self.pulses):
-                out[:, ip] = self._one_pulse(pm, Ak, Bk, Ck, Dk, d, nb, S)
+        for ip, pm in enumerate(self.pulses):
+            lim = RatioMax(pm["upper_spec"], pm["lower_spec"]) if spec else RatioMax(pm["upper"], pm["lower"])
+            r = simulate(self.loop, Kb, pm["M"], road=pm["road"], outputs=self.iz, reducer=lim,
+                         on_divergence="mark")
+            out[:, ip] = r.reduced
         return out.reshape(nb, -1) if per_signal else out.max(axis=(2, 3))
-
-    def _one_pulse(self, pm: dict[str, Any], Ak: np.ndarray, Bk: np.ndarray, Ck: np.ndarray, Dk: np.ndarray,
-                   d: int, nb: int, S: int) -> np.ndarray:
-        """Worst ratio per (signal, side) of one pulse for the batch: the sampled-data recurrence of
-        :func:`synth.evaluate.simulate_sampled_data`, every member at once."""
-        n = pm["PhiS"].shape[0]
-        x = np.zeros((n, nb))
-        xc = np.zeros((nb, Ak.shape[1]))
-        buf = np.zeros((d + 1, nb))
-        worst = np.full((nb, S, 2), -np.inf)
-        M, n_s = pm["M"], pm["n_s"]
-        z_road = pm["z_road"].reshape(n_s, M, -1)
-        up, lo = pm["upper"], pm["lower"]
-        for k in range(n_s):
-            y = pm["yr"][k][None, :] + (pm["Cy"] @ x).T + pm["dyu"][None, :] * buf[-1][:, None]  # (nb, 4)
-            if not np.all(np.isfinite(y)):
-                bad = ~np.all(np.isfinite(y), axis=1)
-                worst[bad] = np.inf
-                y = np.where(np.isfinite(y), y, 0.0)
-            c = xc @ Ck + np.einsum("bk,bk->b", Dk, y)
-            xc = np.einsum("bij,bj->bi", Ak, xc) + np.einsum("bik,bk->bi", Bk, y)
-            applied = c if d == 0 else buf[d - 1].copy()
-            z = z_road[k][None] + np.einsum("jsn,nb->bjs", pm["CzPhi"], x) + pm["CzGam"][None] * applied[:, None, None]
-            worst[:, :, 0] = np.maximum(worst[:, :, 0], (z / up[None, None, :]).max(axis=1))
-            worst[:, :, 1] = np.maximum(worst[:, :, 1], (z / lo[None, None, :]).max(axis=1))
-            x = pm["PhiS"] @ x + pm["GamS"][:, None] * applied[None, :]
-            buf = np.vstack([c[None, :], buf[:-1]])
-        return worst
 
 
 # =============================================================================================
@@ -329,9 +303,11 @@ class TuneResult:
     constraints : dict
         ``{load: {name: (start value, tuned value, bound)}}`` on the design model.
     feasible : bool
-        Every constraint held by the tuned controller on the design model to 1e-4 of its bound (the
-        threshold of the best-iterate selection; the pulse limits of the design model are already
-        tightened by the margins of :func:`synth.limit._peak_limits`).
+        On the design model, with no tolerance: every pulse peak of the tuned controller within the
+        spec's effective limit and every RMS/σ bound held; the design-side bounds (sensitivity peak,
+        spectral radius, pole radii) held to the optimizer's 1e-4 slack.  The design itself runs
+        on limits tightened by :data:`TUNE_PEAK_MARGIN` (and the margins of
+        :func:`synth.limit._peak_limits`), which covers that slack and the grid.
     iterations : int
     seconds : float
     message : str
@@ -438,7 +414,8 @@ def tune(
             st = m.stochastic(Kz, Kz_s)
             f += st["rms_acc_cabin_w"] / m.passive
             rows = [1.0 - m.pulse_ratios(mc, Xs, per_signal=True)]
-            rows.append(np.stack([1.0 - st[name] / bound for name, bound in m.cones], axis=1))
+            rows.append(np.stack([1.0 - st[name] / (bound * (1.0 - TUNE_PEAK_MARGIN)) for name, bound in m.cones],
+                                 axis=1))
             rows.append((1.0 - st["max_sensitivity"] / max_sensitivity)[:, None])
             rho = m.spectral_radius([mc.to_ss(x) for x in Xs])
             rows.append((rho_max - rho)[:, None] * 100.0)
@@ -488,10 +465,10 @@ def tune(
     y = best["y"]
     message, nit = str(res.message), int(res.nit)
     y_best = y
-    f_end, c_end, _, _ = at(y_best)
     K = mc.to_ss(y_best * scale)
     # report per load on the design model
     comfort, passive, constraints = {}, {}, {}
+    feasible = bool(np.all(mc.radii(mc.split(y_best * scale)[0]) <= pole_radius_max + 1e-6))
     Xs = np.vstack([x0, y_best * scale])
     for m, p in zip(models, problems):
         st = m.stochastic(mc.response(Xs, m.z), mc.response(Xs, m.z_s))
@@ -508,8 +485,14 @@ def tune(
         cs["max_sensitivity"] = (float(st["max_sensitivity"][0]), float(st["max_sensitivity"][1]), max_sensitivity)
         cs["spectral_radius"] = (float(rho[0]), float(rho[1]), rho_max)
         constraints[L] = cs
+        # strict on the spec's limits (no tolerance), the optimizer's slack on the design-side bounds
+        spec_ratios = m.pulse_ratios(mc, Xs[1:], spec=True)
+        feasible &= bool(np.all(spec_ratios <= 1.0))
+        feasible &= all(float(st[name][1]) <= float(bound) for name, bound in m.cones)
+        feasible &= float(st["max_sensitivity"][1]) <= max_sensitivity * (1.0 + 1e-4)
+        feasible &= float(rho[1]) <= rho_max + 1e-6
     return TuneResult(
         controller=K, start=controller, loads=tuple(float(p.load) for p in problems), comfort=comfort,
-        passive=passive, constraints=constraints, feasible=bool(np.min(c_end) >= -1e-4),
+        passive=passive, constraints=constraints, feasible=feasible,
         iterations=nit, seconds=time.perf_counter() - t0, message=message, history=tuple(history),
     )

@@ -13,7 +13,6 @@ from synth.evaluate import (
     DEFLECTIONS,
     MEASUREMENTS,
     Evaluation,
-    _fast_quantizer,
     evaluate,
     evaluate_forms,
     exceedance_probability,
@@ -174,17 +173,6 @@ def test_sampled_data_converges_to_continuous_loop(delay):
     # first-order convergence in Ts (ZOH, delay): quartering Ts cuts the error by ~4
     assert errs[1] < 0.4 * errs[0]
     assert errs[1] < 0.02
-
-
-def test_fast_quantizer_equals_quantizer():
-    from synth.quantize import measurement_quantizers
-
-    qs = list(measurement_quantizers().values())
-    fast = _fast_quantizer(qs)
-    rng = np.random.default_rng(3)
-    for _ in range(200):
-        y = rng.normal(size=4) * np.array([0.1, 0.1, 200.0, 200.0]) * 2
-        np.testing.assert_array_equal(fast(y), [float(q(v)) for q, v in zip(qs, y)])
 
 
 # ------------------------------------------------------------------------- passive truck, pulses
