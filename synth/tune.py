@@ -405,6 +405,17 @@ def tune(
     scale[: mc.n] = 1.0  # pole parameters: absolute (they live in (-1, 1))
     cache: dict[bytes, tuple[float, np.ndarray]] = {}
 
+    # peaks the controller cannot move (set before the first command acts: bit-identical under every
+    # parameter perturbation) get no design margin: it could not be met, and SLSQP's linearized
+    # subproblem fails on a violated constraint with a zero gradient
+    steps0 = fd_step * np.maximum(1.0, np.abs(x0 / scale))
+    X0 = np.vstack([x0, (x0 / scale)[None, :] + np.diag(steps0)]) * np.vstack([scale] * (x0.size + 1))
+    X0[0] = x0
+    fixed = {}
+    for m in models:
+        R0 = m.pulse_ratios(mc, X0, per_signal=True)
+        fixed[id(m)] = np.all(R0[1:] == R0[0][None, :], axis=0)
+
     def evaluate_batch(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Objective (nb,) and constraint vectors (nb, m) for parameter rows (unscaled)."""
         f = np.zeros(Xs.shape[0])
@@ -413,7 +424,9 @@ def tune(
             Kz, Kz_s = mc.response(Xs, m.z), mc.response(Xs, m.z_s)
             st = m.stochastic(Kz, Kz_s)
             f += st["rms_acc_cabin_w"] / m.passive
-            rows = [1.0 - m.pulse_ratios(mc, Xs, per_signal=True)]
+            pr = m.pulse_ratios(mc, Xs, per_signal=True)
+            pr[:, fixed[id(m)]] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
+            rows = [1.0 - pr]
             rows.append(np.stack([1.0 - st[name] / (bound * (1.0 - TUNE_PEAK_MARGIN)) for name, bound in m.cones],
                                  axis=1))
             rows.append((1.0 - st["max_sensitivity"] / max_sensitivity)[:, None])
