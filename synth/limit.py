@@ -86,7 +86,7 @@ COEF_NORM_MAX = 1e5
 DESIGN_MARGIN = 0.025
 #: the design tightens a printed deflection limit on the pulses by this fraction: the cutting planes
 #: hold the stored grid to 1e-4 of the limit, and the evaluation's finer grid and longer horizon
-#: found 1.0012 x the limit (the evaluation's pass tolerance is 1e-3)
+#: found 1.0012 x the limit (the evaluation has no pass tolerance)
 PEAK_MARGIN = 0.002
 _OMEGA_NOISE = math.pi / 0.002  # Nyquist band of the fastest eq. 4 sampling, rad/s
 _OMEGA_NOISE_LOW = 1e-3  # rad/s: the noise is integrated from here (plus the flat rectangle below), as in synth.evaluate

@@ -415,15 +415,22 @@ def test_unstable_loop_is_rejected():
         evaluate(K, loads=(1.0,), roads=("minor",), pulses=())
 
 
-def test_pass_tolerance_and_zero_passive_improvement(damper):
+def test_no_pass_tolerance_and_zero_passive_improvement(damper):
     # passive supplied power is zero (up to round-off): no relative improvement is defined
     assert damper.figure("power_supplied", load=1.0, road="minor").improvement is None
-    # the verdict follows the margin and the tolerance
-    for f in damper.figures:
-        if f.margin is not None:
-            assert f.passed == (f.margin >= -1e-3)
-    with pytest.raises(ParameterError, match="tolerance"):
-        evaluate(None, tolerance=0.5)
+    # a limit holds or it does not: the verdict is the sign of the margin, no tolerance
+    margins = [f for f in damper.figures if f.margin is not None]
+    assert margins
+    for f in margins:
+        assert f.passed == (f.margin >= 0.0)
+    with pytest.raises(TypeError, match="tolerance"):
+        evaluate(None, tolerance=1e-3)  # the parameter is gone
+    # a value a hair beyond its limit fails
+    from synth.evaluate import Scenario, _make_figure
+
+    sc = Scenario(1.0, 25.0, pulse="tiny")
+    assert _make_figure("x", sc, 1.0 + 1e-12, "m", "peak", limit=1.0).passed is False
+    assert _make_figure("x", sc, 1.0, "m", "peak", limit=1.0).passed is True
 
 
 def test_measurement_noise_contribution_matches_h2_norm():
