@@ -408,9 +408,8 @@ def tune(
     # peaks the controller cannot move (set before the first command acts: bit-identical under every
     # parameter perturbation) get no design margin: it could not be met, and SLSQP's linearized
     # subproblem fails on a violated constraint with a zero gradient
-    steps0 = fd_step * np.maximum(1.0, np.abs(x0 / scale))
-    X0 = np.vstack([x0, (x0 / scale)[None, :] + np.diag(steps0)]) * np.vstack([scale] * (x0.size + 1))
-    X0[0] = x0
+    y0s = x0 / scale
+    X0 = np.vstack([y0s, y0s[None, :] + np.diag(fd_step * np.maximum(1.0, np.abs(y0s)))]) * scale[None, :]
     fixed = {}
     for m in models:
         R0 = m.pulse_ratios(mc, X0, per_signal=True)

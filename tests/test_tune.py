@@ -110,6 +110,23 @@ def test_spectral_radius_matches_the_evaluation_poles(model):
     assert rho == pytest.approx(float(np.exp(np.max(poles.real) * TS)), rel=1e-9)
 
 
+def test_tuner_designs_with_its_margin_and_judges_on_the_spec(model):
+    """The design constraints are the spec's effective limits tightened by the limit's margins and
+    TUNE_PEAK_MARGIN (larger than the optimizer's 1e-4 slack); `spec=True` judges on the limits."""
+    from synth.tune import TUNE_PEAK_MARGIN
+
+    assert TUNE_PEAK_MARGIN > 1e-4
+    mc, x0 = ModalController.from_ss(_two_state())
+    shape = (len(model.pulses), -1, 2)
+    tight = model.pulse_ratios(mc, x0[None], per_signal=True)[0].reshape(shape)
+    spec = model.pulse_ratios(mc, x0[None], per_signal=True, spec=True)[0].reshape(shape)
+    for pd, t, s in zip(model.data.pulses, tight, spec):
+        mu = np.zeros(t.shape[0]) if pd.margin_upper is None else np.asarray(pd.margin_upper)
+        ml = np.zeros(t.shape[0]) if pd.margin_lower is None else np.asarray(pd.margin_lower)
+        np.testing.assert_allclose(t[:, 0], s[:, 0] / ((1 - mu) * (1 - TUNE_PEAK_MARGIN)), rtol=1e-12)
+        np.testing.assert_allclose(t[:, 1], s[:, 1] / ((1 - ml) * (1 - TUNE_PEAK_MARGIN)), rtol=1e-12)
+
+
 # ------------------------------------------------------------------------------ the tuner
 @pytest.fixture(scope="module")
 def tuned():
