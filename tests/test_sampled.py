@@ -399,3 +399,29 @@ def test_delay_check_evaluation_and_tuner_agree_on_the_committed_designs():
             assert (rho_tune < 1) == dc.stable, (name, load)  # tuned_loaded is unstable unloaded
             assert rho_eval == pytest.approx(dc.spectral_radius, rel=1e-12, abs=0), (name, load)
             assert rho_tune == pytest.approx(dc.spectral_radius, rel=1e-12, abs=0), (name, load)
+
+
+@pytest.mark.parametrize("d", [0, 1, 2])
+def test_closed_loop_at_the_samples_equals_the_simulation(d):
+    """``closed_loop`` (w held over the sample) against ``simulate`` with a step disturbance, which
+    is exactly held: the fine-grid outputs at ``t_k`` (just after the switch) and the measurements."""
+    rng = np.random.default_rng(40 + d)
+    G = _plant(rng)
+    Kd = _controller(rng, TS, gain=1.0)
+    loop = sampled_loop(G, TS, y=["y1", "y2"], delay_samples=d)
+    n_s, M = 60, 3
+    r = simulate(loop, Kd, M, w=np.ones((n_s * M, 1)))
+    cl = closed_loop(loop, Kd)
+    u = np.zeros((cl.ninputs, n_s))
+    u[0] = 1.0  # w = 1 held; no state increments, no measurement errors
+    y = control.forced_response(cl, T=np.arange(n_s) * TS, U=u).outputs
+    np.testing.assert_allclose(y.T, r.y[::M, :, 0], rtol=1e-10, atol=1e-12)
+    # a measurement error v_k enters like the measurement itself: the loop's response to v = e_1 at
+    # sample 0 is the response to that input of the controller (here checked on its first command)
+    u = np.zeros((cl.ninputs, 3))
+    u[1 + G.nstates, 0] = 1.0
+    yv = control.forced_response(cl, T=np.arange(3) * TS, U=u).outputs
+    if d == 0:  # applied at once: D_u D_c[:, 0] in the outputs at t_0
+        np.testing.assert_allclose(yv[:, 0], np.asarray(G.D)[:, 1] * np.asarray(Kd.D)[0, 0], rtol=1e-12)
+    else:  # nothing before the command is out
+        np.testing.assert_array_equal(yv[:, 0], 0.0)
