@@ -73,7 +73,18 @@ MEASUREMENTS = ("y_defl_front", "y_defl_rear", "y_acc_front", "y_acc_rear")
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    # allow_inf_nan=False: `.inf` / `.nan` are rejected in every float field (force_scale: .inf used to
+    # reach the plant as an algebraic loop)
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
+
+
+def _no_duplicates(v, what: str):
+    """Validator helper: a list of names must not repeat one."""
+    if v is not None:
+        dup = sorted({s for s in v if v.count(s) > 1})
+        if dup:
+            raise ValueError(f"{what} must not repeat a name, repeated: {dup}")
+    return v
 
 
 PositiveFloat = Annotated[float, Field(gt=0)]
@@ -118,7 +129,7 @@ class RoadConfig(_Strict):
     )
     delays: DelayConfig = DelayConfig()
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, allow_inf_nan=False)
 
     @field_validator("band")
     @classmethod
@@ -211,6 +222,7 @@ class ObjectiveConfig(_Strict):
     def _known_w(cls, v):
         if v is None:
             return v
+        _no_duplicates(v, "w")
         bad = [s for s in v if s not in W_GROUPS and not s.startswith(("n_", "w_"))]
         if bad:
             raise ValueError(f"unknown input(s) {bad}; expected groups {list(W_GROUPS)} or signal names")
@@ -221,6 +233,7 @@ class ObjectiveConfig(_Strict):
     def _known_z(cls, v):
         if v is None:
             return v
+        _no_duplicates(v, "z")
         bad = [s for s in v if s not in Z_SIGNALS]
         if bad:
             raise ValueError(f"unknown performance output(s) {bad}; expected some of {list(Z_SIGNALS)}")
@@ -311,7 +324,7 @@ class SweepConfig(_Strict):
 class DesignConfig(_Strict):
     """A complete design problem."""
 
-    name: str = Field(..., min_length=1)
+    name: str = Field(..., min_length=1, description="result name: one folder name (letters, digits, . _ -)")
     description: str = ""
     truck: TruckConfig = TruckConfig()
     speed: float = Field(25.0, gt=0.0, le=60.0, description="forward speed, m/s")
@@ -327,6 +340,16 @@ class DesignConfig(_Strict):
     sweep: SweepConfig | None = None
     output: str | None = Field(None, description="output folder (default results/runs/<name>)")
     rng: int = Field(0, ge=0, description="seed of every random draw")
+
+    @field_validator("name")
+    @classmethod
+    def _safe_name(cls, v: str) -> str:
+        from .results import check_name
+
+        try:
+            return check_name(v)
+        except ValueError as exc:  # ParameterError → the field's error with its location
+            raise ValueError(str(exc).replace(f"name {v!r} is ", "", 1)) from None
 
     @model_validator(mode="after")
     def _objective_names(self):
@@ -396,6 +419,34 @@ def parse_config(data: dict[str, Any], *, source: str = "<config>") -> DesignCon
         raise _format_errors(exc, source) from None
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that rejects a key repeated in one mapping (YAML would keep the last silently)."""
+
+
+class _DuplicateKey(Exception):
+    def __init__(self, key, line: int, first: int):
+        super().__init__(key, line, first)
+        self.key, self.line, self.first = key, line, first
+
+
+def _unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
+    loader.flatten_mapping(node)
+    seen: dict = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        try:
+            hash(key)
+        except TypeError:
+            continue  # the base constructor reports unhashable keys
+        if key in seen:
+            raise _DuplicateKey(key, key_node.start_mark.line + 1, seen[key] + 1)
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
+
+
 def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> DesignConfig:
     """Read and validate a YAML problem file.
 
@@ -410,9 +461,14 @@ def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> De
     if not p.is_file():
         raise ConfigError(f"config file {str(p)!r} does not exist (expected a YAML problem file, e.g. problems/default.yaml)")
     try:
-        data = yaml.safe_load(p.read_text())
+        data = yaml.load(p.read_text(), Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as exc:
         raise ConfigError(f"{p}: not valid YAML: {exc}") from None
+    except _DuplicateKey as exc:
+        raise ConfigError(
+            f"{p}:{exc.line}: duplicate key {exc.key!r} (first given at line {exc.first}); each key may appear "
+            "once in a mapping", [(f"line {exc.line}", f"duplicate key {exc.key!r}")]
+        ) from None
     if overrides:
         data = deep_merge(data or {}, overrides)
     return parse_config(data or {}, source=str(p))

@@ -2,15 +2,28 @@
 
 Every file is written atomically (a temporary file in the same folder, then
 :func:`os.replace`), so an interrupted run never leaves a half-written file and
-nothing already computed is lost.
+nothing already computed is lost.  A result *folder* is written as a whole
+(:func:`folder_writer`): into a temporary sibling, which then replaces the old
+folder in one rename, so an interrupted rewrite leaves either the old complete
+folder or the new one, never a mix.  Files are created with mode 0644 (0666
+less the umask), folders 0755.
+
+Output locations are checked before any computation (:func:`check_output_dir`),
+and result names are single path components (:func:`check_name`), so nothing is
+written outside the chosen results folder.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import ctypes.util
 import json
 import math
 import os
 import platform
+import re
+import shutil
 import tempfile
 from collections.abc import Iterable, Mapping
 from dataclasses import fields, is_dataclass
@@ -19,11 +32,184 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["atomic_write", "write_json", "read_json", "read_limit_records", "to_jsonable", "versions", "system_to_dict"]
+__all__ = [
+    "atomic_write", "write_json", "read_json", "read_limit_records", "to_jsonable", "versions", "system_to_dict",
+    "check_output_dir", "check_name", "folder_writer", "replace_folder", "FILE_MODE", "DIR_MODE",
+]
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+#: permission bits of written files and folders (before the umask): rw-r--r-- / rwxr-xr-x
+FILE_MODE = 0o644
+DIR_MODE = 0o755
+
+#: a result name: one path component of letters, digits, ``.``, ``_``, ``-``, not starting with ``.``
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9._-]*")
+
+
+def check_name(name: str, *, field: str = "name") -> str:
+    """Check that ``name`` is a safe single folder name (nothing written outside the results folder).
+
+    Parameters
+    ----------
+    name : str
+        A result name (``name:`` of a problem file).
+    field : str
+        The name of the field, for the message.
+
+    Returns
+    -------
+    str
+        ``name`` unchanged.
+
+    Raises
+    ------
+    ParameterError
+        ``name`` contains a path separator, starts with ``.`` (``..``, hidden) or a character
+        other than letters, digits, ``.``, ``_``, ``-``.
+    """
+    from .exceptions import ParameterError
+
+    if not isinstance(name, str) or not _NAME.fullmatch(name) or len(name) > 200:
+        raise ParameterError(
+            f"{field} {name!r} is not a valid result name: it must be one folder name of letters, digits, "
+            "'.', '_' and '-', not starting with '.' and without '/' (results are written to <results>/<name>/)"
+        )
+    return name
+
+
+def check_output_dir(path: str | Path, *, option: str = "--out") -> Path:
+    """Check, before anything is computed, that ``path`` can be created or rewritten as a folder.
+
+    Nothing is created: the nearest existing ancestor is probed by creating and removing a
+    temporary folder in it (this also catches read-only mounts and pseudo file systems such as
+    ``/sys``, where permission bits do not tell).
+
+    Parameters
+    ----------
+    path : path
+        The output folder.
+    option : str
+        How the user gave it (``--out``, ``name``), for the message.
+
+    Returns
+    -------
+    Path
+        The absolute path.
+
+    Raises
+    ------
+    ParameterError
+        ``path`` is an existing file, lies under a file, or its folder is not writable.
+    """
+    from .exceptions import ParameterError
+
+    p = Path(os.path.abspath(os.path.expanduser(str(path))))
+    if p.exists() and not p.is_dir():
+        raise ParameterError(f"{option} {str(path)!r} is an existing file; it must be a folder (or not exist yet)")
+    anc = p
+    while not anc.exists():
+        if anc.parent == anc:
+            break
+        anc = anc.parent
+    if not anc.is_dir():
+        raise ParameterError(f"{option} {str(path)!r} lies under {str(anc)!r}, which is a file, not a folder")
+    # the folder is replaced as a whole: its parent must take a new sibling
+    probe_in = p.parent if p.exists() else anc
+    try:
+        probe = tempfile.mkdtemp(dir=probe_in, prefix=f".{p.name}.probe-")
+        os.rmdir(probe)
+        if p.exists():  # a rewrite also needs the old folder itself writable (to rename it)
+            probe = tempfile.mkdtemp(dir=p, prefix=".probe-")
+            os.rmdir(probe)
+    except OSError as exc:
+        raise ParameterError(
+            f"{option} {str(path)!r}: cannot write in {str(probe_in)!r} ({exc.strerror or exc}); "
+            "the output folder must be writable"
+        ) from None
+    return p
+
+
+def _chmod(path: str | Path, mode: int) -> None:
+    os.chmod(path, mode & ~_umask())
+
+
+_RENAME_EXCHANGE = 2
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two existing paths atomically (Linux renameat2 RENAME_EXCHANGE); False when unsupported."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    AT_FDCWD = -100
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    r = fn(AT_FDCWD, os.fsencode(str(a)), AT_FDCWD, os.fsencode(str(b)), _RENAME_EXCHANGE)
+    return r == 0
+
+
+def replace_folder(new: str | Path, target: str | Path) -> Path:
+    """Put the complete folder ``new`` at ``target``, replacing an old ``target`` as a whole.
+
+    With an existing ``target`` the two are exchanged in one atomic rename where the system
+    supports it (Linux ``renameat2``), else the old folder is renamed aside first (an interrupt
+    between the two renames leaves the old folder complete at ``.<name>.old-*`` beside it).
+    Subfolders of the old folder that the new one does not have (results of other commands
+    nested in it, e.g. ``results/default/tuned/``) are moved into the new folder; the old
+    folder's files are then removed.
+    """
+    new, target = Path(new), Path(target)
+    if not target.exists():
+        os.rename(new, target)
+        return target
+    if _exchange(new, target):
+        old = new  # after the exchange ``new`` holds the old folder
+    else:
+        old = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.old-"))
+        os.rmdir(old)
+        os.rename(target, old)
+        os.rename(new, target)
+    for sub in sorted(old.iterdir()):
+        if sub.is_dir() and not sub.is_symlink() and not (target / sub.name).exists():
+            os.rename(sub, target / sub.name)
+    shutil.rmtree(old, ignore_errors=True)
+    return target
+
+
+@contextlib.contextmanager
+def folder_writer(target: str | Path):
+    """Write a result folder as a whole.
+
+    Yields a temporary sibling folder to write into; on a normal exit it replaces ``target``
+    (:func:`replace_folder`); on any exception (an interrupt included) it is removed and
+    ``target`` is left as it was.
+
+    Examples
+    --------
+    >>> with folder_writer(outdir) as tmp:          # doctest: +SKIP
+    ...     write_json(tmp / "summary.json", doc)
+    """
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.new-"))
+    try:
+        _chmod(tmp, DIR_MODE)
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    replace_folder(tmp, target)
 
 
 def atomic_write(path: str | Path, data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` atomically; create parent folders as needed."""
+    """Write ``data`` to ``path`` atomically (mode 0644 less the umask); create parent folders as needed."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     mode = "wb" if isinstance(data, bytes) else "w"
@@ -33,6 +219,7 @@ def atomic_write(path: str | Path, data: str | bytes) -> Path:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        _chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -153,11 +340,14 @@ def versions() -> dict[str, str]:
     return out
 
 
-def design_summary(result, *, source: str | None = None, attainable=None) -> dict:
+def design_summary(result, *, source: str | None = None, attainable=None,
+                   warnings: Iterable[str] = ()) -> dict:
     """The content of ``summary.json`` (layout documented in README.md, "Results layout").
 
     `attainable` (:class:`synth.attainable.Attainable`, optional) fills the ``attainable`` section:
     the design beside the limits of performance of its problem (None: no limit was looked for).
+    `warnings` (str) are recorded as ``solver.warnings`` (e.g. the solver's "Solution may be
+    inaccurate", caught by the CLI instead of being printed).
     """
     from .report import objective_rows
 
@@ -173,7 +363,7 @@ def design_summary(result, *, source: str | None = None, attainable=None) -> dic
         "versions": versions(),
         "solver": {"name": cfg.solver.name, "backoff": cfg.solver.backoff, "tol": cfg.solver.tol,
                    "max_iter": cfg.solver.max_iter, "status": syn.status,
-                   "diagnostics": syn.diagnostics},
+                   "diagnostics": syn.diagnostics, "warnings": list(warnings)},
         "rng": cfg.rng,
         "plant": {"states": result.plant.plant.nx, "design_dof": cfg.truck.design_dof,
                   "road_fit_error": result.plant.road_fit_error,
@@ -224,19 +414,33 @@ def evaluation_dict(ev) -> dict:
     }
 
 
-def write_design(result, outdir: str | Path, *, source: str | None = None, attainable=None) -> list[Path]:
-    """Write every output of one design into ``outdir`` (atomically, file by file).
+def write_design(result, outdir: str | Path, *, source: str | None = None, attainable=None,
+                 warnings: Iterable[str] = ()) -> list[Path]:
+    """Write every output of one design into ``outdir``, as a whole (:func:`folder_writer`).
 
     Files: ``summary.json``, ``plant.json``, ``controller.json`` (full, reduced,
     discrete), ``controller.mat``, ``controller.h`` / ``controller.c``
     (discrete controller with the one-sample delay form), ``report.md`` and
     its PNG plots.  `attainable` (:class:`synth.attainable.Attainable`) adds the limit of performance
-    to ``summary.json`` and ``report.md``.
+    to ``summary.json`` and ``report.md``; `warnings` go to ``summary.json`` (``solver.warnings``).
+    An interrupted call leaves the old ``outdir`` (if any) complete and untouched; subfolders of
+    the old one (nested results of other commands) are kept (:func:`replace_folder`).
+
+    Returns
+    -------
+    list of Path
+        The files, at their final place in ``outdir``.
     """
+    final = Path(outdir)
+    with folder_writer(final) as out:
+        names = _write_design_files(result, out, source=source, attainable=attainable, warnings=warnings)
+    return [final / n for n in names]
+
+
+def _write_design_files(result, out: Path, *, source, attainable, warnings) -> list[str]:
     from .export import controller_to_c, controller_to_dict, controller_to_mat_bytes
     from .report import make_plots, report_markdown
 
-    out = Path(outdir)
     written: list[Path] = []
     P = result.plant.plant
     plant_doc = system_to_dict(P.sys)
@@ -259,5 +463,6 @@ def write_design(result, outdir: str | Path, *, source: str | None = None, attai
         written.append(atomic_write(out / name, png))
     written.append(atomic_write(out / "report.md", report_markdown(result, list(plots), attainable=attainable)))
     # the summary last: its presence marks a complete run (sweeps rely on it)
-    written.append(write_json(out / "summary.json", design_summary(result, source=source, attainable=attainable)))
-    return written
+    written.append(write_json(out / "summary.json", design_summary(result, source=source, attainable=attainable,
+                                                                   warnings=warnings)))
+    return [p.name for p in written]
