@@ -131,7 +131,18 @@ def controller_from_dict(d: Mapping[str, Any]) -> control.StateSpace:
         raise DimensionError(
             f"controller dict matrices do not fit n={n} states, {m} inputs, {p} outputs: {exc}"
         ) from exc
-    dt = float(d["dt"])
+    except TypeError as exc:
+        raise ParameterError(f"controller dict matrices must hold numbers: {exc}") from None
+    for key, M in (("A", A), ("B", B), ("C", C), ("D", D)):
+        if not np.all(np.isfinite(M)):
+            bad = np.argwhere(~np.isfinite(M))[0]
+            raise ParameterError(
+                f"controller matrix {key} must be finite, got {M[tuple(bad)]} at [{bad[0]}, {bad[1]}]"
+            )
+    try:
+        dt = float(d["dt"])
+    except (TypeError, ValueError):
+        raise ParameterError(f"dt must be 0 or a positive sample time, got {d['dt']!r}") from None
     if dt < 0 or not np.isfinite(dt):
         raise ParameterError(f"dt must be 0 or a positive sample time, got {dt}")
     kwargs: dict[str, Any] = dict(inputs=list(d["inputs"]), outputs=list(d["outputs"]))

@@ -12,7 +12,7 @@ import math
 import control
 import numpy as np
 
-__all__ = ["summary_text", "objective_rows", "make_plots", "report_markdown", "attainable_markdown", "comfort_response"]
+__all__ = ["relative_change", "format_change", "evaluation_table", "summary_text", "objective_rows", "make_plots", "report_markdown", "attainable_markdown", "comfort_response"]
 
 _FORMS = ("passive", "full", "reduced", "discrete")
 #: name of the evaluation figure that measures comfort (weighted cabin vertical RMS)
@@ -27,6 +27,69 @@ def _fmt(x, digits=4) -> str:
     if not math.isfinite(x):
         return str(x)
     return f"{x:.{digits}g}"
+
+
+#: a relative change against the passive truck is printed only while the design's magnitude is at
+#: most this many times the passive one (beyond, the passive value is ~0 for that figure, e.g. the
+#: supplied power of a damper, and a percentage such as −1242357.5 % says nothing: the ratio is
+#: printed instead, "×1.2e+04 passive")
+MAX_RATIO = 10.0
+
+
+def relative_change(value: float | None, passive: float | None) -> float | None:
+    """Relative change of a figure's magnitude against the passive truck: ``|value|/|passive| − 1``.
+
+    Negative means smaller than passive (a comfort RMS 17.5 % below passive is −0.175).
+    None when either is missing or not finite, when the passive value is zero, or when
+    ``|value| > MAX_RATIO·|passive|`` (a passive value of ~0: see :data:`MAX_RATIO`).
+    """
+    if value is None or passive is None:
+        return None
+    v, p = abs(float(value)), abs(float(passive))
+    if not (math.isfinite(v) and math.isfinite(p)) or p == 0.0 or v > MAX_RATIO * p:
+        return None
+    return v / p - 1.0
+
+
+def format_change(value: float | None, passive: float | None, digits: int = 1) -> str:
+    """:func:`relative_change` as text: ``"−17.5 %"`` (true minus sign), ``"+3.0 %"``, ``"0.0 %"``.
+
+    Beyond :data:`MAX_RATIO` the ratio is given (``"×1.2e+04 passive"``); ``"passive = 0"`` or
+    ``"-"`` when there is no ratio.
+    """
+    if value is None or passive is None or not (math.isfinite(value) and math.isfinite(passive)):
+        return "-"
+    c = relative_change(value, passive)
+    if c is None:
+        return "passive = 0" if passive == 0 else f"×{abs(value) / abs(passive):.2g} passive"
+    pct = round(100.0 * c, digits)
+    if pct == 0:
+        return f"{0:.{digits}f} %"
+    return ("−" if pct < 0 else "+") + f"{abs(pct):.{digits}f} %"
+
+
+def evaluation_table(ev, *, only_limits: bool = False) -> str:
+    """Plain-text table of a :class:`synth.pipeline.DesignEvaluation` for the report.
+
+    Columns: form, scenario, figure, value, limit, printed limit, margin, passive value and the
+    change against passive (:func:`format_change`).
+    """
+    header = (f"{'form':<9} {'scenario':<28} {'figure':<32} {'value':>11} {'limit':>11} {'printed':>9} "
+              f"{'margin':>8} {'passive':>11} {'vs passive':>16}  ok")
+    rows = [header, "-" * len(header)]
+    for form, f in ev.figures:
+        if only_limits and f.limit is None:
+            continue
+        mg = "" if f.margin is None else ("−" if f.margin < 0 else "+") + f"{abs(100 * f.margin):.1f} %"
+        rows.append(
+            f"{form:<9} {f.scenario.label():<28} {f.name + ' [' + f.unit + ']':<32} {_fmt(f.value):>11} "
+            f"{_fmt(f.limit) if f.limit is not None else '':>11} "
+            f"{_fmt(f.printed_limit) if f.printed_limit is not None else '':>9} {mg:>8} "
+            f"{_fmt(f.passive_value) if f.passive_value is not None else '':>11} "
+            f"{format_change(f.value, f.passive_value) if f.passive_value is not None else '':>16}  "
+            f"{ {True: 'yes', False: 'NO', None: ''}[f.passed]}")
+    rows.append(f"overall: {'PASS' if ev.passed else 'FAIL'} ({len(ev.failures)} failing)")
+    return "\n".join(rows)
 
 
 def objective_rows(result) -> list[dict]:
@@ -84,10 +147,10 @@ def summary_text(result) -> str:
             lines.append(f"  … and {len(fails) - 15} more (see summary.json)")
         for form, load, e in ev.evaluations:
             cand = [f for f in e.figures if f.name == COMFORT_FIGURE and f.scenario.road == result.config.road.road_class]
-            if cand and cand[0].improvement is not None:
+            if cand and cand[0].passive_value is not None:
                 lines.append(f"  comfort (weighted cabin RMS, {cand[0].scenario.road}) load {load:g}, {form}: "
                              f"{_fmt(cand[0].value)} vs passive {_fmt(cand[0].passive_value)} "
-                             f"({100 * cand[0].improvement:+.1f} %)")
+                             f"({format_change(cand[0].value, cand[0].passive_value)})")
     lines.append("")
     lines.append("verdict: " + ("VERIFIED" if result.verified else "NOT VERIFIED") + (
         "" if ev is None else (", meets every limit" if ev.passed else (
@@ -322,7 +385,7 @@ def attainable_markdown(attainable) -> list[str]:
             for f in forms:
                 x, fr = e.design.get(f), e.fraction.get(f)
                 cells.append("-" if x is None else _fmt(x) + ("" if fr is None else f" ({100 * fr:.0f} %)"))
-            lim = f"{_fmt(e.limit)} ({-100 * e.limit_improvement:+.1f} %)"
+            lim = f"{_fmt(e.limit)} ({format_change(e.limit, e.passive)})"
             lines.append(f"| {e.load:g} | {e.road} | {_fmt(e.passive)} | {lim} | "
                          f"{'yes' if e.verified else '**no**'} | " + " | ".join(cells) + f" | `{e.file}` |")
         lines.append("")
@@ -378,7 +441,11 @@ def report_markdown(result, plots: list[str], attainable=None) -> str:
         lines += ["## Evaluation against the benchmark limits", "",
                   "Exact axle delays; stochastic figures from spectra, pulses by time simulation; pulse limits "
                   "are the effective limits of SPEC section 4 (max of printed limit and passive peak).", "",
-                  "```", ev.table(only_limits=True), "```", ""]
+                  "Margin: distance to the limit relative to it (positive: held). \"vs passive\": change of "
+                  "the figure's magnitude against the passive truck, |design|/|passive| − 1 (−17.5 %: 17.5 % "
+                  f"below passive); where the design exceeds {MAX_RATIO:g}× a passive value of ~0 the ratio "
+                  "is given instead.", "",
+                  "```", evaluation_table(ev, only_limits=True), "```", ""]
     lines += attainable_markdown(attainable)
     for p in plots:
         if p.startswith(("comfort", "pulse")):

@@ -19,8 +19,24 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
+def _version(value: bool) -> None:
+    if value:
+        from .. import __version__
+
+        typer.echo(f"synth {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="print the version of synth and exit"),
+) -> None:
+    """Convex multiobjective controller synthesis with verified norms."""
+
+
 # subcommand modules; a missing one (work in progress) is skipped
-_COMMANDS = ["model", "run", "sweep", "regress", "limit", "tune"]
+_COMMANDS = ["model", "run", "sweep", "regress", "limit", "tune"]  # (common: shared helpers)
 
 
 def _register() -> None:

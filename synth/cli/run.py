@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import typer
@@ -24,15 +23,6 @@ console = Console(stderr=True)
 DEFAULT_LIMIT_DIR = Path("results") / "limit"
 
 
-def _progress():
-    start = time.perf_counter()
-
-    def say(msg: str) -> None:
-        console.print(f"[dim]{time.perf_counter() - start:6.1f} s[/dim]  {msg}")
-
-    return say
-
-
 @app.command("run")
 def run(
     config: Path = typer.Argument(..., help="YAML design problem, e.g. problems/default.yaml"),
@@ -43,41 +33,46 @@ def run(
         help="limit.json of `synth limit`, or a folder searched for them (repeatable; default: results/limit/); "
         "the design is reported as a share of the attainable improvement of every limit of its problem",
     ),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no stage lines or progress indicator"),
 ) -> None:
     """Design, verify, realize and evaluate one controller; write results, controller files and a report.
 
     Exit code 0: verified and every limit held; 4: verified but a limit is missed;
     3: verification failed (a bound exceeded or an unstable loop); 1: bad input or a failed stage.
+    The output folder is checked before anything is computed and written as a whole (an
+    interrupted run leaves the old folder or the new one, never a mix).
     """
     from ..attainable import attainable
     from ..config import load_config
     from ..exceptions import SynthError, VerificationError
     from ..pipeline import run_design
     from ..results import read_limit_records, write_design
+    from .common import Stages, captured_warnings, fail, fail_error, output_dir
 
     try:
         cfg = load_config(config)
     except SynthError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(EXIT_ERROR) from None
+        fail_error(exc)
     for p in limit or ():
         if not p.exists():
-            typer.echo(f"error: --limit {p}: no such file or folder", err=True)
-            raise typer.Exit(EXIT_ERROR)
+            fail(f"--limit {p}: no such file or folder")
+    outdir = output_dir(out or cfg.output or Path("results") / "runs" / cfg.name,
+                        option="--out" if out else ("output" if cfg.output else "name"))
     records, warnings = read_limit_records(limit or [DEFAULT_LIMIT_DIR])
     for w in warnings:
         console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False, soft_wrap=True)
-    outdir = Path(out or cfg.output or Path("results") / "runs" / cfg.name)
+    stages = Stages(quiet=quiet, console=console)
     try:
-        result = run_design(cfg, evaluate=not no_eval, progress=_progress())
+        with stages, captured_warnings() as diagnostics:
+            result = run_design(cfg, evaluate=not no_eval, progress=stages)
     except VerificationError as exc:
-        typer.echo(f"verification failed: {exc}", err=True)
+        console.print(f"verification failed: {escape(' '.join(str(exc).split()))}", highlight=False)
         raise typer.Exit(EXIT_UNVERIFIED) from None
     except SynthError as exc:
-        typer.echo(f"error: {type(exc).__name__}: {exc}", err=True)
-        raise typer.Exit(EXIT_ERROR) from None
+        fail_error(exc)
     att = attainable(cfg, result.evaluation, records)
-    files = write_design(result, outdir, source=str(config), attainable=att)
+    stages("writing the results folder")
+    files = write_design(result, outdir, source=str(config), attainable=att, warnings=diagnostics)
     from ..report import summary_text
 
     typer.echo(summary_text(result))
@@ -85,6 +80,9 @@ def run(
         typer.echo(line)
     for file, reason in att.rejected:
         console.print(f"[dim]limit {escape(file)} not used: {escape(reason)}[/dim]", highlight=False, soft_wrap=True)
+    if diagnostics:
+        console.print(f"[dim]{len(diagnostics)} solver/library warning(s) recorded in summary.json "
+                      "(solver.warnings)[/dim]")
     console.print(f"wrote {len(files)} files to {outdir}/")
     if not result.verified:
         raise typer.Exit(EXIT_UNVERIFIED)

@@ -29,6 +29,40 @@ def _loads(text: str) -> tuple[float, ...]:
     return loads
 
 
+def _read_controller(path: Path, form: str):
+    """The discrete controller of ``--controller`` (a controller.json of `synth run` or a controller
+    file), or one clear error line naming the option, the file and what is wrong."""
+    import json
+
+    from ..exceptions import SynthError
+    from ..export import controller_from_dict
+    from .common import fail
+
+    if not path.is_file():
+        fail(f"--controller {path}: no such file")
+    try:
+        d = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        fail(f"--controller {path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg}); "
+             "expected a controller.json of `synth run` or a controller file")
+    except (OSError, UnicodeDecodeError) as exc:
+        fail(f"--controller {path}: cannot be read ({exc})")
+    if not isinstance(d, dict):
+        fail(f"--controller {path}: expected a JSON object (a controller or controller.json), got {type(d).__name__}")
+    if "A" not in d:
+        forms = [k for k in d if isinstance(d[k], dict)]
+        if form not in d or not isinstance(d[form], dict):
+            fail(f"--form {form!r}: {path} has no such controller; its forms are {forms}")
+        d = d[form]
+    try:
+        K0 = controller_from_dict(d)
+    except SynthError as exc:
+        fail(f"--controller {path} (form {form!r}): not a valid controller: {exc}")
+    if not K0.isdtime(strict=True):
+        fail(f"--form {form!r} of {path} is continuous (dt = 0): tune needs the discrete controller")
+    return K0
+
+
 @app.command("tune")
 def tune_cmd(
     config: Path = typer.Argument(..., help="YAML design problem whose spec the controller must meet"),
@@ -39,6 +73,7 @@ def tune_cmd(
     max_iter: int = typer.Option(150, "--max-iter", min=1, help="SLSQP iterations"),
     max_sensitivity: float = typer.Option(2.5, "--max-sensitivity", help="input-sensitivity peak bound"),
     limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no stage lines or progress indicator"),
 ) -> None:
     """Tune a realized digital controller (same order, same Ts) to hold every limit at the given loads
     with the best comfort, then evaluate it independently beside the start and the limits.
@@ -49,49 +84,43 @@ def tune_cmd(
     from ..attainable import attainable
     from ..config import load_config
     from ..exceptions import SynthError
-    from ..export import controller_from_dict, controller_to_c, controller_to_dict
+    from ..export import controller_to_c, controller_to_dict
     from ..limit import LimitProblem
     from ..pipeline import DesignEvaluation, evaluate_controllers
     from ..config import config_hash
+    from ..report import format_change
     from ..results import (
         atomic_write,
         evaluation_dict,
-        read_json,
+        folder_writer,
         read_limit_records,
         to_jsonable,
         versions,
         write_json,
     )
     from ..tune import tune
+    from .common import Stages, captured_warnings, fail, fail_error, output_dir
 
     start = time.perf_counter()
-
-    def say(msg: str) -> None:
-        console.print(f"[dim]{time.perf_counter() - start:6.1f} s[/dim]  {escape(msg)}", highlight=False)
-
     load_list = _loads(loads)
     try:
         cfg = load_config(config)
-        if not controller.is_file():
-            raise typer.BadParameter(f"--controller {controller}: no such file")
-        d = read_json(controller)
-        if "A" not in d:
-            if form not in d:
-                raise typer.BadParameter(f"--form {form!r}: {controller} has forms {[k for k in d if isinstance(d[k], dict)]}")
-            d = d[form]
-        K0 = controller_from_dict(d)
-        if not K0.isdtime(strict=True):
-            raise typer.BadParameter(f"--form {form!r} of {controller} is continuous: tune needs the discrete controller")
-        Ts = float(K0.dt)
-        problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in load_list]
-        say(f"tuning a {K0.nstates}-state controller at Ts = {1e3 * Ts:.2f} ms for loads {list(load_list)}")
-        res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity,
-                   progress=lambda m: say(m) if m.split(":")[0].endswith("0") else None)
-        say("evaluating the start and the tuned controller against every limit (independent path)")
-        ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller})
     except SynthError as exc:
-        console.print(f"[red]error:[/red] {type(exc).__name__}: {escape(str(exc))}", highlight=False)
-        raise typer.Exit(EXIT_ERROR) from None
+        fail_error(exc)
+    outdir = output_dir(out or Path("results") / "tuned" / cfg.name, option="--out" if out else "name")
+    K0 = _read_controller(controller, form)
+    say = Stages(quiet=quiet, console=console)
+    try:
+        with say, captured_warnings() as diagnostics:
+            Ts = float(K0.dt)
+            problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in load_list]
+            say(f"tuning a {K0.nstates}-state controller at Ts = {1e3 * Ts:.2f} ms for loads {list(load_list)}")
+            res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity,
+                       progress=lambda m: say(m) if m.split(":")[0].endswith("0") else None)
+            say("evaluating the start and the tuned controller against every limit (independent path)")
+            ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller})
+    except SynthError as exc:
+        fail_error(exc)
     records, warnings = read_limit_records(limit or [Path("results") / "limit"])
     for w in warnings:
         console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False)
@@ -100,7 +129,6 @@ def tune_cmd(
         instabilities=tuple(("discrete", L, m) for f, L, m in ev.instabilities if f == "tuned"),
     )
     att = attainable(cfg, tuned_ev, records)
-    outdir = Path(out or Path("results") / "tuned" / cfg.name)
     per_load = {}
     for f, L, e in ev.evaluations:
         c = e.figure("rms_acc_cabin_w", load=L, road=cfg.evaluation.roads[0])
@@ -124,13 +152,15 @@ def tune_cmd(
         "evaluation": per_load,
         "evaluation_figures": evaluation_dict(ev),
         "attainable": att.to_dict(),
+        "warnings": list(diagnostics),
         "seconds": time.perf_counter() - start, "versions": versions(),
     }
-    write_json(outdir / "tune.json", to_jsonable(summary))
-    write_json(outdir / "controller_tuned.json", controller_to_dict(res.controller))
     h, c = controller_to_c(res.controller, "synth_ctrl")
-    atomic_write(outdir / "synth_ctrl.h", h)
-    atomic_write(outdir / "synth_ctrl.c", c)
+    with folder_writer(outdir) as tmp:  # the folder as a whole: old or new, never a mix
+        write_json(tmp / "tune.json", to_jsonable(summary))
+        write_json(tmp / "controller_tuned.json", controller_to_dict(res.controller))
+        atomic_write(tmp / "synth_ctrl.h", h)
+        atomic_write(tmp / "synth_ctrl.c", c)
     for L, forms in per_load.items():
         for f in ("start", "tuned"):
             r = forms.get(f)
@@ -139,7 +169,7 @@ def tune_cmd(
             if "unstable" in r:
                 typer.echo(f"load {L}, {f}: UNSTABLE ({r['unstable'][:80]})")
             else:
-                typer.echo(f"load {L}, {f}: comfort {r['comfort']:.4f} m/s² ({100 * (r['comfort'] / r['passive'] - 1):+.1f} % "
+                typer.echo(f"load {L}, {f}: comfort {r['comfort']:.4f} m/s² ({format_change(r['comfort'], r['passive'])} "
                            f"vs passive), every limit held but the power references: "
                            f"{'yes' if r['holds_limits_except_power_references'] else 'NO'}"
                            + ("" if r["holds_limits_except_power_references"] else
