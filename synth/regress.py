@@ -398,13 +398,60 @@ def make_baseline(problem: str | Path, *, fast: bool = False, runner: str = DEFA
     }
 
 
-def load_baselines(directory: str | Path) -> list[tuple[Path, dict[str, Any]]]:
-    """Every ``*.json`` baseline of a folder, sorted by file name.
+def _check_number(f: Path, name: str, key: str, x: Any, *, tolerance: bool) -> None:
+    ok = not isinstance(x, bool) and (isinstance(x, (int, float)) or (not tolerance and x in ("nan", "inf", "-inf")))
+    if ok and tolerance:
+        ok = math.isfinite(x) and x >= 0
+    if not ok:
+        rule = ("a finite number >= 0" if tolerance
+                else 'a number (or "nan", "inf", "-inf" as written for non-finite values)')
+        raise ConfigError(f"baseline {f}: metrics.{name}.{key} must be {rule}, got {x!r}")
+
+
+def check_baseline(doc: Any, f: str | Path) -> dict[str, Any]:
+    """Check the layout of one baseline document before anything is rerun.
+
+    Parameters
+    ----------
+    doc : object
+        The parsed JSON of ``f``.
+    f : path
+        The file (for the message).
+
+    Returns
+    -------
+    dict
+        ``doc``.
 
     Raises
     ------
     ConfigError
-        A file that is not a JSON object with ``problem`` and ``metrics``.
+        Not an object with ``problem`` (str) and ``metrics``; a metric that is not a mapping with a
+        numeric ``value``; an ``rtol`` / ``atol`` that is not a finite number >= 0.  The message
+        names the file, the field and the value.
+    """
+    f = Path(f)
+    if not isinstance(doc, dict) or "problem" not in doc or not isinstance(doc.get("metrics"), dict):
+        raise ConfigError(f"baseline {f}: expected an object with 'problem' and 'metrics' keys")
+    if not isinstance(doc["problem"], str):
+        raise ConfigError(f"baseline {f}: problem must be a path string, got {doc['problem']!r}")
+    for name, spec in doc["metrics"].items():
+        if not isinstance(spec, dict) or "value" not in spec:
+            raise ConfigError(f"baseline {f}: metrics.{name} must be a mapping with a 'value', got {spec!r}")
+        _check_number(f, name, "value", spec["value"], tolerance=False)
+        for key in ("rtol", "atol"):
+            if key in spec:
+                _check_number(f, name, key, spec[key], tolerance=True)
+    return doc
+
+
+def load_baselines(directory: str | Path) -> list[tuple[Path, dict[str, Any]]]:
+    """Every ``*.json`` baseline of a folder, sorted by file name, each checked (:func:`check_baseline`).
+
+    Raises
+    ------
+    ConfigError
+        A file that is not valid JSON or not a valid baseline (checked before any rerun).
     """
     out = []
     for f in sorted(Path(directory).glob("*.json")):
@@ -412,9 +459,7 @@ def load_baselines(directory: str | Path) -> list[tuple[Path, dict[str, Any]]]:
             doc = json.loads(f.read_text())
         except json.JSONDecodeError as exc:
             raise ConfigError(f"baseline {f}: not valid JSON: {exc}") from None
-        if not isinstance(doc, dict) or "problem" not in doc or not isinstance(doc.get("metrics"), dict):
-            raise ConfigError(f"baseline {f}: expected an object with 'problem' and 'metrics' keys")
-        out.append((f, doc))
+        out.append((f, check_baseline(doc, f)))
     return out
 
 
@@ -448,7 +493,9 @@ def run_regression(
     Raises
     ------
     ConfigError
-        Missing folder or malformed baseline.
+        Missing folder, a folder without baselines, a selection (``fast``, ``only``) that leaves
+        none (a regression that checks nothing must not pass), or a malformed baseline (every
+        file is checked before any problem is rerun).
     """
     import time
 
@@ -459,12 +506,19 @@ def run_regression(
     d = Path(directory)
     if not d.is_dir():
         raise ConfigError(f"baselines folder {str(d)!r} does not exist (expected e.g. results/baselines)")
+    baselines = load_baselines(d)
+    if not baselines:
+        raise ConfigError(f"baselines folder {str(d)!r} holds no baseline (*.json): nothing would be checked; "
+                          "add one with `synth regress --add <problem.yaml>`")
+    selected = [(f, doc) for f, doc in baselines
+                if (not fast or doc.get("fast", False)) and (not only or f.stem in only or doc.get("name") in only)]
+    if not selected:
+        raise ConfigError(
+            f"no baseline of {str(d)!r} is selected" + (" (none is marked fast)" if fast else "")
+            + (f" (--only {list(only)} matches none of {[f.stem for f, _ in baselines]})" if only else "")
+            + ": nothing would be checked")
     reports = []
-    for f, doc in load_baselines(d):
-        if fast and not doc.get("fast", False):
-            continue
-        if only and f.stem not in only and doc.get("name") not in only:
-            continue
+    for f, doc in selected:
         t0 = time.perf_counter()
         if progress:
             progress(f"{f.name}: {doc['problem']}")

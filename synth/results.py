@@ -293,7 +293,9 @@ def read_limit_records(sources: Iterable[str | Path]) -> tuple[list[tuple[str, A
     for src in sources:
         p = Path(src)
         if p.is_dir():
-            files.extend(sorted(f for f in p.rglob("limit.json") if f.is_file()))
+            # hidden folders are temporary (a folder being written, or left by a killed run)
+            files.extend(sorted(f for f in p.rglob("limit.json")
+                                if f.is_file() and not any(part.startswith(".") for part in f.relative_to(p).parts)))
         elif p.is_file():
             files.append(p)
     records: list[tuple[str, Any]] = []

@@ -11,6 +11,7 @@ import json
 import math
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +31,7 @@ from synth.results import write_json
 
 ROOT = Path(__file__).resolve().parents[1]
 TESTS = Path(__file__).resolve().parent
-SYNTH = [str(ROOT / ".venv" / "bin" / "synth")]
+SYNTH = [sys.executable, "-m", "synth"]  # the CLI of this tree (PYTHONPATH), whatever venv runs the tests
 METRICS = "sweep_toy:toy_metrics"
 
 

@@ -43,7 +43,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TESTS = Path(__file__).resolve().parent
 TOY = TESTS / "data" / "toy_sweep.yaml"
 RUNNER = "sweep_toy:toy_point"
-SYNTH = [str(ROOT / ".venv" / "bin" / "synth")]
+SYNTH = [sys.executable, "-m", "synth"]  # the CLI of this tree (PYTHONPATH), whatever venv runs the tests
 
 
 def toy_data(**sweep) -> dict:

@@ -39,6 +39,7 @@ def limit_cmd(
     sample_time: float = typer.Option(None, "--sample-time", help="digital limit at this Ts [s] (instead of --order)"),
     max_sensitivity: float = typer.Option(2.0, "--max-sensitivity",
                                           help="digital limit: bound on the input sensitivity (disk margin 1/M)"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no stage lines or progress indicator"),
 ) -> None:
     """Minimal weighted-comfort RMS over all stabilizing LTI controllers subject to the spec.
 
@@ -50,37 +51,38 @@ def limit_cmd(
     from ..exceptions import SynthError
     from ..export import controller_to_dict
     from ..limit import LimitProblem, limit, realize_limit
-    from ..results import to_jsonable, versions, write_json
+    from ..results import folder_writer, to_jsonable, versions, write_json
+    from .common import Stages, captured_warnings, fail_error, output_dir
 
     sizes = _sizes(basis)
     if order is not None and sample_time is not None:
         raise typer.BadParameter("give --order or --sample-time, not both")
     start = time.perf_counter()
-
-    def say(msg: str) -> None:
-        console.print(f"[dim]{time.perf_counter() - start:6.1f} s[/dim]  {msg}")
-
     try:
         cfg = load_config(config)
-        problem = LimitProblem.from_config(cfg, load=load)
-        if order is not None or sample_time is not None:
-            from ..discretize import sample_time as ts_of_order
-
-            Ts = ts_of_order(order) if order is not None else sample_time
-            problem = problem.digital(Ts, max_sensitivity=max_sensitivity)
-        result = limit(problem, basis=sizes, progress=say)
     except SynthError as exc:
-        console.print(f"[red]error:[/red] {type(exc).__name__}: {exc}")
-        raise typer.Exit(EXIT_ERROR) from None
+        fail_error(exc)
+    outdir = output_dir(out or Path("results") / "limit" / cfg.name, option="--out" if out else "name")
+    say = Stages(quiet=quiet, console=console)
     realization, realization_error = None, None
-    if realize:  # a failed realization is a finding about the limit controller, not a lost limit
-        say("realizing: reduction to n_c <= 14, Tustin, one-sample delay, 12-bit")
-        try:
-            realization = realize_limit(result)
-        except SynthError as exc:
-            realization_error = f"{type(exc).__name__}: {exc}"
-            console.print(f"[yellow]realization failed:[/yellow] {realization_error}")
-    outdir = Path(out or Path("results") / "limit" / cfg.name)
+    try:
+        with say, captured_warnings() as diagnostics:
+            problem = LimitProblem.from_config(cfg, load=load)
+            if order is not None or sample_time is not None:
+                from ..discretize import sample_time as ts_of_order
+
+                Ts = ts_of_order(order) if order is not None else sample_time
+                problem = problem.digital(Ts, max_sensitivity=max_sensitivity)
+            result = limit(problem, basis=sizes, progress=say)
+            if realize:  # a failed realization is a finding about the limit controller, not a lost limit
+                say("realizing: reduction to n_c <= 14, Tustin, one-sample delay, 12-bit")
+                try:
+                    realization = realize_limit(result)
+                except SynthError as exc:
+                    realization_error = f"{type(exc).__name__}: {exc}"
+                    console.print(f"[yellow]realization failed:[/yellow] {realization_error}")
+    except SynthError as exc:  # InfeasibleError included: one line naming the bound(s)
+        fail_error(exc)
     v = result.verification
     summary = {
         "source": str(config),
@@ -93,7 +95,7 @@ def limit_cmd(
         "active": [a.__dict__ for a in result.active],
         "values": dict(result.values),
         "verification": None if v is None else {k: getattr(v, k) for k in v.__dataclass_fields__ if k != "evaluation"},
-        "warnings": list(result.warnings),
+        "warnings": list(result.warnings) + [w for w in diagnostics if w not in result.warnings],
         "controller_order": result.controller.nstates,
         "seconds": time.perf_counter() - start,
         "versions": versions(),
@@ -110,12 +112,14 @@ def limit_cmd(
                                                    for f in ev.figures if f.passed is False})
             for form, ev in realization.evaluations.items()
         }
-    write_json(outdir / "limit.json", to_jsonable(summary))
-    write_json(outdir / "controller_limit.json", controller_to_dict(result.controller))
     written = ["limit.json", "controller_limit.json"]
+    with folder_writer(outdir) as tmp:  # the folder as a whole: old or new, never a mix
+        write_json(tmp / "limit.json", to_jsonable(summary))
+        write_json(tmp / "controller_limit.json", controller_to_dict(result.controller))
+        if realization is not None:
+            write_json(tmp / "controller_realized.json", controller_to_dict(realization.discrete))
+            written.append("controller_realized.json")
     if realization is not None:
-        write_json(outdir / "controller_realized.json", controller_to_dict(realization.discrete))
-        written.append("controller_realized.json")
         r = realization
         typer.echo(f"realized: n_c = {r.order} ({r.method}), Ts = {1e3 * r.Ts:.2f} ms, comfort "
                    f"{r.comfort_rms.get('discrete', float('nan')):.4g} m/s², worst pulse peak / limit "

@@ -45,7 +45,7 @@ def regress(
         except SynthError as exc:
             console.print(f"[red]error:[/red] {type(exc).__name__}: {exc}")
             raise typer.Exit(EXIT_ERROR) from None
-        path = write_json(baselines / f"{cfg.name}.json", doc)
+        path = write_json(baselines / f"{cfg.name}.json", doc)  # cfg.name is a checked folder name
         console.print(f"wrote {path} ({len(doc['metrics'])} metrics)")
         raise typer.Exit(EXIT_OK)
     try:
@@ -54,9 +54,9 @@ def regress(
     except SynthError as exc:
         console.print(f"[red]error:[/red] {exc}")
         raise typer.Exit(EXIT_ERROR) from None
-    if not reports:
-        console.print(f"no baselines to run in {baselines}/" + (" marked fast" if fast else ""))
-        raise typer.Exit(EXIT_OK)
+    if not reports:  # run_regression refuses an empty selection; never pass with no checks
+        console.print(f"[red]error:[/red] no baselines to run in {baselines}/" + (" marked fast" if fast else ""))
+        raise typer.Exit(EXIT_ERROR)
     worst = EXIT_OK
     for r in reports:
         head = f"{r.baseline.name} ({r.problem}, {r.seconds:.1f} s)"
