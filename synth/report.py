@@ -223,7 +223,13 @@ def close_truck_loop(params, K: control.StateSpace | None) -> control.StateSpace
 
 
 def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:
-    """Pulse responses (exact delays) of the passive truck and the continuous forms, with the limits."""
+    """Pulse responses (exact delays) of the passive truck and every controller form, with the limits.
+
+    Continuous forms by :func:`synth.road.simulate_pulse`; a discrete form (the realized controller)
+    by the evaluation's own sampled-data simulation (ZOH, the configured computation delay and 12-bit
+    converters, :func:`synth.evaluate.simulate_sampled_data`), so its trace is the one whose peaks the
+    evaluation reports.  A form whose loop is unstable at this load is left out.
+    """
     from .limits import deflection_limits
     from .params import TruckParameters
     from .road import PULSES, simulate_pulse
@@ -234,9 +240,11 @@ def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:
     signals = ("defl_susp_rear", "defl_tire_rear", "defl_tire_trailer", "defl_cabin_front", "force_actuator")
     series = {sig: {} for sig in signals}
     t_ref = None
+    sampled = {}
     for name, K in forms.items():
         if K is not None and K.dt not in (0, None):
-            continue  # the sampled-data response is in the evaluation figures
+            sampled[name] = K  # after the continuous forms: on their time grid
+            continue
         sys = close_truck_loop(params, K)
         if np.max(np.linalg.eigvals(sys.A).real) >= 0:
             continue
@@ -248,9 +256,32 @@ def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:
                 y = -params.b_sr * r.outputs["rate_susp_rear"]  # the passive damper's force
             if y is not None:
                 series[sig][name] = np.interp(t_ref, r.t, y)
+    for name, K in sampled.items():
+        r = _sampled_pulse(cfg, params, K, pulse)
+        if r is None:
+            continue
+        if t_ref is None:
+            t_ref = r["t"][r["t"] <= 4.0]
+        for sig in signals:
+            if sig in r:  # NaN beyond the simulated span (not a held value)
+                series[sig][name] = np.interp(t_ref, r["t"], r[sig], left=np.nan, right=np.nan)
     lim = dict(deflection_limits(params))
     lim["force_actuator"] = (-100e3, 100e3)
     return {"t": t_ref, "signals": series, "limits": lim}
+
+
+def _sampled_pulse(cfg, params, K, pulse: str) -> dict | None:
+    """The evaluation's sampled-data pulse response of a discrete controller (None: unstable loop)."""
+    from .evaluate import _as_controller, _closed_loop_poles, _simulate_pulse
+    from .quantize import measurement_quantizers
+
+    ctrl = _as_controller(K, noise=None, quantizers=measurement_quantizers(dict(cfg.noise.ranges)),
+                          delay_samples=cfg.discretization.delay_samples, noise_band=1.0)
+    poles = _closed_loop_poles(params, ctrl)
+    if np.any(poles.real >= 0):
+        return None
+    series, _info = _simulate_pulse(params, cfg.speed, pulse, ctrl, poles)
+    return series
 
 
 # ----------------------------------------------------------------------------- plots

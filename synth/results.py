@@ -32,9 +32,12 @@ from typing import Any
 
 import numpy as np
 
+from .exceptions import ParameterError
+
 __all__ = [
     "atomic_write", "write_json", "read_json", "read_limit_records", "to_jsonable", "versions", "system_to_dict",
-    "check_output_dir", "check_name", "folder_writer", "replace_folder", "FILE_MODE", "DIR_MODE",
+    "check_output_dir", "check_name", "folder_writer", "replace_folder", "folder_lock", "FolderBusyError",
+    "FILE_MODE", "DIR_MODE",
 ]
 
 
@@ -73,8 +76,6 @@ def check_name(name: str, *, field: str = "name") -> str:
         ``name`` contains a path separator, starts with ``.`` (``..``, hidden) or a character
         other than letters, digits, ``.``, ``_``, ``-``.
     """
-    from .exceptions import ParameterError
-
     if not isinstance(name, str) or not _NAME.fullmatch(name) or len(name) > 200:
         raise ParameterError(
             f"{field} {name!r} is not a valid result name: it must be one folder name of letters, digits, "
@@ -107,8 +108,6 @@ def check_output_dir(path: str | Path, *, option: str = "--out") -> Path:
     ParameterError
         ``path`` is an existing file, lies under a file, or its folder is not writable.
     """
-    from .exceptions import ParameterError
-
     p = Path(os.path.abspath(os.path.expanduser(str(path))))
     if p.exists() and not p.is_dir():
         raise ParameterError(f"{option} {str(path)!r} is an existing file; it must be a folder (or not exist yet)")
@@ -206,6 +205,53 @@ def folder_writer(target: str | Path):
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     replace_folder(tmp, target)
+
+
+class FolderBusyError(ParameterError):
+    """Another process holds the lock of a results folder (:func:`folder_lock`)."""
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | Path, *, what: str = "sweep"):
+    """Hold an exclusive lock on ``folder`` (``<folder>/.lock``, ``flock``) for the block.
+
+    The lock dies with its process (even on SIGKILL), so it is never stale.  The lock file records
+    the holder (pid, host, start time) for the message a second process gets.
+
+    Raises
+    ------
+    FolderBusyError
+        (a :class:`~synth.exceptions.ParameterError`) another process holds the lock: the
+        message names the folder and the holder.
+    """
+    import datetime as _dt
+    import fcntl
+    import socket
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / ".lock"
+    fh = open(path, "a+")  # noqa: SIM115 - held for the block
+    try:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            raise FolderBusyError(
+                f"{what} folder {str(folder)!r} is in use by another {what} ({holder}); two {what}s in one "
+                f"folder would compute the same points twice: wait for it to finish (then rerun to resume) "
+                f"or give another --out"
+            ) from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()} on {socket.gethostname()}, since "
+                 f"{_dt.datetime.now().isoformat(timespec='seconds')}\n")
+        fh.flush()
+        _chmod(path, FILE_MODE)
+        yield path
+    finally:
+        fh.close()  # releases the lock
 
 
 def atomic_write(path: str | Path, data: str | bytes) -> Path:

@@ -19,7 +19,15 @@ Execution (:func:`run_sweep`):
 - each finished point is written atomically to ``points/<key>.json`` (a failed point too, with
   its status and reason); a rerun skips the points already recorded, so an interrupted sweep
   loses at most the points in flight;
-- at the end ``front.json``, ``front.csv`` and ``pareto.png`` are (re)written from all records.
+- at the end ``front.json``, ``front.csv`` and ``pareto.png`` are (re)written from all records;
+- faults: a Dask scheduler is connected before anything is created; the folder is locked
+  (``<outdir>/.lock``, :func:`synth.results.folder_lock`) so two sweeps never compute the same
+  points in one folder; an interrupt (``KeyboardInterrupt``; the CLI turns SIGTERM into one)
+  records every point already finished, stops the workers and raises :class:`SweepInterrupted`
+  saying what was kept; pool workers ignore SIGINT (the parent decides) and die with the parent
+  (``PR_SET_PDEATHSIG`` on Linux, and a watch on the parent pid), so a killed sweep leaves no
+  orphans writing into the folder.  Dask tasks of a client that is gone are cancelled by the
+  scheduler; on an interrupt the client cancels them itself.
 
 A *runner* computes one point. The default, :func:`design_point`, runs the truck pipeline
 (:mod:`synth.pipeline`) with the compiled-problem cache and writes the point's design folder
@@ -75,6 +83,7 @@ __all__ = [
     "front_table",
     "run_sweep",
     "clear_cache",
+    "SweepInterrupted",
 ]
 
 #: default point runner: the truck pipeline with compiled-problem reuse
@@ -783,54 +792,119 @@ def run_sweep(
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise ParameterError(f"workers must be an integer >= 1, got {workers!r}")
     _resolve_runner(runner)  # fail early on a bad runner
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
     points = expand_sweep(cfg)
-    done = {
-        k: r for k, r in load_records(out, points).items()
-        if r.runner == str(runner) and r.evaluate == evaluate and (r.status == "ok" or not retry_failed)
-    }
-    todo = [p for p in points if p.key not in done]
-    total = len(points)
-    if start is not None:
-        start(len(done), total)
-    from .results import write_json
+    client = _connect(scheduler, connect_timeout) if scheduler is not None else None  # before creating anything
+    from .results import folder_lock, write_json
 
-    finished = dict(done)
+    out = Path(outdir)
+    try:
+        with folder_lock(out, what="sweep"):
+            done = {
+                k: r for k, r in load_records(out, points).items()
+                if r.runner == str(runner) and r.evaluate == evaluate and (r.status == "ok" or not retry_failed)
+            }
+            todo = [p for p in points if p.key not in done]
+            total = len(points)
+            if start is not None:
+                start(len(done), total)
+            finished = dict(done)
 
-    def record(d: dict[str, Any]) -> None:
-        rec = PointRecord.from_dict(d)
-        write_json(_record_path(out, rec.key), d)
-        finished[rec.key] = rec
-        if progress is not None:
-            progress(rec, len(finished), total)
+            def record(d: dict[str, Any]) -> None:
+                rec = PointRecord.from_dict(d)
+                if rec.key in finished and rec.key not in done:
+                    return  # already recorded by this run
+                write_json(_record_path(out, rec.key), d)
+                finished[rec.key] = rec
+                if progress is not None:
+                    progress(rec, len(finished), total)
 
-    n_workers = workers or os.cpu_count() or 1
-    if todo:
-        if scheduler is not None:
-            _run_dask(todo, scheduler, runner, str(out), evaluate, record, connect_timeout)
-        elif n_workers == 1 or len(todo) == 1:
-            for p in todo:
-                record(execute_point(p, runner, str(out), evaluate))
-        else:
-            _run_pool(todo, min(n_workers, len(todo)), runner, str(out), evaluate, record)
-    records = tuple(finished[p.key] for p in points)
-    files, names, mask = write_front(cfg, out, points, records)
-    meta = {
-        "name": cfg.name, "config_hash": config_hash(cfg), "points": total, "computed": len(todo),
-        "skipped": len(done), "seconds": time.perf_counter() - t0, "workers": None if scheduler else n_workers,
-        "scheduler": scheduler, "runner": str(runner), "evaluate": evaluate,
-    }
-    files.append(write_json(out / "sweep.json", meta))
+            n_workers = workers or os.cpu_count() or 1
+            try:
+                if todo:
+                    if client is not None:
+                        _run_dask(todo, client, runner, str(out), evaluate, record)
+                    elif n_workers == 1 or len(todo) == 1:
+                        for p in todo:
+                            record(execute_point(p, runner, str(out), evaluate))
+                    else:
+                        _run_pool(todo, min(n_workers, len(todo)), runner, str(out), evaluate, record)
+            except KeyboardInterrupt:
+                raise SweepInterrupted(out, recorded=len(finished), computed=len(finished) - len(done),
+                                       total=total) from None
+            records = tuple(finished[p.key] for p in points)
+            files, names, mask = write_front(cfg, out, points, records)
+            meta = {
+                "name": cfg.name, "config_hash": config_hash(cfg), "points": total, "computed": len(todo),
+                "skipped": len(done), "seconds": time.perf_counter() - t0,
+                "workers": None if scheduler else n_workers,
+                "scheduler": scheduler, "runner": str(runner), "evaluate": evaluate,
+            }
+            files.append(write_json(out / "sweep.json", meta))
+    finally:
+        if client is not None:
+            client.close()
     return SweepResult(
         outdir=out, points=points, records=records, front=names, nondominated=tuple(bool(m) for m in mask),
         computed=len(todo), skipped=len(done), seconds=time.perf_counter() - t0, files=tuple(files),
     )
 
 
+class SweepInterrupted(KeyboardInterrupt):
+    """A sweep was interrupted (SIGINT, or SIGTERM turned into one); every finished point is recorded.
+
+    Attributes
+    ----------
+    outdir : Path
+    recorded : int
+        Points recorded in ``outdir/points/`` (earlier runs included).
+    computed : int
+        Of them, computed by the interrupted run.
+    total : int
+        Points of the sweep.
+    """
+
+    def __init__(self, outdir: Path, *, recorded: int, computed: int, total: int):
+        self.outdir, self.recorded, self.computed, self.total = Path(outdir), recorded, computed, total
+        super().__init__(
+            f"kept {recorded} of {total} points in {self.outdir}/points/ ({computed} computed "
+            f"by this run), {total - recorded} not computed; the front was not written. Rerun the same "
+            "command to resume"
+        )
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
 def _ordered_for_reuse(todo: Sequence[SweepPoint]) -> list[SweepPoint]:
     # points of one structure together, so each worker's cache hits
     return sorted(todo, key=lambda p: (structure_key(p.config), p.index))
+
+
+def _worker_init(parent: int) -> None:
+    """Initializer of pool workers: leave SIGINT to the parent, die with the parent."""
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent records what finished, then stops us
+    try:  # Linux: the kernel kills this process when the parent dies (SIGKILL included)
+        import ctypes
+        import ctypes.util
+
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
+        PR_SET_PDEATHSIG = 1
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):  # pragma: no cover - not Linux: the watch below does it
+        pass
+    if os.getppid() != parent:  # the parent died before prctl
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="synth-parent-watch", daemon=True).start()
 
 
 def _run_pool(todo: Sequence[SweepPoint], n: int, runner: str, outdir: str, evaluate: bool,
@@ -839,42 +913,61 @@ def _run_pool(todo: Sequence[SweepPoint], n: int, runner: str, outdir: str, eval
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     ctx = mp.get_context("spawn")  # no fork of a process holding solver threads / a progress thread
-    with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
-        pending = {ex.submit(execute_point, p, runner, outdir, evaluate) for p in _ordered_for_reuse(todo)}
-        try:
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    record(fut.result())
-        except BaseException:
-            for fut in pending:
-                fut.cancel()
-            raise
-
-
-def _run_dask(todo: Sequence[SweepPoint], scheduler: str, runner: str, outdir: str, evaluate: bool,
-              record: Callable[[dict[str, Any]], None], timeout: float) -> None:
+    ex = ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),))
+    pending = set()
     try:
-        from distributed import Client, as_completed
+        pending = {ex.submit(execute_point, p, runner, outdir, evaluate) for p in _ordered_for_reuse(todo)}
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                record(fut.result())
+    except BaseException:
+        # record what finished meanwhile, then stop the workers at once (not after their points)
+        for fut in pending:
+            fut.cancel()
+        for fut in list(pending):
+            if fut.done() and not fut.cancelled() and fut.exception() is None:
+                record(fut.result())
+        procs = list((getattr(ex, "_processes", None) or {}).values())
+        ex.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            if proc.is_alive():
+                proc.kill()
+        for proc in procs:
+            proc.join(timeout=5)
+        raise
+    ex.shutdown(wait=True)
+
+
+def _connect(scheduler: str, timeout: float):
+    """A Dask client of ``scheduler``; ParameterError (before anything is created) when it fails."""
+    try:
+        from distributed import Client
     except ImportError:  # pragma: no cover - dask is in the test and cluster extras
         raise ParameterError(
             "scheduler given but dask.distributed is not installed (pip install 'synth[cluster]')"
         ) from None
     try:
-        client = Client(scheduler, timeout=timeout, set_as_default=False)
-    except (OSError, TimeoutError) as exc:
+        return Client(scheduler, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise ParameterError(f"scheduler {scheduler!r}: cannot connect within {timeout} s ({exc})") from None
+
+
+def _run_dask(todo: Sequence[SweepPoint], client, runner: str, outdir: str, evaluate: bool,
+              record: Callable[[dict[str, Any]], None]) -> None:
+    from distributed import as_completed
+
+    order = _ordered_for_reuse(todo)
+    futures = [
+        client.submit(execute_point, p, runner, outdir, evaluate, key=f"synth-sweep-{p.key}", pure=False)
+        for p in order
+    ]
     try:
-        order = _ordered_for_reuse(todo)
-        futures = [
-            client.submit(execute_point, p, runner, outdir, evaluate, key=f"synth-sweep-{p.key}", pure=False)
-            for p in order
-        ]
-        try:
-            for fut in as_completed(futures, loop=client.loop):
+        for fut in as_completed(futures, loop=client.loop):
+            record(fut.result())
+    except BaseException:
+        for fut in futures:  # record what finished meanwhile, then cancel the rest
+            if fut.status == "finished":
                 record(fut.result())
-        except BaseException:
-            client.cancel(futures)
-            raise
-    finally:
-        client.close()
+        client.cancel(futures)
+        raise

@@ -34,15 +34,18 @@ def sweep(
 
     Finished points are kept in <out>/points/<key>.json and skipped on a rerun. Exit code 0: every
     point ok; 2: some points failed (infeasible, unverified, solver error; see front.csv);
-    1: bad input.
+    1: bad input (or the folder is in use by another sweep); 130: interrupted (SIGINT / SIGTERM),
+    every finished point recorded.
     """
     import os
+    import signal
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from ..config import load_config
     from ..exceptions import SynthError
-    from ..sweep import run_sweep
+    from ..sweep import SweepInterrupted, run_sweep
+    from .common import EXIT_INTERRUPTED, fail, output_dir
 
     try:
         cfg = load_config(config)
@@ -55,7 +58,8 @@ def sweep(
     if workers < 0:
         console.print(f"[red]error:[/red] --workers must be >= 0, got {workers}")
         raise typer.Exit(EXIT_ERROR)
-    outdir = Path(out or (Path(cfg.output) if cfg.output else Path("results") / "sweeps" / cfg.name))
+    outdir = output_dir(out or (Path(cfg.output) if cfg.output else Path("results") / "sweeps" / cfg.name),
+                        option="--out" if out else ("output" if cfg.output else "name"))
     bar = Progress(
         TextColumn("[bold]sweep[/bold] {task.description}"), BarColumn(), MofNCompleteColumn(),
         TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=console,
@@ -76,15 +80,29 @@ def sweep(
         elif bar.disable and not quiet:  # no live bar (not a terminal): one line per point
             console.print(f"point {rec.index} {rec.params}: ok, {rec.seconds:.1f} s ({done}/{total})")
 
+    def terminate(signum, frame):  # SIGTERM: the same orderly stop as SIGINT
+        raise KeyboardInterrupt
+
+    old_term = signal.signal(signal.SIGTERM, terminate)
+    # a sweep started in the background by a non-interactive shell inherits SIGINT ignored
+    old_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         with bar:
             res = run_sweep(
                 cfg, outdir, workers=workers or None, scheduler=scheduler, runner=runner, evaluate=not no_eval,
                 retry_failed=retry_failed, progress=progress, start=start,
             )
+    except SweepInterrupted as exc:
+        console.print(f"[yellow]interrupted:[/yellow] {exc}")
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    except KeyboardInterrupt:  # before the folder was set up
+        console.print("[yellow]interrupted:[/yellow] stopped before any point was computed")
+        raise typer.Exit(EXIT_INTERRUPTED) from None
     except SynthError as exc:
-        console.print(f"[red]error:[/red] {type(exc).__name__}: {exc}")
-        raise typer.Exit(EXIT_ERROR) from None
+        fail(f"{type(exc).__name__}: {exc}")
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        signal.signal(signal.SIGINT, old_int)
     n_nd = sum(res.nondominated)
     typer.echo(
         f"{cfg.name}: {len(res.points)} points ({res.computed} computed, {res.skipped} already recorded), "
