@@ -334,6 +334,9 @@ class PointRecord:
         Dotted path of the runner that computed it.
     evaluate : bool
         Whether the benchmark evaluation was requested.
+    warnings : tuple of str
+        Python warnings raised while computing the point (e.g. the solver's "Solution may be
+        inaccurate"), recorded instead of printed by the worker.
     """
 
     key: str
@@ -354,6 +357,7 @@ class PointRecord:
     evaluate: bool
     reused: bool = False
     solve_time: float = math.nan
+    warnings: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready mapping (with the record format version)."""
@@ -513,20 +517,33 @@ def design_point(cfg: DesignConfig, *, outdir: str | Path | None = None, evaluat
     """
     from .pipeline import run_design
 
-    if reuse:
-        cache = _CACHE if cache is None else cache
+    import warnings
 
-
-        reused = structure_key(cfg) in cache  # the pipeline caches by the same key
-        result = run_design(cfg, evaluate=evaluate, cache=cache)
-    else:
-        result = run_design(cfg, evaluate=evaluate)
-        reused = False
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if reuse:
+            cache = _CACHE if cache is None else cache
+            reused = structure_key(cfg) in cache  # the pipeline caches by the same key
+            result = run_design(cfg, evaluate=evaluate, cache=cache)
+        else:
+            result = run_design(cfg, evaluate=evaluate)
+            reused = False
     if outdir is not None:
         from .results import write_design
 
-        write_design(result, outdir, source=f"sweep point {config_hash(cfg)}")
+        write_design(result, outdir, source=f"sweep point {config_hash(cfg)}", warnings=_warning_lines(caught))
+    for w in caught:  # on to the caller (execute_point records them in the point's record)
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     return outcome_from_design(result, reused=reused)
+
+
+def _warning_lines(caught) -> list[str]:
+    out: list[str] = []
+    for w in caught:
+        line = f"{w.category.__name__}: {' '.join(str(w.message).split())}"
+        if line not in out:
+            out.append(line)
+    return out
 
 
 def execute_point(point: SweepPoint, runner: str = DEFAULT_RUNNER, outdir: str | None = None,
@@ -551,12 +568,17 @@ def execute_point(point: SweepPoint, runner: str = DEFAULT_RUNNER, outdir: str |
     dict
         :meth:`PointRecord.to_dict`.
     """
+    import warnings
+
     t0 = time.perf_counter()
     base = dict(key=point.key, index=point.index, params=point.params, runner=str(runner), evaluate=evaluate)
+    caught: list = []
     try:
         fn = _resolve_runner(runner)
         pdir = None if outdir is None else str(Path(outdir) / "points" / point.key)
-        out = fn(point.config, outdir=pdir, evaluate=evaluate, cache=_CACHE)
+        with warnings.catch_warnings(record=True) as caught:  # recorded, not printed by the worker
+            warnings.simplefilter("always")
+            out = fn(point.config, outdir=pdir, evaluate=evaluate, cache=_CACHE)
         if not isinstance(out, PointOutcome):
             raise ParameterError(f"runner {runner!r} must return a PointOutcome, got {type(out).__name__}")
         status = "ok" if out.verified else "unverified"
@@ -565,7 +587,7 @@ def execute_point(point: SweepPoint, runner: str = DEFAULT_RUNNER, outdir: str |
             objectives=dict(out.objectives), bounds=dict(out.bounds), reduced=dict(out.reduced), n_c=out.n_c,
             verified=out.verified, meets_spec=out.meets_spec, figures=dict(out.figures),
             passed=bool(out.verified and out.meets_spec is not False), seconds=time.perf_counter() - t0,
-            reused=out.reused, solve_time=out.solve_time,
+            reused=out.reused, solve_time=out.solve_time, warnings=tuple(_warning_lines(caught)),
         )
     except Exception as exc:  # a failed point is data, not a crash of the sweep
         reason = f"{type(exc).__name__}: {exc}"
@@ -574,6 +596,7 @@ def execute_point(point: SweepPoint, runner: str = DEFAULT_RUNNER, outdir: str |
         rec = PointRecord(
             **base, status=_status_of(exc), reason=reason, objectives={}, bounds={}, reduced={}, n_c=None,
             verified=False, meets_spec=None, figures={}, passed=False, seconds=time.perf_counter() - t0,
+            warnings=tuple(_warning_lines(caught)),
         )
     return rec.to_dict()
 

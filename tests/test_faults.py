@@ -547,3 +547,21 @@ def test_pulse_plots_include_the_realized_trace():
                   quantizers=measurement_quantizers(dict(cfg.noise.ranges)), delay_samples=1)
     peak = ev.figure("peak_defl_tire_rear_ext", load=1.0, pulse="medium").value
     assert np.nanmax(y) == pytest.approx(peak, rel=2e-3)  # the plot's grid may miss the sample of the peak
+
+
+def warning_runner(cfg, *, outdir=None, evaluate=True, cache=None):
+    """A sweep runner whose solver warns (used by dotted path ``test_faults:warning_runner``)."""
+    import sweep_toy
+
+    warnings.warn("Solution may be inaccurate. Try another solver", UserWarning)
+    return sweep_toy.toy_point(cfg, outdir=outdir, evaluate=evaluate, cache=cache)
+
+
+def test_sweep_point_warnings_are_recorded_not_printed(tmp_path, recwarn):
+    from synth.sweep import execute_point, expand_sweep
+
+    point = expand_sweep(parse_config(yaml.safe_load(TOY.read_text())))[-1]
+    rec = PointRecord.from_dict(execute_point(point, "test_faults:warning_runner", str(tmp_path)))
+    assert rec.status == "ok"
+    assert "UserWarning: Solution may be inaccurate. Try another solver" in rec.warnings
+    assert not [w for w in recwarn if "inaccurate" in str(w.message)]
