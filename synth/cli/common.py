@@ -105,12 +105,12 @@ class Stages:
             return
         line = f"[dim]{time.perf_counter() - self.start:6.1f} s[/dim]  {escape(msg)}"
         if self._progress is not None:
-            self._progress.console.print(line)
+            self._progress.console.print(line, soft_wrap=True, highlight=False)
             if self._task is not None:
                 self._progress.remove_task(self._task)
             self._task = self._progress.add_task(escape(msg[:70]), total=None)
         else:
-            self.console.print(line)
+            self.console.print(line, soft_wrap=True, highlight=False)
 
 
 @contextlib.contextmanager
