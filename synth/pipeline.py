@@ -295,7 +295,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     if evaluate:
         say("evaluating against every limit of the benchmark (exact delays, loaded and unloaded)")
         t = time.perf_counter()
-        ev = evaluate_design(cfg, syn.controller, red.controller, Kd)
+        ev = evaluate_design(cfg, syn.controller, red.controller, Kd, progress=progress)
         timings["evaluation"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
     return DesignResult(
@@ -375,17 +375,21 @@ class DesignEvaluation:
         return "\n".join(parts)
 
 
-def evaluate_design(cfg: DesignConfig, K_full, K_red, K_disc) -> DesignEvaluation:
-    """Evaluate the configured controller forms against every limit, beside the passive truck."""
+def evaluate_design(cfg: DesignConfig, K_full, K_red, K_disc, *, progress: Progress | None = None) -> DesignEvaluation:
+    """Evaluate the configured controller forms against every limit, beside the passive truck.
+
+    `progress` (optional) is called before each (form, load), as :func:`evaluate_controllers`.
+    """
     forms = {"full": K_full, "reduced": K_red, "discrete": K_disc}
-    return evaluate_controllers(cfg, {f: forms[f] for f in cfg.evaluation.forms})
+    return evaluate_controllers(cfg, {f: forms[f] for f in cfg.evaluation.forms}, progress=progress)
 
 
-def evaluate_controllers(cfg: DesignConfig, forms: dict) -> DesignEvaluation:
+def evaluate_controllers(cfg: DesignConfig, forms: dict, *, progress: Progress | None = None) -> DesignEvaluation:
     """Evaluate named controllers against every limit of the config's evaluation section.
 
     Each controller at every configured load (an unstable loop is recorded, not raised), with the
     true 12-bit noise and, for discrete ones, the configured converters and computation delay.
+    `progress` (optional) is called with ``"evaluating <form> at load <L> (k/n)"`` before each.
     """
     from .benchmark_plant import noise_sigmas
     from .evaluate import evaluate
@@ -395,8 +399,12 @@ def evaluate_controllers(cfg: DesignConfig, forms: dict) -> DesignEvaluation:
     noise = {name: s**2 for name, s in sig.items()}  # unit-intensity white noise scaled by σ
     quant = measurement_quantizers(dict(cfg.noise.ranges))
     evaluations, unstable = [], []
+    n, k = len(forms) * len(cfg.evaluation.loads), 0
     for form in forms:
         for load in cfg.evaluation.loads:
+            k += 1
+            if progress is not None:
+                progress(f"evaluating {form} at load {load:g} ({k}/{n})")
             try:
                 ev = evaluate(
                     forms[form], loads=(load,), v=cfg.speed, roads=tuple(cfg.evaluation.roads),

@@ -119,18 +119,15 @@ def check_output_dir(path: str | Path, *, option: str = "--out") -> Path:
     if not anc.is_dir():
         raise ParameterError(f"{option} {str(path)!r} lies under {str(anc)!r}, which is a file, not a folder")
     # the folder is replaced as a whole: its parent must take a new sibling
-    probe_in = p.parent if p.exists() else anc
-    try:
-        probe = tempfile.mkdtemp(dir=probe_in, prefix=f".{p.name}.probe-")
-        os.rmdir(probe)
-        if p.exists():  # a rewrite also needs the old folder itself writable (to rename it)
-            probe = tempfile.mkdtemp(dir=p, prefix=".probe-")
-            os.rmdir(probe)
-    except OSError as exc:
-        raise ParameterError(
-            f"{option} {str(path)!r}: cannot write in {str(probe_in)!r} ({exc.strerror or exc}); "
-            "the output folder must be writable"
-        ) from None
+    # a rewrite also needs the old folder itself writable (its subfolders are moved over)
+    for where in ([p.parent, p] if p.exists() else [anc]):
+        try:
+            os.rmdir(tempfile.mkdtemp(dir=where, prefix=f".{p.name}.probe-"))
+        except OSError as exc:
+            raise ParameterError(
+                f"{option} {str(path)!r}: cannot write in {str(where)!r} ({exc.strerror or exc}); "
+                "the output folder must be writable"
+            ) from None
     return p
 
 

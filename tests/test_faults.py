@@ -565,3 +565,49 @@ def test_sweep_point_warnings_are_recorded_not_printed(tmp_path, recwarn):
     assert rec.status == "ok"
     assert "UserWarning: Solution may be inaccurate. Try another solver" in rec.warnings
     assert not [w for w in recwarn if "inaccurate" in str(w.message)]
+
+
+def test_interrupted_run_exits_130_and_keeps_the_old_folder(tmp_path, monkeypatch):
+    import synth.pipeline
+
+    out = tmp_path / "run"
+    with folder_writer(out) as d:
+        write_json(d / "summary.json", {"old": True})
+
+    def interrupted(cfg, **kw):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(synth.pipeline, "run_design", interrupted)
+    code, text = _invoke("run", FAST, "--out", out, "--quiet")
+    assert code == 130 and "interrupted" in text and "never a mix" in text
+    assert json.loads((out / "summary.json").read_text()) == {"old": True}
+
+
+def test_sigterm_is_an_orderly_interrupt():
+    import typer
+
+    from synth.cli.common import interruptible
+
+    with pytest.raises(typer.Exit) as err:
+        with interruptible("somewhere"):
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(5)  # the handler raises before this ends
+    assert err.value.exit_code == 130
+    assert signal.getsignal(signal.SIGTERM) is not None  # restored
+
+
+@pytest.mark.parametrize("target, msg", [("afile/x.json", "is an existing file"), ("adir", "is a folder")])
+def test_model_json_target_checked_first(tmp_path, target, msg):
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "adir").mkdir()
+    code, text = _invoke("model", "--json", tmp_path / target)
+    assert code == 1 and msg in text and "--json" in text
+
+
+def test_regress_add_checks_the_baselines_folder_first(tmp_path, no_computation, monkeypatch):
+    import synth.regress
+
+    monkeypatch.setattr(synth.regress, "make_baseline", lambda *a, **k: pytest.fail("ran before the check"))
+    (tmp_path / "afile").write_text("x")
+    code, text = _invoke("regress", "--baselines", tmp_path / "afile", "--add", TOY)
+    assert code == 1 and "--baselines" in text and "is an existing file" in text

@@ -20,7 +20,7 @@ from rich.console import Console
 from rich.markup import escape
 
 __all__ = ["EXIT_ERROR", "EXIT_INTERRUPTED", "err_console", "fail", "fail_error", "output_dir",
-           "Stages", "captured_warnings"]
+           "Stages", "captured_warnings", "interruptible"]
 
 EXIT_ERROR = 1
 #: exit code after SIGINT / SIGTERM (128 + SIGINT, the shell's convention)
@@ -129,3 +129,29 @@ def captured_warnings():
                 line = f"{w.category.__name__}: {_one_line(w.message)}"
                 if line not in out:
                     out.append(line)
+
+
+@contextlib.contextmanager
+def interruptible(outdir: str | Path):
+    """SIGINT and SIGTERM stop the block in order: exit 130 with one line on the state of ``outdir``.
+
+    SIGTERM is turned into the same ``KeyboardInterrupt`` as SIGINT (by default it would end the
+    process at once, leaving a half-written temporary folder), so a result folder being written
+    (:func:`synth.results.folder_writer`) is discarded and the old one kept.
+    """
+    import signal
+
+    def terminate(signum, frame):
+        raise KeyboardInterrupt
+
+    old_term = signal.signal(signal.SIGTERM, terminate)
+    old_int = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    except KeyboardInterrupt:
+        err_console.print(f"[yellow]interrupted:[/yellow] {escape(str(outdir))} holds the previous complete "
+                          "results (if any) or the new complete ones, never a mix")
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        signal.signal(signal.SIGINT, old_int)

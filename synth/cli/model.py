@@ -29,6 +29,16 @@ def model(
     from ..results import system_to_dict, write_json
     from ..truck import modal_analysis, second_order_model, static_deflections, truck_model
 
+    if json_file is not None:  # before computing: --json must be a writable file path
+        from ..results import check_output_dir
+        from .common import fail
+
+        if json_file.is_dir():
+            fail(f"--json {str(json_file)!r} is a folder; it must be a file path")
+        try:
+            check_output_dir(json_file.parent, option="folder")
+        except SynthError as exc:
+            fail(f"--json {str(json_file)!r}: its folder cannot be written: {exc}")
     try:
         params = TruckParameters.at_load(load)
         so = second_order_model(params, active=active, dof=dof)

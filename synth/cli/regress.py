@@ -39,6 +39,9 @@ def regress(
     from ..results import write_json
 
     if add is not None:
+        from .common import output_dir
+
+        output_dir(baselines, option="--baselines")  # before the problem is run
         try:
             cfg = load_config(add)
             doc = make_baseline(str(add), fast=mark_fast, runner=runner, config=cfg)

@@ -47,7 +47,7 @@ def run(
     from ..exceptions import SynthError, VerificationError
     from ..pipeline import run_design
     from ..results import read_limit_records, write_design
-    from .common import Stages, captured_warnings, fail, fail_error, output_dir
+    from .common import Stages, captured_warnings, fail, fail_error, interruptible, output_dir
 
     try:
         cfg = load_config(config)
@@ -62,17 +62,18 @@ def run(
     for w in warnings:
         console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False, soft_wrap=True)
     stages = Stages(quiet=quiet, console=console)
-    try:
-        with stages, captured_warnings() as diagnostics:
-            result = run_design(cfg, evaluate=not no_eval, progress=stages)
-    except VerificationError as exc:
-        console.print(f"verification failed: {escape(' '.join(str(exc).split()))}", highlight=False)
-        raise typer.Exit(EXIT_UNVERIFIED) from None
-    except SynthError as exc:
-        fail_error(exc)
-    att = attainable(cfg, result.evaluation, records)
-    stages("writing the results folder")
-    files = write_design(result, outdir, source=str(config), attainable=att, warnings=diagnostics)
+    with interruptible(outdir):
+        try:
+            with stages, captured_warnings() as diagnostics:
+                result = run_design(cfg, evaluate=not no_eval, progress=stages)
+        except VerificationError as exc:
+            console.print(f"verification failed: {escape(' '.join(str(exc).split()))}", highlight=False)
+            raise typer.Exit(EXIT_UNVERIFIED) from None
+        except SynthError as exc:
+            fail_error(exc)
+        att = attainable(cfg, result.evaluation, records)
+        stages("writing the results folder")
+        files = write_design(result, outdir, source=str(config), attainable=att, warnings=diagnostics)
     from ..report import summary_text
 
     typer.echo(summary_text(result))

@@ -99,7 +99,7 @@ def tune_cmd(
         write_json,
     )
     from ..tune import tune
-    from .common import Stages, captured_warnings, fail, fail_error, output_dir
+    from .common import Stages, captured_warnings, fail, fail_error, interruptible, output_dir
 
     start = time.perf_counter()
     load_list = _loads(loads)
@@ -109,74 +109,75 @@ def tune_cmd(
         fail_error(exc)
     outdir = output_dir(out or Path("results") / "tuned" / cfg.name, option="--out" if out else "name")
     K0 = _read_controller(controller, form)
-    say = Stages(quiet=quiet, console=console)
-    try:
-        with say, captured_warnings() as diagnostics:
-            Ts = float(K0.dt)
-            problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in load_list]
-            say(f"tuning a {K0.nstates}-state controller at Ts = {1e3 * Ts:.2f} ms for loads {list(load_list)}")
-            res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity,
-                       progress=lambda m: say(m) if m.split(":")[0].endswith("0") else None)
-            say("evaluating the start and the tuned controller against every limit (independent path)")
-            ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller})
-    except SynthError as exc:
-        fail_error(exc)
-    records, warnings = read_limit_records(limit or [Path("results") / "limit"])
-    for w in warnings:
-        console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False)
-    tuned_ev = DesignEvaluation(
-        evaluations=tuple(("discrete", L, e) for f, L, e in ev.evaluations if f == "tuned"),
-        instabilities=tuple(("discrete", L, m) for f, L, m in ev.instabilities if f == "tuned"),
-    )
-    att = attainable(cfg, tuned_ev, records)
-    per_load = {}
-    for f, L, e in ev.evaluations:
-        c = e.figure("rms_acc_cabin_w", load=L, road=cfg.evaluation.roads[0])
-        per_load.setdefault(str(L), {})[f] = {
-            "comfort": c.value, "passive": c.passive_value, "improvement": c.improvement,
-            "holds_limits_except_power_references": e.passed_limits, "holds_every_limit": e.passed,
-            "failed": sorted(f"{x.name}@{x.scenario.pulse or x.scenario.road}" for x in e.failures),
+    with interruptible(outdir):  # SIGINT / SIGTERM: exit 130, the old folder kept
+        say = Stages(quiet=quiet, console=console)
+        try:
+            with say, captured_warnings() as diagnostics:
+                Ts = float(K0.dt)
+                problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in load_list]
+                say(f"tuning a {K0.nstates}-state controller at Ts = {1e3 * Ts:.2f} ms for loads {list(load_list)}")
+                res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity,
+                           progress=lambda m: say(m) if m.split(":")[0].endswith("0") else None)
+                say("evaluating the start and the tuned controller against every limit (independent path)")
+                ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller}, progress=say)
+        except SynthError as exc:
+            fail_error(exc)
+        records, warnings = read_limit_records(limit or [Path("results") / "limit"])
+        for w in warnings:
+            console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False)
+        tuned_ev = DesignEvaluation(
+            evaluations=tuple(("discrete", L, e) for f, L, e in ev.evaluations if f == "tuned"),
+            instabilities=tuple(("discrete", L, m) for f, L, m in ev.instabilities if f == "tuned"),
+        )
+        att = attainable(cfg, tuned_ev, records)
+        per_load = {}
+        for f, L, e in ev.evaluations:
+            c = e.figure("rms_acc_cabin_w", load=L, road=cfg.evaluation.roads[0])
+            per_load.setdefault(str(L), {})[f] = {
+                "comfort": c.value, "passive": c.passive_value, "improvement": c.improvement,
+                "holds_limits_except_power_references": e.passed_limits, "holds_every_limit": e.passed,
+                "failed": sorted(f"{x.name}@{x.scenario.pulse or x.scenario.road}" for x in e.failures),
+            }
+        for f, L, m in ev.instabilities:
+            per_load.setdefault(str(L), {})[f] = {"unstable": m}
+        summary = {
+            "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
+            "form": form, "order": res.controller.nstates, "Ts": Ts, "loads": list(load_list),
+            "method": {"optimizer": "SLSQP (scipy), finite differences", "max_iter": max_iter,
+                       "max_sensitivity": max_sensitivity, "iterations": res.iterations, "message": res.message,
+                       "feasible_on_design_model": res.feasible, "seconds": res.seconds},
+            "design_model": {str(L): {"comfort": res.comfort[L], "passive": res.passive[L],
+                                      "constraints": {k: {"start": a, "tuned": b, "bound": c}
+                                                      for k, (a, b, c) in res.constraints[L].items()}}
+                             for L in res.loads},
+            "evaluation": per_load,
+            "evaluation_figures": evaluation_dict(ev),
+            "attainable": att.to_dict(),
+            "warnings": list(diagnostics),
+            "seconds": time.perf_counter() - start, "versions": versions(),
         }
-    for f, L, m in ev.instabilities:
-        per_load.setdefault(str(L), {})[f] = {"unstable": m}
-    summary = {
-        "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
-        "form": form, "order": res.controller.nstates, "Ts": Ts, "loads": list(load_list),
-        "method": {"optimizer": "SLSQP (scipy), finite differences", "max_iter": max_iter,
-                   "max_sensitivity": max_sensitivity, "iterations": res.iterations, "message": res.message,
-                   "feasible_on_design_model": res.feasible, "seconds": res.seconds},
-        "design_model": {str(L): {"comfort": res.comfort[L], "passive": res.passive[L],
-                                  "constraints": {k: {"start": a, "tuned": b, "bound": c}
-                                                  for k, (a, b, c) in res.constraints[L].items()}}
-                         for L in res.loads},
-        "evaluation": per_load,
-        "evaluation_figures": evaluation_dict(ev),
-        "attainable": att.to_dict(),
-        "warnings": list(diagnostics),
-        "seconds": time.perf_counter() - start, "versions": versions(),
-    }
-    h, c = controller_to_c(res.controller, "synth_ctrl")
-    with folder_writer(outdir) as tmp:  # the folder as a whole: old or new, never a mix
-        write_json(tmp / "tune.json", to_jsonable(summary))
-        write_json(tmp / "controller_tuned.json", controller_to_dict(res.controller))
-        atomic_write(tmp / "synth_ctrl.h", h)
-        atomic_write(tmp / "synth_ctrl.c", c)
-    for L, forms in per_load.items():
-        for f in ("start", "tuned"):
-            r = forms.get(f)
-            if r is None:
-                continue
-            if "unstable" in r:
-                typer.echo(f"load {L}, {f}: UNSTABLE ({r['unstable'][:80]})")
-            else:
-                typer.echo(f"load {L}, {f}: comfort {r['comfort']:.4f} m/s² ({format_change(r['comfort'], r['passive'])} "
-                           f"vs passive), every limit held but the power references: "
-                           f"{'yes' if r['holds_limits_except_power_references'] else 'NO'}"
-                           + ("" if r["holds_limits_except_power_references"] else
-                              f" ({', '.join(x for x in r['failed'] if 'power' not in x)[:160]})"))
-    for line in att.lines():
-        typer.echo(line)
-    console.print(f"wrote {outdir}/tune.json, controller_tuned.json, synth_ctrl.h, synth_ctrl.c")
-    if tuned_ev.instabilities:
-        raise typer.Exit(EXIT_UNSTABLE)
-    raise typer.Exit(EXIT_OK if tuned_ev.passed_limits else EXIT_MISSES_SPEC)
+        h, c = controller_to_c(res.controller, "synth_ctrl")
+        with folder_writer(outdir) as tmp:  # the folder as a whole: old or new, never a mix
+            write_json(tmp / "tune.json", to_jsonable(summary))
+            write_json(tmp / "controller_tuned.json", controller_to_dict(res.controller))
+            atomic_write(tmp / "synth_ctrl.h", h)
+            atomic_write(tmp / "synth_ctrl.c", c)
+        for L, forms in per_load.items():
+            for f in ("start", "tuned"):
+                r = forms.get(f)
+                if r is None:
+                    continue
+                if "unstable" in r:
+                    typer.echo(f"load {L}, {f}: UNSTABLE ({r['unstable'][:80]})")
+                else:
+                    typer.echo(f"load {L}, {f}: comfort {r['comfort']:.4f} m/s² ({format_change(r['comfort'], r['passive'])} "
+                               f"vs passive), every limit held but the power references: "
+                               f"{'yes' if r['holds_limits_except_power_references'] else 'NO'}"
+                               + ("" if r["holds_limits_except_power_references"] else
+                                  f" ({', '.join(x for x in r['failed'] if 'power' not in x)[:160]})"))
+        for line in att.lines():
+            typer.echo(line)
+        console.print(f"wrote {outdir}/tune.json, controller_tuned.json, synth_ctrl.h, synth_ctrl.c")
+        if tuned_ev.instabilities:
+            raise typer.Exit(EXIT_UNSTABLE)
+        raise typer.Exit(EXIT_OK if tuned_ev.passed_limits else EXIT_MISSES_SPEC)
