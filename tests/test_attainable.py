@@ -220,7 +220,8 @@ def test_default_design_beside_the_committed_limits():
 
     md = "\n".join(attainable_markdown(att))
     assert "## Limit of performance" in md and "discrete (realized)" in md
-    assert f"| 1 | minor | 1.012 | {rec1['value']:.4f} ({-100 * rec1['improvement']:+.1f} %) | yes |" in md
+    change = f"−{100 * rec1['improvement']:.1f} %"  # below passive: a true minus (synth.report.format_change)
+    assert f"| 1 | minor | 1.012 | {rec1['value']:.4f} ({change}) | yes |" in md
 
 
 def test_digital_limits_match_the_same_problem():

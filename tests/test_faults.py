@@ -244,7 +244,7 @@ def _records(out: Path) -> list[Path]:
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_sweep_interrupt_records_finished_points_and_says_so(tmp_path, sig):
     out = tmp_path / "sweep"
-    proc = subprocess.Popen(_sweep_cmd(out, 1), cwd=ROOT, env=_env(SYNTH_TOY_DELAY="1.0"),
+    proc = subprocess.Popen(_sweep_cmd(out, 1), cwd=ROOT, env=_env(SYNTH_TOY_DELAY="1.5"),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
         _wait_for(lambda: len(_records(out)) >= 1, proc, "point")
@@ -326,7 +326,8 @@ def test_no_orphan_workers_after_the_parent_is_killed(tmp_path):
 
 def test_concurrent_sweeps_do_not_duplicate_points(tmp_path):
     out = tmp_path / "sweep"
-    first = subprocess.Popen(_sweep_cmd(out, 1), cwd=ROOT, env=_env(SYNTH_TOY_DELAY="0.5"),
+    # 4 points of 2 s each: the first sweep is still running while the second starts, even on a busy machine
+    first = subprocess.Popen(_sweep_cmd(out, 1), cwd=ROOT, env=_env(SYNTH_TOY_DELAY="2.0"),
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
         _wait_for(lambda: (out / ".lock").exists() and (out / ".lock").read_text().strip(), first, "lock")

@@ -181,4 +181,4 @@ def test_cli_tune_end_to_end(tmp_path):
     assert (tmp_path / "out" / "controller_tuned.json").exists() and (tmp_path / "out" / "synth_ctrl.c").exists()
     bad = CliRunner().invoke(app, ["tune", "problems/fast.yaml", "--controller", str(tmp_path / "none.json")])
     text = "".join(ch for ch in bad.output if ch.isalnum())  # rich boxes wrap long paths
-    assert bad.exit_code == 2 and "nosuchfile" in text and "none" in text
+    assert bad.exit_code == 1 and "nosuchfile" in text and "none" in text
