@@ -42,7 +42,14 @@ __all__ = [
 
 
 def _umask() -> int:
-    mask = os.umask(0o022)
+    """The process umask (read without changing it where the system tells it: Linux /proc)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)  # elsewhere: set and restore at once
     os.umask(mask)
     return mask
 
