@@ -238,7 +238,8 @@ def test_committed_files_default_design_beside_the_limits(passive_loaded):
 
     md = "\n".join(attainable_markdown(att))
     assert "## Limit of performance" in md and "discrete (realized)" in md
-    assert f"| 1 | minor | 1.012 | {rec1['value']:.4f} ({-100 * rec1['improvement']:+.1f} %) | yes |" in md
+    change = f"−{100 * rec1['improvement']:.1f} %"  # below passive: a true minus (synth.benchmark.report.format_change)
+    assert f"| 1 | minor | 1.012 | {rec1['value']:.4f} ({change}) | yes |" in md
 
 
 def test_committed_files_digital_limit_matches_the_same_problem():
