@@ -824,7 +824,7 @@ def simulate(
     # the road response
     if w is not None:
         w = _as_batch3(w, "w", (N, loop.nw))
-        from synth.benchmark.evaluate import simulate_lti  # the generic FOH simulator (moves to synth.lti with it)
+        from synth.lti.response import simulate_lti
 
         Pw = control.ss(loop.A, loop.B[:, list(loop.iw)], loop.C, loop.D[:, list(loop.iw)])
         road = np.stack([simulate_lti(Pw, t, w[:, :, r]) for r in range(w.shape[2])], axis=2)
