@@ -466,3 +466,21 @@ def test_controller_inputs_are_matched_by_label():
     a = evaluate(K, **kw).figure("rms_defl_susp_rear", load=1.0, road="minor").value
     b = evaluate(Kp, **kw).figure("rms_defl_susp_rear", load=1.0, road="minor").value
     assert a == pytest.approx(b, rel=1e-12)
+
+
+def test_a_peak_no_controller_can_move_is_compared_on_the_same_grid():
+    """The tiny pulse's front-tire compression peaks within ~4 ms, before the first command of a digital
+    controller acts (Ts = 6 ms, one sample of delay): a controller that outputs nothing reaches exactly the
+    passive truck's own peak there, which is the effective limit (docs/benchmark.md §4).  The verdict must
+    not come from the road's interpolation on two different fine grids (the continuous grid put the
+    passive peak 2e-6 below the sampled-data one, and the zero controller "missed" its limit)."""
+    import control
+
+    from synth.benchmark.evaluate import evaluate
+
+    K0 = control.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((1, 0)), np.zeros((1, 4)), 0.006)
+    ev = evaluate(K0, loads=(1.0,), roads=(), pulses=("tiny",), quantizers=None, noise=np.zeros(4))
+    f = next(f for f in ev.figures if f.name == "peak_defl_tire_front_comp")
+    assert f.limit == pytest.approx(f.passive_value, rel=0, abs=0) or f.limit == f.printed_limit
+    assert f.passed, (f.value, f.limit, f.passive_value)
+    assert abs(f.value - f.passive_value) <= 1e-8 * abs(f.passive_value)

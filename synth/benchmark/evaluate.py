@@ -1138,9 +1138,18 @@ def _passive_stochastic(params: Any, v: float, road: str) -> dict[str, Any]:
 
 
 @functools.lru_cache(maxsize=64)
-def _passive_pulse(params: Any, v: float, pulse: str) -> tuple[dict[str, float], bool]:
+def _passive_pulse(params: Any, v: float, pulse: str, Ts: float | None = None) -> tuple[dict[str, float], bool]:
+    """Peak figures of the passive truck on one pulse, simulated on the fine grid a form with sample
+    time `Ts` is simulated on (``None``: the continuous forms' grid).
+
+    The effective limit of a variable is the larger of its printed limit and the passive truck's own
+    peak (docs/benchmark.md §4); a peak set before any controller can act (the front tire on the tiny
+    pulse) is then compared like with like: the passive and the controlled responses share the road's
+    interpolation on the fine grid, so the O(dt²) error of that interpolation (2e-6 of the tiny-pulse
+    front-tire peak between the continuous and the sampled-data grids) cannot decide the verdict.
+    """
     poles = _closed_loop_poles(params, _PASSIVE)
-    series, info = _simulate_pulse(params, v, pulse, _PASSIVE, poles)
+    series, info = _simulate_pulse(params, v, pulse, dataclasses.replace(_PASSIVE, Ts=Ts), poles)
     return _pulse_values(series), bool(info["decayed"])
 
 
@@ -1365,7 +1374,7 @@ def evaluate(
             figures += _stochastic_figures(sc, d, p, limits, max_exceedance, force_limit)
         for pulse in pulses:
             sc = Scenario(L, v, pulse=pulse)
-            p, p_decayed = _passive_pulse(params, v, pulse)
+            p, p_decayed = _passive_pulse(params, v, pulse, ctrl.Ts if ctrl.K is not None else None)
             if not p_decayed:
                 warnings.append(f"{sc.label()}: passive response has not decayed at the end of the horizon")
             info: dict[str, Any] = {}

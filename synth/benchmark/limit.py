@@ -880,13 +880,39 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
     zeta = np.einsum("kn,tnb->tkb", Cb, Xb).reshape(keep.size, Nb, S, 4)  # (Tk, N, S, 4)
     Z = np.transpose(zeta, (2, 0, 3, 1)).reshape(S, keep.size, 4 * Nb)  # column i*N + k
     Z = Z * np.repeat(scale, Nb)[None, None, :]
-    lim = _peak_limits(problem, passive, pulse)
+    lim = _peak_limits(problem, passive, pulse, _passive_peaks_on_grid(params, t, w))
     return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, lim["upper"], lim["lower"],
                       t_decay=horizon - decay_window, margin_upper=lim["margin_upper"],
                       margin_lower=lim["margin_lower"])
 
 
-def _peak_limits(problem: LimitProblem, passive: Any, pulse: str) -> dict[str, np.ndarray]:
+def _passive_peaks_on_grid(params: Any, t: np.ndarray, w: np.ndarray) -> dict[str, tuple[float, float]]:
+    """(smallest, largest) sample of every deflection of :data:`PEAK_SIGNALS` of the passive truck on the
+    design's own fine grid `t` with the road inputs `w` (linear between the samples, as the design's).
+
+    Where an effective limit is the passive truck's own peak (a peak no controller can move, such as the
+    front tire on the tiny pulse), the design model compares its response with this one: computed on the
+    same grid with the same interpolation of the road, so the grid's O(dt²) error is common to both and
+    cannot make the constraint unsatisfiable (it did by 2e-6 of the tiny-pulse front-tire peak).
+    """
+    from synth.benchmark.truck import truck_model
+
+    P = truck_model(params, active=False, dof=10)
+    names = list(P.output_labels)
+    A, B, C, D = _mats(P)
+    X = _lsim_states(A, B[:, :3], float(t[1] - t[0]), w[:, :, None], np.arange(t.size))[:, :, 0]
+    out = {}
+    for s in PEAK_SIGNALS:
+        if s == "force_actuator":
+            continue
+        i = names.index(s)
+        y = X @ C[i] + w @ D[i, :3]
+        out[s] = (float(np.min(y)), float(np.max(y)))
+    return out
+
+
+def _peak_limits(problem: LimitProblem, passive: Any, pulse: str,
+                 own: dict[str, tuple[float, float]] | None = None) -> dict[str, np.ndarray]:
     """Effective limits of :data:`PEAK_SIGNALS` on one pulse and the design's tightening of each.
 
     The force bound is tightened by :data:`DESIGN_MARGIN`, a deflection limit by up to
@@ -904,6 +930,11 @@ def _peak_limits(problem: LimitProblem, passive: Any, pulse: str) -> dict[str, n
         fu = passive.figure(f"peak_{sname}_ext", load=float(problem.load), pulse=pulse)
         fl = passive.figure(f"peak_{sname}_comp", load=float(problem.load), pulse=pulse)
         upper[j], lower[j] = fu.limit, fl.limit
+        if own is not None:  # a limit that is the passive truck's own peak: that peak on the design's grid
+            if fu.printed_limit is not None:
+                upper[j] = max(float(fu.printed_limit), own[sname][1])
+            if fl.printed_limit is not None:
+                lower[j] = min(float(fl.printed_limit), own[sname][0])
         # never tighten below the passive truck's own peak: a peak set before the rear actuator can
         # act (the tiny pulse) is the passive one, and a margin there costs the whole design (a
         # 0.3 % margin on a limit 0.1 % above such a peak took the loaded limit from 0.780 to 0.938)
@@ -969,7 +1000,7 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
     idx = np.arange(T)
     keep = idx[(t <= t_fast) | (idx % stride == 0)]
     Z = np.ascontiguousarray(np.transpose(zeta[keep], (1, 0, 2))) * np.repeat(scale, Nb)[None, None, :]
-    lim = _peak_limits(problem, passive, pulse)
+    lim = _peak_limits(problem, passive, pulse, _passive_peaks_on_grid(params, t, w))
     return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, lim["upper"], lim["lower"],
                       t_decay=t[-1] - decay_window, dt=dt, n_fine=T, substeps=M,
                       margin_upper=lim["margin_upper"], margin_lower=lim["margin_lower"])
