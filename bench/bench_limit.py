@@ -34,7 +34,7 @@ def main() -> None:
     for load, order in ((ld, o) for o in orders for ld in loads):
         problem = LimitProblem(load=load)
         if order is not None:
-            from synth.lti.discretize import sample_time
+            from synth.benchmark.spec import sample_time
 
             problem = problem.digital(sample_time(order))
         for n in sizes:

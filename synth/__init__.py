@@ -34,7 +34,7 @@ _LAZY = {
     "truck_model": "synth.benchmark.truck",
     # realization
     "reduce_controller": "synth.realize.reduction",
-    "sample_time": "synth.lti.discretize",
+    "sample_time": "synth.benchmark.spec",
     "tustin": "synth.lti.discretize",
     # limits of performance
     "limit": "synth.benchmark.limit",

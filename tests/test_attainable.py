@@ -245,7 +245,7 @@ def test_committed_files_default_design_beside_the_limits(passive_loaded):
 def test_committed_files_digital_limit_matches_the_same_problem():
     """The committed digital limit (synth limit --order 14) is a limit of the same spec: matched, its
     sampling reported as a condition.  Fails if the file is missing."""
-    from synth.lti.discretize import sample_time
+    from synth.benchmark.spec import sample_time
 
     cfg = load_config(DEFAULT)
     m = match_limit(_record("default_digital_load1"), cfg, load=1.0)

@@ -9,19 +9,18 @@ import scipy.linalg as sla
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from synth.benchmark.spec import sample_time
 from synth.lti.discretize import (
-    check_sample_time,
     delay_check,
     delay_model,
     delayed,
     from_tustin,
     noise_covariance,
-    sample_time,
     sampling_check,
     tustin,
     zoh,
 )
-from synth.exceptions import ParameterError, RealizationError, SignalError
+from synth.exceptions import ParameterError, SignalError
 
 
 def _random_stable(rng: np.random.Generator, n: int, m: int, p: int) -> control.StateSpace:
@@ -39,35 +38,6 @@ def _random_stable(rng: np.random.Generator, n: int, m: int, p: int) -> control.
 
 
 # --- eq. 4 --------------------------------------------------------------------------------
-
-
-@pytest.mark.parametrize("n_c", range(15))
-def test_sample_time_eq4(n_c):
-    # eq. 4, docs/benchmark.md §5: Ts = 0.002 + 0.00004 n_c², and Ts <= 0.01 s for n_c <= 14
-    Ts = sample_time(n_c)
-    assert Ts == pytest.approx(0.002 + 0.00004 * n_c**2, rel=1e-14)
-    assert Ts <= 0.01
-    assert check_sample_time(n_c, Ts) == Ts
-    assert check_sample_time(n_c, 0.01) == 0.01
-    with pytest.raises(RealizationError, match="faster than eq. 4"):
-        check_sample_time(n_c, Ts * 0.99)
-
-
-def test_sample_time_limits():
-    assert sample_time(14) == pytest.approx(0.00984)
-    with pytest.raises(RealizationError, match="n_c = 15"):
-        sample_time(15)
-    with pytest.raises(RealizationError):
-        check_sample_time(15, 0.01)
-    with pytest.raises(RealizationError, match="ceiling"):
-        check_sample_time(2, 0.0101)
-    with pytest.raises(ParameterError, match="n_c must be >= 0"):
-        sample_time(-1)
-    with pytest.raises(ParameterError, match="integer"):
-        sample_time(2.0)
-
-
-# --- Tustin -------------------------------------------------------------------------------
 
 
 @settings(max_examples=40, deadline=None)
@@ -192,7 +162,7 @@ def test_delay_check_norms_known_answers():
     assert res0.norms["hinf"]["discrete"] == pytest.approx(1.0, rel=1e-6)
     # k = 4: continuous H2 = 1/sqrt(2(1+k)), H∞ = 1/(1+k); sampled with delay slightly worse
     k = 4.0
-    res = delay_check(G, _gain(k, Ts), K=_gain(k))
+    res = delay_check(G, _gain(k, Ts), K=_gain(k), min_sample_time=sample_time, max_sample_time=0.01)
     h2c, h2d = res.norms["h2"]["continuous"], res.norms["h2"]["discrete"]
     assert h2c == pytest.approx(1 / np.sqrt(2 * (1 + k)), rel=1e-12)
     assert h2c < h2d < 1.02 * h2c
@@ -200,6 +170,12 @@ def test_delay_check_norms_known_answers():
     assert hc == pytest.approx(1 / (1 + k), rel=1e-6)
     assert hd == pytest.approx(hc, rel=0.02)
     assert res.stable and res.n_c == 0 and res.Ts_min == 0.002 and res.meets_eq4
+    # the toolkit knows no sample-time rule of its own: without one nothing is claimed
+    bare = delay_check(G, _gain(k, Ts), K=_gain(k))
+    assert bare.Ts_min is None and bare.meets_eq4 is None
+    # a rule the sample time violates is reported
+    slow = delay_check(G, _gain(k, Ts), K=_gain(k), min_sample_time=lambda n: 0.003, max_sample_time=0.01)
+    assert slow.meets_eq4 is False and any("sample-time rule" in m for m in slow.messages)
 
 
 def test_delay_check_feedthrough_noise_channel():
@@ -274,7 +250,7 @@ def test_truck_passive_emulation_sampled_with_delay(n_c):
     Kc = control.StateSpace(Kc.A, Kc.B, Kc.C, Kc.D, inputs=["y_defl_rear"], outputs=["u"])
     Ts = sample_time(n_c)
     res = delay_check(G, tustin(Kc, Ts), K=Kc, w=["w_front", "w_rear", "w_trailer"],
-                      z=["acc_cabin", "defl_susp_rear"])
+                      z=["acc_cabin", "defl_susp_rear"], min_sample_time=sample_time, max_sample_time=0.01)
     assert res.stable, res.messages
     assert res.spectral_radius < 1
     assert res.max_pole_Ts == pytest.approx(wf * Ts)  # the filter pole -wf

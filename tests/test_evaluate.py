@@ -364,7 +364,7 @@ def test_held_force_peak_is_its_largest_sample():
 
 
 def test_discrete_with_quantizers_reports_clipping():
-    from synth.realize.quantize import measurement_quantizers
+    from synth.benchmark.spec import measurement_quantizers
 
     K = control.sample_system(_damper_controller(2 * math.pi * 50), 2e-3, method="tustin")
     tight = measurement_quantizers({"y_defl_rear": 0.02})  # ±2 cm range: the medium pulse clips it

@@ -534,7 +534,7 @@ def test_change_against_passive_is_readable(value, passive, text):
 def test_pulse_plots_include_the_realized_trace():
     """The discrete controller's trace is the evaluation's sampled-data one (same peak)."""
     from synth.benchmark.evaluate import evaluate
-    from synth.realize.quantize import measurement_quantizers
+    from synth.benchmark.spec import measurement_quantizers
     from synth.benchmark.report import pulse_traces
 
     from synth.realize.export import controller_from_dict

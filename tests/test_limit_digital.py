@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from synth.lti.discretize import sample_time, tustin
+from synth.benchmark.spec import sample_time
+from synth.lti.discretize import tustin
 from synth.benchmark.evaluate import MEASUREMENTS, frequency_response, simulate_sampled_data
 from synth.exceptions import ParameterError
 from synth.benchmark.limit import (

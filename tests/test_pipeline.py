@@ -203,7 +203,7 @@ def test_headline_comfort_figure_recomputed_independently(run_dir):
     from synth.benchmark.comfort import vertical_weight
     from synth.benchmark.params import TruckParameters
     from synth.benchmark.truck import truck_model
-    from synth.realize.quantize import measurement_quantizers
+    from synth.benchmark.spec import measurement_quantizers
 
     out, _ = run_dir
     s = json.loads((out / "summary.json").read_text())

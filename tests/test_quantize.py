@@ -95,18 +95,33 @@ def test_bad_quantizer(kwargs, msg):
         Quantizer(**kwargs)
 
 
-def test_measurement_quantizers_defaults_and_overrides():
-    qs = measurement_quantizers()
+def test_measurement_quantizers_ranges_in_order():
+    """The toolkit's builder: one converter per named range, pairs or half-ranges, in the given order."""
+    qs = measurement_quantizers({"a": 100.0, "b": (-0.09, 0.14)}, bits=10)
+    assert list(qs) == ["a", "b"]
+    assert (qs["a"].lo, qs["a"].hi, qs["a"].bits) == (-100.0, 100.0, 10)
+    assert (qs["b"].lo, qs["b"].hi) == (-0.09, 0.14)
+    with pytest.raises(ParameterError, match="half-range"):
+        measurement_quantizers({"a": -1.0}, bits=12)
+    with pytest.raises(ParameterError, match="at least one"):
+        measurement_quantizers({}, bits=12)
+
+
+def test_benchmark_measurement_quantizers_defaults_and_overrides():
+    """The truck's converters come from the data file (synth.benchmark.spec), with overrides by name."""
+    from synth.benchmark.spec import measurement_quantizers as truck_quantizers
+
+    qs = truck_quantizers()
     assert list(qs) == ["y_defl_front", "y_defl_rear", "y_acc_front", "y_acc_rear"]
     assert (qs["y_defl_rear"].lo, qs["y_defl_rear"].hi) == (-0.15, 0.15)
     assert (qs["y_acc_front"].lo, qs["y_acc_front"].hi) == (-250.0, 250.0)
-    qs2 = measurement_quantizers({"y_acc_rear": 100.0, "y_defl_front": (-0.09, 0.14)})
+    qs2 = truck_quantizers({"y_acc_rear": 100.0, "y_defl_front": (-0.09, 0.14)})
     assert (qs2["y_acc_rear"].lo, qs2["y_acc_rear"].hi) == (-100.0, 100.0)
     assert (qs2["y_defl_front"].lo, qs2["y_defl_front"].hi) == (-0.09, 0.14)
     with pytest.raises(SignalError, match="y_bogus"):
-        measurement_quantizers({"y_bogus": 1.0})
+        truck_quantizers({"y_bogus": 1.0})
     with pytest.raises(ParameterError, match="half-range"):
-        measurement_quantizers({"y_acc_rear": -1.0})
+        truck_quantizers({"y_acc_rear": -1.0})
 
 
 def test_noise_intensity_variance_at_nyquist():
@@ -115,7 +130,8 @@ def test_noise_intensity_variance_at_nyquist():
     assert N == pytest.approx(q.lsb**2 / 12 * 0.002)
     # white noise of two-sided intensity N band-limited to |ω| <= π/Ts has variance N/Ts
     assert N / 0.002 == pytest.approx(q.noise_variance)
-    d = measurement_noise_intensities()
+    d = measurement_noise_intensities({"y_defl_rear": Quantizer(12, -0.15, 0.15),
+                                       "y_acc_rear": Quantizer(12, -250.0, 250.0)}, 0.002)
     assert d["y_acc_rear"] / d["y_defl_rear"] == pytest.approx((500 / 0.3) ** 2)
     with pytest.raises(ParameterError, match="Ts_min"):
         noise_intensity(q, 0.0)

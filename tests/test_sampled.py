@@ -238,7 +238,7 @@ def test_divergence_raises_with_the_time_or_is_marked():
 
 
 def test_vector_quantizer_equals_the_quantizer():
-    from synth.realize.quantize import measurement_quantizers
+    from synth.benchmark.spec import measurement_quantizers
 
     qs = list(measurement_quantizers().values())
     fast = sampled._vector_quantizer(qs)

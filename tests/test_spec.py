@@ -12,8 +12,15 @@ from importlib import resources
 import pytest
 
 from synth.benchmark.config import NoiseConfig, ReductionConfig, WeightsConfig
-from synth.benchmark.spec import SampleTimeRule, benchmark_spec, load_spec, measurement_quantizers
-from synth.exceptions import ParameterError, SignalError
+from synth.benchmark.spec import (
+    SampleTimeRule,
+    benchmark_spec,
+    check_sample_time,
+    load_spec,
+    measurement_quantizers,
+    sample_time,
+)
+from synth.exceptions import ParameterError, RealizationError, SignalError
 from synth.realize import quantize
 
 
@@ -41,10 +48,11 @@ def test_readers_use_the_spec():
     q = measurement_quantizers()
     assert list(q) == list(s.measurement_names)
     assert q["y_defl_front"].bits == 12 and q["y_defl_front"].hi == 0.15 and q["y_acc_rear"].lo == -250.0
-    # the toolkit's defaults (synth.realize.quantize may not import the application) equal the data file's
-    assert quantize.MEASUREMENT_RANGES == {r.name: (r.lo, r.hi) for r in s.measurement_ranges}
-    assert {k: (v.bits, v.lo, v.hi) for k, v in quantize.measurement_quantizers().items()} == \
+    # the toolkit holds no ranges of its own: its builder, given the data file's, gives the same converters
+    ranges = {r.name: (r.lo, r.hi) for r in s.measurement_ranges}
+    assert {k: (v.bits, v.lo, v.hi) for k, v in quantize.measurement_quantizers(ranges, bits=s.adc_bits).items()} == \
         {k: (v.bits, v.lo, v.hi) for k, v in q.items()}
+    assert not hasattr(quantize, "MEASUREMENT_RANGES")
     assert NoiseConfig().bits == s.adc_bits
     assert NoiseConfig().ranges == {r.name: r.half_range for r in s.measurement_ranges}
     assert WeightsConfig().force_scale == s.peak_force.value
@@ -71,7 +79,7 @@ def test_a_changed_copy_of_the_yaml_changes_what_spec_reads(tmp_path):
     assert s.peak_force.value == 80e3
     assert s.measurement_range("y_acc_rear").hi == 300.0
     assert s.measurement_range("y_acc_front").hi == 250.0  # untouched entries stay
-    assert measurement_quantizers(s)["y_acc_rear"].bits == 16 and measurement_quantizers(s)["y_acc_rear"].hi == 300.0
+    assert measurement_quantizers(spec=s)["y_acc_rear"].bits == 16 and measurement_quantizers(spec=s)["y_acc_rear"].hi == 300.0
     # the packaged file is unchanged
     assert benchmark_spec().sample_time.nc_max == 14 and load_spec().adc_bits == 12
 
@@ -101,3 +109,33 @@ def test_bad_inputs_raise_named_errors(tmp_path):
     path.write_text(text.replace("  ts_max: 0.01\n", ""), encoding="utf-8")
     with pytest.raises(ParameterError, match="realization.ts_max"):
         load_spec(path)
+
+
+# eq. 4 as functions of the order (docs/benchmark.md §5), from the data file
+@pytest.mark.parametrize("n_c", range(15))
+def test_sample_time_eq4(n_c):
+    # eq. 4, docs/benchmark.md §5: Ts = 0.002 + 0.00004 n_c², and Ts <= 0.01 s for n_c <= 14
+    Ts = sample_time(n_c)
+    assert Ts == pytest.approx(0.002 + 0.00004 * n_c**2, rel=1e-14)
+    assert Ts <= 0.01
+    assert check_sample_time(n_c, Ts) == Ts
+    assert check_sample_time(n_c, 0.01) == 0.01
+    with pytest.raises(RealizationError, match="faster than eq. 4"):
+        check_sample_time(n_c, Ts * 0.99)
+
+
+def test_sample_time_limits():
+    assert sample_time(14) == pytest.approx(0.00984)
+    with pytest.raises(RealizationError, match="n_c = 15"):
+        sample_time(15)
+    with pytest.raises(RealizationError):
+        check_sample_time(15, 0.01)
+    with pytest.raises(RealizationError, match="ceiling"):
+        check_sample_time(2, 0.0101)
+    with pytest.raises(ParameterError, match="non-negative integer"):
+        sample_time(-1)
+    with pytest.raises(ParameterError, match="integer"):
+        sample_time(2.0)
+
+
+# --- Tustin -------------------------------------------------------------------------------

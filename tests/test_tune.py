@@ -15,7 +15,8 @@ import control
 import numpy as np
 import pytest
 
-from synth.lti.discretize import sample_time, tustin
+from synth.benchmark.spec import sample_time
+from synth.lti.discretize import tustin
 from synth.benchmark.evaluate import MEASUREMENTS, evaluate, frequency_response, simulate_sampled_data
 from synth.exceptions import ParameterError, UnstableError
 from synth.benchmark.limit import PEAK_SIGNALS, LimitProblem, nominal_controller

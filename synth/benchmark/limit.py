@@ -234,7 +234,7 @@ class LimitProblem:
         if self.omega_min is not None and not (math.isfinite(self.omega_min) and self.omega_min > 0):
             raise ParameterError(f"omega_min must be a positive frequency in rad/s, got {self.omega_min}")
         if self.sample_time is not None:
-            from synth.lti.discretize import sample_time as _ts_min
+            from synth.benchmark.spec import sample_time as _ts_min
 
             if not (isinstance(self.sample_time, (int, float)) and math.isfinite(self.sample_time)
                     and _ts_min(0) <= self.sample_time <= 0.01):
@@ -2003,7 +2003,8 @@ def realize_limit(
     RealizationError
         No reduced controller of order ≤ `max_order` passes (from the reduction).
     """
-    from synth.lti.discretize import check_sample_time, sample_time, tustin
+    from synth.benchmark.spec import check_sample_time, sample_time
+    from synth.lti.discretize import tustin
     from synth.benchmark.evaluate import evaluate
     from synth.realize.quantize import measurement_quantizers
     from synth.realize.reduction import reduce_controller

@@ -133,7 +133,8 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
     -------
     (reduction, reduced_values, Ts, discrete, delay_check)
     """
-    from synth.lti.discretize import check_sample_time, delay_check, sample_time, tustin
+    from synth.benchmark.spec import benchmark_spec, check_sample_time, sample_time
+    from synth.lti.discretize import delay_check, tustin
     from synth.realize.reduction import reduce_controller
     from synth.synthesis.verify import objective_values
 
@@ -165,7 +166,8 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
     w_sel = list(first.w) if first.w is not None else list(P_verify.w)
     z_sel = list(first.z) if first.z is not None else list(P_verify.z)
     dc = delay_check(P_verify.sys, Kd, K=Kr, u=list(P_verify.u), y=list(P_verify.y), w=w_sel, z=z_sel,
-                     delay=cfg.discretization.delay_samples == 1)
+                     delay=cfg.discretization.delay_samples == 1, min_sample_time=sample_time,
+                     max_sample_time=benchmark_spec().sample_time.ts_max)
     return red, reduced_values, Ts, Kd, dc
 
 
@@ -393,7 +395,7 @@ def evaluate_controllers(cfg: DesignConfig, forms: dict, *, progress: Progress |
     """
     from synth.benchmark.plant import noise_sigmas
     from synth.benchmark.evaluate import evaluate
-    from synth.realize.quantize import measurement_quantizers
+    from synth.benchmark.spec import measurement_quantizers
 
     sig = noise_sigmas(cfg, design=False)  # the true 12-bit noise, whatever the design assumed
     noise = {name: s**2 for name, s in sig.items()}  # unit-intensity white noise scaled by σ

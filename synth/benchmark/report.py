@@ -276,7 +276,7 @@ def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:
 def _sampled_pulse(cfg, params, K, pulse: str) -> dict | None:
     """The evaluation's sampled-data pulse response of a discrete controller (None: unstable loop)."""
     from synth.benchmark.evaluate import _as_controller, _closed_loop_poles, _simulate_pulse
-    from synth.realize.quantize import measurement_quantizers
+    from synth.benchmark.spec import measurement_quantizers
 
     ctrl = _as_controller(K, noise=None, quantizers=measurement_quantizers(dict(cfg.noise.ranges)),
                           delay_samples=cfg.discretization.delay_samples, noise_band=1.0)

@@ -32,6 +32,8 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import functools
 import math
 import numbers
@@ -43,10 +45,13 @@ from typing import Any
 
 import yaml
 
-from synth.exceptions import ParameterError, SignalError
+from synth.exceptions import ParameterError, RealizationError, SignalError
 from synth.realize.quantize import Quantizer
+from synth.realize.quantize import measurement_quantizers as _quantizers
 
 __all__ = [
+    "sample_time",
+    "check_sample_time",
     "Quantity",
     "SampleTimeRule",
     "MeasurementRange",
@@ -312,11 +317,19 @@ def benchmark_spec() -> BenchmarkSpec:
     return load_spec()
 
 
-def measurement_quantizers(spec: BenchmarkSpec | None = None) -> dict[str, Quantizer]:
+def measurement_quantizers(
+    ranges: Mapping[str, tuple[float, float] | float] | None = None, *, bits: int | None = None,
+    spec: BenchmarkSpec | None = None,
+) -> dict[str, Quantizer]:
     """The converters of the four measurements: ``adc_bits`` inside each measurement range.
 
     Parameters
     ----------
+    ranges : mapping, optional
+        Overrides of the data file's ranges by measurement name: a pair ``(lo, hi)`` or a positive
+        half-range ``R`` meaning ``(-R, R)``.
+    bits : int, optional
+        Override of ``adc_bits`` (12).
     spec : BenchmarkSpec, optional
         Default :func:`benchmark_spec` (the packaged data file).
 
@@ -324,6 +337,88 @@ def measurement_quantizers(spec: BenchmarkSpec | None = None) -> dict[str, Quant
     -------
     dict of str to Quantizer
         Keys ``y_defl_front, y_defl_rear, y_acc_front, y_acc_rear`` (the data file's order).
+
+    Raises
+    ------
+    SignalError
+        If `ranges` names an unknown measurement.
+    ParameterError
+        If a range is invalid.
     """
     s = benchmark_spec() if spec is None else spec
-    return {r.name: Quantizer(s.adc_bits, r.lo, r.hi) for r in s.measurement_ranges}
+    merged: dict[str, tuple[float, float] | float] = {r.name: (r.lo, r.hi) for r in s.measurement_ranges}
+    for name, r in (ranges or {}).items():
+        if name not in merged:
+            raise SignalError(f"ranges names unknown measurement {name!r}; known: {sorted(merged)}")
+        merged[name] = r
+    return _quantizers(merged, bits=s.adc_bits if bits is None else int(bits))
+
+
+# ------------------------------------------------------------------ eq. 4 as functions of the order
+def sample_time(n_c: int) -> float:
+    """Fastest sample time a controller of order ``n_c`` may run at (eq. 4 of the benchmark).
+
+    ``Ts = ts_base + ts_per_order2 n_c**2`` from the data file (0.002 + 0.00004 n_c² s, which reaches
+    0.00984 s at ``n_c = 14``).
+
+    Parameters
+    ----------
+    n_c : int
+        Controller order, ``0 <= n_c <= nc_max`` (14).
+
+    Returns
+    -------
+    float
+        Sample time, s.
+
+    Raises
+    ------
+    RealizationError
+        If ``n_c > nc_max`` (eq. 4 would need ``Ts > ts_max``).
+    ParameterError
+        If ``n_c`` is negative or not an integer.
+    """
+    rule = benchmark_spec().sample_time
+    Ts = rule.min_sample_time(n_c)
+    if n_c > rule.nc_max:
+        raise RealizationError(
+            f"n_c = {n_c} needs Ts = {Ts:.5f} s by eq. 4, above the {rule.ts_max} s limit; "
+            f"the order must be <= {rule.nc_max}"
+        )
+    return Ts
+
+
+def check_sample_time(n_c: int, Ts: float) -> float:
+    """Validate a configured sample time against eq. 4 and its ``ts_max`` ceiling.
+
+    Parameters
+    ----------
+    n_c : int
+        Controller order.
+    Ts : float
+        Configured sample time, s.
+
+    Returns
+    -------
+    float
+        ``Ts`` (as float) when valid.
+
+    Raises
+    ------
+    RealizationError
+        If ``Ts`` is faster than ``sample_time(n_c)`` or above ``ts_max``, or ``n_c > nc_max``.
+    ParameterError
+        If ``Ts`` is not a positive finite time.
+    """
+    Ts_min = sample_time(n_c)
+    Ts = float(Ts)
+    if not math.isfinite(Ts) or Ts <= 0:
+        raise ParameterError(f"Ts must be a positive finite time, got {Ts}")
+    if Ts < Ts_min * (1 - 1e-12):
+        raise RealizationError(
+            f"Ts = {Ts} s is faster than eq. 4 allows for n_c = {n_c}: Ts must be >= {Ts_min:.6g} s"
+        )
+    ts_max = benchmark_spec().sample_time.ts_max
+    if Ts > ts_max * (1 + 1e-12):
+        raise RealizationError(f"Ts = {Ts} s exceeds the {ts_max} s ceiling of eq. 4 (docs/benchmark.md §5)")
+    return Ts

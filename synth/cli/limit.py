@@ -70,7 +70,7 @@ def limit_cmd(
             with say, captured_warnings() as diagnostics:
                 problem = LimitProblem.from_config(cfg, load=load)
                 if order is not None or sample_time is not None:
-                    from synth.lti.discretize import sample_time as ts_of_order
+                    from synth.benchmark.spec import sample_time as ts_of_order
 
                     Ts = ts_of_order(order) if order is not None else sample_time
                     problem = problem.digital(Ts, max_sensitivity=max_sensitivity)

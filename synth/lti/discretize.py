@@ -1,4 +1,7 @@
-"""Sample time (SPEC eq. 4), Tustin discretization and the one-sample computation-delay check.
+"""Tustin discretization, ZOH, delay models and the computation-delay check of a sampled-data loop.
+
+General toolkit: an application's sample-time rule (the benchmark's eq. 4 lives in
+:mod:`synth.benchmark.spec`) is passed to :func:`delay_check` as an argument.
 
 Conventions
 -----------
@@ -23,7 +26,9 @@ and ``hold_response`` live in the kernel and are re-exported here.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Literal
@@ -36,10 +41,6 @@ from synth.exceptions import DimensionError, ParameterError, RealizationError, S
 from synth.lti.sampled import closed_loop, hold_response, hold_substeps, sampled_loop, sampled_plant, spectral_radius
 
 __all__ = [
-    "TS_MAX",
-    "NC_MAX",
-    "sample_time",
-    "check_sample_time",
     "tustin",
     "from_tustin",
     "zoh",
@@ -55,84 +56,7 @@ __all__ = [
     "delay_check",
 ]
 
-#: Largest admissible sample time, s (SPEC section 5, "Realization").
-TS_MAX = 0.01
-#: Largest controller order that eq. 4 admits with ``Ts <= TS_MAX``.
-NC_MAX = 14
-
 Signals = Sequence[str | int] | None
-
-
-def _check_order(n_c: int) -> int:
-    if isinstance(n_c, bool) or not isinstance(n_c, (int, np.integer)):
-        raise ParameterError(f"n_c must be an integer controller order, got {n_c!r}")
-    if n_c < 0:
-        raise ParameterError(f"n_c must be >= 0, got {n_c}")
-    if n_c > NC_MAX:
-        raise RealizationError(
-            f"n_c = {n_c} needs Ts = {0.002 + 0.00004 * n_c**2:.5f} s by eq. 4, above the "
-            f"{TS_MAX} s limit; the order must be <= {NC_MAX}"
-        )
-    return int(n_c)
-
-
-def sample_time(n_c: int) -> float:
-    """Fastest sample time a controller of order ``n_c`` may run at (SPEC eq. 4).
-
-    ``Ts = 0.002 + 0.00004 n_c**2`` s, which reaches 0.00984 s at ``n_c = 14``.
-
-    Parameters
-    ----------
-    n_c : int
-        Controller order, ``0 <= n_c <= 14``.
-
-    Returns
-    -------
-    float
-        Sample time, s.
-
-    Raises
-    ------
-    RealizationError
-        If ``n_c > 14`` (eq. 4 would need ``Ts > 0.01`` s).
-    ParameterError
-        If ``n_c`` is negative or not an integer.
-    """
-    n = _check_order(n_c)
-    return 0.002 + 0.00004 * n * n
-
-
-def check_sample_time(n_c: int, Ts: float) -> float:
-    """Validate a configured sample time against eq. 4 and the 0.01 s ceiling.
-
-    Parameters
-    ----------
-    n_c : int
-        Controller order.
-    Ts : float
-        Configured sample time, s.
-
-    Returns
-    -------
-    float
-        ``Ts`` (as float) when valid.
-
-    Raises
-    ------
-    RealizationError
-        If ``Ts`` is faster than ``sample_time(n_c)`` or above 0.01 s, or ``n_c > 14``.
-    """
-    Ts_min = sample_time(n_c)
-    Ts = float(Ts)
-    if not np.isfinite(Ts) or Ts <= 0:
-        raise ParameterError(f"Ts must be a positive finite time, got {Ts}")
-    if Ts < Ts_min * (1 - 1e-12):
-        raise RealizationError(
-            f"Ts = {Ts} s is faster than eq. 4 allows for n_c = {n_c}: Ts must be >= {Ts_min:.6g} s"
-        )
-    if Ts > TS_MAX * (1 + 1e-12):
-        raise RealizationError(f"Ts = {Ts} s exceeds the {TS_MAX} s ceiling of SPEC section 5")
-    return Ts
 
 
 def _check_cont(sys: control.StateSpace, name: str) -> None:
@@ -274,7 +198,7 @@ def delay_model(
 ) -> control.StateSpace:
     """Continuous model of a delay of ``samples * Ts`` s, to put in front of the plant input.
 
-    ``method="tustin"`` is the Tustin back-transform of ``z^{-1}`` (SPEC section 5),
+    ``method="tustin"`` is the Tustin back-transform of ``z^{-1}`` (the benchmark's model error of the computation delay, docs/benchmark.md §5),
     ``(1 - s T/2) / (1 + s T/2)`` with ``T = samples * Ts`` (equal to the first-order Padé
     approximant); ``method="pade"`` is the Padé approximant of ``exp(-s T)`` of degree ``order``
     (python-control ``pade``).  Both are all-pass with unit gain.  ``samples = 1.5`` models the
@@ -389,7 +313,7 @@ class SamplingCheck:
         Loop bandwidth, rad/s: the highest frequency where ``σ_max(K G_yu (jω)) >= 1`` (the last
         gain crossover of the loop broken at the plant input); ``None`` without a plant.
     wb_Ts : float or None
-        ``wb * Ts``; SPEC section 5 asks ``wb Ts << 1``.
+        ``wb * Ts``; the benchmark (docs/benchmark.md §5) asks ``wb Ts << 1``.
     ok : bool
         ``max_pole_Ts <= pole_limit`` and (if known) ``wb_Ts <= wb_limit``.
     messages : tuple of str
@@ -511,9 +435,9 @@ class DelayCheck:
     n_c : int
         Controller order (without the ``nu`` delay states).
     Ts_min : float or None
-        ``sample_time(n_c)`` (None for ``n_c > 14``).
-    meets_eq4 : bool
-        ``Ts_min <= Ts <= 0.01``.
+        The sample-time rule's minimum for ``n_c`` (None without a rule, or for an order it does not admit).
+    meets_eq4 : bool or None
+        ``Ts_min <= Ts <= max_sample_time`` (None without a rule).
     wb_Ts, max_pole_Ts : float or None
         From :func:`sampling_check` on the continuous controller (``None`` without one).
     norms : mapping
@@ -533,7 +457,7 @@ class DelayCheck:
     Ts: float
     n_c: int
     Ts_min: float | None
-    meets_eq4: bool
+    meets_eq4: bool | None
     wb_Ts: float | None
     max_pole_Ts: float | None
     norms: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
@@ -550,6 +474,8 @@ def delay_check(
     w: Signals = None,
     z: Signals = None,
     delay: bool = True,
+    min_sample_time: Callable[[int], float] | None = None,
+    max_sample_time: float | None = None,
 ) -> DelayCheck:
     """Stability and norms of the sampled-data loop with the one-sample computation delay.
 
@@ -570,6 +496,12 @@ def delay_check(
         Disturbance inputs / performance outputs (default: all other inputs / outputs of ``G``).
     delay : bool
         Include the one-sample delay (default).  ``False`` closes the loop with ``Kd`` directly.
+    min_sample_time : callable, optional
+        A sample-time rule ``n_c -> Ts_min`` of the application (the benchmark's eq. 4,
+        :func:`synth.benchmark.spec.sample_time`); it may raise for an order it does not admit.
+        Without it the rule is not checked (``Ts_min`` and ``meets_eq4`` are None).
+    max_sample_time : float, optional
+        The slowest admissible sample time of the same rule, s.
 
     Returns
     -------
@@ -646,19 +578,27 @@ def delay_check(
                                   "discrete": _hinf(cl_d, stable)}),
     })
     n_c = Kd.nstates
-    Ts_min = sample_time(n_c) if n_c <= NC_MAX else None
-    meets = Ts_min is not None and Ts_min * (1 - 1e-12) <= Ts <= TS_MAX * (1 + 1e-12)
+    Ts_min: float | None = None
+    meets: bool | None = None
+    if min_sample_time is not None:
+        try:
+            Ts_min = float(min_sample_time(n_c))
+        except (ParameterError, RealizationError):  # an order the rule does not admit
+            Ts_min = None
+        hi = math.inf if max_sample_time is None else float(max_sample_time)
+        meets = Ts_min is not None and Ts_min * (1 - 1e-12) <= Ts <= hi * (1 + 1e-12)
     msgs = list(sc.messages)
     if not stable:
         msgs.append(f"sampled-data loop unstable: spectral radius {rho:.6g} >= 1"
                     + (" (stable without the delay)" if delay and rho_nd < 1 else ""))
     if not stable_c:
         msgs.append("continuous closed loop with K is unstable")
-    if not meets:
-        msgs.append(f"Ts = {Ts:g} s violates eq. 4 for n_c = {n_c} "
-                    f"(needs {Ts_min if Ts_min is not None else 'n_c <= 14'} <= Ts <= {TS_MAX})")
+    if meets is False:
+        need = f"{Ts_min:g} s <= Ts" if Ts_min is not None else "an order the rule admits"
+        msgs.append(f"Ts = {Ts:g} s violates the sample-time rule for n_c = {n_c} (needs {need}"
+                    + (f" <= {max_sample_time:g} s)" if max_sample_time is not None else ")"))
     return DelayCheck(
         stable=stable, spectral_radius=rho, spectral_radius_no_delay=rho_nd, Ts=Ts, n_c=n_c,
-        Ts_min=Ts_min, meets_eq4=bool(meets), wb_Ts=sc.wb_Ts, max_pole_Ts=sc.max_pole_Ts,
+        Ts_min=Ts_min, meets_eq4=meets, wb_Ts=sc.wb_Ts, max_pole_Ts=sc.max_pole_Ts,
         norms=norms, messages=tuple(msgs),
     )

@@ -27,26 +27,15 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from synth.exceptions import ParameterError, SignalError
+from synth.exceptions import ParameterError
 
 __all__ = [
     "Quantizer",
     "ClipReport",
-    "MEASUREMENT_RANGES",
     "measurement_quantizers",
     "noise_intensity",
     "measurement_noise_intensities",
 ]
-
-#: Default measurement ranges ``(lo, hi)`` of the four truck measurements (SI units):
-#: ±0.15 m for the suspension deflections, ±250 m/s² for the axle accelerations.
-MEASUREMENT_RANGES: dict[str, tuple[float, float]] = {
-    "y_defl_front": (-0.15, 0.15),
-    "y_defl_rear": (-0.15, 0.15),
-    "y_acc_front": (-250.0, 250.0),
-    "y_acc_rear": (-250.0, 250.0),
-}
-
 
 @dataclass(frozen=True)
 class ClipReport:
@@ -191,53 +180,50 @@ class Quantizer:
 
 
 def measurement_quantizers(
-    ranges: Mapping[str, tuple[float, float] | float] | None = None, *, bits: int = 12
+    ranges: Mapping[str, tuple[float, float] | float], *, bits: int
 ) -> dict[str, Quantizer]:
-    """Quantizers of the four truck measurements, in the order y1..y4.
+    """One converter per measurement: `bits` inside each measurement's range.
 
     Parameters
     ----------
-    ranges : mapping, optional
-        Overrides of :data:`MEASUREMENT_RANGES` by signal name: a pair ``(lo, hi)`` or a positive
-        half-range ``R`` meaning ``(-R, R)``.
+    ranges : mapping
+        Measurement name to a pair ``(lo, hi)`` or a positive half-range ``R`` meaning ``(-R, R)``, in
+        the order of the measurements (an application's defaults: e.g.
+        :func:`synth.benchmark.spec.measurement_quantizers`).
     bits : int
-        Converter resolution (12 in the benchmark).
+        Converter resolution.
 
     Returns
     -------
     dict of str to Quantizer
-        Keys ``y_defl_front, y_defl_rear, y_acc_front, y_acc_rear``.
+        In the order of `ranges`.
 
     Raises
     ------
-    SignalError
-        If ``ranges`` names an unknown measurement.
     ParameterError
-        If a range is invalid.
+        If a range is invalid or `ranges` is empty.
     """
-    merged: dict[str, tuple[float, float]] = dict(MEASUREMENT_RANGES)
-    for name, r in (ranges or {}).items():
-        if name not in MEASUREMENT_RANGES:
-            raise SignalError(
-                f"ranges names unknown measurement {name!r}; known: {sorted(MEASUREMENT_RANGES)}"
-            )
+    if not ranges:
+        raise ParameterError("ranges must name at least one measurement")
+    out: dict[str, Quantizer] = {}
+    for name, r in ranges.items():
         if np.isscalar(r):
             half = float(r)  # type: ignore[arg-type]
             if not half > 0:
                 raise ParameterError(f"half-range of {name!r} must be positive, got {r}")
-            merged[name] = (-half, half)
+            lo, hi = -half, half
         else:
             lo, hi = r  # type: ignore[misc]
-            merged[name] = (float(lo), float(hi))
-    return {name: Quantizer(bits, lo, hi) for name, (lo, hi) in merged.items()}
+        out[name] = Quantizer(bits, float(lo), float(hi))
+    return out
 
 
-def noise_intensity(quantizer: Quantizer, Ts_min: float = 0.002) -> float:
+def noise_intensity(quantizer: Quantizer, Ts_min: float) -> float:
     """Equivalent continuous white-noise intensity of the quantization error.
 
     The rounding error is modelled as white with variance ``lsb**2 / 12`` spread flat over the band
-    ``|ω| <= π / Ts_min`` (the Nyquist band of the fastest allowed sampling, eq. 4 with
-    ``n_c = 0``: 0.002 s).  A continuous white noise of two-sided intensity ``N`` (the project's
+    ``|ω| <= π / Ts_min`` (the Nyquist band of the fastest allowed sampling; the benchmark's eq. 4
+    with ``n_c = 0``: 0.002 s).  A continuous white noise of two-sided intensity ``N`` (the project's
     noise convention) has ``N * (π / Ts_min) / π = N / Ts_min`` of variance in that band, so
 
     ``N = lsb**2 / 12 * Ts_min``  [unit² s].
@@ -263,9 +249,6 @@ def noise_intensity(quantizer: Quantizer, Ts_min: float = 0.002) -> float:
     return quantizer.noise_variance * float(Ts_min)
 
 
-def measurement_noise_intensities(
-    quantizers: Mapping[str, Quantizer] | None = None, Ts_min: float = 0.002
-) -> dict[str, float]:
-    """:func:`noise_intensity` of each measurement (default: :func:`measurement_quantizers`)."""
-    qs = measurement_quantizers() if quantizers is None else quantizers
-    return {name: noise_intensity(q, Ts_min) for name, q in qs.items()}
+def measurement_noise_intensities(quantizers: Mapping[str, Quantizer], Ts_min: float) -> dict[str, float]:
+    """:func:`noise_intensity` of each measurement's converter."""
+    return {name: noise_intensity(q, Ts_min) for name, q in quantizers.items()}

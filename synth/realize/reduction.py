@@ -687,7 +687,7 @@ def reduce_controller(
     *,
     metrics: Metrics,
     reference: Mapping[str, float] | None = None,
-    max_order: int = 14,
+    max_order: int | None = None,
     tol: float = 0.05,
     methods: Sequence[str] = METHODS,
     plant: Any = None,
@@ -713,8 +713,9 @@ def reduce_controller(
         (including ``UnstableError``) or return ``inf``/``nan`` for an unstable loop.
     reference : mapping, optional
         Full-order values; default ``metrics(K)``.
-    max_order : int
-        Largest admissible order (14 by eq. 4, docs/benchmark.md §5).
+    max_order : int, optional
+        Largest admissible order (an application's rule: 14 by the benchmark's eq. 4, which the
+        pipeline passes); default ``K.nstates`` (no rule: the full controller is admissible).
     tol : float
         Relative tolerance on every metric, ``> 0``.
     methods : sequence of str
@@ -743,6 +744,8 @@ def reduce_controller(
         If no candidate of order ``<= max_order`` passes (and ``strict``).
     """
     _check_K(K)
+    if max_order is None:
+        max_order = K.nstates  # no order rule: the full controller is admissible
     if isinstance(max_order, bool) or not isinstance(max_order, (int, np.integer)) or max_order < 0:
         raise ParameterError(f"max_order must be a non-negative integer, got {max_order!r}")
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
