@@ -1062,36 +1062,118 @@ def _truck_fr(params: Any, active: bool, v: float) -> tuple[np.ndarray, np.ndarr
     return omega, frequency_response(_truck(params, active), 1j * omega)
 
 
-def _controller_fr(ctrl: _Controller, omega: np.ndarray, params: Any = None,
-                   Gyu: np.ndarray | None = None) -> np.ndarray:
-    """Effective continuous-time controller response (N, 4) including hold and delay.
+def _sampled_map(ctrl: _Controller, omega: np.ndarray, params: Any) -> np.ndarray:
+    """``M(e^{jωTs})`` (N, 4): the applied (held) sample sequence per unit sampled measurement.
 
-    A discrete controller acts through the hold: ``u(jω) = h(jω) c(e^{jωTs})`` with
-    ``h = e^{-jωTs d} (1 - e^{-jωTs})/(jωTs)``.  The loop it closes is the exact sampled one,
-    ``c = K_d (y_s + n)/(1 - K_d G_d)`` with ``G_d`` the truck with hold and delay at the samples
+    ``M = e^{-jωTs d} K_d/(1 - K_d G_d)`` with ``G_d`` the truck with hold and delay at the samples
     (:func:`synth.discretize.sampled_plant`; the measurement before the switch sees the previous
-    force), so the sampled-data stability test and this frequency model agree; only the aliasing of
-    the road into the samples is neglected (``y_s ≈ y(jω)`` in the Nyquist band).  Returned is the
-    continuous ``K_e`` that gives the same ``u = A (y_w + n)``, ``A = h K_d/(1 - K_d G_d)``, through
-    the continuous loop formulas: ``K_e = A/(1 + A G_yu)`` (`Gyu`: continuous truck, (N, 4)).
-    Without `params` and `Gyu` the fundamental-harmonic loop ``h K_d`` is returned.
+    force): the exact closed sampled loop, periodic in ω.  A road component at any ω (above the
+    Nyquist frequency too) enters the samples as ``y_w(jω) e^{jω k Ts}``, so ``M(e^{jωTs}) y_w(jω)``
+    is its exact folding into the samples.
     """
-    if ctrl.Ts is None:
-        return frequency_response(ctrl.K, 1j * omega)[:, 0, :]
-    from .discretize import hold_response, sampled_plant
+    from .discretize import sampled_plant
 
     Ts = ctrl.Ts
     z = np.exp(1j * omega * Ts)
     Kd = frequency_response(ctrl.K, z)[:, 0, :]
-    h = hold_response(omega, Ts, ctrl.delay_samples)
-    if params is None or Gyu is None:
-        return Kd * h[:, None]
     G = _truck(params, True)
     names = list(G.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
     Gd = frequency_response(sampled_plant(G, Ts, ctrl.delay_samples), z)[:, iy, 3]
-    A = h[:, None] * Kd / (1.0 - np.einsum("nk,nk->n", Kd, Gd))[:, None]
+    delay = np.exp(-1j * omega * Ts * ctrl.delay_samples)
+    return delay[:, None] * Kd / (1.0 - np.einsum("nk,nk->n", Kd, Gd))[:, None]
+
+
+def _controller_fr(ctrl: _Controller, omega: np.ndarray, params: Any = None,
+                   Gyu: np.ndarray | None = None) -> np.ndarray:
+    """Effective continuous-time controller response (N, 4) of the force's fundamental harmonic.
+
+    A discrete controller acts through the hold: the fundamental of the held force is
+    ``u(jω) = h(jω) β``, ``h = (1 - e^{-jωTs})/(jωTs)``, with ``β = M (y_w + n)`` the applied sample
+    sequence (:func:`_sampled_map`, the exact sampled loop).  Returned is the continuous ``K_e`` that
+    gives the same ``u = A (y_w + n)``, ``A = h M``, through the continuous loop formulas:
+    ``K_e = A/(1 + A G_yu)`` (`Gyu`: continuous truck, (N, 4)).  The harmonics of the held force at
+    ``ω + m ω_s`` are added by the alias factors (:func:`_alias_factors`).  Without `params` and `Gyu`
+    the open fundamental-harmonic map ``h e^{-jωTs d} K_d`` is returned.
+    """
+    if ctrl.Ts is None:
+        return frequency_response(ctrl.K, 1j * omega)[:, 0, :]
+    from .discretize import hold_response
+
+    Ts = ctrl.Ts
+    if params is None or Gyu is None:
+        Kd = frequency_response(ctrl.K, np.exp(1j * omega * Ts))[:, 0, :]
+        return Kd * hold_response(omega, Ts, ctrl.delay_samples)[:, None]
+    from .lti.aliasing import zoh_factor
+
+    A = zoh_factor(omega, Ts)[:, None] * _sampled_map(ctrl, omega, params)
     return A / (1.0 + np.einsum("nk,nk->n", A, Gyu))[:, None]
+
+
+#: Signal pairs whose harmonics of the held force are priced (the diagonal of every stochastic
+#: signal and the force x deflection-rate cross term of the power).
+_CROSS_PAIRS: tuple[tuple[str, str], ...] = (("force_actuator", "rate_susp_rear"),)
+
+
+@functools.lru_cache(maxsize=16)
+def _alias_gramians(params: Any, Ts: float) -> Any:
+    """Intersample Gramians (:func:`synth.lti.aliasing.hold_gramians`) of the active truck from the
+    held force to every stochastic signal, the weighting filters in series (their harmonics are
+    weighted at ω + m ω_s), and the force itself (``C = 0, D = 1``)."""
+    from .lti.aliasing import hold_gramians
+
+    G = _truck(params, True)
+    names = list(G.output_labels)
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    bu, du = B[:, 3], D[:, 3]
+    Wv, Wh = _weights()
+    blocks_A, blocks_B = [A], [bu]
+    n = A.shape[0]
+    offset = n
+    Crows: list[tuple[np.ndarray, list[tuple[int, np.ndarray]], float]] = []
+    sig = [name for name, _, _ in _STOCHASTIC_SIGNALS]
+    for name, out, wgt in _STOCHASTIC_SIGNALS:
+        i = names.index(out)
+        if wgt is None:
+            Crows.append((C[i], [], float(du[i])))
+            continue
+        W = Wv if wgt == "v" else Wh
+        Aw, Bw, Cw, Dw = (np.asarray(m, dtype=float) for m in (W.A, W.B, W.C, W.D))
+        # x_w' = Aw x_w + Bw (C_i x + d_i u); z = Cw x_w + Dw (C_i x + d_i u)
+        blocks_A.append((Aw, Bw[:, 0], C[i], float(du[i]), offset))
+        Crows.append((float(Dw[0, 0]) * C[i], [(offset, Cw[0])], float(Dw[0, 0] * du[i])))
+        offset += Aw.shape[0]
+    N = offset
+    Abig = np.zeros((N, N))
+    Bbig = np.zeros(N)
+    Abig[:n, :n], Bbig[:n] = A, bu
+    for Aw, bw, ci, di, off in blocks_A[1:]:
+        k = Aw.shape[0]
+        Abig[off : off + k, off : off + k] = Aw
+        Abig[off : off + k, :n] = np.outer(bw, ci)
+        Bbig[off : off + k] = bw * di
+    Cbig = np.zeros((len(Crows) + 1, N))
+    Dbig = np.zeros(len(Crows) + 1)
+    for r, (cx, extra, d) in enumerate(Crows):
+        Cbig[r, :n] = cx
+        for off, cw in extra:
+            Cbig[r, off : off + cw.size] = cw
+        Dbig[r] = d
+    Dbig[-1] = 1.0  # the held force itself
+    sig.append("force_actuator")
+    pairs = [(k, k) for k in range(len(sig))] + [(sig.index(a), sig.index(b)) for a, b in _CROSS_PAIRS]
+    sys = control.ss(Abig, Bbig[:, None], Cbig, Dbig[:, None])
+    return hold_gramians(sys, Ts, pairs), tuple(sig)
+
+
+def _alias_factors(params: Any, Ts: float, omega: np.ndarray) -> dict[tuple[str, str], np.ndarray]:
+    """``γ_ab(ω)`` (:func:`synth.lti.aliasing.alias_factor`) per signal pair: the power of the held
+    force's harmonics ``ω + m ω_s`` (m ≠ 0) per unit applied sample amplitude squared (exact sum)."""
+    from .lti.aliasing import alias_factor
+
+    g, sig = _alias_gramians(params, float(Ts))
+    gam = alias_factor(g, omega)
+    return {(sig[a], sig[b]): gam[:, k] for k, (a, b) in enumerate(g.pairs)}
 
 
 def close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) -> control.StateSpace:
@@ -1182,12 +1264,20 @@ class _Spectral:
     omega_road: float  # lower end of the road band, 0.1 v
     road: dict[str, np.ndarray]  # name -> (N,)
     noise: dict[str, np.ndarray]  # name -> (N, 4)
+    #: digital form: harmonics of the held force, ``|β|² γ_ab`` per pair (a, b): road (N,), noise (N, 4)
+    alias_road: dict[tuple[str, str], np.ndarray] = dataclasses.field(default_factory=dict)
+    alias_noise: dict[tuple[str, str], np.ndarray] = dataclasses.field(default_factory=dict)
+    #: digital form: the road band above the grid (:func:`_high_band`)
+    high: Any = None
 
 
 def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _Spectral:
     active = ctrl.K is not None
     omega, G = _truck_fr(params, active, v)
-    extra = _refinement(poles, omega)
+    if active and ctrl.Ts is not None:  # the sampled loop's poles repeat at every ω + m ω_s
+        extra = _refinement(_pole_images(poles, ctrl.Ts, 0.0, _OMEGA_MAX), omega)
+    else:
+        extra = _refinement(poles, omega)
     if extra.size:
         Ge = frequency_response(_truck(params, active), 1j * extra)
         omega, idx = np.unique(np.concatenate([omega, extra]), return_index=True)
@@ -1198,8 +1288,19 @@ def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _S
     Gwr = np.einsum("npk,nk->np", G[:, :, :3], r)
     Gu = G[:, :, 3]
     N = omega.size
+    alias_road: dict[tuple[str, str], np.ndarray] = {}
+    alias_noise: dict[tuple[str, str], np.ndarray] = {}
     if active:
         iy = [names.index(m) for m in MEASUREMENTS]
+        if ctrl.Ts is not None:  # the held force's harmonics, exact (synth.lti.aliasing)
+            Ms = _sampled_map(ctrl, omega, params)  # applied samples per sampled measurement
+            b_r = np.abs(np.einsum("nk,nk->n", Ms, Gwr[:, iy])) ** 2
+            b_n = np.abs(Ms) ** 2
+            for pair, gam in _alias_factors(params, ctrl.Ts, omega).items():
+                alias_road[pair] = b_r * gam.real
+                alias_noise[pair] = b_n * gam.real[:, None]
+            pairs = [(name, name) for name, _, _ in _STOCHASTIC_SIGNALS] + [("force_actuator",) * 2, *_CROSS_PAIRS]
+            high = _high_band(params, v, ctrl, iy, poles, pairs)
         Ke = _controller_fr(ctrl, omega, params, Gu[:, iy])
         S = 1.0 / (1.0 - np.einsum("nk,nk->n", Ke, Gu[:, iy]))
         u_r = S * np.einsum("nk,nk->n", Ke, Gwr[:, iy])
@@ -1223,30 +1324,184 @@ def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _S
         road[name] = Zr[:, i] * f
         noise[name] = Zn[:, i, :] * (f if wgt is None else f[:, None])
     road["force_actuator"], noise["force_actuator"] = force_r, force_n
-    return _Spectral(omega, 0.1 * v, road, noise)
+    if active and ctrl.Ts is not None:
+        return _Spectral(omega, 0.1 * v, road, noise, alias_road, alias_noise, high)
+    return _Spectral(omega, 0.1 * v, road, noise, alias_road, alias_noise)
 
 
-def _covariance(sp: _Spectral, a: str, b: str, psd: np.ndarray, ctrl: _Controller) -> float:
-    """``E[a b]`` from the one-sided road PSD and the two-sided white measurement noise."""
+#: A digital loop folds the road above the grid into its samples (the axle accelerometers see the road
+#: at every frequency): the road band is continued above ``_OMEGA_MAX`` by whole sampling periods up to
+#: at least this multiple of ``_OMEGA_MAX``; beyond it a tail (:func:`_high_band_covariance`).
+_HIGH_BAND_FACTOR = 8.0
+
+
+def _pole_images(poles: np.ndarray, Ts: float, lo: float, hi: float) -> np.ndarray:
+    """The images ``p + j m ω_s`` of the sampled loop's poles ``p = ln(z)/Ts`` with imaginary part in
+    ``[lo, hi]``: the loop's responses are periodic in ω, so a lightly damped pole peaks at each."""
+    ws = 2.0 * math.pi / Ts
+    m = np.arange(int(math.floor(lo / ws)) - 1, int(math.ceil(hi / ws)) + 2)
+    img = np.concatenate([poles, np.conj(poles)])[:, None] + 1j * ws * m[None, :]
+    img = img.ravel()
+    return img[(img.imag >= lo) & (img.imag <= hi)]
+
+
+@dataclass(frozen=True)
+class _HighBand:
+    """Road responses of a digital loop above the grid, folded on one sampling period (internal).
+
+    ``ω = θ + m ω_s`` for ``θ`` on a fine grid of ``[Ω, Ω + ω_s]`` (``Ω = _OMEGA_MAX``) and
+    ``m = 0..P-1``; ``resp[(a, b)]`` (P, Nθ) is ``Re(F0_a F0_b^*) + |β|² Re γ_ab`` at those ω (the exact
+    integrand of the road part, coherent axles, all harmonics of the held force), per unit road PSD.
+    """
+
+    theta: np.ndarray  # (Nθ,)
+    period: float  # ω_s, rad/s
+    resp: dict[tuple[str, str], np.ndarray]
+
+    @property
+    def omega(self) -> np.ndarray:
+        P = next(iter(self.resp.values())).shape[0]
+        return self.theta[None, :] + self.period * np.arange(P)[:, None]
+
+
+def _high_band(params: Any, v: float, ctrl: _Controller, iy: Sequence[int], poles: np.ndarray,
+               pairs: Sequence[tuple[str, str]]) -> _HighBand:
+    """The road band ``[Ω, Ω + P ω_s]`` of a digital loop, ``P = ceil((_HIGH_BAND_FACTOR - 1) Ω/ω_s)``.
+
+    The loop quantities that vary sharply are periodic in ω: the closed sampled loop ``M(e^{jωTs})``
+    (lightly damped poles of the loop peak at every image) and the alias sum ``Σ_m |G h|²`` of
+    :mod:`synth.lti.aliasing`.  They are computed once on a fine grid ``θ`` of one period (the
+    delay-ripple step of the main grid, plus the refinement around the loop poles' images there) and
+    reused at every ``θ + m ω_s``, where only the truck's (smooth) response is evaluated.  So the
+    integral ``∫ Φ I dω = ∫ Σ_m (Φ I)(θ + m ω_s) dθ`` is the same Simpson quadrature as below
+    ``Ω``, with the sharp features resolved.
+    """
+    from .lti.aliasing import alias_sum, zoh_factor
+
+    Ts = ctrl.Ts
+    ws = 2.0 * math.pi / Ts
+    Om = _OMEGA_MAX
+    P = max(1, int(math.ceil((_HIGH_BAND_FACTOR - 1.0) * Om / ws)))
+    tau_r, tau_t = _delays(params, v)
+    step = min(2.0 * math.pi / (tau_t * _ROAD_DELAY_POINTS_PER_PERIOD), ws / 64.0)
+    theta = np.linspace(Om, Om + ws, int(math.ceil(ws / step)) + 1)
+    extra = _refinement(_pole_images(poles, Ts, Om, Om + ws), theta)
+    if extra.size:
+        theta = np.unique(np.concatenate([theta, extra]))
+    nu = (theta[None, :] + ws * np.arange(P)[:, None]).ravel()
+    G = _truck(params, True)
+    keep = sorted({list(G.output_labels).index(o) for o in (*(out for _, out, _ in _STOCHASTIC_SIGNALS),
+                                                           *MEASUREMENTS)})
+    names = [list(G.output_labels)[i] for i in keep]
+    iy = [names.index(m) for m in MEASUREMENTS]
+    Gj = frequency_response(control.ss(G.A, G.B, np.asarray(G.C)[keep], np.asarray(G.D)[keep]), 1j * nu)
+    r = np.stack([np.ones_like(nu), np.exp(-1j * nu * tau_r), np.exp(-1j * nu * tau_t)], axis=1)
+    Gwr = np.einsum("npk,nk->np", Gj[:, :, :3], r)
+    Gu = Gj[:, :, 3]
+    Ms = np.tile(_sampled_map(ctrl, theta, params), (P, 1))  # periodic
+    beta = np.einsum("nk,nk->n", Ms, Gwr[:, iy])
+    h = zoh_factor(nu, Ts)
+    Wv, Wh = _weights()
+    wv = frequency_response(Wv, 1j * nu)[:, 0, 0]
+    wh = frequency_response(Wh, 1j * nu)[:, 0, 0]
+    F0: dict[str, np.ndarray] = {}
+    Gh: dict[str, np.ndarray] = {}
+    for name, out, wgt in _STOCHASTIC_SIGNALS:
+        i = names.index(out)
+        f = 1.0 if wgt is None else (wv if wgt == "v" else wh)
+        Gh[name] = Gu[:, i] * h * f
+        F0[name] = Gwr[:, i] * f + Gh[name] * beta
+    Gh["force_actuator"], F0["force_actuator"] = h, h * beta
+    g, sig = _alias_gramians(params, float(Ts))
+    S = np.tile(alias_sum(g, theta), (P, 1))  # (P·Nθ, npairs), periodic
+    col = {(sig[a], sig[b]): k for k, (a, b) in enumerate(g.pairs)}
+    b2 = np.abs(beta) ** 2
+    resp: dict[tuple[str, str], np.ndarray] = {}
+    for a, b in pairs:
+        k = col[(a, b)] if (a, b) in col else col[(b, a)]
+        gam = np.real(S[:, k]) - np.real(Gh[a] * np.conj(Gh[b]))
+        if a == b:
+            gam = np.maximum(gam, 0.0)
+        resp[(a, b)] = (np.real(F0[a] * np.conj(F0[b])) + b2 * gam).reshape(P, theta.size)
+    return _HighBand(theta=theta, period=ws, resp=resp)
+
+
+def _high_band_covariance(hb: _HighBand, a: str, b: str,
+                          psd_fn: Callable[[np.ndarray], np.ndarray]) -> tuple[float, float, float]:
+    """Road part of ``E[a b]`` on the high band of a digital loop, its tail beyond, and the tail's error.
+
+    Beyond ``ω_hi = Ω + P ω_s`` the truck has its high-frequency asymptote (the axle accelerometers'
+    road feedthrough ``k_t/m_u``): the integrand per unit PSD is periodic in ω except for the
+    cross-axle terms ``e^{-jω(τ_i - τ_j)}``, which rotate from period to period and average out.  Its
+    period means ``R_j`` over the upper half of the band are averaged and held beyond ``ω_hi``: tail
+    ``= mean(R_j) ∫_{ω_hi}^∞ Φ``, ``∫ Φ = Φ(ω_hi) ω_hi/(k - 1)``; the error estimate is half the
+    spread ``max R_j - min R_j`` times the same integral.  Returns ``(band, tail, tail_error)``.
+    """
+    resp = hb.resp[(a, b)] if (a, b) in hb.resp else hb.resp[(b, a)]
+    om = hb.omega
+    P = om.shape[0]
+    psd = psd_fn(om.ravel()).reshape(om.shape)
+    band = float(_integrate(np.sum(resp * psd, axis=0), hb.theta))
+    hi = float(om[-1, -1])
+    p1, p2 = psd_fn(np.array([hi / 1.01, hi]))
+    k_loc = -math.log(p2 / p1) / math.log(1.01)
+    if k_loc <= 1.0:
+        raise ParameterError(f"the road PSD must fall faster than 1/ω above {hi:.4g} rad/s, got ω^-{k_loc:.3g}")
+    means = _integrate(resp[P // 2 :].T, hb.theta) / hb.period  # per-period means R_j, upper half
+    weight = p2 * hi / (k_loc - 1.0)
+    return band, float(np.mean(means)) * weight, 0.5 * float(np.ptp(means)) * weight
+
+
+def _alias_pair(store: dict[tuple[str, str], np.ndarray], a: str, b: str) -> np.ndarray | None:
+    if (a, b) in store:
+        return store[(a, b)]
+    if (b, a) in store:  # real part only is used: symmetric
+        return store[(b, a)]
+    return None
+
+
+def _covariance(sp: _Spectral, a: str, b: str, psd: np.ndarray, ctrl: _Controller,
+                harmonics: bool = True, psd_fn: Callable[[np.ndarray], np.ndarray] | None = None) -> float:
+    """``E[a b]`` from the one-sided road PSD and the two-sided white measurement noise.
+
+    A digital form adds the harmonics of the held force (``sp.alias_*``, exact sum over ω + m ω_s)
+    unless ``harmonics=False`` (the fundamental-only model, kept for comparison, with the old tail).
+    A digital form continues the road band above the grid (:func:`_high_band`); `psd_fn` gives the
+    one-sided road PSD there.
+    """
     # road: only over its band ω ≥ 0.1 v (the PSD jumps there; Simpson must not straddle it)
     r0 = int(np.searchsorted(sp.omega, sp.omega_road, side="left"))
     om = sp.omega[r0:]
     ra, rb, psd = sp.road[a][r0:], sp.road[b][r0:], psd[r0:]
-    integrand = np.real(ra * np.conj(rb)) * psd
+    resp = np.real(ra * np.conj(rb))
+    ar = _alias_pair(sp.alias_road, a, b) if harmonics else None
+    if ar is not None:
+        resp = resp + ar[r0:]
+    integrand = resp * psd
     total = float(_integrate(integrand, om))
     # tail beyond the grid: the PSD falls as ω^-k; the response is taken at its mean over the
-    # last 5 % of the grid (where it is flat or falling: a slight overestimate)
+    # last 5 % of the grid (where it is flat or falling: a slight overestimate).  A digital loop
+    # continues the road band instead (its samples fold the road at every frequency)
     k_loc = -math.log(psd[-1] / psd[-2]) / math.log(om[-1] / om[-2])
-    if k_loc > 1.0:
+    if sp.high is not None and harmonics:
+        if psd_fn is None:
+            raise ParameterError("psd_fn is needed for a digital loop (the road above the grid)")
+        band, tail, _ = _high_band_covariance(sp.high, a, b, psd_fn)
+        total += band + tail
+    elif k_loc > 1.0:
         m = om >= 0.95 * om[-1]
-        total += float(np.mean(np.real(ra[m] * np.conj(rb[m])))) * psd[-1] * om[-1] / (k_loc - 1.0)
+        total += float(np.mean(resp[m])) * psd[-1] * om[-1] / (k_loc - 1.0)
     if np.any(ctrl.noise > 0):
         omn = sp.omega
         band = min(ctrl.noise_band if ctrl.Ts is None else math.pi / ctrl.Ts, omn[-1])
         m = omn <= band
         na, nb = sp.noise[a][m], sp.noise[b][m]
         inten = _noise_intensities(ctrl)
-        spec = np.real(na * np.conj(nb)) @ inten
+        resp_n = np.real(na * np.conj(nb))
+        an = _alias_pair(sp.alias_noise, a, b) if harmonics else None
+        if an is not None:
+            resp_n = resp_n + an[m]
+        spec = resp_n @ inten
         # [0, ω_low]: the spectrum is flat there (rectangle)
         total += (float(_integrate(spec, omn[m])) + spec[0] * omn[0]) / math.pi
     return total
@@ -1261,12 +1516,17 @@ def _noise_intensities(ctrl: _Controller) -> np.ndarray:
     return ctrl.noise * ctrl.noise_band / math.pi * ctrl.Ts
 
 
-def _stochastic_values(params: Any, v: float, road: str, ctrl: _Controller, sp: _Spectral) -> dict[str, Any]:
+def _stochastic_values(params: Any, v: float, road: str, ctrl: _Controller, sp: _Spectral,
+                       harmonics: bool = True) -> dict[str, Any]:
     psd = _road_psd(sp.omega, road, v)
+
+    def psd_fn(w: np.ndarray) -> np.ndarray:
+        return _road_psd(w, road, v)
+
     out: dict[str, Any] = {}
     for name in sp.road:
-        out[name] = math.sqrt(max(0.0, _covariance(sp, name, name, psd, ctrl)))
-    cov = _covariance(sp, "force_actuator", "rate_susp_rear", psd, ctrl)
+        out[name] = math.sqrt(max(0.0, _covariance(sp, name, name, psd, ctrl, harmonics, psd_fn)))
+    cov = _covariance(sp, "force_actuator", "rate_susp_rear", psd, ctrl, harmonics, psd_fn)
     sf, sv = out["force_actuator"], out["rate_susp_rear"]
     rho = cov / (sf * sv) if sf > 0 and sv > 0 else 0.0
     out["power"] = gaussian_power(sf, sv, float(np.clip(rho, -1.0, 1.0)))
