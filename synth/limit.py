@@ -662,7 +662,8 @@ def _passive_reference(problem: LimitProblem) -> Any:
     )
 
 
-def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per_period: int) -> np.ndarray:
+def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per_period: int,
+          aliasing: bool = True) -> np.ndarray:
     from .evaluate import frequency_grid
     from .road import axle_delays
 
@@ -680,12 +681,27 @@ def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per
     road = frequency_grid(lo, hi, delay=tau_t, points_per_decade=points_per_decade,
                           points_per_period=points_per_period)
     low = frequency_grid(_OMEGA_NOISE_LOW, lo, points_per_decade=max(10, points_per_decade // 4))[:-1]
-    return np.concatenate([low, [lo * (1.0 - 1e-9)], road])
+    grid = np.concatenate([low, [lo * (1.0 - 1e-9)], road])
+    if problem.sample_time is not None and aliasing:
+        grid = np.concatenate([grid, _high_band_grid(problem, hi, tau_t, points_per_period)[1:]])
+    return grid
+
+
+def _high_band_grid(problem: LimitProblem, lo: float, tau_t: float, points_per_period: int) -> np.ndarray:
+    """Road band of a digital problem above the grid: whole sampling periods from `lo` up to at least
+    ``synth.evaluate._HIGH_BAND_FACTOR · lo`` (its samples fold the road at every frequency), linear,
+    the step of the delay ripple or ``ω_s/64``."""
+    from .evaluate import _HIGH_BAND_FACTOR
+
+    ws = 2.0 * math.pi / float(problem.sample_time)
+    P = max(1, int(math.ceil((_HIGH_BAND_FACTOR - 1.0) * lo / ws)))
+    step = min(2.0 * math.pi / (tau_t * points_per_period), ws / 64.0)
+    return np.linspace(lo, lo + P * ws, int(math.ceil(P * ws / step)) + 1)
 
 
 def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray,
                     omega: np.ndarray, *, Gd: control.StateSpace | None = None,
-                    delay_samples: int = 1) -> dict[str, np.ndarray]:
+                    delay_samples: int = 1, aliasing: bool = True) -> dict[str, np.ndarray]:
     """Nominal closed-loop maps on the grid by direct solves (scalar loop).
 
     For a digital design (`K0` discrete, `Gd` the sampled truck) the model is the evaluation's
@@ -694,7 +710,12 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
     ``e = y_w + n + G_d c`` (the road's aliasing into the samples neglected) and the force is
     ``h c`` with ``h`` the hold and delay (:func:`synth.discretize.hold_response`).  Then
     ``H_yv = G_d S_d`` is the rational map the realized ``K(Q)`` holds, and the maps are exactly
-    affine in Q for that model.
+    affine in Q for that model.  The measurements at the samples are exact for a road component at
+    any ω (``y_w(jω) e^{jωkTs}``, folded by the periodic maps); the held force's harmonics at
+    ``ω + m ω_s`` (all m ≠ 0) add ``|c|² γ_a`` per signal, ``γ_a`` the exact alias factor
+    (:mod:`synth.lti.aliasing`), stored as ``gamma`` with the command maps ``c_w, c_n, Sd`` (one more
+    cone row per signal and frequency, affine in Q).  ``aliasing=False`` keeps the fundamental only
+    (the former model, for comparison).
     """
     from .comfort import vertical_weight
     from .evaluate import frequency_response
@@ -735,11 +756,37 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
         Z_v = Gu * u_v[:, None]
         E_w = Gw[:, iy] + Gdy * c_w[:, None]
         E_n = np.eye(4)[None] + Gdy[:, :, None] * c_n[:, None, :]
+        if aliasing:
+            gam, gnames = _alias_factors(G, Ts, omega)
     out = {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n,
            "u_w": u_w, "u_n": u_n, "u_v": u_v, "Wv": Wv, "names": np.array(names), "Gw": Gw, "Gu": Gu}
     if Gd is not None:  # the sampled truck's measurements per command, and the hold
-        out.update(Gdy=Gdy, hold=h)
+        out.update(Gdy=Gdy, hold=h, c_w=c_w, c_n=c_n, Sd=Sd)
+        if aliasing:  # harmonics of the held force: alias factors per signal (synth.lti.aliasing)
+            out.update(gamma=gam, gamma_names=np.array(gnames))
     return out
+
+
+def _alias_factors(G: control.StateSpace, Ts: float, omega: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """``γ_a(ω)`` (:func:`synth.lti.aliasing.alias_factor`) of every truck output, the weighted cabin
+    acceleration (the vertical weight in series: its harmonics are weighted at ω + m ω_s) and the held
+    force itself; shape ``(nω, p + 2)``, names in that order."""
+    from .comfort import vertical_weight
+    from .lti.aliasing import alias_factor, hold_gramians
+
+    names = list(G.output_labels)
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    bu, du = B[:, 3], D[:, 3]
+    W = control.ss(vertical_weight())
+    Aw, Bw, Cw, Dw = (np.asarray(m, dtype=float) for m in (W.A, W.B, W.C, W.D))
+    n, k, i = A.shape[0], Aw.shape[0], names.index("acc_cabin")
+    Abig = np.block([[A, np.zeros((n, k))], [np.outer(Bw[:, 0], C[i]), Aw]])
+    Bbig = np.concatenate([bu, Bw[:, 0] * du[i]])
+    Cbig = np.vstack([np.hstack([C, np.zeros((C.shape[0], k))]),
+                      np.concatenate([Dw[0, 0] * C[i], Cw[0]])[None], np.zeros((1, n + k))])
+    Dbig = np.concatenate([du, [Dw[0, 0] * du[i], 1.0]])
+    g = hold_gramians(control.ss(Abig, Bbig[:, None], Cbig, Dbig[:, None]), Ts)
+    return np.real(alias_factor(g, omega)), [*names, "acc_cabin_w", "force_actuator"]
 
 
 def _signal_maps(fm: Mapping[str, np.ndarray], name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -783,6 +830,29 @@ def _cone(fm: Mapping[str, np.ndarray], phi: np.ndarray, scale: np.ndarray, psd:
             mc = zn[band, j] * cw
             blocks_M += [Mc.real, Mc.imag]
             blocks_m += [mc.real, mc.imag]
+    if "gamma" in fm:  # the held force's harmonics: |c|² γ per frequency, c = c_0 + S_d Q E (exact sum)
+        gi = list(fm["gamma_names"]).index(name)
+        sg = np.sqrt(np.maximum(fm["gamma"][:, gi], 0.0))
+        Sd = fm["Sd"]
+        if road:
+            cw = np.sqrt(wq * psd) * sg
+            Mc = (Sd[:, None, None] * fm["E_w"][:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
+            Mc = Mc * cw[:, None]
+            mc = fm["c_w"] * cw
+            blocks_M += [Mc.real, Mc.imag]
+            blocks_m += [mc.real, mc.imag]
+        if noise and np.any(inten > 0):
+            band = fm["omega"] <= problem.noise_band
+            wn = _noise_weights(fm["omega"][band])
+            for j in range(4):
+                if inten[j] == 0:
+                    continue
+                cw = np.sqrt(wn * inten[j] / math.pi) * sg[band]
+                Mc = (Sd[band, None, None] * fm["E_n"][band, :, j][:, :, None] * phi[band, None, :]
+                      * scale[None, :, None]).reshape(-1, 4 * N) * cw[:, None]
+                mc = fm["c_n"][band, j] * cw
+                blocks_M += [Mc.real, Mc.imag]
+                blocks_m += [mc.real, mc.imag]
     if not blocks_M:
         return np.zeros((1, 4 * N)), np.zeros(1), 0.0
     R, r, rest = _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N)
@@ -1024,6 +1094,7 @@ def prepare(
     filter_order: int = 1,
     nominal_gain: float | None = None,
     nominal: control.StateSpace | None = None,
+    aliasing: bool = True,
     _passive: Any = None,
 ) -> LimitData:
     """Build the data of the SOCP: frequency-domain cones and stored pulse responses.
@@ -1055,6 +1126,10 @@ def prepare(
         Any stabilizing controller to parametrize around instead of the emulated damper
         (continuous, or discrete at ``problem.sample_time`` for a digital problem), e.g. a
         realized LMI design: ``Q = 0`` is then that design, and a small ``Q`` a correction of it.
+    aliasing : bool
+        Digital problems: the exact sampled-data model (default; the held force's harmonics and the
+        road band above the grid, :func:`_frequency_maps`).  ``False``: the fundamental-only model,
+        kept only to show what it misses (tests/test_aliasing.py).
 
     Returns
     -------
@@ -1102,14 +1177,16 @@ def prepare(
     if unstable:
         raise UnstableError(f"nominal controller (omega_f={omega_f}) does not stabilize the truck at load {problem.load}")
     passive = _passive_reference(problem) if _passive is None else _passive
-    omega = _grid(problem, params, points_per_decade, points_per_period)
+    omega = _grid(problem, params, points_per_decade, points_per_period, aliasing)
     # the nominal loop's poles are poles of every closed-loop map: resolve the lightly damped ones
     # (the digital nominal loop has one at ~ -0.2 1/s) as the evaluation does
     from .evaluate import _refinement
 
     ev_nom = np.linalg.eigvals(nl["A"]).astype(complex)
-    if Gd is not None:
-        ev_nom = np.log(ev_nom[np.abs(ev_nom) > 1e-12]) / Ts
+    if Gd is not None:  # a sampled loop's pole peaks at every image ω + m ω_s
+        from .evaluate import _pole_images
+
+        ev_nom = _pole_images(np.log(ev_nom[np.abs(ev_nom) > 1e-12]) / Ts, Ts, 0.0, float(omega[-1]))
     extra = _refinement(ev_nom, omega)
     if extra.size:
         omega = np.unique(np.concatenate([omega, extra]))
@@ -1118,7 +1195,7 @@ def prepare(
         fm = _frequency_maps(G, K0, r, omega)
         phi = basis.response(1j * omega)
     else:
-        fm = _frequency_maps(G, K0d, r, omega, Gd=Gd, delay_samples=problem.delay_samples)
+        fm = _frequency_maps(G, K0d, r, omega, Gd=Gd, delay_samples=problem.delay_samples, aliasing=aliasing)
         phi = basis.response(np.exp(1j * omega * Ts))
     psd = _road_psd(problem, omega)
     wq = _trapezoid_weights(omega)
@@ -1892,22 +1969,37 @@ def closed_loop_rms(data: LimitData, A: np.ndarray) -> dict[str, np.ndarray]:
     u_w = np.einsum("bnk,nk->bn", A, Gw[:, [names.index(m) for m in MEASUREMENTS]])  # force per road
     u_n = A  # force per noise
 
-    def rms(zr: np.ndarray, zn: np.ndarray, road: bool = True) -> np.ndarray:
+    alias = "gamma" in fm
+    if alias:  # applied samples c = A/h (A = h c): the harmonics of the held force add |c|² γ
+        h = fm["hold"]
+        hs = np.where(np.abs(h) > 1e-300, h, 1.0)
+        c_w2 = np.abs(u_w / hs) ** 2
+        c_n2 = np.abs(u_n / hs[None, :, None]) ** 2
+        gnames = list(fm["gamma_names"])
+
+    def rms(zr: np.ndarray, zn: np.ndarray, name: str, road: bool = True) -> np.ndarray:
         var = np.sum(wq * psd * np.abs(zr) ** 2, axis=1) + _road_tail(omega, psd, zr) if road else 0.0
-        return np.sqrt(var + np.sum(wn[None, :, None] * np.abs(zn[:, band]) ** 2 * inten, axis=(1, 2)) / math.pi)
+        var = var + np.sum(wn[None, :, None] * np.abs(zn[:, band]) ** 2 * inten, axis=(1, 2)) / math.pi
+        if alias:
+            g = fm["gamma"][:, gnames.index(name)]
+            if road:
+                var = var + np.sum(wq * psd * g * c_w2, axis=1)
+            var = var + np.sum((wn * g[band])[None, :, None] * c_n2[:, band] * inten, axis=(1, 2)) / math.pi
+        return np.sqrt(var)
 
     i = names.index("acc_cabin")
-    out = {"rms_acc_cabin_w": rms((Gw[:, i] + Gu[:, i] * u_w) * Wv, Gu[None, :, i, None] * u_n * Wv[None, :, None])}
+    out = {"rms_acc_cabin_w": rms((Gw[:, i] + Gu[:, i] * u_w) * Wv, Gu[None, :, i, None] * u_n * Wv[None, :, None],
+                                  "acc_cabin_w")}
     for c in data.cones[1:]:
         if c.kind == "noise_force":
-            out[c.name] = rms(u_w, u_n, road=False)
+            out[c.name] = rms(u_w, u_n, "force_actuator", road=False)
         elif c.kind in ("sigma", "rms"):
             sname = c.name.split("_", 1)[1]
             if sname == "force_actuator":
-                out[c.name] = rms(u_w, u_n)
+                out[c.name] = rms(u_w, u_n, sname)
             else:
                 j = names.index(sname)
-                out[c.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[None, :, j, None] * u_n)
+                out[c.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[None, :, j, None] * u_n, sname)
     return out
 
 
