@@ -4,6 +4,7 @@
 - bench_lmi.py   — LMI solve times / iterations, random plants of order 10, 20 (40 is slow), LMI vs Riccati
 - bench_sweep.py — sweep throughput with 1 and 2 workers, compiled-problem reuse vs rebuild
 - bench_limit.py — time, memory and value of the Youla limit per basis size (continuous and digital)
+- bench_alias.py — one exact sampled-data evaluation of the default design beside the fundamental-only one
 
 ``--out`` names an index file listing what ran and where each result went.
 """
@@ -24,6 +25,7 @@ BENCHES = [
     ("bench_sweep.py", ["--out", "results/bench_sweep.json"]),
     ("bench_limit.py", ["--sizes", "10,20", "--loads", "1,0", "--digital-orders", "14",
                         "--out", "results/bench_limit.json"]),
+    ("bench_alias.py", ["--out", "results/bench_alias.json"]),
 ]
 
 

@@ -1271,7 +1271,10 @@ class _Spectral:
     high: Any = None
 
 
-def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _Spectral:
+def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray, harmonics: bool = True) -> _Spectral:
+    """Closed-loop responses on the grid; a digital form with ``harmonics`` (default) also gets the held
+    force's harmonics and the road band above the grid (``harmonics=False``: the fundamental-only
+    model, kept for comparison and the benchmark)."""
     active = ctrl.K is not None
     omega, G = _truck_fr(params, active, v)
     if active and ctrl.Ts is not None:  # the sampled loop's poles repeat at every ω + m ω_s
@@ -1292,7 +1295,7 @@ def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _S
     alias_noise: dict[tuple[str, str], np.ndarray] = {}
     if active:
         iy = [names.index(m) for m in MEASUREMENTS]
-        if ctrl.Ts is not None:  # the held force's harmonics, exact (synth.lti.aliasing)
+        if ctrl.Ts is not None and harmonics:  # the held force's harmonics, exact (synth.lti.aliasing)
             Ms = _sampled_map(ctrl, omega, params)  # applied samples per sampled measurement
             b_r = np.abs(np.einsum("nk,nk->n", Ms, Gwr[:, iy])) ** 2
             b_n = np.abs(Ms) ** 2
@@ -1324,7 +1327,7 @@ def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray) -> _S
         road[name] = Zr[:, i] * f
         noise[name] = Zn[:, i, :] * (f if wgt is None else f[:, None])
     road["force_actuator"], noise["force_actuator"] = force_r, force_n
-    if active and ctrl.Ts is not None:
+    if active and ctrl.Ts is not None and harmonics:
         return _Spectral(omega, 0.1 * v, road, noise, alias_road, alias_noise, high)
     return _Spectral(omega, 0.1 * v, road, noise, alias_road, alias_noise)
 

@@ -707,7 +707,7 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
     For a digital design (`K0` discrete, `Gd` the sampled truck) the model is the evaluation's
     (:func:`synth.evaluate.evaluate`): the command ``c = S_d (K0 (y_s + n) + v)`` closes the exact
     sampled loop, ``S_d = 1/(1 - K0 G_d)``, the measurements seen by Q are
-    ``e = y_w + n + G_d c`` (the road's aliasing into the samples neglected) and the force is
+    ``e = y_w + n + G_d c`` (exact at the samples for a road component at any ω) and the force is
     ``h c`` with ``h`` the hold and delay (:func:`synth.discretize.hold_response`).  Then
     ``H_yv = G_d S_d`` is the rational map the realized ``K(Q)`` holds, and the maps are exactly
     affine in Q for that model.  The measurements at the samples are exact for a road component at
@@ -1480,6 +1480,8 @@ class LimitResult:
         p = self.problem
         lines = [
             f"limit of performance, load {p.load:g}, {p.v:g} m/s, road {p.road}, pulses {list(p.pulses)}",
+            "  (the best design found in the largest basis: an upper bound on the best attainable cost,"
+            " converging in N below; not a certificate of the optimum)",
             f"  weighted cabin RMS: {self.value:.4f} m/s^2 (passive {self.passive:.4f}, nominal {self.nominal:.4f}),"
             f" improvement {100 * self.improvement:.1f} %",
             "  convergence (poles per channel: value, improvement, |coef|, cuts, time):",

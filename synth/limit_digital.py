@@ -21,10 +21,17 @@ loop whose Tustin realization with the delay is unstable).  So the digital limit
 The pulse constraints are exact: the responses are computed by a sampled-data simulation (exact
 ZOH response of the continuous truck, reconstructed on a fine grid between the samples), linear in
 the coefficients because the lifted loop is LTI in the sample index.  The RMS cones use the
-evaluation's frequency-domain model of a digital loop (:func:`synth.evaluate.evaluate`): the exact
-sampled loop, the hold and delay ``e^{-jωTs d} ZOH(jω)`` on the force, the road's aliasing into the
-samples neglected; in it ``K(Q)`` is exactly affine.  The realized controller is verified by the
-sampled-data evaluation.  The input-sensitivity bound uses the exact discrete loop.
+evaluation's exact sampled-data model of a digital loop (:func:`synth.evaluate.evaluate`): the exact
+sampled loop (a road component at any ω enters the samples as ``y_w(jω) e^{jωkTs}``, folded by the
+periodic maps), the fundamental of the held force ``e^{-jωTs d} ZOH(jω) c`` and all its harmonics at
+``ω + m ω_s`` in closed form (:mod:`synth.lti.aliasing`: ``|c|² γ`` per signal, one more cone row per
+signal and frequency), the road band continued above the grid by whole sampling periods; in it
+``K(Q)`` is exactly affine, so the digital limit stays one convex program.  Its one approximation
+is the frequency grid (and the road tail beyond it, ≈ 0.1 % of the variance).  The result is the
+best design found in the finite basis: an upper bound on the best attainable cost (its convergence
+in the number of poles is reported), not a certificate of the optimum.  The realized controller is
+verified by the sampled-data evaluation, an independent path (evaluation code, its own grid,
+pole-image refinement and tail).  The input-sensitivity bound uses the exact discrete loop.
 """
 
 from __future__ import annotations
