@@ -161,11 +161,17 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
 
     # --- measurement noise -----------------------------------------------------------
     sig = noise_sigmas(cfg)
+    filt = cfg.discretization.anti_alias_filter()
+    aa = None if filt is None else filt.system()
     y_names = []
     for name in MEASUREMENTS:
         if name not in outs:
             raise ConfigError(f"truck.design_dof={cfg.truck.design_dof}: the model has no measurement {name!r}")
-        blocks.append(control.summing_junction(inputs=[f"{name}_truck", f"nz_{name}"], output=name, name=f"sum_{name}"))
+        src = f"{name}_truck"
+        if aa is not None:  # analog anti-alias filter before the converter (its noise is added after)
+            blocks.append(_ss(aa, [src], [f"{name}_aa"], f"anti_alias_{name}"))
+            src = f"{name}_aa"
+        blocks.append(control.summing_junction(inputs=[src, f"nz_{name}"], output=name, name=f"sum_{name}"))
         blocks.append(_gain(sig[name], f"n_{name}", f"nz_{name}", f"noise_{name}"))
         w_inputs.append(f"n_{name}")
         y_names.append(name)

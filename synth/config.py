@@ -41,6 +41,7 @@ __all__ = [
     "ObjectiveConfig",
     "SolverConfig",
     "ReductionConfig",
+    "AntiAliasConfig",
     "DiscretizationConfig",
     "EvaluationConfig",
     "SweepAxis",
@@ -269,10 +270,29 @@ class ReductionConfig(_Strict):
     )
 
 
+class AntiAliasConfig(_Strict):
+    """Analog Butterworth anti-alias filter in front of every measurement (synth.lti.aliasing)."""
+
+    order: int = Field(..., ge=1, le=8, description="Butterworth order")
+    corner_hz: float = Field(..., gt=0.0, le=1e4, description="-3 dB corner, Hz")
+
+
 class DiscretizationConfig(_Strict):
     Ts: float | None = Field(None, gt=0.0, le=0.01, description="sample time, s; default eq. 4 at n_c")
     prewarp: PositiveFloat | None = Field(None, description="Tustin prewarp frequency, rad/s")
     delay_samples: Literal[0, 1] = 1
+    anti_alias: AntiAliasConfig | None = Field(
+        None, description="analog anti-alias filter per measurement, modelled in design, evaluation and "
+        "limit alike; default none (the benchmark as specified)"
+    )
+
+    def anti_alias_filter(self):
+        """The configured filter as a :class:`synth.lti.aliasing.AntiAliasFilter` (None if none)."""
+        if self.anti_alias is None:
+            return None
+        from .lti.aliasing import AntiAliasFilter
+
+        return AntiAliasFilter(order=self.anti_alias.order, corner_hz=self.anti_alias.corner_hz)
 
 
 class EvaluationConfig(_Strict):

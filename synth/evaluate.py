@@ -959,6 +959,19 @@ def _as_controller(
     )
 
 
+def _as_filter(value: Any) -> Any:
+    from .lti.aliasing import AntiAliasFilter
+
+    if isinstance(value, AntiAliasFilter):
+        return value
+    if isinstance(value, Mapping):
+        try:
+            return AntiAliasFilter(order=value["order"], corner_hz=value["corner_hz"])
+        except KeyError as exc:
+            raise ParameterError(f"anti_alias needs 'order' and 'corner_hz', missing {exc}") from None
+    raise ParameterError(f"anti_alias must be an AntiAliasFilter or a mapping with order and corner_hz, got {value!r}")
+
+
 def _per_measurement(value: Any, what: str, conv: Callable[[Any], Any] | None) -> list[Any] | None:
     if value is None:
         return None
@@ -977,8 +990,28 @@ def _per_measurement(value: Any, what: str, conv: Callable[[Any], Any] | None) -
 
 
 # ------------------------------------------------------------------------------ models (cached)
+@dataclass(frozen=True)
+class _AntiAliased:
+    """Truck parameters plus an analog anti-alias filter on every measurement (internal).
+
+    Every attribute not its own is the truck parameters' (so the limits, delays and the passive
+    damper read through); :func:`_truck` puts the filter in series with the measurements."""
+
+    base: Any
+    filt: Any  # synth.lti.aliasing.AntiAliasFilter
+
+    def __getattr__(self, name: str) -> Any:
+        if name in ("base", "filt"):
+            raise AttributeError(name)
+        return getattr(self.base, name)
+
+
 @functools.lru_cache(maxsize=16)
 def _truck(params: Any, active: bool) -> control.StateSpace:
+    if isinstance(params, _AntiAliased):
+        from .lti.aliasing import filter_outputs
+
+        return filter_outputs(_truck(params.base, active), params.filt, MEASUREMENTS)
     from .truck import truck_model
 
     return truck_model(params, active=active, dof=10)
@@ -1850,6 +1883,7 @@ def evaluate(
     noise_band: float = _OMEGA_MAX,
     max_exceedance: float = DEFAULT_MAX_EXCEEDANCE,
     tolerance: float = DEFAULT_TOLERANCE,
+    anti_alias: Any = None,
 ) -> Evaluation:
     """Evaluate a controller (or the passive truck) against every limit of the benchmark.
 
@@ -1880,6 +1914,10 @@ def evaluate(
     params_factors : mapping, optional
         Relative parameter changes, :meth:`TruckParameters.perturbed` (applied to the design and
         to its passive reference alike).
+    anti_alias : synth.lti.aliasing.AntiAliasFilter, optional
+        Analog anti-alias filter in front of every measurement (in series with the truck's
+        measurement outputs, phase lag included) for the controlled truck, any form; the passive
+        reference has no controller and is unchanged.  Default: none (the benchmark as specified).
     noise_band : float
         Band of the white measurement noise, rad/s (default π/0.002 s, as
         :func:`synth.quantize.noise_intensity`).
@@ -1933,12 +1971,13 @@ def evaluate(
         if params_factors:
             params = params.perturbed(**dict(params_factors))
         limits = _limits(params)
-        poles = _check_stable(params, ctrl, L) if ctrl.K is not None else None
-        sp = _spectral(params, v, ctrl, poles) if ctrl.K is not None else None
+        pa = params if anti_alias is None else _AntiAliased(params, _as_filter(anti_alias))
+        poles = _check_stable(pa, ctrl, L) if ctrl.K is not None else None
+        sp = _spectral(pa, v, ctrl, poles) if ctrl.K is not None else None
         for road in roads:
             sc = Scenario(L, v, road=road)
             p = _passive_stochastic(params, v, road)
-            d = p if sp is None else _stochastic_values(params, v, road, ctrl, sp)
+            d = p if sp is None else _stochastic_values(pa, v, road, ctrl, sp)
             figures += _stochastic_figures(sc, d, p, limits, max_exceedance, force_limit)
         for pulse in pulses:
             sc = Scenario(L, v, pulse=pulse)
@@ -1949,7 +1988,7 @@ def evaluate(
             if ctrl.K is None:
                 d = p
             else:
-                series, info = _simulate_pulse(params, v, pulse, ctrl, poles)
+                series, info = _simulate_pulse(pa, v, pulse, ctrl, poles)
                 d = _pulse_values(series, held_force=ctrl.Ts is not None)
                 if not info["decayed"]:
                     warnings.append(f"{sc.label()}: response has not decayed at the end of the horizon")

@@ -162,6 +162,9 @@ class LimitProblem:
         otherwise free to be arbitrarily fragile; this keeps the attaining controller realizable
         (the Padé delay, Tustin warping and reduction are all perturbations of the loop).  The
         constraint is affine in Q: ``S_Q = S_0 (1 + Q H_yv)``.  None: no bound.
+    anti_alias : synth.lti.aliasing.AntiAliasFilter or None
+        Analog anti-alias filter in front of every measurement, in series with the truck's
+        measurement outputs in the design model and in the verifying evaluation (default none).
     """
 
     load: float = 1.0
@@ -182,6 +185,7 @@ class LimitProblem:
     sample_time: float | None = None
     delay_samples: int = 1
     max_sensitivity: float | None = None
+    anti_alias: Any = None
 
     def __post_init__(self) -> None:
         from .road import ROAD_CLASSES
@@ -277,6 +281,7 @@ class LimitProblem:
             noise=tuple(float(sig[m]) ** 2 for m in MEASUREMENTS),
             factors=tuple(sorted(dict(cfg.truck.factors).items())),
             ranges=tuple(float(cfg.noise.ranges[m]) for m in MEASUREMENTS),
+            anti_alias=cfg.discretization.anti_alias_filter(),
         )
         kw.update(overrides)
         return cls(**kw)
@@ -1143,6 +1148,10 @@ def prepare(
         raise ParameterError(f"decay_fraction must be in (0, 1], got {decay_fraction}")
     params = problem.params()
     G = truck_model(params, active=True)
+    if problem.anti_alias is not None:  # the analog filter in front of every converter
+        from .lti.aliasing import filter_outputs
+
+        G = filter_outputs(G, problem.anti_alias, MEASUREMENTS)
     Gd = K0d = None
     if problem.sample_time is None:
         omega_f = 200.0 if omega_f is None else omega_f
@@ -1678,7 +1687,7 @@ def _verify(data: LimitData, K: control.StateSpace, value: float, tol: float) ->
     noise = dict(zip(MEASUREMENTS, p.noise))
     d = p.delay_samples if p.sample_time is not None else 0
     try:
-        ev = evaluate(K, loads=(L,), v=p.v, roads=(p.road,), pulses=p.pulses, noise=noise,
+        ev = evaluate(K, loads=(L,), v=p.v, roads=(p.road,), pulses=p.pulses, noise=noise, anti_alias=p.anti_alias,
                       noise_band=p.noise_band, params_factors=dict(p.factors) or None, delay_samples=d)
     except UnstableError as exc:
         return LimitVerification(False, float("nan"), float("nan"), float("nan"), float("inf"), str(exc),
@@ -2098,7 +2107,7 @@ def realize_limit(
     L = float(p.load)
     noise = dict(zip(MEASUREMENTS, p.noise))
     kw = dict(loads=(L,), v=p.v, roads=(p.road,), pulses=p.pulses, noise_band=p.noise_band,
-              params_factors=dict(p.factors) or None)
+              params_factors=dict(p.factors) or None, anti_alias=p.anti_alias)
     evs: dict[str, Any] = {}
     evs["limit"] = result.verification.evaluation if (result.verification and result.verification.evaluation) else \
         evaluate(result.controller, noise=noise, delay_samples=p.delay_samples, **kw)

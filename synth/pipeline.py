@@ -403,6 +403,7 @@ def evaluate_controllers(cfg: DesignConfig, forms: dict) -> DesignEvaluation:
                     pulses=tuple(cfg.evaluation.pulses), noise=noise, quantizers=quant,
                     delay_samples=cfg.discretization.delay_samples,
                     params_factors=dict(cfg.truck.factors) or None,
+                    anti_alias=cfg.discretization.anti_alias_filter(),
                 )
             except UnstableError as exc:
                 unstable.append((form, float(load), str(exc)))

@@ -218,3 +218,74 @@ def test_digital_limit_verification_fails_on_the_fundamental_only_model():
     assert res[True].passed and res[True].comfort_mismatch < 1e-3 and res[True].worst_sigma_ratio <= 1.0
     assert not res[False].passed
     assert res[False].comfort_mismatch > 0.05 and res[False].worst_sigma_ratio > 1.5
+
+
+# ------------------------------------------------------------------------------ anti-alias filter
+@pytest.mark.parametrize("order", [1, 2, 4])
+def test_anti_alias_filter_dc_gain_and_phase_lag(order):
+    """Butterworth: unit DC gain, |F| = 1/√2 and a phase lag of order·45° at the corner."""
+    from synth.lti.aliasing import AntiAliasFilter
+
+    F = AntiAliasFilter(order, 40.0).system()
+    wc = 2 * math.pi * 40.0
+    f = E.frequency_response(F, 1j * np.array([1e-6, wc, 10 * wc]))[:, 0, 0]
+    assert float(np.real(F.dcgain())) == pytest.approx(1.0, abs=1e-12)
+    assert abs(f[0] - 1.0) < 1e-7  # and a phase lag ~ ω · order-dependent group delay at low ω
+    assert abs(f[1]) == pytest.approx(1 / math.sqrt(2), rel=1e-9)
+    assert np.angle(f[1] * np.exp(1j * order * math.pi / 4)) == pytest.approx(0.0, abs=1e-9)
+    assert abs(f[2]) == pytest.approx(10.0**-order, rel=0.01)  # -20·order dB/decade
+
+
+def test_filtered_truck_measurements_are_the_filter_times_the_truck():
+    from synth.lti.aliasing import AntiAliasFilter, filter_outputs
+
+    G = E._truck(TruckParameters.at_load(1.0), True)
+    filt = AntiAliasFilter(2, 40.0)
+    Gf = filter_outputs(G, filt, E.MEASUREMENTS)
+    assert Gf.nstates == G.nstates + 8 and list(Gf.output_labels) == list(G.output_labels)
+    s = 1j * np.array([0.5, 10.0, 80.0, 250.0, 2000.0])
+    a, b = E.frequency_response(G, s), E.frequency_response(Gf, s)
+    f = E.frequency_response(filt.system(), s)[:, 0, 0]
+    names = list(G.output_labels)
+    for m in E.MEASUREMENTS:
+        i = names.index(m)
+        assert np.allclose(b[:, i, :], f[:, None] * a[:, i, :], rtol=1e-8, atol=1e-12 * np.abs(a[:, i, :]).max())
+    other = [i for i, n in enumerate(names) if n not in E.MEASUREMENTS]
+    assert np.allclose(b[:, other, :], a[:, other, :], rtol=1e-7, atol=1e-9 * np.abs(a).max())
+    # the evaluation runs the loop on the filtered truck: same passive reference, different design figures
+    ev0 = E.evaluate(None, loads=(1.0,), roads=("minor",), pulses=())
+    ev1 = E.evaluate(None, loads=(1.0,), roads=("minor",), pulses=(), anti_alias=filt)
+    assert ev0.figure("rms_acc_cabin_w", load=1.0, road="minor").value == ev1.figure(
+        "rms_acc_cabin_w", load=1.0, road="minor").value
+
+
+@pytest.mark.parametrize("field,value,words", [
+    ("order", 0, "greater than or equal to 1"), ("order", 9, "less than or equal to 8"),
+    ("corner_hz", 0.0, "greater than 0"), ("corner_hz", "fast", "number"),
+])
+def test_anti_alias_bad_config_named(field, value, words):
+    from synth.config import parse_config
+    from synth.exceptions import ConfigError
+
+    good = {"order": 2, "corner_hz": 40.0}
+    data = {"name": "t", "objectives": [{"kind": "h2", "w": ["road"], "z": ["comfort"], "weight": 1.0}],
+            "discretization": {"anti_alias": {**good, field: value}}}
+    with pytest.raises(ConfigError) as info:
+        parse_config(data)
+    assert f"discretization.anti_alias.{field}" in str(info.value) and words in str(info.value)
+    cfg = parse_config({**data, "discretization": {"anti_alias": good}})
+    assert cfg.discretization.anti_alias_filter().corner_hz == 40.0
+    assert parse_config({**data, "discretization": {}}).discretization.anti_alias_filter() is None
+
+
+def test_anti_alias_filter_bad_input():
+    from synth.lti.aliasing import AntiAliasFilter, filter_outputs
+
+    with pytest.raises(ParameterError, match="anti_alias.order"):
+        AntiAliasFilter(0, 40.0)
+    with pytest.raises(ParameterError, match="anti_alias.corner_hz"):
+        AntiAliasFilter(2, -1.0)
+    with pytest.raises(ParameterError, match="y_nope"):
+        filter_outputs(_quarter_car(), AntiAliasFilter(2, 40.0), ["y_nope"])
+    with pytest.raises(ParameterError, match="anti_alias"):
+        E.evaluate(None, loads=(1.0,), roads=("minor",), pulses=(), anti_alias=(2, 40.0))

@@ -41,7 +41,9 @@ Functions
 ---------
 :func:`hold_gramians` (the Gramians of a plant at ``Ts``), :func:`alias_factor` (γ on a grid),
 :func:`alias_sum` (the closed-form sum ``Σ_m (G_a h)(G_b h)^*``), :func:`truncated_alias_sum` (the
-brute-force ``Σ_{|m|≤M}``, for checks), :func:`zoh_factor` (``h``).
+brute-force ``Σ_{|m|≤M}``, for checks), :func:`zoh_factor` (``h``); :class:`AntiAliasFilter` and
+:func:`filter_outputs` (an analog Butterworth low-pass in front of the samplers, in series with a
+plant's measurement outputs).
 """
 
 from __future__ import annotations
@@ -62,6 +64,8 @@ __all__ = [
     "alias_sum",
     "alias_factor",
     "truncated_alias_sum",
+    "AntiAliasFilter",
+    "filter_outputs",
 ]
 
 
@@ -244,3 +248,84 @@ def truncated_alias_sum(sys: control.StateSpace, Ts: float, omega: np.ndarray, h
         for i, (a, b) in enumerate(pairs):
             out[:, i] += F[:, a] * np.conj(F[:, b])
     return out
+
+
+# ============================================================================================
+# analog anti-alias filters in front of the samplers
+# ============================================================================================
+@dataclass(frozen=True)
+class AntiAliasFilter:
+    """Analog Butterworth low-pass in front of each sampler (unit DC gain, its phase lag included).
+
+    Attributes
+    ----------
+    order : int
+        Filter order, 1..8.
+    corner_hz : float
+        -3 dB corner frequency, Hz (> 0).
+    """
+
+    order: int
+    corner_hz: float
+
+    def __post_init__(self) -> None:
+        if isinstance(self.order, bool) or not isinstance(self.order, (int, np.integer)) or not 1 <= self.order <= 8:
+            raise ParameterError(f"anti_alias.order must be an integer in 1..8, got {self.order!r}")
+        c = self.corner_hz
+        if isinstance(c, bool) or not isinstance(c, (int, float, np.floating)) or not (np.isfinite(c) and c > 0):
+            raise ParameterError(f"anti_alias.corner_hz must be a positive finite frequency in Hz, got {c!r}")
+
+    def system(self) -> control.StateSpace:
+        """The filter as a continuous ``StateSpace`` (one input, one output)."""
+        import scipy.signal
+
+        num, den = scipy.signal.butter(int(self.order), 2.0 * np.pi * float(self.corner_hz), analog=True)
+        return control.ss(control.tf(num, den))
+
+
+def filter_outputs(G: control.StateSpace, filt: AntiAliasFilter, outputs: Sequence[str]) -> control.StateSpace:
+    """`G` with the named outputs passed through `filt` (same names; the filter states appended).
+
+    ``x_f' = A_f x_f + B_f (C_i x + D_i u)``, ``y_i = C_f x_f + D_f (C_i x + D_i u)`` per output.
+
+    Raises
+    ------
+    ParameterError
+        If `G` is not continuous or an output name is unknown.
+    """
+    if not isinstance(G, control.StateSpace) or not G.isctime(strict=True):
+        raise ParameterError("G must be a continuous control.StateSpace")
+    names = list(G.output_labels)
+    unknown = [o for o in outputs if o not in names]
+    if unknown:
+        raise ParameterError(f"outputs {unknown} are not outputs of G; outputs are {names}")
+    F = filt.system()
+    Af, Bf, Cf, Df = (np.asarray(m, dtype=float) for m in (F.A, F.B, F.C, F.D))
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    n, k = A.shape[0], Af.shape[0]
+    blocks_A = [A]
+    rows_A, rows_B = [], []
+    C2, D2 = C.copy(), D.copy()
+    for j, o in enumerate(outputs):
+        i = names.index(o)
+        top = np.zeros((k, n + k * len(outputs)))
+        top[:, :n] = Bf @ C[i : i + 1]
+        top[:, n + j * k : n + (j + 1) * k] = Af
+        rows_A.append(top)
+        rows_B.append(Bf @ D[i : i + 1])
+    N = n + k * len(outputs)
+    Abig = np.zeros((N, N))
+    Abig[:n, :n] = A
+    for j, r in enumerate(rows_A):
+        Abig[n + j * k : n + (j + 1) * k] = r
+    Bbig = np.vstack([B, *rows_B])
+    Cbig = np.hstack([C2, np.zeros((C.shape[0], k * len(outputs)))])
+    for j, o in enumerate(outputs):
+        i = names.index(o)
+        Cbig[i] = 0.0
+        Cbig[i, :n] = Df[0, 0] * C[i]
+        Cbig[i, n + j * k : n + (j + 1) * k] = Cf[0]
+        D2[i] = Df[0, 0] * D[i]
+    states = [*G.state_labels, *[f"aa_{o}_{q}" for o in outputs for q in range(k)]]
+    return control.ss(Abig, Bbig, Cbig, D2, inputs=list(G.input_labels), outputs=names, states=states,
+                      name=G.name)
