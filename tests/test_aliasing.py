@@ -289,3 +289,37 @@ def test_anti_alias_filter_bad_input():
         filter_outputs(_quarter_car(), AntiAliasFilter(2, 40.0), ["y_nope"])
     with pytest.raises(ParameterError, match="anti_alias"):
         E.evaluate(None, loads=(1.0,), roads=("minor",), pulses=(), anti_alias=(2, 40.0))
+
+
+@pytest.mark.slow
+def test_exact_power_of_the_truck_matches_a_seeded_road_realization():
+    """Full truck, the fundamental-only digital limit controller (gain near and above Nyquist on the
+    axle accelerometers): a 300 s seeded minor-road realization with exact axle delays (sample
+    shifts of a periodic realization) through simulate_sampled_data at Ts/40; the exact weighted cabin
+    RMS and rear-suspension σ within the Monte-Carlo error, the fundamental-only ones outside it."""
+    from synth.road import road_realization
+
+    K = controller_from_dict(json.load(open(DATA / "digital_limit_fundamental_only_load1.json")))
+    Ts, substeps, v = float(K.dt), 40, 25.0
+    p = TruckParameters.at_load(1.0)
+    ctrl = E._as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=300.0)
+    sp = E._spectral(p, v, ctrl, E._check_stable(p, ctrl, 1.0))
+    exact = E._stochastic_values(p, v, "minor", ctrl, sp, harmonics=True)
+    fund = E._stochastic_values(p, v, "minor", ctrl, sp, harmonics=False)
+    dt = Ts / substeps
+    n = int(300.0 / Ts) * substeps
+    t = np.arange(n) * dt
+    w = road_realization("minor", v, t, rng=11)
+    tau_r, tau_t = E._delays(p, v)
+    W = np.stack([w, np.roll(w, round(tau_r / dt)), np.roll(w, round(tau_t / dt))], axis=1)
+    G = E._truck(p, True)
+    Wv = E._weights()[0]
+    P = E._with_weights(G, ("acc_cabin",), Wv)
+    res = E.simulate_sampled_data(P, K, W, substeps, delay_samples=1)
+    start = int(20.0 / dt)
+    for sig in ("acc_cabin_w", "defl_susp_rear"):
+        y = res[sig][start:]
+        means = np.array([np.mean(b**2) for b in np.array_split(y, 28)])
+        mc, se = means.mean(), means.std(ddof=1) / math.sqrt(means.size)
+        assert abs(exact[sig] ** 2 - mc) < 3.0 * se + 0.01 * mc, (sig, exact[sig] ** 2, mc, se)
+        assert abs(fund[sig] ** 2 - mc) > 5.0 * se, (sig, fund[sig] ** 2, mc, se)

@@ -168,8 +168,9 @@ def test_digital_limit_verifies_in_the_sampled_data_evaluation(digital):
     assert v.stable and v.max_pole_real < 0
     assert v.worst_peak_ratio <= 1.01
     assert v.worst_sigma_ratio <= 1.01
-    # comfort: the design uses the evaluation's model of the digital loop (exact sampled loop, hold,
-    # road aliasing neglected), in which the maps are exactly affine: agreement to the grid
+    # comfort: the design uses the evaluation's exact sampled-data model of the digital loop (exact
+    # sampled loop, hold and all its harmonics, the road above the grid), in which the maps are exactly
+    # affine: agreement to the grid (tests/test_aliasing.py: fails on the fundamental-only model)
     assert v.comfort_mismatch < 0.01
     assert v.passed
     # no worse than the passive truck (the emulated damper is feasible... at the gain that is stable)
