@@ -16,9 +16,9 @@ import os
 import time
 from pathlib import Path
 
-from synth import evaluate as E
-from synth.export import controller_from_dict
-from synth.params import TruckParameters
+from synth.benchmark import evaluate as E
+from synth.realize.export import controller_from_dict
+from synth.benchmark.params import TruckParameters
 from synth.results import versions, write_json
 
 

@@ -2,15 +2,28 @@
 
 Every file is written atomically (a temporary file in the same folder, then
 :func:`os.replace`), so an interrupted run never leaves a half-written file and
-nothing already computed is lost.
+nothing already computed is lost.  A result *folder* is written as a whole
+(:func:`folder_writer`): into a temporary sibling, which then replaces the old
+folder in one rename, so an interrupted rewrite leaves either the old complete
+folder or the new one, never a mix.  Files are created with mode 0644 (0666
+less the umask), folders 0755.
+
+Output locations are checked before any computation (:func:`check_output_dir`),
+and result names are single path components (:func:`check_name`), so nothing is
+written outside the chosen results folder.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import ctypes.util
 import json
 import math
 import os
 import platform
+import re
+import shutil
 import tempfile
 from collections.abc import Iterable, Mapping
 from dataclasses import fields, is_dataclass
@@ -19,11 +32,234 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["atomic_write", "write_json", "read_json", "read_limit_records", "to_jsonable", "versions", "system_to_dict"]
+from synth.exceptions import ParameterError
+
+__all__ = [
+    "atomic_write", "write_json", "read_json", "read_limit_records", "to_jsonable", "versions", "system_to_dict",
+    "check_output_dir", "check_name", "folder_writer", "replace_folder", "folder_lock", "FolderBusyError",
+    "FILE_MODE", "DIR_MODE",
+]
+
+
+def _umask() -> int:
+    """The process umask (read without changing it where the system tells it: Linux /proc)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)  # elsewhere: set and restore at once
+    os.umask(mask)
+    return mask
+
+
+#: permission bits of written files and folders (before the umask): rw-r--r-- / rwxr-xr-x
+FILE_MODE = 0o644
+DIR_MODE = 0o755
+
+#: a result name: one path component of letters, digits, ``.``, ``_``, ``-``, not starting with ``.``
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9._-]*")
+
+
+def check_name(name: str, *, field: str = "name") -> str:
+    """Check that ``name`` is a safe single folder name (nothing written outside the results folder).
+
+    Parameters
+    ----------
+    name : str
+        A result name (``name:`` of a problem file).
+    field : str
+        The name of the field, for the message.
+
+    Returns
+    -------
+    str
+        ``name`` unchanged.
+
+    Raises
+    ------
+    ParameterError
+        ``name`` contains a path separator, starts with ``.`` (``..``, hidden) or a character
+        other than letters, digits, ``.``, ``_``, ``-``.
+    """
+    if not isinstance(name, str) or not _NAME.fullmatch(name) or len(name) > 200:
+        raise ParameterError(
+            f"{field} {name!r} is not a valid result name: it must be one folder name of letters, digits, "
+            "'.', '_' and '-', not starting with '.' and without '/' (results are written to <results>/<name>/)"
+        )
+    return name
+
+
+def check_output_dir(path: str | Path, *, option: str = "--out") -> Path:
+    """Check, before anything is computed, that ``path`` can be created or rewritten as a folder.
+
+    Nothing is created: the nearest existing ancestor is probed by creating and removing a
+    temporary folder in it (this also catches read-only mounts and pseudo file systems such as
+    ``/sys``, where permission bits do not tell).
+
+    Parameters
+    ----------
+    path : path
+        The output folder.
+    option : str
+        How the user gave it (``--out``, ``name``), for the message.
+
+    Returns
+    -------
+    Path
+        The absolute path.
+
+    Raises
+    ------
+    ParameterError
+        ``path`` is an existing file, lies under a file, or its folder is not writable.
+    """
+    p = Path(os.path.abspath(os.path.expanduser(str(path))))
+    if p.exists() and not p.is_dir():
+        raise ParameterError(f"{option} {str(path)!r} is an existing file; it must be a folder (or not exist yet)")
+    anc = p
+    while not anc.exists():
+        if anc.parent == anc:
+            break
+        anc = anc.parent
+    if not anc.is_dir():
+        raise ParameterError(f"{option} {str(path)!r} lies under {str(anc)!r}, which is a file, not a folder")
+    # the folder is replaced as a whole: its parent must take a new sibling
+    # a rewrite also needs the old folder itself writable (its subfolders are moved over)
+    for where in ([p.parent, p] if p.exists() else [anc]):
+        try:
+            os.rmdir(tempfile.mkdtemp(dir=where, prefix=f".{p.name}.probe-"))
+        except OSError as exc:
+            raise ParameterError(
+                f"{option} {str(path)!r}: cannot write in {str(where)!r} ({exc.strerror or exc}); "
+                "the output folder must be writable"
+            ) from None
+    return p
+
+
+def _chmod(path: str | Path, mode: int) -> None:
+    os.chmod(path, mode & ~_umask())
+
+
+_RENAME_EXCHANGE = 2
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two existing paths atomically (Linux renameat2 RENAME_EXCHANGE); False when unsupported."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    AT_FDCWD = -100
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    r = fn(AT_FDCWD, os.fsencode(str(a)), AT_FDCWD, os.fsencode(str(b)), _RENAME_EXCHANGE)
+    return r == 0
+
+
+def replace_folder(new: str | Path, target: str | Path) -> Path:
+    """Put the complete folder ``new`` at ``target``, replacing an old ``target`` as a whole.
+
+    With an existing ``target`` the two are exchanged in one atomic rename where the system
+    supports it (Linux ``renameat2``), else the old folder is renamed aside first (an interrupt
+    between the two renames leaves the old folder complete at ``.<name>.old-*`` beside it).
+    Subfolders of the old folder that the new one does not have (results of other commands
+    nested in it, e.g. ``results/default/tuned/``) are moved into the new folder; the old
+    folder's files are then removed.
+    """
+    new, target = Path(new), Path(target)
+    if not target.exists():
+        os.rename(new, target)
+        return target
+    if _exchange(new, target):
+        old = new  # after the exchange ``new`` holds the old folder
+    else:
+        old = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.old-"))
+        os.rmdir(old)
+        os.rename(target, old)
+        os.rename(new, target)
+    for sub in sorted(old.iterdir()):
+        if sub.is_dir() and not sub.is_symlink() and not (target / sub.name).exists():
+            os.rename(sub, target / sub.name)
+    shutil.rmtree(old, ignore_errors=True)
+    return target
+
+
+@contextlib.contextmanager
+def folder_writer(target: str | Path):
+    """Write a result folder as a whole.
+
+    Yields a temporary sibling folder to write into; on a normal exit it replaces ``target``
+    (:func:`replace_folder`); on any exception (an interrupt included) it is removed and
+    ``target`` is left as it was.
+
+    Examples
+    --------
+    >>> with folder_writer(outdir) as tmp:          # doctest: +SKIP
+    ...     write_json(tmp / "summary.json", doc)
+    """
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.new-"))
+    try:
+        _chmod(tmp, DIR_MODE)
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    replace_folder(tmp, target)
+
+
+class FolderBusyError(ParameterError):
+    """Another process holds the lock of a results folder (:func:`folder_lock`)."""
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | Path, *, what: str = "sweep"):
+    """Hold an exclusive lock on ``folder`` (``<folder>/.lock``, ``flock``) for the block.
+
+    The lock dies with its process (even on SIGKILL), so it is never stale.  The lock file records
+    the holder (pid, host, start time) for the message a second process gets.
+
+    Raises
+    ------
+    FolderBusyError
+        (a :class:`~synth.exceptions.ParameterError`) another process holds the lock: the
+        message names the folder and the holder.
+    """
+    import datetime as _dt
+    import fcntl
+    import socket
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / ".lock"
+    fh = open(path, "a+")  # noqa: SIM115 - held for the block
+    try:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            raise FolderBusyError(
+                f"{what} folder {str(folder)!r} is in use by another {what} ({holder}); two {what}s in one "
+                f"folder would compute the same points twice: wait for it to finish (then rerun to resume) "
+                f"or give another --out"
+            ) from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()} on {socket.gethostname()}, since "
+                 f"{_dt.datetime.now().isoformat(timespec='seconds')}\n")
+        fh.flush()
+        _chmod(path, FILE_MODE)
+        yield path
+    finally:
+        fh.close()  # releases the lock
 
 
 def atomic_write(path: str | Path, data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` atomically; create parent folders as needed."""
+    """Write ``data`` to ``path`` atomically (mode 0644 less the umask); create parent folders as needed."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     mode = "wb" if isinstance(data, bytes) else "w"
@@ -33,6 +269,7 @@ def atomic_write(path: str | Path, data: str | bytes) -> Path:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        _chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -98,7 +335,7 @@ def read_limit_records(sources: Iterable[str | Path]) -> tuple[list[tuple[str, A
     -------
     records : list of (file, content)
         Parsed JSON, each file once, in the order found (sorted within a folder).  Whether a
-        record is a limit of the design's problem is for :func:`synth.attainable.attainable`.
+        record is a limit of the design's problem is for :func:`synth.benchmark.attainable.attainable`.
     warnings : list of str
         One line per file that could not be read or is not valid JSON (that file is skipped).
     """
@@ -106,7 +343,9 @@ def read_limit_records(sources: Iterable[str | Path]) -> tuple[list[tuple[str, A
     for src in sources:
         p = Path(src)
         if p.is_dir():
-            files.extend(sorted(f for f in p.rglob("limit.json") if f.is_file()))
+            # hidden folders are temporary (a folder being written, or left by a killed run)
+            files.extend(sorted(f for f in p.rglob("limit.json")
+                                if f.is_file() and not any(part.startswith(".") for part in f.relative_to(p).parts)))
         elif p.is_file():
             files.append(p)
     records: list[tuple[str, Any]] = []
@@ -153,13 +392,16 @@ def versions() -> dict[str, str]:
     return out
 
 
-def design_summary(result, *, source: str | None = None, attainable=None) -> dict:
+def design_summary(result, *, source: str | None = None, attainable=None,
+                   warnings: Iterable[str] = ()) -> dict:
     """The content of ``summary.json`` (layout documented in README.md, "Results layout").
 
-    `attainable` (:class:`synth.attainable.Attainable`, optional) fills the ``attainable`` section:
+    `attainable` (:class:`synth.benchmark.attainable.Attainable`, optional) fills the ``attainable`` section:
     the design beside the limits of performance of its problem (None: no limit was looked for).
+    `warnings` (str) are recorded as ``solver.warnings`` (e.g. the solver's "Solution may be
+    inaccurate", caught by the CLI instead of being printed).
     """
-    from .report import objective_rows
+    from synth.benchmark.report import objective_rows
 
     cfg = result.config
     syn = result.synthesis
@@ -173,7 +415,7 @@ def design_summary(result, *, source: str | None = None, attainable=None) -> dic
         "versions": versions(),
         "solver": {"name": cfg.solver.name, "backoff": cfg.solver.backoff, "tol": cfg.solver.tol,
                    "max_iter": cfg.solver.max_iter, "status": syn.status,
-                   "diagnostics": syn.diagnostics},
+                   "diagnostics": syn.diagnostics, "warnings": list(warnings)},
         "rng": cfg.rng,
         "plant": {"states": result.plant.plant.nx, "design_dof": cfg.truck.design_dof,
                   "road_fit_error": result.plant.road_fit_error,
@@ -208,7 +450,7 @@ def design_summary(result, *, source: str | None = None, attainable=None) -> dic
 
 
 def evaluation_dict(ev) -> dict:
-    """JSON layout of a :class:`synth.pipeline.DesignEvaluation` (the ``evaluation`` of summary.json)."""
+    """JSON layout of a :class:`synth.benchmark.pipeline.DesignEvaluation` (the ``evaluation`` of summary.json)."""
     return {
         "passed": ev.passed,
         "passed_limits_except_power_references": ev.passed_limits,
@@ -224,19 +466,33 @@ def evaluation_dict(ev) -> dict:
     }
 
 
-def write_design(result, outdir: str | Path, *, source: str | None = None, attainable=None) -> list[Path]:
-    """Write every output of one design into ``outdir`` (atomically, file by file).
+def write_design(result, outdir: str | Path, *, source: str | None = None, attainable=None,
+                 warnings: Iterable[str] = ()) -> list[Path]:
+    """Write every output of one design into ``outdir``, as a whole (:func:`folder_writer`).
 
     Files: ``summary.json``, ``plant.json``, ``controller.json`` (full, reduced,
     discrete), ``controller.mat``, ``controller.h`` / ``controller.c``
     (discrete controller with the one-sample delay form), ``report.md`` and
-    its PNG plots.  `attainable` (:class:`synth.attainable.Attainable`) adds the limit of performance
-    to ``summary.json`` and ``report.md``.
-    """
-    from .export import controller_to_c, controller_to_dict, controller_to_mat_bytes
-    from .report import make_plots, report_markdown
+    its PNG plots.  `attainable` (:class:`synth.benchmark.attainable.Attainable`) adds the limit of performance
+    to ``summary.json`` and ``report.md``; `warnings` go to ``summary.json`` (``solver.warnings``).
+    An interrupted call leaves the old ``outdir`` (if any) complete and untouched; subfolders of
+    the old one (nested results of other commands) are kept (:func:`replace_folder`).
 
-    out = Path(outdir)
+    Returns
+    -------
+    list of Path
+        The files, at their final place in ``outdir``.
+    """
+    final = Path(outdir)
+    with folder_writer(final) as out:
+        names = _write_design_files(result, out, source=source, attainable=attainable, warnings=warnings)
+    return [final / n for n in names]
+
+
+def _write_design_files(result, out: Path, *, source, attainable, warnings) -> list[str]:
+    from synth.realize.export import controller_to_c, controller_to_dict, controller_to_mat_bytes
+    from synth.benchmark.report import make_plots, report_markdown
+
     written: list[Path] = []
     P = result.plant.plant
     plant_doc = system_to_dict(P.sys)
@@ -259,5 +515,6 @@ def write_design(result, outdir: str | Path, *, source: str | None = None, attai
         written.append(atomic_write(out / name, png))
     written.append(atomic_write(out / "report.md", report_markdown(result, list(plots), attainable=attainable)))
     # the summary last: its presence marks a complete run (sweeps rely on it)
-    written.append(write_json(out / "summary.json", design_summary(result, source=source, attainable=attainable)))
-    return written
+    written.append(write_json(out / "summary.json", design_summary(result, source=source, attainable=attainable,
+                                                                   warnings=warnings)))
+    return [p.name for p in written]

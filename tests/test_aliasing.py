@@ -27,12 +27,12 @@ import control
 import numpy as np
 import pytest
 
-from synth import evaluate as E
-from synth.discretize import sampled_plant
+from synth.benchmark import evaluate as E
+from synth.lti.sampled import sampled_plant
 from synth.exceptions import DimensionError, ParameterError
-from synth.export import controller_from_dict
+from synth.realize.export import controller_from_dict
 from synth.lti.aliasing import alias_factor, alias_sum, hold_gramians, truncated_alias_sum, zoh_factor
-from synth.params import TruckParameters
+from synth.benchmark.params import TruckParameters
 
 DATA = Path(__file__).parent / "data"
 
@@ -207,8 +207,8 @@ def test_high_band_tail_is_within_its_error_estimate():
 def test_digital_limit_verification_fails_on_the_fundamental_only_model():
     """The digital limit designed on the exact model verifies (sampled-data evaluation); designed on
     the fundamental-only model it does not (comfort mismatch, σ's over their bounds)."""
-    from synth.discretize import sample_time
-    from synth.limit import LimitProblem, prepare, solve_limit, takenaka_malmquist
+    from synth.lti.discretize import sample_time
+    from synth.benchmark.limit import LimitProblem, prepare, solve_limit, takenaka_malmquist
 
     problem = LimitProblem(load=1.0, pulses=("small", "medium")).digital(sample_time(14))
     res = {}
@@ -264,7 +264,7 @@ def test_filtered_truck_measurements_are_the_filter_times_the_truck():
     ("corner_hz", 0.0, "greater than 0"), ("corner_hz", "fast", "number"),
 ])
 def test_anti_alias_bad_config_named(field, value, words):
-    from synth.config import parse_config
+    from synth.benchmark.config import parse_config
     from synth.exceptions import ConfigError
 
     good = {"order": 2, "corner_hz": 40.0}
@@ -297,7 +297,7 @@ def test_exact_power_of_the_truck_matches_a_seeded_road_realization():
     axle accelerometers): a 300 s seeded minor-road realization with exact axle delays (sample
     shifts of a periodic realization) through simulate_sampled_data at Ts/40; the exact weighted cabin
     RMS and rear-suspension σ within the Monte-Carlo error, the fundamental-only ones outside it."""
-    from synth.road import road_realization
+    from synth.benchmark.road import road_realization
 
     K = controller_from_dict(json.load(open(DATA / "digital_limit_fundamental_only_load1.json")))
     Ts, substeps, v = float(K.dt), 40, 25.0

@@ -1,4 +1,4 @@
-"""Tests of synth.evaluate: benchmark evaluation against every limit (SPEC sections 4, 5, 7)."""
+"""Tests of synth.benchmark.evaluate: benchmark evaluation against every limit (docs/benchmark.md §4, §5, §7)."""
 
 from __future__ import annotations
 
@@ -9,11 +9,10 @@ import numpy as np
 import pytest
 import scipy.stats
 
-from synth.evaluate import (
+from synth.benchmark.evaluate import (
     DEFLECTIONS,
     MEASUREMENTS,
     Evaluation,
-    _fast_quantizer,
     evaluate,
     evaluate_forms,
     exceedance_probability,
@@ -26,7 +25,7 @@ from synth.evaluate import (
     simulate_sampled_data,
 )
 from synth.exceptions import DimensionError, ParameterError, SignalError, UnstableError
-from synth.params import TruckParameters, benchmark_data
+from synth.benchmark.params import TruckParameters, benchmark_data
 
 B_SR = 50e3  # Table 9 rear damper, N s/m
 
@@ -71,7 +70,7 @@ def test_gaussian_power_matches_monte_carlo(rho):
 
 
 def test_gaussian_power_passive_damper_supplies_nothing():
-    # F = -b δ̇ (ρ = -1): E[p] = -b σ², supplied 0, dissipated b σ² (SPEC section 7: b_sr E[δ̇²])
+    # F = -b δ̇ (ρ = -1): E[p] = -b σ², supplied 0, dissipated b σ² (docs/benchmark.md §7: b_sr E[δ̇²])
     sv = 0.263
     g = gaussian_power(B_SR * sv, sv, -1.0)
     assert g.supplied == pytest.approx(0.0, abs=1e-9)
@@ -109,7 +108,7 @@ def test_iso_exposure_hours_hits_table3_corners():
 
 # ------------------------------------------------------------------------- numerical core
 def test_frequency_grid_resolves_delay_ripple():
-    tau = 10.4 / 25.0  # trailer axle delay at 25 m/s (SPEC section 3)
+    tau = 10.4 / 25.0  # trailer axle delay at 25 m/s (docs/benchmark.md §3)
     om = frequency_grid(2.5, 1571.0, delay=tau)
     assert om[0] == pytest.approx(2.5) and om[-1] == pytest.approx(1571.0)
     assert np.all(np.diff(om) > 0)
@@ -176,17 +175,6 @@ def test_sampled_data_converges_to_continuous_loop(delay):
     assert errs[1] < 0.02
 
 
-def test_fast_quantizer_equals_quantizer():
-    from synth.quantize import measurement_quantizers
-
-    qs = list(measurement_quantizers().values())
-    fast = _fast_quantizer(qs)
-    rng = np.random.default_rng(3)
-    for _ in range(200):
-        y = rng.normal(size=4) * np.array([0.1, 0.1, 200.0, 200.0]) * 2
-        np.testing.assert_array_equal(fast(y), [float(q(v)) for q, v in zip(qs, y)])
-
-
 # ------------------------------------------------------------------------- passive truck, pulses
 def _printed_limits() -> dict[str, tuple[float, float]]:
     """Tables 5 and 6 as printed (loaded truck), from the benchmark data."""
@@ -199,11 +187,11 @@ def _printed_limits() -> dict[str, tuple[float, float]]:
 
 @pytest.mark.parametrize("pulse", ["tiny", "small", "medium", "large", "huge"])
 def test_passive_pulse_peaks_reproduce_table2_criticality(passive, pulse):
-    # SPEC section 4 (validation, confirmed): the smallest q_max at which any suspension or tire
+    # docs/benchmark.md §4 (validation, confirmed): the smallest q_max at which any suspension or tire
     # deflection of the passive loaded truck reaches its printed limit reproduces Table 2 to all
     # printed digits; binding variables: tiny front tire compression, small trailer tire lift-off,
     # medium/large/huge rear suspension compression.
-    from synth.road import PULSES
+    from synth.benchmark.road import PULSES
 
     lim = _printed_limits()
     crit = {}
@@ -221,13 +209,13 @@ def test_passive_pulse_peaks_reproduce_table2_criticality(passive, pulse):
 
 
 def test_passive_cabin_mount_and_damper_peaks(passive):
-    # SPEC section 4: passive front cabin mount peaks 0.056 / 0.070 / 0.065 m on medium/large/huge
+    # docs/benchmark.md §4: passive front cabin mount peaks 0.056 / 0.070 / 0.065 m on medium/large/huge
     for pulse, ref in (("medium", 0.056), ("large", 0.070), ("huge", 0.065)):
         f = passive.figure("peak_defl_cabin_front_ext", load=1.0, pulse=pulse)
         assert f.value == pytest.approx(ref, abs=0.0005)
         # the effective limit is the passive peak itself, the printed 0.05 m is reported beside it
         assert f.limit == pytest.approx(f.value) and f.printed_limit == pytest.approx(0.05)
-    # SPEC section 5: passive rear damper force peaks at 95.9 kN on medium (largest of the five),
+    # docs/benchmark.md §5: passive rear damper force peaks at 95.9 kN on medium (largest of the five),
     # peak power 184 kW
     forces = {p: passive.figure("peak_force_actuator", load=1.0, pulse=p).value for p in
               ("tiny", "small", "medium", "large", "huge")}
@@ -239,7 +227,7 @@ def test_passive_cabin_mount_and_damper_peaks(passive):
 
 
 def test_passive_tiny_pulse_effective_limit(passive):
-    # SPEC section 4: at the rounded Table 2 amplitude the passive truck is a hair over the printed
+    # docs/benchmark.md §4: at the rounded Table 2 amplitude the passive truck is a hair over the printed
     # front tire compression limit (-0.06907 vs -0.069 m); the effective limit is its own peak
     f = passive.figure("peak_defl_tire_front_comp", load=1.0, pulse="tiny")
     assert f.value == pytest.approx(-0.06907, abs=5e-5)
@@ -249,25 +237,30 @@ def test_passive_tiny_pulse_effective_limit(passive):
 
 # ------------------------------------------------------------------------- passive truck, roads
 @pytest.mark.parametrize(
-    "name, ref",
+    "name, ref, half_unit",
     [
-        # SPEC section 7 (loaded, 25 m/s, minor road, exact delays)
-        ("rms_acc_cabin", 1.757),
-        ("rms_acc_cabin_w", 1.012),
-        ("rms_defl_susp_front", 12.07e-3),
-        ("rms_defl_susp_rear", 19.35e-3),
-        ("rms_defl_susp_trailer", 15.49e-3),
-        ("rms_defl_tire_front", 5.25e-3),
-        ("rms_defl_tire_rear", 4.73e-3),
-        ("rms_defl_tire_trailer", 4.16e-3),
-        ("rms_defl_cabin_front", 10.77e-3),
-        ("rms_defl_cabin_rear", 5.76e-3),
-        ("rms_rate_susp_rear", 0.263),
-        ("power_dissipated", 3.46e3),
+        # docs/benchmark.md §7 (loaded, 25 m/s, minor road, exact delays), as printed; half_unit is
+        # half a unit of the last printed digit (1.757 m/s² -> 5e-4, 12.07 mm -> 5e-6 m, 3.46 kW -> 5 W)
+        ("rms_acc_cabin", 1.757, 5e-4),
+        ("rms_acc_cabin_w", 1.012, 5e-4),
+        ("rms_defl_susp_front", 12.07e-3, 5e-6),
+        ("rms_defl_susp_rear", 19.35e-3, 5e-6),
+        ("rms_defl_susp_trailer", 15.49e-3, 5e-6),
+        ("rms_defl_tire_front", 5.25e-3, 5e-6),
+        ("rms_defl_tire_rear", 4.73e-3, 5e-6),
+        ("rms_defl_tire_trailer", 4.16e-3, 5e-6),
+        ("rms_defl_cabin_front", 10.77e-3, 5e-6),
+        ("rms_defl_cabin_rear", 5.76e-3, 5e-6),
+        ("rms_rate_susp_rear", 0.263, 5e-4),
+        ("power_dissipated", 3.46e3, 5.0),
     ],
 )
-def test_passive_spec_section7_figures(passive, name, ref):
-    assert passive.figure(name, load=1.0, road="minor").value == pytest.approx(ref, rel=0.01)
+def test_passive_spec_section7_figures(passive, name, ref, half_unit):
+    # every figure reproduces to all printed digits. Measured deviations: at most 0.07 %, except the
+    # 3-digit damper power (3456.1 W vs 3.46 kW, -0.11 %, inside its printed half unit of 0.14 %)
+    v = passive.figure(name, load=1.0, road="minor").value
+    assert abs(v - ref) <= half_unit, (name, v, ref)
+    assert v == pytest.approx(ref, rel=1.2e-3)
 
 
 def test_passive_power_bookkeeping(passive):
@@ -276,14 +269,14 @@ def test_passive_power_bookkeeping(passive):
         dis = passive.figure("power_dissipated", load=1.0, road=road).value
         rate = passive.figure("rms_rate_susp_rear", load=1.0, road=road).value
         assert sup == pytest.approx(0.0, abs=1e-9 * dis)
-        # passive damper: dissipated = b_sr E[δ̇²] = -E[F δ̇] (SPEC section 7)
+        # passive damper: dissipated = b_sr E[δ̇²] = -E[F δ̇] (docs/benchmark.md §7)
         assert dis == pytest.approx(B_SR * rate**2, rel=1e-9)
 
 
 def test_spectral_rms_matches_simulated_road_realization():
     # a long seeded realization of the minor road through the passive truck with the exact delays
-    from synth.road import road_realization
-    from synth.truck import truck_model
+    from synth.benchmark.road import road_realization
+    from synth.benchmark.truck import truck_model
 
     p = TruckParameters.loaded()
     v, dt, T = 25.0, 1e-3, 600.0
@@ -345,14 +338,14 @@ def test_held_force_peak_is_its_largest_sample():
     The parabolic refinement of `peak` (right for smooth extrema) overshoots a jump by 1/8 of it;
     it once reported 109.7 kN for a force held at 97.5 kN.
     """
-    from synth.evaluate import _pulse_values, simulate_sampled_data
-    from synth.truck import truck_model
+    from synth.benchmark.evaluate import _pulse_values, simulate_sampled_data
+    from synth.benchmark.truck import truck_model
 
     K = control.sample_system(_damper_controller(), 0.006, method="tustin")
     G = truck_model(TruckParameters.at_load(1.0), active=True)
     sub, n_s = 12, 300
     t = np.arange(n_s * sub) * (0.006 / sub)
-    from synth.road import axle_delays, rounded_pulse
+    from synth.benchmark.road import axle_delays, rounded_pulse
 
     tau_r, tau_t = axle_delays(TruckParameters.at_load(1.0), 25.0)
     w = np.stack([rounded_pulse(t - tau, 0.0315, 0.049) for tau in (0.0, tau_r, tau_t)], axis=1)
@@ -371,7 +364,7 @@ def test_held_force_peak_is_its_largest_sample():
 
 
 def test_discrete_with_quantizers_reports_clipping():
-    from synth.quantize import measurement_quantizers
+    from synth.realize.quantize import measurement_quantizers
 
     K = control.sample_system(_damper_controller(2 * math.pi * 50), 2e-3, method="tustin")
     tight = measurement_quantizers({"y_defl_rear": 0.02})  # ±2 cm range: the medium pulse clips it
@@ -386,7 +379,7 @@ def test_evaluate_forms_and_unloaded():
     out = evaluate_forms({"passive": None}, loads=(0.0,), roads=("motorway",), pulses=("small",))
     ev = out["passive"]
     assert ev.form == "passive"
-    # SPEC section 5: the unloaded trailer tire lifts off on every pulse even on the passive truck;
+    # docs/benchmark.md §5: the unloaded trailer tire lifts off on every pulse even on the passive truck;
     # the effective-limit rule keeps the passive truck passing
     f = ev.figure("peak_defl_tire_trailer_ext", load=0.0, pulse="small")
     assert f.value > f.printed_limit and f.passed
@@ -427,22 +420,29 @@ def test_unstable_loop_is_rejected():
         evaluate(K, loads=(1.0,), roads=("minor",), pulses=())
 
 
-def test_pass_tolerance_and_zero_passive_improvement(damper):
+def test_no_pass_tolerance_and_zero_passive_improvement(damper):
     # passive supplied power is zero (up to round-off): no relative improvement is defined
     assert damper.figure("power_supplied", load=1.0, road="minor").improvement is None
-    # the verdict follows the margin and the tolerance
-    for f in damper.figures:
-        if f.margin is not None:
-            assert f.passed == (f.margin >= -1e-3)
-    with pytest.raises(ParameterError, match="tolerance"):
-        evaluate(None, tolerance=0.5)
+    # a limit holds or it does not: the verdict is the sign of the margin, no tolerance
+    margins = [f for f in damper.figures if f.margin is not None]
+    assert margins
+    for f in margins:
+        assert f.passed == (f.margin >= 0.0)
+    with pytest.raises(TypeError, match="tolerance"):
+        evaluate(None, tolerance=1e-3)  # the parameter is gone
+    # a value a hair beyond its limit fails
+    from synth.benchmark.evaluate import Scenario, _make_figure
+
+    sc = Scenario(1.0, 25.0, pulse="tiny")
+    assert _make_figure("x", sc, 1.0 + 1e-12, "m", "peak", limit=1.0).passed is False
+    assert _make_figure("x", sc, 1.0, "m", "peak", limit=1.0).passed is True
 
 
 def test_measurement_noise_contribution_matches_h2_norm():
     # u = k/(1 + s/ω) (y_defl_front + n), white n of intensity N: the force variance added by the
     # noise is N ||T||²_2 with T = K/(1 - K G_y1u) (positive feedback), the H2 norm from python-control;
     # the evaluation integrates to π/0.002 rad/s only, which misses (2/π)(ω/1571) ≈ 0.4 % of it
-    from synth.truck import truck_model
+    from synth.benchmark.truck import truck_model
 
     k, om = 2e5, 2 * math.pi * 1.0
     K1 = control.ss(control.tf([k], [1 / om, 1]))

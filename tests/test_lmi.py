@@ -1,4 +1,4 @@
-"""Tests of synth.lmi: known optima (SGC 1997 Ex. 7, Riccati), invariants, bad input."""
+"""Tests of synth.synthesis.lmi: known optima (SGC 1997 Ex. 7, Riccati), invariants, bad input."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import synth
-from synth.analysis import l1norm
+from synth.lti.analysis import l1norm
 from synth.exceptions import InfeasibleError, ParameterError, SignalError, VerificationError
-from synth.lmi import SynthesisProblem
+from synth.synthesis.lmi import SynthesisProblem
 
 from reference_problems import (
     SGC7_GENH2_OPT,
@@ -153,10 +153,23 @@ def test_hinfsyn_claim_is_not_trusted():
     # seeded case where python-control's hinfsyn claims γ = 8.91 but its controller gives 21.3;
     # the LMI optimum 13.81 is verified on its own closed loop (numbers from this test's run)
     P = random_plant(6, rng=0)
-    _, _, gamma, _ = control.hinfsyn(riccati_plant(P), 1, 1)
     res = synth.synthesize(P, [synth.Hinf()])
     o = res.objectives[0]
     assert o.ok and o.verified <= o.bound * (1 + 2e-3)
+
+
+#: python-control versions whose hinfsyn behaviour the next test documents (checked with slycot 0.7.1)
+_HINFSYN_DOCUMENTED = ("0.10.2",)
+
+
+@pytest.mark.xfail(control.__version__ not in _HINFSYN_DOCUMENTED, strict=True,
+                   reason="documents upstream behaviour of python-control 0.10.2; on another version it may be "
+                   "fixed (xfail). If it still holds there (XPASS, strict), add that version to _HINFSYN_DOCUMENTED")
+def test_upstream_hinfsyn_claims_an_unattainable_gamma():
+    """Upstream behaviour, not synth's: python-control's hinfsyn claims a γ that no controller attains."""
+    P = random_plant(6, rng=0)
+    _, _, gamma, _ = control.hinfsyn(riccati_plant(P), 1, 1)
+    res = synth.synthesize(P, [synth.Hinf()])
     assert res.diagnostics.optimum > 1.3 * gamma  # the claim is not attainable: LMI is exact for one objective
 
 
@@ -221,7 +234,7 @@ def test_h2_with_uncancellable_feedthrough_is_a_signal_error():
 
 def test_verification_error_when_check(ex7, monkeypatch):
     # a corrupted claim (bound halved after the solve) must be caught by the independent check
-    import synth.lmi as L
+    import synth.synthesis.lmi as L
 
     orig = L.SynthesisProblem._finish
 

@@ -1,8 +1,6 @@
-"""Tests of synth.reduction: balanced / weighted / coprime truncation and the order selection."""
+"""Tests of synth.realize.reduction: balanced / weighted / coprime truncation and the order selection."""
 
 from __future__ import annotations
-
-import importlib.util
 
 import control
 import numpy as np
@@ -10,7 +8,7 @@ import pytest
 import scipy.linalg as sla
 
 from synth.exceptions import ParameterError, RealizationError, VerificationError
-from synth.reduction import (
+from synth.realize.reduction import (
     balanced_truncation,
     closed_loop_weights,
     coprime_factors,
@@ -101,7 +99,7 @@ def h2_loop():
 
 def test_split_is_exact_and_keeps_barely_damped_mode():
     K0 = _random_K(1, n=8)
-    # add the truck's rear-axle hop mode -0.0035 ± 60.6j (SPEC section 7, ζ ≈ 6e-5)
+    # add the truck's rear-axle hop mode -0.0035 ± 60.6j (docs/benchmark.md §7, ζ ≈ 6e-5)
     hop = np.array([[-0.0035, 60.6], [-60.6, -0.0035]])
     rng = np.random.default_rng(2)
     A = sla.block_diag(K0.A, hop)
@@ -296,14 +294,10 @@ def test_reduce_controller_bad_inputs(h2_loop):
         reduce_controller(control.StateSpace(K.A, K.B, K.C, K.D * 0 + 1e6), metrics=metrics, plant=P)
 
 
-_HAS_VERIFY = all(importlib.util.find_spec(m) is not None for m in ("synth.verify", "synth.plant"))
-
-
-@pytest.mark.skipif(not _HAS_VERIFY, reason="synth.verify / synth.plant not delivered yet")
 def test_objective_metrics_adapter(h2_loop):
-    from synth.objectives import H2, Hinf
-    from synth.plant import GeneralizedPlant
-    from synth.reduction import objective_metrics
+    from synth.synthesis.objectives import H2, Hinf
+    from synth.lti.plant import GeneralizedPlant
+    from synth.realize.reduction import objective_metrics
 
     P, K, metrics = h2_loop
     GP = GeneralizedPlant.from_system(P, w=["w1", "w2", "v"], u=["u"], z=["z1", "z2", "zu"], y=["y"])

@@ -1,8 +1,8 @@
-"""Tests of synth.regress and ``synth regress``: baselines of invariant metrics, tolerances, update.
+"""Tests of synth.benchmark.regress and ``synth regress``: baselines of invariant metrics, tolerances, update.
 
 The problem is the small LMI design of :mod:`sweep_toy` (SGC 1997 Example 7), whose metric
 function ``sweep_toy:toy_metrics`` is given in the baseline, exactly as the truck baselines
-name ``synth.regress:design_metrics``.
+name ``synth.benchmark.regress:design_metrics``.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import json
 import math
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,7 @@ import pytest
 import yaml
 
 from synth.exceptions import ConfigError, ParameterError
-from synth.regress import (
+from synth.benchmark.regress import (
     Tolerance,
     compare_metrics,
     make_baseline,
@@ -30,7 +31,7 @@ from synth.results import write_json
 
 ROOT = Path(__file__).resolve().parents[1]
 TESTS = Path(__file__).resolve().parent
-SYNTH = [str(ROOT / ".venv" / "bin" / "synth")]
+SYNTH = [sys.executable, "-m", "synth"]  # the CLI of this tree (PYTHONPATH), whatever venv runs the tests
 METRICS = "sweep_toy:toy_metrics"
 
 

@@ -1,7 +1,7 @@
-"""Tests of synth.tune: fixed-order tuning of a realized controller against the spec.
+"""Tests of synth.benchmark.tune: fixed-order tuning of a realized controller against the spec.
 
 The fast batched models of the tuner are checked against the independent paths they replace
-(synth.evaluate: frequency-domain RMS, sampled-data simulation, the sampled loop's poles); the
+(synth.benchmark.evaluate: frequency-domain RMS, sampled-data simulation, the sampled loop's poles); the
 optimizer on a small case (one pulse, a 2-state controller) must improve a feasible start without
 breaking a constraint, and its result must verify in the evaluation.
 """
@@ -15,11 +15,11 @@ import control
 import numpy as np
 import pytest
 
-from synth.discretize import sample_time, tustin
-from synth.evaluate import MEASUREMENTS, evaluate, frequency_response, simulate_sampled_data
+from synth.lti.discretize import sample_time, tustin
+from synth.benchmark.evaluate import MEASUREMENTS, evaluate, frequency_response, simulate_sampled_data
 from synth.exceptions import ParameterError, UnstableError
-from synth.limit import PEAK_SIGNALS, LimitProblem, nominal_controller
-from synth.tune import ModalController, _LoadModel, tune
+from synth.benchmark.limit import PEAK_SIGNALS, LimitProblem, nominal_controller
+from synth.benchmark.tune import ModalController, _LoadModel, tune
 
 TS = sample_time(10)  # 6 ms
 
@@ -84,7 +84,7 @@ def test_batched_pulse_model_matches_the_sampled_data_simulator(model):
     mc, x0 = ModalController.from_ss(K)
     ratios = model.pulse_ratios(mc, np.vstack([x0, x0]), per_signal=True)
     assert np.allclose(ratios[0], ratios[1])  # the batch does not mix its members
-    from synth.road import PULSES, axle_delays, rounded_pulse
+    from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
 
     p = model.problem
     tau_r, tau_t = axle_delays(p.params(), p.v)
@@ -101,13 +101,30 @@ def test_batched_pulse_model_matches_the_sampled_data_simulator(model):
 
 
 def test_spectral_radius_matches_the_evaluation_poles(model):
-    from synth.evaluate import _as_controller, _closed_loop_poles
+    from synth.benchmark.evaluate import _as_controller, _closed_loop_poles
 
     K = _two_state()
     rho = model.spectral_radius([K])[0]
     ctrl = _as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=1.0)
     poles = _closed_loop_poles(model.problem.params(), ctrl)
     assert rho == pytest.approx(float(np.exp(np.max(poles.real) * TS)), rel=1e-9)
+
+
+def test_tuner_designs_with_its_margin_and_judges_on_the_spec(model):
+    """The design constraints are the spec's effective limits tightened by the limit's margins and
+    TUNE_PEAK_MARGIN (larger than the optimizer's 1e-4 slack); `spec=True` judges on the limits."""
+    from synth.benchmark.tune import TUNE_PEAK_MARGIN
+
+    assert TUNE_PEAK_MARGIN > 1e-4
+    mc, x0 = ModalController.from_ss(_two_state())
+    shape = (len(model.pulses), -1, 2)
+    tight = model.pulse_ratios(mc, x0[None], per_signal=True)[0].reshape(shape)
+    spec = model.pulse_ratios(mc, x0[None], per_signal=True, spec=True)[0].reshape(shape)
+    for pd, t, s in zip(model.data.pulses, tight, spec):
+        mu = np.zeros(t.shape[0]) if pd.margin_upper is None else np.asarray(pd.margin_upper)
+        ml = np.zeros(t.shape[0]) if pd.margin_lower is None else np.asarray(pd.margin_lower)
+        np.testing.assert_allclose(t[:, 0], s[:, 0] / ((1 - mu) * (1 - TUNE_PEAK_MARGIN)), rtol=1e-12)
+        np.testing.assert_allclose(t[:, 1], s[:, 1] / ((1 - ml) * (1 - TUNE_PEAK_MARGIN)), rtol=1e-12)
 
 
 # ------------------------------------------------------------------------------ the tuner
@@ -168,7 +185,7 @@ def test_cli_tune_end_to_end(tmp_path):
     from typer.testing import CliRunner
 
     from synth.cli import _register, app
-    from synth.export import controller_to_dict
+    from synth.realize.export import controller_to_dict
 
     _register()
     ctrl = tmp_path / "controller.json"
@@ -181,4 +198,4 @@ def test_cli_tune_end_to_end(tmp_path):
     assert (tmp_path / "out" / "controller_tuned.json").exists() and (tmp_path / "out" / "synth_ctrl.c").exists()
     bad = CliRunner().invoke(app, ["tune", "problems/fast.yaml", "--controller", str(tmp_path / "none.json")])
     text = "".join(ch for ch in bad.output if ch.isalnum())  # rich boxes wrap long paths
-    assert bad.exit_code == 2 and "nosuchfile" in text and "none" in text
+    assert bad.exit_code == 1 and "nosuchfile" in text and "none" in text

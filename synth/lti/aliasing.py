@@ -55,7 +55,7 @@ import control
 import numpy as np
 import scipy.linalg as sla
 
-from ..exceptions import DimensionError, ParameterError
+from synth.exceptions import DimensionError, ParameterError
 
 __all__ = [
     "HoldGramians",

@@ -1,0 +1,510 @@
+"""Fixed-order tuning of a realized digital controller against the benchmark spec, loaded and unloaded.
+
+The convex stages of synth (LMI synthesis, the Youla limit) either ignore the pulses (H2) or give
+controllers of unbounded order (the limit). A controller the benchmark accepts has ``n_c ≤ 14``,
+runs at ``Ts ≥ Ts(n_c)`` with one sample of delay, and must hold every limit on every pulse for the
+loaded *and* the unloaded truck. Over that set the problem is not convex; this module searches it
+locally, in the way of structured H∞ tuning (``hinfstruct``/``systune``), starting from a realized
+convex design:
+
+* the controller keeps its order and sample time; it is parametrized in real modal form
+  (``A`` block diagonal with 1×1 and 2×2 blocks ``[[α, β], [-β, α]]``, free ``B``, ``D``, fixed
+  ``C``), with every pole radius bounded (a stable controller does not wind up when a 12-bit
+  converter clips);
+* objective: the weighted cabin RMS on the configured road, summed over the loads relative to each
+  load's passive truck;
+* constraints, per load, with the exact models of :mod:`synth.benchmark.limit` (sampled loop, hold and delay,
+  12-bit noise): every Table 2 pulse peak within its effective limit tightened by
+  :data:`TUNE_PEAK_MARGIN` (the sampled-data kernel :mod:`synth.lti.sampled` on a fine grid), 3σ
+  of every suspension and tire deflection within its limit (same margin), noise-driven force
+  RMS ≤ 1 kN, input-sensitivity peak ≤ ``max_sensitivity``, closed-loop spectral radius ≤ ``rho_max``;
+* SLSQP (scipy) with finite-difference gradients, all perturbed controllers simulated as one batch;
+  a pulse constraint per (pulse, signal, side) (the max over time of one signal is smoother than the
+  max over all); an unstable trial point gets large finite violations so the line search backs off;
+  the best iterate (least violation, then comfort) is returned.
+
+A local method: no optimality claim, and the result is only as good as it verifies.
+:func:`tune` returns the tuned controller with the constraint values it reached;
+``synth tune`` (:mod:`synth.cli.tune`) evaluates it with :func:`synth.benchmark.evaluate.evaluate`, the
+independent path, and sets it beside the limits of performance.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import control
+import numpy as np
+
+from synth.exceptions import DimensionError, ParameterError, UnstableError
+from synth.lti.sampled import ControllerBatch, RatioMax, sampled_loop, simulate, spectral_radius
+
+__all__ = ["ModalController", "TuneResult", "tune", "TUNE_PEAK_MARGIN"]
+
+#: Design margin of the tuner on every pulse limit: each effective limit (already tightened by the
+#: limit's :data:`synth.benchmark.limit.PEAK_MARGIN` where it is a printed one) is tightened by this fraction
+#: more.  It covers the difference between the design model (fine step <= ``dt_max``, 8 s horizon,
+#: peaks at the fine samples) and the evaluation (finer step, longer horizon, refined peaks) and the
+#: optimizer's 1e-4 constraint slack: the committed tuned designs passed only with the 0.1 % pass
+#: tolerance the evaluation once had, five peaks 0.03-0.07 % over their effective limits.
+TUNE_PEAK_MARGIN = 2e-3
+
+
+# =============================================================================================
+# modal parametrization
+# =============================================================================================
+@dataclass(frozen=True)
+class ModalController:
+    """A discrete SIMO-transposed controller (4 inputs, 1 output) in real modal form.
+
+    Attributes
+    ----------
+    blocks : tuple of int
+        Block sizes (1 or 2) along the diagonal of ``A``.
+    C : numpy.ndarray
+        Fixed output row, shape ``(n,)``.
+    Ts : float
+        Sample time, s.
+    inputs : tuple of str
+    """
+
+    blocks: tuple[int, ...]
+    C: np.ndarray
+    Ts: float
+    inputs: tuple[str, ...]
+
+    @property
+    def n(self) -> int:
+        return int(sum(self.blocks))
+
+    @property
+    def n_params(self) -> int:
+        return self.n + self.n * 4 + 4  # block entries (α or α, β), B, D
+
+    @classmethod
+    def from_ss(cls, K: control.StateSpace) -> tuple[ModalController, np.ndarray]:
+        """Modal form of a discrete controller and its parameter vector ``[a-params, B, D]``.
+
+        Raises
+        ------
+        ParameterError
+            For a continuous controller or one with a defective (non-diagonalizable) ``A``.
+        """
+        if not K.isdtime(strict=True):
+            raise ParameterError("tune needs a discrete controller (dt = Ts > 0)")
+        if K.ninputs != 4 or K.noutputs != 1:
+            raise DimensionError(f"controller must map 4 measurements to 1 force, got {K.ninputs} -> {K.noutputs}")
+        A, B, C, D = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
+        lam, V = np.linalg.eig(A)
+        if np.linalg.cond(V) > 1e10:
+            raise ParameterError("controller A is (nearly) defective: no modal form")
+        order = np.argsort(-np.abs(lam.imag) + 1e-9 * lam.real)  # complex pairs first
+        T_cols, blocks, aparams = [], [], []
+        used = np.zeros(lam.size, dtype=bool)
+        for i in order:
+            if used[i]:
+                continue
+            if abs(lam[i].imag) > 1e-10 * max(1.0, abs(lam[i])):
+                j = int(np.argmin(np.abs(lam - np.conj(lam[i])) + used * 1e9 + (np.arange(lam.size) == i) * 1e9))
+                used[i] = used[j] = True
+                v = V[:, i] if lam[i].imag > 0 else V[:, j]
+                lv = lam[i] if lam[i].imag > 0 else lam[j]
+                T_cols += [v.real, v.imag]
+                blocks.append(2)
+                aparams += [lv.real, lv.imag]
+            else:
+                used[i] = True
+                T_cols.append(V[:, i].real)
+                blocks.append(1)
+                aparams.append(lam[i].real)
+        T = np.column_stack(T_cols)
+        Bm = np.linalg.solve(T, B)
+        Cm = C @ T
+        # normalize: each block's C part to unit norm (the scale moves into B)
+        k = 0
+        for b in blocks:
+            s = float(np.linalg.norm(Cm[0, k:k + b])) or 1.0
+            Cm[0, k:k + b] /= s
+            Bm[k:k + b] *= s
+            k += b
+        mc = cls(tuple(blocks), Cm[0].copy(), float(K.dt), tuple(K.input_labels))
+        return mc, np.concatenate([np.asarray(aparams), Bm.ravel(), D.ravel()])
+
+    def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(a-params (n,), B (n, 4), D (4,))`` of a parameter vector."""
+        n = self.n
+        return x[:n], x[n:n + 4 * n].reshape(n, 4), x[n + 4 * n:]
+
+    def A(self, a: np.ndarray) -> np.ndarray:
+        n = self.n
+        A = np.zeros((n, n))
+        k = 0
+        for b in self.blocks:
+            if b == 1:
+                A[k, k] = a[k]
+            else:
+                A[k, k] = A[k + 1, k + 1] = a[k]
+                A[k, k + 1], A[k + 1, k] = a[k + 1], -a[k + 1]
+            k += b
+        return A
+
+    def radii(self, a: np.ndarray) -> np.ndarray:
+        """Pole radius of each block."""
+        out, k = [], 0
+        for b in self.blocks:
+            out.append(abs(a[k]) if b == 1 else math.hypot(a[k], a[k + 1]))
+            k += b
+        return np.asarray(out)
+
+    def to_ss(self, x: np.ndarray) -> control.StateSpace:
+        a, B, D = self.split(x)
+        return control.ss(self.A(a), B, self.C[None, :], D[None, :], self.Ts, inputs=list(self.inputs),
+                          outputs=["u"], name="K_tuned")
+
+    def response(self, X: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``K(z)`` for a batch of parameter vectors: ``X`` (nb, p) → (nb, len(z), 4)."""
+        nb = X.shape[0]
+        out = np.repeat(X[:, None, -4:], z.size, axis=1).astype(complex)
+        k = 0
+        n = self.n
+        for b in self.blocks:
+            Bb = X[:, n + 4 * k:n + 4 * (k + b)].reshape(nb, b, 4)
+            if b == 1:
+                a = X[:, k][:, None]
+                out += (self.C[k] / (z[None, :] - a))[:, :, None] * Bb[:, None, 0, :]
+            else:
+                al, be = X[:, k][:, None], X[:, k + 1][:, None]
+                w = z[None, :] - al
+                den = w**2 + be**2
+                c1, c2 = self.C[k], self.C[k + 1]
+                # C (zI - M)^{-1} = [c1 w - c2 β, c1 β + c2 w] / den  for M = [[α, β], [-β, α]]
+                r1 = (c1 * w - c2 * be) / den
+                r2 = (c1 * be + c2 * w) / den
+                out += r1[:, :, None] * Bb[:, None, 0, :] + r2[:, :, None] * Bb[:, None, 1, :]
+            k += b
+        return out
+
+
+# =============================================================================================
+# batched evaluation of the spec for one load
+# =============================================================================================
+class _LoadModel:
+    """Everything one load needs to evaluate a batch of controllers fast (see :func:`tune`)."""
+
+    def __init__(self, problem: Any, horizon: float, dt_max: float) -> None:
+        from synth.benchmark.evaluate import MEASUREMENTS, frequency_response
+        from synth.benchmark.limit import PEAK_SIGNALS, prepare, sensitivity_grid, takenaka_malmquist
+
+        self.problem = problem
+        # the limit problem's data holds the grids, truck maps and pulse limits (basis unused)
+        data = prepare(problem, takenaka_malmquist(1), horizon=horizon, dt_max=dt_max)
+        self.data = data
+        Ts = problem.sample_time
+        self.z = np.exp(1j * data.frequency["omega"] * Ts)
+        G, Gd = data.G, data.Gd
+        names = list(G.output_labels)
+        iy = [names.index(m) for m in MEASUREMENTS]
+        self.cones = [(c.name, c.bound) for c in data.cones[1:]]
+        self.passive = data.passive_rms
+        # sensitivity grid (exact sampled loop)
+        self.z_s = np.exp(1j * sensitivity_grid(problem) * Ts)
+        self.Gd_s = frequency_response(Gd, self.z_s)[:, iy, 3]
+        # sampled-data pulses and the loop matrix: the kernel (synth.lti.sampled), one loop per load
+        self.iy, self.iz = iy, [names.index(s) for s in PEAK_SIGNALS]
+        self.loop = sampled_loop(G, Ts, y=iy, delay_samples=problem.delay_samples)
+        self.pulses = [self._pulse_road(pd) for pd in data.pulses]
+
+    def _pulse_road(self, pd: Any) -> dict[str, Any]:
+        """Road-only truck response of one pulse on the fine grid and its limits (spec and design)."""
+        from synth.benchmark.evaluate import simulate_lti
+        from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
+
+        p, loop = self.problem, self.loop
+        q = PULSES[pd.pulse]
+        tau_r, tau_t = (float(x) for x in axle_delays(p.params(), p.v))
+        t = np.arange(pd.n_fine) * pd.dt
+        w = np.stack([rounded_pulse(t - tau, float(q.q_max), float(q.ld_over_v)) for tau in (0.0, tau_r, tau_t)], axis=1)
+        Pw = control.ss(loop.A, loop.B[:, list(loop.iw)], loop.C, loop.D[:, list(loop.iw)])
+        mu, ml = (pd.margin_upper, pd.margin_lower) if pd.margin_upper is not None else (0.0, 0.0)
+        keep = 1.0 - TUNE_PEAK_MARGIN
+        return {
+            "pulse": pd.pulse, "M": pd.substeps, "road": simulate_lti(Pw, t, w),
+            "upper_spec": np.asarray(pd.upper, float), "lower_spec": np.asarray(pd.lower, float),
+            "upper": pd.upper * (1.0 - mu) * keep, "lower": pd.lower * (1.0 - ml) * keep,
+        }
+
+    # ------------------------------------------------------------------ frequency domain
+    def stochastic(self, Kz: np.ndarray, Kz_s: np.ndarray) -> dict[str, np.ndarray]:
+        """Comfort, σ's, noise force and sensitivity peak for controller responses ``(nb, nω, 4)``."""
+        from synth.benchmark.limit import closed_loop_rms
+
+        fm = self.data.frequency
+        # the force map of synth.benchmark.limit.force_map, for the whole batch
+        A = fm["hold"][None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, fm["Gdy"]))[:, :, None]
+        out = closed_loop_rms(self.data, A)
+        S = 1.0 / (1.0 - np.einsum("bnk,nk->bn", Kz_s, self.Gd_s))
+        out["max_sensitivity"] = np.max(np.abs(S), axis=1)
+        return out
+
+    # ------------------------------------------------------------------ loop and pulses
+    def spectral_radius(self, Ks: list[control.StateSpace]) -> np.ndarray:
+        """Closed-loop spectral radius per controller (:func:`synth.lti.sampled.spectral_radius`)."""
+        return np.asarray(spectral_radius(self.loop, Ks))
+
+    def pulse_ratios(self, mc: ModalController, X: np.ndarray, *, per_signal: bool = False,
+                     spec: bool = False) -> np.ndarray:
+        """Worst peak / (tightened) effective limit per pulse, shape (nb, n_pulses), or with
+        `per_signal` per (pulse, signal, side), shape (nb, n_pulses · S · 2) (smoother constraints).
+
+        `spec`: against the spec's effective limits themselves (no design margin).  A diverging
+        member gets ``inf``.
+        """
+        nb = X.shape[0]
+        a, Bs, Ds = [], [], []
+        for x in X:
+            ai, Bi, Di = mc.split(x)
+            a.append(mc.A(ai))
+            Bs.append(Bi)
+            Ds.append(Di)
+        Kb = ControllerBatch(np.stack(a), np.stack(Bs), np.repeat(mc.C[None, None, :], nb, axis=0),
+                             np.stack(Ds)[:, None, :], mc.Ts)
+        S = len(self.iz)
+        out = np.empty((nb, len(self.pulses), S, 2))
+        for ip, pm in enumerate(self.pulses):
+            lim = RatioMax(pm["upper_spec"], pm["lower_spec"]) if spec else RatioMax(pm["upper"], pm["lower"])
+            r = simulate(self.loop, Kb, pm["M"], road=pm["road"], outputs=self.iz, reducer=lim,
+                         on_divergence="mark")
+            out[:, ip] = r.reduced
+        return out.reshape(nb, -1) if per_signal else out.max(axis=(2, 3))
+
+
+# =============================================================================================
+# result and driver
+# =============================================================================================
+@dataclass(frozen=True)
+class TuneResult:
+    """Outcome of :func:`tune`.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        The tuned discrete controller (same order and sample time as the start).
+    start : control.StateSpace
+        The starting controller.
+    loads : tuple of float
+    comfort : dict
+        ``{load: (start, tuned)}`` weighted cabin RMS (design model).
+    passive : dict
+        ``{load: passive weighted cabin RMS}``.
+    constraints : dict
+        ``{load: {name: (start value, tuned value, bound)}}`` on the design model.
+    feasible : bool
+        On the design model, with no tolerance: every pulse peak of the tuned controller within the
+        spec's effective limit and every RMS/σ bound held; the design-side bounds (sensitivity peak,
+        spectral radius, pole radii) held to the optimizer's 1e-4 slack.  The design itself runs
+        on limits tightened by :data:`TUNE_PEAK_MARGIN` (and the margins of
+        :func:`synth.benchmark.limit._peak_limits`), which covers that slack and the grid.
+    iterations : int
+    seconds : float
+    message : str
+        The optimizer's message.
+    history : tuple of float
+        Objective per iteration.
+    """
+
+    controller: control.StateSpace
+    start: control.StateSpace
+    loads: tuple[float, ...]
+    comfort: dict[float, tuple[float, float]]
+    passive: dict[float, float]
+    constraints: dict[float, dict[str, tuple[float, float, float]]]
+    feasible: bool
+    iterations: int
+    seconds: float
+    message: str
+    history: tuple[float, ...] = field(default=())
+
+
+def _check(name: str, value: float, lo: float, hi: float) -> float:
+    if not (math.isfinite(value) and lo < value < hi):
+        raise ParameterError(f"{name} must be in ({lo}, {hi}), got {value!r}")
+    return float(value)
+
+
+def tune(
+    controller: control.StateSpace,
+    problems: Sequence[Any],
+    *,
+    max_sensitivity: float = 2.5,
+    rho_max: float = 0.9995,
+    pole_radius_max: float = 0.998,
+    max_iter: int = 80,
+    horizon: float = 8.0,
+    dt_max: float = 1.5e-3,
+    fd_step: float = 1e-4,
+    progress: Callable[[str], None] | None = None,
+) -> TuneResult:
+    """Tune a realized discrete controller against the spec of one or more loads (see module doc).
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        Discrete controller (``dt = Ts``), inputs :data:`synth.benchmark.evaluate.MEASUREMENTS`, ``u = K y``.
+    problems : sequence of synth.benchmark.limit.LimitProblem
+        One per load, digital at the controller's ``Ts`` (:meth:`LimitProblem.digital`): the spec.
+    max_sensitivity : float
+        Bound on the input-sensitivity peak of the sampled loop (robustness).
+    rho_max : float
+        Bound on the closed-loop spectral radius.
+    pole_radius_max : float
+        Bound on every controller pole radius (a stable controller).
+    max_iter : int
+        SLSQP iterations.
+    horizon, dt_max : float
+        Pulse simulation horizon and largest fine step, s.
+    fd_step : float
+        Relative finite-difference step.
+    progress : callable, optional
+        Called with a message per iteration.
+
+    Returns
+    -------
+    TuneResult
+
+    Raises
+    ------
+    ParameterError
+        Bad input (continuous controller, a problem at another Ts or not digital).
+    UnstableError
+        The starting controller does not stabilize the sampled loop of some load.
+    """
+    import scipy.optimize
+
+    t0 = time.perf_counter()
+    mc, x0 = ModalController.from_ss(controller)
+    Ts = mc.Ts
+    if not problems:
+        raise ParameterError("problems must name at least one load (a digital LimitProblem each)")
+    for p in problems:
+        if p.sample_time is None or abs(p.sample_time - Ts) > 1e-9 * Ts:
+            raise ParameterError(f"every problem must be digital at the controller's Ts = {Ts} s, got {p.sample_time}")
+    _check("max_sensitivity", max_sensitivity, 1.0, 1e6)
+    _check("rho_max", rho_max, 0.0, 1.0)
+    _check("pole_radius_max", pole_radius_max, 0.0, 1.0)
+    models = [_LoadModel(p, horizon, dt_max) for p in problems]
+    for m, p in zip(models, problems):
+        rho = m.spectral_radius([controller])[0]
+        if rho >= 1.0:
+            raise UnstableError(f"the starting controller does not stabilize the sampled loop at load {p.load} "
+                                f"(spectral radius {rho:.6f})")
+    scale = np.maximum(np.abs(x0), 1e-6 * max(1.0, float(np.max(np.abs(x0)))))
+    scale[: mc.n] = 1.0  # pole parameters: absolute (they live in (-1, 1))
+    cache: dict[bytes, tuple[float, np.ndarray]] = {}
+
+    # peaks the controller cannot move (set before the first command acts: bit-identical under every
+    # parameter perturbation) get no design margin: it could not be met, and SLSQP's linearized
+    # subproblem fails on a violated constraint with a zero gradient
+    y0s = x0 / scale
+    X0 = np.vstack([y0s, y0s[None, :] + np.diag(fd_step * np.maximum(1.0, np.abs(y0s)))]) * scale[None, :]
+    fixed = {}
+    for m in models:
+        R0 = m.pulse_ratios(mc, X0, per_signal=True)
+        fixed[id(m)] = np.all(R0[1:] == R0[0][None, :], axis=0)
+
+    def evaluate_batch(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Objective (nb,) and constraint vectors (nb, m) for parameter rows (unscaled)."""
+        f = np.zeros(Xs.shape[0])
+        cons = []
+        for m in models:
+            Kz, Kz_s = mc.response(Xs, m.z), mc.response(Xs, m.z_s)
+            st = m.stochastic(Kz, Kz_s)
+            f += st["rms_acc_cabin_w"] / m.passive
+            pr = m.pulse_ratios(mc, Xs, per_signal=True)
+            pr[:, fixed[id(m)]] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
+            rows = [1.0 - pr]
+            rows.append(np.stack([1.0 - st[name] / (bound * (1.0 - TUNE_PEAK_MARGIN)) for name, bound in m.cones],
+                                 axis=1))
+            rows.append((1.0 - st["max_sensitivity"] / max_sensitivity)[:, None])
+            rho = m.spectral_radius([mc.to_ss(x) for x in Xs])
+            rows.append((rho_max - rho)[:, None] * 100.0)
+            cons.append(np.hstack(rows))
+        radii = np.stack([mc.radii(mc.split(x)[0]) for x in Xs])
+        cons.append((pole_radius_max - radii) * 100.0)
+        return f, np.hstack(cons)
+
+    def at(y: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        """Objective, constraints and their finite-difference gradients at scaled parameters `y`."""
+        key = y.tobytes()
+        if key not in cache:
+            steps = fd_step * np.maximum(1.0, np.abs(y))
+            Y = np.vstack([y, y[None, :] + np.diag(steps)])
+            f, c = evaluate_batch(Y * scale[None, :])
+            # a diverged trial point (unstable loop) is "far off", with a finite value
+            f = np.where(np.isfinite(f), f, 1e3)
+            c = np.where(np.isfinite(c), c, -1e3)
+            gf = (f[1:] - f[0]) / steps
+            gc = ((c[1:] - c[0][None, :]) / steps[:, None]).T
+            cache.clear()
+            cache[key] = (float(f[0]), c[0], gf, gc)
+        return cache[key]
+
+    history: list[float] = []
+    y0 = x0 / scale
+    f_start, c_start, _, _ = at(y0)
+    best = {"y": y0, "f": f_start, "viol": float(-min(np.min(c_start), 0.0))}  # never worse than the start
+
+    def keep(y: np.ndarray) -> None:
+        """Best iterate so far: least violation first, then the objective (SLSQP's last iterate
+        can be a worse trial point when it stops on the iteration limit)."""
+        fv, cv, _, _ = at(y)
+        viol = float(-min(np.min(cv), 0.0))
+        if (viol < 1e-4 and (best["viol"] >= 1e-4 or fv < best["f"])) or (best["viol"] >= 1e-4 and viol < best["viol"]):
+            best.update(y=y.copy(), f=fv, viol=viol)
+        history.append(fv)
+        if progress:
+            progress(f"iteration {len(history)}: objective {fv:.4f}, worst constraint {-viol:+.5f}")
+
+    res = scipy.optimize.minimize(
+        lambda y: at(y)[0], y0, jac=lambda y: at(y)[2], method="SLSQP",
+        constraints=[{"type": "ineq", "fun": lambda y: at(y)[1], "jac": lambda y: at(y)[3]}],
+        options={"maxiter": int(max_iter), "ftol": 1e-7}, callback=keep,
+    )
+    keep(res.x)
+    y = best["y"]
+    message, nit = str(res.message), int(res.nit)
+    y_best = y
+    K = mc.to_ss(y_best * scale)
+    # report per load on the design model
+    comfort, passive, constraints = {}, {}, {}
+    feasible = bool(np.all(mc.radii(mc.split(y_best * scale)[0]) <= pole_radius_max + 1e-6))
+    Xs = np.vstack([x0, y_best * scale])
+    for m, p in zip(models, problems):
+        st = m.stochastic(mc.response(Xs, m.z), mc.response(Xs, m.z_s))
+        pr = m.pulse_ratios(mc, Xs)
+        rho = m.spectral_radius([controller, K])
+        L = float(p.load)
+        comfort[L] = (float(st["rms_acc_cabin_w"][0]), float(st["rms_acc_cabin_w"][1]))
+        passive[L] = float(m.passive)
+        cs: dict[str, tuple[float, float, float]] = {}
+        for j, pm in enumerate(m.pulses):
+            cs[f"pulse_{pm['pulse']}"] = (float(pr[0, j]), float(pr[1, j]), 1.0)
+        for name, bound in m.cones:
+            cs[name] = (float(st[name][0]), float(st[name][1]), float(bound))
+        cs["max_sensitivity"] = (float(st["max_sensitivity"][0]), float(st["max_sensitivity"][1]), max_sensitivity)
+        cs["spectral_radius"] = (float(rho[0]), float(rho[1]), rho_max)
+        constraints[L] = cs
+        # strict on the spec's limits (no tolerance), the optimizer's slack on the design-side bounds
+        spec_ratios = m.pulse_ratios(mc, Xs[1:], spec=True)
+        feasible &= bool(np.all(spec_ratios <= 1.0))
+        feasible &= all(float(st[name][1]) <= float(bound) for name, bound in m.cones)
+        feasible &= float(st["max_sensitivity"][1]) <= max_sensitivity * (1.0 + 1e-4)
+        feasible &= float(rho[1]) <= rho_max + 1e-6
+    return TuneResult(
+        controller=K, start=controller, loads=tuple(float(p.load) for p in problems), comfort=comfort,
+        passive=passive, constraints=constraints, feasible=feasible,
+        iterations=nit, seconds=time.perf_counter() - t0, message=message, history=tuple(history),
+    )
