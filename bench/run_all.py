@@ -6,6 +6,7 @@
 - bench_limit.py — time, memory and value of the Youla limit per basis size (continuous and digital)
 - bench_sampled.py — the sampled-data kernel: the default design's pulse set (loaded + unloaded) and a
   batch of 50 controllers (the tuner's use)
+- bench_alias.py — one exact sampled-data evaluation of the default design beside the fundamental-only one
 
 ``--out`` names an index file listing what ran and where each result went.
 """
@@ -27,6 +28,7 @@ BENCHES = [
     ("bench_limit.py", ["--sizes", "10,20", "--loads", "1,0", "--digital-orders", "14",
                         "--out", "results/bench_limit.json"]),
     ("bench_sampled.py", ["--out", "results/bench_sampled.json"]),
+    ("bench_alias.py", ["--out", "results/bench_alias.json"]),
 ]
 
 

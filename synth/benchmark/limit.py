@@ -162,6 +162,9 @@ class LimitProblem:
         otherwise free to be arbitrarily fragile; this keeps the attaining controller realizable
         (the Padé delay, Tustin warping and reduction are all perturbations of the loop).  The
         constraint is affine in Q: ``S_Q = S_0 (1 + Q H_yv)``.  None: no bound.
+    anti_alias : synth.lti.aliasing.AntiAliasFilter or None
+        Analog anti-alias filter in front of every measurement, in series with the truck's
+        measurement outputs in the design model and in the verifying evaluation (default none).
     """
 
     load: float = 1.0
@@ -182,6 +185,7 @@ class LimitProblem:
     sample_time: float | None = None
     delay_samples: int = 1
     max_sensitivity: float | None = None
+    anti_alias: Any = None
 
     def __post_init__(self) -> None:
         from synth.benchmark.road import ROAD_CLASSES
@@ -277,6 +281,7 @@ class LimitProblem:
             noise=tuple(float(sig[m]) ** 2 for m in MEASUREMENTS),
             factors=tuple(sorted(dict(cfg.truck.factors).items())),
             ranges=tuple(float(cfg.noise.ranges[m]) for m in MEASUREMENTS),
+            anti_alias=cfg.discretization.anti_alias_filter(),
         )
         kw.update(overrides)
         return cls(**kw)
@@ -662,7 +667,8 @@ def _passive_reference(problem: LimitProblem) -> Any:
     )
 
 
-def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per_period: int) -> np.ndarray:
+def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per_period: int,
+          aliasing: bool = True) -> np.ndarray:
     from synth.benchmark.evaluate import frequency_grid
     from synth.benchmark.road import axle_delays
 
@@ -680,21 +686,41 @@ def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per
     road = frequency_grid(lo, hi, delay=tau_t, points_per_decade=points_per_decade,
                           points_per_period=points_per_period)
     low = frequency_grid(_OMEGA_NOISE_LOW, lo, points_per_decade=max(10, points_per_decade // 4))[:-1]
-    return np.concatenate([low, [lo * (1.0 - 1e-9)], road])
+    grid = np.concatenate([low, [lo * (1.0 - 1e-9)], road])
+    if problem.sample_time is not None and aliasing:
+        grid = np.concatenate([grid, _high_band_grid(problem, hi, tau_t, points_per_period)[1:]])
+    return grid
+
+
+def _high_band_grid(problem: LimitProblem, lo: float, tau_t: float, points_per_period: int) -> np.ndarray:
+    """Road band of a digital problem above the grid: whole sampling periods from `lo` up to at least
+    ``synth.evaluate._HIGH_BAND_FACTOR · lo`` (its samples fold the road at every frequency), linear,
+    the step of the delay ripple or ``ω_s/64``."""
+    from synth.benchmark.evaluate import _HIGH_BAND_FACTOR
+
+    ws = 2.0 * math.pi / float(problem.sample_time)
+    P = max(1, int(math.ceil((_HIGH_BAND_FACTOR - 1.0) * lo / ws)))
+    step = min(2.0 * math.pi / (tau_t * points_per_period), ws / 64.0)
+    return np.linspace(lo, lo + P * ws, int(math.ceil(P * ws / step)) + 1)
 
 
 def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray,
                     omega: np.ndarray, *, Gd: control.StateSpace | None = None,
-                    delay_samples: int = 1) -> dict[str, np.ndarray]:
+                    delay_samples: int = 1, aliasing: bool = True) -> dict[str, np.ndarray]:
     """Nominal closed-loop maps on the grid by direct solves (scalar loop).
 
     For a digital design (`K0` discrete, `Gd` the sampled truck) the model is the evaluation's
     (:func:`synth.benchmark.evaluate.evaluate`): the command ``c = S_d (K0 (y_s + n) + v)`` closes the exact
     sampled loop, ``S_d = 1/(1 - K0 G_d)``, the measurements seen by Q are
-    ``e = y_w + n + G_d c`` (the road's aliasing into the samples neglected) and the force is
-    ``h c`` with ``h`` the hold and delay (:func:`synth.lti.discretize.hold_response`).  Then
+    ``e = y_w + n + G_d c`` (exact at the samples for a road component at any ω) and the force is
+    ``h c`` with ``h`` the hold and delay (:func:`synth.lti.sampled.hold_response`).  Then
     ``H_yv = G_d S_d`` is the rational map the realized ``K(Q)`` holds, and the maps are exactly
-    affine in Q for that model.
+    affine in Q for that model.  The measurements at the samples are exact for a road component at
+    any ω (``y_w(jω) e^{jωkTs}``, folded by the periodic maps); the held force's harmonics at
+    ``ω + m ω_s`` (all m ≠ 0) add ``|c|² γ_a`` per signal, ``γ_a`` the exact alias factor
+    (:mod:`synth.lti.aliasing`), stored as ``gamma`` with the command maps ``c_w, c_n, Sd`` (one more
+    cone row per signal and frequency, affine in Q).  ``aliasing=False`` keeps the fundamental only
+    (the former model, for comparison).
     """
     from synth.benchmark.comfort import vertical_weight
     from synth.benchmark.evaluate import frequency_response
@@ -735,11 +761,37 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
         Z_v = Gu * u_v[:, None]
         E_w = Gw[:, iy] + Gdy * c_w[:, None]
         E_n = np.eye(4)[None] + Gdy[:, :, None] * c_n[:, None, :]
+        if aliasing:
+            gam, gnames = _alias_factors(G, Ts, omega)
     out = {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n,
            "u_w": u_w, "u_n": u_n, "u_v": u_v, "Wv": Wv, "names": np.array(names), "Gw": Gw, "Gu": Gu}
     if Gd is not None:  # the sampled truck's measurements per command, and the hold
-        out.update(Gdy=Gdy, hold=h)
+        out.update(Gdy=Gdy, hold=h, c_w=c_w, c_n=c_n, Sd=Sd)
+        if aliasing:  # harmonics of the held force: alias factors per signal (synth.lti.aliasing)
+            out.update(gamma=gam, gamma_names=np.array(gnames))
     return out
+
+
+def _alias_factors(G: control.StateSpace, Ts: float, omega: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """``γ_a(ω)`` (:func:`synth.lti.aliasing.alias_factor`) of every truck output, the weighted cabin
+    acceleration (the vertical weight in series: its harmonics are weighted at ω + m ω_s) and the held
+    force itself; shape ``(nω, p + 2)``, names in that order."""
+    from synth.benchmark.comfort import vertical_weight
+    from synth.lti.aliasing import alias_factor, hold_gramians
+
+    names = list(G.output_labels)
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    bu, du = B[:, 3], D[:, 3]
+    W = control.ss(vertical_weight())
+    Aw, Bw, Cw, Dw = (np.asarray(m, dtype=float) for m in (W.A, W.B, W.C, W.D))
+    n, k, i = A.shape[0], Aw.shape[0], names.index("acc_cabin")
+    Abig = np.block([[A, np.zeros((n, k))], [np.outer(Bw[:, 0], C[i]), Aw]])
+    Bbig = np.concatenate([bu, Bw[:, 0] * du[i]])
+    Cbig = np.vstack([np.hstack([C, np.zeros((C.shape[0], k))]),
+                      np.concatenate([Dw[0, 0] * C[i], Cw[0]])[None], np.zeros((1, n + k))])
+    Dbig = np.concatenate([du, [Dw[0, 0] * du[i], 1.0]])
+    g = hold_gramians(control.ss(Abig, Bbig[:, None], Cbig, Dbig[:, None]), Ts)
+    return np.real(alias_factor(g, omega)), [*names, "acc_cabin_w", "force_actuator"]
 
 
 def _signal_maps(fm: Mapping[str, np.ndarray], name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -783,6 +835,29 @@ def _cone(fm: Mapping[str, np.ndarray], phi: np.ndarray, scale: np.ndarray, psd:
             mc = zn[band, j] * cw
             blocks_M += [Mc.real, Mc.imag]
             blocks_m += [mc.real, mc.imag]
+    if "gamma" in fm:  # the held force's harmonics: |c|² γ per frequency, c = c_0 + S_d Q E (exact sum)
+        gi = list(fm["gamma_names"]).index(name)
+        sg = np.sqrt(np.maximum(fm["gamma"][:, gi], 0.0))
+        Sd = fm["Sd"]
+        if road:
+            cw = np.sqrt(wq * psd) * sg
+            Mc = (Sd[:, None, None] * fm["E_w"][:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
+            Mc = Mc * cw[:, None]
+            mc = fm["c_w"] * cw
+            blocks_M += [Mc.real, Mc.imag]
+            blocks_m += [mc.real, mc.imag]
+        if noise and np.any(inten > 0):
+            band = fm["omega"] <= problem.noise_band
+            wn = _noise_weights(fm["omega"][band])
+            for j in range(4):
+                if inten[j] == 0:
+                    continue
+                cw = np.sqrt(wn * inten[j] / math.pi) * sg[band]
+                Mc = (Sd[band, None, None] * fm["E_n"][band, :, j][:, :, None] * phi[band, None, :]
+                      * scale[None, :, None]).reshape(-1, 4 * N) * cw[:, None]
+                mc = fm["c_n"][band, j] * cw
+                blocks_M += [Mc.real, Mc.imag]
+                blocks_m += [mc.real, mc.imag]
     if not blocks_M:
         return np.zeros((1, 4 * N)), np.zeros(1), 0.0
     R, r, rest = _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N)
@@ -1056,6 +1131,7 @@ def prepare(
     filter_order: int = 1,
     nominal_gain: float | None = None,
     nominal: control.StateSpace | None = None,
+    aliasing: bool = True,
     _passive: Any = None,
 ) -> LimitData:
     """Build the data of the SOCP: frequency-domain cones and stored pulse responses.
@@ -1087,6 +1163,10 @@ def prepare(
         Any stabilizing controller to parametrize around instead of the emulated damper
         (continuous, or discrete at ``problem.sample_time`` for a digital problem), e.g. a
         realized LMI design: ``Q = 0`` is then that design, and a small ``Q`` a correction of it.
+    aliasing : bool
+        Digital problems: the exact sampled-data model (default; the held force's harmonics and the
+        road band above the grid, :func:`_frequency_maps`).  ``False``: the fundamental-only model,
+        kept only to show what it misses (tests/test_aliasing.py).
 
     Returns
     -------
@@ -1100,6 +1180,10 @@ def prepare(
         raise ParameterError(f"decay_fraction must be in (0, 1], got {decay_fraction}")
     params = problem.params()
     G = truck_model(params, active=True)
+    if problem.anti_alias is not None:  # the analog filter in front of every converter
+        from synth.lti.aliasing import filter_outputs
+
+        G = filter_outputs(G, problem.anti_alias, MEASUREMENTS)
     Gd = K0d = None
     if problem.sample_time is None:
         omega_f = 200.0 if omega_f is None else omega_f
@@ -1134,14 +1218,16 @@ def prepare(
     if unstable:
         raise UnstableError(f"nominal controller (omega_f={omega_f}) does not stabilize the truck at load {problem.load}")
     passive = _passive_reference(problem) if _passive is None else _passive
-    omega = _grid(problem, params, points_per_decade, points_per_period)
+    omega = _grid(problem, params, points_per_decade, points_per_period, aliasing)
     # the nominal loop's poles are poles of every closed-loop map: resolve the lightly damped ones
     # (the digital nominal loop has one at ~ -0.2 1/s) as the evaluation does
     from synth.benchmark.evaluate import _refinement
 
     ev_nom = np.linalg.eigvals(nl["A"]).astype(complex)
-    if Gd is not None:
-        ev_nom = np.log(ev_nom[np.abs(ev_nom) > 1e-12]) / Ts
+    if Gd is not None:  # a sampled loop's pole peaks at every image ω + m ω_s
+        from synth.benchmark.evaluate import _pole_images
+
+        ev_nom = _pole_images(np.log(ev_nom[np.abs(ev_nom) > 1e-12]) / Ts, Ts, 0.0, float(omega[-1]))
     extra = _refinement(ev_nom, omega)
     if extra.size:
         omega = np.unique(np.concatenate([omega, extra]))
@@ -1150,7 +1236,7 @@ def prepare(
         fm = _frequency_maps(G, K0, r, omega)
         phi = basis.response(1j * omega)
     else:
-        fm = _frequency_maps(G, K0d, r, omega, Gd=Gd, delay_samples=problem.delay_samples)
+        fm = _frequency_maps(G, K0d, r, omega, Gd=Gd, delay_samples=problem.delay_samples, aliasing=aliasing)
         phi = basis.response(np.exp(1j * omega * Ts))
     psd = _road_psd(problem, omega)
     wq = _trapezoid_weights(omega)
@@ -1435,6 +1521,8 @@ class LimitResult:
         p = self.problem
         lines = [
             f"limit of performance, load {p.load:g}, {p.v:g} m/s, road {p.road}, pulses {list(p.pulses)}",
+            "  (the best design found in the largest basis: an upper bound on the best attainable cost,"
+            " converging in N below; not a certificate of the optimum)",
             f"  weighted cabin RMS: {self.value:.4f} m/s^2 (passive {self.passive:.4f}, nominal {self.nominal:.4f}),"
             f" improvement {100 * self.improvement:.1f} %",
             "  convergence (poles per channel: value, improvement, |coef|, cuts, time):",
@@ -1631,7 +1719,7 @@ def _verify(data: LimitData, K: control.StateSpace, value: float, tol: float) ->
     noise = dict(zip(MEASUREMENTS, p.noise))
     d = p.delay_samples if p.sample_time is not None else 0
     try:
-        ev = evaluate(K, loads=(L,), v=p.v, roads=(p.road,), pulses=p.pulses, noise=noise,
+        ev = evaluate(K, loads=(L,), v=p.v, roads=(p.road,), pulses=p.pulses, noise=noise, anti_alias=p.anti_alias,
                       noise_band=p.noise_band, params_factors=dict(p.factors) or None, delay_samples=d)
     except UnstableError as exc:
         return LimitVerification(False, float("nan"), float("nan"), float("nan"), float("inf"), str(exc),
@@ -1924,22 +2012,37 @@ def closed_loop_rms(data: LimitData, A: np.ndarray) -> dict[str, np.ndarray]:
     u_w = np.einsum("bnk,nk->bn", A, Gw[:, [names.index(m) for m in MEASUREMENTS]])  # force per road
     u_n = A  # force per noise
 
-    def rms(zr: np.ndarray, zn: np.ndarray, road: bool = True) -> np.ndarray:
+    alias = "gamma" in fm
+    if alias:  # applied samples c = A/h (A = h c): the harmonics of the held force add |c|² γ
+        h = fm["hold"]
+        hs = np.where(np.abs(h) > 1e-300, h, 1.0)
+        c_w2 = np.abs(u_w / hs) ** 2
+        c_n2 = np.abs(u_n / hs[None, :, None]) ** 2
+        gnames = list(fm["gamma_names"])
+
+    def rms(zr: np.ndarray, zn: np.ndarray, name: str, road: bool = True) -> np.ndarray:
         var = np.sum(wq * psd * np.abs(zr) ** 2, axis=1) + _road_tail(omega, psd, zr) if road else 0.0
-        return np.sqrt(var + np.sum(wn[None, :, None] * np.abs(zn[:, band]) ** 2 * inten, axis=(1, 2)) / math.pi)
+        var = var + np.sum(wn[None, :, None] * np.abs(zn[:, band]) ** 2 * inten, axis=(1, 2)) / math.pi
+        if alias:
+            g = fm["gamma"][:, gnames.index(name)]
+            if road:
+                var = var + np.sum(wq * psd * g * c_w2, axis=1)
+            var = var + np.sum((wn * g[band])[None, :, None] * c_n2[:, band] * inten, axis=(1, 2)) / math.pi
+        return np.sqrt(var)
 
     i = names.index("acc_cabin")
-    out = {"rms_acc_cabin_w": rms((Gw[:, i] + Gu[:, i] * u_w) * Wv, Gu[None, :, i, None] * u_n * Wv[None, :, None])}
+    out = {"rms_acc_cabin_w": rms((Gw[:, i] + Gu[:, i] * u_w) * Wv, Gu[None, :, i, None] * u_n * Wv[None, :, None],
+                                  "acc_cabin_w")}
     for c in data.cones[1:]:
         if c.kind == "noise_force":
-            out[c.name] = rms(u_w, u_n, road=False)
+            out[c.name] = rms(u_w, u_n, "force_actuator", road=False)
         elif c.kind in ("sigma", "rms"):
             sname = c.name.split("_", 1)[1]
             if sname == "force_actuator":
-                out[c.name] = rms(u_w, u_n)
+                out[c.name] = rms(u_w, u_n, sname)
             else:
                 j = names.index(sname)
-                out[c.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[None, :, j, None] * u_n)
+                out[c.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[None, :, j, None] * u_n, sname)
     return out
 
 
@@ -2037,7 +2140,7 @@ def realize_limit(
     L = float(p.load)
     noise = dict(zip(MEASUREMENTS, p.noise))
     kw = dict(loads=(L,), v=p.v, roads=(p.road,), pulses=p.pulses, noise_band=p.noise_band,
-              params_factors=dict(p.factors) or None)
+              params_factors=dict(p.factors) or None, anti_alias=p.anti_alias)
     evs: dict[str, Any] = {}
     evs["limit"] = result.verification.evaluation if (result.verification and result.verification.evaluation) else \
         evaluate(result.controller, noise=noise, delay_samples=p.delay_samples, **kw)
