@@ -207,7 +207,7 @@ def test_high_band_tail_is_within_its_error_estimate():
 def test_digital_limit_verification_fails_on_the_fundamental_only_model():
     """The digital limit designed on the exact model verifies (sampled-data evaluation); designed on
     the fundamental-only model it does not (comfort mismatch, σ's over their bounds)."""
-    from synth.lti.discretize import sample_time
+    from synth.benchmark.spec import sample_time
     from synth.benchmark.limit import LimitProblem, prepare, solve_limit, takenaka_malmquist
 
     problem = LimitProblem(load=1.0, pulses=("small", "medium")).digital(sample_time(14))

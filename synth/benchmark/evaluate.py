@@ -12,7 +12,7 @@ evaluated in three forms:
 The passive truck of the same parameters is always computed beside the design (and cached), so every
 figure carries the passive value and the improvement over it.
 
-Stochastic roads (SPEC section 4, eq. 2) are evaluated **exactly** in the frequency domain: at each
+Stochastic roads (docs/benchmark.md §4, eq. 2) are evaluated **exactly** in the frequency domain: at each
 frequency the loop is closed by direct linear solves on the truck frequency response with the road
 vector ``[1, e^{-jωτ_r}, e^{-jωτ_t}]`` (true axle delays), and the variances are integrals of the
 closed-loop spectra over ``ω ≥ 0.1 v`` on a fine grid.  Rounded pulses (Table 2) are simulated in
@@ -36,6 +36,7 @@ import scipy.integrate
 import scipy.linalg
 import scipy.stats
 
+from synth.benchmark.spec import NYQUIST_BAND, PEAK_FORCE
 from synth.exceptions import DimensionError, ParameterError, SignalError, UnstableError
 from synth.lti.response import foh_matrices, frequency_grid, frequency_response, integrate, peak, recursion, simulate_lti
 from synth.lti.sampled import loop_matrix, sampled_loop, simulate
@@ -59,7 +60,7 @@ __all__ = [
     "evaluate",
 ]
 
-#: The controller inputs, in order (SPEC section 3, "Measurements").
+#: The controller inputs, in order (docs/benchmark.md §3, "Measurements").
 MEASUREMENTS: tuple[str, ...] = ("y_defl_front", "y_defl_rear", "y_acc_front", "y_acc_rear")
 
 #: Deflections with limits (Tables 5 and 6), in truck output order.
@@ -75,16 +76,16 @@ DEFLECTIONS: tuple[str, ...] = (
 )
 
 #: Allowed probability that a Gaussian deflection exceeds its limit on a stochastic road:
-#: ``2 (1 - Φ(3))`` = 0.0027, i.e. a symmetric limit at 3σ (the criterion of SPEC section 7).
+#: ``2 (1 - Φ(3))`` = 0.0027, i.e. a symmetric limit at 3σ (the criterion of docs/benchmark.md §7).
 DEFAULT_MAX_EXCEEDANCE: float = float(2.0 * scipy.stats.norm.sf(3.0))
 
-#: Peak actuator force limit [N] (Table 7, SPEC section 5).
-DEFAULT_FORCE_LIMIT: float = 100e3
+#: Peak actuator force limit [N] (Table 7, docs/benchmark.md §5; from the data file).
+DEFAULT_FORCE_LIMIT: float = PEAK_FORCE
 
 _ROAD_DELAY_POINTS_PER_PERIOD = 16
 _POINTS_PER_DECADE = 200
 _OMEGA_LOW = 1e-3  # rad/s, lower end of the measurement-noise integration
-_OMEGA_MAX = 2.0 * math.pi * 250.0  # = π / 0.002 s, the Nyquist band of the fastest eq. 4 sampling
+_OMEGA_MAX = NYQUIST_BAND  # = π / 0.002 s, the Nyquist band of the fastest eq. 4 sampling (synth.benchmark.spec)
 
 
 # =============================================================================================
@@ -135,8 +136,8 @@ class Figure:
     limit : float or None
         Effective limit the pass/fail test uses (None: informational figure, no limit).
     printed_limit : float or None
-        The limit as printed in the spec where it differs from `limit` (effective-limit rule of SPEC
-        section 4), else None.
+        The limit as printed in the spec where it differs from `limit` (effective-limit rule of
+        docs/benchmark.md §4), else None.
     bound : str
         ``"upper"`` (value must be ≤ limit) or ``"lower"`` (value must be ≥ limit, compression peaks
         and allowed exposure times).
@@ -244,7 +245,7 @@ class Evaluation:
     def passed_limits(self) -> bool:
         """True when every figure with a limit passes it, the Table 7 power references apart.
 
-        SPEC section 5.5: the power figures come from another study and are order-of-magnitude
+        docs/benchmark.md §5.5: the power figures come from another study and are order-of-magnitude
         references, not limits of this model (the passive damper supplies no power; any active
         design does), so they are reported beside the limits of Tables 5-7 rather than mixed in.
         """

@@ -70,11 +70,12 @@ __all__ = [
 ]
 
 from synth.benchmark.evaluate import DEFLECTIONS, MEASUREMENTS
+from synth.benchmark.spec import NYQUIST_BAND, PEAK_FORCE
 
 #: Signals whose peak is bounded on every pulse (8 deflections and the actuator force).
 PEAK_SIGNALS: tuple[str, ...] = (*DEFLECTIONS, "force_actuator")
 
-#: Signals with a k·σ bound on the stochastic road (SPEC section 7: suspensions and tires).
+#: Signals with a k·σ bound on the stochastic road (docs/benchmark.md §7: suspensions and tires).
 STOCHASTIC_SIGNALS: tuple[str, ...] = tuple(s for s in DEFLECTIONS if not s.startswith("defl_cabin"))
 
 _PULSES: tuple[str, ...] = ("tiny", "small", "medium", "large", "huge")
@@ -88,17 +89,23 @@ DESIGN_MARGIN = 0.025
 #: hold the stored grid to 1e-4 of the limit, and the evaluation's finer grid and longer horizon
 #: found 1.0012 x the limit (the evaluation has no pass tolerance)
 PEAK_MARGIN = 0.002
-_OMEGA_NOISE = math.pi / 0.002  # Nyquist band of the fastest eq. 4 sampling, rad/s
+_OMEGA_NOISE = NYQUIST_BAND  # Nyquist band of the fastest eq. 4 sampling, rad/s (synth.benchmark.spec)
 _OMEGA_NOISE_LOW = 1e-3  # rad/s: the noise is integrated from here (plus the flat rectangle below), as in synth.benchmark.evaluate
-_DEFAULT_RANGES = {"y_defl_front": 0.15, "y_defl_rear": 0.15, "y_acc_front": 250.0, "y_acc_rear": 250.0}
 
 
 def _default_noise() -> tuple[float, ...]:
-    from synth.realize.quantize import measurement_noise_intensities, measurement_quantizers
+    from synth.benchmark.spec import benchmark_spec, measurement_quantizers
+    from synth.realize.quantize import measurement_noise_intensities
 
-    qs = measurement_quantizers(_DEFAULT_RANGES, bits=12)
-    inten = measurement_noise_intensities(qs, 0.002)
+    inten = measurement_noise_intensities(measurement_quantizers(), benchmark_spec().sample_time.ts_base)
     return tuple(float(inten[m]) for m in MEASUREMENTS)
+
+
+def _default_ranges() -> tuple[float, ...]:
+    from synth.benchmark.spec import benchmark_spec
+
+    half = {r.name: r.half_range for r in benchmark_spec().measurement_ranges}
+    return tuple(float(half[m]) for m in MEASUREMENTS)
 
 
 # =============================================================================================
@@ -127,7 +134,7 @@ class LimitProblem:
     k_sigma : float or None
         ``k σ ≤ min(upper, -lower)`` for each of :data:`STOCHASTIC_SIGNALS` (None: no such bound).
         Where the passive truck itself exceeds the bound, its own σ is the effective bound (the
-        effective-limit rule of SPEC section 4, as in :func:`synth.benchmark.evaluate.evaluate`).
+        effective-limit rule of docs/benchmark.md §4, as in :func:`synth.benchmark.evaluate.evaluate`).
     rms_bounds : mapping of str to float
         Explicit RMS bounds (road + noise) on truck outputs, e.g. ``{"force_actuator": 26e3}``;
         they replace the k·σ rule for the signals they name.
@@ -146,7 +153,7 @@ class LimitProblem:
     pade_order : int or None
         Replace the exact delays by Padé approximations of this order (None: exact ``e^{-jωτ}``).
     omega_min : float or None
-        Lower end of the frequency grid, rad/s (default 0.1 v, SPEC eq. 2 for Table 1 roads).
+        Lower end of the frequency grid, rad/s (default 0.1 v, eq. 2 (docs/benchmark.md) for Table 1 roads).
     sample_time : float or None
         Digital implementation (None: the limit over continuous controllers).  The Youla design
         is then one of the sampled loop (:mod:`synth.benchmark.limit_digital`): ZOH at ``Ts``,
@@ -154,7 +161,7 @@ class LimitProblem:
         discrete controller, verified by the sampled-data evaluation.  Use :meth:`digital` to also
         move the noise to the Nyquist band of ``Ts`` and bound the sensitivity.
     delay_samples : int
-        Computation delay of the digital controller, samples (SPEC section 5: one).
+        Computation delay of the digital controller, samples (docs/benchmark.md §5: one).
     max_sensitivity : float or None
         Bound ``M`` on the input sensitivity ``|1/(1 - K(jω) G_yu(jω))|`` of the loop broken at the
         actuator, on a log grid up to the Nyquist frequency (digital) or 2000 rad/s: a disk margin
@@ -175,10 +182,10 @@ class LimitProblem:
     noise_band: float = _OMEGA_NOISE
     k_sigma: float | None = 3.0
     rms_bounds: tuple[tuple[str, float], ...] = ()
-    force_limit: float = 100e3
+    force_limit: float = PEAK_FORCE
     noise_force_rms: float | None = 1e3
     factors: tuple[tuple[str, float], ...] = ()
-    ranges: tuple[float, ...] = (0.15, 0.15, 250.0, 250.0)
+    ranges: tuple[float, ...] = field(default_factory=_default_ranges)
     road_filter: Any = None
     pade_order: int | None = None
     omega_min: float | None = None
@@ -243,7 +250,7 @@ class LimitProblem:
             if not (isinstance(self.sample_time, (int, float)) and math.isfinite(self.sample_time)
                     and _ts_min(0) <= self.sample_time <= 0.01):
                 raise ParameterError(
-                    f"sample_time must be in [{_ts_min(0)}, 0.01] s (SPEC eq. 4 and its ceiling), got {self.sample_time!r}"
+                    f"sample_time must be in [{_ts_min(0)}, 0.01] s (eq. 4 (docs/benchmark.md) and its ceiling), got {self.sample_time!r}"
                 )
             object.__setattr__(self, "sample_time", float(self.sample_time))
         if not (isinstance(self.delay_samples, (int, np.integer)) and 0 <= self.delay_samples <= 3):
@@ -677,7 +684,7 @@ def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per
     if problem.omega_min is not None:
         return frequency_grid(problem.omega_min, hi, delay=tau_t, points_per_decade=points_per_decade,
                               points_per_period=points_per_period)
-    # the road starts at 0.1 v (SPEC eq. 2); the measurement noise is white down to 0, and a
+    # the road starts at 0.1 v (eq. 2 (docs/benchmark.md)); the measurement noise is white down to 0, and a
     # controller with low-frequency gain on an accelerometer turns it into deflection drift (seen: a
     # verified rear-suspension σ 22 % above the design's when the grid started at 0.1 v).  Below the
     # road band a coarser log grid down to 1e-3 rad/s, as the evaluation integrates the noise, and a
@@ -992,8 +999,8 @@ def _peak_limits(problem: LimitProblem, passive: Any, pulse: str,
 
     The force bound is tightened by :data:`DESIGN_MARGIN`, a deflection limit by up to
     :data:`PEAK_MARGIN` where it is the printed limit (never below the passive truck's own peak),
-    and not at all where it is the passive truck's own peak (the effective-limit rule of SPEC
-    section 4: no controller can lower that peak).
+    and not at all where it is the passive truck's own peak (the effective-limit rule of
+    docs/benchmark.md §4: no controller can lower that peak).
     """
     S = len(PEAK_SIGNALS)
     upper, lower, mu, ml = np.empty(S), np.empty(S), np.zeros(S), np.zeros(S)
@@ -1649,7 +1656,7 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
         for pd, cset in zip(data.pulses, cuts):
             hi, lo = _bounds_in_time(pd, dec)
             # tightened by the design margins of _peak_limits (none where the effective limit is the
-            # passive truck's own peak, which no controller can lower: SPEC section 4)
+            # passive truck's own peak, which no controller can lower: docs/benchmark.md §4)
             mu, ml = _pulse_margins(pd)
             hi, lo = hi * (1.0 - mu)[:, None], lo * (1.0 - ml)[:, None]
             for s, k, side in sorted(cset):
@@ -2109,7 +2116,7 @@ def realize_limit(
     from synth.benchmark.spec import check_sample_time, sample_time
     from synth.lti.discretize import tustin
     from synth.benchmark.evaluate import evaluate
-    from synth.realize.quantize import measurement_quantizers
+    from synth.benchmark.spec import measurement_quantizers
     from synth.realize.reduction import reduce_controller
 
     data = result.data

@@ -50,6 +50,8 @@ from synth.realize.quantize import Quantizer
 from synth.realize.quantize import measurement_quantizers as _quantizers
 
 __all__ = [
+    "PEAK_FORCE",
+    "NYQUIST_BAND",
     "sample_time",
     "check_sample_time",
     "Quantity",
@@ -352,6 +354,12 @@ def measurement_quantizers(
             raise SignalError(f"ranges names unknown measurement {name!r}; known: {sorted(merged)}")
         merged[name] = r
     return _quantizers(merged, bits=s.adc_bits if bits is None else int(bits))
+
+
+#: Peak actuator force limit, N (Table 7 of the paper; ``peak_force`` of the data file).
+PEAK_FORCE: float = benchmark_spec().peak_force.value
+#: ``π / ts_base``: the Nyquist band of the fastest sampling eq. 4 admits (n_c = 0), rad/s.
+NYQUIST_BAND: float = math.pi / benchmark_spec().sample_time.ts_base
 
 
 # ------------------------------------------------------------------ eq. 4 as functions of the order
