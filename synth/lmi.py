@@ -51,6 +51,35 @@ DEFAULT_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
 
 _OK = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}
 _INFEASIBLE = {"infeasible", "infeasible_inaccurate"}
+#: the ``method`` argument: "auto" takes the exact (Riccati) path when it applies, else the LMIs
+_METHODS = ("auto", "lmi", "riccati")
+
+
+def solver_status(status: str) -> str:
+    """Map a cvxpy status onto synth's vocabulary through cvxpy's status sets.
+
+    Parameters
+    ----------
+    status : str
+        ``cvxpy.Problem.status``.
+
+    Returns
+    -------
+    str
+        ``"optimal"``, ``"optimal_inaccurate"`` (a solution is present but inaccurate, including
+        ``user_limit``), ``"infeasible"``, ``"unbounded"`` or ``"error"``.
+    """
+    from cvxpy import settings as cps
+
+    if status == cps.OPTIMAL:
+        return "optimal"
+    if status in cps.SOLUTION_PRESENT:
+        return "optimal_inaccurate"
+    if status in (cps.INFEASIBLE, cps.INFEASIBLE_INACCURATE, cps.INFEASIBLE_OR_UNBOUNDED):
+        return "infeasible"
+    if status in cps.INF_OR_UNB:
+        return "unbounded"
+    return "error"
 
 
 @dataclass(frozen=True)
@@ -89,6 +118,13 @@ class Diagnostics:
         Largest real part of the closed-loop poles.
     scaling : tuple of float
         Ratio max/min of the state, input and output scalings.
+    method : str
+        ``"lmi"``, ``"riccati-h2"`` (exact H2 by the control and filter Riccati equations) or
+        ``"riccati-hinf"`` (SLICOT SB10FD at a bisected, verified γ; ``backoff`` is then the design
+        γ's margin above the smallest verified γ, ``optimum`` that γ, ``solves`` the SB10FD calls).
+    events : tuple of str
+        What happened on the way, in order (e.g. why the exact path did not apply, solver
+        statuses such as ``optimal_inaccurate`` and solver warnings), recorded instead of warned.
     """
 
     solver: str
@@ -108,6 +144,8 @@ class Diagnostics:
     plant_fastest_pole: float
     loop_spectral_abscissa: float
     scaling: tuple[float, float, float]
+    method: str = "lmi"
+    events: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -222,6 +260,14 @@ class SynthesisProblem:
         controller has no absurdly fast poles (singular problems otherwise drive them to
         infinity).  If the guarded re-solve is infeasible the back-off grows (×3, ×10), then the
         guard is dropped; ``Diagnostics.pole_guard`` records what was used.  None disables it.
+        On the exact H∞ path the same radius chooses the design γ (:mod:`synth.synthesis.riccati`).
+    method : {"auto", "lmi", "riccati"}
+        ``"auto"`` (default) solves exactly by Riccati equations when the minimized objectives are
+        one H2 problem (H2 channels with common inputs: a weighted sum of squared H2 norms is the
+        squared H2 norm of the stacked outputs scaled by √weight) or one H∞ channel, and every
+        bound holds at that optimum (an inactive bound costs nothing); otherwise the LMIs, whose
+        cvxpy problem is then built on first use.  ``"riccati"`` insists on the exact path
+        (ParameterError when it does not apply), ``"lmi"`` always uses the LMIs.
 
     Raises
     ------
@@ -243,8 +289,12 @@ class SynthesisProblem:
         scale: bool = True,
         strictly_proper: bool = False,
         pole_guard: float | None = 20.0,
+        method: str = "auto",
     ) -> None:
         t0 = time.perf_counter()
+        if method not in _METHODS:
+            raise ParameterError(f"method must be one of {list(_METHODS)}, got {method!r}")
+        self.method = method
         if pole_guard is not None and not (math.isfinite(pole_guard) and pole_guard > 1):
             raise ParameterError(f"pole_guard must be None or a finite factor > 1, got {pole_guard}")
         self.pole_guard = pole_guard
@@ -271,8 +321,27 @@ class SynthesisProblem:
         self.scaling: Scaling = compute_scaling(plant) if scale else identity_scaling(plant)
         Ps = self.scaling.apply(plant, drop_d22=True)
         self._Ps = Ps
-        self._build(Ps, strictly_proper)
+        self._strictly_proper = bool(strictly_proper)
+        self._chan_objs = tuple(o for o in objectives if isinstance(o, ChannelObjective))
+        self._chan_idx = tuple(
+            (resolve_signals(o.w, Ps.w, "w"), resolve_signals(o.z, Ps.z, "z")) for o in self._chan_objs
+        )
+        self._weights = [o.effective_weight for o in self._chan_objs]
+        self._bounds: list[float | None] = [o.bound for o in self._chan_objs]
+        self._built = False
+        if method == "lmi":
+            self._ensure_built()
         self.setup_time = time.perf_counter() - t0
+
+    def _ensure_built(self) -> None:
+        """Build the cvxpy problem (lazily: the exact path does not need it)."""
+        if self._built:
+            return
+        t0 = time.perf_counter()
+        self._build(self._Ps, self._strictly_proper)
+        self._built = True
+        self._push_params()
+        self.setup_time = getattr(self, "setup_time", 0.0) + time.perf_counter() - t0
 
     # ------------------------------------------------------------------ formulation
     def _build(self, Ps: GeneralizedPlant, strictly_proper: bool) -> None:
@@ -454,7 +523,7 @@ class SynthesisProblem:
         bounds: Sequence[float | None] | Mapping[int, float] | None,
         lams: Sequence[float | None] | Mapping[int, float] | None,
     ) -> None:
-        nch = len(self._channels)
+        nch = len(self._chan_objs)
 
         def items(arg: Any, name: str) -> list[tuple[int, float]]:
             if arg is None:
@@ -471,49 +540,71 @@ class SynthesisProblem:
                     raise ParameterError(f"{name} index {i} is out of range for {nch} channel objectives")
             return [(int(i), float(v)) for i, v in pairs]
 
-        for i, ch in enumerate(self._channels):
-            ch.weight.value = ch.obj.effective_weight
-            if ch.bound is not None:
-                ch.set_bound(ch.obj.bound)
+        wts = [o.effective_weight for o in self._chan_objs]
+        bds: list[float | None] = [o.bound for o in self._chan_objs]
+        lms: dict[int, float] = {}
         for i, v in items(weights, "weights"):
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"weights[{i}] must be finite and >= 0, got {v}")
-            self._channels[i].weight.value = v
+            wts[i] = v
         for i, v in items(bounds, "bounds"):
-            ch = self._channels[i]
-            if ch.bound is None:
+            o = self._chan_objs[i]
+            if o.bound is None:
                 raise ParameterError(
-                    f"bounds[{i}]: objective {ch.obj.kind} was built without a bound; give it bound= at construction"
+                    f"bounds[{i}]: objective {o.kind} was built without a bound; give it bound= at construction"
                 )
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"bounds[{i}] must be finite and > 0, got {v}")
-            ch.set_bound(v)
+            bds[i] = v
         for i, v in items(lams, "lams"):
-            ch = self._channels[i]
-            if ch.lam is None:
-                raise ParameterError(f"lams[{i}]: objective {ch.obj.kind} is not a StarNorm")
+            o = self._chan_objs[i]
+            if not isinstance(o, StarNorm):
+                raise ParameterError(f"lams[{i}]: objective {o.kind} is not a StarNorm")
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"lams[{i}] must be finite and > 0, got {v}")
-            ch.lam.value = v
+            lms[i] = v
+        self._weights, self._bounds, self._lams = wts, bds, lms
+        if self._built:
+            self._push_params()
+
+    def _push_params(self) -> None:
+        for i, ch in enumerate(self._channels):
+            ch.weight.value = self._weights[i]
+            if ch.bound is not None:
+                ch.set_bound(self._bounds[i])
+            if ch.lam is not None and i in getattr(self, "_lams", {}):
+                ch.lam.value = self._lams[i]
 
     @property
     def channel_objectives(self) -> tuple[ChannelObjective, ...]:
         """The channel objectives, in the order of the ``weights``/``bounds``/``lams`` arguments."""
-        return tuple(ch.obj for ch in self._channels)
+        return self._chan_objs
 
     # ------------------------------------------------------------------ solving
     def _solve(self, prob: cp.Problem, stats: dict[str, Any]) -> str:
+        import warnings
+
         t0 = time.perf_counter()
+        events = stats.setdefault("events", [])
         try:
-            prob.solve(solver=self.solver, **self.solver_options)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                prob.solve(solver=self.solver, **self.solver_options)
         except cp.error.SolverError as exc:
             stats["time"] += time.perf_counter() - t0
+            events.append(f"{self.solver}: solver error ({str(exc).splitlines()[0] if str(exc) else 'no message'})")
             raise SolverError(f"solver {self.solver} failed: {exc}", status="solver_error") from exc
         stats["time"] += time.perf_counter() - t0
         stats["solves"] += 1
         it = getattr(prob.solver_stats, "num_iters", None)
         stats["iters"] += int(it or 0)
-        return str(prob.status)
+        for w in caught:
+            events.append(f"{self.solver} warning: {w.message}")
+        mapped = solver_status(str(prob.status))
+        if mapped != "optimal":
+            events.append(f"{self.solver}: status {prob.status} ({mapped})")
+        return {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate",
+                "infeasible": "infeasible"}.get(mapped, str(prob.status))
 
     def _bounded_names(self) -> list[str]:
         return [
@@ -616,10 +707,20 @@ class SynthesisProblem:
         if not (math.isfinite(backoff) and backoff >= 0):
             raise ParameterError(f"backoff must be finite and >= 0, got {backoff}")
         self._set_params(weights, bounds, lams)
-        stats: dict[str, Any] = {"time": 0.0, "solves": 0, "iters": 0}
+        stats: dict[str, Any] = {"time": 0.0, "solves": 0, "iters": 0, "events": []}
+        if self.method != "lmi":
+            res = self._solve_exact(stats, check, rtol)
+            if res is not None:
+                return res
+        self._ensure_built()
         self._search_lams(stats)
-        status = self._solve(self._prob, stats)
+        try:
+            status = self._solve(self._prob, stats)
+        except SolverError as exc:
+            self._diagnose(str(exc), stats)
+            raise
         if status not in _OK:
+            self._diagnose(status, stats)
             self._raise_status(status)
         J = float(self._prob.value)
         final_status = _OK[status]
@@ -650,6 +751,205 @@ class SynthesisProblem:
                     self._raise_status(status)
                 final_status = _OK[status]
         return self._finish(J, final_status, stats, check, rtol)
+
+    # ------------------------------------------------------------------ exact path
+    def _solve_exact(self, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult | None:
+        """The Riccati solution when the problem is one H2 or one H∞ problem (None: not applicable).
+
+        The minimized objectives must be H2 channels with common inputs (one LQG problem on the
+        stacked, weighted outputs) or a single H∞ channel; bounded objectives are then checked on
+        the verified loop and must hold as they are (no tolerance): an inactive bound costs
+        nothing, an active one sends the problem to the LMIs.
+        """
+        from .synthesis.riccati import NotExact, h2_exact, hinf_exact
+
+        objs, W, Bd = self._chan_objs, self._weights, self._bounds
+        events = stats["events"]
+
+        def skip(reason: str) -> None:
+            if self.method == "riccati":
+                raise ParameterError(f"method='riccati' does not apply: {reason} (rule: one H2 problem on "
+                                     "channels with common inputs or one H∞ channel, bounds inactive)")
+            events.append(f"exact path not taken: {reason}")
+            return None
+
+        if any(isinstance(o, PoleRegion) for o in self.objectives):
+            return skip("pole regions need the LMIs")
+        weighted = [i for i in range(len(objs)) if W[i] > 0]
+        if not weighted:
+            if len(objs) == 1 and isinstance(objs[0], (H2, Hinf)):
+                weighted = [0]
+            else:
+                return skip("no objective is minimized (a pure feasibility problem of several bounds)")
+        kinds = {type(objs[i]) for i in weighted}
+        inputs = {tuple(self._chan_idx[i][0]) for i in weighted}
+        if kinds == {H2} and len(inputs) == 1:
+            kind = "h2"
+        elif kinds == {Hinf} and len(weighted) == 1:
+            kind = "hinf"
+        else:
+            return skip("the minimized objectives are not one H2 problem with common inputs nor one H∞ channel")
+        Ps = self._Ps
+        t0 = time.perf_counter()
+        try:
+            if kind == "h2":
+                sol = h2_exact(Ps, self._chan_idx[weighted[0]][0], [(self._chan_idx[i][1], W[i]) for i in weighted])
+            else:
+                wi, zi = self._chan_idx[weighted[0]]
+                sol = hinf_exact(Ps, wi, zi, guard_radius=self._guard_radius(Ps) if self.pole_guard else None)
+        except NotExact as exc:
+            return skip(str(exc))
+        stats["time"] += time.perf_counter() - t0
+        stats["solves"] += sol.evaluations
+        stats["iters"] += sol.evaluations
+        # a bound on a minimized objective that its own optimum exceeds: the problem is infeasible
+        if len(weighted) == 1:
+            i = weighted[0]
+            opt = sol.optimum if kind == "hinf" else sol.claimed[0]
+            if Bd[i] is not None and opt > Bd[i]:
+                name = self._objective_name(i)
+                raise InfeasibleError(
+                    f"the problem is infeasible (no controller exists, not only the LMI relaxation): "
+                    f"{name}: the exact optimum of this objective is {opt:.6g} > bound {Bd[i]:.6g}",
+                    objectives=[name],
+                )
+        res = self._finish_exact(sol, kind, weighted, stats, rtol)
+        broken = [
+            i for i, r in enumerate(self._channel_results(res))
+            if Bd[i] is not None and not r.verified <= Bd[i]
+        ]
+        if broken:
+            return skip("bound(s) active at the exact optimum: " + ", ".join(self._objective_name(i) for i in broken))
+        if check and not res.verification.all_ok:
+            if self.method == "riccati":
+                raise VerificationError("verification failed: " + "; ".join(res.verification.messages) + "\n"
+                                        + res.table())
+            return skip("the exact controller failed verification: " + "; ".join(res.verification.messages))
+        return res
+
+    def _channel_results(self, res: SynthesisResult) -> list[ObjectiveResult]:
+        return [r for r in res.objectives if not isinstance(r.objective, PoleRegion)]
+
+    def _objective_name(self, i: int) -> str:
+        o = self._chan_objs[i]
+        wi, zi = self._chan_idx[i]
+        b = self._bounds[i]
+        return (f"{o.kind}(w={[self._Ps.w[k] for k in wi]}, z={[self._Ps.z[k] for k in zi]}"
+                + (f", bound={b:.6g})" if b is not None else ")"))
+
+    def _loop_back(self, Ks: control.StateSpace) -> control.StateSpace:
+        """Controller of the scaled, D22-free design plant → named controller of the original plant."""
+        P = self.plant
+        K0 = self.scaling.unscale_controller(Ks)
+        if np.any(P.D22 != 0):
+            # designed for D22 = 0: u = K0 (y − D22 u)  ⇒  K = K0 (I + D22 K0)⁻¹
+            F = np.eye(P.nu) + np.asarray(K0.D) @ P.D22
+            if 1.0 / np.linalg.cond(F) < 1e-12:
+                raise VerificationError(
+                    "the loop with D22 is not well-posed: I + D_K0 D22 is singular (rule: must be invertible)"
+                )
+            K0 = control.feedback(K0, control.ss([], [], [], P.D22), sign=-1)
+        return control.ss(K0.A, K0.B, K0.C, K0.D, inputs=list(P.y), outputs=list(P.u), name="K")
+
+    def _finish_exact(self, sol: Any, kind: str, weighted: list[int], stats: dict[str, Any],
+                      rtol: float) -> SynthesisResult:
+        from .verify import objective_value
+
+        P, Ps = self.plant, self._Ps
+        Ks = sol.controller
+        K = self._loop_back(Ks)
+        # objectives the Riccati solution makes no claim on are claimed on the design-coordinate loop
+        # (scaled plant, D22 = 0, the unscaled controller); verification recomputes them on P.lft(K)
+        Kd = control.ss(Ks.A, Ks.B, Ks.C, Ks.D, inputs=list(Ps.y), outputs=list(Ps.u))
+        cl_design = Ps.lft(Kd)
+        claims = dict(zip(weighted, sol.claimed))
+        pure_h2 = all(isinstance(o, H2) for o in self._chan_objs)
+        results, cost = [], 0.0
+        chans = iter(range(len(self._chan_objs)))
+        for o in self.objectives:
+            if isinstance(o, PoleRegion):  # pragma: no cover - the exact path has no pole regions
+                continue
+            i = next(chans)
+            wi, zi = self._chan_idx[i]
+            claim = claims.get(i)
+            if claim is None:
+                claim = float(objective_value(Ps, cl_design, o))
+            cost += self._weights[i] * (claim**2 if pure_h2 and isinstance(o, H2) else claim)
+            results.append(ObjectiveResult(
+                o, o.kind, tuple(P.w[k] for k in wi), tuple(P.z[k] for k in zi), float(self._weights[i]),
+                float(claim), required=self._bounds[i],
+            ))
+        ver = verify(P, K, results, rtol=rtol)
+        results = [replace(r, verified=v, ok=ok) for r, v, ok in zip(results, ver.values, ver.ok)]
+        cl = P.lft(K)
+        kpoles = np.linalg.eigvals(np.asarray(K.A)) if K.nstates else np.zeros(0)
+        ppoles = np.linalg.eigvals(P.A) if P.nx else np.zeros(0)
+        sc = self.scaling
+        nan = math.nan
+        diag = Diagnostics(
+            solver="scipy CARE" if kind == "h2" else "SLICOT SB10FD",
+            settings=(("gamma_rel_candidates", (1e-3, 1e-2, 3e-2)),) if kind == "hinf" else (),
+            solve_time=stats["time"], setup_time=self.setup_time, iterations=stats["iters"], solves=stats["solves"],
+            optimum=float(sol.optimum), backoff=float(sol.gamma_rel), pole_guard=None, t=nan,
+            cond_X=nan, cond_Y=nan, cond_I_XY=nan,
+            controller_fastest_pole=float(np.max(np.abs(kpoles))) if kpoles.size else 0.0,
+            plant_fastest_pole=float(np.max(np.abs(ppoles))) if ppoles.size else 0.0,
+            loop_spectral_abscissa=analysis.spectral_abscissa(cl),
+            scaling=tuple(float(np.max(v) / np.min(v)) for v in (sc.tx, sc.su, sc.sy)),  # type: ignore[arg-type]
+            method="riccati-h2" if kind == "h2" else "riccati-hinf",
+            events=tuple(stats["events"]),
+        )
+        return SynthesisResult(K, cl, tuple(results), "optimal", cost, diag, ver)
+
+    def _diagnose(self, what: str, stats: dict[str, Any]) -> None:
+        """Say why the LMI solve failed: an unsolvable plant, an infeasible bound, or the relaxation.
+
+        Raises InfeasibleError when the plant cannot be stabilized or a bound is below the exact
+        optimum of its objective alone, or (for an infeasible status) when only the shared-Lyapunov
+        relaxation is infeasible; SolverError with the plant's violated assumptions otherwise. Returns
+        when nothing more specific is found.
+        """
+        from .synthesis.riccati import NotExact, check_assumptions, h2_exact, hinf_exact
+
+        Ps = self._Ps
+        asm = check_assumptions(Ps)
+        if not asm.solvable:
+            raise InfeasibleError("no controller stabilizes the loop: " + "; ".join(
+                m for m in asm.messages if "stabilizable" in m or "detectable" in m))
+        infeasible, achievable = [], []
+        for i, o in enumerate(self._chan_objs):
+            b = self._bounds[i]
+            if b is None or not isinstance(o, (H2, Hinf)):
+                continue
+            wi, zi = self._chan_idx[i]
+            try:
+                if isinstance(o, H2):
+                    opt = h2_exact(Ps, wi, [(zi, 1.0)]).claimed[0]
+                else:
+                    opt = hinf_exact(Ps, wi, zi).optimum
+            except NotExact:
+                continue
+            (infeasible if opt > b else achievable).append(
+                f"{self._objective_name(i)}: exact optimum of this objective alone {opt:.6g}")
+        names = self._bounded_names()
+        if infeasible:
+            raise InfeasibleError(
+                "the problem is infeasible (no controller exists, not only the LMI relaxation): "
+                + "; ".join(infeasible), objectives=names)
+        if what in _INFEASIBLE and achievable:
+            raise InfeasibleError(
+                "the LMI relaxation (one Lyapunov matrix shared by all objectives) is infeasible, but each "
+                "bound alone is achievable: " + "; ".join(achievable), objectives=names)
+        n = Ps.nx
+        rho = max(float(np.max(np.abs(np.linalg.eigvals(Ps.A)))) if n else 1.0, 1e-12)
+        slow_fixed = [m for m in asm.fixed_modes if abs(m.real) < 1e-4 * rho]
+        notes = list(asm.messages) + [
+            f"the mode {m.real:.4g}{m.imag:+.4g}j is fixed (uncontrollable from u or unobservable from y) and "
+            f"within 1e-4·ρ(A) of the imaginary axis: no controller moves it and the strict LMIs are nearly "
+            f"singular there" for m in slow_fixed]
+        if notes and what not in _INFEASIBLE:
+            raise SolverError(f"solver {self.solver} failed ({what}); the plant: " + "; ".join(notes),
+                              status="solver_error")
 
     # ------------------------------------------------------------------ reconstruction
     def _controller_scaled(self) -> tuple[control.StateSpace, dict[str, float]]:
@@ -685,16 +985,7 @@ class SynthesisProblem:
     def _finish(self, J: float, status: str, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult:
         P = self.plant
         Ks, info = self._controller_scaled()
-        K0 = self.scaling.unscale_controller(Ks)
-        if np.any(P.D22 != 0):
-            # designed for D22 = 0: u = K0 (y − D22 u)  ⇒  K = K0 (I + D22 K0)⁻¹
-            F = np.eye(P.nu) + np.asarray(K0.D) @ P.D22
-            if 1.0 / np.linalg.cond(F) < 1e-12:
-                raise VerificationError(
-                    "the loop with D22 is not well-posed: I + D_K0 D22 is singular (rule: must be invertible)"
-                )
-            K0 = control.feedback(K0, control.ss([], [], [], P.D22), sign=-1)
-        K = control.ss(K0.A, K0.B, K0.C, K0.D, inputs=list(P.y), outputs=list(P.u), name="K")
+        K = self._loop_back(Ks)
         cl = P.lft(K)
         results = []
         cost = 0.0
@@ -742,6 +1033,8 @@ class SynthesisProblem:
             plant_fastest_pole=float(np.max(np.abs(ppoles))) if ppoles.size else 0.0,
             loop_spectral_abscissa=analysis.spectral_abscissa(cl),
             scaling=tuple(float(np.max(s) / np.min(s)) for s in (sc.tx, sc.su, sc.sy)),  # type: ignore[arg-type]
+            method="lmi",
+            events=tuple(stats.get("events", ())),
         )
         res = SynthesisResult(K, cl, tuple(results), status, cost, diag, ver)
         if check and not ver.all_ok:
@@ -769,6 +1062,7 @@ def synthesize(
     pole_guard: float | None = 20.0,
     check: bool = True,
     rtol: float = 2e-3,
+    method: str = "auto",
 ) -> SynthesisResult:
     """Multiobjective output-feedback synthesis with verified norms.
 
@@ -791,6 +1085,8 @@ def synthesize(
         Raise :class:`VerificationError` when verification fails (default True).
     rtol : float
         Relative tolerance of the verification.
+    method : {"auto", "lmi", "riccati"}
+        See :class:`SynthesisProblem`.
 
     Returns
     -------
@@ -809,6 +1105,6 @@ def synthesize(
     """
     prob = SynthesisProblem(
         plant, objectives, solver=solver, solver_options=solver_options, eps=eps, scale=scale,
-        strictly_proper=strictly_proper, pole_guard=pole_guard,
+        strictly_proper=strictly_proper, pole_guard=pole_guard, method=method,
     )
     return prob.solve(backoff=backoff, check=check, rtol=rtol)

@@ -1,0 +1,375 @@
+"""Exact H2 and H∞ output-feedback synthesis by Riccati equations, and the standard assumptions.
+
+Where one Riccati problem is the whole design, the LMIs of :mod:`synth.lmi` are a slow and
+less accurate way to the same answer:
+
+- **H2** (:func:`h2_exact`): one H2 objective, or a weighted sum of squared H2 norms of channels
+  that share their inputs ``w`` (``Σ wᵢ ‖T_{zᵢ w}‖₂²`` is the squared H2 norm of the single
+  channel ``w → [√w₁ z₁; √w₂ z₂; …]``, so it is ONE LQG problem).  The optimum is the observer
+  based controller of the control and filter Riccati equations (Doyle, Glover, Khargonekar,
+  Francis 1989; Zhou, Doyle, Glover 1996, ch. 14), solved by scipy's ``solve_continuous_are``
+  (with its Hamiltonian balancing) for general cross terms ``D12ᵀC1`` and ``B1D21ᵀ``.
+- **H∞** (:func:`hinf_exact`): the γ-suboptimal central controller of SLICOT SB10FD (Glover and
+  Doyle 1988 formulas) for a fixed γ.  SLICOT's own γ iteration (SB10AD, python-control's
+  ``hinfsyn``) sometimes claims a γ its controller does not achieve, so γ is bisected here on
+  the **verified** closed loop: a γ passes when SB10FD returns a controller whose closed loop is
+  stable with an H∞ norm (slycot AB13DD) ≤ γ.  The design γ sits slightly above the smallest
+  passing γ (like ``γrel`` of RobustAndOptimalControl.jl): the smallest of ``γmin·(1 + rel)``,
+  ``rel`` in ``(1e-3, 1e-2, 3e-2)``, whose controller has no pole faster than the guard radius.
+
+Both work on the design plant of :class:`synth.lmi.SynthesisProblem` (scaled, ``D22 = 0``).
+:func:`check_assumptions` diagnoses a plant that cannot be solved (PBH stabilizability and
+detectability naming the mode, ranks of ``D12`` and ``D21``, invariant zeros on the imaginary axis,
+fixed modes that no controller moves), like RobustAndOptimalControl.jl's ``hinfassumptions``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import scipy.linalg as sla
+
+from .. import analysis
+from ..exceptions import SynthError
+from ..plant import GeneralizedPlant
+
+__all__ = ["Assumptions", "check_assumptions", "ExactSolution", "h2_exact", "hinf_exact", "NotExact"]
+
+
+class NotExact(SynthError, ValueError):
+    """The Riccati path does not apply to this plant or channel (the caller falls back to the LMIs)."""
+
+
+@dataclass(frozen=True)
+class Assumptions:
+    """The standard assumptions of Riccati H2 / H∞ synthesis on one channel ``w → z``.
+
+    Attributes
+    ----------
+    stabilizable, detectable : bool
+        ``(A, B2)`` stabilizable and ``(C2, A)`` detectable (PBH test on every eigenvalue with
+        ``Re λ ≥ 0``).
+    d12_full_column_rank, d21_full_row_rank : bool
+        Regularity of the channel's ``D12`` and ``D21``.
+    no_control_zeros_on_axis, no_filter_zeros_on_axis : bool
+        ``[[A − jωI, B2], [C1, D12]]`` has full column rank and ``[[A − jωI, B1], [C2, D21]]`` full
+        row rank for all ω (checked on the eigenvalues of A and on the invariant zeros).
+    fixed_modes : tuple of complex
+        Eigenvalues of A uncontrollable from ``u`` or unobservable from ``y``: closed-loop poles
+        for every controller.
+    messages : tuple of str
+        One line per violated assumption, naming the mode.
+    """
+
+    stabilizable: bool
+    detectable: bool
+    d12_full_column_rank: bool
+    d21_full_row_rank: bool
+    no_control_zeros_on_axis: bool
+    no_filter_zeros_on_axis: bool
+    fixed_modes: tuple[complex, ...]
+    messages: tuple[str, ...]
+
+    @property
+    def solvable(self) -> bool:
+        """Whether some controller stabilizes the loop (stabilizable and detectable)."""
+        return self.stabilizable and self.detectable
+
+    @property
+    def regular(self) -> bool:
+        """All assumptions of the Riccati solution hold."""
+        return not self.messages
+
+
+def _rank(M: np.ndarray, rtol: float = 1e-9) -> int:
+    if M.size == 0:
+        return 0
+    s = np.linalg.svd(M, compute_uv=False)
+    return int(np.sum(s > rtol * max(s[0], 1e-300)))
+
+
+def _fmt(lam: complex) -> str:
+    lam = complex(lam)
+    return f"{lam.real:.4g}{lam.imag:+.4g}j" if abs(lam.imag) > 0 else f"{lam.real:.4g}"
+
+
+def _axis_zeros(A, B, C, D, scale: float) -> list[complex]:
+    """Invariant zeros of ``[[A − sI, B], [C, D]]`` (D of full column rank) within ``1e-7·scale`` of the axis.
+
+    With D of full column rank they are the unobservable modes of ``((I − DD⁺) C, A − B D⁺ C)``.
+    """
+    n = A.shape[0]
+    Dp = np.linalg.pinv(D)
+    At = A - B @ Dp @ C
+    Ct = (np.eye(D.shape[0]) - D @ Dp) @ C
+    out = []
+    for z in np.linalg.eigvals(At):
+        if abs(z.real) <= 1e-7 * scale and _rank(np.vstack([At - z * np.eye(n), Ct]), 1e-9) < n:
+            out.append(complex(z))
+    return out
+
+
+def check_assumptions(P: GeneralizedPlant, wi: Sequence[int] | None = None, zi: Sequence[int] | None = None) -> Assumptions:
+    """Check the standard assumptions of H2 / H∞ synthesis on the channel ``w[wi] → z[zi]``.
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+    wi, zi : sequences of int, optional
+        Channel (default all inputs / outputs).
+
+    Returns
+    -------
+    Assumptions
+    """
+    wi = list(range(P.nw)) if wi is None else list(wi)
+    zi = list(range(P.nz)) if zi is None else list(zi)
+    A, B1, B2 = P.A, P.B1[:, wi], P.B2
+    C1, C2 = P.C1[zi, :], P.C2
+    D12, D21 = P.D12[zi, :], P.D21[:, wi]
+    n = P.nx
+    msgs: list[str] = []
+    ev = np.linalg.eigvals(A) if n else np.zeros(0)
+    rho = max(float(np.max(np.abs(ev))) if n else 1.0, 1e-12)
+    stab = det = True
+    fixed: list[complex] = []
+    for lam in ev:
+        ctrb = _rank(np.hstack([A - lam * np.eye(n), B2]), 1e-10) == n
+        obsv = _rank(np.vstack([A - lam * np.eye(n), C2]), 1e-10) == n
+        if not (ctrb and obsv):
+            fixed.append(complex(lam))
+        if lam.real >= 0 and not ctrb:
+            stab = False
+            msgs.append(f"(A, B2) is not stabilizable: the mode {_fmt(lam)} (Re >= 0) is uncontrollable from u")
+        if lam.real >= 0 and not obsv:
+            det = False
+            msgs.append(f"(C2, A) is not detectable: the mode {_fmt(lam)} (Re >= 0) is unobservable from y")
+    r12 = _rank(D12) == P.nu
+    r21 = _rank(D21) == P.ny
+    if not r12:
+        msgs.append(f"D12 on the channel has rank {_rank(D12)} < nu = {P.nu} (rule: full column rank; "
+                    "penalize every control input in z)")
+    if not r21:
+        msgs.append(f"D21 on the channel has rank {_rank(D21)} < ny = {P.ny} (rule: full row rank; "
+                    "every measurement needs its own noise in w)")
+    zc = _axis_zeros(A, B2, C1, D12, rho) if r12 and n else []
+    zf = _axis_zeros(A.T, C2.T, B1.T, D21.T, rho) if r21 and n else []
+    for z in zc:
+        msgs.append(f"[[A - sI, B2], [C1, D12]] loses column rank at s = {_fmt(z)} (an invariant zero on the "
+                    "imaginary axis: a mode of z that u cannot act on)")
+    for z in zf:
+        msgs.append(f"[[A - sI, B1], [C2, D21]] loses row rank at s = {_fmt(z)} (an invariant zero on the "
+                    "imaginary axis: a disturbance mode that y does not see)")
+    return Assumptions(stab, det, r12, r21, not zc, not zf, tuple(fixed), tuple(msgs))
+
+
+@dataclass(frozen=True)
+class ExactSolution:
+    """A controller of the Riccati path, in the coordinates of the plant it was computed on.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        ``u = K y``.
+    claimed : tuple of float
+        Per channel: the norm the Riccati solution claims (H2: from the Riccati and observer
+        Gramians; H∞: the design γ).
+    optimum : float
+        H2: the optimal cost ``Σ wᵢ ‖·‖₂²`` of the Riccati formula; H∞: the smallest verified γ
+        of the bisection.
+    gamma_rel : float
+        H∞ only: the design γ relative to ``optimum`` minus 1 (0 for H2).
+    evaluations : int
+        H∞ only: SB10FD calls of the bisection (1 for H2).
+    """
+
+    controller: control.StateSpace
+    claimed: tuple[float, ...]
+    optimum: float
+    gamma_rel: float = 0.0
+    evaluations: int = 1
+
+
+def _care(A, B, Q, R, S):
+    try:
+        X = sla.solve_continuous_are(A, B, Q, R, s=S)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise NotExact(f"the Riccati equation has no stabilizing solution ({exc})") from exc
+    if not np.all(np.isfinite(X)):
+        raise NotExact("the Riccati solution is not finite")
+    return 0.5 * (X + X.T)
+
+
+def h2_exact(P: GeneralizedPlant, wi: Sequence[int], channels: Sequence[tuple[Sequence[int], float]]) -> ExactSolution:
+    """Exact minimizer of ``Σ weight_i ‖T_{z_i w}‖₂²`` over channels sharing the inputs ``w[wi]``.
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+        Design plant (``D22`` is ignored: design for ``D22 = 0`` and loop-shift afterwards).
+    wi : sequence of int
+        The common inputs.
+    channels : sequence of (zi, weight)
+        Output indices and weight (>= 0) of each H2 channel; the claimed value of each is its
+        (unsquared) H2 norm.
+
+    Returns
+    -------
+    ExactSolution
+
+    Raises
+    ------
+    NotExact
+        Feedthrough ``D11 ≠ 0`` on a weighted channel, ``D12`` / ``D21`` not of full rank, or no
+        stabilizing Riccati solution.
+    """
+    wl = list(wi)
+    rows, gains = [], []
+    for zi, wt in channels:
+        if wt > 0:
+            rows.extend(zi)
+            gains.extend([math.sqrt(wt)] * len(zi))
+    if not rows:
+        raise NotExact("no H2 channel has a positive weight")
+    g = np.asarray(gains)[:, None]
+    A, B1, B2 = P.A, P.B1[:, wl], P.B2
+    C1, D12 = g * P.C1[rows, :], g * P.D12[rows, :]
+    C2, D21 = P.C2, P.D21[:, wl]
+    for zi, _wt in channels:
+        if np.any(P.D11[np.ix_(list(zi), wl)] != 0):
+            raise NotExact("an H2 channel has feedthrough D11 != 0 (the LMI path cancels it with D_K)")
+    R = D12.T @ D12
+    V = D21 @ D21.T
+    for M, name in ((R, "D12ᵀD12"), (V, "D21D21ᵀ")):
+        if M.size and np.linalg.cond(M) > 1e12:
+            raise NotExact(f"{name} is singular (condition number {np.linalg.cond(M):.3g})")
+    X = _care(A, B2, C1.T @ C1, R, C1.T @ D12)
+    Yf = _care(A.T, C2.T, B1 @ B1.T, V, B1 @ D21.T)
+    F = -np.linalg.solve(R, B2.T @ X + D12.T @ C1)
+    L = -np.linalg.solve(V, (Yf @ C2.T + B1 @ D21.T).T).T
+    AK = A + B2 @ F + L @ C2
+    K = control.ss(AK, -L, F, np.zeros((P.nu, P.ny)))
+    # claims from the Riccati solutions: x = x̂ + e, e has covariance Yf, x̂ covariance Z with
+    # (A + B2 F) Z + Z (A + B2 F)ᵀ + L V Lᵀ = 0, and the two are uncorrelated (orthogonality)
+    Z = sla.solve_continuous_lyapunov(A + B2 @ F, -(L @ V @ L.T))
+    claimed = []
+    for zi, _wt in channels:
+        c1, d12 = P.C1[list(zi), :], P.D12[list(zi), :]
+        ce = c1 + d12 @ F
+        v = float(np.trace(c1 @ Yf @ c1.T) + np.trace(ce @ Z @ ce.T))
+        claimed.append(math.sqrt(max(v, 0.0)))
+    J = float(np.trace(B1.T @ X @ B1) + np.trace(F @ Yf @ F.T @ R))
+    return ExactSolution(K, tuple(claimed), J)
+
+
+def _sb10fd(P: GeneralizedPlant, wl, zl, gamma: float) -> control.StateSpace | None:
+    from slycot import sb10fd
+    from slycot.exceptions import SlycotError
+
+    B = np.hstack([P.B1[:, wl], P.B2])
+    C = np.vstack([P.C1[zl, :], P.C2])
+    D = np.block([[P.D11[np.ix_(zl, wl)], P.D12[zl, :]], [P.D21[:, wl], np.zeros((P.ny, P.nu))]])
+    try:
+        AK, BK, CK, DK, _rc = sb10fd(P.nx, B.shape[1], C.shape[0], P.nu, P.ny, gamma, P.A, B, C, D)
+    except (SlycotError, ValueError, ArithmeticError):
+        return None
+    if not all(np.all(np.isfinite(M)) for M in (AK, BK, CK, DK)):
+        return None
+    return control.ss(AK, BK, CK, DK)
+
+
+def _hinf_of(P: GeneralizedPlant, wl, zl, K: control.StateSpace) -> float:
+    sub = P.channel(w=[P.w[i] for i in wl], z=[P.z[i] for i in zl])
+    cl = sub.lft(control.ss(K.A, K.B, K.C, K.D, inputs=list(P.y), outputs=list(P.u)))
+    if analysis.spectral_abscissa(cl) >= 0:
+        return math.inf
+    return float(analysis.hinfnorm(cl))
+
+
+def hinf_exact(P: GeneralizedPlant, wi: Sequence[int], zi: Sequence[int], *, guard_radius: float | None = None,
+               rtol: float = 1e-3, max_evals: int = 80) -> ExactSolution:
+    """H∞ synthesis on ``w[wi] → z[zi]``: SB10FD at a γ bisected on the verified closed loop.
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+        Design plant (``D22`` ignored, as in :func:`h2_exact`).
+    wi, zi : sequences of int
+        The channel.
+    guard_radius : float, optional
+        Largest acceptable ``|s|`` of a controller pole (rad/s) for choosing the design γ.
+    rtol : float
+        Relative width of the final γ bracket.
+    max_evals : int
+        Limit on SB10FD calls.
+
+    Returns
+    -------
+    ExactSolution
+        ``claimed`` = (design γ,), ``optimum`` = smallest verified γ found.
+
+    Raises
+    ------
+    NotExact
+        When no γ up to 1e12 passes (the assumptions fail or SLICOT fails).
+    """
+    wl, zl = list(wi), list(zi)
+    evals = 0
+
+    def passes(gam: float):
+        nonlocal evals
+        evals += 1
+        K = _sb10fd(P, wl, zl, gam)
+        if K is None:
+            return None, math.inf
+        v = _hinf_of(P, wl, zl, K)
+        return (K if v <= gam * (1 + 1e-9) else None), v
+
+    # start from the open-loop feedthrough scale, grow until a γ passes
+    d11 = P.D11[np.ix_(zl, wl)]
+    gam = max(float(np.linalg.norm(d11, 2)) * 1.01 if d11.size else 0.0, 1.0)
+    K_hi, v = passes(gam)
+    lo = 0.0
+    while K_hi is None:
+        lo = gam
+        gam = max(gam * 4.0, v * 1.01 if math.isfinite(v) else 0.0)
+        if gam > 1e12 or evals >= max_evals:
+            raise NotExact(f"SLICOT SB10FD found no verified γ-suboptimal controller up to γ = {gam:.3g}")
+        K_hi, v = passes(gam)
+    hi = min(gam, v) if v > 0 else gam
+    hi = gam
+    if lo == 0.0:
+        # shrink towards the optimum
+        g2 = hi
+        while evals < max_evals:
+            g2 = g2 / 2.0
+            K2, v2 = passes(g2)
+            if K2 is None:
+                lo = g2
+                break
+            hi, K_hi = g2, K2
+            if g2 < 1e-12:
+                lo = 0.0
+                break
+    while evals < max_evals and lo > 0 and hi / lo - 1 > rtol:
+        mid = math.sqrt(hi * lo)
+        Km, _vm = passes(mid)
+        if Km is None:
+            lo = mid
+        else:
+            hi, K_hi = mid, Km
+    gmin = hi
+    chosen, chosen_rel = K_hi, 0.0
+    for rel in (1e-3, 1e-2, 3e-2):
+        Kc, _ = passes(gmin * (1 + rel))
+        if Kc is None:
+            continue
+        chosen, chosen_rel = Kc, rel
+        fast = float(np.max(np.abs(np.linalg.eigvals(Kc.A)))) if Kc.nstates else 0.0
+        if guard_radius is None or fast <= guard_radius:
+            break
+    return ExactSolution(chosen, (gmin * (1 + chosen_rel),), gmin, chosen_rel, evals)
