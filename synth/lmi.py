@@ -183,7 +183,7 @@ class SynthesisResult:
 
     def table(self) -> str:
         """Plain-text table of the objectives and the key diagnostics."""
-        lines = [f"{'objective':<11} {'w':<18} {'z':<22} {'weight':>7} {'LMI bound':>11} {'verified':>11} {'lam':>9} ok"]
+        lines = [f"{'objective':<11} {'w':<18} {'z':<22} {'weight':>7} {'bound':>11} {'verified':>11} {'lam':>9} ok"]
         for r in self.objectives:
             w = ",".join(r.w) if r.w else "-"
             z = ",".join(r.z) if r.z else "-"
@@ -783,7 +783,10 @@ class SynthesisProblem:
                 return skip("no objective is minimized (a pure feasibility problem of several bounds)")
         kinds = {type(objs[i]) for i in weighted}
         inputs = {tuple(self._chan_idx[i][0]) for i in weighted}
-        if kinds == {H2} and len(inputs) == 1:
+        pure_h2 = all(isinstance(o, H2) for o in objs)
+        if kinds == {H2} and len(inputs) == 1 and (pure_h2 or len(weighted) == 1):
+            # pure H2 problems minimize Σ wᵢ‖Tᵢ‖₂² (one LQG problem); mixed ones minimize Σ wᵢ‖Tᵢ‖,
+            # which is one H2 problem only with a single minimized H2 channel
             kind = "h2"
         elif kinds == {Hinf} and len(weighted) == 1:
             kind = "hinf"
@@ -853,6 +856,7 @@ class SynthesisProblem:
 
     def _finish_exact(self, sol: Any, kind: str, weighted: list[int], stats: dict[str, Any],
                       rtol: float) -> SynthesisResult:
+        from .synthesis.riccati import GAMMA_REL
         from .verify import objective_value
 
         P, Ps = self.plant, self._Ps
@@ -888,9 +892,11 @@ class SynthesisProblem:
         nan = math.nan
         diag = Diagnostics(
             solver="scipy CARE" if kind == "h2" else "SLICOT SB10FD",
-            settings=(("gamma_rel_candidates", (1e-3, 1e-2, 3e-2)),) if kind == "hinf" else (),
+            settings=(("gamma_rel_candidates", GAMMA_REL),) if kind == "hinf" else (),
             solve_time=stats["time"], setup_time=self.setup_time, iterations=stats["iters"], solves=stats["solves"],
-            optimum=float(sol.optimum), backoff=float(sol.gamma_rel), pole_guard=None, t=nan,
+            optimum=float(cost if kind == "h2" else self._weights[weighted[0]] * sol.optimum),
+            backoff=float(sol.gamma_rel),
+            pole_guard=self._guard_radius(Ps) if kind == "hinf" and self.pole_guard is not None else None, t=nan,
             cond_X=nan, cond_Y=nan, cond_I_XY=nan,
             controller_fastest_pole=float(np.max(np.abs(kpoles))) if kpoles.size else 0.0,
             plant_fastest_pole=float(np.max(np.abs(ppoles))) if ppoles.size else 0.0,
@@ -950,6 +956,9 @@ class SynthesisProblem:
         if notes and what not in _INFEASIBLE:
             raise SolverError(f"solver {self.solver} failed ({what}); the plant: " + "; ".join(notes),
                               status="solver_error")
+        if asm.messages and what in _INFEASIBLE:
+            raise InfeasibleError("the LMI problem is infeasible; the plant violates the standard assumptions: "
+                                  + "; ".join(asm.messages), objectives=names)
 
     # ------------------------------------------------------------------ reconstruction
     def _controller_scaled(self) -> tuple[control.StateSpace, dict[str, float]]:

@@ -100,3 +100,109 @@ def riccati_plant(P: synth.GeneralizedPlant):
 
     return control.ss(P.A, np.hstack([P.B1, P.B2]), np.vstack([P.C1, P.C2]),
                       np.block([[P.D11, P.D12], [P.D21, P.D22]]))
+
+
+# ---------------------------------------------------------------- public H∞ case library
+def mixsyn_plant(g, w1, w2=None, w3=None) -> synth.GeneralizedPlant:
+    """The S / KS / T mixed-sensitivity plant of python-control's ``augw`` as a GeneralizedPlant.
+
+    ``w = r`` (reference, size of g's outputs), ``z = (W1 e, W2 u, W3 y_g)``, ``y = e = r − g u``.
+    """
+    import control
+
+    P = control.augw(g, w1, w2, w3)
+    ny, nu = g.noutputs, g.ninputs
+    nz = P.noutputs - ny
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (P.A, P.B, P.C, P.D))
+    return synth.GeneralizedPlant.from_matrices(
+        A, B[:, :ny], B[:, ny:], C[:nz], C[nz:], D[:nz, :ny], D[:nz, ny:], D[nz:, :ny], D[nz:, ny:],
+        w=[f"r{i}" for i in range(ny)], u=[f"u{i}" for i in range(nu)], z=[f"z{i}" for i in range(nz)],
+        y=[f"e{i}" for i in range(ny)],
+    )
+
+
+def _s_weight(M: float, wb: float, a: float):
+    """Sensitivity weight ``(s/M + wb)/(s + wb·a)`` (S&P eq. 2.72): pole at ``−wb·a``."""
+    import control
+
+    return control.tf([1 / M, wb], [1, wb * a])
+
+
+def sp_ex2_11(design: int = 1) -> synth.GeneralizedPlant:
+    """Skogestad & Postlethwaite, *Multivariable Feedback Control* (1st ed.), Example 2.11.
+
+    ``g = 200/((10s+1)(0.05s+1)²)``, ``w_P = (s/M + wb)/(s + wb·A)`` with M = 1.5, wb = 10, A = 1e-4
+    (a near-integrator: pole at −1e-3), ``w_u = 1``; design 2 squares the weight with √M (double
+    pole at −1e-3), as python-control's ``examples/robust_siso.py``.
+    """
+    import control
+
+    s = control.tf([1, 0], [1])
+    g = 200 / (10 * s + 1) / (0.05 * s + 1) ** 2
+    M, wb, A = 1.5, 10.0, 1e-4
+    ws = _s_weight(M, wb, A) if design == 1 else (s / M**0.5 + wb) ** 2 / (s + wb * A) ** 2
+    return mixsyn_plant(control.ss(g), control.ss(ws), control.ss([], [], [], [[1.0]]))
+
+
+#: RobustAndOptimalControl.jl ``examples/hinf_example_MIT.jl``: "we get a controller at 0.93"
+JULIA_MIT_GAMMA = 0.93
+
+
+def julia_mit() -> synth.GeneralizedPlant:
+    """RobustAndOptimalControl.jl ``examples/hinf_example_MIT.jl`` (MIT 16.323 lecture 15).
+
+    ``G = 200/(0.025s³ + 1.0025s² + 10.1s + 1)`` (the S&P Ex. 2.11 plant), ``WS`` with M = 1.5,
+    wB = 10, A = 1e-4 (pole −1e-3), ``WU = 0.1``; the package reports γ ≈ 0.93.
+    """
+    import control
+
+    G = control.tf([200.0], [0.025, 1.0025, 10.1, 1.0])
+    return mixsyn_plant(control.ss(G), control.ss(_s_weight(1.5, 10.0, 1e-4)), control.ss([], [], [], [[0.1]]))
+
+
+def julia_dc_servo(epsilon: float | None = 1e-5) -> synth.GeneralizedPlant:
+    """RobustAndOptimalControl.jl ``examples/hinf_example_DC.jl``: the Lund DC servo.
+
+    ``G = 11.2/(s (s + 0.12))`` with ``WS`` of M = 1.5, wB = 20, A = 1e-8 (pole at −2e-7) and
+    ``WU = 1``.  With the pole at the origin (``epsilon=None``) the example's ``hinfassumptions``
+    fails; the example then moves it to ``−epsilon`` (1e-5).
+    """
+    import control
+
+    den = [1.0, 0.12 + (epsilon or 0.0), 0.12 * (epsilon or 0.0)]
+    G = control.tf([11.2], den)
+    return mixsyn_plant(control.ss(G), control.ss(_s_weight(1.5, 20.0, 1e-8)), control.ss([], [], [], [[1.0]]))
+
+
+#: S&P Example 3.8 (the γ values python-control's ``examples/robust_mimo.py`` prints as "Skogestad")
+SP38_GAMMA = {1: 2.80, 2: 2.92, 3: 6.73}
+
+
+def sp_ex3_8(design: int = 1) -> synth.GeneralizedPlant:
+    """Skogestad & Postlethwaite Example 3.8: a 2×2 plant with a RHP zero at s = 0.5.
+
+    ``G = [[1, 1], [1 + 2s, 2]]/(0.2s² + 1.2s + 1)``, ``W_P = diag(w_P1, w_P2)`` with M = 1.5,
+    A = 1e-4 and (wb1, wb2) = (0.25, 0.25), (0.25, 25), (25, 0.25) for designs 1, 2, 3;
+    ``W_u = I``.  Book: γ = 2.80, 2.92, 6.73.
+    """
+    import control
+
+    den = [0.2, 1.2, 1.0]
+    g = control.ss(control.tf([[[1.0], [1.0]], [[2.0, 1.0], [2.0]]], [[den, den], [den, den]]))
+    wb1, wb2 = {1: (0.25, 0.25), 2: (0.25, 25.0), 3: (25.0, 0.25)}[design]
+    wp = control.append(control.ss(_s_weight(1.5, wb1, 1e-4)), control.ss(_s_weight(1.5, wb2, 1e-4)))
+    return mixsyn_plant(g, wp, control.ss([], [], [], np.eye(2)))
+
+
+def julia_numerical_difficulties() -> synth.GeneralizedPlant:
+    """RobustAndOptimalControl.jl ``test/test_hinf_design.jl`` "Numerical difficulties 1".
+
+    From "A robust numerical method for the γ-iteration in H∞ control" (Benner, Byers, Mehrmann,
+    Xu): ``A = −I₂``, ``B1 = diag(0, 1)``, ``B2 = [1; 1]``, ``C1 = I₂``, ``C2 = [1 1]``,
+    ``D11 = diag(0.5, 0.5)``, ``D12 = [0; 1]``, ``D21 = [0 1]``: a D11 ≠ 0 plant on which Riccati γ
+    iterations claim a γ "way off (too low)" (the package's test comment).
+    """
+    return synth.GeneralizedPlant.from_matrices(
+        -np.eye(2), np.diag([0.0, 1.0]), np.ones((2, 1)), np.eye(2), np.ones((1, 2)), np.diag([0.5, 0.5]),
+        np.array([[0.0], [1.0]]), np.array([[0.0, 1.0]]), None,
+    )

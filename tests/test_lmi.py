@@ -37,7 +37,8 @@ def ex7():
 
 # ---------------------------------------------------------------- SGC 1997 Example 7
 def test_public_api_hinf_example7(ex7):
-    res = synth.synthesize(ex7.channel(z=list(SGC7_ZINF)), [synth.Hinf()])
+    res = synth.synthesize(ex7.channel(z=list(SGC7_ZINF)), [synth.Hinf()], method="lmi")
+    assert res.diagnostics.method == "lmi"
     assert isinstance(res.controller, control.StateSpace) and res.controller.isctime()
     o = res.objectives[0]
     # SGC 1997 Ex. 7: H∞ optimum 9.51; 1 % back-off for conditioning
@@ -73,7 +74,7 @@ def test_example7_hinf_of_the_h2_optimal_loop(ex7):
 
 def test_example7_mixed_tradeoff_is_monotone(ex7):
     # min H2 s.t. H∞ ≤ b: one problem built once, re-solved for several bounds (the Parameter API)
-    prob = SynthesisProblem(ex7, [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=30.0)])
+    prob = SynthesisProblem(ex7, [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=30.0)], method="lmi")
     h2 = []
     for b in (11.0, 14.0, 20.0, 30.0):
         res = prob.solve(bounds=[None, b])
@@ -135,14 +136,14 @@ def test_random_plants_match_riccati(seed, nx):
     G = riccati_plant(P)
     # H2: verified LMI value vs verified h2syn value (python-control / slycot Riccati)
     h2_ric = synth.h2norm(P.lft(control.h2syn(G, 1, 1)))
-    r2 = synth.synthesize(P, [synth.H2()])
+    r2 = synth.synthesize(P, [synth.H2()], method="lmi")
     assert math.sqrt(r2.diagnostics.optimum) == pytest.approx(h2_ric, rel=5e-3)  # cost = squared H2
     assert h2_ric * (1 - 1e-4) <= r2.objectives[0].verified <= r2.objectives[0].bound * (1 + 1e-6)
     # H∞: the LMI optimum is a global optimum, so it is at most what hinfsyn's controller verifiably
     # achieves; where hinfsyn's claimed γ is verified by its own controller, they agree within 0.5 %
     Kr, _, gamma, _ = control.hinfsyn(G, 1, 1)
     hinf_ric = synth.hinfnorm(P.lft(Kr))
-    rinf = synth.synthesize(P, [synth.Hinf()])
+    rinf = synth.synthesize(P, [synth.Hinf()], method="lmi")
     assert rinf.verified
     assert rinf.diagnostics.optimum <= hinf_ric * (1 + 5e-3)
     if hinf_ric <= gamma * (1 + 5e-3):
@@ -232,8 +233,8 @@ def test_verification_error_when_check(ex7, monkeypatch):
 
     monkeypatch.setattr(L.SynthesisProblem, "_finish", corrupt)
     with pytest.raises(VerificationError, match="exceeds bound"):
-        synth.synthesize(ex7, [synth.Hinf(z=SGC7_ZINF)])
-    res = synth.synthesize(ex7, [synth.Hinf(z=SGC7_ZINF)], check=False)
+        synth.synthesize(ex7, [synth.Hinf(z=SGC7_ZINF)], method="lmi")
+    res = synth.synthesize(ex7, [synth.Hinf(z=SGC7_ZINF)], check=False, method="lmi")
     assert not res.objectives[0].ok and not res.verified
 
 

@@ -15,7 +15,8 @@ less accurate way to the same answer:
   the **verified** closed loop: a γ passes when SB10FD returns a controller whose closed loop is
   stable with an H∞ norm (slycot AB13DD) ≤ γ.  The design γ sits slightly above the smallest
   passing γ (like ``γrel`` of RobustAndOptimalControl.jl): the smallest of ``γmin·(1 + rel)``,
-  ``rel`` in ``(1e-3, 1e-2, 3e-2)``, whose controller has no pole faster than the guard radius.
+  ``rel`` in :data:`GAMMA_REL`, whose controller has no pole faster than the guard radius (else
+  the smallest: mixed-sensitivity weights often need fast controller poles at any margin).
 
 Both work on the design plant of :class:`synth.lmi.SynthesisProblem` (scaled, ``D22 = 0``).
 :func:`check_assumptions` diagnoses a plant that cannot be solved (PBH stabilizability and
@@ -37,7 +38,10 @@ from .. import analysis
 from ..exceptions import SynthError
 from ..plant import GeneralizedPlant
 
-__all__ = ["Assumptions", "check_assumptions", "ExactSolution", "h2_exact", "hinf_exact", "NotExact"]
+#: design margins above the smallest verified γ tried in turn by :func:`hinf_exact`
+GAMMA_REL = (1e-3, 1e-2)
+
+__all__ = ["GAMMA_REL", "Assumptions", "check_assumptions", "ExactSolution", "h2_exact", "hinf_exact", "NotExact"]
 
 
 class NotExact(SynthError, ValueError):
@@ -363,13 +367,21 @@ def hinf_exact(P: GeneralizedPlant, wi: Sequence[int], zi: Sequence[int], *, gua
         else:
             hi, K_hi = mid, Km
     gmin = hi
-    chosen, chosen_rel = K_hi, 0.0
-    for rel in (1e-3, 1e-2, 3e-2):
+    # design γ: the smallest margin whose controller has no pole beyond the guard radius; when none
+    # has, the smallest margin (the guard cannot be met near the optimum: the plant's weights need
+    # the fast poles, and a larger margin would cost H∞ performance for nothing)
+    candidates = []
+    for rel in GAMMA_REL:
         Kc, _ = passes(gmin * (1 + rel))
         if Kc is None:
             continue
-        chosen, chosen_rel = Kc, rel
         fast = float(np.max(np.abs(np.linalg.eigvals(Kc.A)))) if Kc.nstates else 0.0
+        candidates.append((rel, Kc, fast))
         if guard_radius is None or fast <= guard_radius:
             break
+    if not candidates:
+        chosen, chosen_rel = K_hi, 0.0
+    else:
+        ok = [c for c in candidates if guard_radius is None or c[2] <= guard_radius]
+        chosen_rel, chosen, _ = ok[0] if ok else candidates[0]
     return ExactSolution(chosen, (gmin * (1 + chosen_rel),), gmin, chosen_rel, evals)
