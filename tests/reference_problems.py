@@ -110,7 +110,11 @@ def mixsyn_plant(g, w1, w2=None, w3=None) -> synth.GeneralizedPlant:
     """
     import control
 
-    P = control.augw(g, w1, w2, w3)
+    import warnings
+
+    with warnings.catch_warnings():  # augw uses python-control's deprecated connect() internally
+        warnings.simplefilter("ignore", FutureWarning)
+        P = control.augw(g, w1, w2, w3)
     ny, nu = g.noutputs, g.ninputs
     nz = P.noutputs - ny
     A, B, C, D = (np.asarray(M, dtype=float) for M in (P.A, P.B, P.C, P.D))

@@ -1,0 +1,237 @@
+"""The synthesis engine on public cases: exact (Riccati) path, the case library, failure classes.
+
+Known answers come with their source (book tables, the examples of python-control and
+RobustAndOptimalControl.jl); the peer's controller (python-control ``hinfsyn``, SLICOT) is
+verified here on its own closed loop before it is compared with, since its claimed γ is not
+always what it achieves.
+"""
+
+from __future__ import annotations
+
+import math
+
+import control
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import synth
+from synth.analysis import spectral_abscissa
+from synth.exceptions import InfeasibleError, ParameterError, VerificationError
+from synth.lmi import SynthesisProblem, solver_status
+from synth.synthesis.riccati import check_assumptions
+
+from reference_problems import (
+    JULIA_MIT_GAMMA,
+    SGC7_H2_OPT,
+    SGC7_HINF_OF_H2_OPT,
+    SGC7_HINF_OPT,
+    SGC7_Z2,
+    SGC7_ZINF,
+    SP38_GAMMA,
+    julia_dc_servo,
+    julia_mit,
+    julia_numerical_difficulties,
+    random_plant,
+    riccati_plant,
+    sgc_example7,
+    sp_ex2_11,
+    sp_ex3_8,
+)
+
+
+def _peer(P):
+    """python-control hinfsyn: (claimed γ, verified H∞ of its loop or inf when unstable)."""
+    K, _, gamma, _ = control.hinfsyn(riccati_plant(P), P.ny, P.nu)
+    cl = P.lft(K)
+    return float(gamma), (synth.hinfnorm(cl) if spectral_abscissa(cl) < 0 else math.inf)
+
+
+# ---------------------------------------------------------------- the case library
+# (name, plant, known answer or None, its source, tolerance on it)
+CASES = [
+    ("sgc97_ex7_hinf", lambda: sgc_example7().channel(z=list(SGC7_ZINF)), SGC7_HINF_OPT,
+     "Scherer, Gahinet, Chilali 1997, Ex. 7: 9.51", 2e-3),
+    ("sp_ex3_8_design1", lambda: sp_ex3_8(1), SP38_GAMMA[1], "Skogestad & Postlethwaite Ex. 3.8: 2.80", 0.005 / 2.80),
+    ("sp_ex3_8_design2", lambda: sp_ex3_8(2), SP38_GAMMA[2], "Skogestad & Postlethwaite Ex. 3.8: 2.92", 0.005 / 2.92),
+    ("sp_ex3_8_design3", lambda: sp_ex3_8(3), SP38_GAMMA[3], "Skogestad & Postlethwaite Ex. 3.8: 6.73", 0.005 / 6.73),
+    ("julia_mit", julia_mit, JULIA_MIT_GAMMA, "RobustAndOptimalControl.jl hinf_example_MIT.jl: 0.93", 0.01),
+    ("sp_ex2_11_design1", lambda: sp_ex2_11(1), None, "python-control examples/robust_siso.py", None),
+    ("sp_ex2_11_design2", lambda: sp_ex2_11(2), None, "python-control examples/robust_siso.py", None),
+    ("julia_dc_servo", julia_dc_servo, None, "RobustAndOptimalControl.jl hinf_example_DC.jl (ε = 1e-5)", None),
+    ("julia_numerical_difficulties", julia_numerical_difficulties, None,
+     "RobustAndOptimalControl.jl test_hinf_design.jl", None),
+]
+
+
+@pytest.mark.parametrize("name, make, known, source, tol", CASES, ids=[c[0] for c in CASES])
+def test_case_library_hinf(name, make, known, source, tol):
+    P = make()
+    res = synth.synthesize(P, [synth.Hinf()])
+    o = res.objectives[0]
+    assert res.verified and o.ok and res.diagnostics.method == "riccati-hinf"
+    # the claim is the design γ, the verified value is recomputed on P.lft(K) (AB13DD)
+    assert o.verified <= o.bound * (1 + 1e-6)
+    assert o.verified == pytest.approx(synth.hinfnorm(P.lft(res.controller)), rel=1e-6)
+    # the design γ is at most 1 % (the largest γrel) above the smallest verified γ of the bisection
+    assert o.bound <= res.diagnostics.optimum * (1 + 1e-2) * (1 + 1e-9)
+    if known is not None:
+        assert o.verified == pytest.approx(known, rel=tol), source
+    claimed, achieved = _peer(P)
+    if math.isfinite(achieved):
+        # never worse than what the peer's controller verifiably achieves (by more than 1 %)
+        assert o.verified <= 1.01 * achieved
+    else:
+        # the peer's controller does not even stabilize; its claim is at most 3 % below ours
+        assert o.verified <= 1.03 * claimed
+
+
+def test_near_integrator_weights_are_fixed_modes_reported():
+    # S&P Ex. 3.8: the weight poles at −wb·A = −2.5e-5 are unobservable from y (fixed modes)
+    P = sp_ex3_8(1)
+    asm = check_assumptions(P)
+    assert asm.regular and asm.solvable
+    assert any(abs(m.real + 2.5e-5) < 1e-9 for m in asm.fixed_modes)
+
+
+def test_assumption_failure_is_named():
+    # the DC servo with its pole at the origin: the example's hinfassumptions fails
+    P = julia_dc_servo(None)
+    msgs = check_assumptions(P).messages
+    assert any("s = 0" in m and "D21" in m for m in msgs)
+    with pytest.raises(InfeasibleError, match=r"loses row rank at s = 0"):
+        synth.synthesize(P, [synth.Hinf()])
+
+
+def test_unstabilizable_mode_is_named():
+    # an unstable mode (+1) that u cannot reach
+    A = np.diag([1.0, -1.0])
+    P = synth.GeneralizedPlant.from_matrices(A, [[1.0], [1.0]], [[0.0], [1.0]], [[1.0, 1.0], [0.0, 0.0]],
+                                             [[1.0, 1.0]], None, [[0.0], [1.0]], [[1.0]], None)
+    assert not check_assumptions(P).stabilizable
+    with pytest.raises(InfeasibleError, match=r"mode 1 .*uncontrollable from u"):
+        synth.synthesize(P, [synth.H2()])
+
+
+# ---------------------------------------------------------------- exact H2 and inactive bounds
+def test_exact_h2_example7_and_the_inactive_hinf_bound():
+    P = sgc_example7()
+    res = synth.synthesize(P, [synth.H2(z=SGC7_Z2)])
+    assert res.diagnostics.method == "riccati-h2"
+    assert res.objectives[0].verified == pytest.approx(SGC7_H2_OPT, rel=1e-3)  # SGC 1997: 7.748
+    # the claim (Riccati and observer Gramians) equals the verified value (full closed-loop Gramian)
+    assert res.objectives[0].bound == pytest.approx(res.objectives[0].verified, rel=1e-8)
+    # min H2 s.t. H∞ ≤ b with b ≥ 23.6 (the H∞ norm of the H2-optimal loop): the bound is inactive
+    for b in (23.6, 30.0):
+        r = synth.synthesize(P, [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=b)])
+        h2, hinf = r.objectives
+        assert h2.verified <= SGC7_H2_OPT * 1.01 and hinf.verified <= b
+        assert hinf.verified == pytest.approx(SGC7_HINF_OF_H2_OPT, rel=5e-3)
+        assert r.diagnostics.method == "riccati-h2"
+    # an active bound goes to the LMIs, and says so
+    r = synth.synthesize(P, [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=15.0)])
+    assert r.diagnostics.method == "lmi" and r.objectives[1].verified <= 15.0 * (1 + 2e-3)
+    assert any("bound(s) active" in e for e in r.diagnostics.events)
+
+
+def test_weighted_sum_of_h2_is_one_riccati_problem():
+    P = sgc_example7()
+    z = list(SGC7_Z2)
+    res = synth.synthesize(P, [synth.H2(z=z[:1], weight=1.0), synth.H2(z=z[1:], weight=4.0)])
+    assert res.diagnostics.method == "riccati-h2"
+    lmi = synth.synthesize(P, [synth.H2(z=z[:1], weight=1.0), synth.H2(z=z[1:], weight=4.0)], method="lmi")
+    # the exact optimum is a lower bound of every controller's cost, the LMI optimum within 0.5 %
+    exact_cost = sum(r.weight * r.verified**2 for r in res.objectives)
+    lmi_cost = sum(r.weight * r.verified**2 for r in lmi.objectives)
+    assert exact_cost <= lmi_cost * (1 + 1e-6)
+    assert lmi.diagnostics.optimum == pytest.approx(exact_cost, rel=5e-3)
+    for r in res.objectives:
+        assert r.bound == pytest.approx(r.verified, rel=1e-8)
+
+
+@settings(max_examples=4, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), nx=st.integers(2, 5), d22=st.booleans())
+def test_exact_path_equals_the_lmi_on_random_plants(seed, nx, d22):
+    P = random_plant(nx, rng=seed)
+    if d22:
+        g = np.random.default_rng(seed + 1)
+        P = synth.GeneralizedPlant.from_matrices(P.A, P.B1, P.B2, P.C1, P.C2, P.D11, P.D12, P.D21,
+                                                 0.5 * g.standard_normal((P.ny, P.nu)))
+    e2 = synth.synthesize(P, [synth.H2()])
+    l2 = synth.synthesize(P, [synth.H2()], method="lmi")
+    assert e2.diagnostics.method == "riccati-h2"
+    # H2: the exact value is the optimum; the LMI optimum (squared) agrees within its tolerance
+    assert e2.objectives[0].verified <= l2.objectives[0].verified * (1 + 1e-6)
+    assert math.sqrt(l2.diagnostics.optimum) == pytest.approx(e2.objectives[0].verified, rel=5e-3)
+    ei = synth.synthesize(P, [synth.Hinf()])
+    li = synth.synthesize(P, [synth.Hinf()], method="lmi")
+    assert ei.diagnostics.method == "riccati-hinf" and ei.verified and li.verified
+    # H∞: both within 1 % (bisection width 1e-3 plus the design margin ≤ 1e-2) of the LMI optimum
+    assert ei.objectives[0].verified <= li.diagnostics.optimum * 1.011
+    assert ei.diagnostics.optimum >= li.diagnostics.optimum * (1 - 5e-3)
+
+
+# ---------------------------------------------------------------- failure classes
+def test_infeasible_bound_is_the_problem_not_the_relaxation():
+    P = sgc_example7()
+    with pytest.raises(InfeasibleError, match="no controller exists") as info:
+        synth.synthesize(P, [synth.Hinf(z=SGC7_ZINF, bound=5.0)])  # optimum 9.51
+    assert any("bound=5" in s for s in info.value.objectives)
+    with pytest.raises(InfeasibleError, match="exact optimum of this objective alone 9.5"):
+        synth.synthesize(P, [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=5.0)], method="lmi")
+
+
+def test_method_riccati_refuses_what_it_cannot_solve():
+    P = sgc_example7()
+    with pytest.raises(ParameterError, match="method='riccati' does not apply: pole regions"):
+        synth.synthesize(P, [synth.Hinf(z=SGC7_ZINF), synth.PoleRegion(alpha=1.0)], method="riccati")
+    with pytest.raises(ParameterError, match="method must be one of"):
+        synth.synthesize(P, [synth.Hinf()], method="exact")
+    # GenH2 is not a Riccati problem: auto takes the LMIs and records why
+    r = synth.synthesize(P, [synth.GenH2(z=SGC7_Z2)])
+    assert r.diagnostics.method == "lmi" and any("exact path not taken" in e for e in r.diagnostics.events)
+
+
+def test_singular_d12_falls_back_to_the_lmi():
+    # no control penalty in z: D12 = 0, the Riccati solution does not exist; the LMI handles it
+    P = sgc_example7().channel(z=["z2_x2", "z2_x3"])
+    r = synth.synthesize(P, [synth.H2()], check=False)
+    assert r.diagnostics.method == "lmi"
+    assert any("D12" in e for e in r.diagnostics.events)
+
+
+def test_exact_claims_are_verified_independently(monkeypatch):
+    import synth.synthesis.riccati as R
+
+    orig = R.h2_exact
+
+    def corrupt(*args, **kwargs):
+        s = orig(*args, **kwargs)
+        return R.ExactSolution(s.controller, tuple(0.5 * c for c in s.claimed), s.optimum)
+
+    monkeypatch.setattr(R, "h2_exact", corrupt)
+    with pytest.raises(VerificationError, match="exceeds bound"):
+        synth.synthesize(sgc_example7(), [synth.H2(z=SGC7_Z2)], method="riccati")
+
+
+def test_solver_status_vocabulary():
+    assert solver_status("optimal") == "optimal"
+    assert solver_status("optimal_inaccurate") == "optimal_inaccurate"
+    assert solver_status("user_limit") == "optimal_inaccurate"
+    assert solver_status("infeasible_inaccurate") == "infeasible"
+    assert solver_status("unbounded") == "unbounded"
+    assert solver_status("solver_error") == "error"
+
+
+def test_lazy_problem_is_built_once_for_the_lmi():
+    P = sgc_example7()
+    prob = SynthesisProblem(P, [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=30.0)])
+    assert not prob._built
+    r1 = prob.solve()  # inactive: exact, nothing built
+    assert r1.diagnostics.method == "riccati-h2" and not prob._built
+    r2 = prob.solve(bounds=[None, 14.0])  # active: the LMIs
+    assert r2.diagnostics.method == "lmi" and prob._built
+    assert r2.objectives[1].verified <= 14.0 * (1 + 2e-3)
+    r3 = prob.solve(bounds=[None, 30.0])
+    assert r3.diagnostics.method == "riccati-h2"
