@@ -240,7 +240,12 @@ class ObjectiveConfig(_Strict):
 class SolverConfig(_Strict):
     """Conic solver settings (recorded in every summary)."""
 
-    name: Literal["CLARABEL", "SCS", "MOSEK"] = "CLARABEL"
+    name: Literal["CLARABEL", "SCS", "MOSEK", "COPT", "SDPA", "CVXOPT"] = Field(
+        "CLARABEL", description="SDP solver of the LMIs (must be installed for cvxpy; CLARABEL is open source)"
+    )
+    method: Literal["auto", "lmi", "riccati"] = Field(
+        "auto", description="auto: exact Riccati synthesis when the problem is one H2 or one H∞ problem, else LMIs"
+    )
     backoff: float = Field(0.01, ge=0.0, le=0.5, description="relative back-off from the optimum")
     tol: PositiveFloat = Field(1e-7, description="solver feasibility / gap tolerance")
     max_iter: int = Field(500, ge=10)

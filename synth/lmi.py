@@ -40,14 +40,56 @@ from .plant import GeneralizedPlant, resolve_signals
 from .scaling import Scaling, compute_scaling, identity_scaling
 from .verify import Verification, verify
 
-__all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "DEFAULT_SOLVER_OPTIONS"]
+__all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "DEFAULT_SOLVER_OPTIONS", "SDP_SOLVERS",
+           "solver_settings", "solver_status"]
+
+#: SDP solvers cvxpy can drive (those installed are listed by ``cvxpy.installed_solvers()``)
+SDP_SOLVERS = ("CLARABEL", "SCS", "MOSEK", "COPT", "SDPA", "CVXOPT")
+
+
+def solver_settings(name: str, tol: float = 1e-7, max_iter: int = 300) -> dict[str, Any]:
+    """Explicit gap / feasibility tolerances and iteration limit in each solver's own option names.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SDP_SOLVERS`.
+    tol : float
+        Relative and absolute gap and feasibility tolerance (> 0).
+    max_iter : int
+        Interior-point iteration limit (SCS, a first-order method: ``400 · max_iter`` iterations).
+
+    Returns
+    -------
+    dict
+        Keyword arguments for ``cvxpy.Problem.solve``.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown solver or a non-positive tolerance.
+    """
+    name = name.upper()
+    if not (math.isfinite(tol) and tol > 0):
+        raise ParameterError(f"tol must be finite and > 0, got {tol}")
+    if name == "CLARABEL":
+        return {"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol, "max_iter": int(max_iter)}
+    if name == "SCS":
+        return {"eps_abs": tol, "eps_rel": tol, "max_iters": 400 * int(max_iter)}
+    if name == "MOSEK":
+        return {"mosek_params": {"MSK_DPAR_INTPNT_CO_TOL_REL_GAP": tol, "MSK_DPAR_INTPNT_CO_TOL_PFEAS": tol,
+                                 "MSK_DPAR_INTPNT_CO_TOL_DFEAS": tol, "MSK_IPAR_INTPNT_MAX_ITERATIONS": int(max_iter)}}
+    if name == "COPT":
+        return {"FeasTol": tol, "DualTol": tol, "RelGap": tol, "BarIterLimit": int(max_iter)}
+    if name == "SDPA":
+        return {"epsilonStar": tol, "epsilonDash": tol, "maxIteration": int(max_iter)}
+    if name == "CVXOPT":
+        return {"abstol": tol, "reltol": tol, "feastol": tol, "max_iters": int(max_iter)}
+    raise ParameterError(f"solver must be one of {list(SDP_SOLVERS)} (SDP solvers cvxpy drives), got {name!r}")
+
 
 #: Explicit tolerances per solver (merged with user options).
-DEFAULT_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
-    "CLARABEL": {"tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7, "max_iter": 300},
-    "SCS": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iters": 200_000},
-    "MOSEK": {},
-}
+DEFAULT_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {name: solver_settings(name) for name in SDP_SOLVERS}
 
 _OK = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}
 _INFEASIBLE = {"infeasible", "infeasible_inaccurate"}
@@ -245,7 +287,7 @@ class SynthesisProblem:
         At least one; every channel objective has a weight and (if given) a bound
         parameter, each *-norm a λ parameter.
     solver : str
-        ``"CLARABEL"`` (default), ``"SCS"`` or ``"MOSEK"``.
+        Any installed SDP solver of :data:`SDP_SOLVERS` (default ``"CLARABEL"``, open source).
     solver_options : mapping, optional
         Overrides of :data:`DEFAULT_SOLVER_OPTIONS`.
     eps : float
@@ -309,6 +351,8 @@ class SynthesisProblem:
         if not any(isinstance(o, ChannelObjective) for o in objectives):
             raise ParameterError("objectives need at least one channel objective (Hinf, H2, GenH2, StarNorm)")
         solver = solver.upper()
+        if solver not in SDP_SOLVERS and solver in cp.installed_solvers():
+            raise ParameterError(f"solver {solver!r} cannot solve SDPs; use one of {list(SDP_SOLVERS)}")
         if solver not in cp.installed_solvers():
             raise ParameterError(f"solver {solver!r} is not installed; installed: {cp.installed_solvers()}")
         if not eps > 0:

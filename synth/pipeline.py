@@ -223,7 +223,7 @@ def _prepare(cfg: DesignConfig, cache: dict | None):
     objectives = make_objectives(cfg, tp)
     design_plant, _bal = conditioned_plant(cfg, tp)
     problem = SynthesisProblem(design_plant, objectives, solver=cfg.solver.name,
-                               solver_options=_solver_options(cfg), pole_guard=None)
+                               solver_options=_solver_options(cfg), pole_guard=None, method=cfg.solver.method)
     if cache is not None:
         cache[key] = (tp, tp10, problem)
     return tp, tp10, objectives, problem, False
@@ -266,7 +266,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     names = tuple(cfg.objective_names())
     if len(objectives) > len(names):
         names = names + ("realizable",)
-    say(f"synthesizing (LMI, {problem.plant.nx} design-plant states, {len(objectives)} objectives"
+    say(f"synthesizing ({cfg.solver.method}, {problem.plant.nx} design-plant states, {len(objectives)} objectives"
         + (", compiled problem reused)" if reused else ")"))
     t = time.perf_counter()
     channel = [o for o in objectives if not isinstance(o, obj.PoleRegion)]
@@ -412,9 +412,6 @@ def evaluate_controllers(cfg: DesignConfig, forms: dict) -> DesignEvaluation:
 
 
 def _solver_options(cfg: DesignConfig) -> dict:
-    s = cfg.solver
-    if s.name == "CLARABEL":
-        return {"tol_gap_abs": s.tol, "tol_gap_rel": s.tol, "tol_feas": s.tol, "max_iter": s.max_iter}
-    if s.name == "SCS":
-        return {"eps": s.tol, "max_iters": s.max_iter * 20}
-    return {}
+    from .lmi import solver_settings
+
+    return solver_settings(cfg.solver.name, cfg.solver.tol, cfg.solver.max_iter)

@@ -235,3 +235,21 @@ def test_lazy_problem_is_built_once_for_the_lmi():
     assert r2.objectives[1].verified <= 14.0 * (1 + 2e-3)
     r3 = prob.solve(bounds=[None, 30.0])
     assert r3.diagnostics.method == "riccati-h2"
+
+
+def test_solver_settings_are_explicit_per_solver():
+    from synth.config import SolverConfig
+    from synth.lmi import SDP_SOLVERS, solver_settings
+
+    for name in SDP_SOLVERS:
+        opts = solver_settings(name, 1e-6, 100)
+        assert opts, name
+        flat = str(opts)
+        # every solver gets the tolerance and the iteration limit (SCS: 400 first-order iterations per IP one)
+        assert "1e-06" in flat and ("40000" if name == "SCS" else "100") in flat, name
+    with pytest.raises(ParameterError, match="tol must be"):
+        solver_settings("CLARABEL", 0.0)
+    with pytest.raises(ParameterError, match="cannot solve SDPs"):
+        synth.synthesize(sgc_example7(), [synth.GenH2(z=SGC7_Z2)], solver="OSQP")
+    assert SolverConfig(name="COPT", method="lmi").method == "lmi"
+    assert SolverConfig().method == "auto" and SolverConfig().name == "CLARABEL"
