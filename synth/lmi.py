@@ -726,6 +726,7 @@ class SynthesisProblem:
         backoff: float = 0.01,
         check: bool = True,
         rtol: float = 2e-3,
+        recovery: float = 0.0,
     ) -> SynthesisResult:
         """Solve with the given parameters, reconstruct, verify.
 
@@ -734,7 +735,13 @@ class SynthesisProblem:
         weights, bounds, lams : sequence (one entry per channel objective, None = keep) or mapping index→value
             Overrides of the objectives' weights, bounds and *-norm λ for this solve.
         backoff : float
-            Relative back-off from the optimal cost in the conditioning re-solve (0 disables it).
+            Relative back-off from the optimal cost in the conditioning re-solve of the LMIs (0
+            disables it).  The exact path needs no conditioning re-solve and ignores it.
+        recovery : float
+            Exact H2 path only: relative cost budget for robustness recovery at the plant input
+            (fictitious input noise ``q² B2 B2ᵀ`` in the filter Riccati equation, Doyle–Stein; the
+            largest ``q`` of a geometric grid whose cost stays within ``(1 + recovery)`` of the
+            optimum).  0 (default) returns the H2 optimum.
         check : bool
             Raise :class:`VerificationError` if a verified value exceeds its bound.
         rtol : float
@@ -750,6 +757,9 @@ class SynthesisProblem:
         """
         if not (math.isfinite(backoff) and backoff >= 0):
             raise ParameterError(f"backoff must be finite and >= 0, got {backoff}")
+        if not (math.isfinite(recovery) and 0 <= recovery < 1):
+            raise ParameterError(f"recovery must be finite and in [0, 1), got {recovery}")
+        self._recovery = float(recovery)
         self._set_params(weights, bounds, lams)
         stats: dict[str, Any] = {"time": 0.0, "solves": 0, "iters": 0, "events": []}
         if self.method != "lmi":
@@ -840,7 +850,11 @@ class SynthesisProblem:
         t0 = time.perf_counter()
         try:
             if kind == "h2":
-                sol = h2_exact(Ps, self._chan_idx[weighted[0]][0], [(self._chan_idx[i][1], W[i]) for i in weighted])
+                wi0 = self._chan_idx[weighted[0]][0]
+                chans = [(self._chan_idx[i][1], W[i]) for i in weighted]
+                sol = h2_exact(Ps, wi0, chans)
+                if getattr(self, "_recovery", 0.0) > 0:
+                    sol = self._recover(Ps, wi0, chans, sol, events)
             else:
                 wi, zi = self._chan_idx[weighted[0]]
                 sol = hinf_exact(Ps, wi, zi, guard_radius=self._guard_radius(Ps) if self.pole_guard else None)
@@ -873,6 +887,41 @@ class SynthesisProblem:
                                         + res.table())
             return skip("the exact controller failed verification: " + "; ".join(res.verification.messages))
         return res
+
+    def _recover(self, Ps: GeneralizedPlant, wi: Any, chans: list, opt: Any, events: list[str]) -> Any:
+        """The largest input-noise intensity q (grid ×√10 from 1e-4·‖B1‖/‖B2‖) within the recovery budget."""
+        from .synthesis.riccati import NotExact, h2_exact
+
+        b1 = float(np.linalg.norm(Ps.B1[:, list(wi)], 2))
+        b2 = float(np.linalg.norm(Ps.B2, 2))
+        if not (b1 > 0 and b2 > 0):
+            return opt
+        budget = (1 + self._recovery) * opt.optimum
+        best, best_q, evals = opt, 0.0, 1
+        for k in range(11):
+            evals += 1
+            q = 1e-4 * b1 / b2 * 10 ** (k / 2)
+            try:
+                sol = h2_exact(Ps, wi, chans, input_noise=q)
+            except NotExact:
+                break
+            if not sol.optimum <= budget:
+                break
+            best, best_q = sol, q
+        if best_q > 0:
+            events.append(f"input robustness recovery: q = {best_q:.4g} (u units), cost "
+                          f"{best.optimum / opt.optimum - 1:+.3%} of the H2 optimum (budget {self._recovery:.3g})")
+            return replace(best, optimum=opt.optimum, gamma_rel=best.optimum / opt.optimum - 1, evaluations=evals)
+        return opt
+
+    def _exact_optimum(self, sol: Any, kind: str, weighted: list[int], pure_h2: bool) -> float:
+        """The optimum in the units of the LMI cost (pure H2: Σ wᵢ‖Tᵢ‖₂²; otherwise Σ wᵢ‖Tᵢ‖)."""
+        if kind == "h2" and not pure_h2:
+            w = self._weights[weighted[0]]
+            return w * math.sqrt(max(sol.optimum / w, 0.0))
+        if kind == "hinf":
+            return self._weights[weighted[0]] * sol.optimum
+        return sol.optimum
 
     def _channel_results(self, res: SynthesisResult) -> list[ObjectiveResult]:
         return [r for r in res.objectives if not isinstance(r.objective, PoleRegion)]
@@ -938,7 +987,7 @@ class SynthesisProblem:
             solver="scipy CARE" if kind == "h2" else "SLICOT SB10FD",
             settings=(("gamma_rel_candidates", GAMMA_REL),) if kind == "hinf" else (),
             solve_time=stats["time"], setup_time=self.setup_time, iterations=stats["iters"], solves=stats["solves"],
-            optimum=float(cost if kind == "h2" else self._weights[weighted[0]] * sol.optimum),
+            optimum=float(self._exact_optimum(sol, kind, weighted, pure_h2)),
             backoff=float(sol.gamma_rel),
             pole_guard=self._guard_radius(Ps) if kind == "hinf" and self.pole_guard is not None else None, t=nan,
             cond_X=nan, cond_Y=nan, cond_I_XY=nan,

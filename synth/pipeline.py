@@ -273,7 +273,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     syn = problem.solve(
         weights=[o.effective_weight for o in channel],
         bounds=[o.bound if o.bound is not None else None for o in channel],
-        backoff=cfg.solver.backoff, check=True, rtol=cfg.solver.verify_rtol,
+        backoff=cfg.solver.backoff, check=True, rtol=cfg.solver.verify_rtol, recovery=cfg.solver.backoff,
     )
     timings["synthesis"] = time.perf_counter() - t
 

@@ -208,8 +208,14 @@ def _care(A, B, Q, R, S):
     return 0.5 * (X + X.T)
 
 
-def h2_exact(P: GeneralizedPlant, wi: Sequence[int], channels: Sequence[tuple[Sequence[int], float]]) -> ExactSolution:
+def h2_exact(P: GeneralizedPlant, wi: Sequence[int], channels: Sequence[tuple[Sequence[int], float]],
+             input_noise: float = 0.0) -> ExactSolution:
     """Exact minimizer of ``Σ weight_i ‖T_{z_i w}‖₂²`` over channels sharing the inputs ``w[wi]``.
+
+    With ``input_noise = q > 0`` the filter Riccati equation gets the fictitious process noise
+    ``q² B2 B2ᵀ`` at the plant input (robustness recovery at the input, Doyle and Stein 1979/1981):
+    a suboptimal controller that gives up some H2 cost for robustness to plant changes at the input.
+    The claims are then the channel norms of the true loop (closed-loop Gramian on ``P``).
 
     Parameters
     ----------
@@ -220,6 +226,8 @@ def h2_exact(P: GeneralizedPlant, wi: Sequence[int], channels: Sequence[tuple[Se
     channels : sequence of (zi, weight)
         Output indices and weight (>= 0) of each H2 channel; the claimed value of each is its
         (unsquared) H2 norm.
+    input_noise : float
+        Intensity ``q`` (in the units of ``u``) of the fictitious input noise (0: the optimum).
 
     Returns
     -------
@@ -252,21 +260,34 @@ def h2_exact(P: GeneralizedPlant, wi: Sequence[int], channels: Sequence[tuple[Se
         if M.size and np.linalg.cond(M) > 1e12:
             raise NotExact(f"{name} is singular (condition number {np.linalg.cond(M):.3g})")
     X = _care(A, B2, C1.T @ C1, R, C1.T @ D12)
-    Yf = _care(A.T, C2.T, B1 @ B1.T, V, B1 @ D21.T)
+    Yf = _care(A.T, C2.T, B1 @ B1.T + input_noise**2 * (B2 @ B2.T), V, B1 @ D21.T)
     F = -np.linalg.solve(R, B2.T @ X + D12.T @ C1)
     L = -np.linalg.solve(V, (Yf @ C2.T + B1 @ D21.T).T).T
     AK = A + B2 @ F + L @ C2
     K = control.ss(AK, -L, F, np.zeros((P.nu, P.ny)))
     # claims from the Riccati solutions: x = x̂ + e, e has covariance Yf, x̂ covariance Z with
     # (A + B2 F) Z + Z (A + B2 F)ᵀ + L V Lᵀ = 0, and the two are uncorrelated (orthogonality)
-    Z = sla.solve_continuous_lyapunov(A + B2 @ F, -(L @ V @ L.T))
     claimed = []
-    for zi, _wt in channels:
-        c1, d12 = P.C1[list(zi), :], P.D12[list(zi), :]
-        ce = c1 + d12 @ F
-        v = float(np.trace(c1 @ Yf @ c1.T) + np.trace(ce @ Z @ ce.T))
-        claimed.append(math.sqrt(max(v, 0.0)))
-    J = float(np.trace(B1.T @ X @ B1) + np.trace(F @ Yf @ F.T @ R))
+    if input_noise == 0.0:
+        Z = sla.solve_continuous_lyapunov(A + B2 @ F, -(L @ V @ L.T))
+        for zi, _wt in channels:
+            c1, d12 = P.C1[list(zi), :], P.D12[list(zi), :]
+            ce = c1 + d12 @ F
+            v = float(np.trace(c1 @ Yf @ c1.T) + np.trace(ce @ Z @ ce.T))
+            claimed.append(math.sqrt(max(v, 0.0)))
+        J = float(np.trace(B1.T @ X @ B1) + np.trace(F @ Yf @ F.T @ R))
+    else:  # the true loop's Gramian in (x, x̂) coordinates
+        n = P.nx
+        Acl = np.block([[A, B2 @ F], [-L @ C2, AK]])
+        Bcl = np.vstack([B1, -L @ D21])
+        W = sla.solve_continuous_lyapunov(Acl, -(Bcl @ Bcl.T))
+        J = 0.0
+        for zi, wt in channels:
+            Ccl = np.hstack([P.C1[list(zi), :], P.D12[list(zi), :] @ F])
+            v = max(float(np.trace(Ccl @ W @ Ccl.T)), 0.0)
+            claimed.append(math.sqrt(v))
+            J += wt * v
+        del n
     return ExactSolution(K, tuple(claimed), J)
 
 
