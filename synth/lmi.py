@@ -93,6 +93,8 @@ DEFAULT_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {name: solver_settings(name)
 
 _OK = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}
 _INFEASIBLE = {"infeasible", "infeasible_inaccurate"}
+#: input sensitivity peak the exact H2 path's robustness recovery aims at (S&P: M_S ≤ 2)
+INPUT_SENSITIVITY_MAX = 2.0
 #: the ``method`` argument: "auto" takes the exact (Riccati) path when it applies, else the LMIs
 _METHODS = ("auto", "lmi", "riccati")
 
@@ -739,9 +741,10 @@ class SynthesisProblem:
             disables it).  The exact path needs no conditioning re-solve and ignores it.
         recovery : float
             Exact H2 path only: relative cost budget for robustness recovery at the plant input
-            (fictitious input noise ``q² B2 B2ᵀ`` in the filter Riccati equation, Doyle–Stein; the
-            largest ``q`` of a geometric grid whose cost stays within ``(1 + recovery)`` of the
-            optimum).  0 (default) returns the H2 optimum.
+            (fictitious input noise ``q² B2 B2ᵀ`` in the filter Riccati equation, Doyle–Stein): the
+            smallest ``q`` of a geometric grid that brings the input sensitivity peak to ≤
+            :data:`INPUT_SENSITIVITY_MAX`, with the cost within ``(1 + recovery)`` of the optimum
+            (see :meth:`_recover`).  0 (default) returns the H2 optimum.
         check : bool
             Raise :class:`VerificationError` if a verified value exceeds its bound.
         rtol : float
@@ -857,7 +860,7 @@ class SynthesisProblem:
                     sol = self._recover(Ps, wi0, chans, sol, events)
             else:
                 wi, zi = self._chan_idx[weighted[0]]
-                sol = hinf_exact(Ps, wi, zi, guard_radius=self._guard_radius(Ps) if self.pole_guard else None)
+                sol = self._hinf_exact_both(Ps, wi, zi, events)
         except NotExact as exc:
             return skip(str(exc))
         stats["time"] += time.perf_counter() - t0
@@ -888,30 +891,97 @@ class SynthesisProblem:
             return skip("the exact controller failed verification: " + "; ".join(res.verification.messages))
         return res
 
+    def _hinf_exact_both(self, Ps: GeneralizedPlant, wi: Any, zi: Any, events: list[str]) -> Any:
+        """SB10FD bisection in the scaled and in the original coordinates; the smaller verified γ wins.
+
+        SLICOT's γ-suboptimal test is not monotone in γ on near-singular plants, and which
+        coordinates work differs by case (the DC servo of RobustAndOptimalControl.jl: 4.47 passes
+        unscaled and fails scaled, 4.58 fails scaled); the better of the two costs one more bisection.
+        """
+        from .synthesis.riccati import NotExact, hinf_exact
+
+        guard = self._guard_radius(Ps) if self.pole_guard else None
+        sols, errors = [], []
+        try:
+            sols.append(("scaled", hinf_exact(Ps, wi, zi, guard_radius=guard)))
+        except NotExact as exc:
+            errors.append(str(exc))
+        sc = self.scaling
+        if not (np.all(sc.tx == 1) and np.all(sc.su == 1) and np.all(sc.sy == 1)):
+            P = self.plant
+            P0 = GeneralizedPlant.from_matrices(P.A, P.B1, P.B2, P.C1, P.C2, P.D11, P.D12, P.D21, None,
+                                                w=P.w, u=P.u, z=P.z, y=P.y)
+            try:
+                s0 = hinf_exact(P0, wi, zi, guard_radius=guard)
+                K = s0.controller  # to the scaled coordinates: K̃ = Su⁻¹ K Sy
+                Kt = control.ss(K.A, np.asarray(K.B) * sc.sy[None, :], np.asarray(K.C) / sc.su[:, None],
+                                np.asarray(K.D) * sc.sy[None, :] / sc.su[:, None])
+                sols.append(("original", replace(s0, controller=Kt)))
+            except NotExact as exc:
+                errors.append(str(exc))
+        if not sols:
+            raise NotExact("; ".join(errors))
+        where, best = min(sols, key=lambda t: t[1].optimum)
+        if len(sols) > 1:
+            events.append(f"H∞ bisection: smallest verified γ {sols[0][1].optimum:.6g} scaled, "
+                          f"{sols[1][1].optimum:.6g} in the original coordinates; kept the {where}")
+        return replace(best, evaluations=sum(t[1].evaluations for t in sols))
+
+    def _input_sensitivity_peak(self, Ks: control.StateSpace) -> float:
+        """‖(I − K G)⁻¹‖∞ at the plant input (G = C2 (sI − A)⁻¹ B2, D22 shifted out, original u units)."""
+        P = self.plant
+        K0 = self.scaling.unscale_controller(Ks)
+        G = control.ss(P.A, P.B2, P.C2, np.zeros((P.ny, P.nu)))
+        L = K0 * G
+        Si = control.feedback(control.ss([], [], [], np.eye(P.nu)), L, sign=+1)
+        if analysis.spectral_abscissa(Si) >= 0:
+            return math.inf
+        return float(analysis.hinfnorm(Si))
+
     def _recover(self, Ps: GeneralizedPlant, wi: Any, chans: list, opt: Any, events: list[str]) -> Any:
-        """The largest input-noise intensity q (grid ×√10 from 1e-4·‖B1‖/‖B2‖) within the recovery budget."""
+        """Input robustness recovery within the cost budget (see :meth:`solve`, ``recovery``).
+
+        LQG controllers have no guaranteed margins (Doyle 1978): the H2 optimum of the default truck
+        problem has an input sensitivity peak of 204 and destabilizes the unloaded truck.  The
+        fictitious input noise ``q`` runs up a ×10 grid from ``1e-3·‖B1‖/‖B2‖`` to the first ``q``
+        with ``‖S_i‖∞ ≤`` :data:`INPUT_SENSITIVITY_MAX` (Skogestad–Postlethwaite's M_S ≤ 2: gain
+        margin ≥ 2, phase margin ≥ 29°), never past the budget; if none reaches it, the ``q`` with
+        the smallest peak is kept.  The optimum itself is kept when its peak is already ≤ the limit.
+        """
         from .synthesis.riccati import NotExact, h2_exact
 
+        peak0 = self._input_sensitivity_peak(opt.controller)
+        if peak0 <= INPUT_SENSITIVITY_MAX:
+            events.append(f"input sensitivity peak {peak0:.3g} <= {INPUT_SENSITIVITY_MAX:g} at the H2 optimum: "
+                          "no recovery needed")
+            return opt
         b1 = float(np.linalg.norm(Ps.B1[:, list(wi)], 2))
         b2 = float(np.linalg.norm(Ps.B2, 2))
         if not (b1 > 0 and b2 > 0):
             return opt
         budget = (1 + self._recovery) * opt.optimum
-        best, best_q, evals = opt, 0.0, 1
-        for k in range(11):
+        best, best_q, best_peak, evals = opt, 0.0, peak0, 1
+        for k in range(6):
+            q = 1e-3 * b1 / b2 * 10.0**k
             evals += 1
-            q = 1e-4 * b1 / b2 * 10 ** (k / 2)
             try:
                 sol = h2_exact(Ps, wi, chans, input_noise=q)
             except NotExact:
                 break
             if not sol.optimum <= budget:
                 break
-            best, best_q = sol, q
+            peak = self._input_sensitivity_peak(sol.controller)
+            if peak < best_peak:
+                best, best_q, best_peak = sol, q, peak
+            if peak <= INPUT_SENSITIVITY_MAX:
+                break
         if best_q > 0:
-            events.append(f"input robustness recovery: q = {best_q:.4g} (u units), cost "
-                          f"{best.optimum / opt.optimum - 1:+.3%} of the H2 optimum (budget {self._recovery:.3g})")
+            events.append(f"input robustness recovery: q = {best_q:.4g} (u units), input sensitivity peak "
+                          f"{peak0:.3g} -> {best_peak:.3g}, cost {best.optimum / opt.optimum - 1:+.3%} of the H2 "
+                          f"optimum (budget {self._recovery:.3g})")
             return replace(best, optimum=opt.optimum, gamma_rel=best.optimum / opt.optimum - 1, evaluations=evals)
+        events.append(f"input sensitivity peak {peak0:.3g} at the H2 optimum; no recovery within the budget "
+                      f"{self._recovery:.3g} lowers it")
         return opt
 
     def _exact_optimum(self, sol: Any, kind: str, weighted: list[int], pure_h2: bool) -> float:

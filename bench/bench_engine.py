@@ -1,0 +1,221 @@
+"""Benchmark of the synthesis engine against python-control and a plain SGC LMI.
+
+Run ``.venv/bin/python bench/bench_engine.py [--orders 6 12 20 30] [--lmi-orders 6 12]
+[--out results/bench_engine.json]``.
+
+For every case (the public case library of ``tests/reference_problems.py`` and seeded random
+plants of the given orders, half of them with ``D22 ≠ 0``) and every method it records the
+claimed value, the verified value (recomputed here on ``P.lft(K)``: ``synth.hinfnorm`` /
+``synth.h2norm``; ``inf`` when the loop is unstable), the ratio of the verified value to the best
+verified value of the case, and the wall time (s).  Methods:
+
+- ``synth`` — ``synth.synthesize`` with ``method="auto"`` (the exact path where it applies);
+- ``synth-lmi`` — ``synth.synthesize`` with ``method="lmi"`` (orders in ``--lmi-orders``);
+- ``plain-sgc`` — a plain Scherer–Gahinet–Chilali H∞ LMI with the same solver (Clarabel, same
+  tolerances) and nothing else (no scaling, back-off, pole guard), reconstructed with ``N = I``
+  (orders in ``--lmi-orders``);
+- ``python-control`` — ``control.hinfsyn`` / ``control.h2syn`` (SLICOT), its claimed γ beside the
+  verified value of its controller.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import control
+import cvxpy as cp
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT))
+
+import synth  # noqa: E402
+from synth.analysis import spectral_abscissa  # noqa: E402
+from synth.lmi import solver_settings  # noqa: E402
+from reference_problems import (  # noqa: E402
+    julia_dc_servo,
+    julia_mit,
+    julia_numerical_difficulties,
+    random_plant,
+    riccati_plant,
+    sgc_example7,
+    sp_ex2_11,
+    sp_ex3_8,
+)
+
+
+def _verified(P, K, kind: str) -> float:
+    cl = P.lft(K)
+    if spectral_abscissa(cl) >= 0:
+        return math.inf
+    return float(synth.hinfnorm(cl) if kind == "hinf" else synth.h2norm(cl))
+
+
+def plain_sgc_hinf(P) -> tuple[float, control.StateSpace]:
+    """The plain SGC H∞ LMI (one solve, Clarabel, no extras) and its N = I reconstruction."""
+    n, nu, ny, nw, nz = P.nx, P.nu, P.ny, P.nw, P.nz
+    A, B1, B2, C1, C2, D11, D12, D21 = P.A, P.B1, P.B2, P.C1, P.C2, P.D11, P.D12, P.D21
+    X = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((n, n), symmetric=True)
+    Ah, Bh, Ch, Dh = cp.Variable((n, n)), cp.Variable((n, ny)), cp.Variable((nu, n)), cp.Variable((nu, ny))
+    g = cp.Variable()
+    AA = cp.bmat([[A @ X + B2 @ Ch, A + B2 @ Dh @ C2], [Ah, Y @ A + Bh @ C2]])
+    BB = cp.vstack([B1 + B2 @ Dh @ D21, Y @ B1 + Bh @ D21])
+    CC = cp.hstack([C1 @ X + D12 @ Ch, C1 + D12 @ Dh @ C2])
+    DD = D11 + D12 @ Dh @ D21
+    M = cp.bmat([[AA + AA.T, BB, CC.T], [BB.T, -g * np.eye(nw), DD.T], [CC, DD, -g * np.eye(nz)]])
+    XX = cp.bmat([[X, np.eye(n)], [np.eye(n), Y]])
+    eps = 1e-7
+    cons = [0.5 * (M + M.T) << -eps * np.eye(2 * n + nw + nz), 0.5 * (XX + XX.T) >> eps * np.eye(2 * n)]
+    prob = cp.Problem(cp.Minimize(g), cons)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        prob.solve(solver="CLARABEL", **solver_settings("CLARABEL"))
+    if prob.status not in ("optimal", "optimal_inaccurate"):
+        raise RuntimeError(f"plain SGC: {prob.status}")
+    Xv, Yv = X.value, Y.value
+    Mm = np.eye(n) - Xv @ Yv  # N = I
+    DK = Dh.value
+    CK = np.linalg.solve(Mm, (Ch.value - DK @ C2 @ Xv).T).T
+    BK = Bh.value - Yv @ B2 @ DK
+    rhs = Ah.value - BK @ C2 @ Xv - Yv @ B2 @ CK @ Mm.T - Yv @ (A + B2 @ DK @ C2) @ Xv
+    AK = np.linalg.solve(Mm, rhs.T).T
+    K = control.ss(AK, BK, CK, DK)
+    if np.any(P.D22 != 0):
+        K = control.feedback(K, control.ss([], [], [], P.D22), sign=-1)
+    return float(g.value), K
+
+
+def python_control(P, kind: str) -> tuple[float, control.StateSpace]:
+    G = riccati_plant(P)
+    if kind == "hinf":
+        K, _, gamma, _ = control.hinfsyn(G, P.ny, P.nu)
+        return float(gamma), K
+    K = control.h2syn(G, P.ny, P.nu)
+    return math.nan, K
+
+
+def _random(n: int, seed: int, d22: bool):
+    P = random_plant(n, rng=seed)
+    if d22:
+        g = np.random.default_rng(seed + 1)
+        P = synth.GeneralizedPlant.from_matrices(P.A, P.B1, P.B2, P.C1, P.C2, P.D11, P.D12, P.D21,
+                                                 0.5 * g.standard_normal((P.ny, P.nu)))
+    return P
+
+
+def cases(orders, seeds) -> list[tuple[str, object, str, int]]:
+    out = [
+        ("sgc97_ex7_hinf", sgc_example7().channel(z=["zi_x1", "zi_u"]), "hinf", 3),
+        ("sgc97_ex7_h2", sgc_example7().channel(z=["z2_x2", "z2_x3", "z2_u"]), "h2", 3),
+        ("sp_ex2_11_1", sp_ex2_11(1), "hinf", 4),
+        ("sp_ex2_11_2", sp_ex2_11(2), "hinf", 5),
+        ("sp_ex3_8_1", sp_ex3_8(1), "hinf", 6),
+        ("sp_ex3_8_2", sp_ex3_8(2), "hinf", 6),
+        ("sp_ex3_8_3", sp_ex3_8(3), "hinf", 6),
+        ("julia_mit", julia_mit(), "hinf", 4),
+        ("julia_dc_servo", julia_dc_servo(), "hinf", 3),
+        ("julia_numdiff", julia_numerical_difficulties(), "hinf", 2),
+    ]
+    for n in orders:
+        for s in seeds:
+            for d22 in (False, True):
+                P = _random(n, s, d22)
+                for kind in ("h2", "hinf"):
+                    out.append((f"random_n{n}_s{s}{'_d22' if d22 else ''}_{kind}", P, kind, n))
+    return out
+
+
+def run(orders, lmi_orders, seeds) -> list[dict]:
+    rows = []
+    for name, P, kind, n in cases(orders, seeds):
+        obj = synth.Hinf() if kind == "hinf" else synth.H2()
+        methods = [("synth", lambda: _synth(P, obj, "auto")), ("python-control", lambda: python_control(P, kind))]
+        if n in lmi_orders or n <= 6:
+            methods.append(("synth-lmi", lambda: _synth(P, obj, "lmi")))
+            if kind == "hinf":
+                methods.append(("plain-sgc", lambda: plain_sgc_hinf(P)))
+        case_rows = []
+        for mname, fn in methods:
+            t0 = time.perf_counter()
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    claimed, K = fn()
+                dt = time.perf_counter() - t0
+                ver = _verified(P, K, kind)
+                err = None
+            except Exception as exc:  # a failure is a result of the benchmark
+                dt, claimed, ver, err = time.perf_counter() - t0, math.nan, math.inf, f"{type(exc).__name__}: {exc}"[:300]
+            case_rows.append({"case": name, "kind": kind, "order": n, "d22": bool(np.any(P.D22 != 0)),
+                              "method": mname, "claimed": claimed, "verified": ver, "seconds": dt, "error": err})
+            print(f"{name:<28} {mname:<15} claimed {claimed:10.5g} verified {ver:10.5g} {dt:8.2f} s"
+                  + (f"  {err[:80]}" if err else ""), flush=True)
+        best = min(r["verified"] for r in case_rows)
+        for r in case_rows:
+            r["ratio_to_best"] = r["verified"] / best if math.isfinite(best) and best > 0 else math.nan
+        rows.extend(case_rows)
+    return rows
+
+
+def _synth(P, obj, method):
+    r = synth.synthesize(P, [obj], method=method, check=False)
+    bound = r.objectives[0].bound
+    return bound, r.controller
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--orders", type=int, nargs="+", default=[6, 12, 20, 30])
+    ap.add_argument("--lmi-orders", type=int, nargs="+", default=[6, 12])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    ap.add_argument("--out", default="results/bench_engine.json")
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    rows = run(a.orders, a.lmi_orders, a.seeds)
+    summary = {}
+    for m in sorted({r["method"] for r in rows}):
+        rs = [r for r in rows if r["method"] == m]
+        summary[m] = {
+            "cases": len(rs),
+            "failures": sum(1 for r in rs if not math.isfinite(r["verified"])),
+            "within_1pct_of_best": sum(1 for r in rs if r["ratio_to_best"] <= 1.01),
+            "median_seconds": float(np.median([r["seconds"] for r in rs])),
+        }
+    overhead = {}
+    for n in sorted({r["order"] for r in rows}):
+        pairs = []
+        for case in {r["case"] for r in rows if r["order"] == n and r["kind"] == "hinf"}:
+            t = {r["method"]: r["seconds"] for r in rows if r["case"] == case and r["error"] is None}
+            if "synth-lmi" in t and "plain-sgc" in t:
+                pairs.append(t["synth-lmi"] / t["plain-sgc"])
+        if pairs:
+            overhead[str(n)] = float(np.median(pairs))
+    out = {
+        "what": "synth engine vs python-control (SLICOT) and a plain SGC LMI: claimed, verified (recomputed), "
+                "ratio to the best verified value per case, seconds",
+        "machine": {"python": platform.python_version(), "platform": platform.platform(),
+                    "cvxpy": cp.__version__, "control": control.__version__},
+        "rows": rows,
+        "summary": summary,
+        "lmi_overhead_vs_plain_sgc_median_by_order": overhead,
+        "wall_seconds": time.perf_counter() - t0,
+    }
+    path = ROOT / a.out
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(out, indent=1, default=float))
+    print(json.dumps({"summary": summary, "overhead": overhead}, indent=1))
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
