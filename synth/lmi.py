@@ -729,6 +729,7 @@ class SynthesisProblem:
         check: bool = True,
         rtol: float = 2e-3,
         recovery: float = 0.0,
+        recovery_pole: float | None = None,
     ) -> SynthesisResult:
         """Solve with the given parameters, reconstruct, verify.
 
@@ -745,6 +746,10 @@ class SynthesisProblem:
             smallest ``q`` of a geometric grid that brings the input sensitivity peak to ≤
             :data:`INPUT_SENSITIVITY_MAX`, with the cost within ``(1 + recovery)`` of the optimum
             (see :meth:`_recover`).  0 (default) returns the H2 optimum.
+        recovery_pole : float, optional
+            Exact H2 path with ``recovery > 0``: the controller's fastest pole (rad/s) the recovery
+            also aims at, by inflating the measurement noise the filter sees (×2, 4, 8, 16), within
+            the same cost budget.
         check : bool
             Raise :class:`VerificationError` if a verified value exceeds its bound.
         rtol : float
@@ -763,6 +768,9 @@ class SynthesisProblem:
         if not (math.isfinite(recovery) and 0 <= recovery < 1):
             raise ParameterError(f"recovery must be finite and in [0, 1), got {recovery}")
         self._recovery = float(recovery)
+        if recovery_pole is not None and not (math.isfinite(recovery_pole) and recovery_pole > 0):
+            raise ParameterError(f"recovery_pole must be None or finite and > 0 (rad/s), got {recovery_pole}")
+        self._recovery_pole = recovery_pole
         self._set_params(weights, bounds, lams)
         stats: dict[str, Any] = {"time": 0.0, "solves": 0, "iters": 0, "events": []}
         if self.method != "lmi":
@@ -818,7 +826,7 @@ class SynthesisProblem:
         the verified loop and must hold as they are (no tolerance): an inactive bound costs
         nothing, an active one sends the problem to the LMIs.
         """
-        from .synthesis.riccati import NotExact, h2_exact, hinf_exact
+        from .synthesis.riccati import NotExact, h2_exact
 
         objs, W, Bd = self._chan_objs, self._weights, self._bounds
         events = stats["events"]
@@ -928,61 +936,85 @@ class SynthesisProblem:
         return replace(best, evaluations=sum(t[1].evaluations for t in sols))
 
     def _input_sensitivity_peak(self, Ks: control.StateSpace) -> float:
-        """‖(I − K G)⁻¹‖∞ at the plant input (G = C2 (sI − A)⁻¹ B2, D22 shifted out, original u units)."""
+        """‖(I − K G)⁻¹‖∞ at the plant input: G the plant's u → y map with D22, K the final controller."""
         P = self.plant
-        K0 = self.scaling.unscale_controller(Ks)
-        G = control.ss(P.A, P.B2, P.C2, np.zeros((P.ny, P.nu)))
-        L = K0 * G
-        Si = control.feedback(control.ss([], [], [], np.eye(P.nu)), L, sign=+1)
+        K = self._loop_back(Ks)
+        G = control.ss(P.A, P.B2, P.C2, P.D22)
+        Si = control.feedback(control.ss([], [], [], np.eye(P.nu)), K * G, sign=+1)
         if analysis.spectral_abscissa(Si) >= 0:
             return math.inf
         return float(analysis.hinfnorm(Si))
 
     def _recover(self, Ps: GeneralizedPlant, wi: Any, chans: list, opt: Any, events: list[str]) -> Any:
-        """Input robustness recovery within the cost budget (see :meth:`solve`, ``recovery``).
+        """Robustness recovery of the exact H2 controller within the cost budget (``solve(recovery=)``).
 
         LQG controllers have no guaranteed margins (Doyle 1978): the H2 optimum of the default truck
-        problem has an input sensitivity peak of 204 and destabilizes the unloaded truck.  The
-        fictitious input noise ``q`` runs up a ×10 grid from ``1e-3·‖B1‖/‖B2‖`` to the first ``q``
-        with ``‖S_i‖∞ ≤`` :data:`INPUT_SENSITIVITY_MAX` (Skogestad–Postlethwaite's M_S ≤ 2: gain
-        margin ≥ 2, phase margin ≥ 29°), never past the budget; if none reaches it, the ``q`` with
-        the smallest peak is kept.  The optimum itself is kept when its peak is already ≤ the limit.
+        problem has an input sensitivity peak of ~200 and destabilizes the unloaded truck.  Two
+        knobs, each on a short grid and never past the budget ``(1 + recovery)·J*``:
+
+        1. with a ``recovery_pole`` target, the measurement noise the filter sees is inflated
+           (×2, 4, 8, 16) until the fastest controller pole is within the target (slower estimator);
+        2. the fictitious input noise ``q`` (Doyle–Stein input recovery) runs up a ×10 grid from
+           ``1e-3·‖B1‖/‖B2‖`` to the first ``q`` with ``‖S_i‖∞ ≤`` :data:`INPUT_SENSITIVITY_MAX`
+           (Skogestad–Postlethwaite's M_S ≤ 2: gain margin ≥ 2, phase margin ≥ 29°); if none
+           reaches it, the ``q`` with the smallest peak is kept.
         """
         from .synthesis.riccati import NotExact, h2_exact
 
+        budget = (1 + self._recovery) * opt.optimum
+        target = getattr(self, "_recovery_pole", None)
         peak0 = self._input_sensitivity_peak(opt.controller)
-        if peak0 <= INPUT_SENSITIVITY_MAX:
-            events.append(f"input sensitivity peak {peak0:.3g} <= {INPUT_SENSITIVITY_MAX:g} at the H2 optimum: "
-                          "no recovery needed")
-            return opt
+        fast0 = self._fastest(opt.controller)
+        best, kf, evals = opt, 1.0, 1
+        fast = fast0
+        if target is not None and fast > target:
+            for k in (2.0, 4.0, 8.0, 16.0):
+                evals += 1
+                try:
+                    sol = h2_exact(Ps, wi, chans, noise_scale=k)
+                except NotExact:
+                    break
+                if not sol.optimum <= budget:
+                    break
+                best, kf, fast = sol, k, self._fastest(sol.controller)
+                if fast <= target:
+                    break
+        peak = peak0 if kf == 1.0 else self._input_sensitivity_peak(best.controller)
+        best_q = 0.0
         b1 = float(np.linalg.norm(Ps.B1[:, list(wi)], 2))
         b2 = float(np.linalg.norm(Ps.B2, 2))
-        if not (b1 > 0 and b2 > 0):
+        if peak > INPUT_SENSITIVITY_MAX and b1 > 0 and b2 > 0:
+            best_peak = peak
+            for k in range(6):
+                q = 1e-3 * b1 / b2 * 10.0**k
+                evals += 1
+                try:
+                    sol = h2_exact(Ps, wi, chans, input_noise=q, noise_scale=kf)
+                except NotExact:
+                    break
+                if not sol.optimum <= budget:
+                    break
+                p = self._input_sensitivity_peak(sol.controller)
+                if p < best_peak:
+                    best, best_q, best_peak = sol, q, p
+                if p <= INPUT_SENSITIVITY_MAX:
+                    break
+            peak = best_peak
+        if best is opt:
+            events.append(f"H2 optimum kept: input sensitivity peak {peak0:.3g}, fastest controller pole "
+                          f"{fast0:.4g} rad/s (no recovery within the budget {self._recovery:.3g} was needed or helped)")
             return opt
-        budget = (1 + self._recovery) * opt.optimum
-        best, best_q, best_peak, evals = opt, 0.0, peak0, 1
-        for k in range(6):
-            q = 1e-3 * b1 / b2 * 10.0**k
-            evals += 1
-            try:
-                sol = h2_exact(Ps, wi, chans, input_noise=q)
-            except NotExact:
-                break
-            if not sol.optimum <= budget:
-                break
-            peak = self._input_sensitivity_peak(sol.controller)
-            if peak < best_peak:
-                best, best_q, best_peak = sol, q, peak
-            if peak <= INPUT_SENSITIVITY_MAX:
-                break
-        if best_q > 0:
-            events.append(f"input robustness recovery: q = {best_q:.4g} (u units), input sensitivity peak "
-                          f"{peak0:.3g} -> {best_peak:.3g}, cost {best.optimum / opt.optimum - 1:+.3%} of the H2 "
-                          f"optimum (budget {self._recovery:.3g})")
-            return replace(best, optimum=opt.optimum, gamma_rel=best.optimum / opt.optimum - 1, evaluations=evals)
-        events.append(f"input sensitivity peak {peak0:.3g} at the H2 optimum; no recovery within the budget "
-                      f"{self._recovery:.3g} lowers it")
-        return opt
+        events.append(
+            f"robustness recovery: measurement noise x{kf:g} in the filter, input noise q = {best_q:.4g} (u units); "
+            f"input sensitivity peak {peak0:.3g} -> {peak:.3g}, fastest controller pole {fast0:.4g} -> "
+            f"{self._fastest(best.controller):.4g} rad/s"
+            + (f" (target {target:.4g})" if target is not None else "")
+            + f"; cost {best.optimum / opt.optimum - 1:+.3%} of the H2 optimum (budget {self._recovery:.3g})")
+        return replace(best, optimum=opt.optimum, gamma_rel=best.optimum / opt.optimum - 1, evaluations=evals)
+
+    @staticmethod
+    def _fastest(K: control.StateSpace) -> float:
+        return float(np.max(np.abs(np.linalg.eigvals(np.asarray(K.A))))) if K.nstates else 0.0
 
     def _exact_optimum(self, sol: Any, kind: str, weighted: list[int], pure_h2: bool) -> float:
         """The optimum in the units of the LMI cost (pure H2: Σ wᵢ‖Tᵢ‖₂²; otherwise Σ wᵢ‖Tᵢ‖)."""

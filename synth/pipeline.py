@@ -274,6 +274,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
         weights=[o.effective_weight for o in channel],
         bounds=[o.bound if o.bound is not None else None for o in channel],
         backoff=cfg.solver.backoff, check=True, rtol=cfg.solver.verify_rtol, recovery=cfg.solver.backoff,
+        recovery_pole=RECOVERY_POLE_FACTOR * _fastest_pole(problem.plant),
     )
     timings["synthesis"] = time.perf_counter() - t
 
@@ -303,6 +304,21 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
         objective_names=names, objectives=tuple(objectives), reduction=red,
         reduced_values=reduced_values, Ts=Ts, discrete=Kd, delay=dc, evaluation=ev, timings=timings,
     )
+
+
+#: On the exact H2 path the back-off budget (solver.backoff) buys robustness (synth.lmi
+#: SynthesisProblem.solve, ``recovery``): input sensitivity peak ≤ 2 and controller poles no faster
+#: than this factor times the plant's fastest pole.  Measured on problems/default.yaml (plant
+#: 100.5 rad/s): the H2 optimum (2819 rad/s, input peak 204) is unstable unloaded; with the input
+#: recovery alone (2870 rad/s) the exact-delay discrete loop is unstable loaded and unloaded, at
+#: 1429 rad/s (×2 measurement noise) too; at 704 rad/s (×4, +0.31 % cost) every form is stable.
+RECOVERY_POLE_FACTOR = 10.0
+
+
+def _fastest_pole(P) -> float:
+    import numpy as np
+
+    return float(np.max(np.abs(np.linalg.eigvals(P.A)))) if P.nx else 1.0
 
 
 def conditioned_plant(cfg: DesignConfig, tp: TruckPlant):

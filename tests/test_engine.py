@@ -253,3 +253,56 @@ def test_solver_settings_are_explicit_per_solver():
         synth.synthesize(sgc_example7(), [synth.GenH2(z=SGC7_Z2)], solver="OSQP")
     assert SolverConfig(name="COPT", method="lmi").method == "lmi"
     assert SolverConfig().method == "auto" and SolverConfig().name == "CLARABEL"
+
+
+# ---------------------------------------------------------------- the truck
+@pytest.fixture(scope="module")
+def truck_default():
+    from synth import pipeline
+    from synth.benchmark_plant import build_plant
+    from synth.config import load_config
+
+    cfg = load_config(str(__import__("pathlib").Path(__file__).resolve().parents[1] / "problems" / "default.yaml"))
+    tp, tp10, objs, prob, _ = pipeline._prepare(cfg, None)
+    tp0 = build_plant(cfg.model_copy(update={"truck": cfg.truck.model_copy(update={"load": 0.0})}))
+    return cfg, tp10, tp0, objs, prob
+
+
+def test_truck_default_is_exact_and_recovered_within_the_budget(truck_default):
+    from synth import pipeline
+
+    cfg, tp10, tp0, objs, prob = truck_default
+    opt = prob.solve()  # the H2 optimum: LQG without margins, unstable on the unloaded truck
+    assert opt.diagnostics.method == "riccati-h2"
+    assert spectral_abscissa(tp10.plant.lft(opt.controller)) < 0
+    assert spectral_abscissa(tp0.plant.lft(opt.controller)) > 0
+    assert _input_peak(prob.plant, opt.controller) > 100
+    pole = pipeline.RECOVERY_POLE_FACTOR * pipeline._fastest_pole(prob.plant)
+    rec = prob.solve(recovery=cfg.solver.backoff, recovery_pole=pole, rtol=cfg.solver.verify_rtol)
+    assert rec.verified and rec.diagnostics.method == "riccati-h2"
+    cost = sum(r.verified**2 for r in rec.objectives)
+    assert opt.diagnostics.optimum <= cost <= (1 + cfg.solver.backoff) * opt.diagnostics.optimum
+    for r in rec.objectives:  # claims on the true loop (design coordinates) = verified values
+        assert r.bound == pytest.approx(r.verified, rel=1e-6)
+    # the input sensitivity peak comes down from ~200 (the 1 % budget does not reach M_S = 2 here)
+    assert _input_peak(prob.plant, rec.controller) < 0.05 * _input_peak(prob.plant, opt.controller)
+    assert rec.diagnostics.controller_fastest_pole < opt.diagnostics.controller_fastest_pole
+    assert any("robustness recovery" in e for e in rec.diagnostics.events)
+    assert spectral_abscissa(tp0.plant.lft(rec.controller)) < 0  # the unloaded truck is stable again
+    # the LMI optimum is above the exact one (issue 12: +0.27 %)
+    assert opt.diagnostics.optimum <= 0.9314 * (1 + 1e-3)
+
+
+def _input_peak(P, K):
+    """‖(I − K G)⁻¹‖∞ at the plant input, G the u → y map of P including D22 (independent of synth.lmi)."""
+    G = control.ss(P.A, P.B2, P.C2, P.D22)
+    Si = control.feedback(control.ss([], [], [], np.eye(P.nu)), K * G, sign=+1)
+    return synth.hinfnorm(Si)
+
+
+def test_truck_hinf_bound_below_the_optimum_is_infeasible(truck_default):
+    _cfg, _tp10, _tp0, _objs, prob = truck_default
+    P = prob.plant
+    z = ["comfort", "force"]
+    with pytest.raises(InfeasibleError, match=r"no controller exists.*hinf.*bound=0.01"):
+        synth.synthesize(P, [synth.Hinf(w=["road", "noise"] if "road" in P.w else None, z=z, bound=0.01)])

@@ -209,13 +209,15 @@ def _care(A, B, Q, R, S):
 
 
 def h2_exact(P: GeneralizedPlant, wi: Sequence[int], channels: Sequence[tuple[Sequence[int], float]],
-             input_noise: float = 0.0) -> ExactSolution:
+             input_noise: float = 0.0, noise_scale: float = 1.0) -> ExactSolution:
     """Exact minimizer of ``Σ weight_i ‖T_{z_i w}‖₂²`` over channels sharing the inputs ``w[wi]``.
 
     With ``input_noise = q > 0`` the filter Riccati equation gets the fictitious process noise
     ``q² B2 B2ᵀ`` at the plant input (robustness recovery at the input, Doyle and Stein 1979/1981):
     a suboptimal controller that gives up some H2 cost for robustness to plant changes at the input.
-    The claims are then the channel norms of the true loop (closed-loop Gramian on ``P``).
+    ``noise_scale = k > 1`` inflates the measurement noise seen by the filter (``k D21``): a slower
+    estimator, i.e. slower controller poles.  With either knob the claims are the channel norms of
+    the true loop (closed-loop Gramian on ``P``).
 
     Parameters
     ----------
@@ -228,6 +230,8 @@ def h2_exact(P: GeneralizedPlant, wi: Sequence[int], channels: Sequence[tuple[Se
         (unsquared) H2 norm.
     input_noise : float
         Intensity ``q`` (in the units of ``u``) of the fictitious input noise (0: the optimum).
+    noise_scale : float
+        Factor ``k ≥ 1`` on ``D21`` in the filter Riccati equation (1: the optimum).
 
     Returns
     -------
@@ -260,15 +264,17 @@ def h2_exact(P: GeneralizedPlant, wi: Sequence[int], channels: Sequence[tuple[Se
         if M.size and np.linalg.cond(M) > 1e12:
             raise NotExact(f"{name} is singular (condition number {np.linalg.cond(M):.3g})")
     X = _care(A, B2, C1.T @ C1, R, C1.T @ D12)
-    Yf = _care(A.T, C2.T, B1 @ B1.T + input_noise**2 * (B2 @ B2.T), V, B1 @ D21.T)
+    kf = float(noise_scale)
+    Vf = kf**2 * V
+    Yf = _care(A.T, C2.T, B1 @ B1.T + input_noise**2 * (B2 @ B2.T), Vf, kf * B1 @ D21.T)
     F = -np.linalg.solve(R, B2.T @ X + D12.T @ C1)
-    L = -np.linalg.solve(V, (Yf @ C2.T + B1 @ D21.T).T).T
+    L = -np.linalg.solve(Vf, (Yf @ C2.T + kf * B1 @ D21.T).T).T
     AK = A + B2 @ F + L @ C2
     K = control.ss(AK, -L, F, np.zeros((P.nu, P.ny)))
     # claims from the Riccati solutions: x = x̂ + e, e has covariance Yf, x̂ covariance Z with
     # (A + B2 F) Z + Z (A + B2 F)ᵀ + L V Lᵀ = 0, and the two are uncorrelated (orthogonality)
     claimed = []
-    if input_noise == 0.0:
+    if input_noise == 0.0 and kf == 1.0:
         Z = sla.solve_continuous_lyapunov(A + B2 @ F, -(L @ V @ L.T))
         for zi, _wt in channels:
             c1, d12 = P.C1[list(zi), :], P.D12[list(zi), :]
