@@ -59,7 +59,7 @@ def run_case(name: str, plant: synth.GeneralizedPlant, objectives: list) -> dict
     # the truck plants are posed as `synth run` poses them: no pole-guard disk (a 4n×4n cone)
     guard = None if name.startswith("truck") else 20.0
     try:
-        res = synth.synthesize(plant, objectives, check=False, pole_guard=guard)
+        res = synth.synthesize(plant, objectives, check=False, pole_guard=guard, method="lmi")  # the LMI path (bench_engine.py: auto)
     except synth.SynthError as exc:  # recorded, not fatal: a benchmark reports failures too
         return {"case": name, "nx": plant.nx, "objectives": [o.kind for o in objectives],
                 "wall_s": time.perf_counter() - t0, "iterations": 0, "ok": False,

@@ -2,6 +2,7 @@
 
 - bench_run.py   — `synth run` wall time per stage (fast and default problems)
 - bench_lmi.py   — LMI solve times / iterations, random plants of order 10, 20 (40 is slow), LMI vs Riccati
+- bench_engine.py — synth (exact path / LMI) vs python-control vs a plain SGC LMI: case library, random plants 6-30
 - bench_sweep.py — sweep throughput with 1 and 2 workers, compiled-problem reuse vs rebuild
 - bench_limit.py — time, memory and value of the Youla limit per basis size (continuous and digital)
 
@@ -21,6 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BENCHES = [
     ("bench_run.py", ["--out", "results/bench_run.json"]),
     ("bench_lmi.py", ["--orders", "10", "20", "--out", "results/bench_lmi.json"]),
+    ("bench_engine.py", ["--out", "results/bench_engine.json"]),
     ("bench_sweep.py", ["--out", "results/bench_sweep.json"]),
     ("bench_limit.py", ["--sizes", "10,20", "--loads", "1,0", "--digital-orders", "14",
                         "--out", "results/bench_limit.json"]),

@@ -953,18 +953,20 @@ class SynthesisProblem:
         knobs, each on a short grid and never past the budget ``(1 + recovery)·J*``:
 
         1. with a ``recovery_pole`` target, the measurement noise the filter sees is inflated
-           (×2, 4, 8, 16) until the fastest controller pole is within the target (slower estimator);
+           (×2, 4, 8, 16) until the fastest pole of the final controller (after the D22 loop shift,
+           which moves them) is within the target (slower estimator);
         2. the fictitious input noise ``q`` (Doyle–Stein input recovery) runs up a ×10 grid from
            ``1e-3·‖B1‖/‖B2‖`` to the first ``q`` with ``‖S_i‖∞ ≤`` :data:`INPUT_SENSITIVITY_MAX`
-           (Skogestad–Postlethwaite's M_S ≤ 2: gain margin ≥ 2, phase margin ≥ 29°); if none
-           reaches it, the ``q`` with the smallest peak is kept.
+           (Skogestad–Postlethwaite's M_S ≤ 2: gain margin ≥ 2, phase margin ≥ 29°), stopping
+           before a ``q`` that pushes the fastest controller pole past the target; if none
+           reaches the peak, the ``q`` with the smallest peak is kept.
         """
         from .synthesis.riccati import NotExact, h2_exact
 
         budget = (1 + self._recovery) * opt.optimum
         target = getattr(self, "_recovery_pole", None)
         peak0 = self._input_sensitivity_peak(opt.controller)
-        fast0 = self._fastest(opt.controller)
+        fast0 = self._fastest(self._loop_back(opt.controller))
         best, kf, evals = opt, 1.0, 1
         fast = fast0
         if target is not None and fast > target:
@@ -976,7 +978,7 @@ class SynthesisProblem:
                     break
                 if not sol.optimum <= budget:
                     break
-                best, kf, fast = sol, k, self._fastest(sol.controller)
+                best, kf, fast = sol, k, self._fastest(self._loop_back(sol.controller))
                 if fast <= target:
                     break
         peak = peak0 if kf == 1.0 else self._input_sensitivity_peak(best.controller)
@@ -994,6 +996,8 @@ class SynthesisProblem:
                     break
                 if not sol.optimum <= budget:
                     break
+                if target is not None and self._fastest(self._loop_back(sol.controller)) > max(target, fast):
+                    break  # the input noise speeds the controller up: keep the pole target
                 p = self._input_sensitivity_peak(sol.controller)
                 if p < best_peak:
                     best, best_q, best_peak = sol, q, p
@@ -1007,7 +1011,7 @@ class SynthesisProblem:
         events.append(
             f"robustness recovery: measurement noise x{kf:g} in the filter, input noise q = {best_q:.4g} (u units); "
             f"input sensitivity peak {peak0:.3g} -> {peak:.3g}, fastest controller pole {fast0:.4g} -> "
-            f"{self._fastest(best.controller):.4g} rad/s"
+            f"{self._fastest(self._loop_back(best.controller)):.4g} rad/s"
             + (f" (target {target:.4g})" if target is not None else "")
             + f"; cost {best.optimum / opt.optimum - 1:+.3%} of the H2 optimum (budget {self._recovery:.3g})")
         return replace(best, optimum=opt.optimum, gamma_rel=best.optimum / opt.optimum - 1, evaluations=evals)
