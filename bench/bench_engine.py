@@ -15,7 +15,7 @@ verified value of the case, and the wall time (s).  Methods:
   tolerances) and nothing else (no scaling, back-off, pole guard), reconstructed with ``N = I``
   (orders in ``--lmi-orders``);
 - ``python-control`` — ``control.hinfsyn`` / ``control.h2syn`` (SLICOT), its claimed γ beside the
-  verified value of its controller.
+  verified value of its controller (``hinfsyn`` only up to :data:`PEER_HINF_MAX_ORDER`).
 """
 
 from __future__ import annotations
@@ -50,6 +50,11 @@ from reference_problems import (  # noqa: E402
     sp_ex2_11,
     sp_ex3_8,
 )
+
+
+#: python-control's hinfsyn (SLICOT SB10AD γ iteration) ran for more than 2 minutes on the seeded
+#: order-20 random plant on this machine (26 s at order 12): it is skipped above this order
+PEER_HINF_MAX_ORDER = 12
 
 
 def _verified(P, K, kind: str) -> float:
@@ -138,7 +143,9 @@ def run(orders, lmi_orders, seeds) -> list[dict]:
     rows = []
     for name, P, kind, n in cases(orders, seeds):
         obj = synth.Hinf() if kind == "hinf" else synth.H2()
-        methods = [("synth", lambda: _synth(P, obj, "auto")), ("python-control", lambda: python_control(P, kind))]
+        methods = [("synth", lambda: _synth(P, obj, "auto"))]
+        if kind == "h2" or n <= PEER_HINF_MAX_ORDER:
+            methods.append(("python-control", lambda: python_control(P, kind)))
         if n in lmi_orders or n <= 6:
             methods.append(("synth-lmi", lambda: _synth(P, obj, "lmi")))
             if kind == "hinf":
@@ -176,7 +183,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--orders", type=int, nargs="+", default=[6, 12, 20, 30])
     ap.add_argument("--lmi-orders", type=int, nargs="+", default=[6, 12])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--out", default="results/bench_engine.json")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
