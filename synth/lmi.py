@@ -1246,8 +1246,13 @@ class SynthesisProblem:
         )
         res = SynthesisResult(K, cl, tuple(results), status, cost, diag, ver)
         if check and not ver.all_ok:
+            from .synthesis.riccati import check_assumptions
+
+            why = check_assumptions(self._Ps).messages
             raise VerificationError(
-                "verification failed: " + "; ".join(ver.messages or ("closed loop unstable",)) + "\n" + res.table()
+                "verification failed: " + "; ".join(ver.messages or ("closed loop unstable",))
+                + ("; the plant violates the standard assumptions, so the LMI optimum is not attained by a "
+                   "stabilizing controller: " + "; ".join(why) if why else "") + "\n" + res.table()
             )
         return res
 
