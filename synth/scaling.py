@@ -1,7 +1,6 @@
 """Diagonal scaling of a generalized plant for well-conditioned LMIs.
 
-States are balanced on the system matrix ``[[A, B], [C, 0]]`` (Osborne, like SLICOT TB01ID: on ``A``
-alone, LAPACK ``gebal`` wrecks near-integrator weights), then control
+States are balanced (Osborne/LAPACK ``gebal`` without permutation on ``A``), then control
 inputs and measurements are scaled so that the columns of ``B2`` and rows of ``[C2 D21]`` have
 the size of the balanced ``A``.  ``w`` and ``z`` are left alone: scaling them would change the
 norms being designed.  A controller ``K̃`` designed for the scaled plant maps back as
@@ -18,7 +17,7 @@ import scipy.linalg as sla
 
 from .plant import GeneralizedPlant
 
-__all__ = ["Scaling", "balance_states", "compute_scaling", "identity_scaling"]
+__all__ = ["Scaling", "compute_scaling", "identity_scaling"]
 
 
 def _pow2(v: np.ndarray) -> np.ndarray:
@@ -75,50 +74,6 @@ def identity_scaling(P: GeneralizedPlant) -> Scaling:
     return Scaling(np.ones(P.nx), np.ones(P.nu), np.ones(P.ny))
 
 
-def balance_states(A: np.ndarray, B: np.ndarray, C: np.ndarray, sweeps: int = 20) -> np.ndarray:
-    """State scaling that balances the system matrix ``[[A, B], [C, 0]]`` (Osborne sweeps, powers of 2).
-
-    Like SLICOT TB01ID: each state's row (its row of A and of B) and column (its column of A and
-    of C) get equal 1-norms, off-diagonal only.  Balancing A alone (LAPACK ``gebal``) ignores B and
-    C: on a near-integrator weight (pole −2e-7, fed by w, read by z) it scales the weight state by up
-    to 3e10 and leaves ``B1`` at 3e-10 and ``C1`` at 7e10, where the SDP solver fails.
-
-    Parameters
-    ----------
-    A : (n, n) ndarray
-    B : (n, m) ndarray
-    C : (p, n) ndarray
-    sweeps : int
-        Maximum number of Osborne sweeps.
-
-    Returns
-    -------
-    ndarray
-        ``tx`` (powers of two): ``x = diag(tx) x̃``.
-    """
-    n = A.shape[0]
-    Aa = np.abs(np.asarray(A, dtype=float))
-    np.fill_diagonal(Aa, 0.0)
-    rb = np.abs(np.asarray(B, dtype=float)).sum(axis=1)
-    cc = np.abs(np.asarray(C, dtype=float)).sum(axis=0)
-    d = np.ones(n)
-    for _ in range(sweeps):
-        changed = False
-        for i in range(n):
-            # scaled: row i of D⁻¹AD is A[i,:]·d/d_i, column i is A[:,i]·d_i/d; B row / d_i, C column · d_i
-            r = (Aa[i, :] @ d) / d[i] + rb[i] / d[i]
-            c = d[i] * (Aa[:, i] @ (1.0 / d)) + d[i] * cc[i]
-            if r == 0.0 or c == 0.0:
-                continue
-            f = float(np.exp2(np.round(0.5 * np.log2(r / c))))
-            if f != 1.0:
-                d[i] *= f
-                changed = True
-        if not changed:
-            break
-    return d
-
-
 def compute_scaling(P: GeneralizedPlant) -> Scaling:
     """Balance the states and normalize u and y.
 
@@ -134,7 +89,8 @@ def compute_scaling(P: GeneralizedPlant) -> Scaling:
     n = P.nx
     if n == 0:
         return identity_scaling(P)
-    tx = balance_states(P.A, np.hstack([P.B1, P.B2]), np.vstack([P.C1, P.C2]))
+    _, (tx, _perm) = sla.matrix_balance(P.A, permute=False, separate=True)
+    tx = _pow2(np.asarray(tx, dtype=float))
     ti = 1.0 / tx
     At = ti[:, None] * P.A * tx[None, :]
     ref = np.linalg.norm(At, 2)
