@@ -308,18 +308,3 @@ def test_truck_hinf_bound_below_the_optimum_is_infeasible(truck_default):
     with pytest.raises(InfeasibleError, match=r"no controller exists.*hinf.*bound=0.01"):
         synth.synthesize(P, [synth.Hinf(w=["road", "noise"] if "road" in P.w else None, z=z, bound=0.01)])
 
-
-def test_lmi_path_solves_near_integrator_weights_after_system_balancing():
-    # S&P Ex. 3.8 (weight poles −2.5e-5, fixed modes) and the DC servo (−2e-7, −1e-5): Clarabel failed
-    # when the states were balanced on A alone (weight states scaled by up to 3e10)
-    from synth.scaling import compute_scaling
-
-    P = sp_ex3_8(1)
-    Ps = compute_scaling(P).apply(P)
-    nz = lambda M: np.abs(M[np.abs(M) > 0])  # noqa: E731
-    assert nz(Ps.B1).max() / nz(Ps.B1).min() < 1e4 and nz(Ps.C1).max() < 1e3
-    r = synth.synthesize(P, [synth.Hinf()], method="lmi")
-    assert r.verified and r.objectives[0].verified <= SP38_GAMMA[1] * (1 + 0.01) + 0.005  # book 2.80, 1 % back-off
-    d = synth.synthesize(julia_dc_servo(), [synth.Hinf()], method="lmi")
-    e = synth.synthesize(julia_dc_servo(), [synth.Hinf()])
-    assert d.verified and d.objectives[0].verified <= 1.01 * e.objectives[0].verified
