@@ -225,7 +225,7 @@ def _prepare(cfg: DesignConfig, cache: dict | None):
     objectives = make_objectives(cfg, tp)
     design_plant, _bal = conditioned_plant(cfg, tp)
     problem = SynthesisProblem(design_plant, objectives, solver=cfg.solver.name,
-                               solver_options=_solver_options(cfg), pole_guard=None)
+                               solver_options=_solver_options(cfg), pole_guard=None, method=cfg.solver.method)
     if cache is not None:
         cache[key] = (tp, tp10, problem)
     return tp, tp10, objectives, problem, False
@@ -268,14 +268,15 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     names = tuple(cfg.objective_names())
     if len(objectives) > len(names):
         names = names + ("realizable",)
-    say(f"synthesizing (LMI, {problem.plant.nx} design-plant states, {len(objectives)} objectives"
+    say(f"synthesizing ({cfg.solver.method}, {problem.plant.nx} design-plant states, {len(objectives)} objectives"
         + (", compiled problem reused)" if reused else ")"))
     t = time.perf_counter()
     channel = [o for o in objectives if not isinstance(o, obj.PoleRegion)]
     syn = problem.solve(
         weights=[o.effective_weight for o in channel],
         bounds=[o.bound if o.bound is not None else None for o in channel],
-        backoff=cfg.solver.backoff, check=True, rtol=cfg.solver.verify_rtol,
+        backoff=cfg.solver.backoff, check=True, rtol=cfg.solver.verify_rtol, recovery=cfg.solver.backoff,
+        recovery_pole=RECOVERY_POLE_FACTOR * _fastest_pole(problem.plant),
     )
     timings["synthesis"] = time.perf_counter() - t
 
@@ -305,6 +306,21 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
         objective_names=names, objectives=tuple(objectives), reduction=red,
         reduced_values=reduced_values, Ts=Ts, discrete=Kd, delay=dc, evaluation=ev, timings=timings,
     )
+
+
+#: On the exact H2 path the back-off budget (solver.backoff) buys robustness (synth.lmi
+#: SynthesisProblem.solve, ``recovery``): input sensitivity peak ≤ 2 and controller poles no faster
+#: than this factor times the plant's fastest pole.  Measured on problems/default.yaml (plant
+#: 100.5 rad/s): the H2 optimum (2819 rad/s, input peak 204) is unstable unloaded; with the input
+#: recovery alone (2870 rad/s) the exact-delay discrete loop is unstable loaded and unloaded, at
+#: 1429 rad/s (×2 measurement noise) too; at 704 rad/s (×4, +0.31 % cost) every form is stable.
+RECOVERY_POLE_FACTOR = 10.0
+
+
+def _fastest_pole(P) -> float:
+    import numpy as np
+
+    return float(np.max(np.abs(np.linalg.eigvals(P.A)))) if P.nx else 1.0
 
 
 def conditioned_plant(cfg: DesignConfig, tp: TruckPlant):
@@ -423,9 +439,6 @@ def evaluate_controllers(cfg: DesignConfig, forms: dict, *, progress: Progress |
 
 
 def _solver_options(cfg: DesignConfig) -> dict:
-    s = cfg.solver
-    if s.name == "CLARABEL":
-        return {"tol_gap_abs": s.tol, "tol_gap_rel": s.tol, "tol_feas": s.tol, "max_iter": s.max_iter}
-    if s.name == "SCS":
-        return {"eps": s.tol, "max_iters": s.max_iter * 20}
-    return {}
+    from .lmi import solver_settings
+
+    return solver_settings(cfg.solver.name, cfg.solver.tol, cfg.solver.max_iter)

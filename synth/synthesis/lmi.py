@@ -40,17 +40,90 @@ from synth.lti.plant import GeneralizedPlant, resolve_signals
 from synth.synthesis.scaling import Scaling, compute_scaling, identity_scaling
 from synth.synthesis.verify import Verification, verify
 
-__all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "DEFAULT_SOLVER_OPTIONS"]
+__all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "DEFAULT_SOLVER_OPTIONS", "SDP_SOLVERS",
+           "solver_settings", "solver_status"]
+
+#: SDP solvers cvxpy can drive (those installed are listed by ``cvxpy.installed_solvers()``)
+SDP_SOLVERS = ("CLARABEL", "SCS", "MOSEK", "COPT", "SDPA", "CVXOPT")
+
+
+def solver_settings(name: str, tol: float = 1e-7, max_iter: int = 300) -> dict[str, Any]:
+    """Explicit gap / feasibility tolerances and iteration limit in each solver's own option names.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SDP_SOLVERS`.
+    tol : float
+        Relative and absolute gap and feasibility tolerance (> 0).
+    max_iter : int
+        Interior-point iteration limit (SCS, a first-order method: ``400 · max_iter`` iterations).
+
+    Returns
+    -------
+    dict
+        Keyword arguments for ``cvxpy.Problem.solve``.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown solver or a non-positive tolerance.
+    """
+    name = name.upper()
+    if not (math.isfinite(tol) and tol > 0):
+        raise ParameterError(f"tol must be finite and > 0, got {tol}")
+    if name == "CLARABEL":
+        return {"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol, "max_iter": int(max_iter)}
+    if name == "SCS":
+        return {"eps_abs": tol, "eps_rel": tol, "max_iters": 400 * int(max_iter)}
+    if name == "MOSEK":
+        return {"mosek_params": {"MSK_DPAR_INTPNT_CO_TOL_REL_GAP": tol, "MSK_DPAR_INTPNT_CO_TOL_PFEAS": tol,
+                                 "MSK_DPAR_INTPNT_CO_TOL_DFEAS": tol, "MSK_IPAR_INTPNT_MAX_ITERATIONS": int(max_iter)}}
+    if name == "COPT":
+        return {"FeasTol": tol, "DualTol": tol, "RelGap": tol, "BarIterLimit": int(max_iter)}
+    if name == "SDPA":
+        return {"epsilonStar": tol, "epsilonDash": tol, "maxIteration": int(max_iter)}
+    if name == "CVXOPT":
+        return {"abstol": tol, "reltol": tol, "feastol": tol, "max_iters": int(max_iter)}
+    raise ParameterError(f"solver must be one of {list(SDP_SOLVERS)} (SDP solvers cvxpy drives), got {name!r}")
+
 
 #: Explicit tolerances per solver (merged with user options).
-DEFAULT_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
-    "CLARABEL": {"tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7, "max_iter": 300},
-    "SCS": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iters": 200_000},
-    "MOSEK": {},
-}
+DEFAULT_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {name: solver_settings(name) for name in SDP_SOLVERS}
 
 _OK = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}
 _INFEASIBLE = {"infeasible", "infeasible_inaccurate"}
+#: input sensitivity peak the exact H2 path's robustness recovery aims at (S&P: M_S ≤ 2)
+INPUT_SENSITIVITY_MAX = 2.0
+#: the ``method`` argument: "auto" takes the exact (Riccati) path when it applies, else the LMIs
+_METHODS = ("auto", "lmi", "riccati")
+
+
+def solver_status(status: str) -> str:
+    """Map a cvxpy status onto synth's vocabulary through cvxpy's status sets.
+
+    Parameters
+    ----------
+    status : str
+        ``cvxpy.Problem.status``.
+
+    Returns
+    -------
+    str
+        ``"optimal"``, ``"optimal_inaccurate"`` (a solution is present but inaccurate, including
+        ``user_limit``), ``"infeasible"``, ``"unbounded"`` or ``"error"``.
+    """
+    from cvxpy import settings as cps
+
+    if status == cps.OPTIMAL:
+        return "optimal"
+    if status in cps.SOLUTION_PRESENT:
+        return "optimal_inaccurate"
+    if status in (cps.INFEASIBLE, cps.INFEASIBLE_INACCURATE, cps.INFEASIBLE_OR_UNBOUNDED):
+        return "infeasible"
+    if status in cps.INF_OR_UNB:
+        return "unbounded"
+    return "error"
 
 
 @dataclass(frozen=True)
@@ -89,6 +162,13 @@ class Diagnostics:
         Largest real part of the closed-loop poles.
     scaling : tuple of float
         Ratio max/min of the state, input and output scalings.
+    method : str
+        ``"lmi"``, ``"riccati-h2"`` (exact H2 by the control and filter Riccati equations) or
+        ``"riccati-hinf"`` (SLICOT SB10FD at a bisected, verified γ; ``backoff`` is then the design
+        γ's margin above the smallest verified γ, ``optimum`` that γ, ``solves`` the SB10FD calls).
+    events : tuple of str
+        What happened on the way, in order (e.g. why the exact path did not apply, solver
+        statuses such as ``optimal_inaccurate`` and solver warnings), recorded instead of warned.
     """
 
     solver: str
@@ -108,6 +188,8 @@ class Diagnostics:
     plant_fastest_pole: float
     loop_spectral_abscissa: float
     scaling: tuple[float, float, float]
+    method: str = "lmi"
+    events: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -145,7 +227,7 @@ class SynthesisResult:
 
     def table(self) -> str:
         """Plain-text table of the objectives and the key diagnostics."""
-        lines = [f"{'objective':<11} {'w':<18} {'z':<22} {'weight':>7} {'LMI bound':>11} {'verified':>11} {'lam':>9} ok"]
+        lines = [f"{'objective':<11} {'w':<18} {'z':<22} {'weight':>7} {'bound':>11} {'verified':>11} {'lam':>9} ok"]
         for r in self.objectives:
             w = ",".join(r.w) if r.w else "-"
             z = ",".join(r.z) if r.z else "-"
@@ -207,7 +289,7 @@ class SynthesisProblem:
         At least one; every channel objective has a weight and (if given) a bound
         parameter, each *-norm a λ parameter.
     solver : str
-        ``"CLARABEL"`` (default), ``"SCS"`` or ``"MOSEK"``.
+        Any installed SDP solver of :data:`SDP_SOLVERS` (default ``"CLARABEL"``, open source).
     solver_options : mapping, optional
         Overrides of :data:`DEFAULT_SOLVER_OPTIONS`.
     eps : float
@@ -222,6 +304,14 @@ class SynthesisProblem:
         controller has no absurdly fast poles (singular problems otherwise drive them to
         infinity).  If the guarded re-solve is infeasible the back-off grows (×3, ×10), then the
         guard is dropped; ``Diagnostics.pole_guard`` records what was used.  None disables it.
+        On the exact H∞ path the same radius chooses the design γ (:mod:`synth.synthesis.riccati`).
+    method : {"auto", "lmi", "riccati"}
+        ``"auto"`` (default) solves exactly by Riccati equations when the minimized objectives are
+        one H2 problem (H2 channels with common inputs: a weighted sum of squared H2 norms is the
+        squared H2 norm of the stacked outputs scaled by √weight) or one H∞ channel, and every
+        bound holds at that optimum (an inactive bound costs nothing); otherwise the LMIs, whose
+        cvxpy problem is then built on first use.  ``"riccati"`` insists on the exact path
+        (ParameterError when it does not apply), ``"lmi"`` always uses the LMIs.
 
     Raises
     ------
@@ -243,8 +333,12 @@ class SynthesisProblem:
         scale: bool = True,
         strictly_proper: bool = False,
         pole_guard: float | None = 20.0,
+        method: str = "auto",
     ) -> None:
         t0 = time.perf_counter()
+        if method not in _METHODS:
+            raise ParameterError(f"method must be one of {list(_METHODS)}, got {method!r}")
+        self.method = method
         if pole_guard is not None and not (math.isfinite(pole_guard) and pole_guard > 1):
             raise ParameterError(f"pole_guard must be None or a finite factor > 1, got {pole_guard}")
         self.pole_guard = pole_guard
@@ -259,6 +353,8 @@ class SynthesisProblem:
         if not any(isinstance(o, ChannelObjective) for o in objectives):
             raise ParameterError("objectives need at least one channel objective (Hinf, H2, GenH2, StarNorm)")
         solver = solver.upper()
+        if solver not in SDP_SOLVERS and solver in cp.installed_solvers():
+            raise ParameterError(f"solver {solver!r} cannot solve SDPs; use one of {list(SDP_SOLVERS)}")
         if solver not in cp.installed_solvers():
             raise ParameterError(f"solver {solver!r} is not installed; installed: {cp.installed_solvers()}")
         if not eps > 0:
@@ -271,8 +367,27 @@ class SynthesisProblem:
         self.scaling: Scaling = compute_scaling(plant) if scale else identity_scaling(plant)
         Ps = self.scaling.apply(plant, drop_d22=True)
         self._Ps = Ps
-        self._build(Ps, strictly_proper)
+        self._strictly_proper = bool(strictly_proper)
+        self._chan_objs = tuple(o for o in objectives if isinstance(o, ChannelObjective))
+        self._chan_idx = tuple(
+            (resolve_signals(o.w, Ps.w, "w"), resolve_signals(o.z, Ps.z, "z")) for o in self._chan_objs
+        )
+        self._weights = [o.effective_weight for o in self._chan_objs]
+        self._bounds: list[float | None] = [o.bound for o in self._chan_objs]
+        self._built = False
+        if method == "lmi":
+            self._ensure_built()
         self.setup_time = time.perf_counter() - t0
+
+    def _ensure_built(self) -> None:
+        """Build the cvxpy problem (lazily: the exact path does not need it)."""
+        if self._built:
+            return
+        t0 = time.perf_counter()
+        self._build(self._Ps, self._strictly_proper)
+        self._built = True
+        self._push_params()
+        self.setup_time = getattr(self, "setup_time", 0.0) + time.perf_counter() - t0
 
     # ------------------------------------------------------------------ formulation
     def _build(self, Ps: GeneralizedPlant, strictly_proper: bool) -> None:
@@ -454,7 +569,7 @@ class SynthesisProblem:
         bounds: Sequence[float | None] | Mapping[int, float] | None,
         lams: Sequence[float | None] | Mapping[int, float] | None,
     ) -> None:
-        nch = len(self._channels)
+        nch = len(self._chan_objs)
 
         def items(arg: Any, name: str) -> list[tuple[int, float]]:
             if arg is None:
@@ -471,49 +586,71 @@ class SynthesisProblem:
                     raise ParameterError(f"{name} index {i} is out of range for {nch} channel objectives")
             return [(int(i), float(v)) for i, v in pairs]
 
-        for i, ch in enumerate(self._channels):
-            ch.weight.value = ch.obj.effective_weight
-            if ch.bound is not None:
-                ch.set_bound(ch.obj.bound)
+        wts = [o.effective_weight for o in self._chan_objs]
+        bds: list[float | None] = [o.bound for o in self._chan_objs]
+        lms: dict[int, float] = {}
         for i, v in items(weights, "weights"):
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"weights[{i}] must be finite and >= 0, got {v}")
-            self._channels[i].weight.value = v
+            wts[i] = v
         for i, v in items(bounds, "bounds"):
-            ch = self._channels[i]
-            if ch.bound is None:
+            o = self._chan_objs[i]
+            if o.bound is None:
                 raise ParameterError(
-                    f"bounds[{i}]: objective {ch.obj.kind} was built without a bound; give it bound= at construction"
+                    f"bounds[{i}]: objective {o.kind} was built without a bound; give it bound= at construction"
                 )
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"bounds[{i}] must be finite and > 0, got {v}")
-            ch.set_bound(v)
+            bds[i] = v
         for i, v in items(lams, "lams"):
-            ch = self._channels[i]
-            if ch.lam is None:
-                raise ParameterError(f"lams[{i}]: objective {ch.obj.kind} is not a StarNorm")
+            o = self._chan_objs[i]
+            if not isinstance(o, StarNorm):
+                raise ParameterError(f"lams[{i}]: objective {o.kind} is not a StarNorm")
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"lams[{i}] must be finite and > 0, got {v}")
-            ch.lam.value = v
+            lms[i] = v
+        self._weights, self._bounds, self._lams = wts, bds, lms
+        if self._built:
+            self._push_params()
+
+    def _push_params(self) -> None:
+        for i, ch in enumerate(self._channels):
+            ch.weight.value = self._weights[i]
+            if ch.bound is not None:
+                ch.set_bound(self._bounds[i])
+            if ch.lam is not None and i in getattr(self, "_lams", {}):
+                ch.lam.value = self._lams[i]
 
     @property
     def channel_objectives(self) -> tuple[ChannelObjective, ...]:
         """The channel objectives, in the order of the ``weights``/``bounds``/``lams`` arguments."""
-        return tuple(ch.obj for ch in self._channels)
+        return self._chan_objs
 
     # ------------------------------------------------------------------ solving
     def _solve(self, prob: cp.Problem, stats: dict[str, Any]) -> str:
+        import warnings
+
         t0 = time.perf_counter()
+        events = stats.setdefault("events", [])
         try:
-            prob.solve(solver=self.solver, **self.solver_options)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                prob.solve(solver=self.solver, **self.solver_options)
         except cp.error.SolverError as exc:
             stats["time"] += time.perf_counter() - t0
+            events.append(f"{self.solver}: solver error ({str(exc).splitlines()[0] if str(exc) else 'no message'})")
             raise SolverError(f"solver {self.solver} failed: {exc}", status="solver_error") from exc
         stats["time"] += time.perf_counter() - t0
         stats["solves"] += 1
         it = getattr(prob.solver_stats, "num_iters", None)
         stats["iters"] += int(it or 0)
-        return str(prob.status)
+        for w in caught:
+            events.append(f"{self.solver} warning: {w.message}")
+        mapped = solver_status(str(prob.status))
+        if mapped != "optimal":
+            events.append(f"{self.solver}: status {prob.status} ({mapped})")
+        return {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate",
+                "infeasible": "infeasible"}.get(mapped, str(prob.status))
 
     def _bounded_names(self) -> list[str]:
         return [
@@ -591,6 +728,8 @@ class SynthesisProblem:
         backoff: float = 0.01,
         check: bool = True,
         rtol: float = 2e-3,
+        recovery: float = 0.0,
+        recovery_pole: float | None = None,
     ) -> SynthesisResult:
         """Solve with the given parameters, reconstruct, verify.
 
@@ -599,7 +738,18 @@ class SynthesisProblem:
         weights, bounds, lams : sequence (one entry per channel objective, None = keep) or mapping index→value
             Overrides of the objectives' weights, bounds and *-norm λ for this solve.
         backoff : float
-            Relative back-off from the optimal cost in the conditioning re-solve (0 disables it).
+            Relative back-off from the optimal cost in the conditioning re-solve of the LMIs (0
+            disables it).  The exact path needs no conditioning re-solve and ignores it.
+        recovery : float
+            Exact H2 path only: relative cost budget for robustness recovery at the plant input
+            (fictitious input noise ``q² B2 B2ᵀ`` in the filter Riccati equation, Doyle–Stein): the
+            smallest ``q`` of a geometric grid that brings the input sensitivity peak to ≤
+            :data:`INPUT_SENSITIVITY_MAX`, with the cost within ``(1 + recovery)`` of the optimum
+            (see :meth:`_recover`).  0 (default) returns the H2 optimum.
+        recovery_pole : float, optional
+            Exact H2 path with ``recovery > 0``: the controller's fastest pole (rad/s) the recovery
+            also aims at, by inflating the measurement noise the filter sees (×2, 4, 8, 16), within
+            the same cost budget.
         check : bool
             Raise :class:`VerificationError` if a verified value exceeds its bound.
         rtol : float
@@ -615,11 +765,27 @@ class SynthesisProblem:
         """
         if not (math.isfinite(backoff) and backoff >= 0):
             raise ParameterError(f"backoff must be finite and >= 0, got {backoff}")
+        if not (math.isfinite(recovery) and 0 <= recovery < 1):
+            raise ParameterError(f"recovery must be finite and in [0, 1), got {recovery}")
+        self._recovery = float(recovery)
+        if recovery_pole is not None and not (math.isfinite(recovery_pole) and recovery_pole > 0):
+            raise ParameterError(f"recovery_pole must be None or finite and > 0 (rad/s), got {recovery_pole}")
+        self._recovery_pole = recovery_pole
         self._set_params(weights, bounds, lams)
-        stats: dict[str, Any] = {"time": 0.0, "solves": 0, "iters": 0}
+        stats: dict[str, Any] = {"time": 0.0, "solves": 0, "iters": 0, "events": []}
+        if self.method != "lmi":
+            res = self._solve_exact(stats, check, rtol)
+            if res is not None:
+                return res
+        self._ensure_built()
         self._search_lams(stats)
-        status = self._solve(self._prob, stats)
+        try:
+            status = self._solve(self._prob, stats)
+        except SolverError as exc:
+            self._diagnose(str(exc), stats)
+            raise
         if status not in _OK:
+            self._diagnose(status, stats)
             self._raise_status(status)
         J = float(self._prob.value)
         final_status = _OK[status]
@@ -650,6 +816,348 @@ class SynthesisProblem:
                     self._raise_status(status)
                 final_status = _OK[status]
         return self._finish(J, final_status, stats, check, rtol)
+
+    # ------------------------------------------------------------------ exact path
+    def _solve_exact(self, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult | None:
+        """The Riccati solution when the problem is one H2 or one H∞ problem (None: not applicable).
+
+        The minimized objectives must be H2 channels with common inputs (one LQG problem on the
+        stacked, weighted outputs) or a single H∞ channel; bounded objectives are then checked on
+        the verified loop and must hold as they are (no tolerance): an inactive bound costs
+        nothing, an active one sends the problem to the LMIs.
+        """
+        from .synthesis.riccati import NotExact, h2_exact
+
+        objs, W, Bd = self._chan_objs, self._weights, self._bounds
+        events = stats["events"]
+
+        def skip(reason: str) -> None:
+            if self.method == "riccati":
+                raise ParameterError(f"method='riccati' does not apply: {reason} (rule: one H2 problem on "
+                                     "channels with common inputs or one H∞ channel, bounds inactive)")
+            events.append(f"exact path not taken: {reason}")
+            return None
+
+        if any(isinstance(o, PoleRegion) for o in self.objectives):
+            return skip("pole regions need the LMIs")
+        weighted = [i for i in range(len(objs)) if W[i] > 0]
+        if not weighted:
+            if len(objs) == 1 and isinstance(objs[0], (H2, Hinf)):
+                weighted = [0]
+            else:
+                return skip("no objective is minimized (a pure feasibility problem of several bounds)")
+        kinds = {type(objs[i]) for i in weighted}
+        inputs = {tuple(self._chan_idx[i][0]) for i in weighted}
+        pure_h2 = all(isinstance(o, H2) for o in objs)
+        if kinds == {H2} and len(inputs) == 1 and (pure_h2 or len(weighted) == 1):
+            # pure H2 problems minimize Σ wᵢ‖Tᵢ‖₂² (one LQG problem); mixed ones minimize Σ wᵢ‖Tᵢ‖,
+            # which is one H2 problem only with a single minimized H2 channel
+            kind = "h2"
+        elif kinds == {Hinf} and len(weighted) == 1:
+            kind = "hinf"
+        else:
+            return skip("the minimized objectives are not one H2 problem with common inputs nor one H∞ channel")
+        Ps = self._Ps
+        t0 = time.perf_counter()
+        try:
+            if kind == "h2":
+                wi0 = self._chan_idx[weighted[0]][0]
+                chans = [(self._chan_idx[i][1], W[i]) for i in weighted]
+                sol = h2_exact(Ps, wi0, chans)
+                if getattr(self, "_recovery", 0.0) > 0:
+                    sol = self._recover(Ps, wi0, chans, sol, events)
+            else:
+                wi, zi = self._chan_idx[weighted[0]]
+                sol = self._hinf_exact_both(Ps, wi, zi, events)
+        except NotExact as exc:
+            return skip(str(exc))
+        stats["time"] += time.perf_counter() - t0
+        stats["solves"] += sol.evaluations
+        stats["iters"] += sol.evaluations
+        # a bound on a minimized objective that its own optimum exceeds: the problem is infeasible
+        if len(weighted) == 1:
+            i = weighted[0]
+            opt = sol.optimum if kind == "hinf" else sol.claimed[0]
+            if Bd[i] is not None and opt > Bd[i]:
+                name = self._objective_name(i)
+                raise InfeasibleError(
+                    f"the problem is infeasible (no controller exists, not only the LMI relaxation): "
+                    f"{name}: the exact optimum of this objective is {opt:.6g} > bound {Bd[i]:.6g}",
+                    objectives=[name],
+                )
+        res = self._finish_exact(sol, kind, weighted, stats, rtol)
+        broken = [
+            i for i, r in enumerate(self._channel_results(res))
+            if Bd[i] is not None and not r.verified <= Bd[i]
+        ]
+        if broken:
+            return skip("bound(s) active at the exact optimum: " + ", ".join(self._objective_name(i) for i in broken))
+        if check and not res.verification.all_ok:
+            if self.method == "riccati":
+                raise VerificationError("verification failed: " + "; ".join(res.verification.messages) + "\n"
+                                        + res.table())
+            return skip("the exact controller failed verification: " + "; ".join(res.verification.messages))
+        return res
+
+    def _hinf_exact_both(self, Ps: GeneralizedPlant, wi: Any, zi: Any, events: list[str]) -> Any:
+        """SB10FD bisection in the scaled and in the original coordinates; the smaller verified γ wins.
+
+        SLICOT's γ-suboptimal test is not monotone in γ on near-singular plants, and which
+        coordinates work differs by case (the DC servo of RobustAndOptimalControl.jl: 4.47 passes
+        unscaled and fails scaled, 4.58 fails scaled); the better of the two costs one more bisection.
+        """
+        from .synthesis.riccati import NotExact, hinf_exact
+
+        guard = self._guard_radius(Ps) if self.pole_guard else None
+        sols, errors = [], []
+        try:
+            sols.append(("scaled", hinf_exact(Ps, wi, zi, guard_radius=guard)))
+        except NotExact as exc:
+            errors.append(str(exc))
+        sc = self.scaling
+        if not (np.all(sc.tx == 1) and np.all(sc.su == 1) and np.all(sc.sy == 1)):
+            P = self.plant
+            P0 = GeneralizedPlant.from_matrices(P.A, P.B1, P.B2, P.C1, P.C2, P.D11, P.D12, P.D21, None,
+                                                w=P.w, u=P.u, z=P.z, y=P.y)
+            try:
+                s0 = hinf_exact(P0, wi, zi, guard_radius=guard)
+                K = s0.controller  # to the scaled coordinates: K̃ = Su⁻¹ K Sy
+                Kt = control.ss(K.A, np.asarray(K.B) * sc.sy[None, :], np.asarray(K.C) / sc.su[:, None],
+                                np.asarray(K.D) * sc.sy[None, :] / sc.su[:, None])
+                sols.append(("original", replace(s0, controller=Kt)))
+            except NotExact as exc:
+                errors.append(str(exc))
+        if not sols:
+            raise NotExact("; ".join(errors))
+        where, best = min(sols, key=lambda t: t[1].optimum)
+        if len(sols) > 1:
+            events.append(f"H∞ bisection: smallest verified γ {sols[0][1].optimum:.6g} scaled, "
+                          f"{sols[1][1].optimum:.6g} in the original coordinates; kept the {where}")
+        return replace(best, evaluations=sum(t[1].evaluations for t in sols))
+
+    def _input_sensitivity_peak(self, Ks: control.StateSpace) -> float:
+        """‖(I − K G)⁻¹‖∞ at the plant input: G the plant's u → y map with D22, K the final controller."""
+        P = self.plant
+        K = self._loop_back(Ks)
+        G = control.ss(P.A, P.B2, P.C2, P.D22)
+        Si = control.feedback(control.ss([], [], [], np.eye(P.nu)), K * G, sign=+1)
+        if analysis.spectral_abscissa(Si) >= 0:
+            return math.inf
+        return float(analysis.hinfnorm(Si))
+
+    def _recover(self, Ps: GeneralizedPlant, wi: Any, chans: list, opt: Any, events: list[str]) -> Any:
+        """Robustness recovery of the exact H2 controller within the cost budget (``solve(recovery=)``).
+
+        LQG controllers have no guaranteed margins (Doyle 1978): the H2 optimum of the default truck
+        problem has an input sensitivity peak of ~200 and destabilizes the unloaded truck.  Two
+        knobs, each on a short grid and never past the budget ``(1 + recovery)·J*``:
+
+        1. with a ``recovery_pole`` target, the measurement noise the filter sees is inflated
+           (×2, 4, 8, 16) until the fastest pole of the final controller (after the D22 loop shift,
+           which moves them) is within the target (slower estimator);
+        2. the fictitious input noise ``q`` (Doyle–Stein input recovery) runs up a ×10 grid from
+           ``1e-3·‖B1‖/‖B2‖`` to the first ``q`` with ``‖S_i‖∞ ≤`` :data:`INPUT_SENSITIVITY_MAX`
+           (Skogestad–Postlethwaite's M_S ≤ 2: gain margin ≥ 2, phase margin ≥ 29°), stopping
+           before a ``q`` that pushes the fastest controller pole past the target; if none
+           reaches the peak, the ``q`` with the smallest peak is kept.
+        """
+        from .synthesis.riccati import NotExact, h2_exact
+
+        budget = (1 + self._recovery) * opt.optimum
+        target = getattr(self, "_recovery_pole", None)
+        peak0 = self._input_sensitivity_peak(opt.controller)
+        fast0 = self._fastest(self._loop_back(opt.controller))
+        best, kf, evals = opt, 1.0, 1
+        fast = fast0
+        if target is not None and fast > target:
+            for k in (2.0, 4.0, 8.0, 16.0):
+                evals += 1
+                try:
+                    sol = h2_exact(Ps, wi, chans, noise_scale=k)
+                except NotExact:
+                    break
+                if not sol.optimum <= budget:
+                    break
+                best, kf, fast = sol, k, self._fastest(self._loop_back(sol.controller))
+                if fast <= target:
+                    break
+        peak = peak0 if kf == 1.0 else self._input_sensitivity_peak(best.controller)
+        best_q = 0.0
+        b1 = float(np.linalg.norm(Ps.B1[:, list(wi)], 2))
+        b2 = float(np.linalg.norm(Ps.B2, 2))
+        if peak > INPUT_SENSITIVITY_MAX and b1 > 0 and b2 > 0:
+            best_peak = peak
+            for k in range(6):
+                q = 1e-3 * b1 / b2 * 10.0**k
+                evals += 1
+                try:
+                    sol = h2_exact(Ps, wi, chans, input_noise=q, noise_scale=kf)
+                except NotExact:
+                    break
+                if not sol.optimum <= budget:
+                    break
+                if target is not None and self._fastest(self._loop_back(sol.controller)) > max(target, fast):
+                    break  # the input noise speeds the controller up: keep the pole target
+                p = self._input_sensitivity_peak(sol.controller)
+                if p < best_peak:
+                    best, best_q, best_peak = sol, q, p
+                if p <= INPUT_SENSITIVITY_MAX:
+                    break
+            peak = best_peak
+        if best is opt:
+            events.append(f"H2 optimum kept: input sensitivity peak {peak0:.3g}, fastest controller pole "
+                          f"{fast0:.4g} rad/s (no recovery within the budget {self._recovery:.3g} was needed or helped)")
+            return opt
+        events.append(
+            f"robustness recovery: measurement noise x{kf:g} in the filter, input noise q = {best_q:.4g} (u units); "
+            f"input sensitivity peak {peak0:.3g} -> {peak:.3g}, fastest controller pole {fast0:.4g} -> "
+            f"{self._fastest(self._loop_back(best.controller)):.4g} rad/s"
+            + (f" (target {target:.4g})" if target is not None else "")
+            + f"; cost {best.optimum / opt.optimum - 1:+.3%} of the H2 optimum (budget {self._recovery:.3g})")
+        return replace(best, optimum=opt.optimum, gamma_rel=best.optimum / opt.optimum - 1, evaluations=evals)
+
+    @staticmethod
+    def _fastest(K: control.StateSpace) -> float:
+        return float(np.max(np.abs(np.linalg.eigvals(np.asarray(K.A))))) if K.nstates else 0.0
+
+    def _exact_optimum(self, sol: Any, kind: str, weighted: list[int], pure_h2: bool) -> float:
+        """The optimum in the units of the LMI cost (pure H2: Σ wᵢ‖Tᵢ‖₂²; otherwise Σ wᵢ‖Tᵢ‖)."""
+        if kind == "h2" and not pure_h2:
+            w = self._weights[weighted[0]]
+            return w * math.sqrt(max(sol.optimum / w, 0.0))
+        if kind == "hinf":
+            return self._weights[weighted[0]] * sol.optimum
+        return sol.optimum
+
+    def _channel_results(self, res: SynthesisResult) -> list[ObjectiveResult]:
+        return [r for r in res.objectives if not isinstance(r.objective, PoleRegion)]
+
+    def _objective_name(self, i: int) -> str:
+        o = self._chan_objs[i]
+        wi, zi = self._chan_idx[i]
+        b = self._bounds[i]
+        return (f"{o.kind}(w={[self._Ps.w[k] for k in wi]}, z={[self._Ps.z[k] for k in zi]}"
+                + (f", bound={b:.6g})" if b is not None else ")"))
+
+    def _loop_back(self, Ks: control.StateSpace) -> control.StateSpace:
+        """Controller of the scaled, D22-free design plant → named controller of the original plant."""
+        P = self.plant
+        K0 = self.scaling.unscale_controller(Ks)
+        if np.any(P.D22 != 0):
+            # designed for D22 = 0: u = K0 (y − D22 u)  ⇒  K = K0 (I + D22 K0)⁻¹
+            F = np.eye(P.nu) + np.asarray(K0.D) @ P.D22
+            if 1.0 / np.linalg.cond(F) < 1e-12:
+                raise VerificationError(
+                    "the loop with D22 is not well-posed: I + D_K0 D22 is singular (rule: must be invertible)"
+                )
+            K0 = control.feedback(K0, control.ss([], [], [], P.D22), sign=-1)
+        return control.ss(K0.A, K0.B, K0.C, K0.D, inputs=list(P.y), outputs=list(P.u), name="K")
+
+    def _finish_exact(self, sol: Any, kind: str, weighted: list[int], stats: dict[str, Any],
+                      rtol: float) -> SynthesisResult:
+        from .synthesis.riccati import GAMMA_REL
+        from .verify import objective_value
+
+        P, Ps = self.plant, self._Ps
+        Ks = sol.controller
+        K = self._loop_back(Ks)
+        # objectives the Riccati solution makes no claim on are claimed on the design-coordinate loop
+        # (scaled plant, D22 = 0, the unscaled controller); verification recomputes them on P.lft(K)
+        Kd = control.ss(Ks.A, Ks.B, Ks.C, Ks.D, inputs=list(Ps.y), outputs=list(Ps.u))
+        cl_design = Ps.lft(Kd)
+        claims = dict(zip(weighted, sol.claimed))
+        pure_h2 = all(isinstance(o, H2) for o in self._chan_objs)
+        results, cost = [], 0.0
+        chans = iter(range(len(self._chan_objs)))
+        for o in self.objectives:
+            if isinstance(o, PoleRegion):  # pragma: no cover - the exact path has no pole regions
+                continue
+            i = next(chans)
+            wi, zi = self._chan_idx[i]
+            claim = claims.get(i)
+            if claim is None:
+                claim = float(objective_value(Ps, cl_design, o))
+            cost += self._weights[i] * (claim**2 if pure_h2 and isinstance(o, H2) else claim)
+            results.append(ObjectiveResult(
+                o, o.kind, tuple(P.w[k] for k in wi), tuple(P.z[k] for k in zi), float(self._weights[i]),
+                float(claim), required=self._bounds[i],
+            ))
+        ver = verify(P, K, results, rtol=rtol)
+        results = [replace(r, verified=v, ok=ok) for r, v, ok in zip(results, ver.values, ver.ok)]
+        cl = P.lft(K)
+        kpoles = np.linalg.eigvals(np.asarray(K.A)) if K.nstates else np.zeros(0)
+        ppoles = np.linalg.eigvals(P.A) if P.nx else np.zeros(0)
+        sc = self.scaling
+        nan = math.nan
+        diag = Diagnostics(
+            solver="scipy CARE" if kind == "h2" else "SLICOT SB10FD",
+            settings=(("gamma_rel_candidates", GAMMA_REL),) if kind == "hinf" else (),
+            solve_time=stats["time"], setup_time=self.setup_time, iterations=stats["iters"], solves=stats["solves"],
+            optimum=float(self._exact_optimum(sol, kind, weighted, pure_h2)),
+            backoff=float(sol.gamma_rel),
+            pole_guard=self._guard_radius(Ps) if kind == "hinf" and self.pole_guard is not None else None, t=nan,
+            cond_X=nan, cond_Y=nan, cond_I_XY=nan,
+            controller_fastest_pole=float(np.max(np.abs(kpoles))) if kpoles.size else 0.0,
+            plant_fastest_pole=float(np.max(np.abs(ppoles))) if ppoles.size else 0.0,
+            loop_spectral_abscissa=analysis.spectral_abscissa(cl),
+            scaling=tuple(float(np.max(v) / np.min(v)) for v in (sc.tx, sc.su, sc.sy)),  # type: ignore[arg-type]
+            method="riccati-h2" if kind == "h2" else "riccati-hinf",
+            events=tuple(stats["events"]),
+        )
+        return SynthesisResult(K, cl, tuple(results), "optimal", cost, diag, ver)
+
+    def _diagnose(self, what: str, stats: dict[str, Any]) -> None:
+        """Say why the LMI solve failed: an unsolvable plant, an infeasible bound, or the relaxation.
+
+        Raises InfeasibleError when the plant cannot be stabilized or a bound is below the exact
+        optimum of its objective alone, or (for an infeasible status) when only the shared-Lyapunov
+        relaxation is infeasible; SolverError with the plant's violated assumptions otherwise. Returns
+        when nothing more specific is found.
+        """
+        from .synthesis.riccati import NotExact, check_assumptions, h2_exact, hinf_exact
+
+        Ps = self._Ps
+        asm = check_assumptions(Ps)
+        if not asm.solvable:
+            raise InfeasibleError("no controller stabilizes the loop: " + "; ".join(
+                m for m in asm.messages if "stabilizable" in m or "detectable" in m))
+        infeasible, achievable = [], []
+        for i, o in enumerate(self._chan_objs):
+            b = self._bounds[i]
+            if b is None or not isinstance(o, (H2, Hinf)):
+                continue
+            wi, zi = self._chan_idx[i]
+            try:
+                if isinstance(o, H2):
+                    opt = h2_exact(Ps, wi, [(zi, 1.0)]).claimed[0]
+                else:
+                    opt = hinf_exact(Ps, wi, zi).optimum
+            except NotExact:
+                continue
+            (infeasible if opt > b else achievable).append(
+                f"{self._objective_name(i)}: exact optimum of this objective alone {opt:.6g}")
+        names = self._bounded_names()
+        if infeasible:
+            raise InfeasibleError(
+                "the problem is infeasible (no controller exists, not only the LMI relaxation): "
+                + "; ".join(infeasible), objectives=names)
+        if what in _INFEASIBLE and achievable:
+            raise InfeasibleError(
+                "the LMI relaxation (one Lyapunov matrix shared by all objectives) is infeasible, but each "
+                "bound alone is achievable: " + "; ".join(achievable), objectives=names)
+        n = Ps.nx
+        rho = max(float(np.max(np.abs(np.linalg.eigvals(Ps.A)))) if n else 1.0, 1e-12)
+        slow_fixed = [m for m in asm.fixed_modes if abs(m.real) < 1e-4 * rho]
+        notes = list(asm.messages) + [
+            f"the mode {m.real:.4g}{m.imag:+.4g}j is fixed (uncontrollable from u or unobservable from y) and "
+            f"within 1e-4·ρ(A) of the imaginary axis: no controller moves it and the strict LMIs are nearly "
+            f"singular there" for m in slow_fixed]
+        if notes and what not in _INFEASIBLE:
+            raise SolverError(f"solver {self.solver} failed ({what}); the plant: " + "; ".join(notes),
+                              status="solver_error")
+        if asm.messages and what in _INFEASIBLE:
+            raise InfeasibleError("the LMI problem is infeasible; the plant violates the standard assumptions: "
+                                  + "; ".join(asm.messages), objectives=names)
 
     # ------------------------------------------------------------------ reconstruction
     def _controller_scaled(self) -> tuple[control.StateSpace, dict[str, float]]:
@@ -685,16 +1193,7 @@ class SynthesisProblem:
     def _finish(self, J: float, status: str, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult:
         P = self.plant
         Ks, info = self._controller_scaled()
-        K0 = self.scaling.unscale_controller(Ks)
-        if np.any(P.D22 != 0):
-            # designed for D22 = 0: u = K0 (y − D22 u)  ⇒  K = K0 (I + D22 K0)⁻¹
-            F = np.eye(P.nu) + np.asarray(K0.D) @ P.D22
-            if 1.0 / np.linalg.cond(F) < 1e-12:
-                raise VerificationError(
-                    "the loop with D22 is not well-posed: I + D_K0 D22 is singular (rule: must be invertible)"
-                )
-            K0 = control.feedback(K0, control.ss([], [], [], P.D22), sign=-1)
-        K = control.ss(K0.A, K0.B, K0.C, K0.D, inputs=list(P.y), outputs=list(P.u), name="K")
+        K = self._loop_back(Ks)
         cl = P.lft(K)
         results = []
         cost = 0.0
@@ -742,11 +1241,18 @@ class SynthesisProblem:
             plant_fastest_pole=float(np.max(np.abs(ppoles))) if ppoles.size else 0.0,
             loop_spectral_abscissa=analysis.spectral_abscissa(cl),
             scaling=tuple(float(np.max(s) / np.min(s)) for s in (sc.tx, sc.su, sc.sy)),  # type: ignore[arg-type]
+            method="lmi",
+            events=tuple(stats.get("events", ())),
         )
         res = SynthesisResult(K, cl, tuple(results), status, cost, diag, ver)
         if check and not ver.all_ok:
+            from .synthesis.riccati import check_assumptions
+
+            why = check_assumptions(self._Ps).messages
             raise VerificationError(
-                "verification failed: " + "; ".join(ver.messages or ("closed loop unstable",)) + "\n" + res.table()
+                "verification failed: " + "; ".join(ver.messages or ("closed loop unstable",))
+                + ("; the plant violates the standard assumptions, so the LMI optimum is not attained by a "
+                   "stabilizing controller: " + "; ".join(why) if why else "") + "\n" + res.table()
             )
         return res
 
@@ -769,6 +1275,7 @@ def synthesize(
     pole_guard: float | None = 20.0,
     check: bool = True,
     rtol: float = 2e-3,
+    method: str = "auto",
 ) -> SynthesisResult:
     """Multiobjective output-feedback synthesis with verified norms.
 
@@ -791,6 +1298,8 @@ def synthesize(
         Raise :class:`VerificationError` when verification fails (default True).
     rtol : float
         Relative tolerance of the verification.
+    method : {"auto", "lmi", "riccati"}
+        See :class:`SynthesisProblem`.
 
     Returns
     -------
@@ -809,6 +1318,6 @@ def synthesize(
     """
     prob = SynthesisProblem(
         plant, objectives, solver=solver, solver_options=solver_options, eps=eps, scale=scale,
-        strictly_proper=strictly_proper, pole_guard=pole_guard,
+        strictly_proper=strictly_proper, pole_guard=pole_guard, method=method,
     )
     return prob.solve(backoff=backoff, check=check, rtol=rtol)
