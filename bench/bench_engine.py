@@ -38,8 +38,8 @@ sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT))
 
 import synth  # noqa: E402
-from synth.analysis import spectral_abscissa  # noqa: E402
-from synth.lmi import solver_settings  # noqa: E402
+from synth.lti.analysis import spectral_abscissa  # noqa: E402
+from synth.synthesis.lmi import solver_settings  # noqa: E402
 from reference_problems import (  # noqa: E402
     julia_dc_servo,
     julia_mit,

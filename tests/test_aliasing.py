@@ -6,7 +6,7 @@ Known answers and independent paths:
 * the closed-form alias sum (intersample Gramian, Van Loan) against the brute-force truncated sum of
   the harmonics' frequency responses, converging in the number of harmonics;
 * the exact power of a small sampled-data loop against a long seeded realization simulated in the
-  time domain by :func:`synth.evaluate.simulate_sampled_data` (exact ZOH, fine grid), within the
+  time domain by :func:`synth.benchmark.evaluate.simulate_sampled_data` (exact ZOH, fine grid), within the
   Monte-Carlo error the test computes (batch means), while the fundamental-only model is outside it;
 * the committed digital limit controller of the fundamental-only model
   (tests/data/digital_limit_fundamental_only_load1.json, results/limit/default_digital_load1 of

@@ -17,9 +17,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import synth
-from synth.analysis import spectral_abscissa
+from synth.lti.analysis import spectral_abscissa
 from synth.exceptions import InfeasibleError, ParameterError, VerificationError
-from synth.lmi import SynthesisProblem, solver_status
+from synth.synthesis.lmi import SynthesisProblem, solver_status
 from synth.synthesis.riccati import check_assumptions
 
 from reference_problems import (
@@ -239,8 +239,8 @@ def test_lazy_problem_is_built_once_for_the_lmi():
 
 
 def test_solver_settings_are_explicit_per_solver():
-    from synth.config import SolverConfig
-    from synth.lmi import SDP_SOLVERS, solver_settings
+    from synth.benchmark.config import SolverConfig
+    from synth.synthesis.lmi import SDP_SOLVERS, solver_settings
 
     for name in SDP_SOLVERS:
         opts = solver_settings(name, 1e-6, 100)
@@ -259,9 +259,9 @@ def test_solver_settings_are_explicit_per_solver():
 # ---------------------------------------------------------------- the truck
 @pytest.fixture(scope="module")
 def truck_default():
-    from synth import pipeline
-    from synth.benchmark_plant import build_plant
-    from synth.config import load_config
+    from synth.benchmark import pipeline
+    from synth.benchmark.plant import build_plant
+    from synth.benchmark.config import load_config
 
     cfg = load_config(str(__import__("pathlib").Path(__file__).resolve().parents[1] / "problems" / "default.yaml"))
     tp, tp10, objs, prob, _ = pipeline._prepare(cfg, None)
@@ -270,7 +270,7 @@ def truck_default():
 
 
 def test_truck_default_is_exact_and_recovered_within_the_budget(truck_default):
-    from synth import pipeline
+    from synth.benchmark import pipeline
 
     cfg, tp10, tp0, objs, prob = truck_default
     opt = prob.solve()  # the H2 optimum: LQG without margins, unstable on the unloaded truck
@@ -295,7 +295,7 @@ def test_truck_default_is_exact_and_recovered_within_the_budget(truck_default):
 
 
 def _input_peak(P, K):
-    """‖(I − K G)⁻¹‖∞ at the plant input, G the u → y map of P including D22 (independent of synth.lmi)."""
+    """‖(I − K G)⁻¹‖∞ at the plant input, G the u → y map of P including D22 (independent of synth.synthesis.lmi)."""
     G = control.ss(P.A, P.B2, P.C2, P.D22)
     Si = control.feedback(control.ss([], [], [], np.eye(P.nu)), K * G, sign=+1)
     return synth.hinfnorm(Si)

@@ -797,7 +797,7 @@ def _sampled_map(ctrl: _Controller, omega: np.ndarray, params: Any) -> np.ndarra
     """``M(e^{jωTs})`` (N, 4): the applied (held) sample sequence per unit sampled measurement.
 
     ``M = e^{-jωTs d} K_d/(1 - K_d G_d)`` with ``G_d`` the truck with hold and delay at the samples
-    (:func:`synth.discretize.sampled_plant`; the measurement before the switch sees the previous
+    (:func:`synth.lti.discretize.sampled_plant`; the measurement before the switch sees the previous
     force): the exact closed sampled loop, periodic in ω.  A road component at any ω (above the
     Nyquist frequency too) enters the samples as ``y_w(jω) e^{jω k Ts}``, so ``M(e^{jωTs}) y_w(jω)``
     is its exact folding into the samples.

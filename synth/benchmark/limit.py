@@ -701,7 +701,7 @@ def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per
 
 def _high_band_grid(problem: LimitProblem, lo: float, tau_t: float, points_per_period: int) -> np.ndarray:
     """Road band of a digital problem above the grid: whole sampling periods from `lo` up to at least
-    ``synth.evaluate._HIGH_BAND_FACTOR · lo`` (its samples fold the road at every frequency), linear,
+    ``synth.benchmark.evaluate._HIGH_BAND_FACTOR · lo`` (its samples fold the road at every frequency), linear,
     the step of the delay ripple or ``ω_s/64``."""
     from synth.benchmark.evaluate import _HIGH_BAND_FACTOR
 

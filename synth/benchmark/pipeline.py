@@ -308,7 +308,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     )
 
 
-#: On the exact H2 path the back-off budget (solver.backoff) buys robustness (synth.lmi
+#: On the exact H2 path the back-off budget (solver.backoff) buys robustness (synth.synthesis.lmi
 #: SynthesisProblem.solve, ``recovery``): input sensitivity peak ≤ 2 and controller poles no faster
 #: than this factor times the plant's fastest pole.  Measured on problems/default.yaml (plant
 #: 100.5 rad/s): the H2 optimum (2819 rad/s, input peak 204) is unstable unloaded; with the input
@@ -439,6 +439,6 @@ def evaluate_controllers(cfg: DesignConfig, forms: dict, *, progress: Progress |
 
 
 def _solver_options(cfg: DesignConfig) -> dict:
-    from .lmi import solver_settings
+    from synth.synthesis.lmi import solver_settings
 
     return solver_settings(cfg.solver.name, cfg.solver.tol, cfg.solver.max_iter)

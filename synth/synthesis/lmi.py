@@ -826,7 +826,7 @@ class SynthesisProblem:
         the verified loop and must hold as they are (no tolerance): an inactive bound costs
         nothing, an active one sends the problem to the LMIs.
         """
-        from .synthesis.riccati import NotExact, h2_exact
+        from synth.synthesis.riccati import NotExact, h2_exact
 
         objs, W, Bd = self._chan_objs, self._weights, self._bounds
         events = stats["events"]
@@ -906,7 +906,7 @@ class SynthesisProblem:
         coordinates work differs by case (the DC servo of RobustAndOptimalControl.jl: 4.47 passes
         unscaled and fails scaled, 4.58 fails scaled); the better of the two costs one more bisection.
         """
-        from .synthesis.riccati import NotExact, hinf_exact
+        from synth.synthesis.riccati import NotExact, hinf_exact
 
         guard = self._guard_radius(Ps) if self.pole_guard else None
         sols, errors = [], []
@@ -961,7 +961,7 @@ class SynthesisProblem:
            before a ``q`` that pushes the fastest controller pole past the target; if none
            reaches the peak, the ``q`` with the smallest peak is kept.
         """
-        from .synthesis.riccati import NotExact, h2_exact
+        from synth.synthesis.riccati import NotExact, h2_exact
 
         budget = (1 + self._recovery) * opt.optimum
         target = getattr(self, "_recovery_pole", None)
@@ -1055,8 +1055,8 @@ class SynthesisProblem:
 
     def _finish_exact(self, sol: Any, kind: str, weighted: list[int], stats: dict[str, Any],
                       rtol: float) -> SynthesisResult:
-        from .synthesis.riccati import GAMMA_REL
-        from .verify import objective_value
+        from synth.synthesis.riccati import GAMMA_REL
+        from synth.synthesis.verify import objective_value
 
         P, Ps = self.plant, self._Ps
         Ks = sol.controller
@@ -1114,7 +1114,7 @@ class SynthesisProblem:
         relaxation is infeasible; SolverError with the plant's violated assumptions otherwise. Returns
         when nothing more specific is found.
         """
-        from .synthesis.riccati import NotExact, check_assumptions, h2_exact, hinf_exact
+        from synth.synthesis.riccati import NotExact, check_assumptions, h2_exact, hinf_exact
 
         Ps = self._Ps
         asm = check_assumptions(Ps)
@@ -1246,7 +1246,7 @@ class SynthesisProblem:
         )
         res = SynthesisResult(K, cl, tuple(results), status, cost, diag, ver)
         if check and not ver.all_ok:
-            from .synthesis.riccati import check_assumptions
+            from synth.synthesis.riccati import check_assumptions
 
             why = check_assumptions(self._Ps).messages
             raise VerificationError(

@@ -1,6 +1,6 @@
 """Exact H2 and H∞ output-feedback synthesis by Riccati equations, and the standard assumptions.
 
-Where one Riccati problem is the whole design, the LMIs of :mod:`synth.lmi` are a slow and
+Where one Riccati problem is the whole design, the LMIs of :mod:`synth.synthesis.lmi` are a slow and
 less accurate way to the same answer:
 
 - **H2** (:func:`h2_exact`): one H2 objective, or a weighted sum of squared H2 norms of channels
@@ -18,7 +18,7 @@ less accurate way to the same answer:
   ``rel`` in :data:`GAMMA_REL`, whose controller has no pole faster than the guard radius (else
   the smallest: mixed-sensitivity weights often need fast controller poles at any margin).
 
-Both work on the design plant of :class:`synth.lmi.SynthesisProblem` (scaled, ``D22 = 0``).
+Both work on the design plant of :class:`synth.synthesis.lmi.SynthesisProblem` (scaled, ``D22 = 0``).
 :func:`check_assumptions` diagnoses a plant that cannot be solved (PBH stabilizability and
 detectability naming the mode, ranks of ``D12`` and ``D21``, invariant zeros on the imaginary axis,
 fixed modes that no controller moves), like RobustAndOptimalControl.jl's ``hinfassumptions``.
@@ -34,9 +34,9 @@ import control
 import numpy as np
 import scipy.linalg as sla
 
-from .. import analysis
-from ..exceptions import SynthError
-from ..plant import GeneralizedPlant
+from synth.lti import analysis
+from synth.exceptions import SynthError
+from synth.lti.plant import GeneralizedPlant
 
 #: design margins above the smallest verified γ tried in turn by :func:`hinf_exact`
 GAMMA_REL = (1e-3, 1e-2)
