@@ -28,8 +28,13 @@ weights:
 objectives:
   - {name: comfort, kind: h2, w: [road, noise], z: [comfort, force], weight: 1.0}
   - {name: working_space, kind: h2, w: [road, noise], z: [defl_susp_rear, defl_tire_rear], weight: 1.0}
+# method: lmi, not the exact Riccati path (auto): the exact H2 optimum of this loaded-truck problem
+# (0.3 % below the LMI's cost) has an input-sensitivity peak of ~200 and destabilizes the UNLOADED
+# truck; the LMI solution backed off 1 % from the optimum keeps it stable (measured, docs/synthesis.md).
+# The mixed design of the next default (H2 + pulse bounds + delay robustness) removes the need.
 solver:
   name: CLARABEL
+  method: lmi
   backoff: 0.01
   truncate: 1.0e-6
 reduction: {max_order: 14, tol: 0.05}

@@ -11,5 +11,5 @@ noise: {bits: 12, scale: 30.0}
 objectives:
   - {name: comfort, kind: h2, w: [road, noise], z: [comfort, force], weight: 1.0}
   - {name: working_space, kind: h2, w: [road, noise], z: [defl_susp_rear, defl_tire_rear], weight: 1.0}
-solver: {truncate: 1.0e-6}
+solver: {truncate: 1.0e-6, method: lmi}   # the regression baseline's design (the LMI path; see default.yaml)
 evaluation: {loads: [1.0, 0.0], roads: [minor], forms: [reduced, discrete]}
