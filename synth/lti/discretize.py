@@ -37,6 +37,7 @@ import control
 import numpy as np
 import scipy.linalg as sla
 
+from synth.lti.plant import resolve_signals
 from synth.exceptions import DimensionError, ParameterError, RealizationError, SignalError
 from synth.lti.sampled import closed_loop, hold_response, hold_substeps, sampled_loop, sampled_plant, spectral_radius
 
@@ -382,21 +383,13 @@ def sampling_check(
 # the sampled-data loop with the computation delay
 
 
-def _indices(labels: list[str], sel: Signals, what: str, default: Sequence[str]) -> list[int]:
-    chosen = list(default) if sel is None else list(sel)
-    out = []
-    for s in chosen:
-        if isinstance(s, (int, np.integer)) and not isinstance(s, bool):
-            if not 0 <= s < len(labels):
-                raise SignalError(f"{what} index {s} out of range 0..{len(labels) - 1}")
-            out.append(int(s))
-        elif s in labels:
-            out.append(labels.index(s))
-        else:
-            raise SignalError(f"{what} signal {s!r} is not one of {labels}")
-    if len(set(out)) != len(out):
-        raise SignalError(f"{what} selection {chosen} repeats a signal")
-    return out
+def _indices(labels: list[str], sel: Signals, what: str, default: Sequence[str | int]) -> list[int]:
+    """Indices of the selected signals (`default` when `sel` is None), by :func:`synth.lti.plant.resolve_signals`
+    (a list: it indexes arrays)."""
+    chosen = default if sel is None else sel
+    if sel is None and not list(default):
+        return []
+    return list(resolve_signals(chosen, labels, what))
 
 
 def _h2_cont(sys: control.StateSpace) -> float:

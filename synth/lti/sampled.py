@@ -44,6 +44,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg as sla
 
+from synth.lti.plant import resolve_signals
 from synth.exceptions import DimensionError, ParameterError, SignalError, UnstableError
 
 __all__ = [
@@ -164,21 +165,13 @@ def _check_delay(d: int) -> int:
     return int(d)
 
 
-def _indices(labels: list[str], sel: Signals, what: str, default: Sequence[str | int]) -> tuple[int, ...]:
-    chosen = list(default) if sel is None else ([sel] if isinstance(sel, (str, int, np.integer)) else list(sel))
-    out = []
-    for s in chosen:
-        if isinstance(s, (int, np.integer)) and not isinstance(s, bool):
-            if not 0 <= s < len(labels):
-                raise SignalError(f"{what} index {s} out of range 0..{len(labels) - 1}")
-            out.append(int(s))
-        elif s in labels:
-            out.append(labels.index(s))
-        else:
-            raise SignalError(f"{what} signal {s!r} is not one of {labels}")
-    if len(set(out)) != len(out):
-        raise SignalError(f"{what} selection {chosen} repeats a signal")
-    return tuple(out)
+def _indices(labels: list[str], sel: Signals, what: str, default: Sequence[str | int]) -> list[int]:
+    """Indices of the selected signals (`default` when `sel` is None), by :func:`synth.lti.plant.resolve_signals`
+    (a list: it indexes arrays)."""
+    chosen = default if sel is None else sel
+    if sel is None and not list(default):
+        return []
+    return list(resolve_signals(chosen, labels, what))
 
 
 @dataclass(frozen=True)
