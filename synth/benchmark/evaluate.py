@@ -1325,11 +1325,9 @@ def _pulse_grid(ld_over_v: float, tau_t: float, poles: np.ndarray, Ts: float | N
 
 
 def _road_inputs(t: np.ndarray, q_max: float, ld_over_v: float, tau_r: float, tau_t: float) -> np.ndarray:
-    from synth.benchmark.road import rounded_pulse
+    from synth.benchmark.road import pulse_inputs
 
-    return np.stack(
-        [rounded_pulse(t - tau, q_max, ld_over_v) for tau in (0.0, tau_r, tau_t)], axis=1
-    )
+    return pulse_inputs(t, q_max, ld_over_v, (tau_r, tau_t))
 
 
 def _decayed(y: np.ndarray) -> bool:

@@ -925,7 +925,7 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
                 basis: OrthonormalBasis, scale: np.ndarray, passive: Any, pulse: str, *,
                 horizon: float, dt_max: float, dt_store_slow: float, decay_fraction: float,
                 decay_window: float) -> _PulseData:
-    from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
+    from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
 
     if problem.sample_time is not None:
         return _pulse_data_sampled(problem, params, G, K0, basis, scale, passive, pulse, horizon=horizon,
@@ -946,7 +946,7 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
     outs = nl["outputs"]
     iz = [outs.index(s) for s in PEAK_SIGNALS]
     ie = [outs.index(m + "_m") for m in MEASUREMENTS]
-    w = np.stack([rounded_pulse(t - tau, q_max, ld) for tau in (0.0, tau_r, tau_t)], axis=1)
+    w = pulse_inputs(t, q_max, ld, (tau_r, tau_t))
     # nominal response (v = 0, n = 0) on the full fine grid
     X = _lsim_states(A, B[:, :3], dt, w[:, :, None], idx)[:, :, 0]
     Y = X @ C.T + w @ D[:, :3].T
@@ -1041,7 +1041,7 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
     ``v = e_i``.
     """
     from synth.lti.sampled import sampled_loop, simulate
-    from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
+    from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
 
     Ts, d = float(problem.sample_time), int(problem.delay_samples)
     q_max, ld = float(PULSES[pulse].q_max), float(PULSES[pulse].ld_over_v)
@@ -1055,7 +1055,7 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
     iy = [names.index(m) for m in MEASUREMENTS]
     iz = [names.index(s) for s in PEAK_SIGNALS]
     A, B, C, D = _mats(G)
-    w = np.stack([rounded_pulse(t - tau, q_max, ld) for tau in (0.0, tau_r, tau_t)], axis=1)
+    w = pulse_inputs(t, q_max, ld, (tau_r, tau_t))
     X = _lsim_states(A, B[:, :3], dt, w[:, :, None], np.arange(T))[:, :, 0]
     Y = X @ C.T + w @ D[:, :3].T  # road-only truck response on the fine grid
     S = len(iz)
@@ -1096,7 +1096,7 @@ def pulse_peak_ratios(data: LimitData, K: control.StateSpace) -> dict[str, float
     continuous loop.  A fast check for the reduction (the evaluation verifies on longer horizons).
     """
     from synth.benchmark.evaluate import close_loop, simulate_lti, simulate_sampled_data
-    from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
+    from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
 
     p = data.problem
     G = data.G
@@ -1109,8 +1109,7 @@ def pulse_peak_ratios(data: LimitData, K: control.StateSpace) -> dict[str, float
         dt = pd.dt or float(pd.t[1] - pd.t[0])
         n = pd.n_fine or pd.t.size
         t = np.arange(n) * dt
-        w = np.stack([rounded_pulse(t - tau, float(q.q_max), float(q.ld_over_v)) for tau in (0.0, tau_r, tau_t)],
-                     axis=1)
+        w = pulse_inputs(t, float(q.q_max), float(q.ld_over_v), (tau_r, tau_t))
         if K.isdtime(strict=True):
             z = simulate_sampled_data(G, K, w, pd.substeps, delay_samples=p.delay_samples).y[:, iz]
         else:

@@ -422,6 +422,31 @@ def rounded_pulse(t: np.ndarray | float, q_max: float, ld_over_v: float) -> np.n
     return np.where(t >= 0, q_max * x**2 * np.exp(2.0 - 2.0 * x), 0.0)
 
 
+def pulse_inputs(t: np.ndarray, q_max: float, ld_over_v: float, delays: tuple[float, float]) -> np.ndarray:
+    """The three road inputs (front, rear, trailer) of one rounded pulse on the time grid `t`.
+
+    The front tire meets the pulse at ``t = 0``; the rear and trailer tires ``delays = (τ_r, τ_t)`` later
+    (:func:`axle_delays`).  The one builder of the pulse input of every simulator in synth.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times, s, shape ``(N,)``.
+    q_max, ld_over_v : float
+        Amplitude, m, and ``l_d/v``, s, of eq. 3 (Table 2).
+    delays : (float, float)
+        ``(τ_r, τ_t)``, s.
+
+    Returns
+    -------
+    numpy.ndarray
+        Road heights, m, shape ``(N, 3)``.
+    """
+    tau_r, tau_t = (float(x) for x in delays)
+    t = np.asarray(t, dtype=float)
+    return np.stack([rounded_pulse(t - tau, q_max, ld_over_v) for tau in (0.0, tau_r, tau_t)], axis=1)
+
+
 # --------------------------------------------------------------------------- delays
 def axle_delays(params: TruckParameters, v: float) -> tuple[float, float]:
     """Delays of the rear and trailer road inputs behind the front one, s.

@@ -221,13 +221,13 @@ class _LoadModel:
     def _pulse_road(self, pd: Any) -> dict[str, Any]:
         """Road-only truck response of one pulse on the fine grid and its limits (spec and design)."""
         from synth.benchmark.evaluate import simulate_lti
-        from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
+        from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
 
         p, loop = self.problem, self.loop
         q = PULSES[pd.pulse]
         tau_r, tau_t = (float(x) for x in axle_delays(p.params(), p.v))
         t = np.arange(pd.n_fine) * pd.dt
-        w = np.stack([rounded_pulse(t - tau, float(q.q_max), float(q.ld_over_v)) for tau in (0.0, tau_r, tau_t)], axis=1)
+        w = pulse_inputs(t, float(q.q_max), float(q.ld_over_v), (tau_r, tau_t))
         Pw = control.ss(loop.A, loop.B[:, list(loop.iw)], loop.C, loop.D[:, list(loop.iw)])
         mu, ml = (pd.margin_upper, pd.margin_lower) if pd.margin_upper is not None else (0.0, 0.0)
         keep = 1.0 - TUNE_PEAK_MARGIN
