@@ -1,0 +1,143 @@
+"""Scheduled controllers K(θ) (synth.synthesis.scheduled): interpolation, bad input, stability certificate."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+
+from synth.exceptions import DimensionError, ParameterError, RealizationError
+from synth.lti.sampled import sampled_loop, spectral_radius
+from synth.synthesis.scheduled import ScheduledController, certify_stability, modal_matrix, modal_parameters
+
+TS = 0.01
+
+
+def _oscillator(k: float = 1.0) -> control.StateSpace:
+    """A mass on a spring of stiffness `k` (1/s²), position and velocity measured, force and disturbance in."""
+    return control.ss([[0, 1], [-k, -0.1]], [[0, 0], [1, 1]], np.eye(2), np.zeros((2, 2)),
+                      inputs=["w", "u"], outputs=["p", "v"])
+
+
+def _vertex(blocks, rng, ny=2):
+    n = sum(blocks)
+    a = []
+    for b in blocks:
+        a += [rng.uniform(-0.9, 0.9)] if b == 1 else [rng.uniform(0.3, 0.6), rng.uniform(0.1, 0.3)]
+    A = modal_matrix(blocks, np.array(a))
+    return control.ss(A, rng.normal(size=(n, ny)), np.ones((1, n)), rng.normal(size=(1, ny)), TS,
+                      inputs=["p", "v"], outputs=["u"])
+
+
+def test_vertices_are_the_vertex_designs_and_interpolation_is_linear():
+    rng = np.random.default_rng(1)
+    blocks = (2, 1)
+    K0, K1 = _vertex(blocks, rng), _vertex(blocks, rng)
+    Ks = ScheduledController.from_vertices(blocks, [0.0, 1.0], [K0, K1])
+    for theta, Kv in ((0.0, K0), (1.0, K1)):
+        Kt = Ks.at(theta)
+        for m in "ABCD":
+            np.testing.assert_array_equal(getattr(Kt, m), getattr(Kv, m))
+        z = np.exp(1j * np.array([0.1, 1.0, 2.5]))
+        np.testing.assert_allclose(Kt(z), Kv(z), rtol=1e-13)
+    x0 = modal_parameters(blocks, K0.A, K0.B, K0.D)
+    x1 = modal_parameters(blocks, K1.A, K1.B, K1.D)
+    np.testing.assert_allclose(Ks.params(0.3), 0.7 * x0 + 0.3 * x1, rtol=1e-14)
+    Ka = ScheduledController.affine(blocks, K0.C, x0, x1 - x0, TS, ["p", "v"], ["u"])
+    np.testing.assert_allclose(Ka.at(0.3).A, Ks.at(0.3).A, rtol=1e-14)
+    # a piecewise-linear schedule passes through every knot
+    Km = ScheduledController.from_vertices(blocks, [0.0, 0.4, 1.0], [K0, K1, K0])
+    np.testing.assert_array_equal(Km.at(0.4).B, K1.B)
+    np.testing.assert_allclose(Km.params(0.7), 0.5 * x1 + 0.5 * x0, rtol=1e-14)
+    assert Ks.batch([0.0, 1.0]).A.shape == (2, 3, 3)
+
+
+def test_bad_input_is_refused_with_the_rule():
+    rng = np.random.default_rng(2)
+    K0 = _vertex((1,), rng)
+    Ks = ScheduledController.from_vertices((1,), [0.0, 1.0], [K0, K0])
+    with pytest.raises(ParameterError, match=r"range \[0.0, 1.0\], got 1.5"):
+        Ks.at(1.5)
+    with pytest.raises(ParameterError, match="got -0.1"):
+        Ks.params(-0.1)
+    x = modal_parameters((1,), K0.A, K0.B, K0.D)
+    with pytest.raises(ParameterError, match="at least two knots"):
+        ScheduledController((1,), K0.C, [0.5], x[None, :], TS, ("p", "v"), ("u",))
+    with pytest.raises(ParameterError, match=r"strictly increasing in \[0, 1\]"):
+        ScheduledController((1,), K0.C, [0.0, 1.2], np.vstack([x, x]), TS, ("p", "v"), ("u",))
+    with pytest.raises(RealizationError, match="must be <= 14"):
+        ScheduledController((1,) * 15, np.ones((1, 15)), [0, 1], np.zeros((2, 15 + 30 + 2)), 0.01, ("p", "v"), ("u",))
+    with pytest.raises(RealizationError, match="faster than eq. 4"):
+        ScheduledController((2,) * 5, np.ones((1, 10)), [0, 1], np.zeros((2, 10 + 20 + 2)), 0.002, ("p", "v"), ("u",))
+    with pytest.raises(DimensionError, match=r"X must have shape \(2, 5\)"):
+        ScheduledController((1,), K0.C, [0, 1], np.zeros((2, 4)), TS, ("p", "v"), ("u",))
+    with pytest.raises(ParameterError, match="blocks must be 1 or 2"):
+        ScheduledController((3,), np.ones((1, 3)), [0, 1], np.zeros((2, 3 + 6 + 2)), TS, ("p", "v"), ("u",))
+    with pytest.raises(ParameterError, match="not in the real modal form"):
+        modal_parameters((2,), np.array([[0.5, 0.1], [0.2, 0.5]]), np.zeros((2, 2)), np.zeros((1, 2)))
+    with pytest.raises(ParameterError, match="share the fixed C"):
+        ScheduledController.from_vertices((1,), [0, 1], [K0, control.ss(K0.A, K0.B, 2 * K0.C, K0.D, TS,
+                                                                         inputs=["p", "v"], outputs=["u"])])
+
+
+def _stabilizing_family():
+    """K(θ) with fixed gains on a plant whose stiffness grows with θ (stable at every θ by design)."""
+    blocks = (1,)
+    x = np.array([0.5, 0.0, 0.0, -2.0, -1.0])  # a decoupled state; u = -2 p - 1 v
+    Ks = ScheduledController((1,), np.ones((1, 1)), [0, 1], np.vstack([x, x * [1, 1, 1, 1.5, 1.2]]), TS,
+                             ("p", "v"), ("u",))
+    return Ks, blocks
+
+
+def test_certificate_holds_and_agrees_with_an_independent_fine_grid():
+    Ks, _ = _stabilizing_family()
+    family = lambda t: sampled_loop(_oscillator(1.0 + 3.0 * t), TS, y=["p", "v"], u=["u"])  # noqa: E731
+    cert = certify_stability(family, Ks, check_points=101)
+    assert cert.certified and not cert.failed
+    assert cert.lipschitz_source == "chord x 2"
+    assert np.all(cert.contraction < 1.0)
+    assert cert.grid[0] == 0.0 and cert.grid[-1] == 1.0
+    # independent: eigenvalues on a grid finer than the certificate's and offset from it
+    theta = np.linspace(0.0, 1.0, 307)
+    rho = [spectral_radius(family(float(t)), Ks.at(float(t))) for t in theta]
+    assert max(rho) < 1.0
+    assert cert.checked_stable and cert.max_radius == pytest.approx(max(rho), abs=1e-4)
+    # a given (proven) Lipschitz bound is used as given: a huge one cannot be covered
+    tight = certify_stability(family, Ks, lipschitz=1e6, max_depth=1, check_points=2)
+    assert not tight.certified and tight.lipschitz_source == "given"
+
+
+# two first-order controllers that each stabilize the oscillator; their interpolation does not
+_UNSTABLE_X = np.array([[0.63572744, -3.14868474, -2.6582547, -6.12660533, 6.01781768],
+                        [-0.75886657, 0.83339485, -1.95819102, -4.28098496, 0.85141962]])
+
+
+def test_a_family_unstable_between_grid_points_is_caught():
+    Ks = ScheduledController((1,), np.ones((1, 1)), [0, 1], _UNSTABLE_X * [1, 3, 3, 3, 3], TS, ("p", "v"), ("u",))
+    loop = sampled_loop(_oscillator(), TS, y=["p", "v"], u=["u"])
+    rho = [spectral_radius(loop, Ks.at(t)) for t in (0.0, 0.5, 1.0)]
+    assert rho[0] < 1.0 and rho[2] < 1.0 and rho[1] > 1.0  # the premise: stable vertices, unstable middle
+    cert = certify_stability(lambda t: loop, Ks, grid=[0.0, 1.0], max_depth=5)
+    assert not cert.certified
+    assert any(a <= 0.5 <= b for a, b in cert.failed)
+    assert not cert.checked_stable and cert.max_radius > 1.0
+    # every failed cell is where the independent check finds instability or near it; the certified
+    # cells are stable on the check grid
+    ok_cells = [(a, b) for a, b in zip(cert.grid[:-1], cert.grid[1:]) if not any(a >= f[0] and b <= f[1]
+                                                                                 for f in cert.failed)]
+    for a, b in ok_cells:
+        sel = (cert.check_theta >= a) & (cert.check_theta <= b)
+        assert np.all(cert.check_radius[sel] < 1.0)
+
+
+def test_certificate_refuses_bad_arguments():
+    Ks, _ = _stabilizing_family()
+    family = lambda t: sampled_loop(_oscillator(), TS, y=["p", "v"], u=["u"])  # noqa: E731
+    with pytest.raises(ParameterError, match="grid point must be in the schedule's range"):
+        certify_stability(family, Ks, grid=[0.0, 1.5])
+    with pytest.raises(ParameterError, match="lipschitz_factor must be >= 1"):
+        certify_stability(family, Ks, lipschitz_factor=0.5)
+    with pytest.raises(ParameterError, match="substeps must be an integer >= 1"):
+        certify_stability(family, Ks, substeps=0)
+    with pytest.raises(ParameterError, match="Ts"):
+        certify_stability(lambda t: sampled_loop(_oscillator(), 0.02, y=["p", "v"], u=["u"]), Ks)
