@@ -141,3 +141,68 @@ def test_certificate_refuses_bad_arguments():
         certify_stability(family, Ks, substeps=0)
     with pytest.raises(ParameterError, match="Ts"):
         certify_stability(lambda t: sampled_loop(_oscillator(), 0.02, y=["p", "v"], u=["u"]), Ks)
+
+
+# ---------------------------------------------------------------------------------------------
+# C export of K(θ)
+# ---------------------------------------------------------------------------------------------
+_MAIN = r"""
+#include <stdio.h>
+#include "{name}.h"
+int main(void)
+{{
+    {name}_state s;
+    {name}_real in[{NY}], out[{NU}];
+    double th;
+    int N, k, i;
+    if (scanf("%lf %d", &th, &N) != 2) return 2;
+    if ({name}_init(&s, ({name}_real)th) != 0) {{ printf("range\n"); return 0; }}
+    for (k = 0; k < N; ++k) {{
+        for (i = 0; i < {NY}; ++i) {{
+            double v;
+            if (scanf("%lf", &v) != 1) return 2;
+            in[i] = ({name}_real)v;
+        }}
+        {name}_step(&s, in, out);
+        for (i = 0; i < {NU}; ++i) printf("%.17g\n", (double)out[i]);
+    }}
+    return 0;
+}}
+"""
+
+
+@pytest.mark.skipif(__import__("shutil").which("cc") is None, reason="no system C compiler (cc)")
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_c_export_of_the_schedule_matches_python_at_several_theta(tmp_path, precision):
+    import subprocess
+
+    from synth.lti.discretize import delayed
+    from synth.realize.export import scheduled_controller_to_c
+
+    rng = np.random.default_rng(5)
+    blocks = (2, 2, 1)
+    Ks = ScheduledController.from_vertices(blocks, [0.0, 0.25, 1.0], [_vertex(blocks, rng) for _ in range(3)])
+    name = "sched_ctrl"
+    header, source = scheduled_controller_to_c(Ks, name=name, precision=precision)
+    assert f"{name.upper()}_NX 6" in header and f"{name.upper()}_NK 3" in header
+    (tmp_path / f"{name}.h").write_text(header)
+    (tmp_path / f"{name}.c").write_text(source)
+    (tmp_path / "main.c").write_text(_MAIN.format(name=name, NY=2, NU=1))
+    exe = tmp_path / "run"
+    subprocess.run(["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-o", str(exe),
+                    str(tmp_path / "main.c"), str(tmp_path / f"{name}.c")], check=True, capture_output=True, text=True)
+    N = 300
+    U = np.array([0.01, 10.0])[:, None] * rng.normal(size=(2, N))
+    Uc = U.astype(np.float32).astype(float) if precision == "float" else U
+    for theta in (0.0, 0.1, 0.25, 0.6, 1.0):
+        stdin = f"{theta!r} {N}\n" + "\n".join(" ".join(f"{v:.17g}" for v in U[:, k]) for k in range(N))
+        out = subprocess.run([str(exe)], input=stdin, check=True, capture_output=True, text=True).stdout
+        yc = np.array([float(v) for v in out.split()])
+        yp = control.forced_response(delayed(Ks.at(theta)), T=np.arange(N) * TS, U=Uc).outputs.reshape(-1)
+        assert yc[0] == 0.0  # one-sample delay
+        tol = 1e-11 if precision == "double" else 2e-5
+        np.testing.assert_allclose(yc, yp, rtol=0, atol=tol * np.max(np.abs(yp)))
+    out = subprocess.run([str(exe)], input="1.5 1\n0 0\n", check=True, capture_output=True, text=True).stdout
+    assert out.strip() == "range"  # theta outside the range is refused by the C code too
+    with pytest.raises(ParameterError, match="must be a ScheduledController"):
+        scheduled_controller_to_c(Ks.at(0.5))
