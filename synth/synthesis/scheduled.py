@@ -20,18 +20,21 @@ For a plant family given as a function ``θ ↦`` :class:`synth.lti.sampled.Samp
 delay, the exact sampled loop of the kernel), the closed-loop transition matrix
 ``T(θ) = loop_matrix(loop(θ), K(θ))`` is certified Schur on ``[lo, hi]`` as follows.
 
-1. At each grid point ``θ_i``: ``P_i`` solves ``(T_i/γ_i)ᵀ P_i (T_i/γ_i) − P_i = −I`` with
-   ``γ_i = (1 + ρ(T_i)) / 2`` (scipy; the scaling keeps the contraction near ``ρ``); with
-   ``P_i = R_iᵀ R_i`` (Cholesky) the contraction ``c_i = ‖R_i T_i R_i⁻¹‖₂`` is computed directly
-   (not from the Lyapunov identity).  ``c_i < 1`` proves ``ρ(T_i) < 1``; and for any ``T``,
-   ``ρ(T) ≤ ‖T‖_{P_i} ≤ c_i + ‖R_i (T − T_i) R_i⁻¹‖₂``, so every ``T`` within
-   ``r_i = 1 − c_i`` of ``T_i`` in the ``P_i``-weighted norm is stable.
+1. At each grid point ``θ_i`` a norm ``‖X‖_i = ‖W_i X W_i⁻¹‖₂`` in which ``T_i`` contracts,
+   of two candidates (per cell the one that reaches farther is used): the modal one,
+   ``W_i = V_i⁻¹`` of the eigendecomposition ``T_i = V_i Λ_i V_i⁻¹`` (then ``‖T_i‖_i ≈ ρ(T_i)``;
+   not where ``cond(V_i) ≥ 1e12``), and the Lyapunov one, ``W_i = R_i``,
+   ``P_i = R_iᵀR_i`` solving ``(T_i/γ_i)ᵀ P_i (T_i/γ_i) − P_i = −I``, ``γ_i = (1 + ρ(T_i)) / 2``.
+   The contraction ``c_i = ‖T_i‖_i`` is computed directly from ``W_i T_i W_i⁻¹``.  ``c_i < 1``
+   proves ``ρ(T_i) < 1``; and for any ``T``, ``ρ(T) ≤ ‖T‖_i ≤ c_i + ‖T − T_i‖_i`` (an induced
+   norm bounds the spectral radius), so every ``T`` within ``r_i = 1 − c_i`` of ``T_i`` in that
+   norm is stable.
 2. On a cell ``[θ_i, θ_{i+1}]`` of width ``h``, with ``L_i`` a Lipschitz bound of ``T`` in the
-   ``P_i`` norm (and ``L_{i+1}`` in the ``P_{i+1}`` norm), every ``θ`` of the cell lies within
+   norm ``‖·‖_i`` (and ``L_{i+1}`` in ``‖·‖_{i+1}``), every ``θ`` of the cell lies within
    ``r_i`` of ``T_i`` or within ``r_{i+1}`` of ``T_{i+1}`` when ``r_i / L_i + r_{i+1} / L_{i+1} > h``.
    A cell that fails is bisected (up to ``max_depth`` times).
 3. ``L``: a bound the caller proves (argument ``lipschitz``, in the 2-norm, multiplied by
-   ``κ(R_i)`` to move to the weighted norm), or the largest chord slope of ``T`` over ``substeps``
+   ``‖W_i‖ ‖W_i⁻¹‖`` to move to the weighted norm), or the largest chord slope of ``T`` over ``substeps``
    sub-intervals of the cell times ``lipschitz_factor`` (default 2).  The chord slope is exact when
    ``T`` is affine on the cell (a plant that does not depend on ``θ``: the controller is linear on
    every cell); for a plant that depends on ``θ`` smoothly it is an **estimate** (the factor covers a
@@ -314,9 +317,10 @@ class StabilityCertificate:
     grid : numpy.ndarray
         Certification points after refinement.
     contraction : numpy.ndarray
-        ``c_i = ‖T_i‖_{P_i}`` per grid point (``inf`` where ``T_i`` is not Schur).
+        ``c_i = ‖T_i‖_i`` per grid point, the smaller of the two norms (``inf`` where ``T_i`` is
+        not Schur).
     lipschitz : numpy.ndarray
-        Per cell, ``(left, right)``: the Lipschitz bound of ``T`` in the ``P`` norm of each end.
+        Per cell, ``(left, right)``: the Lipschitz bound of ``T`` in the weighted norm of each end.
     failed : tuple of (float, float)
         Cells not covered at the finest refinement.
     lipschitz_source : str
@@ -346,21 +350,33 @@ class StabilityCertificate:
         return bool(self.max_radius < 1.0)
 
 
-def _lyapunov_factor(T: np.ndarray) -> tuple[np.ndarray | None, float]:
-    """``R`` with ``P = RᵀR``, ``TᵀPT − γ²P = −γ²I`` (``γ = (1 + ρ(T)) / 2``), and ``‖R T R⁻¹‖₂``;
-    ``(None, inf)`` if ``T`` is not Schur."""
-    rho = float(np.max(np.abs(np.linalg.eigvals(T)), initial=0.0))
+def _weightings(T: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """Norms ``‖X‖_W = ‖W X W⁻¹‖₂`` in which ``T`` contracts, as ``(W, W⁻¹, ‖T‖_W)``; empty when
+    ``T`` is not Schur.
+
+    The modal weighting ``W = V⁻¹`` (``T = V Λ V⁻¹``, ``‖T‖_W ≈ ρ(T)``) when ``cond(V) < 1e12``, and
+    the Lyapunov weighting ``W = R``, ``P = RᵀR``, ``TᵀPT − γ²P = −γ²I``, ``γ = (1 + ρ(T)) / 2``
+    (``‖T‖_W < γ``).  ``‖T‖_W`` is computed directly from ``W T W⁻¹``, so it does not rely on the
+    decomposition being exact; a weighting with ``‖T‖_W ≥ 1`` is dropped.
+    """
+    lam, V = np.linalg.eig(T)
+    rho = float(np.max(np.abs(lam), initial=0.0))
     if rho >= 1.0:
-        return None, math.inf
-    gamma = 0.5 * (1.0 + rho)  # Lyapunov matrix of T / γ: ‖T‖_P < γ, a reach of at least (1 − ρ) / 2
+        return []
+    out = []
+    if np.linalg.cond(V) < 1e12:
+        Vi = np.linalg.inv(V)
+        out.append((Vi, V, float(np.linalg.norm(Vi @ T @ V, 2))))
+    gamma = 0.5 * (1.0 + rho)
     P = sla.solve_discrete_lyapunov(T.T / gamma, np.eye(T.shape[0]))
     P = 0.5 * (P + P.T)
     try:
         R = np.linalg.cholesky(P).T
+        Ri = sla.solve_triangular(R, np.eye(R.shape[0]))
+        out.append((R, Ri, float(np.linalg.norm(R @ T @ Ri, 2))))
     except np.linalg.LinAlgError:
-        return None, math.inf
-    c = float(np.linalg.norm(sla.solve_triangular(R, (R @ T).T, trans="T").T, 2))  # ‖R T R⁻¹‖₂
-    return R, c
+        pass
+    return [w for w in out if w[2] < 1.0]
 
 
 def certify_stability(
@@ -430,20 +446,29 @@ def certify_stability(
             cache[t] = loop_matrix(loop, controller.batch([t]))[0]
         return cache[t]
 
-    facs: dict[float, tuple[np.ndarray | None, float]] = {}
+    facs: dict[float, list[tuple[np.ndarray, np.ndarray, float]]] = {}
 
-    def fac(t: float) -> tuple[np.ndarray | None, float]:
+    def fac(t: float) -> list[tuple[np.ndarray, np.ndarray, float]]:
         if t not in facs:
-            facs[t] = _lyapunov_factor(T(t))
+            facs[t] = _weightings(T(t))
         return facs[t]
 
-    def slope(a: float, b: float, R: np.ndarray) -> float:
+    def reach(t: float, a: float, b: float) -> tuple[float, float, float]:
+        """Best ``(r / L, c, L)`` over the weightings of the end ``t`` of the cell ``[a, b]``."""
+        best = (0.0, math.inf, math.inf)
+        for W, Wi, c in fac(t):
+            L = slope(a, b, W, Wi)
+            q = (1.0 - c) / L if L > 0 else math.inf
+            if q > best[0]:
+                best = (q, c, L)
+        return best
+
+    def slope(a: float, b: float, W: np.ndarray, Wi: np.ndarray) -> float:
         if lipschitz is not None:
-            return float(lipschitz * np.linalg.cond(R))
-        Ri = np.linalg.inv(R)
+            return float(lipschitz * np.linalg.norm(W, 2) * np.linalg.norm(Wi, 2))
         s = np.linspace(a, b, substeps + 1)
         Ts_ = [T(float(x)) for x in s]
-        return lipschitz_factor * max(float(np.linalg.norm(R @ (Ts_[j + 1] - Ts_[j]) @ Ri, 2)) / (s[j + 1] - s[j])
+        return lipschitz_factor * max(float(np.linalg.norm(W @ (Ts_[j + 1] - Ts_[j]) @ Wi, 2)) / (s[j + 1] - s[j])
                                       for j in range(substeps))
 
     failed: list[tuple[float, float]] = []
@@ -451,14 +476,8 @@ def certify_stability(
     stack = [(float(a), float(b), 0) for a, b in zip(pts[:-1], pts[1:])]
     while stack:
         a, b, depth = stack.pop()
-        (Ra, ca), (Rb, cb) = fac(a), fac(b)
-        ok = False
-        La = Lb = math.inf
-        if Ra is not None and Rb is not None:
-            La, Lb = slope(a, b, Ra), slope(a, b, Rb)
-            reach = (1.0 - ca) / La if La > 0 else math.inf
-            reach += (1.0 - cb) / Lb if Lb > 0 else math.inf
-            ok = reach > (b - a)
+        (qa, _, La), (qb, _, Lb) = reach(a, a, b), reach(b, a, b)
+        ok = qa + qb > (b - a)
         if ok:
             done.append((a, b, La, Lb))
         elif depth < max_depth:
@@ -473,7 +492,7 @@ def certify_stability(
     loops = [family(float(t)) for t in theta_c]
     rho = np.array([float(spectral_radius(lp, controller.batch([float(t)]))[0]) for lp, t in zip(loops, theta_c)])
     return StabilityCertificate(
-        certified=not failed, grid=g, contraction=np.array([fac(float(t))[1] for t in g]),
+        certified=not failed, grid=g, contraction=np.array([min((w[2] for w in fac(float(t))), default=math.inf) for t in g]),
         lipschitz=np.array([[c[2], c[3]] for c in done]), failed=tuple(sorted(failed)),
         lipschitz_source="given" if lipschitz is not None else f"chord x {lipschitz_factor:g}",
         check_theta=theta_c, check_radius=rho,

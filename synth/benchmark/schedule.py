@@ -1,0 +1,339 @@
+"""The load-scheduled truck controller: one ``K(θ)`` for every trailer load fraction ``θ ∈ [0, 1]``.
+
+The static axle loads are measured (load sensors or the air-spring pressure) and constant during a
+trip, so the controller may be scheduled on ``θ`` (SPEC: the trailer mass and inertia interpolate
+linearly in ``θ``).  The route (docs/schedule.md says why):
+
+* the tuner's real modal parametrization (:class:`synth.benchmark.tune.ModalController`) with the
+  parameters affine in ``θ``, ``x(θ) = x0 + θ x1``
+  (:class:`synth.synthesis.scheduled.ScheduledController`): one order ``n_c ≤ 14``, one ``Ts``, and
+  an embedded evaluation that is one interpolation
+  (:func:`synth.realize.export.scheduled_controller_to_c`);
+* start: a fixed controller that holds every limit at every design load (``x1 = 0``), e.g. the
+  dual-load tuned design; :func:`tune_scheduled` then tunes ``x0, x1`` jointly against the spec at
+  every design load (default 0, 0.25, 0.5, 0.75, 1), with the constraints of
+  :func:`synth.benchmark.tune.tune` per load (``_LoadModel``: the same exact models and margins);
+  the best iterate is never worse than the start;
+* the gradient needs one perturbed batch per load, not two: ``∂f_l/∂x1 = θ_l ∂f_l/∂x0``;
+* the controller poles: a 2×2 block's radius is the norm of an affine function of ``θ`` and a 1×1
+  block's the absolute value of one, both convex in ``θ``, so the pole-radius bound at ``θ = 0`` and
+  ``θ = 1`` holds on all of ``[0, 1]``;
+* closed-loop stability for every ``θ``: :func:`certify` (the certificate of
+  :func:`synth.synthesis.scheduled.certify_stability` on the truck's sampled loop, with its
+  independent eigenvalue check on a finer grid).
+
+The evaluation (:func:`evaluate_schedule`) is :func:`synth.benchmark.evaluate.evaluate` of the
+realized ``K(θ_l)`` at each load, with the 12-bit converters and the computation delay.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import control
+import numpy as np
+
+from synth.exceptions import ParameterError, UnstableError
+from synth.lti.sampled import SampledLoop, sampled_loop
+from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability, modal_parameters
+
+__all__ = ["SCHEDULE_LOADS", "ScheduledTuneResult", "start_schedule", "tune_scheduled", "truck_family",
+           "certify", "evaluate_schedule"]
+
+#: Design and evaluation loads of the scheduled controller (issue 14).
+SCHEDULE_LOADS = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+def start_schedule(K: control.StateSpace) -> tuple[ScheduledController, Any]:
+    """The constant schedule ``K(θ) = K`` in the tuner's modal form, and that form.
+
+    Returns
+    -------
+    (ScheduledController, synth.benchmark.tune.ModalController)
+    """
+    from synth.benchmark.tune import ModalController
+
+    mc, x = ModalController.from_ss(K)
+    Ks = ScheduledController.affine(mc.blocks, mc.C[None, :], x, np.zeros_like(x), mc.Ts, mc.inputs, ("u",),
+                                    name="K_scheduled")
+    return Ks, mc
+
+
+def _modal(Ks: ScheduledController) -> Any:
+    from synth.benchmark.tune import ModalController
+
+    if Ks.nu != 1 or Ks.ny != 4:
+        raise ParameterError(f"the truck controller must map 4 measurements to 1 force, got {Ks.ny} -> {Ks.nu}")
+    return ModalController(Ks.blocks, np.asarray(Ks.C)[0].copy(), Ks.Ts, Ks.inputs)
+
+
+@dataclass(frozen=True)
+class ScheduledTuneResult:
+    """Outcome of :func:`tune_scheduled`.
+
+    Attributes
+    ----------
+    controller, start : ScheduledController
+    loads : tuple of float
+        Design loads.
+    comfort : dict
+        ``{load: (start, tuned)}`` weighted cabin RMS on the design model, m/s².
+    passive : dict
+        ``{load: passive weighted cabin RMS}``.
+    feasible : bool
+        On the design model at every design load, as :attr:`synth.benchmark.tune.TuneResult.feasible`.
+    worst : dict
+        ``{load: (name, value / bound)}``: the constraint closest to (or over) its bound per load.
+    iterations : int
+    seconds : float
+    message : str
+    history : tuple of float
+    """
+
+    controller: ScheduledController
+    start: ScheduledController
+    loads: tuple[float, ...]
+    comfort: dict[float, tuple[float, float]]
+    passive: dict[float, float]
+    feasible: bool
+    worst: dict[float, tuple[str, float]]
+    iterations: int
+    seconds: float
+    message: str
+    history: tuple[float, ...] = field(default=())
+
+
+def tune_scheduled(
+    start: ScheduledController,
+    problems: Sequence[Any],
+    *,
+    max_sensitivity: float = 2.5,
+    rho_max: float = 0.9995,
+    pole_radius_max: float = 0.998,
+    max_iter: int = 20,
+    horizon: float = 8.0,
+    dt_max: float = 1.5e-3,
+    fd_step: float = 1e-4,
+    progress: Callable[[str], None] | None = None,
+) -> ScheduledTuneResult:
+    """Tune an affine schedule ``x(θ) = x0 + θ x1`` against the spec at every design load.
+
+    Parameters
+    ----------
+    start : ScheduledController
+        Affine (knots 0 and 1), 4 measurements to 1 force; e.g. :func:`start_schedule` of a fixed
+        controller that holds every limit at every load.
+    problems : sequence of synth.benchmark.limit.LimitProblem
+        One per design load, digital at ``start.Ts``.
+    max_sensitivity, rho_max, pole_radius_max, max_iter, horizon, dt_max, fd_step, progress
+        As for :func:`synth.benchmark.tune.tune`.
+
+    Returns
+    -------
+    ScheduledTuneResult
+
+    Raises
+    ------
+    ParameterError
+        A schedule that is not affine on [0, 1]; a problem at another Ts.
+    UnstableError
+        The start does not stabilize some design load.
+    """
+    import scipy.optimize
+
+    from synth.benchmark.tune import TUNE_PEAK_MARGIN, _check, _LoadModel
+
+    t0 = time.perf_counter()
+    if not isinstance(start, ScheduledController):
+        raise ParameterError(f"start must be a ScheduledController, got {type(start).__name__}")
+    if start.knots.tolist() != [0.0, 1.0]:
+        raise ParameterError(f"start must be affine in theta on [0, 1] (knots [0, 1]), got knots {start.knots.tolist()}")
+    mc = _modal(start)
+    if not problems:
+        raise ParameterError("problems must name at least one load (a digital LimitProblem each)")
+    for p in problems:
+        if p.sample_time is None or abs(p.sample_time - mc.Ts) > 1e-9 * mc.Ts:
+            raise ParameterError(f"every problem must be digital at the schedule's Ts = {mc.Ts} s, got {p.sample_time}")
+    _check("max_sensitivity", max_sensitivity, 1.0, 1e6)
+    _check("rho_max", rho_max, 0.0, 1.0)
+    _check("pole_radius_max", pole_radius_max, 0.0, 1.0)
+    thetas = [float(p.load) for p in problems]
+    models = [_LoadModel(p, horizon, dt_max) for p in problems]
+    p_ = mc.n_params
+    x0s, x1s = start.X[0].copy(), start.X[1] - start.X[0]
+    for m, th in zip(models, thetas):
+        rho = m.spectral_radius([mc.to_ss(x0s + th * x1s)])[0]
+        if rho >= 1.0:
+            raise UnstableError(f"the start schedule does not stabilize the sampled loop at load {th} "
+                                f"(spectral radius {rho:.6f})")
+    sc = np.maximum(np.abs(x0s), 1e-6 * max(1.0, float(np.max(np.abs(x0s)))))
+    sc[: mc.n] = 1.0
+    scale = np.concatenate([sc, sc])
+
+    # peaks no controller moves (bit-identical under every perturbation): no design margin (as tune)
+    fixed = []
+    for m, th in zip(models, thetas):
+        xl = x0s + th * x1s
+        X = np.vstack([xl, xl[None, :] + np.diag(fd_step * np.maximum(1.0, np.abs(xl)))])
+        R0 = m.pulse_ratios(mc, X, per_signal=True)
+        fixed.append(np.all(R0[1:] == R0[0][None, :], axis=0))
+
+    def load_values(m: Any, fx: np.ndarray, Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[str]]:
+        st = m.stochastic(mc.response(Xs, m.z), mc.response(Xs, m.z_s))
+        f = st["rms_acc_cabin_w"] / m.passive
+        pr = m.pulse_ratios(mc, Xs, per_signal=True)
+        pr[:, fx] *= 1.0 - TUNE_PEAK_MARGIN
+        rows = [1.0 - pr, np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in m.cones], axis=1),
+                (1.0 - st["max_sensitivity"] / max_sensitivity)[:, None]]
+        rho = m.spectral_radius([mc.to_ss(x) for x in Xs])
+        rows.append((rho_max - rho)[:, None] * 100.0)
+        names = [f"pulse[{j}]" for j in range(pr.shape[1])] + [nm for nm, _ in m.cones] + ["max_sensitivity",
+                                                                                          "spectral_radius"]
+        return f, np.hstack(rows), names
+
+    cache: dict[bytes, tuple[float, np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def at(y: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        key = y.tobytes()
+        if key in cache:
+            return cache[key]
+        x = y * scale
+        x0, x1 = x[:p_], x[p_:]
+        f_tot, gf = 0.0, np.zeros(2 * p_)
+        cs, gcs = [], []
+        for m, th, fx in zip(models, thetas, fixed):
+            xl = x0 + th * x1
+            steps = fd_step * np.maximum(1.0, np.abs(xl / sc))  # in the scaled coordinates of x0
+            X = np.vstack([xl, xl[None, :] + np.diag(steps * sc)])
+            f, c, _ = load_values(m, fx, X)
+            f = np.where(np.isfinite(f), f, 1e3)
+            c = np.where(np.isfinite(c), c, -1e3)
+            g = (f[1:] - f[0]) / steps  # d f_l / d y0 (scaled x0)
+            G = ((c[1:] - c[0][None, :]) / steps[:, None]).T
+            f_tot += float(f[0])
+            gf += np.concatenate([g, th * g])
+            cs.append(c[0])
+            gcs.append(np.hstack([G, th * G]))
+        # controller pole radii at θ = 0 and 1 (convex in θ: all of [0, 1]); exact gradients by FD
+        for th in (0.0, 1.0):
+            xa = x0 + th * x1
+            r0 = mc.radii(xa[: mc.n])
+            cs.append((pole_radius_max - r0) * 100.0)
+            J = np.zeros((r0.size, 2 * p_))
+            for j in range(mc.n):
+                e = np.zeros(mc.n)
+                h = fd_step * max(1.0, abs(xa[j]))
+                e[j] = h
+                d = (mc.radii(xa[: mc.n] + e) - r0) / h * -100.0
+                J[:, j] = d
+                J[:, p_ + j] = th * d
+            gcs.append(J)
+        out = (f_tot, np.concatenate(cs), gf, np.vstack(gcs))
+        cache.clear()
+        cache[key] = out
+        return out
+
+    y0 = np.concatenate([x0s, x1s]) / scale
+    f_start, c_start, _, _ = at(y0)
+    best = {"y": y0, "f": f_start, "viol": float(-min(np.min(c_start), 0.0))}
+    history: list[float] = []
+
+    def keep(y: np.ndarray) -> None:
+        fv, cv, _, _ = at(y)
+        viol = float(-min(np.min(cv), 0.0))
+        if (viol < 1e-4 and (best["viol"] >= 1e-4 or fv < best["f"])) or (best["viol"] >= 1e-4 and viol < best["viol"]):
+            best.update(y=y.copy(), f=fv, viol=viol)
+        history.append(fv)
+        if progress:
+            progress(f"iteration {len(history)}: objective {fv:.4f}, worst constraint {-viol:+.5f}")
+
+    res = scipy.optimize.minimize(
+        lambda y: at(y)[0], y0, jac=lambda y: at(y)[2], method="SLSQP",
+        constraints=[{"type": "ineq", "fun": lambda y: at(y)[1], "jac": lambda y: at(y)[3]}],
+        options={"maxiter": int(max_iter), "ftol": 1e-7}, callback=keep,
+    )
+    keep(res.x)
+    x = best["y"] * scale
+    Ks = ScheduledController.affine(start.blocks, start.C, x[:p_], x[p_:], start.Ts, start.inputs, start.outputs,
+                                    name=start.name)
+    comfort, passive, worst = {}, {}, {}
+    feasible = all(float(np.max(mc.radii(Ks.params(t)[: mc.n]), initial=0.0)) <= pole_radius_max + 1e-6
+                   for t in (0.0, 1.0))
+    for m, th, fx in zip(models, thetas, fixed):
+        Xs = np.vstack([start.params(th), Ks.params(th)])
+        st = m.stochastic(mc.response(Xs, m.z), mc.response(Xs, m.z_s))
+        comfort[th] = (float(st["rms_acc_cabin_w"][0]), float(st["rms_acc_cabin_w"][1]))
+        passive[th] = float(m.passive)
+        spec = m.pulse_ratios(mc, Xs[1:], spec=True)
+        rho = float(m.spectral_radius([mc.to_ss(Xs[1])])[0])
+        feasible &= bool(np.all(spec <= 1.0))
+        feasible &= all(float(st[nm][1]) <= float(b) for nm, b in m.cones)
+        feasible &= float(st["max_sensitivity"][1]) <= max_sensitivity * (1.0 + 1e-4)
+        feasible &= rho <= rho_max + 1e-6
+        ratios = {"pulses (spec)": float(np.max(spec)), "max_sensitivity": float(st["max_sensitivity"][1]) / max_sensitivity,
+                  "spectral_radius": rho / rho_max, **{nm: float(st[nm][1]) / float(b) for nm, b in m.cones}}
+        k = max(ratios, key=ratios.get)
+        worst[th] = (k, ratios[k])
+    return ScheduledTuneResult(controller=Ks, start=start, loads=tuple(thetas), comfort=comfort, passive=passive,
+                               feasible=bool(feasible), worst=worst, iterations=int(res.nit),
+                               seconds=time.perf_counter() - t0, message=str(res.message), history=tuple(history))
+
+
+def truck_family(Ts: float, *, delay_samples: int = 1,
+                 factors: dict[str, float] | None = None) -> Callable[[float], SampledLoop]:
+    """``θ ↦`` the sampled loop of the 10-DOF truck at load ``θ`` (hold at ``Ts``, delay, the
+    measurements of :data:`synth.benchmark.evaluate.MEASUREMENTS`), the loop the evaluation uses."""
+    from synth.benchmark.evaluate import MEASUREMENTS
+    from synth.benchmark.params import TruckParameters
+    from synth.benchmark.truck import truck_model
+
+    def family(theta: float) -> SampledLoop:
+        p = TruckParameters.at_load(float(theta))
+        if factors:
+            p = p.perturbed(**dict(factors))
+        G = truck_model(p, active=True, dof=10)
+        names = list(G.output_labels)
+        return sampled_loop(G, Ts, y=[names.index(m) for m in MEASUREMENTS], delay_samples=delay_samples)
+
+    return family
+
+
+def certify(Ks: ScheduledController, *, delay_samples: int = 1, factors: dict[str, float] | None = None,
+            grid_points: int = 41, check_points: int = 201, max_depth: int = 12,
+            substeps: int = 2) -> StabilityCertificate:
+    """:func:`synth.synthesis.scheduled.certify_stability` of ``K(θ)`` on the truck family.
+
+    The truck's matrices depend on ``θ`` (the trailer mass and inertia), so the Lipschitz bound
+    between grid points is the chord estimate (``lipschitz_source``), checked independently on
+    ``check_points`` uniform points.
+    """
+    lo, hi = Ks.range
+    return certify_stability(truck_family(Ks.Ts, delay_samples=delay_samples, factors=factors), Ks,
+                             grid=np.linspace(lo, hi, grid_points), max_depth=max_depth, substeps=substeps,
+                             check_points=check_points)
+
+
+def evaluate_schedule(cfg: Any, controllers: dict[str, ScheduledController | control.StateSpace],
+                      loads: Sequence[float], *, progress: Callable[[str], None] | None = None) -> Any:
+    """:func:`synth.benchmark.pipeline.evaluate_controllers` of each controller at each load, a
+    schedule realized at that load (``K(θ_l)``), a fixed controller as it is.
+
+    Returns
+    -------
+    synth.benchmark.pipeline.DesignEvaluation
+        Forms named as the keys of `controllers`.
+    """
+    from synth.benchmark.pipeline import DesignEvaluation, evaluate_controllers
+
+    evs, unst = [], []
+    for L in loads:
+        c = cfg.model_copy(update={"evaluation": cfg.evaluation.model_copy(update={"loads": [float(L)]})})
+        forms = {name: (K.at(float(L)) if isinstance(K, ScheduledController) else K) for name, K in controllers.items()}
+        ev = evaluate_controllers(c, forms, progress=progress)
+        evs += list(ev.evaluations)
+        unst += list(ev.instabilities)
+    return DesignEvaluation(evaluations=tuple(evs), instabilities=tuple(unst))
