@@ -206,3 +206,54 @@ def test_c_export_of_the_schedule_matches_python_at_several_theta(tmp_path, prec
     assert out.strip() == "range"  # theta outside the range is refused by the C code too
     with pytest.raises(ParameterError, match="must be a ScheduledController"):
         scheduled_controller_to_c(Ks.at(0.5))
+
+
+def test_dict_round_trip_is_exact():
+    from synth.realize.export import scheduled_controller_from_dict, scheduled_controller_to_dict
+
+    rng = np.random.default_rng(7)
+    blocks = (2, 1)
+    Ks = ScheduledController.from_vertices(blocks, [0.0, 1.0], [_vertex(blocks, rng), _vertex(blocks, rng)])
+    import json
+
+    back = scheduled_controller_from_dict(json.loads(json.dumps(scheduled_controller_to_dict(Ks))))
+    np.testing.assert_array_equal(back.X, Ks.X)
+    np.testing.assert_array_equal(back.at(0.37).A, Ks.at(0.37).A)
+    with pytest.raises(ParameterError, match="format must be"):
+        scheduled_controller_from_dict({**scheduled_controller_to_dict(Ks), "format": "x"})
+
+
+# ---------------------------------------------------------------------------------------------
+# the truck's config
+# ---------------------------------------------------------------------------------------------
+def _cfg(**over):
+    import yaml
+
+    from synth.benchmark.config import deep_merge, parse_config
+
+    base = yaml.safe_load(open("problems/scheduled.yaml", encoding="utf-8"))
+    return parse_config(deep_merge(base, over))
+
+
+def test_config_load_range_and_schedule():
+    from synth.exceptions import ConfigError
+
+    cfg = _cfg()
+    assert cfg.truck.load_range == (0.0, 1.0) and cfg.truck.nominal_load == 1.0
+    assert cfg.schedule.loads == [0.0, 0.25, 0.5, 0.75, 1.0]
+    with pytest.raises(ConfigError, match="a schedule needs a load range"):
+        _cfg(truck={"load": 1.0})
+    with pytest.raises(ConfigError, match="it needs a schedule section"):
+        import yaml
+
+        from synth.benchmark.config import parse_config
+
+        base = yaml.safe_load(open("problems/scheduled.yaml", encoding="utf-8"))
+        base.pop("schedule")
+        parse_config(base)
+    with pytest.raises(ConfigError, match="lo < hi"):
+        _cfg(truck={"load": [1.0, 0.0]})
+    with pytest.raises(ConfigError, match=r"in \[0, 1\]"):
+        _cfg(truck={"load": [0.0, 1.5]})
+    with pytest.raises(ConfigError, match="outside truck.load's range"):
+        _cfg(truck={"load": [0.5, 1.0]})

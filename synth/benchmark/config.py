@@ -44,6 +44,7 @@ __all__ = [
     "ReductionConfig",
     "DiscretizationConfig",
     "EvaluationConfig",
+    "ScheduleConfig",
     "SweepAxis",
     "SweepConfig",
     "DesignConfig",
@@ -94,10 +95,32 @@ PositiveFloat = Annotated[float, Field(gt=0)]
 class TruckConfig(_Strict):
     """The vehicle: load, parameter factors and the model used for design."""
 
-    load: float = Field(1.0, ge=0.0, le=1.0, description="trailer load fraction: 1 loaded, 0 unloaded")
+    load: float | list[float] = Field(
+        1.0, description="trailer load fraction: 1 loaded, 0 unloaded; or a range [lo, hi] for a load-scheduled "
+        "design (needs a schedule section)")
     design_dof: Literal[10, 6, 4, 2] = Field(10, description="model used for synthesis; 10 DOF always verifies")
     factors: dict[str, PositiveFloat] = Field(default_factory=dict, description="relative parameter factors")
     driver_x: float | None = Field(None, description="driver position relative to the cabin COM, m (rearward +)")
+
+    @field_validator("load")
+    @classmethod
+    def _load_or_range(cls, v: float | list[float]) -> float | list[float]:
+        vals = v if isinstance(v, list) else [v]
+        if not all(0.0 <= x <= 1.0 for x in vals):
+            raise ValueError(f"load must be a fraction in [0, 1] or a range [lo, hi] of them, got {v}")
+        if isinstance(v, list) and not (len(v) == 2 and v[0] < v[1]):
+            raise ValueError(f"a load range must be [lo, hi] with lo < hi, got {v}")
+        return v
+
+    @property
+    def load_range(self) -> tuple[float, float] | None:
+        """``(lo, hi)`` of a load-scheduled design, None for one load."""
+        return (float(self.load[0]), float(self.load[1])) if isinstance(self.load, list) else None
+
+    @property
+    def nominal_load(self) -> float:
+        """The one load of the design plant: ``load``, or the upper end of a range (the loaded truck)."""
+        return float(self.load[1]) if isinstance(self.load, list) else float(self.load)
 
     @field_validator("factors")
     @classmethod
@@ -306,6 +329,18 @@ class EvaluationConfig(_Strict):
     )
 
 
+class ScheduleConfig(_Strict):
+    """A load-scheduled controller K(θ) over the ``truck.load`` range (synth.benchmark.schedule)."""
+
+    loads: list[Annotated[float, Field(ge=0.0, le=1.0)]] = Field(
+        default_factory=lambda: [0.0, 0.25, 0.5, 0.75, 1.0], min_length=1,
+        description="design and evaluation loads of the schedule (within truck.load's range)")
+    max_iter: int = Field(20, ge=1, description="SLSQP iterations of the joint tuning")
+    max_sensitivity: PositiveFloat = Field(2.5, description="input-sensitivity peak bound at every load")
+    certify_grid: int = Field(41, ge=2, description="initial points of the stability certificate")
+    check_points: int = Field(201, ge=2, description="points of the certificate's independent check")
+
+
 class SweepAxis(_Strict):
     """One swept quantity: ``objectives[<name>].weight`` or ``.bound``, over values."""
 
@@ -345,6 +380,7 @@ class DesignConfig(_Strict):
     discretization: DiscretizationConfig = DiscretizationConfig()
     evaluation: EvaluationConfig = EvaluationConfig()
     sweep: SweepConfig | None = None
+    schedule: ScheduleConfig | None = None
     output: str | None = Field(None, description="output folder (default results/runs/<name>)")
     rng: int = Field(0, ge=0, description="seed of every random draw")
 
@@ -366,6 +402,15 @@ class DesignConfig(_Strict):
             raise ValueError(f"objective names must be unique, repeated: {dup}")
         if not any(o.weight for o in self.objectives if o.kind != "poles"):
             raise ValueError("at least one objective needs a positive 'weight' (something to minimize)")
+        rng = self.truck.load_range
+        if self.schedule is not None and rng is None:
+            raise ValueError(f"a schedule needs a load range: truck.load must be [lo, hi], got {self.truck.load}")
+        if rng is not None and self.schedule is None:
+            raise ValueError(f"truck.load {self.truck.load} is a range: it needs a schedule section")
+        if self.schedule is not None:
+            out = [x for x in self.schedule.loads if not rng[0] <= x <= rng[1]]
+            if out:
+                raise ValueError(f"schedule.loads {out} lie outside truck.load's range {list(rng)}")
         if self.sweep is not None:
             known = set(names)
             for ax in self.sweep.axes:

@@ -270,7 +270,7 @@ class LimitProblem:
 
         sig = noise_sigmas(cfg, design=False)
         kw: dict[str, Any] = dict(
-            load=float(cfg.truck.load if load is None else load),
+            load=float(cfg.truck.nominal_load if load is None else load),
             v=float(cfg.speed),
             road=str(cfg.road.road_class),
             pulses=tuple(cfg.evaluation.pulses),

@@ -124,7 +124,7 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     from synth.lti.plant import GeneralizedPlant
 
     used_z, used_w = _used_signals(cfg)
-    params = TruckParameters.at_load(cfg.truck.load)
+    params = TruckParameters.at_load(cfg.truck.nominal_load)
     if cfg.truck.factors:
         params = params.perturbed(**cfg.truck.factors)
     kw = {} if cfg.truck.driver_x is None else {"driver_x": cfg.truck.driver_x}

@@ -70,7 +70,8 @@ def tune_cmd(
     form: str = typer.Option("discrete", "--form", help="which form of controller.json to start from"),
     loads: str = typer.Option("1,0", "--loads", help="trailer loads whose spec the tuning holds"),
     out: Path = typer.Option(None, "--out", help="output folder (default: results/tuned/<name>)"),
-    max_iter: int = typer.Option(150, "--max-iter", min=1, help="SLSQP iterations"),
+    max_iter: int = typer.Option(None, "--max-iter", min=1,
+                                 help="SLSQP iterations (default 150; a schedule: schedule.max_iter)"),
     max_sensitivity: float = typer.Option(2.5, "--max-sensitivity", help="input-sensitivity peak bound"),
     limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no stage lines or progress indicator"),
@@ -107,6 +108,12 @@ def tune_cmd(
         cfg = load_config(config)
     except SynthError as exc:
         fail_error(exc)
+    if cfg.schedule is not None:  # truck.load is a range: one load-scheduled controller K(θ)
+        K0 = _read_controller(controller, form)
+        outdir = output_dir(out or Path("results") / "scheduled" / cfg.name, option="--out" if out else "name")
+        _tune_schedule(cfg, config, controller, form, K0, outdir, quiet=quiet, start=start,
+                       max_iter=cfg.schedule.max_iter if max_iter is None else max_iter)
+        return
     outdir = output_dir(out or Path("results") / "tuned" / cfg.name, option="--out" if out else "name")
     K0 = _read_controller(controller, form)
     with interruptible(outdir):  # SIGINT / SIGTERM: exit 130, the old folder kept
@@ -116,6 +123,7 @@ def tune_cmd(
                 Ts = float(K0.dt)
                 problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in load_list]
                 say(f"tuning a {K0.nstates}-state controller at Ts = {1e3 * Ts:.2f} ms for loads {list(load_list)}")
+                max_iter = 150 if max_iter is None else max_iter
                 res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity,
                            progress=lambda m: say(m) if m.split(":")[0].endswith("0") else None)
                 say("evaluating the start and the tuned controller against every limit (independent path)")
@@ -181,3 +189,97 @@ def tune_cmd(
         if tuned_ev.instabilities:
             raise typer.Exit(EXIT_UNSTABLE)
         raise typer.Exit(EXIT_OK if tuned_ev.passed_limits else EXIT_MISSES_SPEC)
+
+
+def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: Path, *, quiet: bool, start: float,
+                   max_iter: int) -> None:
+    """`synth tune` of a config with a load range and a ``schedule:`` section (synth.benchmark.schedule):
+    the affine schedule started from the fixed controller `K0`, tuned at ``schedule.loads``, certified
+    stable on the range, and evaluated (independent path) at every schedule load beside `K0`."""
+    from synth.benchmark.config import config_hash
+    from synth.benchmark.limit import LimitProblem
+    from synth.benchmark.report import format_change
+    from synth.benchmark.schedule import certify, evaluate_schedule, start_schedule, tune_scheduled
+    from synth.cli.common import Stages, captured_warnings, fail_error, interruptible
+    from synth.exceptions import SynthError
+    from synth.realize.export import controller_to_dict, scheduled_controller_to_c, scheduled_controller_to_dict
+    from synth.results import atomic_write, evaluation_dict, folder_writer, to_jsonable, versions, write_json
+
+    sch = cfg.schedule
+    loads = [float(x) for x in sch.loads]
+    with interruptible(outdir):
+        say = Stages(quiet=quiet, console=console)
+        try:
+            with say, captured_warnings() as diagnostics:
+                Ts = float(K0.dt)
+                Ks0, _ = start_schedule(K0)
+                problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in loads]
+                say(f"tuning a {K0.nstates}-state schedule x0 + θ x1 at Ts = {1e3 * Ts:.2f} ms for loads {loads}")
+                res = tune_scheduled(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
+                                     progress=say)
+                say(f"certifying stability for every θ in {list(cfg.truck.load_range)}")
+                cert = certify(res.controller, delay_samples=cfg.discretization.delay_samples,
+                               factors=dict(cfg.truck.factors) or None, grid_points=sch.certify_grid,
+                               check_points=sch.check_points)
+                say("evaluating the fixed start and K(θ) at every schedule load (independent path)")
+                ev = evaluate_schedule(cfg, {"fixed": K0, "scheduled": res.controller}, loads, progress=say)
+        except SynthError as exc:
+            fail_error(exc)
+        per_load: dict = {}
+        for f, L, e in ev.evaluations:
+            c = e.figure("rms_acc_cabin_w", load=L, road=cfg.evaluation.roads[0])
+            per_load.setdefault(str(L), {"passive": c.passive_value})[f] = {
+                "comfort": c.value, "improvement": c.improvement,
+                "holds_limits_except_power_references": e.passed_limits, "holds_every_limit": e.passed,
+                "failed": sorted(f"{x.name}@{x.scenario.pulse or x.scenario.road}" for x in e.failures),
+            }
+        for f, L, m in ev.instabilities:
+            per_load.setdefault(str(L), {})[f] = {"unstable": m}
+        summary = {
+            "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
+            "form": form, "order": K0.nstates, "Ts": Ts, "load_range": list(cfg.truck.load_range), "loads": loads,
+            "method": {"parametrization": "real modal form, x(theta) = x0 + theta x1 (synth.benchmark.schedule)",
+                       "optimizer": "SLSQP (scipy), finite differences", "max_iter": max_iter,
+                       "max_sensitivity": sch.max_sensitivity, "iterations": res.iterations, "message": res.message,
+                       "feasible_on_design_model": res.feasible, "seconds": res.seconds},
+            "design_model": {str(L): {"comfort_start": res.comfort[L][0], "comfort": res.comfort[L][1],
+                                      "passive": res.passive[L], "closest_constraint": list(res.worst[L])}
+                             for L in res.loads},
+            "certificate": {"certified": cert.certified, "grid_points": int(cert.grid.size),
+                            "largest_contraction": float(cert.contraction.max()),
+                            "lipschitz_source": cert.lipschitz_source, "failed_cells": [list(c) for c in cert.failed],
+                            "check_points": int(cert.check_theta.size), "check_max_spectral_radius": cert.max_radius},
+            "evaluation": per_load,
+            "evaluation_figures": evaluation_dict(ev),
+            "warnings": list(diagnostics),
+            "seconds": time.perf_counter() - start, "versions": versions(),
+        }
+        h, c = scheduled_controller_to_c(res.controller, "synth_sched")
+        with folder_writer(outdir) as tmp:
+            write_json(tmp / "schedule.json", to_jsonable(summary))
+            write_json(tmp / "controller_scheduled.json", scheduled_controller_to_dict(res.controller))
+            write_json(tmp / "controller_fixed.json", controller_to_dict(K0))
+            atomic_write(tmp / "synth_sched.h", h)
+            atomic_write(tmp / "synth_sched.c", c)
+        for L, forms in per_load.items():
+            for f in ("fixed", "scheduled"):
+                r = forms.get(f)
+                if r is None:
+                    continue
+                if "unstable" in r:
+                    typer.echo(f"load {L}, {f}: UNSTABLE ({r['unstable'][:80]})")
+                else:
+                    typer.echo(f"load {L}, {f}: comfort {r['comfort']:.4f} m/s² "
+                               f"({format_change(r['comfort'], forms['passive'])} vs passive), every limit held but "
+                               f"the power references: {'yes' if r['holds_limits_except_power_references'] else 'NO'}")
+        typer.echo(f"stability for every θ in {list(cfg.truck.load_range)}: "
+                   f"{'certified' if cert.certified else 'NOT certified'} ({cert.grid.size} points, Lipschitz "
+                   f"{cert.lipschitz_source}); independent check: largest spectral radius {cert.max_radius:.6f} "
+                   f"on {cert.check_theta.size} points")
+        console.print(f"wrote {outdir}/schedule.json, controller_scheduled.json, controller_fixed.json, "
+                      "synth_sched.h, synth_sched.c")
+        sched = [e for f, _, e in ev.evaluations if f == "scheduled"]
+        if any(f == "scheduled" for f, _, _ in ev.instabilities) or not cert.checked_stable:
+            raise typer.Exit(EXIT_UNSTABLE)
+        ok = cert.certified and len(sched) == len(loads) and all(e.passed_limits for e in sched)
+        raise typer.Exit(EXIT_OK if ok else EXIT_MISSES_SPEC)

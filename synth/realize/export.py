@@ -31,7 +31,13 @@ __all__ = [
     "controller_from_mat_bytes",
     "controller_to_c",
     "scheduled_controller_to_c",
+    "SCHEDULED_FORMAT",
+    "scheduled_controller_to_dict",
+    "scheduled_controller_from_dict",
 ]
+
+#: Format tag of :func:`scheduled_controller_to_dict`.
+SCHEDULED_FORMAT = "synth.scheduled_controller/1"
 
 #: Format tag of :func:`controller_to_dict`.
 FORMAT = "synth.controller/1"
@@ -510,3 +516,45 @@ void {name}_step({name}_state *s, const {real} in[{ny}], {real} out[{nu}])
 }}
 """)
     return header, "".join(src)
+
+
+def scheduled_controller_to_dict(K: Any) -> dict[str, Any]:
+    """JSON-able description of a :class:`synth.synthesis.scheduled.ScheduledController`.
+
+    Returns
+    -------
+    dict
+        ``format, name, Ts, blocks, C, knots, X, inputs, outputs, convention, layout``.
+    """
+    from synth.synthesis.scheduled import ScheduledController
+
+    if not isinstance(K, ScheduledController):
+        raise ParameterError(f"K must be a ScheduledController, got {type(K).__name__}")
+    return {
+        "format": SCHEDULED_FORMAT, "name": K.name, "convention": "u = K(theta) y",
+        "layout": "X[k] = [a (n), B row-major (n*ny), D row-major (nu*ny)] at knots[k], linear between knots",
+        "Ts": K.Ts, "blocks": list(K.blocks), "C": np.asarray(K.C).tolist(), "knots": K.knots.tolist(),
+        "X": np.asarray(K.X).tolist(), "inputs": list(K.inputs), "outputs": list(K.outputs),
+    }
+
+
+def scheduled_controller_from_dict(d: Mapping[str, Any]) -> Any:
+    """Inverse of :func:`scheduled_controller_to_dict`.
+
+    Raises
+    ------
+    ParameterError
+        A missing key or an unknown format (and the checks of ``ScheduledController``).
+    """
+    from synth.synthesis.scheduled import ScheduledController
+
+    if not isinstance(d, Mapping):
+        raise ParameterError(f"d must be a mapping, got {type(d).__name__}")
+    missing = [k for k in ("format", "Ts", "blocks", "C", "knots", "X", "inputs", "outputs") if k not in d]
+    if missing:
+        raise ParameterError(f"scheduled controller dict lacks keys {missing}")
+    if d["format"] != SCHEDULED_FORMAT:
+        raise ParameterError(f"scheduled controller dict format must be {SCHEDULED_FORMAT!r}, got {d['format']!r}")
+    return ScheduledController(tuple(d["blocks"]), np.asarray(d["C"], float), np.asarray(d["knots"], float),
+                               np.asarray(d["X"], float), float(d["Ts"]), tuple(d["inputs"]), tuple(d["outputs"]),
+                               str(d.get("name", "K_scheduled")))
