@@ -253,7 +253,7 @@ def test_config_load_range_and_schedule():
         parse_config(base)
     with pytest.raises(ConfigError, match="lo < hi"):
         _cfg(truck={"load": [1.0, 0.0]})
-    with pytest.raises(ConfigError, match=r"in \[0, 1\]"):
+    with pytest.raises(ConfigError, match="less than or equal to 1"):
         _cfg(truck={"load": [0.0, 1.5]})
     with pytest.raises(ConfigError, match="outside truck.load's range"):
         _cfg(truck={"load": [0.5, 1.0]})

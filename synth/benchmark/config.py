@@ -95,22 +95,30 @@ PositiveFloat = Annotated[float, Field(gt=0)]
 class TruckConfig(_Strict):
     """The vehicle: load, parameter factors and the model used for design."""
 
-    load: float | list[float] = Field(
+    load: Any = Field(
         1.0, description="trailer load fraction: 1 loaded, 0 unloaded; or a range [lo, hi] for a load-scheduled "
         "design (needs a schedule section)")
     design_dof: Literal[10, 6, 4, 2] = Field(10, description="model used for synthesis; 10 DOF always verifies")
     factors: dict[str, PositiveFloat] = Field(default_factory=dict, description="relative parameter factors")
     driver_x: float | None = Field(None, description="driver position relative to the cabin COM, m (rearward +)")
 
-    @field_validator("load")
+    @field_validator("load", mode="before")
     @classmethod
-    def _load_or_range(cls, v: float | list[float]) -> float | list[float]:
-        vals = v if isinstance(v, list) else [v]
-        if not all(0.0 <= x <= 1.0 for x in vals):
-            raise ValueError(f"load must be a fraction in [0, 1] or a range [lo, hi] of them, got {v}")
-        if isinstance(v, list) and not (len(v) == 2 and v[0] < v[1]):
-            raise ValueError(f"a load range must be [lo, hi] with lo < hi, got {v}")
-        return v
+    def _load_or_range(cls, v: Any) -> float | list[float]:
+        def fraction(x: Any) -> float:
+            if isinstance(x, bool) or not isinstance(x, (int, float)):
+                raise ValueError(f"Input should be a load fraction (a number in [0, 1]) or a range [lo, hi], got {x!r}")
+            if not 0.0 <= float(x) <= 1.0:
+                side = "greater than or equal to 0" if float(x) < 0.0 else "less than or equal to 1"
+                raise ValueError(f"Input should be {side} (a load fraction in [0, 1]), got {x!r}")
+            return float(x)
+
+        if isinstance(v, (list, tuple)):
+            vals = [fraction(x) for x in v]
+            if not (len(vals) == 2 and vals[0] < vals[1]):
+                raise ValueError(f"a load range must be [lo, hi] with lo < hi, got {list(v)}")
+            return vals
+        return fraction(v)
 
     @property
     def load_range(self) -> tuple[float, float] | None:
