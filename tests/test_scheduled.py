@@ -257,3 +257,48 @@ def test_config_load_range_and_schedule():
         _cfg(truck={"load": [0.0, 1.5]})
     with pytest.raises(ConfigError, match="outside truck.load's range"):
         _cfg(truck={"load": [0.5, 1.0]})
+
+
+# ---------------------------------------------------------------------------------------------
+# the truck schedule (synth.benchmark.schedule)
+# ---------------------------------------------------------------------------------------------
+def _fixed_truck_controller():
+    import json
+
+    from synth.realize.export import controller_from_dict
+
+    with open("results/default/tuned/controller_tuned.json", encoding="utf-8") as f:
+        return controller_from_dict(json.load(f))
+
+
+def test_start_schedule_is_the_fixed_controller_at_every_theta():
+    from synth.benchmark.schedule import start_schedule, tune_scheduled
+
+    K = _fixed_truck_controller()
+    Ks, mc = start_schedule(K)
+    assert Ks.n == K.nstates == 10 and Ks.Ts == K.dt and Ks.blocks == mc.blocks
+    z = np.exp(1j * np.array([0.01, 0.3, 2.0]))
+    for theta in (0.0, 0.4, 1.0):
+        np.testing.assert_allclose(Ks.at(theta)(z), K(z), rtol=1e-9)
+    two = ScheduledController(Ks.blocks, Ks.C, [0.0, 0.5, 1.0], np.vstack([Ks.X[0]] * 3), Ks.Ts, Ks.inputs, Ks.outputs)
+    with pytest.raises(ParameterError, match=r"affine in theta on \[0, 1\]"):
+        tune_scheduled(two, [])
+    with pytest.raises(ParameterError, match="at least one load"):
+        tune_scheduled(Ks, [])
+
+
+@pytest.mark.slow
+def test_truck_certificate_of_the_fixed_controller_over_every_load():
+    """The committed dual-load design, constant in θ: certified stable on [0, 1] (about 90 s), and the
+    independent eigenvalue check on 201 loads agrees with the evaluation's stability at 0 and 1."""
+    from synth.benchmark.schedule import certify, start_schedule, truck_family
+    from synth.lti.sampled import spectral_radius as rho_of
+
+    K = _fixed_truck_controller()
+    Ks, _ = start_schedule(K)
+    cert = certify(Ks)
+    assert cert.certified and cert.checked_stable
+    assert cert.contraction.max() < 1.0
+    fam = truck_family(Ks.Ts)
+    for theta in (0.0, 0.123, 1.0):
+        assert rho_of(fam(theta), K) < 1.0

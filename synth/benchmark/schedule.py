@@ -28,7 +28,6 @@ realized ``K(θ_l)`` at each load, with the 12-bit converters and the computatio
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -39,7 +38,7 @@ import numpy as np
 
 from synth.exceptions import ParameterError, UnstableError
 from synth.lti.sampled import SampledLoop, sampled_loop
-from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability, modal_parameters
+from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability
 
 __all__ = ["SCHEDULE_LOADS", "ScheduledTuneResult", "start_schedule", "tune_scheduled", "truck_family",
            "certify", "evaluate_schedule"]
