@@ -302,3 +302,21 @@ def test_truck_certificate_of_the_fixed_controller_over_every_load():
     fam = truck_family(Ks.Ts)
     for theta in (0.0, 0.123, 1.0):
         assert rho_of(fam(theta), K) < 1.0
+
+
+def test_committed_schedule_loads_and_is_stable_at_the_five_loads():
+    """results/scheduled/scheduled/controller_scheduled.json: the committed K(θ), read back, realizable
+    (n_c = 10 at Ts = 6 ms, eq. 4) and stable on the kernel's sampled truck loop at the five loads."""
+    import json
+
+    from synth.benchmark.schedule import SCHEDULE_LOADS, truck_family
+    from synth.lti.sampled import spectral_radius as rho_of
+    from synth.realize.export import scheduled_controller_from_dict
+
+    with open("results/scheduled/scheduled/controller_scheduled.json", encoding="utf-8") as f:
+        Ks = scheduled_controller_from_dict(json.load(f))
+    assert Ks.n == 10 and Ks.Ts == pytest.approx(0.006) and Ks.range == (0.0, 1.0)
+    fam = truck_family(Ks.Ts)
+    for theta in SCHEDULE_LOADS:
+        assert rho_of(fam(theta), Ks.at(theta)) < 1.0
+        assert Ks.pole_radius(theta) <= 0.998 + 1e-6
