@@ -1,0 +1,322 @@
+"""Scheduled controllers K(θ) (synth.synthesis.scheduled): interpolation, bad input, stability certificate."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+
+from synth.exceptions import DimensionError, ParameterError, RealizationError
+from synth.lti.sampled import sampled_loop, spectral_radius
+from synth.synthesis.scheduled import ScheduledController, certify_stability, modal_matrix, modal_parameters
+
+TS = 0.01
+
+
+def _oscillator(k: float = 1.0) -> control.StateSpace:
+    """A mass on a spring of stiffness `k` (1/s²), position and velocity measured, force and disturbance in."""
+    return control.ss([[0, 1], [-k, -0.1]], [[0, 0], [1, 1]], np.eye(2), np.zeros((2, 2)),
+                      inputs=["w", "u"], outputs=["p", "v"])
+
+
+def _vertex(blocks, rng, ny=2):
+    n = sum(blocks)
+    a = []
+    for b in blocks:
+        a += [rng.uniform(-0.9, 0.9)] if b == 1 else [rng.uniform(0.3, 0.6), rng.uniform(0.1, 0.3)]
+    A = modal_matrix(blocks, np.array(a))
+    return control.ss(A, rng.normal(size=(n, ny)), np.ones((1, n)), rng.normal(size=(1, ny)), TS,
+                      inputs=["p", "v"], outputs=["u"])
+
+
+def test_vertices_are_the_vertex_designs_and_interpolation_is_linear():
+    rng = np.random.default_rng(1)
+    blocks = (2, 1)
+    K0, K1 = _vertex(blocks, rng), _vertex(blocks, rng)
+    Ks = ScheduledController.from_vertices(blocks, [0.0, 1.0], [K0, K1])
+    for theta, Kv in ((0.0, K0), (1.0, K1)):
+        Kt = Ks.at(theta)
+        for m in "ABCD":
+            np.testing.assert_array_equal(getattr(Kt, m), getattr(Kv, m))
+        z = np.exp(1j * np.array([0.1, 1.0, 2.5]))
+        np.testing.assert_allclose(Kt(z), Kv(z), rtol=1e-13)
+    x0 = modal_parameters(blocks, K0.A, K0.B, K0.D)
+    x1 = modal_parameters(blocks, K1.A, K1.B, K1.D)
+    np.testing.assert_allclose(Ks.params(0.3), 0.7 * x0 + 0.3 * x1, rtol=1e-14)
+    Ka = ScheduledController.affine(blocks, K0.C, x0, x1 - x0, TS, ["p", "v"], ["u"])
+    np.testing.assert_allclose(Ka.at(0.3).A, Ks.at(0.3).A, rtol=1e-14)
+    # a piecewise-linear schedule passes through every knot
+    Km = ScheduledController.from_vertices(blocks, [0.0, 0.4, 1.0], [K0, K1, K0])
+    np.testing.assert_array_equal(Km.at(0.4).B, K1.B)
+    np.testing.assert_allclose(Km.params(0.7), 0.5 * x1 + 0.5 * x0, rtol=1e-14)
+    assert Ks.batch([0.0, 1.0]).A.shape == (2, 3, 3)
+
+
+def test_bad_input_is_refused_with_the_rule():
+    rng = np.random.default_rng(2)
+    K0 = _vertex((1,), rng)
+    Ks = ScheduledController.from_vertices((1,), [0.0, 1.0], [K0, K0])
+    with pytest.raises(ParameterError, match=r"range \[0.0, 1.0\], got 1.5"):
+        Ks.at(1.5)
+    with pytest.raises(ParameterError, match="got -0.1"):
+        Ks.params(-0.1)
+    x = modal_parameters((1,), K0.A, K0.B, K0.D)
+    with pytest.raises(ParameterError, match="at least two knots"):
+        ScheduledController((1,), K0.C, [0.5], x[None, :], TS, ("p", "v"), ("u",))
+    with pytest.raises(ParameterError, match=r"strictly increasing in \[0, 1\]"):
+        ScheduledController((1,), K0.C, [0.0, 1.2], np.vstack([x, x]), TS, ("p", "v"), ("u",))
+    with pytest.raises(RealizationError, match="must be <= 14"):
+        ScheduledController((1,) * 15, np.ones((1, 15)), [0, 1], np.zeros((2, 15 + 30 + 2)), 0.01, ("p", "v"), ("u",))
+    with pytest.raises(RealizationError, match="faster than eq. 4"):
+        ScheduledController((2,) * 5, np.ones((1, 10)), [0, 1], np.zeros((2, 10 + 20 + 2)), 0.002, ("p", "v"), ("u",))
+    with pytest.raises(DimensionError, match=r"X must have shape \(2, 5\)"):
+        ScheduledController((1,), K0.C, [0, 1], np.zeros((2, 4)), TS, ("p", "v"), ("u",))
+    with pytest.raises(ParameterError, match="blocks must be 1 or 2"):
+        ScheduledController((3,), np.ones((1, 3)), [0, 1], np.zeros((2, 3 + 6 + 2)), TS, ("p", "v"), ("u",))
+    with pytest.raises(ParameterError, match="not in the real modal form"):
+        modal_parameters((2,), np.array([[0.5, 0.1], [0.2, 0.5]]), np.zeros((2, 2)), np.zeros((1, 2)))
+    with pytest.raises(ParameterError, match="share the fixed C"):
+        ScheduledController.from_vertices((1,), [0, 1], [K0, control.ss(K0.A, K0.B, 2 * K0.C, K0.D, TS,
+                                                                         inputs=["p", "v"], outputs=["u"])])
+
+
+def _stabilizing_family():
+    """K(θ) with fixed gains on a plant whose stiffness grows with θ (stable at every θ by design)."""
+    blocks = (1,)
+    x = np.array([0.5, 0.0, 0.0, -2.0, -1.0])  # a decoupled state; u = -2 p - 1 v
+    Ks = ScheduledController((1,), np.ones((1, 1)), [0, 1], np.vstack([x, x * [1, 1, 1, 1.5, 1.2]]), TS,
+                             ("p", "v"), ("u",))
+    return Ks, blocks
+
+
+def test_certificate_holds_and_agrees_with_an_independent_fine_grid():
+    Ks, _ = _stabilizing_family()
+    family = lambda t: sampled_loop(_oscillator(1.0 + 3.0 * t), TS, y=["p", "v"], u=["u"])  # noqa: E731
+    cert = certify_stability(family, Ks, check_points=101)
+    assert cert.certified and not cert.failed
+    assert cert.lipschitz_source == "chord x 2"
+    assert np.all(cert.contraction < 1.0)
+    assert cert.grid[0] == 0.0 and cert.grid[-1] == 1.0
+    # independent: eigenvalues on a grid finer than the certificate's and offset from it
+    theta = np.linspace(0.0, 1.0, 307)
+    rho = [spectral_radius(family(float(t)), Ks.at(float(t))) for t in theta]
+    assert max(rho) < 1.0
+    assert cert.checked_stable and cert.max_radius == pytest.approx(max(rho), abs=1e-4)
+    # a given (proven) Lipschitz bound is used as given: a huge one cannot be covered
+    tight = certify_stability(family, Ks, lipschitz=1e6, max_depth=1, check_points=2)
+    assert not tight.certified and tight.lipschitz_source == "given"
+
+
+# two first-order controllers that each stabilize the oscillator; their interpolation does not
+_UNSTABLE_X = np.array([[0.63572744, -3.14868474, -2.6582547, -6.12660533, 6.01781768],
+                        [-0.75886657, 0.83339485, -1.95819102, -4.28098496, 0.85141962]])
+
+
+def test_a_family_unstable_between_grid_points_is_caught():
+    Ks = ScheduledController((1,), np.ones((1, 1)), [0, 1], _UNSTABLE_X * [1, 3, 3, 3, 3], TS, ("p", "v"), ("u",))
+    loop = sampled_loop(_oscillator(), TS, y=["p", "v"], u=["u"])
+    rho = [spectral_radius(loop, Ks.at(t)) for t in (0.0, 0.5, 1.0)]
+    assert rho[0] < 1.0 and rho[2] < 1.0 and rho[1] > 1.0  # the premise: stable vertices, unstable middle
+    cert = certify_stability(lambda t: loop, Ks, grid=[0.0, 1.0], max_depth=5)
+    assert not cert.certified
+    assert any(a <= 0.5 <= b for a, b in cert.failed)
+    assert not cert.checked_stable and cert.max_radius > 1.0
+    # every failed cell is where the independent check finds instability or near it; the certified
+    # cells are stable on the check grid
+    ok_cells = [(a, b) for a, b in zip(cert.grid[:-1], cert.grid[1:]) if not any(a >= f[0] and b <= f[1]
+                                                                                 for f in cert.failed)]
+    for a, b in ok_cells:
+        sel = (cert.check_theta >= a) & (cert.check_theta <= b)
+        assert np.all(cert.check_radius[sel] < 1.0)
+
+
+def test_certificate_refuses_bad_arguments():
+    Ks, _ = _stabilizing_family()
+    family = lambda t: sampled_loop(_oscillator(), TS, y=["p", "v"], u=["u"])  # noqa: E731
+    with pytest.raises(ParameterError, match="grid point must be in the schedule's range"):
+        certify_stability(family, Ks, grid=[0.0, 1.5])
+    with pytest.raises(ParameterError, match="lipschitz_factor must be >= 1"):
+        certify_stability(family, Ks, lipschitz_factor=0.5)
+    with pytest.raises(ParameterError, match="substeps must be an integer >= 1"):
+        certify_stability(family, Ks, substeps=0)
+    with pytest.raises(ParameterError, match="Ts"):
+        certify_stability(lambda t: sampled_loop(_oscillator(), 0.02, y=["p", "v"], u=["u"]), Ks)
+
+
+# ---------------------------------------------------------------------------------------------
+# C export of K(θ)
+# ---------------------------------------------------------------------------------------------
+_MAIN = r"""
+#include <stdio.h>
+#include "{name}.h"
+int main(void)
+{{
+    {name}_state s;
+    {name}_real in[{NY}], out[{NU}];
+    double th;
+    int N, k, i;
+    if (scanf("%lf %d", &th, &N) != 2) return 2;
+    if ({name}_init(&s, ({name}_real)th) != 0) {{ printf("range\n"); return 0; }}
+    for (k = 0; k < N; ++k) {{
+        for (i = 0; i < {NY}; ++i) {{
+            double v;
+            if (scanf("%lf", &v) != 1) return 2;
+            in[i] = ({name}_real)v;
+        }}
+        {name}_step(&s, in, out);
+        for (i = 0; i < {NU}; ++i) printf("%.17g\n", (double)out[i]);
+    }}
+    return 0;
+}}
+"""
+
+
+@pytest.mark.skipif(__import__("shutil").which("cc") is None, reason="no system C compiler (cc)")
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_c_export_of_the_schedule_matches_python_at_several_theta(tmp_path, precision):
+    import subprocess
+
+    from synth.lti.discretize import delayed
+    from synth.realize.export import scheduled_controller_to_c
+
+    rng = np.random.default_rng(5)
+    blocks = (2, 2, 1)
+    Ks = ScheduledController.from_vertices(blocks, [0.0, 0.25, 1.0], [_vertex(blocks, rng) for _ in range(3)])
+    name = "sched_ctrl"
+    header, source = scheduled_controller_to_c(Ks, name=name, precision=precision)
+    assert f"{name.upper()}_NX 6" in header and f"{name.upper()}_NK 3" in header
+    (tmp_path / f"{name}.h").write_text(header)
+    (tmp_path / f"{name}.c").write_text(source)
+    (tmp_path / "main.c").write_text(_MAIN.format(name=name, NY=2, NU=1))
+    exe = tmp_path / "run"
+    subprocess.run(["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-o", str(exe),
+                    str(tmp_path / "main.c"), str(tmp_path / f"{name}.c")], check=True, capture_output=True, text=True)
+    N = 300
+    U = np.array([0.01, 10.0])[:, None] * rng.normal(size=(2, N))
+    Uc = U.astype(np.float32).astype(float) if precision == "float" else U
+    for theta in (0.0, 0.1, 0.25, 0.6, 1.0):
+        stdin = f"{theta!r} {N}\n" + "\n".join(" ".join(f"{v:.17g}" for v in U[:, k]) for k in range(N))
+        out = subprocess.run([str(exe)], input=stdin, check=True, capture_output=True, text=True).stdout
+        yc = np.array([float(v) for v in out.split()])
+        yp = control.forced_response(delayed(Ks.at(theta)), T=np.arange(N) * TS, U=Uc).outputs.reshape(-1)
+        assert yc[0] == 0.0  # one-sample delay
+        tol = 1e-11 if precision == "double" else 2e-5
+        np.testing.assert_allclose(yc, yp, rtol=0, atol=tol * np.max(np.abs(yp)))
+    out = subprocess.run([str(exe)], input="1.5 1\n0 0\n", check=True, capture_output=True, text=True).stdout
+    assert out.strip() == "range"  # theta outside the range is refused by the C code too
+    with pytest.raises(ParameterError, match="must be a ScheduledController"):
+        scheduled_controller_to_c(Ks.at(0.5))
+
+
+def test_dict_round_trip_is_exact():
+    from synth.realize.export import scheduled_controller_from_dict, scheduled_controller_to_dict
+
+    rng = np.random.default_rng(7)
+    blocks = (2, 1)
+    Ks = ScheduledController.from_vertices(blocks, [0.0, 1.0], [_vertex(blocks, rng), _vertex(blocks, rng)])
+    import json
+
+    back = scheduled_controller_from_dict(json.loads(json.dumps(scheduled_controller_to_dict(Ks))))
+    np.testing.assert_array_equal(back.X, Ks.X)
+    np.testing.assert_array_equal(back.at(0.37).A, Ks.at(0.37).A)
+    with pytest.raises(ParameterError, match="format must be"):
+        scheduled_controller_from_dict({**scheduled_controller_to_dict(Ks), "format": "x"})
+
+
+# ---------------------------------------------------------------------------------------------
+# the truck's config
+# ---------------------------------------------------------------------------------------------
+def _cfg(**over):
+    import yaml
+
+    from synth.benchmark.config import deep_merge, parse_config
+
+    base = yaml.safe_load(open("problems/scheduled.yaml", encoding="utf-8"))
+    return parse_config(deep_merge(base, over))
+
+
+def test_config_load_range_and_schedule():
+    from synth.exceptions import ConfigError
+
+    cfg = _cfg()
+    assert cfg.truck.load_range == (0.0, 1.0) and cfg.truck.nominal_load == 1.0
+    assert cfg.schedule.loads == [0.0, 0.25, 0.5, 0.75, 1.0]
+    with pytest.raises(ConfigError, match="a schedule needs a load range"):
+        _cfg(truck={"load": 1.0})
+    with pytest.raises(ConfigError, match="it needs a schedule section"):
+        import yaml
+
+        from synth.benchmark.config import parse_config
+
+        base = yaml.safe_load(open("problems/scheduled.yaml", encoding="utf-8"))
+        base.pop("schedule")
+        parse_config(base)
+    with pytest.raises(ConfigError, match="lo < hi"):
+        _cfg(truck={"load": [1.0, 0.0]})
+    with pytest.raises(ConfigError, match="less than or equal to 1"):
+        _cfg(truck={"load": [0.0, 1.5]})
+    with pytest.raises(ConfigError, match="outside truck.load's range"):
+        _cfg(truck={"load": [0.5, 1.0]})
+
+
+# ---------------------------------------------------------------------------------------------
+# the truck schedule (synth.benchmark.schedule)
+# ---------------------------------------------------------------------------------------------
+def _fixed_truck_controller():
+    import json
+
+    from synth.realize.export import controller_from_dict
+
+    with open("results/default/tuned/controller_tuned.json", encoding="utf-8") as f:
+        return controller_from_dict(json.load(f))
+
+
+def test_start_schedule_is_the_fixed_controller_at_every_theta():
+    from synth.benchmark.schedule import start_schedule, tune_scheduled
+
+    K = _fixed_truck_controller()
+    Ks, mc = start_schedule(K)
+    assert Ks.n == K.nstates == 10 and Ks.Ts == K.dt and Ks.blocks == mc.blocks
+    z = np.exp(1j * np.array([0.01, 0.3, 2.0]))
+    for theta in (0.0, 0.4, 1.0):
+        np.testing.assert_allclose(Ks.at(theta)(z), K(z), rtol=1e-9)
+    two = ScheduledController(Ks.blocks, Ks.C, [0.0, 0.5, 1.0], np.vstack([Ks.X[0]] * 3), Ks.Ts, Ks.inputs, Ks.outputs)
+    with pytest.raises(ParameterError, match=r"affine in theta on \[0, 1\]"):
+        tune_scheduled(two, [])
+    with pytest.raises(ParameterError, match="at least one load"):
+        tune_scheduled(Ks, [])
+
+
+@pytest.mark.slow
+def test_truck_certificate_of_the_fixed_controller_over_every_load():
+    """The committed dual-load design, constant in θ: certified stable on [0, 1] (about 90 s), and the
+    independent eigenvalue check on 201 loads agrees with the evaluation's stability at 0 and 1."""
+    from synth.benchmark.schedule import certify, start_schedule, truck_family
+    from synth.lti.sampled import spectral_radius as rho_of
+
+    K = _fixed_truck_controller()
+    Ks, _ = start_schedule(K)
+    cert = certify(Ks)
+    assert cert.certified and cert.checked_stable
+    assert cert.contraction.max() < 1.0
+    fam = truck_family(Ks.Ts)
+    for theta in (0.0, 0.123, 1.0):
+        assert rho_of(fam(theta), K) < 1.0
+
+
+def test_committed_schedule_loads_and_is_stable_at_the_five_loads():
+    """results/scheduled/scheduled/controller_scheduled.json: the committed K(θ), read back, realizable
+    (n_c = 10 at Ts = 6 ms, eq. 4) and stable on the kernel's sampled truck loop at the five loads."""
+    import json
+
+    from synth.benchmark.schedule import SCHEDULE_LOADS, truck_family
+    from synth.lti.sampled import spectral_radius as rho_of
+    from synth.realize.export import scheduled_controller_from_dict
+
+    with open("results/scheduled/scheduled/controller_scheduled.json", encoding="utf-8") as f:
+        Ks = scheduled_controller_from_dict(json.load(f))
+    assert Ks.n == 10 and Ks.Ts == pytest.approx(0.006) and Ks.range == (0.0, 1.0)
+    fam = truck_family(Ks.Ts)
+    for theta in SCHEDULE_LOADS:
+        assert rho_of(fam(theta), Ks.at(theta)) < 1.0
+        assert Ks.pole_radius(theta) <= 0.998 + 1e-6
