@@ -113,7 +113,9 @@ def test_spectral_radius_matches_the_evaluation_poles(model):
 
 def test_tuner_designs_with_its_margin_and_judges_on_the_spec(model):
     """The design constraints are the spec's effective limits tightened by the limit's margins and
-    TUNE_PEAK_MARGIN (larger than the optimizer's 1e-4 slack); `spec=True` judges on the limits."""
+    TUNE_PEAK_MARGIN (larger than the optimizer's 1e-4 slack), but never beyond the passive truck's own
+    peak on the design grid (no controller goes below a peak set before it acts: tightening past it made
+    the loaded tuning infeasible on the tiny pulse); `spec=True` judges on the limits."""
     from synth.benchmark.tune import TUNE_PEAK_MARGIN
 
     assert TUNE_PEAK_MARGIN > 1e-4
@@ -121,11 +123,18 @@ def test_tuner_designs_with_its_margin_and_judges_on_the_spec(model):
     shape = (len(model.pulses), -1, 2)
     tight = model.pulse_ratios(mc, x0[None], per_signal=True)[0].reshape(shape)
     spec = model.pulse_ratios(mc, x0[None], per_signal=True, spec=True)[0].reshape(shape)
+    capped = 0
     for pd, t, s in zip(model.data.pulses, tight, spec):
         mu = np.zeros(t.shape[0]) if pd.margin_upper is None else np.asarray(pd.margin_upper)
         ml = np.zeros(t.shape[0]) if pd.margin_lower is None else np.asarray(pd.margin_lower)
-        np.testing.assert_allclose(t[:, 0], s[:, 0] / ((1 - mu) * (1 - TUNE_PEAK_MARGIN)), rtol=1e-12)
-        np.testing.assert_allclose(t[:, 1], s[:, 1] / ((1 - ml) * (1 - TUNE_PEAK_MARGIN)), rtol=1e-12)
+        up = np.maximum(pd.upper * (1 - mu) * (1 - TUNE_PEAK_MARGIN), pd.passive_upper)
+        lo = np.minimum(pd.lower * (1 - ml) * (1 - TUNE_PEAK_MARGIN), pd.passive_lower)
+        capped += int(np.sum(up > pd.upper * (1 - mu) * (1 - TUNE_PEAK_MARGIN)))
+        capped += int(np.sum(lo < pd.lower * (1 - ml) * (1 - TUNE_PEAK_MARGIN)))
+        assert np.all(up <= pd.upper) and np.all(lo >= pd.lower)  # never looser than the spec
+        np.testing.assert_allclose(t[:, 0], s[:, 0] * pd.upper / up, rtol=1e-12)
+        np.testing.assert_allclose(t[:, 1], s[:, 1] * pd.lower / lo, rtol=1e-12)
+    assert capped >= 1  # the tiny pulse's front tire: the passive peak is the limit, no margin below it
 
 
 # ------------------------------------------------------------------------------ the tuner

@@ -570,6 +570,10 @@ class _PulseData:
     substeps: int = 1  # fine steps per sample (digital designs)
     margin_upper: np.ndarray | None = None  # (S,) design tightening of the upper / lower limits
     margin_lower: np.ndarray | None = None
+    #: (S,) the passive truck's own largest / smallest sample of each signal on this grid (0 for the
+    #: force): no design margin may tighten a limit beyond it (docs/benchmark.md §4)
+    passive_upper: np.ndarray | None = None
+    passive_lower: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -965,6 +969,7 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
     lim = _peak_limits(problem, passive, pulse, _passive_peaks_on_grid(params, t, w))
     return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, lim["upper"], lim["lower"],
                       t_decay=horizon - decay_window, margin_upper=lim["margin_upper"],
+                      passive_upper=lim["passive_upper"], passive_lower=lim["passive_lower"],
                       margin_lower=lim["margin_lower"])
 
 
@@ -1004,6 +1009,7 @@ def _peak_limits(problem: LimitProblem, passive: Any, pulse: str,
     """
     S = len(PEAK_SIGNALS)
     upper, lower, mu, ml = np.empty(S), np.empty(S), np.zeros(S), np.zeros(S)
+    pu, pl = np.zeros(S), np.zeros(S)
     for j, sname in enumerate(PEAK_SIGNALS):
         if sname == "force_actuator":
             upper[j], lower[j] = problem.force_limit, -problem.force_limit
@@ -1012,6 +1018,8 @@ def _peak_limits(problem: LimitProblem, passive: Any, pulse: str,
         fu = passive.figure(f"peak_{sname}_ext", load=float(problem.load), pulse=pulse)
         fl = passive.figure(f"peak_{sname}_comp", load=float(problem.load), pulse=pulse)
         upper[j], lower[j] = fu.limit, fl.limit
+        pu[j] = own[sname][1] if own is not None else float(fu.passive_value)
+        pl[j] = own[sname][0] if own is not None else float(fl.passive_value)
         if own is not None:  # a limit that is the passive truck's own peak: that peak on the design's grid
             if fu.printed_limit is not None:
                 upper[j] = max(float(fu.printed_limit), own[sname][1])
@@ -1022,7 +1030,8 @@ def _peak_limits(problem: LimitProblem, passive: Any, pulse: str,
         # 0.3 % margin on a limit 0.1 % above such a peak took the loaded limit from 0.780 to 0.938)
         mu[j] = _margin_to_passive(fu) if fu.printed_limit is None else 0.0
         ml[j] = _margin_to_passive(fl) if fl.printed_limit is None else 0.0
-    return {"upper": upper, "lower": lower, "margin_upper": mu, "margin_lower": ml}
+    return {"upper": upper, "lower": lower, "margin_upper": mu, "margin_lower": ml,
+            "passive_upper": pu, "passive_lower": pl}
 
 
 def _margin_to_passive(f: Any) -> float:
@@ -1085,7 +1094,8 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
     lim = _peak_limits(problem, passive, pulse, _passive_peaks_on_grid(params, t, w))
     return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, lim["upper"], lim["lower"],
                       t_decay=t[-1] - decay_window, dt=dt, n_fine=T, substeps=M,
-                      margin_upper=lim["margin_upper"], margin_lower=lim["margin_lower"])
+                      margin_upper=lim["margin_upper"], margin_lower=lim["margin_lower"],
+                      passive_upper=lim["passive_upper"], passive_lower=lim["passive_lower"])
 
 
 def pulse_peak_ratios(data: LimitData, K: control.StateSpace) -> dict[str, float]:

@@ -231,10 +231,14 @@ class _LoadModel:
         Pw = control.ss(loop.A, loop.B[:, list(loop.iw)], loop.C, loop.D[:, list(loop.iw)])
         mu, ml = (pd.margin_upper, pd.margin_lower) if pd.margin_upper is not None else (0.0, 0.0)
         keep = 1.0 - TUNE_PEAK_MARGIN
+        upper, lower = pd.upper * (1.0 - mu) * keep, pd.lower * (1.0 - ml) * keep
+        if pd.passive_upper is not None:  # never tighten beyond the passive truck's own peak (no controller
+            upper = np.maximum(upper, pd.passive_upper)  # can go below a peak set before it acts)
+            lower = np.minimum(lower, pd.passive_lower)
         return {
             "pulse": pd.pulse, "M": pd.substeps, "road": simulate_lti(Pw, t, w),
             "upper_spec": np.asarray(pd.upper, float), "lower_spec": np.asarray(pd.lower, float),
-            "upper": pd.upper * (1.0 - mu) * keep, "lower": pd.lower * (1.0 - ml) * keep,
+            "upper": upper, "lower": lower,
         }
 
     # ------------------------------------------------------------------ frequency domain
