@@ -22,6 +22,7 @@ objectives:
   - {name: working_space, kind: h2, w: [road, noise], z: [defl_susp_rear, defl_tire_rear], weight: 1.0}
 solver:
   name: CLARABEL
+  method: lmi                # as problems/default.yaml (the exact optimum destabilizes the unloaded truck)
   backoff: 0.01
   truncate: 1.0e-6
 reduction: {max_order: 14, tol: 0.05}

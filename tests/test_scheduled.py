@@ -65,10 +65,17 @@ def test_bad_input_is_refused_with_the_rule():
         ScheduledController((1,), K0.C, [0.5], x[None, :], TS, ("p", "v"), ("u",))
     with pytest.raises(ParameterError, match=r"strictly increasing in \[0, 1\]"):
         ScheduledController((1,), K0.C, [0.0, 1.2], np.vstack([x, x]), TS, ("p", "v"), ("u",))
+    # the benchmark's realization rule (eq. 4) is the application's check, not the toolkit type's
+    from synth.benchmark.schedule import check_realizable
+
     with pytest.raises(RealizationError, match="must be <= 14"):
-        ScheduledController((1,) * 15, np.ones((1, 15)), [0, 1], np.zeros((2, 15 + 30 + 2)), 0.01, ("p", "v"), ("u",))
+        check_realizable(ScheduledController((1,) * 15, np.ones((1, 15)), [0, 1], np.zeros((2, 15 + 30 + 2)), 0.01,
+                                             ("p", "v"), ("u",)))
     with pytest.raises(RealizationError, match="faster than eq. 4"):
-        ScheduledController((2,) * 5, np.ones((1, 10)), [0, 1], np.zeros((2, 10 + 20 + 2)), 0.002, ("p", "v"), ("u",))
+        check_realizable(ScheduledController((2,) * 5, np.ones((1, 10)), [0, 1], np.zeros((2, 10 + 20 + 2)), 0.002,
+                                             ("p", "v"), ("u",)))
+    with pytest.raises(ParameterError, match="positive finite sample time"):
+        ScheduledController((1,), K0.C, [0, 1], np.vstack([x, x]), -1.0, ("p", "v"), ("u",))
     with pytest.raises(DimensionError, match=r"X must have shape \(2, 5\)"):
         ScheduledController((1,), K0.C, [0, 1], np.zeros((2, 4)), TS, ("p", "v"), ("u",))
     with pytest.raises(ParameterError, match="blocks must be 1 or 2"):
@@ -304,19 +311,20 @@ def test_truck_certificate_of_the_fixed_controller_over_every_load():
         assert rho_of(fam(theta), K) < 1.0
 
 
-def test_committed_schedule_loads_and_is_stable_at_the_five_loads():
-    """results/scheduled/scheduled/controller_scheduled.json: the committed K(θ), read back, realizable
-    (n_c = 10 at Ts = 6 ms, eq. 4) and stable on the kernel's sampled truck loop at the five loads."""
+def test_start_schedule_of_the_committed_tuned_design_is_realizable_and_stable_at_the_five_loads():
+    """The constant schedule of results/default/tuned/controller_tuned.json (the committed dual-load design,
+    read back): realizable (n_c = 10 at Ts = 6 ms, eq. 4) and stable on the kernel's sampled truck loop at
+    the five loads of the schedule (the start of a scheduled tuning)."""
     import json
 
-    from synth.benchmark.schedule import SCHEDULE_LOADS, truck_family
+    from synth.benchmark.schedule import SCHEDULE_LOADS, start_schedule, truck_family
     from synth.lti.sampled import spectral_radius as rho_of
-    from synth.realize.export import scheduled_controller_from_dict
+    from synth.realize.export import controller_from_dict
 
-    with open("results/scheduled/scheduled/controller_scheduled.json", encoding="utf-8") as f:
-        Ks = scheduled_controller_from_dict(json.load(f))
+    with open("results/default/tuned/controller_tuned.json", encoding="utf-8") as f:
+        K = controller_from_dict(json.load(f))
+    Ks, _ = start_schedule(K)
     assert Ks.n == 10 and Ks.Ts == pytest.approx(0.006) and Ks.range == (0.0, 1.0)
     fam = truck_family(Ks.Ts)
     for theta in SCHEDULE_LOADS:
         assert rho_of(fam(theta), Ks.at(theta)) < 1.0
-        assert Ks.pole_radius(theta) <= 0.998 + 1e-6

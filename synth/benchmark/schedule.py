@@ -47,6 +47,20 @@ __all__ = ["SCHEDULE_LOADS", "ScheduledTuneResult", "start_schedule", "tune_sche
 SCHEDULE_LOADS = (0.0, 0.25, 0.5, 0.75, 1.0)
 
 
+def check_realizable(Ks: ScheduledController) -> ScheduledController:
+    """`Ks` if the benchmark can realize it: order ``n_c <= 14`` and ``Ts`` by eq. 4 (docs/benchmark.md §5).
+
+    Raises
+    ------
+    RealizationError
+        Naming the order or the sample time that eq. 4 does not admit.
+    """
+    from synth.benchmark.spec import check_sample_time
+
+    check_sample_time(int(sum(Ks.blocks)), Ks.Ts)
+    return Ks
+
+
 def start_schedule(K: control.StateSpace) -> tuple[ScheduledController, Any]:
     """The constant schedule ``K(θ) = K`` in the tuner's modal form, and that form.
 
@@ -59,7 +73,7 @@ def start_schedule(K: control.StateSpace) -> tuple[ScheduledController, Any]:
     mc, x = ModalController.from_ss(K)
     Ks = ScheduledController.affine(mc.blocks, mc.C[None, :], x, np.zeros_like(x), mc.Ts, mc.inputs, ("u",),
                                     name="K_scheduled")
-    return Ks, mc
+    return check_realizable(Ks), mc
 
 
 def _modal(Ks: ScheduledController) -> Any:
@@ -149,6 +163,7 @@ def tune_scheduled(
     t0 = time.perf_counter()
     if not isinstance(start, ScheduledController):
         raise ParameterError(f"start must be a ScheduledController, got {type(start).__name__}")
+    check_realizable(start)
     if start.knots.tolist() != [0.0, 1.0]:
         raise ParameterError(f"start must be affine in theta on [0, 1] (knots [0, 1]), got knots {start.knots.tolist()}")
     mc = _modal(start)

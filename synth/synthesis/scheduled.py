@@ -55,7 +55,6 @@ import numpy as np
 import scipy.linalg as sla
 
 from synth.exceptions import DimensionError, ParameterError
-from synth.lti.discretize import _check_order, check_sample_time
 from synth.lti.sampled import ControllerBatch, SampledLoop, loop_matrix, spectral_radius
 
 __all__ = [
@@ -147,7 +146,8 @@ class ScheduledController:
     Attributes
     ----------
     blocks : tuple of int
-        Modal block sizes (1 or 2); the order ``n = sum(blocks)`` is at most 14 (SPEC eq. 4).
+        Modal block sizes (1 or 2); the order is ``n = sum(blocks)`` (an application checks its own
+        realization rule, e.g. :func:`synth.benchmark.schedule.check_realizable` for eq. 4).
     C : numpy.ndarray
         Fixed output matrix ``(nu, n)``.
     knots : numpy.ndarray
@@ -173,8 +173,10 @@ class ScheduledController:
 
     def __post_init__(self) -> None:
         blocks = _check_blocks(self.blocks)
-        n = _check_order(int(sum(blocks)))
-        Ts = check_sample_time(n, self.Ts)
+        n = int(sum(blocks))
+        Ts = float(self.Ts)
+        if not (math.isfinite(Ts) and Ts > 0):
+            raise ParameterError(f"Ts must be a positive finite sample time, s, got {self.Ts!r}")
         inputs, outputs = tuple(str(s) for s in self.inputs), tuple(str(s) for s in self.outputs)
         ny, nu = len(inputs), len(outputs)
         C = np.array(self.C, dtype=float).reshape(nu, n) if np.size(self.C) == nu * n else None
