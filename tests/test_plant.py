@@ -105,3 +105,19 @@ def test_channel_subselection_and_errors():
         P.channel(w=[3])
     with pytest.raises(SignalError, match="twice"):
         P.channel(z=["zi_x1", 0])
+
+
+def test_ssdata_is_the_one_validated_matrix_reader():
+    """synth.lti.plant.ssdata: float matrices of any control.StateSpace, a clear error for anything else."""
+    import control
+
+    from synth.exceptions import ParameterError
+    from synth.lti.plant import ssdata
+
+    G = control.ss([[-1, 2], [0, -3]], [[1], [0]], [[1, 1]], [[0]], 0.01)
+    A, B, C, D = ssdata(G)
+    assert all(m.dtype == float for m in (A, B, C, D))
+    assert A.shape == (2, 2) and B.shape == (2, 1) and C.shape == (1, 2) and D.shape == (1, 1)
+    np.testing.assert_array_equal(A, [[-1.0, 2.0], [0.0, -3.0]])
+    with pytest.raises(ParameterError, match="control.StateSpace, got TransferFunction"):
+        ssdata(control.tf([1], [1, 1]))

@@ -40,6 +40,7 @@ from synth.benchmark.spec import NYQUIST_BAND, PEAK_FORCE
 from synth.exceptions import DimensionError, ParameterError, SignalError, UnstableError
 from synth.lti.response import foh_matrices, frequency_grid, frequency_response, integrate, peak, recursion, simulate_lti
 from synth.lti.sampled import loop_matrix, sampled_loop, simulate
+from synth.lti.plant import ssdata
 
 __all__ = [
     "close_loop",
@@ -855,7 +856,7 @@ def _alias_gramians(params: Any, Ts: float) -> Any:
 
     G = _truck(params, True)
     names = list(G.output_labels)
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    A, B, C, D = ssdata(G)
     bu, du = B[:, 3], D[:, 3]
     Wv, Wh = _weights()
     blocks_A, blocks_B = [A], [bu]
@@ -869,7 +870,7 @@ def _alias_gramians(params: Any, Ts: float) -> Any:
             Crows.append((C[i], [], float(du[i])))
             continue
         W = Wv if wgt == "v" else Wh
-        Aw, Bw, Cw, Dw = (np.asarray(m, dtype=float) for m in (W.A, W.B, W.C, W.D))
+        Aw, Bw, Cw, Dw = ssdata(W)
         # x_w' = Aw x_w + Bw (C_i x + d_i u); z = Cw x_w + Dw (C_i x + d_i u)
         blocks_A.append((Aw, Bw[:, 0], C[i], float(du[i]), offset))
         Crows.append((float(Dw[0, 0]) * C[i], [(offset, Cw[0])], float(Dw[0, 0] * du[i])))
@@ -914,8 +915,8 @@ def close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) 
     python-control's rank test of the well-posedness matrix fails for the large gains of physical
     units (N per m).  Outputs: all outputs of ``P``; inputs: the road inputs.
     """
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
-    Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
+    A, B, C, D = ssdata(P)
+    Ak, Bk, Ck, Dk = ssdata(K)
     nw = B.shape[1] - 1
     Bw, bu = B[:, :nw], B[:, nw:]
     Cy, Dyw, dyu = C[iy], D[iy, :nw], D[iy, nw:]
@@ -1284,8 +1285,8 @@ _DECAY_TOL = 0.01  # last 10 % of the horizon must stay within 1 % of each peak
 def _with_weights(P: control.StateSpace, outs: Sequence[str], W: control.StateSpace) -> control.StateSpace:
     """`P` with outputs restricted to the pulse signals and `W`-weighted copies of `outs` appended."""
     names = list(P.output_labels)
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
-    Aw, Bw, Cw, Dw = (np.asarray(m, dtype=float) for m in (W.A, W.B, W.C, W.D))
+    A, B, C, D = ssdata(P)
+    Aw, Bw, Cw, Dw = ssdata(W)
     keep = [names.index(s) for s in _PULSE_SIGNALS]
     n, nw, k = A.shape[0], Aw.shape[0], len(outs)
     At = np.zeros((n + nw * k, n + nw * k))

@@ -71,6 +71,7 @@ __all__ = [
 
 from synth.benchmark.evaluate import DEFLECTIONS, MEASUREMENTS
 from synth.benchmark.spec import NYQUIST_BAND, PEAK_FORCE
+from synth.lti.plant import ssdata
 
 #: Signals whose peak is bounded on every pulse (8 deflections and the actuator force).
 PEAK_SIGNALS: tuple[str, ...] = (*DEFLECTIONS, "force_actuator")
@@ -448,7 +449,7 @@ def nominal_controller(params: Any, *, omega_f: float = 200.0, filter_order: int
 
 
 def _mats(sys: control.StateSpace) -> tuple[np.ndarray, ...]:
-    return tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    return ssdata(sys)
 
 
 def _nominal_loop(G: control.StateSpace, K0: control.StateSpace) -> dict[str, np.ndarray]:
@@ -791,10 +792,10 @@ def _alias_factors(G: control.StateSpace, Ts: float, omega: np.ndarray) -> tuple
     from synth.lti.aliasing import alias_factor, hold_gramians
 
     names = list(G.output_labels)
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    A, B, C, D = ssdata(G)
     bu, du = B[:, 3], D[:, 3]
     W = control.ss(vertical_weight())
-    Aw, Bw, Cw, Dw = (np.asarray(m, dtype=float) for m in (W.A, W.B, W.C, W.D))
+    Aw, Bw, Cw, Dw = ssdata(W)
     n, k, i = A.shape[0], Aw.shape[0], names.index("acc_cabin")
     Abig = np.block([[A, np.zeros((n, k))], [np.outer(Bw[:, 0], C[i]), Aw]])
     Bbig = np.concatenate([bu, Bw[:, 0] * du[i]])

@@ -42,6 +42,7 @@ import numpy as np
 
 from synth.exceptions import DimensionError, ParameterError, UnstableError
 from synth.lti.sampled import ControllerBatch, RatioMax, sampled_loop, simulate, spectral_radius
+from synth.lti.plant import ssdata
 
 __all__ = ["ModalController", "TuneResult", "tune", "TUNE_PEAK_MARGIN"]
 
@@ -98,7 +99,7 @@ class ModalController:
             raise ParameterError("tune needs a discrete controller (dt = Ts > 0)")
         if K.ninputs != 4 or K.noutputs != 1:
             raise DimensionError(f"controller must map 4 measurements to 1 force, got {K.ninputs} -> {K.noutputs}")
-        A, B, C, D = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
+        A, B, C, D = ssdata(K)
         lam, V = np.linalg.eig(A)
         if np.linalg.cond(V) > 1e10:
             raise ParameterError("controller A is (nearly) defective: no modal form")

@@ -56,6 +56,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from synth.exceptions import DimensionError, ParameterError
+from synth.lti.plant import ssdata
 
 __all__ = [
     "HoldGramians",
@@ -112,7 +113,7 @@ def _as_plant(sys: control.StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarr
         raise ParameterError(f"sys must be continuous-time (dt = 0), got dt = {sys.dt}")
     if sys.ninputs != 1:
         raise DimensionError(f"sys must have one (held) input, got {sys.ninputs} inputs")
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    A, B, C, D = ssdata(sys)
     return A, B[:, 0], C, D[:, 0]
 
 
@@ -300,8 +301,8 @@ def filter_outputs(G: control.StateSpace, filt: AntiAliasFilter, outputs: Sequen
     if unknown:
         raise ParameterError(f"outputs {unknown} are not outputs of G; outputs are {names}")
     F = filt.system()
-    Af, Bf, Cf, Df = (np.asarray(m, dtype=float) for m in (F.A, F.B, F.C, F.D))
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    Af, Bf, Cf, Df = ssdata(F)
+    A, B, C, D = ssdata(G)
     n, k = A.shape[0], Af.shape[0]
     blocks_A = [A]
     rows_A, rows_B = [], []

@@ -40,6 +40,7 @@ import scipy.linalg as sla
 from synth.lti.plant import resolve_signals
 from synth.exceptions import DimensionError, ParameterError, RealizationError, SignalError
 from synth.lti.sampled import closed_loop, hold_response, hold_substeps, sampled_loop, sampled_plant, spectral_radius
+from synth.lti.plant import ssdata
 
 __all__ = [
     "tustin",
@@ -551,7 +552,7 @@ def delay_check(
     stable = rho < 1.0
     # closed loop at the samples; inputs [w (held), state increments, measurement errors], outputs [z; y]
     cl = closed_loop(loop, Kd)
-    Acl, Bcl, Ccl, Dcl = (np.asarray(m, float) for m in (cl.A, cl.B, cl.C, cl.D))
+    Acl, Bcl, Ccl, Dcl = ssdata(cl)
     cl_d = control.StateSpace(Acl, Bcl[:, :nw], Ccl[:nz], Dcl[:nz, :nw], Ts)
 
     # discrete H2: noise inputs [ξ (state increment, cov Qd); v (feedthrough samples, cov I/Ts)]

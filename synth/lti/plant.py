@@ -20,11 +20,36 @@ from typing import Any
 import control
 import numpy as np
 
-from synth.exceptions import DimensionError, SignalError
+from synth.exceptions import DimensionError, ParameterError, SignalError
 
-__all__ = ["GeneralizedPlant", "resolve_signals"]
+__all__ = [
+    "ssdata", "GeneralizedPlant", "resolve_signals"]
 
 Selection = str | int | Sequence[str | int] | None
+
+
+def ssdata(sys: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The matrices ``(A, B, C, D)`` of a state-space system as float arrays (the one way synth reads them).
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Any state-space system (continuous or discrete; the sample time is not returned).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``A (n, n)``, ``B (n, m)``, ``C (p, n)``, ``D (p, m)``, dtype float (views where possible: do not
+        modify them in place).
+
+    Raises
+    ------
+    ParameterError
+        If `sys` is not a ``control.StateSpace``.
+    """
+    if not isinstance(sys, control.StateSpace):
+        raise ParameterError(f"sys must be a control.StateSpace, got {type(sys).__name__}")
+    return tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))  # type: ignore[return-value]
 
 
 def resolve_signals(selection: Selection, names: Sequence[str], kind: str) -> tuple[int, ...]:

@@ -22,6 +22,7 @@ import scipy.integrate
 import scipy.linalg
 
 from synth.exceptions import DimensionError, ParameterError
+from synth.lti.plant import ssdata
 
 __all__ = ["frequency_grid", "frequency_response", "integrate", "foh_matrices", "recursion", "simulate_lti", "peak"]
 
@@ -96,7 +97,7 @@ def frequency_response(sys: control.StateSpace, s: npt.ArrayLike) -> np.ndarray:
         Shape ``(len(s), noutputs, ninputs)``.
     """
     s = np.atleast_1d(np.asarray(s, dtype=complex))
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    A, B, C, D = ssdata(sys)
     n = A.shape[0]
     if n == 0:
         return np.broadcast_to(D.astype(complex), (s.size, *D.shape)).copy()
@@ -163,7 +164,7 @@ def simulate_lti(sys: control.StateSpace, t: npt.ArrayLike, u: npt.ArrayLike) ->
     dt = float(t[1] - t[0])
     if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=1e-12):
         raise ParameterError("t must be a uniform grid")
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    A, B, C, D = ssdata(sys)
     if A.shape[0] == 0:
         return u @ D.T
     Phi, G1, G2 = foh_matrices(A, B, dt)

@@ -44,8 +44,8 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg as sla
 
-from synth.lti.plant import resolve_signals
 from synth.exceptions import DimensionError, ParameterError, SignalError, UnstableError
+from synth.lti.plant import resolve_signals, ssdata
 
 __all__ = [
     "SampledLoop",
@@ -291,7 +291,7 @@ def sampled_loop(
     iy = _indices(gout, y, "y", list(range(len(gout))))
     if set(iu) & set(iw):
         raise SignalError(f"w {[gin[i] for i in iw]} and u {[gin[i] for i in iu]} overlap")
-    A, B, C, D = (np.asarray(m, dtype=float).copy() for m in (plant.A, plant.B, plant.C, plant.D))
+    A, B, C, D = (m.copy() for m in ssdata(plant))
     n = A.shape[0]
     Phi, Gam = _zoh_step(A, B, Ts) if n else (np.zeros((0, 0)), np.zeros((0, B.shape[1])))
     arrays = [A, B, C, D, Phi, Gam]

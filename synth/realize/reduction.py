@@ -48,6 +48,7 @@ import numpy as np
 import scipy.linalg as sla
 import slycot
 
+from synth.lti.plant import ssdata
 from synth.exceptions import (
     DimensionError,
     ParameterError,
@@ -370,7 +371,7 @@ def _closed_loop(P: control.StateSpace, K: control.StateSpace, nu: int, ny: int)
     of physical units (feedthroughs of 1e7 N/m, e.g. a Tustin w-plane controller) as ill-posed."""
     from synth.lti.plant import GeneralizedPlant
 
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (P.A, P.B, P.C, P.D))
+    A, B, C, D = ssdata(P)
     nw, nz = B.shape[1] - nu, C.shape[0] - ny
     gp = GeneralizedPlant.from_matrices(A, B[:, :nw], B[:, nw:], C[:nz], C[nz:], D[:nz, :nw], D[:nz, nw:],
                                         D[nz:, :nw], D[nz:, nw:])
