@@ -13,7 +13,9 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from synth.benchmark.evaluate import MEASUREMENTS, frequency_response
+from synth.benchmark.evaluate import MEASUREMENTS
+
+from synth.lti.response import frequency_response
 from synth.exceptions import DimensionError, ParameterError, SignalError
 from synth.benchmark.limit import (
     LimitProblem,

@@ -16,7 +16,8 @@ import scipy.linalg
 
 from synth.benchmark.spec import sample_time
 from synth.lti.discretize import tustin
-from synth.benchmark.evaluate import MEASUREMENTS, frequency_response, simulate_sampled_data
+from synth.benchmark.evaluate import MEASUREMENTS, simulate_sampled_data
+from synth.lti.response import frequency_response
 from synth.exceptions import ParameterError
 from synth.benchmark.limit import (
     PEAK_SIGNALS,

@@ -17,7 +17,8 @@ import pytest
 
 from synth.benchmark.spec import sample_time
 from synth.lti.discretize import tustin
-from synth.benchmark.evaluate import MEASUREMENTS, evaluate, frequency_response, simulate_sampled_data
+from synth.benchmark.evaluate import MEASUREMENTS, evaluate, simulate_sampled_data
+from synth.lti.response import frequency_response
 from synth.exceptions import ParameterError, UnstableError
 from synth.benchmark.limit import PEAK_SIGNALS, LimitProblem, nominal_controller
 from synth.benchmark.tune import ModalController, _LoadModel, tune

@@ -38,7 +38,7 @@ import scipy.stats
 
 from synth.benchmark.spec import NYQUIST_BAND, PEAK_FORCE
 from synth.exceptions import DimensionError, ParameterError, SignalError, UnstableError
-from synth.lti.response import foh_matrices, frequency_grid, frequency_response, integrate, peak, recursion, simulate_lti
+from synth.lti.response import frequency_grid, frequency_response, integrate, peak, simulate_lti
 from synth.lti.sampled import loop_matrix, sampled_loop, simulate
 from synth.lti.plant import ssdata
 
@@ -439,7 +439,6 @@ def iso_exposure_hours(a_w: float, boundary_8h: float, boundary_1h: float) -> fl
 
 
 # the generic LTI layer lives in the toolkit (synth.lti.response)
-_integrate, _foh_matrices, _recursion = integrate, foh_matrices, recursion
 
 
 @dataclass(frozen=True)

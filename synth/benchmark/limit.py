@@ -72,6 +72,7 @@ __all__ = [
 from synth.benchmark.evaluate import DEFLECTIONS, MEASUREMENTS
 from synth.benchmark.spec import NYQUIST_BAND, PEAK_FORCE
 from synth.lti.plant import ssdata
+from synth.lti.response import foh_matrices
 
 #: Signals whose peak is bounded on every pulse (8 deflections and the actuator force).
 PEAK_SIGNALS: tuple[str, ...] = (*DEFLECTIONS, "force_actuator")
@@ -627,7 +628,7 @@ def _road_vector(problem: LimitProblem, params: Any, omega: np.ndarray) -> np.nd
         dr, dt = np.exp(-s * tau_r), np.exp(-s * tau_t)
     else:
         from synth.benchmark.road import pade_delay
-        from synth.benchmark.evaluate import frequency_response
+        from synth.lti.response import frequency_response
 
         dr = frequency_response(pade_delay(tau_r, problem.pade_order), s)[:, 0, 0]
         dt = frequency_response(pade_delay(tau_t, problem.pade_order), s)[:, 0, 0]
@@ -640,7 +641,7 @@ def _road_psd(problem: LimitProblem, omega: np.ndarray) -> np.ndarray:
         from synth.benchmark.road import temporal_psd
 
         return np.asarray(temporal_psd(omega, problem.road, problem.v), dtype=float)
-    from synth.benchmark.evaluate import frequency_response
+    from synth.lti.response import frequency_response
 
     F = frequency_response(problem.road_filter, 1j * omega)[:, 0, 0]
     return np.abs(F) ** 2 / math.pi
@@ -681,7 +682,7 @@ def _passive_reference(problem: LimitProblem) -> Any:
 
 def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per_period: int,
           aliasing: bool = True) -> np.ndarray:
-    from synth.benchmark.evaluate import frequency_grid
+    from synth.lti.response import frequency_grid
     from synth.benchmark.road import axle_delays
 
     tau_t = float(axle_delays(params, problem.v)[1])
@@ -735,7 +736,7 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
     (the former model, for comparison).
     """
     from synth.benchmark.comfort import vertical_weight
-    from synth.benchmark.evaluate import frequency_response
+    from synth.lti.response import frequency_response
 
     s = 1j * omega
     Gj = frequency_response(G, s)  # (n, p, 4)
@@ -895,20 +896,13 @@ def _road_tail(omega: np.ndarray, psd: np.ndarray, zr: np.ndarray) -> Any:
 
 
 # ------------------------------------------------------------------------------ time domain
-def _foh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Exact step for inputs linear between samples (the evaluation's discretization)."""
-    from synth.benchmark.evaluate import _foh_matrices
-
-    return _foh_matrices(A, B, dt)
-
-
 def _lsim_states(A: np.ndarray, B: np.ndarray, dt: float, U: np.ndarray,
                  keep: np.ndarray) -> np.ndarray:
     """States at the indices `keep` of ``x' = A x + B u`` from rest, batched.
 
     ``U`` has shape ``(T, m, nb)``: ``nb`` independent runs.  Returns ``(len(keep), n, nb)``.
     """
-    Phi, G1, G2 = _foh(A, B, dt)
+    Phi, G1, G2 = foh_matrices(A, B, dt)
     T, m, nb = U.shape
     n = A.shape[0]
     V = np.einsum("ij,tjb->tib", G1 - G2, U[:-1]) + np.einsum("ij,tjb->tib", G2, U[1:])
@@ -1106,7 +1100,8 @@ def pulse_peak_ratios(data: LimitData, K: control.StateSpace) -> dict[str, float
     hold, ``delay_samples``) on the design's fine grid and horizon; a continuous one in the
     continuous loop.  A fast check for the reduction (the evaluation verifies on longer horizons).
     """
-    from synth.benchmark.evaluate import close_loop, simulate_lti, simulate_sampled_data
+    from synth.benchmark.evaluate import close_loop, simulate_sampled_data
+    from synth.lti.response import simulate_lti
     from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
 
     p = data.problem
@@ -1318,7 +1313,7 @@ def _sensitivity_data(problem: LimitProblem, G: control.StateSpace, K0: control.
     Continuous problems at ``jω``; digital ones on the exact sampled loop (`G` the sampled truck,
     `K0` discrete) at ``e^{jωTs}``.
     """
-    from synth.benchmark.evaluate import frequency_response
+    from synth.lti.response import frequency_response
 
     omega = sensitivity_grid(problem)
     pts = 1j * omega if problem.sample_time is None else np.exp(1j * omega * problem.sample_time)
@@ -1996,7 +1991,7 @@ def force_map(data: LimitData, K: control.StateSpace) -> np.ndarray:
     model, ``A = h K_d/(1 - K_d G_d)`` with the exact sampled truck ``G_d`` and the hold ``h``.
     Shape ``(nω, 4)`` on the problem's grid.
     """
-    from synth.benchmark.evaluate import frequency_response
+    from synth.lti.response import frequency_response
 
     fm = data.frequency
     omega = fm["omega"]
@@ -2081,7 +2076,7 @@ def _realization_metrics(data: LimitData, K: control.StateSpace) -> dict[str, fl
 
 def input_sensitivity_peak(data: LimitData, K: control.StateSpace) -> float:
     """Peak of ``|1/(1 - K G_yu)|`` on the sensitivity grid (a discrete `K` with the sampled truck)."""
-    from synth.benchmark.evaluate import frequency_response
+    from synth.lti.response import frequency_response
 
     omega = sensitivity_grid(data.problem)
     if K.isdtime(strict=True):

@@ -174,7 +174,7 @@ def comfort_response(params, K, v, omega, output="acc_cabin") -> np.ndarray:
     ``z = e^{jωTs}`` with its one-sample delay and the zero-order hold. ``K = None``
     is the passive truck.
     """
-    from synth.benchmark.evaluate import frequency_response
+    from synth.lti.response import frequency_response
     from synth.benchmark.road import axle_delays
     from synth.benchmark.truck import truck_model
 

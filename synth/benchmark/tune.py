@@ -197,7 +197,8 @@ class _LoadModel:
     """Everything one load needs to evaluate a batch of controllers fast (see :func:`tune`)."""
 
     def __init__(self, problem: Any, horizon: float, dt_max: float) -> None:
-        from synth.benchmark.evaluate import MEASUREMENTS, frequency_response
+        from synth.benchmark.evaluate import MEASUREMENTS
+        from synth.lti.response import frequency_response
         from synth.benchmark.limit import PEAK_SIGNALS, prepare, sensitivity_grid, takenaka_malmquist
 
         self.problem = problem
@@ -221,7 +222,7 @@ class _LoadModel:
 
     def _pulse_road(self, pd: Any) -> dict[str, Any]:
         """Road-only truck response of one pulse on the fine grid and its limits (spec and design)."""
-        from synth.benchmark.evaluate import simulate_lti
+        from synth.lti.response import simulate_lti
         from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
 
         p, loop = self.problem, self.loop

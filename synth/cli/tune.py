@@ -89,7 +89,6 @@ def tune_cmd(
     from synth.benchmark.limit import LimitProblem
     from synth.benchmark.pipeline import DesignEvaluation, evaluate_controllers
     from synth.benchmark.config import config_hash
-    from synth.benchmark.report import format_change
     from synth.results import (
         atomic_write,
         evaluation_dict,
@@ -170,19 +169,7 @@ def tune_cmd(
             write_json(tmp / "controller_tuned.json", controller_to_dict(res.controller))
             atomic_write(tmp / "synth_ctrl.h", h)
             atomic_write(tmp / "synth_ctrl.c", c)
-        for L, forms in per_load.items():
-            for f in ("start", "tuned"):
-                r = forms.get(f)
-                if r is None:
-                    continue
-                if "unstable" in r:
-                    typer.echo(f"load {L}, {f}: UNSTABLE ({r['unstable'][:80]})")
-                else:
-                    typer.echo(f"load {L}, {f}: comfort {r['comfort']:.4f} m/s² ({format_change(r['comfort'], r['passive'])} "
-                               f"vs passive), every limit held but the power references: "
-                               f"{'yes' if r['holds_limits_except_power_references'] else 'NO'}"
-                               + ("" if r["holds_limits_except_power_references"] else
-                                  f" ({', '.join(x for x in r['failed'] if 'power' not in x)[:160]})"))
+        _echo_per_load(per_load, ("start", "tuned"), failed=True)
         for line in att.lines():
             typer.echo(line)
         console.print(f"wrote {outdir}/tune.json, controller_tuned.json, synth_ctrl.h, synth_ctrl.c")
@@ -198,7 +185,6 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
     stable on the range, and evaluated (independent path) at every schedule load beside `K0`."""
     from synth.benchmark.config import config_hash
     from synth.benchmark.limit import LimitProblem
-    from synth.benchmark.report import format_change
     from synth.benchmark.schedule import certify, evaluate_schedule, start_schedule, tune_scheduled
     from synth.cli.common import Stages, captured_warnings, fail_error, interruptible
     from synth.exceptions import SynthError
@@ -261,17 +247,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
             write_json(tmp / "controller_fixed.json", controller_to_dict(K0))
             atomic_write(tmp / "synth_sched.h", h)
             atomic_write(tmp / "synth_sched.c", c)
-        for L, forms in per_load.items():
-            for f in ("fixed", "scheduled"):
-                r = forms.get(f)
-                if r is None:
-                    continue
-                if "unstable" in r:
-                    typer.echo(f"load {L}, {f}: UNSTABLE ({r['unstable'][:80]})")
-                else:
-                    typer.echo(f"load {L}, {f}: comfort {r['comfort']:.4f} m/s² "
-                               f"({format_change(r['comfort'], forms['passive'])} vs passive), every limit held but "
-                               f"the power references: {'yes' if r['holds_limits_except_power_references'] else 'NO'}")
+        _echo_per_load(per_load, ("fixed", "scheduled"), failed=False)
         typer.echo(f"stability for every θ in {list(cfg.truck.load_range)}: "
                    f"{'certified' if cert.certified else 'NOT certified'} ({cert.grid.size} points, Lipschitz "
                    f"{cert.lipschitz_source}); independent check: largest spectral radius {cert.max_radius:.6f} "
@@ -283,3 +259,25 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
             raise typer.Exit(EXIT_UNSTABLE)
         ok = cert.certified and len(sched) == len(loads) and all(e.passed_limits for e in sched)
         raise typer.Exit(EXIT_OK if ok else EXIT_MISSES_SPEC)
+
+
+def _echo_per_load(per_load: dict, forms: tuple[str, ...], *, failed: bool) -> None:
+    """One line per load and controller form: comfort against passive and the limits verdict (with the
+    failed limits, power references apart, when `failed`)."""
+    from synth.benchmark.report import format_change
+
+    for L, entry in per_load.items():
+        for f in forms:
+            r = entry.get(f)
+            if r is None:
+                continue
+            if "unstable" in r:
+                typer.echo(f"load {L}, {f}: UNSTABLE ({r['unstable'][:80]})")
+                continue
+            held = r["holds_limits_except_power_references"]
+            passive = r["passive"] if "passive" in r else entry["passive"]
+            line = (f"load {L}, {f}: comfort {r['comfort']:.4f} m/s² ({format_change(r['comfort'], passive)} "
+                    f"vs passive), every limit held but the power references: {'yes' if held else 'NO'}")
+            if failed and not held:
+                line += f" ({', '.join(x for x in r['failed'] if 'power' not in x)[:160]})"
+            typer.echo(line)
