@@ -18,6 +18,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _label(path: str) -> str:
+    """`path` relative to the repository when inside it (results must not name the machine's folders)."""
+    p = Path(path).resolve()
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problem", action="append", default=None)
@@ -38,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
         tracemalloc.stop()
         d = res.synthesis.diagnostics
         rows.append({
-            "problem": prob, "wall_s": wall, "stages_s": dict(res.timings), "python_heap_peak_mb": peak / 2**20,
+            "problem": _label(prob), "wall_s": wall, "stages_s": dict(res.timings), "python_heap_peak_mb": peak / 2**20,
             "design_plant_states": res.synthesis.controller.nstates, "n_c": res.reduction.controller.nstates,
             "lmi_solves": d.solves, "lmi_iterations": d.iterations, "lmi_solve_s": d.solve_time,
             "goal_s": 60.0, "meets_goal": wall < 60.0,

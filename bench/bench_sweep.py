@@ -27,6 +27,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def _label(path: str) -> str:
+    """`path` relative to the repository when inside it (results must not name the machine's folders)."""
+    p = Path(path).resolve()
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]  # the default runner lives in tests/sweep_toy.py
 
 import numpy as np  # noqa: E402
@@ -94,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     cfg = resampled(load_config(args.problem), args.points)
     evaluate = not args.no_eval
     out = {
-        "problem": args.problem, "runner": args.runner, "evaluate": evaluate, "cores": os.cpu_count(),
+        "problem": _label(args.problem), "runner": args.runner, "evaluate": evaluate, "cores": os.cpu_count(),
         "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "versions": versions(),
         "note": "2-core machine shared with other jobs: absolute times are indicative",
     }
