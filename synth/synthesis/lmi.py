@@ -95,6 +95,10 @@ _OK = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}
 _INFEASIBLE = {"infeasible", "infeasible_inaccurate"}
 #: input sensitivity peak the exact H2 path's robustness recovery aims at (S&P: M_S ≤ 2)
 INPUT_SENSITIVITY_MAX = 2.0
+#: the first LMI solution is kept (no back-off re-solve) when cond(I − XY) is at most this, its
+#: closed-loop poles lie within DEFAULT_POLE_GUARD·ρ(A) (or pole_guard·ρ(A)) and it verifies
+COND_I_XY_MAX = 1e14
+DEFAULT_POLE_GUARD = 20.0
 #: the ``method`` argument: "auto" takes the exact (Riccati) path when it applies, else the LMIs
 _METHODS = ("auto", "lmi", "riccati")
 
@@ -364,9 +368,15 @@ class SynthesisProblem:
         self.solver = solver
         self.solver_options = {**DEFAULT_SOLVER_OPTIONS.get(solver, {}), **dict(solver_options or {})}
         self.eps = float(eps)
+        # the exact path balances A alone (its robustness recovery is tuned in those coordinates);
+        # the LMIs balance the system matrix [[A, B], [C, 0]] where that shrinks the entry spread by
+        # > 1e3 (synth.synthesis.scaling "auto"): on A alone, near-integrator weight states (fed by
+        # w, read by z) are scaled by up to 3e10 and the conic solver fails
         self.scaling: Scaling = compute_scaling(plant) if scale else identity_scaling(plant)
         Ps = self.scaling.apply(plant, drop_d22=True)
         self._Ps = Ps
+        self.lmi_scaling: Scaling = compute_scaling(plant, balance="auto") if scale else identity_scaling(plant)
+        self._Ps_lmi = self.lmi_scaling.apply(plant, drop_d22=True)
         self._strictly_proper = bool(strictly_proper)
         self._chan_objs = tuple(o for o in objectives if isinstance(o, ChannelObjective))
         self._chan_idx = tuple(
@@ -384,7 +394,7 @@ class SynthesisProblem:
         if self._built:
             return
         t0 = time.perf_counter()
-        self._build(self._Ps, self._strictly_proper)
+        self._build(self._Ps_lmi, self._strictly_proper)
         self._built = True
         self._push_params()
         self.setup_time = getattr(self, "setup_time", 0.0) + time.perf_counter() - t0
@@ -555,12 +565,16 @@ class SynthesisProblem:
         else:
             self._prob2 = self._prob2_free
 
-    def _guard_radius(self, Ps: GeneralizedPlant) -> float:
+    @staticmethod
+    def _plant_radius(Ps: GeneralizedPlant) -> float:
         A_s = Ps.A
         rad = float(np.max(np.abs(np.linalg.eigvals(A_s)))) if A_s.size else 0.0
         if rad <= 0:
             rad = float(np.linalg.norm(A_s, 2)) if A_s.size else 1.0
-        return (self.pole_guard or 1.0) * max(rad, 1e-9)
+        return max(rad, 1e-9)
+
+    def _guard_radius(self, Ps: GeneralizedPlant) -> float:
+        return (self.pole_guard or 1.0) * self._plant_radius(Ps)
 
     # ------------------------------------------------------------------ parameters
     def _set_params(
@@ -792,10 +806,19 @@ class SynthesisProblem:
         stats["guard"] = False
         stats["backoff"] = backoff
         if backoff > 0:
+            # the conditioning re-solve only where the first reconstruction needs it: I − XY ill
+            # conditioned, closed-loop poles beyond the pole guard, or a loop that fails verification
+            first = self._first_if_well_conditioned(J, final_status, stats, rtol)
+            if first is not None:
+                return first
             # conditioning re-solve: back off, keep the poles in the guard disk, maximize t; if that
             # is infeasible back off further, then drop the guard, then keep the first solution
             attempts = [(backoff * f, self._prob2, self.pole_guard is not None) for f in (1, 3, 10)]
             attempts.append((backoff, self._prob2_free, False))
+            if self.pole_guard is not None:
+                # the guard disk (a 4n × 4n LMI) costs ~10 times the H∞ LMI in an interior-point
+                # solver: first the unguarded re-solve, kept when its poles are inside the disk anyway
+                attempts.insert(0, (backoff, self._prob2_free, "check"))
             done = False
             for bo, prob, guarded in attempts:
                 self._jmax.value = J + bo * abs(J) + 1e-9
@@ -803,6 +826,13 @@ class SynthesisProblem:
                     status2 = self._solve(prob, stats)
                 except SolverError:
                     status2 = "solver_error"
+                if status2 in _OK and guarded == "check":
+                    fastest = self._loop_fastest_pole()
+                    if not fastest <= self._guard_radius(self._Ps_lmi):
+                        stats["events"].append(f"unguarded re-solve: closed-loop pole at |s| = {fastest:.4g} beyond "
+                                               f"the pole guard {self._guard_radius(self._Ps_lmi):.4g}; guarded re-solve")
+                        continue
+                    guarded = True
                 if status2 in _OK:
                     final_status = _OK[status2] if status2 != "optimal" else final_status
                     stats["guard"], stats["backoff"] = guarded, bo
@@ -816,6 +846,57 @@ class SynthesisProblem:
                     self._raise_status(status)
                 final_status = _OK[status]
         return self._finish(J, final_status, stats, check, rtol)
+
+    def _loop_fastest_pole(self) -> float:
+        """Largest |s| of the design loop's poles for the current solution (inf if unstable or singular)."""
+        try:
+            Ks, _ = self._controller_scaled()
+        except np.linalg.LinAlgError:
+            return math.inf
+        Ps = self._Ps_lmi
+        Kd = control.ss(Ks.A, Ks.B, Ks.C, Ks.D, inputs=list(Ps.y), outputs=list(Ps.u))
+        poles = np.linalg.eigvals(np.asarray(Ps.lft(Kd).A)) if Ps.nx + Ks.nstates else np.zeros(1)
+        if np.max(poles.real) >= 0 or not np.all(np.isfinite(poles)):
+            return math.inf
+        return float(np.max(np.abs(poles)))
+
+    def _first_if_well_conditioned(self, J: float, status: str, stats: dict[str, Any],
+                                   rtol: float) -> SynthesisResult | None:
+        """The first (optimal) solution when its reconstruction needs no conditioning re-solve, else None.
+
+        Kept when ``cond(I − XY) ≤`` :data:`COND_I_XY_MAX`, the closed-loop poles of the design
+        plant lie in the pole-guard disk (if a guard is set) and the loop verifies (stable, every
+        value within ``rtol`` of its bound); ``Diagnostics.backoff`` is then 0.
+        """
+        events = stats["events"]
+        try:
+            Ks, info = self._controller_scaled()
+        except np.linalg.LinAlgError:
+            events.append("first solution: reconstruction singular; conditioning re-solve")
+            return None
+        if not info["cond_I_XY"] <= COND_I_XY_MAX:
+            events.append(f"first solution: cond(I - XY) = {info['cond_I_XY']:.3g} > {COND_I_XY_MAX:.0e}; "
+                          "conditioning re-solve")
+            return None
+        Ps = self._Ps_lmi
+        Kd = control.ss(Ks.A, Ks.B, Ks.C, Ks.D, inputs=list(Ps.y), outputs=list(Ps.u))
+        poles = np.linalg.eigvals(np.asarray(Ps.lft(Kd).A)) if Ps.nx + Ks.nstates else np.zeros(0)
+        if poles.size and np.max(poles.real) >= 0:
+            events.append("first solution: reconstructed loop unstable; conditioning re-solve")
+            return None
+        radius = (self.pole_guard or DEFAULT_POLE_GUARD) * self._plant_radius(Ps)
+        if poles.size and np.max(np.abs(poles)) > radius:
+            events.append(f"first solution: closed-loop pole at |s| = {np.max(np.abs(poles)):.4g} beyond "
+                          f"{self.pole_guard or DEFAULT_POLE_GUARD:g}·ρ(A) = {radius:.4g}; conditioning re-solve")
+            return None
+        stats["backoff"] = 0.0
+        self._t.value = None
+        res = self._finish(J, status, stats, False, rtol)
+        if not res.verification.all_ok:
+            events.append("first solution failed verification; conditioning re-solve")
+            return None
+        events.append(f"first solution kept (cond(I - XY) = {info['cond_I_XY']:.3g}): no back-off needed")
+        return res
 
     # ------------------------------------------------------------------ exact path
     def _solve_exact(self, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult | None:
@@ -1039,10 +1120,13 @@ class SynthesisProblem:
         return (f"{o.kind}(w={[self._Ps.w[k] for k in wi]}, z={[self._Ps.z[k] for k in zi]}"
                 + (f", bound={b:.6g})" if b is not None else ")"))
 
-    def _loop_back(self, Ks: control.StateSpace) -> control.StateSpace:
-        """Controller of the scaled, D22-free design plant → named controller of the original plant."""
+    def _loop_back(self, Ks: control.StateSpace, scaling: Scaling | None = None) -> control.StateSpace:
+        """Controller of the scaled, D22-free design plant → named controller of the original plant.
+
+        ``scaling`` defaults to the exact path's (:attr:`scaling`); the LMIs pass :attr:`lmi_scaling`.
+        """
         P = self.plant
-        K0 = self.scaling.unscale_controller(Ks)
+        K0 = (scaling or self.scaling).unscale_controller(Ks)
         if np.any(P.D22 != 0):
             # designed for D22 = 0: u = K0 (y − D22 u)  ⇒  K = K0 (I + D22 K0)⁻¹
             F = np.eye(P.nu) + np.asarray(K0.D) @ P.D22
@@ -1161,7 +1245,7 @@ class SynthesisProblem:
 
     # ------------------------------------------------------------------ reconstruction
     def _controller_scaled(self) -> tuple[control.StateSpace, dict[str, float]]:
-        Ps = self._Ps
+        Ps = self._Ps_lmi
         v = self._vars
         X = np.asarray(v["X"].value)
         Y = np.asarray(v["Y"].value)
@@ -1193,7 +1277,7 @@ class SynthesisProblem:
     def _finish(self, J: float, status: str, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult:
         P = self.plant
         Ks, info = self._controller_scaled()
-        K = self._loop_back(Ks)
+        K = self._loop_back(Ks, self.lmi_scaling)
         cl = P.lft(K)
         results = []
         cost = 0.0
@@ -1222,7 +1306,7 @@ class SynthesisProblem:
         results = [replace(r, verified=v, ok=ok) for r, v, ok in zip(results, ver.values, ver.ok)]
         kpoles = np.linalg.eigvals(np.asarray(K.A)) if K.nstates else np.zeros(0)
         ppoles = np.linalg.eigvals(P.A) if P.nx else np.zeros(0)
-        sc = self.scaling
+        sc = self.lmi_scaling
         diag = Diagnostics(
             solver=self.solver,
             settings=tuple(sorted(self.solver_options.items())) + (("eps", self.eps),),

@@ -1,6 +1,8 @@
 """Diagonal scaling of a generalized plant for well-conditioned LMIs.
 
-States are balanced (Osborne/LAPACK ``gebal`` without permutation on ``A``), then control
+States are balanced (``balance="A"``: Osborne/LAPACK ``gebal`` without permutation on ``A``;
+``balance="system"``: Osborne on the system matrix ``[[A, B], [C, 0]]``, like SLICOT TB01ID, so that
+a weight state that ``w`` barely drives and ``z`` strongly reads is not scaled by 1e10), then control
 inputs and measurements are scaled so that the columns of ``B2`` and rows of ``[C2 D21]`` have
 the size of the balanced ``A``.  ``w`` and ``z`` are left alone: scaling them would change the
 norms being designed.  A controller ``K̃`` designed for the scaled plant maps back as
@@ -9,15 +11,17 @@ norms being designed.  A controller ``K̃`` designed for the scaled plant maps b
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import control
 import numpy as np
 import scipy.linalg as sla
 
+from synth.exceptions import ParameterError
 from synth.lti.plant import GeneralizedPlant
 
-__all__ = ["Scaling", "compute_scaling", "identity_scaling"]
+__all__ = ["AUTO_SPREAD_GAIN", "Scaling", "compute_scaling", "entry_spread", "identity_scaling"]
 
 
 def _pow2(v: np.ndarray) -> np.ndarray:
@@ -74,8 +78,12 @@ def identity_scaling(P: GeneralizedPlant) -> Scaling:
     return Scaling(np.ones(P.nx), np.ones(P.nu), np.ones(P.ny))
 
 
-def compute_scaling(P: GeneralizedPlant) -> Scaling:
-    """Balance the states and normalize u and y.
+#: decades of entry spread the system balance must save over the A balance to be chosen by "auto"
+AUTO_SPREAD_GAIN = 3.0
+
+
+def entry_spread(P: GeneralizedPlant) -> float:
+    """Decades between the largest and the smallest nonzero entry of ``[[A, B1, B2], [C1, ·], [C2, ·]]``.
 
     Parameters
     ----------
@@ -83,13 +91,70 @@ def compute_scaling(P: GeneralizedPlant) -> Scaling:
 
     Returns
     -------
+    float
+        ``log10(max |m| / min |m|)`` over the nonzero entries (0 for a plant without any).
+    """
+    a = np.abs(np.concatenate([M.ravel() for M in (P.A, P.B1, P.B2, P.C1, P.C2)]))
+    a = a[a > 0]
+    return float(np.log10(a.max() / a.min())) if a.size else 0.0
+
+
+def _system_balance(A: np.ndarray, B: np.ndarray, C: np.ndarray, sweeps: int = 40) -> np.ndarray:
+    """Osborne state scaling ``t`` of ``[[A, B], [C, 0]]``: each state's row ``[A_i·, B_i·]/t_i`` and
+    column ``[A_·i; C_·i]·t_i`` get equal 2-norms (off-diagonal part of A), as SLICOT TB01ID does."""
+    n = A.shape[0]
+    t = np.ones(n)
+    Ao = A - np.diag(np.diag(A))
+    for _ in range(sweeps):
+        changed = False
+        for i in range(n):
+            At = Ao * (t[None, :] / t[:, None])
+            r = math.hypot(float(np.linalg.norm(At[i, :])), float(np.linalg.norm(B[i, :])) / t[i])
+            c = math.hypot(float(np.linalg.norm(At[:, i])), float(np.linalg.norm(C[:, i])) * t[i])
+            if r > 0 and c > 0:
+                f = float(_pow2(np.array([math.sqrt(r / c)]))[0])
+                if f != 1.0 and (r / f + c * f) < 0.95 * (r + c):
+                    t[i] *= f
+                    changed = True
+        if not changed:
+            break
+    return t
+
+
+def compute_scaling(P: GeneralizedPlant, balance: str = "A") -> Scaling:
+    """Balance the states and normalize u and y.
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+    balance : {"A", "system", "auto"}
+        ``"A"``: balance the state matrix alone (LAPACK gebal); ``"system"``: balance the system
+        matrix ``[[A, B1, B2], [C1, 0, 0], [C2, 0, 0]]`` (Osborne, as SLICOT TB01ID); ``"auto"``:
+        the system balance where it shrinks the :func:`entry_spread` of the scaled plant by more
+        than :data:`AUTO_SPREAD_GAIN` decades, else the A balance.
+
+    Returns
+    -------
     Scaling
         Powers of two.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown ``balance``.
     """
+    if balance not in ("A", "system", "auto"):
+        raise ParameterError(f"balance must be 'A', 'system' or 'auto', got {balance!r}")
     n = P.nx
     if n == 0:
         return identity_scaling(P)
-    _, (tx, _perm) = sla.matrix_balance(P.A, permute=False, separate=True)
+    if balance == "auto":
+        sa, ss = compute_scaling(P, "A"), compute_scaling(P, "system")
+        return ss if entry_spread(ss.apply(P)) < entry_spread(sa.apply(P)) - AUTO_SPREAD_GAIN else sa
+    if balance == "A":
+        _, (tx, _perm) = sla.matrix_balance(P.A, permute=False, separate=True)
+    else:
+        tx = _system_balance(P.A, np.hstack([P.B1, P.B2]), np.vstack([P.C1, P.C2]))
     tx = _pow2(np.asarray(tx, dtype=float))
     ti = 1.0 / tx
     At = ti[:, None] * P.A * tx[None, :]
