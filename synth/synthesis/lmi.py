@@ -173,6 +173,10 @@ class Diagnostics:
     events : tuple of str
         What happened on the way, in order (e.g. why the exact path did not apply, solver
         statuses such as ``optimal_inaccurate`` and solver warnings), recorded instead of warned.
+        ``method`` is ``"lmi+youla"`` when convex Youla steps (:mod:`synth.synthesis.youla`)
+        refined the LMI controller of a mixed problem.
+    controller_order : int or None
+        Number of states of the returned controller.
     """
 
     solver: str
@@ -194,6 +198,7 @@ class Diagnostics:
     scaling: tuple[float, float, float]
     method: str = "lmi"
     events: tuple[str, ...] = ()
+    controller_order: int | None = None
 
 
 @dataclass(frozen=True)
@@ -744,6 +749,8 @@ class SynthesisProblem:
         rtol: float = 2e-3,
         recovery: float = 0.0,
         recovery_pole: float | None = None,
+        refine: bool | str = "auto",
+        refine_max_order: int | None = None,
     ) -> SynthesisResult:
         """Solve with the given parameters, reconstruct, verify.
 
@@ -768,6 +775,15 @@ class SynthesisProblem:
             Raise :class:`VerificationError` if a verified value exceeds its bound.
         rtol : float
             Relative tolerance of the verification.
+        refine : bool or "auto"
+            Refine the LMI controller by convex Youla steps (:func:`synth.synthesis.youla.youla_refine`),
+            in which every objective has its own certificate, so each claimed bound is its value on
+            the loop (solver tolerance).  ``"auto"`` (default): for mixed problems (H2 / GenH2 / H∞
+            channels that are not all H2; no *-norm, no pole region) that took the LMI path.  The
+            refined controller is kept when it verifies and its verified cost is below the LMI
+            controller's; its order is ``2 n + n + ny·YOULA_POLES`` per step (``Diagnostics.controller_order``).
+        refine_max_order : int, optional
+            No Youla step whose controller would exceed this order (None: at most two steps).
 
         Returns
         -------
@@ -777,6 +793,75 @@ class SynthesisProblem:
         ------
         InfeasibleError, SolverError, VerificationError
         """
+        if refine not in (True, False, "auto"):
+            raise ParameterError(f"refine must be True, False or 'auto', got {refine!r}")
+        res = self._solve_lmi_or_exact(weights, bounds, lams, backoff=backoff, check=check, rtol=rtol,
+                                       recovery=recovery, recovery_pole=recovery_pole)
+        if res.diagnostics.method != "lmi" or not self._refinable(refine):
+            return replace(res, diagnostics=replace(res.diagnostics, controller_order=int(res.controller.nstates)))
+        return self._refine(res, check, rtol, refine_max_order)
+
+    def _refinable(self, refine: bool | str) -> bool:
+        if refine is False:
+            return False
+        kinds = {type(o) for o in self.objectives}
+        supported = kinds <= {H2, GenH2, Hinf}
+        if refine is True:
+            if not supported:
+                raise ParameterError("refine=True needs H2, GenH2 and Hinf objectives only (rule: the Youla step "
+                                     f"has no *-norm or pole-region certificate), got {sorted(k.__name__ for k in kinds)}")
+            return True
+        return supported and kinds != {H2} and len(self._chan_objs) > 1
+
+    def _refine(self, res: SynthesisResult, check: bool, rtol: float, max_order: int | None) -> SynthesisResult:
+        """Convex Youla steps around the verified LMI controller; kept when better (verified cost)."""
+        from synth.synthesis.youla import YOULA_BOUND_MARGIN, youla_refine
+
+        P = self.plant
+        events = list(res.diagnostics.events)
+        lmi_cost = sum(r.weight * r.verified for r in self._channel_results(res))
+        t0 = time.perf_counter()
+        bounds = [None if b is None else b * (1 - YOULA_BOUND_MARGIN) for b in self._bounds]
+        yr = youla_refine(P, self._chan_objs, res.controller, weights=self._weights, bounds=bounds,
+                          max_order=max_order, solver=self.solver)
+        dt = time.perf_counter() - t0
+        events += list(yr.events)
+        keep_lmi = replace(res, diagnostics=replace(res.diagnostics, events=tuple(events),
+                                                    controller_order=int(res.controller.nstates)))
+        if not yr.accepted:
+            return keep_lmi
+        K = yr.controller
+        results = []
+        claims = iter(yr.claimed)
+        chans = iter(range(len(self._chan_objs)))
+        for o, r in zip(self.objectives, res.objectives):
+            i = next(chans)
+            results.append(replace(r, bound=float(next(claims)), verified=math.nan, ok=False,
+                                   required=self._bounds[i]))
+        ver = verify(P, K, results, rtol=rtol)
+        results = [replace(r, verified=v, ok=ok) for r, v, ok in zip(results, ver.values, ver.ok)]
+        cost = sum(r.weight * r.verified for r in results)
+        if not ver.all_ok or not cost < lmi_cost:
+            events.append(f"Youla refinement discarded: verified cost {cost:.6g} vs {lmi_cost:.6g} of the LMI "
+                          f"controller" + ("" if ver.all_ok else "; " + "; ".join(ver.messages)))
+            return replace(keep_lmi, diagnostics=replace(keep_lmi.diagnostics, events=tuple(events)))
+        events.append(f"Youla refinement kept: verified cost {lmi_cost:.6g} -> {cost:.6g}, controller order "
+                      f"{res.controller.nstates} -> {K.nstates}")
+        d = res.diagnostics
+        steps = yr.steps
+        diag = replace(
+            d, solve_time=d.solve_time + sum(st.solve_time for st in steps),
+            setup_time=d.setup_time + sum(st.setup_time for st in steps), solves=d.solves + len(steps),
+            controller_fastest_pole=self._fastest(K), loop_spectral_abscissa=ver.spectral_abscissa,
+            cond_X=math.nan, cond_Y=math.nan, cond_I_XY=math.nan, t=math.nan,
+            method="lmi+youla", events=tuple(events), controller_order=int(K.nstates))
+        out = SynthesisResult(K, P.lft(K), tuple(results), res.status, float(sum(w * c for w, c in
+                              zip(self._weights, yr.claimed))), diag, ver)
+        return out
+
+    def _solve_lmi_or_exact(self, weights, bounds, lams, *, backoff: float, check: bool, rtol: float,
+                            recovery: float, recovery_pole: float | None) -> SynthesisResult:
+        """The exact path where it applies, else the LMIs (see :meth:`solve`)."""
         if not (math.isfinite(backoff) and backoff >= 0):
             raise ParameterError(f"backoff must be finite and >= 0, got {backoff}")
         if not (math.isfinite(recovery) and 0 <= recovery < 1):
@@ -1360,6 +1445,7 @@ def synthesize(
     check: bool = True,
     rtol: float = 2e-3,
     method: str = "auto",
+    refine: bool | str = "auto",
 ) -> SynthesisResult:
     """Multiobjective output-feedback synthesis with verified norms.
 
@@ -1384,6 +1470,8 @@ def synthesize(
         Relative tolerance of the verification.
     method : {"auto", "lmi", "riccati"}
         See :class:`SynthesisProblem`.
+    refine : bool or "auto"
+        Convex Youla refinement of mixed problems (see :meth:`SynthesisProblem.solve`).
 
     Returns
     -------
@@ -1404,4 +1492,4 @@ def synthesize(
         plant, objectives, solver=solver, solver_options=solver_options, eps=eps, scale=scale,
         strictly_proper=strictly_proper, pole_guard=pole_guard, method=method,
     )
-    return prob.solve(backoff=backoff, check=check, rtol=rtol)
+    return prob.solve(backoff=backoff, check=check, rtol=rtol, refine=refine)

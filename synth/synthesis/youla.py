@@ -1,0 +1,595 @@
+"""Convex Youla refinement of a stabilizing controller: every objective exact for the closed loop.
+
+The LMIs of :mod:`synth.synthesis.lmi` share one Lyapunov matrix among all objectives, so the
+bounds of a mixed problem (e.g. min H2 s.t. H∞ ≤ b) are upper bounds, often far above the values
+the controller achieves.  Around a stabilizing controller ``K0`` every stabilizing controller is
+
+    u = K0 y + v,   v = Q e,   e = y − H_yv v,
+
+with ``H_yv`` the nominal closed-loop map from ``v`` (added to ``u``) to ``y`` and ``Q`` any stable
+system (Youla parametrization relative to the nominal loop).  Then ``e = T_yw w`` does not depend
+on ``Q`` and the closed loop is affine in ``Q``:
+
+    T(Q) = T_zw + T_zv Q T_yw.
+
+``Q`` is restricted to a finite basis with fixed real poles: per measurement ``j`` the orthonormal
+Takenaka–Malmquist functions ``q_k = φ_k`` (``k = 1..m``) and a feedthrough, ``Q = Θ₀ + Σ_k Θ_k q_k(s)``
+(``Θ_k`` of size ``nu × ny``).  Since ``q_k`` is scalar, ``T_zv Q T_yw = Σ_ij Σ_k Θ_k,ij q_k T_zv[:, i] T_yw[j, :]``
+has a realization whose ``A`` and ``B`` do not depend on ``Θ`` and whose ``C`` and ``D`` are affine in
+``Θ`` (states: the nominal loop, one copy of it per pair ``(i, j)`` and the output filters).  On that
+realization every objective is an exact convex function of ``Θ`` with its own certificate:
+
+- H2: ``‖C(Θ) L‖_F`` with ``L Lᵀ`` the controllability Gramian (fixed: ``A``, ``B`` do not move), a
+  second-order cone; ``D(Θ) = 0`` as an equality;
+- generalized H2: ``σ_max(C(Θ) L)`` (or the largest row norm per output);
+- H∞: the KYP lemma with a Lyapunov matrix of its own, ``[[AᵀX + XA, XB, C(Θ)ᵀ], [BᵀX, −γI, D(Θ)ᵀ],
+  [C(Θ), D(Θ), −γI]] ⪯ 0`` (``A`` Hurwitz, so feasibility means ``‖T‖∞ ≤ γ``).
+
+So the claimed bound of each objective is its value on the loop up to the solver tolerance, and
+``Θ = 0`` (the controller ``K0``) is feasible: a step never worsens the cost.  The attaining
+controller ``K = K0 + (I + Q H_yv)⁻¹ Q`` has order ``2 n_K0 + n + ny·m``; :func:`youla_refine`
+iterates (the next step around the previous controller) while the cost improves, keeping the order
+within ``max_order`` by stopping before it would exceed it.
+
+Reference: Boyd & Barratt, *Linear Controller Design: Limits of Performance* (1991), ch. 7 and 15;
+Hindi, Hassibi, Boyd, "Multiobjective H2/H∞-optimal control via finite dimensional
+Q-parametrization and linear matrix inequalities", ACC 1998.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import control
+import cvxpy as cp
+import numpy as np
+import scipy.linalg as sla
+
+from synth.exceptions import ParameterError, SolverError
+from synth.lti.plant import GeneralizedPlant, resolve_signals
+from synth.synthesis.objectives import ChannelObjective, GenH2, H2, Hinf
+
+__all__ = ["YOULA_BOUND_MARGIN", "YOULA_POLES", "YOULA_SOLVER_OPTIONS", "YoulaStep", "YoulaResult", "youla_basis_poles", "youla_controller", "youla_step",
+           "youla_refine"]
+
+#: number of basis poles per measurement of the Youla parameter
+YOULA_POLES = 6
+#: solver options of the Youla step (merged under the caller's): Clarabel's equilibration made the
+#: KYP LMI fail or end inaccurate on SGC 1997 Ex. 7 (b = 15: solver error; without it: optimal, the
+#: claimed H∞ bound 15.0000 against 14.99999 verified)
+YOULA_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
+    "CLARABEL": {"equilibrate_enable": False, "tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8,
+                 "max_iter": 300},
+}
+#: relative design margin of the bounds in the Youla step (the verified value may exceed the
+#: claimed one by the solver tolerance; the margin keeps it below the required bound)
+YOULA_BOUND_MARGIN = 1e-4
+#: strictness margin of the KYP LMI
+KYP_EPS = 1e-8
+#: states whose controllability Gramian eigenvalue is below this times the largest are dropped
+#: from the H∞ realization (uncontrollable up to rounding; the result is verified independently)
+CONTROLLABLE_RTOL = 1e-11
+
+
+@dataclass(frozen=True)
+class YoulaStep:
+    """One convex Youla step.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        ``K0 + (I + Q H_yv)⁻¹ Q`` (inputs ``P.y``, outputs ``P.u``).
+    claimed : tuple of float
+        Value of each channel objective on the step's own realization of ``T(Q)`` at the optimal
+        ``Θ`` (H∞ by AB13DD, H2 / generalized H2 by its Gramian); the convex program's certificate
+        ``γ`` is at least this (an active bound: equal up to the solver tolerance).
+    cost : float
+        ``Σ weightᵢ · claimedᵢ``.
+    start_cost : float
+        The same cost of ``K0`` (Θ = 0) on the same realization.
+    poles : tuple of float
+        Basis poles ``p_k`` (rad/s).
+    status : str
+        cvxpy status.
+    solve_time : float
+        Wall time of the conic solve (s).
+    setup_time : float
+        Time to form the realizations and the problem (s).
+    states : int
+        Largest realization order of a channel (the size of the H∞ Lyapunov matrices).
+    """
+
+    controller: control.StateSpace
+    claimed: tuple[float, ...]
+    cost: float
+    start_cost: float
+    poles: tuple[float, ...]
+    status: str
+    solve_time: float
+    setup_time: float
+    states: int
+
+
+@dataclass(frozen=True)
+class YoulaResult:
+    """Outcome of :func:`youla_refine`.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        The controller of the last accepted step (K0 itself when no step helped).
+    claimed : tuple of float
+        Bounds of the last accepted step (empty when no step was accepted).
+    cost : float
+        Its cost (``nan`` when no step was accepted).
+    steps : tuple of YoulaStep
+        Every step taken, accepted or not.
+    events : tuple of str
+        What happened, in order.
+    """
+
+    controller: control.StateSpace
+    claimed: tuple[float, ...]
+    cost: float
+    steps: tuple[YoulaStep, ...]
+    events: tuple[str, ...]
+
+    @property
+    def accepted(self) -> bool:
+        """Whether at least one step improved on K0."""
+        return bool(self.claimed)
+
+    @property
+    def order(self) -> int:
+        """Order of the returned controller."""
+        return int(self.controller.nstates)
+
+
+def _extended_loop(P: GeneralizedPlant, K0: control.StateSpace) -> tuple[np.ndarray, ...]:
+    """State matrices of the nominal loop with inputs ``[w, v]`` (v added to u), outputs ``[z, y]``."""
+    n, nw, nu, nz, ny = P.nx, P.nw, P.nu, P.nz, P.ny
+    Pe = GeneralizedPlant.from_matrices(
+        P.A, np.hstack([P.B1, P.B2]), P.B2, np.vstack([P.C1, P.C2]), P.C2,
+        np.block([[P.D11, P.D12], [P.D21, P.D22]]), np.vstack([P.D12, P.D22]), np.hstack([P.D21, P.D22]), P.D22,
+        w=[f"w{i}" for i in range(nw + nu)], u=list(P.u), z=[f"z{i}" for i in range(nz + ny)], y=list(P.y),
+    )
+    K = control.ss(K0.A, K0.B, K0.C, K0.D, inputs=list(P.y), outputs=list(P.u))
+    cl = Pe.lft(K)
+    return tuple(np.asarray(M, dtype=float) for M in (cl.A, cl.B, cl.C, cl.D)) + (n,)
+
+
+def youla_basis_poles(Acl: np.ndarray, m: int, plant_radius: float) -> tuple[float, ...]:
+    """Basis poles: ``m`` values spread geometrically over the nominal loop's pole magnitudes.
+
+    Parameters
+    ----------
+    Acl : ndarray
+        Nominal closed-loop state matrix.
+    m : int
+        Number of poles (>= 1).
+    plant_radius : float
+        Spectral radius of the plant (rad/s); the poles stay within ``[1e-3, 10]`` times it.
+
+    Returns
+    -------
+    tuple of float
+        Positive pole magnitudes ``p_k`` (rad/s), ascending.
+    """
+    if m < 1:
+        raise ParameterError(f"m must be >= 1 basis poles, got {m}")
+    mags = np.abs(np.linalg.eigvals(Acl)) if Acl.size else np.array([plant_radius])
+    cap = max(plant_radius, 1e-9)
+    mags = np.clip(mags, 1e-3 * cap, 10 * cap)
+    lo, hi = float(np.min(mags)), float(np.max(mags))
+    if m == 1:
+        return (math.sqrt(lo * hi),)
+    if hi < 4 * lo:
+        lo, hi = lo / 2, hi * 2
+    return tuple(float(p) for p in np.geomspace(lo, hi, m))
+
+
+def _tm_basis(poles: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+    """``(A_b, b)`` whose states are the Takenaka–Malmquist functions of real poles ``p_k``.
+
+    ``φ_k(s) = √(2p_k)/(s + p_k) · Π_{i<k} (s − p_i)/(s + p_i)``: orthonormal in H2, so the
+    controllability Gramian of ``(A_b, b)`` is the identity.
+    """
+    p = np.asarray(poles, dtype=float)
+    r = np.sqrt(2 * p)
+    Ab = -np.diag(p) - np.tril(np.outer(r, r), -1)
+    return Ab, r.copy()
+
+
+def _q_system(theta0: np.ndarray, thetas: np.ndarray, poles: Sequence[float]) -> control.StateSpace:
+    """``Q = Θ₀ + Σ_k Θ_k φ_k(s)`` (Takenaka–Malmquist φ_k) as a state space (states ordered (j, k))."""
+    nu, ny = theta0.shape
+    m = len(poles)
+    Ab, bb = _tm_basis(poles)
+    Aq = np.kron(np.eye(ny), Ab)
+    Bq = np.kron(np.eye(ny), bb[:, None])
+    Cq = np.zeros((nu, ny * m))
+    for j in range(ny):
+        for k in range(m):
+            Cq[:, j * m + k] = thetas[k][:, j]
+    return control.ss(Aq, Bq, Cq, theta0)
+
+
+def youla_controller(P: GeneralizedPlant, K0: control.StateSpace, theta0: np.ndarray, thetas: np.ndarray,
+                     poles: Sequence[float]) -> control.StateSpace:
+    """The controller ``K0 + (I + Q H_yv)⁻¹ Q`` of a Youla parameter (u = K y).
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+    K0 : control.StateSpace
+        Stabilizing controller, ``u = K0 y``.
+    theta0 : ndarray, shape (nu, ny)
+    thetas : ndarray, shape (m, nu, ny)
+    poles : sequence of float
+        Basis poles ``p_k`` (rad/s).
+
+    Returns
+    -------
+    control.StateSpace
+        Order ``n_K0 + (n + n_K0) + ny·m``.
+    """
+    A, B, C, D, _n = _extended_loop(P, K0)
+    nw, nu, nz, ny = P.nw, P.nu, P.nz, P.ny
+    H = control.ss(A, B[:, nw:], C[nz:, :], D[nz:, nw:])  # v → y of the nominal loop
+    Q = _q_system(np.asarray(theta0, float), np.asarray(thetas, float), poles)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        Kq = control.feedback(Q, H, sign=-1)  # (I + Q H)⁻¹ Q
+        K = control.parallel(control.ss(K0.A, K0.B, K0.C, K0.D), Kq)
+    return control.ss(K.A, K.B, K.C, K.D, inputs=list(P.y), outputs=list(P.u), name="K")
+
+
+@dataclass(frozen=True)
+class _Affine:
+    """Realization ``(A, B, C0 + Σ θ_r C_r, D0 + Σ θ_r D_r)`` of one channel of ``T(Q)``."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C0: np.ndarray
+    D0: np.ndarray
+    Cr: np.ndarray  # (R, nz, N)
+    Dr: np.ndarray  # (R, nz, nw)
+
+
+def _affine_channel(loop: tuple[np.ndarray, ...], P: GeneralizedPlant, wi, zi, poles) -> _Affine:
+    A, B, C, D, _n = loop
+    nw, nu, nz, ny = P.nw, P.nu, P.nz, P.ny
+    wl, zl = list(wi), list(zi)
+    nc = A.shape[0]
+    Bw, Bv = B[:, wl], B[:, nw:]
+    Cz, Cy = C[zl, :], C[nz:, :]
+    Dzw, Dzv = D[np.ix_(zl, wl)], D[np.ix_(zl, list(range(nw, nw + nu)))]
+    Dyw = D[np.ix_(list(range(nz, nz + ny)), wl)]
+    m, mz, mw = len(poles), len(zl), len(wl)
+    pairs = [(i, j) for i in range(nu) for j in range(ny)]
+    npair = len(pairs)
+    N = nc * (1 + npair) + npair * m * mz
+    Ab = np.zeros((N, N))
+    Bb = np.zeros((N, mw))
+    Ab[:nc, :nc] = A
+    Bb[:nc] = Bw
+    R = npair * (m + 1)
+    Cr = np.zeros((R, mz, N))
+    Dr = np.zeros((R, mz, mw))
+    fbase = nc * (1 + npair)
+    for q, (i, j) in enumerate(pairs):
+        s = slice(nc * (1 + q), nc * (2 + q))
+        # copy of the loop driven by e_j = Cy[j] x_a + Dyw[j] w through input v_i
+        Ab[s, s] = A
+        Ab[s, :nc] = np.outer(Bv[:, i], Cy[j])
+        Bb[s] = np.outer(Bv[:, i], Dyw[j])
+        # s_ij = Cz x_ij + Dzv[:, i] e_j
+        Cs = np.zeros((mz, N))
+        Cs[:, s] = Cz
+        Cs[:, :nc] += np.outer(Dzv[:, i], Cy[j])
+        Ds = np.outer(Dzv[:, i], Dyw[j])
+        r0 = q * (m + 1)
+        Cr[r0], Dr[r0] = Cs, Ds
+        # output filters: ξ = (A_tm ⊗ I_mz) ξ + (b_tm ⊗ I_mz) s_ij, state block k is φ_k s_ij
+        Atm, btm = _tm_basis(poles)
+        f = slice(fbase + q * m * mz, fbase + (q + 1) * m * mz)
+        Ab[f, f] = np.kron(Atm, np.eye(mz))
+        Ab[f, :] += np.kron(btm[:, None], Cs)
+        Bb[f] += np.kron(btm[:, None], Ds)
+        for k in range(m):
+            fk = slice(fbase + (q * m + k) * mz, fbase + (q * m + k + 1) * mz)
+            Cr[r0 + 1 + k][:, fk] = np.eye(mz)
+    C0 = np.zeros((mz, N))
+    C0[:, :nc] = Cz
+    return _Affine(Ab, Bb, C0, Dzw, Cr, Dr)
+
+
+def _theta_index(nu: int, ny: int, m: int) -> list[tuple[int, int, int]]:
+    """(k, i, j) of each scalar parameter r in the order of :func:`_affine_channel` (k = 0: Θ₀)."""
+    return [(k, i, j) for i in range(nu) for j in range(ny) for k in range(m + 1)]
+
+
+def _gramian_factor(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    W = sla.solve_continuous_lyapunov(A, -B @ B.T)
+    W = 0.5 * (W + W.T)
+    lam, V = np.linalg.eigh(W)
+    keep = lam > 1e-15 * max(float(lam[-1]), 1e-300)
+    return V[:, keep] * np.sqrt(lam[keep])[None, :]
+
+
+def _controllable_basis(A: np.ndarray, B: np.ndarray, rtol: float = CONTROLLABLE_RTOL) -> np.ndarray:
+    """Orthonormal basis of the controllable subspace: Gramian eigenvectors above ``rtol·λ_max``."""
+    _, (tb, _) = sla.matrix_balance(A, permute=False, separate=True)
+    ti = 1.0 / tb
+    Ab = ti[:, None] * A * tb[None, :]
+    W = sla.solve_continuous_lyapunov(Ab, -(ti[:, None] * B) @ (ti[:, None] * B).T)
+    lam, V = np.linalg.eigh(0.5 * (W + W.T))
+    keep = lam > rtol * max(float(lam[-1]), 1e-300)
+    # back to the original coordinates and orthonormalize there
+    Q, _ = np.linalg.qr(tb[:, None] * V[:, keep])
+    return Q
+
+
+def youla_step(
+    P: GeneralizedPlant,
+    objectives: Sequence[ChannelObjective],
+    K0: control.StateSpace,
+    *,
+    weights: Sequence[float] | None = None,
+    bounds: Sequence[float | None] | None = None,
+    poles: Sequence[float] | None = None,
+    n_poles: int = YOULA_POLES,
+    solver: str = "CLARABEL",
+    solver_options: Mapping[str, Any] | None = None,
+) -> YoulaStep:
+    """One convex Youla step around ``K0``: minimize ``Σ wᵢ ‖Tᵢ(Q)‖`` s.t. ``‖Tᵢ(Q)‖ ≤ bᵢ``.
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+        The plant (``D22`` allowed).
+    objectives : sequence of Hinf, H2, GenH2
+        Channel objectives; weights and bounds default to theirs.
+    K0 : control.StateSpace
+        A stabilizing controller, ``u = K0 y``.
+    weights, bounds : sequence, optional
+        One entry per objective (bounds: None = unbounded).
+    poles : sequence of float, optional
+        Basis poles (rad/s); default :func:`youla_basis_poles` with ``n_poles``.
+    n_poles : int
+        Number of basis poles per measurement when ``poles`` is None.
+    solver, solver_options
+        cvxpy SDP solver and its options.
+
+    Returns
+    -------
+    YoulaStep
+
+    Raises
+    ------
+    ParameterError
+        For an unsupported objective, mismatched lengths or an unstable nominal loop.
+    SolverError
+        When the conic solver fails or reports the (always feasible) problem infeasible.
+    """
+    t0 = time.perf_counter()
+    objectives = tuple(objectives)
+    for o in objectives:
+        if not isinstance(o, (H2, GenH2, Hinf)):
+            raise ParameterError(f"objectives of a Youla step must be H2, GenH2 or Hinf, got {o!r}")
+    W = [o.effective_weight for o in objectives] if weights is None else [float(x) for x in weights]
+    Bd = [o.bound for o in objectives] if bounds is None else list(bounds)
+    if len(W) != len(objectives) or len(Bd) != len(objectives):
+        raise ParameterError(f"weights and bounds need one entry per objective ({len(objectives)}), got "
+                             f"{len(W)} and {len(Bd)}")
+    loop = _extended_loop(P, K0)
+    Acl = loop[0]
+    if Acl.size and np.max(np.linalg.eigvals(Acl).real) >= 0:
+        raise ParameterError("K0 must stabilize the plant (rule: the Youla step is taken around a stabilizing "
+                             f"controller), but the loop has spectral abscissa {np.max(np.linalg.eigvals(Acl).real):.4g}")
+    rho = float(np.max(np.abs(np.linalg.eigvals(P.A)))) if P.nx else 1.0
+    poles = tuple(float(p) for p in poles) if poles is not None else youla_basis_poles(Acl, n_poles, rho)
+    if any(not (math.isfinite(p) and p > 0) for p in poles):
+        raise ParameterError(f"poles must be finite and > 0 (rad/s), got {poles}")
+    nu, ny, m = P.nu, P.ny, len(poles)
+    R = nu * ny * (m + 1)
+    theta = cp.Variable(R, name="theta")
+    gammas, cons, cost, start, states = [], [], 0.0, 0.0, 0
+    eq_rows: list[np.ndarray] = []
+    eq_rhs: list[np.ndarray] = []
+    affs: list[_Affine] = []
+    for o, w_, b_ in zip(objectives, W, Bd):
+        wi = resolve_signals(o.w, P.w, "w")
+        zi = resolve_signals(o.z, P.z, "z")
+        af = _affine_channel(loop, P, wi, zi, poles)
+        affs.append(af)
+        states = max(states, af.A.shape[0])
+        mz, N = af.C0.shape
+        mw = af.B.shape[1]
+        Dstack = af.Dr.reshape(R, -1).T  # vec (row-major) of D_r as columns
+        Dth = af.D0.reshape(-1) + Dstack @ theta
+        g = cp.Variable(nonneg=True, name=f"gamma_{o.kind}")
+        if isinstance(o, (H2, GenH2)):
+            if np.any(Dstack != 0) or np.any(af.D0 != 0):
+                eq_rows.append(Dstack)
+                eq_rhs.append(-af.D0.reshape(-1))
+            L = _gramian_factor(af.A, af.B)
+            M0 = af.C0 @ L
+            G = np.stack([Cr @ L for Cr in af.Cr])  # (R, mz, rank)
+            Mth = M0.reshape(-1) + G.reshape(R, -1).T @ theta  # row-major vec of C(θ) L
+            if isinstance(o, H2):
+                cons.append(cp.norm(Mth, 2) <= g)
+                v0 = float(np.linalg.norm(M0))
+            else:
+                Mmat = cp.reshape(Mth, (mz, L.shape[1]), order="C")
+                if o.per_output:
+                    cons.append(cp.max(cp.norm(Mmat, 2, axis=1)) <= g)
+                    v0 = float(np.max(np.linalg.norm(M0, axis=1)))
+                else:
+                    cons.append(cp.sigma_max(Mmat) <= g)
+                    v0 = float(np.linalg.norm(M0, 2))
+        else:
+            # the realization is not minimal (loop copies): keep its controllable part (the range of
+            # the controllability Gramian; C(θ) stays affine), in which the KYP LMI is well posed
+            Vc = _controllable_basis(af.A, af.B)
+            N = Vc.shape[1]
+            Ab = Vc.T @ af.A @ Vc
+            Bb = Vc.T @ af.B
+            Cstack = (af.Cr @ Vc).reshape(R, -1).T
+            Cth = cp.reshape((af.C0 @ Vc).reshape(-1) + Cstack @ theta, (mz, N), order="C")
+            Dmat = cp.reshape(Dth, (mz, mw), order="C")
+            X = cp.Variable((N, N), symmetric=True, name="X_kyp")
+            Mk = cp.bmat([[Ab.T @ X + X @ Ab, X @ Bb, Cth.T], [Bb.T @ X, -g * np.eye(mw), Dmat.T],
+                          [Cth, Dmat, -g * np.eye(mz)]])
+            cons.append(0.5 * (Mk + Mk.T) << -KYP_EPS * np.eye(N + mw + mz))
+            from synth.lti import analysis
+
+            v0 = float(analysis.hinfnorm(control.ss(af.A, af.B, af.C0, af.D0)))
+        if b_ is not None:
+            cons.append(g <= float(b_))
+        gammas.append(g)
+        cost = cost + w_ * g
+        start += w_ * v0
+    # zero feedthrough of H2-type channels: linear in Θ₀; pinned structurally to Θ₀ = 0 when that is
+    # the only solution (the verified H2 norm is infinite for any D ≠ 0, however small)
+    idx0 = [r for r, (k, _i, _j) in enumerate(_theta_index(nu, ny, m)) if k == 0]
+    pinned = False
+    if eq_rows:
+        Aeq, beq = np.vstack(eq_rows), np.concatenate(eq_rhs)
+        if np.linalg.matrix_rank(Aeq[:, idx0]) == len(idx0) and not np.any(beq != 0):
+            pinned = True
+            cons.append(theta[idx0] == 0)
+        else:
+            cons.append(Aeq @ theta == beq)
+    prob = cp.Problem(cp.Minimize(cost if isinstance(cost, cp.Expression) else cp.Constant(0.0)), cons)
+    opts = dict(YOULA_SOLVER_OPTIONS.get(solver.upper(), {}))
+    opts.update(solver_options or {})
+    setup = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            prob.solve(solver=solver, **opts)
+    except cp.error.SolverError as exc:
+        raise SolverError(f"Youla step: solver {solver} failed: {exc}", status="solver_error") from exc
+    solve_time = time.perf_counter() - t1
+    if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
+        raise SolverError(f"Youla step: solver {solver} returned status {prob.status!r}", status=str(prob.status))
+    th = np.asarray(theta.value, dtype=float)
+    if pinned:
+        th[idx0] = 0.0
+    elif eq_rows:  # project onto the equalities (solver residuals)
+        th = th - np.linalg.pinv(Aeq) @ (Aeq @ th - beq)
+    theta0 = np.zeros((nu, ny))
+    thetas = np.zeros((m, nu, ny))
+    for r, (k, i, j) in enumerate(_theta_index(nu, ny, m)):
+        if k == 0:
+            theta0[i, j] = th[r]
+        else:
+            thetas[k - 1, i, j] = th[r]
+    K = youla_controller(P, K0, theta0, thetas, poles)
+    # the claim: the exact value of the step's own affine realization at Θ (the solver's γ of an
+    # inactive bound is anywhere between it and the bound); the caller verifies on P.lft(K)
+    from synth.lti import analysis
+
+    claimed_l = []
+    for g, af, o in zip(gammas, affs, objectives):
+        Cv = af.C0 + np.tensordot(th, af.Cr, axes=1)
+        Dv = af.D0 + np.tensordot(th, af.Dr, axes=1)
+        sysv = control.ss(af.A, af.B, Cv, Dv)
+        if isinstance(o, Hinf):
+            exact = float(analysis.hinfnorm(sysv))
+        elif isinstance(o, H2):
+            exact = float(analysis.h2norm(sysv))
+        else:
+            exact = float(analysis.genh2norm(sysv, per_output=o.per_output))
+        claimed_l.append(exact)
+    claimed = tuple(claimed_l)
+    return YoulaStep(K, claimed, float(sum(w_ * c for w_, c in zip(W, claimed))), float(start), poles,
+                     str(prob.status), solve_time, setup, states)
+
+
+def youla_refine(
+    P: GeneralizedPlant,
+    objectives: Sequence[ChannelObjective],
+    K0: control.StateSpace,
+    *,
+    weights: Sequence[float] | None = None,
+    bounds: Sequence[float | None] | None = None,
+    n_poles: int = YOULA_POLES,
+    max_steps: int = 2,
+    max_order: int | None = None,
+    improve: float = 1e-3,
+    solver: str = "CLARABEL",
+    solver_options: Mapping[str, Any] | None = None,
+) -> YoulaResult:
+    """Convex Youla steps from ``K0`` while the cost improves by more than ``improve`` (relative).
+
+    Parameters
+    ----------
+    P, objectives, K0, weights, bounds, n_poles, solver, solver_options
+        See :func:`youla_step`.
+    max_steps : int
+        Largest number of steps (>= 1); each step around the previous controller.
+    max_order : int, optional
+        No step is taken whose controller would exceed this order
+        (``2 n_K + n + ny·n_poles``); None: no limit.
+    improve : float
+        Relative improvement of the cost below which the iteration stops.
+
+    Returns
+    -------
+    YoulaResult
+    """
+    if max_steps < 1:
+        raise ParameterError(f"max_steps must be >= 1, got {max_steps}")
+    if max_order is not None and max_order < 0:
+        raise ParameterError(f"max_order must be None or >= 0, got {max_order}")
+    K, claimed, cost = K0, (), math.nan
+    steps: list[YoulaStep] = []
+    events: list[str] = []
+    for it in range(max_steps):
+        nxt = 2 * K.nstates + P.nx + P.ny * n_poles
+        if max_order is not None and nxt > max_order:
+            events.append(f"Youla step {it + 1} not taken: the controller order would be {nxt} > {max_order}")
+            break
+        st = None
+        Bd = [o.bound for o in objectives] if bounds is None else list(bounds)
+        for extra, npol in ((None, n_poles), ({"equilibrate_enable": True}, n_poles), (None, n_poles + 2),
+                            (None, max(n_poles - 2, 1))):
+            opts = dict(solver_options or {})
+            if extra and solver.upper() == "CLARABEL":
+                opts.update(extra)
+            elif extra:
+                continue
+            try:
+                cand = youla_step(P, objectives, K, weights=weights, bounds=bounds, n_poles=npol, solver=solver,
+                                  solver_options=opts)
+            except SolverError as exc:
+                events.append(f"Youla step {it + 1} ({npol} poles{', equilibrated' if extra else ''}) failed: {exc}")
+                continue
+            over = [i for i, (c, b) in enumerate(zip(cand.claimed, Bd))
+                    if b is not None and not c <= b * (1 + YOULA_BOUND_MARGIN)]
+            if over:
+                events.append(f"Youla step {it + 1} ({npol} poles): bound(s) {over} not met by the exact value of "
+                              f"the step's loop ({[cand.claimed[i] for i in over]}); retried")
+                continue
+            st = cand
+            break
+        if st is None:
+            break
+        steps.append(st)
+        ref = cost if claimed else st.start_cost
+        events.append(f"Youla step {it + 1} ({st.states} states, {len(st.poles)} poles): cost {ref:.6g} -> "
+                      f"{st.cost:.6g}, controller order {st.controller.nstates}, {st.solve_time:.2f} s")
+        if not st.cost < ref * (1 - improve) and claimed:
+            break
+        K, claimed, cost = st.controller, st.claimed, st.cost
+        if not st.cost < ref * (1 - improve):
+            break
+    return YoulaResult(K, tuple(claimed), float(cost), tuple(steps), tuple(events))
