@@ -310,3 +310,95 @@ def test_truck_hinf_bound_below_the_optimum_is_infeasible(truck_default):
     with pytest.raises(InfeasibleError, match=r"no controller exists.*hinf.*bound=0.01"):
         synth.synthesize(P, [synth.Hinf(w=["road", "noise"] if "road" in P.w else None, z=z, bound=0.01)])
 
+
+
+# ---------------------------------------------------------------- mixed objectives: the Youla refinement
+#: the Ex. 7 trade-off: H∞ bounds from near the H∞ optimum (9.51) to the H∞ norm of the H2 optimum (23.6)
+EX7_TRADEOFF = tuple(float(b) for b in np.geomspace(9.6, 23.6, 8))
+
+
+def test_mixed_example7_tradeoff_bounds_are_tight_and_never_worse_than_the_lmi():
+    P = sgc_example7()
+    h2s = []
+    for b in EX7_TRADEOFF:
+        objs = [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=b)]
+        r = synth.synthesize(P, objs)
+        lmi = synth.synthesize(P, objs, refine=False)
+        h2, hinf = r.objectives
+        assert r.verified and hinf.verified <= b  # the limit holds as it is (no tolerance)
+        for o in r.objectives:  # every claimed bound within 10 % of its independently verified value
+            assert o.verified <= o.bound * (1 + 2e-3) and o.bound <= 1.1 * o.verified
+        # never worse than the shared-Lyapunov LMI controller (verified cost)
+        assert h2.verified <= lmi.objectives[0].verified * (1 + 1e-9)
+        assert r.diagnostics.controller_order == r.controller.nstates
+        if r.diagnostics.method == "lmi+youla":
+            assert any("Youla refinement kept" in e for e in r.diagnostics.events)
+        h2s.append(h2.verified)
+    # a looser bound never costs: the trade-off is monotone, and ends at the H2 optimum (inactive bound)
+    assert all(a >= c * (1 - 1e-3) for a, c in zip(h2s, h2s[1:]))
+    assert h2s[-1] == pytest.approx(SGC7_H2_OPT, rel=1e-2)
+    assert h2s[0] > 2 * SGC7_H2_OPT  # near the H∞ optimum the H2 norm is far from its own optimum
+
+
+def test_mixed_inactive_bound_costs_nothing_on_the_lmi_path_too():
+    # forced onto the LMIs (no exact shortcut), b = 30 > 23.6: the refined design is the H2 optimum within 1 %
+    P = sgc_example7()
+    r = synth.synthesize(P, [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=30.0)], method="lmi")
+    assert r.diagnostics.method == "lmi+youla"
+    assert SGC7_H2_OPT * (1 - 1e-6) <= r.objectives[0].verified <= SGC7_H2_OPT * 1.01
+    assert r.objectives[0].bound == pytest.approx(r.objectives[0].verified, rel=1e-6)
+
+
+def test_youla_parameter_zero_is_the_start_controller():
+    from synth.synthesis.youla import youla_controller
+
+    P = sgc_example7()
+    K0 = synth.synthesize(P, [synth.H2(z=SGC7_Z2)]).controller
+    poles = (1.0, 3.0, 9.0)
+    K = youla_controller(P, K0, np.zeros((1, 1)), np.zeros((3, 1, 1)), poles)
+    assert K.nstates == 2 * K0.nstates + P.nx + P.ny * len(poles)
+    w = np.logspace(-2, 3, 40)
+    np.testing.assert_allclose(P.lft(K)(1j * w), P.lft(K0)(1j * w), rtol=1e-8, atol=1e-12)
+
+
+def test_youla_step_refuses_an_unstable_start_and_unsupported_objectives():
+    from synth.synthesis.youla import youla_step
+
+    P = sgc_example7()
+    zero = control.ss([], [], [], [[0.0]])  # open loop: A has eigenvalues with Re > 0
+    assert spectral_abscissa(P.lft(zero)) > 0
+    with pytest.raises(ParameterError, match="K0 must stabilize"):
+        youla_step(P, [synth.H2(z=SGC7_Z2)], zero)
+    K0 = synth.synthesize(P, [synth.H2(z=SGC7_Z2)]).controller
+    with pytest.raises(ParameterError, match="must be H2, GenH2 or Hinf"):
+        youla_step(P, [synth.StarNorm(z=SGC7_ZINF)], K0)
+    with pytest.raises(ParameterError, match="refine=True needs"):
+        synth.synthesize(P, [synth.H2(z=SGC7_Z2), synth.StarNorm(z=SGC7_ZINF, bound=50.0)], refine=True)
+    with pytest.raises(ParameterError, match="refine must be"):
+        synth.synthesize(P, [synth.H2(z=SGC7_Z2)], refine="yes")
+
+
+# ---------------------------------------------------------------- near-integrator weights on the LMI path
+@pytest.mark.parametrize("make", [lambda: sp_ex3_8(1), lambda: sp_ex3_8(2), lambda: sp_ex3_8(3), julia_dc_servo],
+                         ids=["sp_ex3_8_1", "sp_ex3_8_2", "sp_ex3_8_3", "julia_dc_servo"])
+def test_lmi_path_solves_near_integrator_weights_within_1pct_of_the_exact_path(make):
+    # weight poles at −2.5e-5 (S&P) and −2e-7 (DC servo): balanced on A alone, Clarabel failed here
+    P = make()
+    lmi = synth.synthesize(P, [synth.Hinf()], method="lmi")
+    exact = synth.synthesize(P, [synth.Hinf()])
+    assert lmi.verified and lmi.diagnostics.method == "lmi" and exact.diagnostics.method == "riccati-hinf"
+    assert lmi.objectives[0].verified <= 1.01 * exact.objectives[0].verified
+
+
+def test_auto_balance_takes_the_system_matrix_only_where_it_helps():
+    from synth.synthesis.scaling import AUTO_SPREAD_GAIN, compute_scaling, entry_spread
+
+    P = sp_ex3_8(1)
+    sa, ss, su = (compute_scaling(P, b) for b in ("A", "system", "auto"))
+    assert np.max(sa.tx) / np.min(sa.tx) > 1e4  # the near-integrator weight state blown up by gebal
+    assert entry_spread(ss.apply(P)) < entry_spread(sa.apply(P)) - AUTO_SPREAD_GAIN
+    np.testing.assert_array_equal(su.tx, ss.tx)
+    Pr = random_plant(6, rng=0)  # a well-scaled plant keeps the A balance
+    np.testing.assert_array_equal(compute_scaling(Pr, "auto").tx, compute_scaling(Pr, "A").tx)
+    with pytest.raises(ParameterError, match="balance must be"):
+        compute_scaling(P, "rows")

@@ -795,6 +795,8 @@ class SynthesisProblem:
         """
         if refine not in (True, False, "auto"):
             raise ParameterError(f"refine must be True, False or 'auto', got {refine!r}")
+        if refine is True:
+            self._refinable(True)  # refuses unsupported objectives before any solve
         res = self._solve_lmi_or_exact(weights, bounds, lams, backoff=backoff, check=check, rtol=rtol,
                                        recovery=recovery, recovery_pole=recovery_pole)
         if res.diagnostics.method != "lmi" or not self._refinable(refine):

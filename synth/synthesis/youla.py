@@ -66,6 +66,9 @@ YOULA_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
     "CLARABEL": {"equilibrate_enable": False, "tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8,
                  "max_iter": 300},
 }
+#: Clarabel options of the retries after a failed step (static regularization 1e-6 solved SGC 1997
+#: Ex. 7 at b = 16.05 where the default 1e-8 failed with 6 poles)
+_RETRY = {"static_regularization_constant": 1e-6}
 #: relative design margin of the bounds in the Youla step (the verified value may exceed the
 #: claimed one by the solver tolerance; the margin keeps it below the required bound)
 YOULA_BOUND_MARGIN = 1e-4
@@ -560,8 +563,7 @@ def youla_refine(
             break
         st = None
         Bd = [o.bound for o in objectives] if bounds is None else list(bounds)
-        for extra, npol in ((None, n_poles), ({"equilibrate_enable": True}, n_poles), (None, n_poles + 2),
-                            (None, max(n_poles - 2, 1))):
+        for extra, npol in ((None, n_poles), (_RETRY, n_poles), (_RETRY, n_poles + 2), (_RETRY, max(n_poles - 2, 1))):
             opts = dict(solver_options or {})
             if extra and solver.upper() == "CLARABEL":
                 opts.update(extra)
@@ -571,7 +573,7 @@ def youla_refine(
                 cand = youla_step(P, objectives, K, weights=weights, bounds=bounds, n_poles=npol, solver=solver,
                                   solver_options=opts)
             except SolverError as exc:
-                events.append(f"Youla step {it + 1} ({npol} poles{', equilibrated' if extra else ''}) failed: {exc}")
+                events.append(f"Youla step {it + 1} ({npol} poles{', regularized' if extra else ''}) failed: {exc}")
                 continue
             over = [i for i, (c, b) in enumerate(zip(cand.claimed, Bd))
                     if b is not None and not c <= b * (1 + YOULA_BOUND_MARGIN)]
