@@ -16,6 +16,12 @@ verified value of the case, and the wall time (s).  Methods:
   (orders in ``--lmi-orders``);
 - ``python-control`` — ``control.hinfsyn`` / ``control.h2syn`` (SLICOT), its claimed γ beside the
   verified value of its controller (``hinfsyn`` only up to :data:`PEER_HINF_MAX_ORDER`).
+
+``solve_seconds`` is the conic solving and problem setup of a synth call (``Diagnostics``), i.e.
+the wall time without the verification; the LMI overhead over the plain SGC LMI is given on both.
+``mixed_sgc_ex7`` is the trade-off min H2 s.t. H∞ ≤ b of SGC 1997 Ex. 7 (:data:`MIXED_BOUNDS`): the
+LMI alone (``refine=False``) and the default (convex Youla refinement), claims against values
+recomputed here.
 """
 
 from __future__ import annotations
@@ -153,17 +159,21 @@ def run(orders, lmi_orders, seeds) -> list[dict]:
         case_rows = []
         for mname, fn in methods:
             t0 = time.perf_counter()
+            _LAST_SOLVE.clear()
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
                     claimed, K = fn()
                 dt = time.perf_counter() - t0
+                solve_dt = _LAST_SOLVE.get("seconds", dt)
                 ver = _verified(P, K, kind)
                 err = None
             except Exception as exc:  # a failure is a result of the benchmark
                 dt, claimed, ver, err = time.perf_counter() - t0, math.nan, math.inf, f"{type(exc).__name__}: {exc}"[:300]
+                solve_dt = dt
             case_rows.append({"case": name, "kind": kind, "order": n, "d22": bool(np.any(P.D22 != 0)),
-                              "method": mname, "claimed": claimed, "verified": ver, "seconds": dt, "error": err})
+                              "method": mname, "claimed": claimed, "verified": ver, "seconds": dt,
+                              "solve_seconds": solve_dt, "error": err})
             print(f"{name:<28} {mname:<15} claimed {claimed:10.5g} verified {ver:10.5g} {dt:8.2f} s"
                   + (f"  {err[:80]}" if err else ""), flush=True)
         best = min(r["verified"] for r in case_rows)
@@ -173,10 +183,48 @@ def run(orders, lmi_orders, seeds) -> list[dict]:
     return rows
 
 
+#: conic-solve + setup seconds of the last synth call (the verification measured apart)
+_LAST_SOLVE: dict[str, float] = {}
+
+
 def _synth(P, obj, method):
     r = synth.synthesize(P, [obj], method=method, check=False)
     bound = r.objectives[0].bound
+    _LAST_SOLVE["seconds"] = r.diagnostics.solve_time + r.diagnostics.setup_time
     return bound, r.controller
+
+
+#: the mixed trade-off of SGC 1997 Ex. 7 (min H2 s.t. H∞ ≤ b), b from near the H∞ optimum to the
+#: H∞ norm of the H2-optimal loop
+MIXED_BOUNDS = tuple(float(b) for b in np.geomspace(9.6, 23.6, 8))
+
+
+def run_mixed() -> list[dict]:
+    """SGC Ex. 7 trade-off: the LMI alone (refine=False) against the default (Youla refinement)."""
+    P = sgc_example7()
+    zi, z2 = ["zi_x1", "zi_u"], ["z2_x2", "z2_x3", "z2_u"]
+    rows = []
+    for b in MIXED_BOUNDS:
+        objs = [synth.H2(z=z2), synth.Hinf(z=zi, bound=b)]
+        for mname, kw in (("synth-lmi-only", {"refine": False}), ("synth", {})):
+            t0 = time.perf_counter()
+            r = synth.synthesize(P, objs, check=False, **kw)
+            dt = time.perf_counter() - t0
+            cl = P.lft(r.controller)  # recomputed here
+            stable = spectral_abscissa(cl) < 0
+            sub2 = control.ss(cl.A, cl.B, np.asarray(cl.C)[2:], np.asarray(cl.D)[2:])
+            subi = control.ss(cl.A, cl.B, np.asarray(cl.C)[:2], np.asarray(cl.D)[:2])
+            h2 = float(synth.h2norm(sub2)) if stable else math.inf
+            hinf = float(synth.hinfnorm(subi)) if stable else math.inf
+            h2o, hio = r.objectives
+            rows.append({"bound": b, "method": mname, "path": r.diagnostics.method,
+                         "h2_claimed": h2o.bound, "h2_verified": h2, "hinf_claimed": hio.bound, "hinf_verified": hinf,
+                         "h2_claim_ratio": h2o.bound / h2, "hinf_claim_ratio": hio.bound / hinf,
+                         "hinf_within_bound": bool(hinf <= b), "controller_order": int(r.controller.nstates),
+                         "seconds": dt})
+            print(f"mixed b={b:7.3f} {mname:<15} {r.diagnostics.method:<11} H2 {h2o.bound:9.5g}/{h2:9.5g} "
+                  f"H∞ {hio.bound:9.5g}/{hinf:9.5g} order {r.controller.nstates:3d} {dt:6.2f} s", flush=True)
+    return rows
 
 
 def main(argv=None) -> int:
@@ -185,6 +233,7 @@ def main(argv=None) -> int:
     ap.add_argument("--lmi-orders", type=int, nargs="+", default=[6, 12])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--out", default="results/bench_engine.json")
+    ap.add_argument("--no-mixed", action="store_true", help="skip the SGC Ex. 7 mixed trade-off")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     rows = run(a.orders, a.lmi_orders, a.seeds)
@@ -197,15 +246,19 @@ def main(argv=None) -> int:
             "within_1pct_of_best": sum(1 for r in rs if r["ratio_to_best"] <= 1.01),
             "median_seconds": float(np.median([r["seconds"] for r in rs])),
         }
-    overhead = {}
+    overhead, overhead_solve = {}, {}
     for n in sorted({r["order"] for r in rows}):
-        pairs = []
+        pairs, pairs_solve = [], []
         for case in {r["case"] for r in rows if r["order"] == n and r["kind"] == "hinf"}:
             t = {r["method"]: r["seconds"] for r in rows if r["case"] == case and r["error"] is None}
+            ts = {r["method"]: r["solve_seconds"] for r in rows if r["case"] == case and r["error"] is None}
             if "synth-lmi" in t and "plain-sgc" in t:
                 pairs.append(t["synth-lmi"] / t["plain-sgc"])
+                pairs_solve.append(ts["synth-lmi"] / ts["plain-sgc"])
         if pairs:
             overhead[str(n)] = float(np.median(pairs))
+            overhead_solve[str(n)] = float(np.median(pairs_solve))
+    mixed = run_mixed() if not a.no_mixed else []
     out = {
         "what": "synth engine vs python-control (SLICOT) and a plain SGC LMI: claimed, verified (recomputed), "
                 "ratio to the best verified value per case, seconds",
@@ -214,12 +267,14 @@ def main(argv=None) -> int:
         "rows": rows,
         "summary": summary,
         "lmi_overhead_vs_plain_sgc_median_by_order": overhead,
+        "lmi_overhead_solve_only_median_by_order": overhead_solve,
+        "mixed_sgc_ex7": mixed,
         "wall_seconds": time.perf_counter() - t0,
     }
     path = ROOT / a.out
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=1, default=float))
-    print(json.dumps({"summary": summary, "overhead": overhead}, indent=1))
+    print(json.dumps({"summary": summary, "overhead": overhead, "overhead_solve_only": overhead_solve}, indent=1))
     print(f"wrote {path}")
     return 0
 

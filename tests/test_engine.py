@@ -132,7 +132,8 @@ def test_exact_h2_example7_and_the_inactive_hinf_bound():
         assert r.diagnostics.method == "riccati-h2"
     # an active bound goes to the LMIs, and says so
     r = synth.synthesize(P, [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=15.0)])
-    assert r.diagnostics.method == "lmi" and r.objectives[1].verified <= 15.0 * (1 + 2e-3)
+    # (refined by convex Youla steps from the exact H2 controller and from the LMI one: the better is kept)
+    assert r.diagnostics.method in ("lmi", "lmi+youla", "riccati-h2+youla") and r.objectives[1].verified <= 15.0
     assert any("bound(s) active" in e for e in r.diagnostics.events)
 
 
@@ -232,7 +233,7 @@ def test_lazy_problem_is_built_once_for_the_lmi():
     r1 = prob.solve()  # inactive: exact, nothing built
     assert r1.diagnostics.method == "riccati-h2" and not prob._built
     r2 = prob.solve(bounds=[None, 14.0])  # active: the LMIs
-    assert r2.diagnostics.method == "lmi" and prob._built
+    assert r2.diagnostics.method in ("lmi+youla", "riccati-h2+youla") and prob._built  # the LMI start was solved
     assert r2.objectives[1].verified <= 14.0 * (1 + 2e-3)
     r3 = prob.solve(bounds=[None, 30.0])
     assert r3.diagnostics.method == "riccati-h2"
@@ -331,8 +332,8 @@ def test_mixed_example7_tradeoff_bounds_are_tight_and_never_worse_than_the_lmi()
         # never worse than the shared-Lyapunov LMI controller (verified cost)
         assert h2.verified <= lmi.objectives[0].verified * (1 + 1e-9)
         assert r.diagnostics.controller_order == r.controller.nstates
-        if r.diagnostics.method == "lmi+youla":
-            assert any("Youla refinement kept" in e for e in r.diagnostics.events)
+        if r.diagnostics.method.endswith("+youla"):
+            assert any("Youla refinement of the" in e and "kept" in e for e in r.diagnostics.events)
         h2s.append(h2.verified)
     # a looser bound never costs: the trade-off is monotone, and ends at the H2 optimum (inactive bound)
     assert all(a >= c * (1 - 1e-3) for a, c in zip(h2s, h2s[1:]))

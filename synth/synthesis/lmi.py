@@ -99,6 +99,10 @@ INPUT_SENSITIVITY_MAX = 2.0
 #: closed-loop poles lie within DEFAULT_POLE_GUARD·ρ(A) (or pole_guard·ρ(A)) and it verifies
 COND_I_XY_MAX = 1e14
 DEFAULT_POLE_GUARD = 20.0
+#: mixed problems on plants up to this order also refine the LMI controller (besides the exact H2
+#: start); above it the LMI is solved only when the refinement of the exact start fails (measured:
+#: the 16-state truck's mixed LMI takes ~110 s with Clarabel, the Youla steps ~2 s)
+YOULA_LMI_START_MAX_STATES = 12
 #: the ``method`` argument: "auto" takes the exact (Riccati) path when it applies, else the LMIs
 _METHODS = ("auto", "lmi", "riccati")
 
@@ -795,16 +799,36 @@ class SynthesisProblem:
         """
         if refine not in (True, False, "auto"):
             raise ParameterError(f"refine must be True, False or 'auto', got {refine!r}")
-        if refine is True:
-            self._refinable(True)  # refuses unsupported objectives before any solve
-        res = self._solve_lmi_or_exact(weights, bounds, lams, backoff=backoff, check=check, rtol=rtol,
-                                       recovery=recovery, recovery_pole=recovery_pole)
-        if res.diagnostics.method != "lmi" or not self._refinable(refine):
+        want = self._refinable(refine)  # refine=True refuses unsupported objectives before any solve
+        small = self.plant.nx <= YOULA_LMI_START_MAX_STATES
+        self._exact_start = None
+        kw = dict(backoff=backoff, check=check, rtol=rtol, recovery=recovery, recovery_pole=recovery_pole)
+        res = self._solve_lmi_or_exact(weights, bounds, lams, skip_lmi=want and not small, **kw)
+        if res is not None and (res.diagnostics.method != "lmi" or not want):
             return replace(res, diagnostics=replace(res.diagnostics, controller_order=int(res.controller.nstates)))
-        return self._refine(res, check, rtol, refine_max_order)
+        # mixed problem: convex Youla steps from the exact H2 controller of the minimized objective
+        # (its bounds active) and from the LMI controller; the better verified cost is kept
+        cands = []
+        if self._exact_start is not None:
+            cands.append(self._refine(self._exact_start, check, rtol, refine_max_order))
+        if res is None and not (cands and cands[0].diagnostics.method.endswith("+youla")):
+            res = self._solve_lmi_or_exact(weights, bounds, lams, skip_lmi=False, **kw)
+        if res is not None:
+            cands.append(self._refine(res, check, rtol, refine_max_order))
+        ok = [c for c in cands if c.verification.all_ok]
+        best = min(ok or cands, key=lambda c: sum(r.weight * r.verified for r in self._channel_results(c)))
+        if len(cands) > 1:
+            costs = ", ".join(f"{c.diagnostics.method} {sum(r.weight * r.verified for r in self._channel_results(c)):.6g}"
+                              + ("" if c.verification.all_ok else " (bounds not met)") for c in cands)
+            best = replace(best, diagnostics=replace(best.diagnostics, events=best.diagnostics.events + (
+                f"mixed problem: verified costs {costs}; kept {best.diagnostics.method}",)))
+        if check and not best.verification.all_ok:
+            raise VerificationError("verification failed: " + "; ".join(best.verification.messages or
+                                                                        ("closed loop unstable",)) + "\n" + best.table())
+        return best
 
     def _refinable(self, refine: bool | str) -> bool:
-        if refine is False:
+        if refine is False or self.method == "riccati":
             return False
         kinds = {type(o) for o in self.objectives}
         supported = kinds <= {H2, GenH2, Hinf}
@@ -822,12 +846,14 @@ class SynthesisProblem:
         P = self.plant
         events = list(res.diagnostics.events)
         lmi_cost = sum(r.weight * r.verified for r in self._channel_results(res))
+        start_ok = res.verification.all_ok  # the exact H2 start breaks a bound: any verified step is better
         t0 = time.perf_counter()
         bounds = [None if b is None else b * (1 - YOULA_BOUND_MARGIN) for b in self._bounds]
         yr = youla_refine(P, self._chan_objs, res.controller, weights=self._weights, bounds=bounds,
                           max_order=max_order, solver=self.solver)
         dt = time.perf_counter() - t0
-        events += list(yr.events)
+        d0 = res.diagnostics
+        events += [f"[{d0.method} start] {e}" for e in yr.events]
         keep_lmi = replace(res, diagnostics=replace(res.diagnostics, events=tuple(events),
                                                     controller_order=int(res.controller.nstates)))
         if not yr.accepted:
@@ -843,11 +869,11 @@ class SynthesisProblem:
         ver = verify(P, K, results, rtol=rtol)
         results = [replace(r, verified=v, ok=ok) for r, v, ok in zip(results, ver.values, ver.ok)]
         cost = sum(r.weight * r.verified for r in results)
-        if not ver.all_ok or not cost < lmi_cost:
-            events.append(f"Youla refinement discarded: verified cost {cost:.6g} vs {lmi_cost:.6g} of the LMI "
+        if not ver.all_ok or (start_ok and not cost < lmi_cost):
+            events.append(f"Youla refinement discarded: verified cost {cost:.6g} vs {lmi_cost:.6g} of the start "
                           f"controller" + ("" if ver.all_ok else "; " + "; ".join(ver.messages)))
             return replace(keep_lmi, diagnostics=replace(keep_lmi.diagnostics, events=tuple(events)))
-        events.append(f"Youla refinement kept: verified cost {lmi_cost:.6g} -> {cost:.6g}, controller order "
+        events.append(f"Youla refinement of the {d0.method} controller kept: verified cost {lmi_cost:.6g} -> {cost:.6g}, controller order "
                       f"{res.controller.nstates} -> {K.nstates}")
         d = res.diagnostics
         steps = yr.steps
@@ -856,14 +882,19 @@ class SynthesisProblem:
             setup_time=d.setup_time + sum(st.setup_time for st in steps), solves=d.solves + len(steps),
             controller_fastest_pole=self._fastest(K), loop_spectral_abscissa=ver.spectral_abscissa,
             cond_X=math.nan, cond_Y=math.nan, cond_I_XY=math.nan, t=math.nan,
-            method="lmi+youla", events=tuple(events), controller_order=int(K.nstates))
+            method=f"{d.method}+youla", events=tuple(events), controller_order=int(K.nstates))
         out = SynthesisResult(K, P.lft(K), tuple(results), res.status, float(sum(w * c for w, c in
                               zip(self._weights, yr.claimed))), diag, ver)
         return out
 
     def _solve_lmi_or_exact(self, weights, bounds, lams, *, backoff: float, check: bool, rtol: float,
-                            recovery: float, recovery_pole: float | None) -> SynthesisResult:
-        """The exact path where it applies, else the LMIs (see :meth:`solve`)."""
+                            recovery: float, recovery_pole: float | None,
+                            skip_lmi: bool = False) -> SynthesisResult | None:
+        """The exact path where it applies, else the LMIs (see :meth:`solve`).
+
+        With ``skip_lmi``, None instead of the LMIs when the exact H2 controller of the minimized
+        objective is available as a Youla start (``self._exact_start``).
+        """
         if not (math.isfinite(backoff) and backoff >= 0):
             raise ParameterError(f"backoff must be finite and >= 0, got {backoff}")
         if not (math.isfinite(recovery) and 0 <= recovery < 1):
@@ -878,6 +909,8 @@ class SynthesisProblem:
             res = self._solve_exact(stats, check, rtol)
             if res is not None:
                 return res
+            if skip_lmi and self._exact_start is not None:
+                return None
         self._ensure_built()
         self._search_lams(stats)
         try:
@@ -1059,7 +1092,12 @@ class SynthesisProblem:
             if Bd[i] is not None and not r.verified <= Bd[i]
         ]
         if broken:
-            return skip("bound(s) active at the exact optimum: " + ", ".join(self._objective_name(i) for i in broken))
+            msg = "bound(s) active at the exact optimum: " + ", ".join(self._objective_name(i) for i in broken)
+            if kind == "h2" and res.verification.stable and self.method != "riccati":
+                # a start for the Youla refinement of the mixed problem
+                self._exact_start = replace(res, diagnostics=replace(
+                    res.diagnostics, events=res.diagnostics.events + (f"exact path not taken: {msg}",)))
+            return skip(msg)
         if check and not res.verification.all_ok:
             if self.method == "riccati":
                 raise VerificationError("verification failed: " + "; ".join(res.verification.messages) + "\n"

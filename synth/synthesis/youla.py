@@ -95,6 +95,8 @@ class YoulaStep:
         ``Σ weightᵢ · claimedᵢ``.
     start_cost : float
         The same cost of ``K0`` (Θ = 0) on the same realization.
+    start_values : tuple of float
+        Each objective's value for ``K0`` (Θ = 0); a start above a bound is infeasible.
     poles : tuple of float
         Basis poles ``p_k`` (rad/s).
     status : str
@@ -111,6 +113,7 @@ class YoulaStep:
     claimed: tuple[float, ...]
     cost: float
     start_cost: float
+    start_values: tuple[float, ...]
     poles: tuple[float, ...]
     status: str
     solve_time: float
@@ -166,13 +169,13 @@ def _extended_loop(P: GeneralizedPlant, K0: control.StateSpace) -> tuple[np.ndar
     return tuple(np.asarray(M, dtype=float) for M in (cl.A, cl.B, cl.C, cl.D)) + (n,)
 
 
-def youla_basis_poles(Acl: np.ndarray, m: int, plant_radius: float) -> tuple[float, ...]:
+def youla_basis_poles(loop_poles: np.ndarray, m: int, plant_radius: float) -> tuple[float, ...]:
     """Basis poles: ``m`` values spread geometrically over the nominal loop's pole magnitudes.
 
     Parameters
     ----------
-    Acl : ndarray
-        Nominal closed-loop state matrix.
+    loop_poles : ndarray
+        Poles of the nominal closed loop.
     m : int
         Number of poles (>= 1).
     plant_radius : float
@@ -185,7 +188,7 @@ def youla_basis_poles(Acl: np.ndarray, m: int, plant_radius: float) -> tuple[flo
     """
     if m < 1:
         raise ParameterError(f"m must be >= 1 basis poles, got {m}")
-    mags = np.abs(np.linalg.eigvals(Acl)) if Acl.size else np.array([plant_radius])
+    mags = np.abs(np.asarray(loop_poles)) if np.size(loop_poles) else np.array([plant_radius])
     cap = max(plant_radius, 1e-9)
     mags = np.clip(mags, 1e-3 * cap, 10 * cap)
     lo, hi = float(np.min(mags)), float(np.max(mags))
@@ -317,12 +320,24 @@ def _theta_index(nu: int, ny: int, m: int) -> list[tuple[int, int, int]]:
     return [(k, i, j) for i in range(nu) for j in range(ny) for k in range(m + 1)]
 
 
-def _gramian_factor(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    W = sla.solve_continuous_lyapunov(A, -B @ B.T)
+def _output_gram_factor(af: _Affine) -> tuple[np.ndarray, np.ndarray]:
+    """Factors ``(F0, Fr)`` with ``C(θ) W C(θ)ᵀ = (F0 + Σ θ_r Fr_r)(F0 + Σ θ_r Fr_r)ᵀ`` exactly.
+
+    ``W`` is the controllability Gramian of ``(A, B)``.  With ``U = [C0; C1; …; C_R]`` stacked and
+    ``U W Uᵀ = F Fᵀ`` (a small eigendecomposition of size ``(R + 1)·nz``), ``C(θ) W C(θ)ᵀ =
+    E(θ) F Fᵀ E(θ)ᵀ`` for ``E(θ) = [1, θ] ⊗ I``: every norm that depends on ``C W Cᵀ`` (H2,
+    generalized H2) is a norm of ``E(θ) F``, affine in θ, without factoring the large ``W``.
+    """
+    W = sla.solve_continuous_lyapunov(af.A, -af.B @ af.B.T)
     W = 0.5 * (W + W.T)
-    lam, V = np.linalg.eigh(W)
+    U = np.concatenate([af.C0[None], af.Cr], axis=0)  # (R + 1, nz, N)
+    R1, nz, N = U.shape
+    Uf = U.reshape(R1 * nz, N)
+    G = Uf @ W @ Uf.T
+    lam, V = np.linalg.eigh(0.5 * (G + G.T))
     keep = lam > 1e-15 * max(float(lam[-1]), 1e-300)
-    return V[:, keep] * np.sqrt(lam[keep])[None, :]
+    F = (V[:, keep] * np.sqrt(lam[keep])[None, :]).reshape(R1, nz, -1)
+    return F[0], F[1:]
 
 
 def _controllable_basis(A: np.ndarray, B: np.ndarray, rtol: float = CONTROLLABLE_RTOL) -> np.ndarray:
@@ -392,11 +407,12 @@ def youla_step(
                              f"{len(W)} and {len(Bd)}")
     loop = _extended_loop(P, K0)
     Acl = loop[0]
-    if Acl.size and np.max(np.linalg.eigvals(Acl).real) >= 0:
+    eig = np.linalg.eigvals(Acl) if Acl.size else np.zeros(0)
+    if eig.size and np.max(eig.real) >= 0:
         raise ParameterError("K0 must stabilize the plant (rule: the Youla step is taken around a stabilizing "
-                             f"controller), but the loop has spectral abscissa {np.max(np.linalg.eigvals(Acl).real):.4g}")
+                             f"controller), but the loop has spectral abscissa {np.max(eig.real):.4g}")
     rho = float(np.max(np.abs(np.linalg.eigvals(P.A)))) if P.nx else 1.0
-    poles = tuple(float(p) for p in poles) if poles is not None else youla_basis_poles(Acl, n_poles, rho)
+    poles = tuple(float(p) for p in poles) if poles is not None else youla_basis_poles(eig, n_poles, rho)
     if any(not (math.isfinite(p) and p > 0) for p in poles):
         raise ParameterError(f"poles must be finite and > 0 (rad/s), got {poles}")
     nu, ny, m = P.nu, P.ny, len(poles)
@@ -406,6 +422,8 @@ def youla_step(
     eq_rows: list[np.ndarray] = []
     eq_rhs: list[np.ndarray] = []
     affs: list[_Affine] = []
+    starts: list[float] = []
+    factors: list[Any] = []
     for o, w_, b_ in zip(objectives, W, Bd):
         wi = resolve_signals(o.w, P.w, "w")
         zi = resolve_signals(o.z, P.z, "z")
@@ -421,15 +439,14 @@ def youla_step(
             if np.any(Dstack != 0) or np.any(af.D0 != 0):
                 eq_rows.append(Dstack)
                 eq_rhs.append(-af.D0.reshape(-1))
-            L = _gramian_factor(af.A, af.B)
-            M0 = af.C0 @ L
-            G = np.stack([Cr @ L for Cr in af.Cr])  # (R, mz, rank)
-            Mth = M0.reshape(-1) + G.reshape(R, -1).T @ theta  # row-major vec of C(θ) L
+            M0, G = _output_gram_factor(af)  # C(θ) W C(θ)ᵀ = M(θ) M(θ)ᵀ, M(θ) = M0 + Σ θ_r G_r
+            factors.append((M0, G))
+            Mth = M0.reshape(-1) + G.reshape(R, -1).T @ theta  # row-major vec of M(θ)
             if isinstance(o, H2):
                 cons.append(cp.norm(Mth, 2) <= g)
                 v0 = float(np.linalg.norm(M0))
             else:
-                Mmat = cp.reshape(Mth, (mz, L.shape[1]), order="C")
+                Mmat = cp.reshape(Mth, (mz, M0.shape[1]), order="C")
                 if o.per_output:
                     cons.append(cp.max(cp.norm(Mmat, 2, axis=1)) <= g)
                     v0 = float(np.max(np.linalg.norm(M0, axis=1)))
@@ -437,6 +454,7 @@ def youla_step(
                     cons.append(cp.sigma_max(Mmat) <= g)
                     v0 = float(np.linalg.norm(M0, 2))
         else:
+            factors.append(None)
             # the realization is not minimal (loop copies): keep its controllable part (the range of
             # the controllability Gramian; C(θ) stays affine), in which the KYP LMI is well posed
             Vc = _controllable_basis(af.A, af.B)
@@ -458,6 +476,7 @@ def youla_step(
         gammas.append(g)
         cost = cost + w_ * g
         start += w_ * v0
+        starts.append(v0)
     # zero feedthrough of H2-type channels: linear in Θ₀; pinned structurally to Θ₀ = 0 when that is
     # the only solution (the verified H2 norm is infinite for any D ≠ 0, however small)
     idx0 = [r for r, (k, _i, _j) in enumerate(_theta_index(nu, ny, m)) if k == 0]
@@ -501,19 +520,22 @@ def youla_step(
     from synth.lti import analysis
 
     claimed_l = []
-    for g, af, o in zip(gammas, affs, objectives):
-        Cv = af.C0 + np.tensordot(th, af.Cr, axes=1)
-        Dv = af.D0 + np.tensordot(th, af.Dr, axes=1)
-        sysv = control.ss(af.A, af.B, Cv, Dv)
+    for g, af, o, fac in zip(gammas, affs, objectives, factors):
         if isinstance(o, Hinf):
-            exact = float(analysis.hinfnorm(sysv))
-        elif isinstance(o, H2):
-            exact = float(analysis.h2norm(sysv))
-        else:
-            exact = float(analysis.genh2norm(sysv, per_output=o.per_output))
+            Cv = af.C0 + np.tensordot(th, af.Cr, axes=1)
+            Dv = af.D0 + np.tensordot(th, af.Dr, axes=1)
+            exact = float(analysis.hinfnorm(control.ss(af.A, af.B, Cv, Dv)))
+        else:  # the exact Gram factor at Θ (the Gramian W is exact for the fixed A, B)
+            Mv = fac[0] + np.tensordot(th, fac[1], axes=1)
+            if isinstance(o, H2):
+                exact = float(np.linalg.norm(Mv))
+            elif o.per_output:
+                exact = float(np.max(np.linalg.norm(Mv, axis=1)))
+            else:
+                exact = float(np.linalg.norm(Mv, 2))
         claimed_l.append(exact)
     claimed = tuple(claimed_l)
-    return YoulaStep(K, claimed, float(sum(w_ * c for w_, c in zip(W, claimed))), float(start), poles,
+    return YoulaStep(K, claimed, float(sum(w_ * c for w_, c in zip(W, claimed))), float(start), tuple(starts), poles,
                      str(prob.status), solve_time, setup, states)
 
 
@@ -527,7 +549,7 @@ def youla_refine(
     n_poles: int = YOULA_POLES,
     max_steps: int = 2,
     max_order: int | None = None,
-    improve: float = 1e-3,
+    improve: float = 1e-2,
     solver: str = "CLARABEL",
     solver_options: Mapping[str, Any] | None = None,
 ) -> YoulaResult:
@@ -591,7 +613,9 @@ def youla_refine(
                       f"{st.cost:.6g}, controller order {st.controller.nstates}, {st.solve_time:.2f} s")
         if not st.cost < ref * (1 - improve) and claimed:
             break
+        start_feasible = all(b is None or v <= b * (1 + YOULA_BOUND_MARGIN)
+                             for v, b in zip(st.start_values, Bd))
         K, claimed, cost = st.controller, st.claimed, st.cost
-        if not st.cost < ref * (1 - improve):
+        if start_feasible and not st.cost < ref * (1 - improve):
             break
     return YoulaResult(K, tuple(claimed), float(cost), tuple(steps), tuple(events))
