@@ -18,7 +18,10 @@ every objective becomes an LMI in ``(X, Y, Â, B̂, Ĉ, D̂)`` and its bound ``�
 - pole regions (Chilali–Gahinet): half plane 𝒜+𝒜ᵀ+2α𝒳 ≺ 0, disk [[−r𝒳, 𝒜ᵀ], [𝒜, −r𝒳]] ≺ 0, sector.
 
 Each γ is linear in the LMIs, so the cost is the weighted sum of the norms themselves.
-The problem is built once with cvxpy Parameters (weights, bounds, λ) and is DPP.
+The problem is built once with cvxpy Parameters (weights, bounds, λ) and is DPP.  Mixed
+H2 / GenH2 / H∞ problems are refined by convex Youla steps (:mod:`synth.synthesis.youla`), from the
+exact H2 controller of the minimized objective and (small plants) from the LMI controller, so that
+every claimed bound is the objective's value on the returned loop.
 """
 
 from __future__ import annotations
@@ -152,7 +155,9 @@ class Diagnostics:
     solves : int
         Number of conic solves.
     optimum : float
-        Optimal cost of the first solve (before backing off).
+        Optimal cost of the first solve (before backing off).  After a Youla refinement
+        (``method`` ending in ``"+youla"``): the LMI optimum when the LMI was solved (the
+        shared-Lyapunov relaxation), else the exact H2 optimum of the minimized objective alone.
     backoff : float
         Relative back-off from the optimum of the conditioning re-solve actually used
         (0: the first solution was kept).
@@ -817,6 +822,8 @@ class SynthesisProblem:
             cands.append(self._refine(res, check, rtol, refine_max_order))
         ok = [c for c in cands if c.verification.all_ok]
         best = min(ok or cands, key=lambda c: sum(r.weight * r.verified for r in self._channel_results(c)))
+        if res is not None and best.diagnostics.optimum != res.diagnostics.optimum:
+            best = replace(best, diagnostics=replace(best.diagnostics, optimum=res.diagnostics.optimum))
         if len(cands) > 1:
             costs = ", ".join(f"{c.diagnostics.method} {sum(r.weight * r.verified for r in self._channel_results(c)):.6g}"
                               + ("" if c.verification.all_ok else " (bounds not met)") for c in cands)

@@ -7,7 +7,9 @@ the weight is 1.  :class:`PoleRegion` constrains the closed-loop poles and has n
 channel.
 
 All channel objectives share one closed-loop Lyapunov matrix (Scherer, Gahinet,
-Chilali 1997, IEEE TAC 42(7)), so combined bounds are upper bounds.
+Chilali 1997, IEEE TAC 42(7)), so combined bounds are upper bounds; mixed H2 / GenH2 / H∞
+problems are then refined by convex Youla steps (:mod:`synth.synthesis.youla`) in which each
+objective has its own certificate.
 """
 
 from __future__ import annotations
