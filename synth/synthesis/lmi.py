@@ -576,8 +576,13 @@ class SynthesisProblem:
         if self.pole_guard is not None:
             disk = _sym(cp.bmat([[-self._guard * XX, AA.T], [AA, -self._guard * XX]])) << 0
             self._prob2 = cp.Problem(cp.Maximize(self._t), [*cons2, disk])
+            # the strip Re s > −radius: a 2n × 2n LMI (the disk's is 4n × 4n, ~10× the solve time);
+            # singular designs push poles to −∞ along the real axis, which the strip stops
+            strip = He + 2 * self._guard * _sym(XX) >> 0
+            self._prob2_strip = cp.Problem(cp.Maximize(self._t), [*cons2, strip])
         else:
             self._prob2 = self._prob2_free
+            self._prob2_strip = self._prob2_free
 
     @staticmethod
     def _plant_radius(Ps: GeneralizedPlant) -> float:
@@ -944,8 +949,9 @@ class SynthesisProblem:
             attempts.append((backoff, self._prob2_free, False))
             if self.pole_guard is not None:
                 # the guard disk (a 4n × 4n LMI) costs ~10 times the H∞ LMI in an interior-point
-                # solver: first the unguarded re-solve, kept when its poles are inside the disk anyway
-                attempts.insert(0, (backoff, self._prob2_free, "check"))
+                # solver: first the re-solve with the cheap strip Re s > −radius, kept when its poles
+                # are inside the disk (measured on a 12-state H∞ plant: 1.1 s against 9 s)
+                attempts.insert(0, (backoff, self._prob2_strip, "check"))
             done = False
             for bo, prob, guarded in attempts:
                 self._jmax.value = J + bo * abs(J) + 1e-9
@@ -956,7 +962,7 @@ class SynthesisProblem:
                 if status2 in _OK and guarded == "check":
                     fastest = self._loop_fastest_pole()
                     if not fastest <= self._guard_radius(self._Ps_lmi):
-                        stats["events"].append(f"unguarded re-solve: closed-loop pole at |s| = {fastest:.4g} beyond "
+                        stats["events"].append(f"strip-guarded re-solve: closed-loop pole at |s| = {fastest:.4g} beyond "
                                                f"the pole guard {self._guard_radius(self._Ps_lmi):.4g}; guarded re-solve")
                         continue
                     guarded = True
