@@ -318,10 +318,10 @@ def test_truck_hinf_bound_below_the_optimum_is_infeasible(truck_default):
 EX7_TRADEOFF = tuple(float(b) for b in np.geomspace(9.6, 23.6, 8))
 
 
-def test_mixed_example7_tradeoff_bounds_are_tight_and_never_worse_than_the_lmi():
+def _check_ex7_tradeoff(bounds):
     P = sgc_example7()
     h2s = []
-    for b in EX7_TRADEOFF:
+    for b in bounds:
         objs = [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=b)]
         r = synth.synthesize(P, objs)
         lmi = synth.synthesize(P, objs, refine=False)
@@ -329,16 +329,33 @@ def test_mixed_example7_tradeoff_bounds_are_tight_and_never_worse_than_the_lmi()
         assert r.verified and hinf.verified <= b  # the limit holds as it is (no tolerance)
         for o in r.objectives:  # every claimed bound within 10 % of its independently verified value
             assert o.verified <= o.bound * (1 + 2e-3) and o.bound <= 1.1 * o.verified
-        # never worse than the shared-Lyapunov LMI controller (verified cost)
+        # never worse than the shared-Lyapunov LMI controller (verified cost), with its back-off and
+        # without (the plain SGC LMI optimum: no back-off, no pole guard, no refinement)
+        plain = synth.synthesize(P, objs, method="lmi", backoff=0.0, pole_guard=None, refine=False, check=False)
         assert h2.verified <= lmi.objectives[0].verified * (1 + 1e-9)
+        if plain.verification.all_ok:
+            assert h2.verified <= plain.objectives[0].verified * (1 + 1e-9)
         assert r.diagnostics.controller_order == r.controller.nstates
         if r.diagnostics.method.endswith("+youla"):
             assert any("Youla refinement of the" in e and "kept" in e for e in r.diagnostics.events)
         h2s.append(h2.verified)
-    # a looser bound never costs: the trade-off is monotone, and ends at the H2 optimum (inactive bound)
+    # a looser bound never costs: the trade-off is monotone
     assert all(a >= c * (1 - 1e-3) for a, c in zip(h2s, h2s[1:]))
-    assert h2s[-1] == pytest.approx(SGC7_H2_OPT, rel=1e-2)
+    return h2s
+
+
+def test_mixed_example7_tradeoff_bounds_are_tight_and_never_worse_than_the_lmi():
+    # three points of the trade-off (the whole of it: the slow test below)
+    h2s = _check_ex7_tradeoff((EX7_TRADEOFF[0], EX7_TRADEOFF[3], EX7_TRADEOFF[6]))
     assert h2s[0] > 2 * SGC7_H2_OPT  # near the H∞ optimum the H2 norm is far from its own optimum
+
+
+@pytest.mark.slow
+def test_mixed_example7_whole_tradeoff():
+    h2s = _check_ex7_tradeoff(EX7_TRADEOFF)
+    # ends at the H2 optimum (b = 23.6: the bound is inactive)
+    assert h2s[-1] == pytest.approx(SGC7_H2_OPT, rel=1e-2)
+    assert h2s[0] > 2 * SGC7_H2_OPT
 
 
 def test_mixed_inactive_bound_costs_nothing_on_the_lmi_path_too():
