@@ -381,6 +381,7 @@ class SynthesisProblem:
         self.objectives = objectives
         self.solver = solver
         self.solver_options = {**DEFAULT_SOLVER_OPTIONS.get(solver, {}), **dict(solver_options or {})}
+        self._user_solver_options = dict(solver_options or {})  # the Youla step has its own defaults
         self.eps = float(eps)
         # the exact path balances A alone (its robustness recovery is tuned in those coordinates);
         # the LMIs balance the system matrix [[A, B], [C, 0]] where that shrinks the entry spread by
@@ -859,11 +860,9 @@ class SynthesisProblem:
         events = list(res.diagnostics.events)
         lmi_cost = sum(r.weight * r.verified for r in self._channel_results(res))
         start_ok = res.verification.all_ok  # the exact H2 start breaks a bound: any verified step is better
-        t0 = time.perf_counter()
         bounds = [None if b is None else b * (1 - YOULA_BOUND_MARGIN) for b in self._bounds]
         yr = youla_refine(P, self._chan_objs, res.controller, weights=self._weights, bounds=bounds,
-                          max_order=max_order, solver=self.solver)
-        dt = time.perf_counter() - t0
+                          max_order=max_order, solver=self.solver, solver_options=self._user_solver_options)
         d0 = res.diagnostics
         events += [f"[{d0.method} start] {e}" for e in yr.events]
         keep_lmi = replace(res, diagnostics=replace(res.diagnostics, events=tuple(events),

@@ -245,7 +245,7 @@ def youla_controller(P: GeneralizedPlant, K0: control.StateSpace, theta0: np.nda
         Order ``n_K0 + (n + n_K0) + ny·m``.
     """
     A, B, C, D, _n = _extended_loop(P, K0)
-    nw, nu, nz, ny = P.nw, P.nu, P.nz, P.ny
+    nw, nz = P.nw, P.nz
     H = control.ss(A, B[:, nw:], C[nz:, :], D[nz:, nw:])  # v → y of the nominal loop
     Q = _q_system(np.asarray(theta0, float), np.asarray(thetas, float), poles)
     with warnings.catch_warnings():
