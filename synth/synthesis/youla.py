@@ -54,7 +54,7 @@ from synth.exceptions import ParameterError, SolverError
 from synth.lti.plant import GeneralizedPlant, resolve_signals
 from synth.synthesis.objectives import ChannelObjective, GenH2, H2, Hinf
 
-__all__ = ["YOULA_BOUND_MARGIN", "YOULA_POLES", "YOULA_SOLVER_OPTIONS", "YoulaStep", "YoulaResult", "youla_basis_poles", "youla_controller", "youla_step",
+__all__ = ["YOULA_BOUND_MARGIN", "YOULA_MAX_STATES", "YOULA_POLES", "YOULA_SOLVER_OPTIONS", "YoulaStep", "YoulaResult", "youla_basis_poles", "youla_controller", "youla_step",
            "youla_refine"]
 
 #: number of basis poles per measurement of the Youla parameter
@@ -66,6 +66,10 @@ YOULA_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
     "CLARABEL": {"equilibrate_enable": False, "tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8,
                  "max_iter": 300},
 }
+#: steps after the first are not taken when their realization would exceed this many states
+#: (measured on the 29-state truck: the second step's 748-state Lyapunov solves took ~20 s of 25 s
+#: and gained < 0.4 %; on the 16-state truck its 488 states take ~1 s)
+YOULA_MAX_STATES = 600
 #: Clarabel options of the retries after a failed step (static regularization 1e-6 solved SGC 1997
 #: Ex. 7 at b = 16.05 where the default 1e-8 failed with 6 poles)
 _RETRY = {"static_regularization_constant": 1e-6}
@@ -549,6 +553,7 @@ def youla_refine(
     n_poles: int = YOULA_POLES,
     max_steps: int = 2,
     max_order: int | None = None,
+    max_states: int | None = YOULA_MAX_STATES,
     improve: float = 1e-2,
     solver: str = "CLARABEL",
     solver_options: Mapping[str, Any] | None = None,
@@ -564,6 +569,9 @@ def youla_refine(
     max_order : int, optional
         No step is taken whose controller would exceed this order
         (``2 n_K + n + ny·n_poles``); None: no limit.
+    max_states : int, optional
+        No step after the first whose channel realization would exceed this many states (its
+        Lyapunov solves cost ~states³; None: no limit).
     improve : float
         Relative improvement of the cost below which the iteration stops.
 
@@ -578,10 +586,16 @@ def youla_refine(
     K, claimed, cost = K0, (), math.nan
     steps: list[YoulaStep] = []
     events: list[str] = []
+    nz_max = max(len(resolve_signals(o.z, P.z, "z")) for o in objectives)
     for it in range(max_steps):
         nxt = 2 * K.nstates + P.nx + P.ny * n_poles
         if max_order is not None and nxt > max_order:
             events.append(f"Youla step {it + 1} not taken: the controller order would be {nxt} > {max_order}")
+            break
+        npair = P.nu * P.ny
+        states = (P.nx + K.nstates) * (1 + npair) + npair * n_poles * nz_max
+        if it > 0 and max_states is not None and states > max_states:
+            events.append(f"Youla step {it + 1} not taken: its realization would have {states} > {max_states} states")
             break
         st = None
         Bd = [o.bound for o in objectives] if bounds is None else list(bounds)
