@@ -36,6 +36,8 @@ __all__ = [
     "TruckConfig",
     "RoadConfig",
     "DelayConfig",
+    "DesignDelayConfig",
+    "DesignSection",
     "PulseModelConfig",
     "NoiseConfig",
     "WeightsConfig",
@@ -173,14 +175,33 @@ class RoadConfig(_Strict):
 
 
 class PulseModelConfig(_Strict):
-    """Bounded-input model of the rounded pulses for peak (*-norm / GenH2) channels.
+    """Model of the rounded pulses for the peak channels of the design plant.
 
-    A unit-peak input ``w_pulse`` reaches the front road height through a
-    second-order low-pass with time constant ``tau`` scaled by ``amplitude``.
+    ``form: lowpass`` (default): a unit-peak input ``w_pulse`` reaches the front road height through
+    a second-order low-pass with time constant ``tau`` scaled by ``amplitude`` (for *-norm
+    objectives). ``form: energy`` (synth.benchmark.pulse_bounds): one input ``w_pulse_<name>`` per
+    Table 2 pulse in ``pulses``; the rounded pulse is exactly ``v * 1/(s + a)^split`` with ``a = 2π v/l_d``
+    and a finite-energy generator ``v``, so ``w_pulse_<name>`` enters through ``‖v‖₂ /(s + a)^split``
+    and the H2 (= energy-to-peak, for one output) norm of a single-output channel from it bounds that
+    output's peak on the pulse (Cauchy–Schwarz). ``weight`` multiplies the pulse inputs in the design
+    (the multiplier of the peak bounds in a weighted sum); bounds are reported without it.
     """
 
-    amplitude: PositiveFloat = Field(0.09, description="pulse height scale, m (Table 2 medium: 0.0909)")
-    tau: PositiveFloat = Field(0.08, description="low-pass time constant, s")
+    form: Literal["lowpass", "energy"] = "lowpass"
+    amplitude: PositiveFloat = Field(0.09, description="lowpass: pulse height scale, m (Table 2 medium: 0.0909)")
+    tau: PositiveFloat = Field(0.08, description="lowpass: low-pass time constant, s")
+    pulses: list[Literal["tiny", "small", "medium", "large", "huge"]] = Field(
+        default_factory=lambda: ["tiny", "small", "medium", "large", "huge"], min_length=1,
+        description="energy: the Table 2 pulses that get an input each")
+    split: Literal[1, 2] = Field(
+        1, description="energy: poles of the pulse's 1/(s + a)^3 on the plant side (1 or 2; 0 would need "
+        "strictly proper channels, which the tire deflections are not)")
+    weight: PositiveFloat = Field(1.0, description="energy: design multiplier on every pulse input")
+
+    @field_validator("pulses")
+    @classmethod
+    def _unique_pulses(cls, v):
+        return _no_duplicates(v, "pulses")
 
 
 class NoiseConfig(_Strict):
@@ -351,6 +372,43 @@ class DiscretizationConfig(_Strict):
         return AntiAliasFilter(order=self.anti_alias.order, corner_hz=self.anti_alias.corner_hz)
 
 
+class DesignDelayConfig(_Strict):
+    """The computation delay and hold in the DESIGN plant (synth.benchmark.plant, docs/synthesis.md).
+
+    The realized controller reads its measurements at the sampling instants, computes the output
+    during one sample and holds it (ZOH): an effective lag of about ``lag_samples`` = 1.5 Ts
+    (1 Ts of computation, ½ Ts of the hold's average delay). A delay-blind design does not see it
+    and its realized loop can be unstable (problems/hinf.yaml, mixed.yaml before issue 13). With
+    ``model: pade`` a Padé approximant of ``e^{-s·lag_samples·Ts}`` sits in series with the actuator
+    command u in the design and verification plants (the delay check and the evaluation always use
+    the exact sampled loop). Ts is eq. 4 at the order the reduction reaches; it is not known before
+    synthesis, so the pipeline designs at ``Ts`` (default: ``discretization.Ts``, else eq. 4 at
+    ``reduction.max_order``), reduces, and redesigns at Ts(n_c) up to ``iterate`` times.
+    """
+
+    model: Literal["none", "pade"] = Field(
+        "none", description="none: delay-blind design (the delay is only checked afterwards); pade: a Padé "
+        "model of the lag in series with the actuator command")
+    order: int = Field(2, ge=1, le=8, description="Padé order of the lag model")
+    lag_samples: float = Field(
+        1.5, gt=0.0, le=4.0,
+        description="modelled lag in samples (1 computation + 0.5 hold = 1.5 for the one-sample-delay loop)")
+    Ts: float | None = Field(
+        None, gt=0.0, le=benchmark_spec().sample_time.ts_max,
+        description="sample time of the first design pass, s (default discretization.Ts, else eq. 4 at "
+        "reduction.max_order)")
+    iterate: int = Field(
+        1, ge=0, le=4,
+        description="redesign passes at Ts(n_c) of the reduced controller when it differs from the design Ts "
+        "by more than 5 %")
+
+
+class DesignSection(_Strict):
+    """What the design plant models beyond the truck, road and noise."""
+
+    delay: DesignDelayConfig = DesignDelayConfig()
+
+
 class EvaluationConfig(_Strict):
     loads: list[Annotated[float, Field(ge=0.0, le=1.0)]] = Field(default_factory=lambda: [1.0, 0.0])
     roads: list[Literal["minor", "motorway"]] = Field(default_factory=lambda: ["minor", "motorway"])
@@ -407,6 +465,7 @@ class DesignConfig(_Strict):
     pulse_model: PulseModelConfig = PulseModelConfig()
     noise: NoiseConfig = NoiseConfig()
     weights: WeightsConfig = WeightsConfig()
+    design: DesignSection = DesignSection()
     objectives: list[ObjectiveConfig] = Field(..., min_length=1)
     solver: SolverConfig = SolverConfig()
     reduction: ReductionConfig = ReductionConfig()
@@ -435,6 +494,11 @@ class DesignConfig(_Strict):
             raise ValueError(f"objective names must be unique, repeated: {dup}")
         if not any(o.weight for o in self.objectives if o.kind != "poles"):
             raise ValueError("at least one objective needs a positive 'weight' (something to minimize)")
+        dl = self.design.delay
+        if dl.model != "none" and self.discretization.delay_samples == 0 and dl.lag_samples > 1.0:
+            raise ValueError(
+                f"design.delay.lag_samples {dl.lag_samples:g} models a one-sample computation delay that "
+                "discretization.delay_samples = 0 says is absent (rule: lag_samples <= 1 without it; 0.5 is the hold)")
         rng = self.truck.load_range
         if self.schedule is not None and rng is None:
             raise ValueError(f"a schedule needs a load range: truck.load must be [lo, hi], got {self.truck.load}")

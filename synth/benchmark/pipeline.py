@@ -25,7 +25,7 @@ from synth.benchmark.plant import TruckPlant, build_plant, expand_inputs
 from synth.benchmark.config import DesignConfig, config_hash
 from synth.exceptions import UnstableError
 
-__all__ = ["DesignResult", "DesignEvaluation", "structure_key", "make_objectives", "run_design", "realize", "Progress"]
+__all__ = ["DesignResult", "DesignPass", "DesignEvaluation", "structure_key", "make_objectives", "run_design", "realize", "Progress"]
 
 Progress = Callable[[str], None]
 
@@ -58,7 +58,9 @@ class DesignResult:
     evaluation : synth.benchmark.evaluate.Evaluation or None
         Figures against every limit, beside the passive truck.
     timings : dict
-        Wall time per stage, s.
+        Wall time per stage, s (summed over the design passes).
+    design_passes : tuple of DesignPass
+        The passes of the delay-aware design iteration (``design.delay``; one for a delay-blind design).
     """
 
     config: DesignConfig
@@ -75,6 +77,7 @@ class DesignResult:
     delay: object
     evaluation: object
     timings: dict = field(default_factory=dict)
+    design_passes: tuple = ()
 
     @property
     def verified(self) -> bool:
@@ -126,8 +129,12 @@ def _channel_objectives(objectives, names):
 
 
 def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives, names,
-            full_values, *, progress: Progress | None = None):
+            full_values, *, progress: Progress | None = None, P_check=None):
     """Reduce, discretize and delay-check a full-order controller.
+
+    ``P_verify`` (the 10-DOF plant of the design, with its delay model if any) judges the
+    reduction; ``P_check`` (default ``P_verify``) is the plant of the sampled-data delay check: it
+    must not model the computation delay, which the check adds exactly.
 
     Returns
     -------
@@ -163,9 +170,10 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
         progress(f"discretizing (Tustin, n_c = {nc}, Ts = {Ts * 1e3:.2f} ms) and checking the delay")
     Kd = tustin(Kr, Ts, prewarp=cfg.discretization.prewarp)
     first = ch_obj[0]
-    w_sel = list(first.w) if first.w is not None else list(P_verify.w)
-    z_sel = list(first.z) if first.z is not None else list(P_verify.z)
-    dc = delay_check(P_verify.sys, Kd, K=Kr, u=list(P_verify.u), y=list(P_verify.y), w=w_sel, z=z_sel,
+    P_check = P_verify if P_check is None else P_check
+    w_sel = list(first.w) if first.w is not None else list(P_check.w)
+    z_sel = list(first.z) if first.z is not None else list(P_check.z)
+    dc = delay_check(P_check.sys, Kd, K=Kr, u=list(P_check.u), y=list(P_check.y), w=w_sel, z=z_sel,
                      delay=cfg.discretization.delay_samples == 1, min_sample_time=sample_time,
                      max_sample_time=benchmark_spec().sample_time.ts_max)
     return red, reduced_values, Ts, Kd, dc
@@ -258,40 +266,47 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     UnstableError
         The sampled-data loop with the one-sample delay is unstable.
     """
+    from synth.benchmark.plant import actuator_lag, design_sample_time
+
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     say = progress or (lambda msg: None)
-
-    say("building the generalized plant and the LMI problem")
-    tp, tp10, objectives, problem, reused = _prepare(cfg, cache)
-    timings["plant"] = time.perf_counter() - t0
-    names = tuple(cfg.objective_names())
-    if len(objectives) > len(names):
-        names = names + ("realizable",)
-    say(f"synthesizing ({cfg.solver.method}, {problem.plant.nx} design-plant states, {len(objectives)} objectives"
-        + (", compiled problem reused)" if reused else ")"))
-    t = time.perf_counter()
-    channel = [o for o in objectives if not isinstance(o, obj.PoleRegion)]
-    syn = problem.solve(
-        weights=[o.effective_weight for o in channel],
-        bounds=[o.bound if o.bound is not None else None for o in channel],
-        backoff=cfg.solver.backoff, check=True, rtol=cfg.solver.verify_rtol, recovery=cfg.solver.backoff,
-        recovery_pole=RECOVERY_POLE_FACTOR * _fastest_pole(problem.plant),
-    )
-    timings["synthesis"] = time.perf_counter() - t
-
-    ch_names, ch_obj = _channel_objectives(objectives, names)
-    from synth.synthesis.verify import objective_values
-
-    full_values = tuple(objective_values(tp10.plant, syn.controller, ch_obj))
-    t = time.perf_counter()
-    red, reduced_values, Ts, Kd, dc = realize(cfg, syn.controller, tp10.plant, objectives, names,
-                                              full_values, progress=say)
-    timings["realization"] = time.perf_counter() - t
+    dl = cfg.design.delay
+    tp_check = None
+    if dl.model != "none":  # the delay check adds the exact delay: its plant must not model it too
+        blind = cfg.model_copy(update={
+            "truck": cfg.truck.model_copy(update={"design_dof": 10}),
+            "design": cfg.design.model_copy(update={"delay": dl.model_copy(update={"model": "none"})})})
+        tp_check = build_plant(blind)
+    passes = []
+    Ts_design = design_sample_time(cfg)
+    for k in range(1 + (dl.iterate if dl.model != "none" else 0)):
+        pcfg = cfg if k == 0 else cfg.model_copy(update={
+            "design": cfg.design.model_copy(update={"delay": dl.model_copy(update={"Ts": Ts_design})})})
+        if dl.model != "none":
+            say(f"design pass {k + 1}: actuator lag {actuator_lag(pcfg) * 1e3:.2f} ms "
+                f"({dl.lag_samples:g} x Ts = {Ts_design * 1e3:.2f} ms, Pade order {dl.order})")
+        p = _design_pass(pcfg, cache, say, timings, tp_check)
+        p["Ts_design"] = Ts_design
+        passes.append(p)
+        if abs(p["Ts"] - Ts_design) <= 0.05 * Ts_design:
+            break  # the pass designed for the sample time it realized (always so for a fixed discretization.Ts)
+        Ts_design = p["Ts"]  # redesign for the order the reduction reached
+    # the last pass whose realized loop is stable with the delay (the last one if none is)
+    stable = [p for p in passes if p["dc"].stable]
+    chosen = stable[-1] if stable else passes[-1]
+    tp, tp10, syn, names, objectives = chosen["tp"], chosen["tp10"], chosen["syn"], chosen["names"], chosen["objectives"]
+    red, reduced_values, Ts, Kd, dc = chosen["red"], chosen["reduced_values"], chosen["Ts"], chosen["Kd"], chosen["dc"]
+    design_passes = tuple(
+        DesignPass(Ts_design=q["Ts_design"], lag=q["lag"], n_c=q["red"].controller.nstates, Ts=q["Ts"],
+                   spectral_radius=float(q["dc"].spectral_radius), chosen=q is chosen)
+        for q in passes)
     if not dc.stable:
         raise UnstableError(
             f"the sampled-data loop with the one-sample delay is unstable (spectral radius "
             f"{dc.spectral_radius:.6f} ≥ 1) at n_c = {red.controller.nstates}, Ts = {Ts:.4f} s"
+            + (f" (design passes at Ts = {', '.join(f'{q.Ts_design * 1e3:.2f}' for q in design_passes)} ms)"
+               if dl.model != "none" else "")
         )
 
     ev = None
@@ -305,7 +320,69 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
         config=cfg, config_hash=config_hash(cfg), plant=tp, verify_plant=tp10, synthesis=syn,
         objective_names=names, objectives=tuple(objectives), reduction=red,
         reduced_values=reduced_values, Ts=Ts, discrete=Kd, delay=dc, evaluation=ev, timings=timings,
+        design_passes=design_passes,
     )
+
+
+def _design_pass(cfg: DesignConfig, cache: dict | None, say: Progress, timings: dict, tp_check) -> dict:
+    """One synthesis + realization of ``cfg`` (a pass of the delay-design iteration of :func:`run_design`)."""
+    from synth.benchmark.plant import actuator_lag
+    from synth.synthesis.verify import objective_values
+
+    t0 = time.perf_counter()
+    say("building the generalized plant and the LMI problem")
+    tp, tp10, objectives, problem, reused = _prepare(cfg, cache)
+    timings["plant"] = timings.get("plant", 0.0) + time.perf_counter() - t0
+    names = tuple(cfg.objective_names())
+    if len(objectives) > len(names):
+        names = names + ("realizable",)
+    say(f"synthesizing ({cfg.solver.method}, {problem.plant.nx} design-plant states, {len(objectives)} objectives"
+        + (", compiled problem reused)" if reused else ")"))
+    t = time.perf_counter()
+    channel = [o for o in objectives if not isinstance(o, obj.PoleRegion)]
+    syn = problem.solve(
+        weights=[o.effective_weight for o in channel],
+        bounds=[o.bound if o.bound is not None else None for o in channel],
+        backoff=cfg.solver.backoff, check=True, rtol=cfg.solver.verify_rtol, recovery=cfg.solver.backoff,
+        recovery_pole=RECOVERY_POLE_FACTOR * _fastest_pole(problem.plant),
+    )
+    timings["synthesis"] = timings.get("synthesis", 0.0) + time.perf_counter() - t
+    ch_names, ch_obj = _channel_objectives(objectives, names)
+    full_values = tuple(objective_values(tp10.plant, syn.controller, ch_obj))
+    t = time.perf_counter()
+    red, reduced_values, Ts, Kd, dc = realize(cfg, syn.controller, tp10.plant, objectives, names, full_values,
+                                              progress=say, P_check=None if tp_check is None else tp_check.plant)
+    timings["realization"] = timings.get("realization", 0.0) + time.perf_counter() - t
+    return dict(tp=tp, tp10=tp10, syn=syn, names=names, objectives=objectives, red=red,
+                reduced_values=reduced_values, Ts=Ts, Kd=Kd, dc=dc, lag=actuator_lag(cfg))
+
+
+@dataclass(frozen=True)
+class DesignPass:
+    """One pass of the delay-aware design iteration (``design.delay``, :func:`run_design`).
+
+    Attributes
+    ----------
+    Ts_design : float
+        Sample time the pass's design plant modelled, s.
+    lag : float
+        Actuator lag modelled (``lag_samples × Ts_design``; 0 for a delay-blind design), s.
+    n_c : int
+        Order the reduction reached.
+    Ts : float
+        Sample time of that order (eq. 4, or the configured one), s.
+    spectral_radius : float
+        Of the sampled-data loop with the one-sample delay (< 1: stable).
+    chosen : bool
+        The pass the result reports (the last stable one).
+    """
+
+    Ts_design: float
+    lag: float
+    n_c: int
+    Ts: float
+    spectral_radius: float
+    chosen: bool
 
 
 #: On the exact H2 path the back-off budget (solver.backoff) buys robustness (synth.synthesis.lmi
@@ -337,7 +414,11 @@ def conditioned_plant(cfg: DesignConfig, tp: TruckPlant):
     used_z = sorted({z for o in cfg.objectives if o.kind != "poles" for z in (o.z or tp.plant.z)})
     if "force" not in used_z:
         used_z.append("force")
-    bal = lqg_balance(tp.plant, w=None, z=used_z, truncate=cfg.solver.truncate)
+    # no truncation with an actuator-lag model: its states are driven by u alone, so the estimator knows
+    # them exactly (LQG characteristic value ~0) and truncation drops them, leaving a controller that
+    # destabilizes the delayed loop (measured on problems/default.yaml: closed-loop pole at +39 rad/s)
+    truncate = None if cfg.design.delay.model != "none" else cfg.solver.truncate
+    bal = lqg_balance(tp.plant, w=None, z=used_z, truncate=truncate)
     return bal.plant, bal
 
 

@@ -33,7 +33,7 @@ import numpy as np
 from synth.benchmark.config import MEASUREMENTS, DesignConfig
 from synth.exceptions import ConfigError
 
-__all__ = ["TruckPlant", "build_plant", "design_sample_time", "expand_inputs", "noise_sigmas", "NYQUIST_TS"]
+__all__ = ["TruckPlant", "build_plant", "design_sample_time", "actuator_lag", "expand_inputs", "noise_sigmas", "NYQUIST_TS"]
 
 #: fastest sample time of eq. 4 (n_c = 0); measurement noise is flat up to its Nyquist rate
 NYQUIST_TS = 0.002
@@ -98,10 +98,28 @@ def _gain(k, inp, out, name):
 
 
 def design_sample_time(cfg: DesignConfig) -> float:
-    """Sample time the design guards against: the configured Ts, else eq. 4 at the largest order."""
+    """Sample time the design guards against, s.
+
+    ``design.delay.Ts`` (the pass of the design iteration, synth.benchmark.pipeline), else the
+    configured ``discretization.Ts``, else eq. 4 at the largest order ``reduction.max_order``.
+    """
+    from synth.benchmark.spec import sample_time
+
+    if cfg.design.delay.Ts is not None:
+        return float(cfg.design.delay.Ts)
     if cfg.discretization.Ts is not None:
         return float(cfg.discretization.Ts)
-    return 0.002 + 0.00004 * cfg.reduction.max_order**2
+    return sample_time(cfg.reduction.max_order)
+
+
+def actuator_lag(cfg: DesignConfig) -> float:
+    """The lag the design plant models in series with the actuator command, s (0: delay-blind).
+
+    ``design.delay.lag_samples`` × :func:`design_sample_time` with ``design.delay.model: pade``.
+    """
+    if cfg.design.delay.model == "none":
+        return 0.0
+    return float(cfg.design.delay.lag_samples) * design_sample_time(cfg)
 
 
 def build_plant(cfg: DesignConfig) -> TruckPlant:
@@ -138,10 +156,24 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     sf = road.shaping_filter(cfg.road.road_class, v, order=cfg.road.filter_order, band=cfg.road.band)
     blocks.append(_ss(sf.sys, ["n_road"], ["road_front"], "road"))
     p = cfg.pulse_model
-    F_p = control.tf([cfg.pulse_model.amplitude], [p.tau**2, 2 * p.tau, 1.0])
-    if "pulse" not in used_w:  # keep the input (zero gain) so the partition is the same for every problem
-        F_p = control.tf([0.0], [1.0])
-    blocks.append(_ss(F_p, ["w_pulse"], ["pulse_front"], "pulse"))
+    pulse_used = "pulse" in used_w or any(n.startswith("w_pulse") for n in used_w)
+    if p.form == "energy" and pulse_used:
+        # one unit-energy input per Table 2 pulse through ‖v‖₂/(s + a)^split (synth.benchmark.pulse_bounds),
+        # times the design multiplier pulse_model.weight
+        from synth.benchmark.pulse_bounds import pulse_generator
+
+        pulse_w = [f"w_pulse_{n}" for n in p.pulses]
+        for n in p.pulses:
+            g = pulse_generator(n, p.split)
+            blocks.append(_ss(p.weight * g.shaping(), [f"w_pulse_{n}"], [f"pulse_{n}"], f"pulse_{n}"))
+        blocks.append(control.summing_junction(inputs=[f"pulse_{n}" for n in p.pulses], output="pulse_front",
+                                               name="sum_pulse"))
+    else:
+        pulse_w = ["w_pulse"]
+        F_p = control.tf([cfg.pulse_model.amplitude], [p.tau**2, 2 * p.tau, 1.0])
+        if not pulse_used:  # keep the input (zero gain) so the partition is the same for every problem
+            F_p = control.tf([0.0], [1.0])
+        blocks.append(_ss(F_p, ["w_pulse"], ["pulse_front"], "pulse"))
     blocks.append(control.summing_junction(inputs=["road_front", "pulse_front"], output="w_front", name="sum_front"))
     tau_r, tau_t = road.axle_delays(params, v)
     w_inputs = ["n_road"]
@@ -160,7 +192,7 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
             blocks.append(control.summing_junction(inputs=[f"road_{axle}", f"pulse_{axle}"], output=f"w_{axle}",
                                                    name=f"sum_{axle}"))
             w_inputs.append(f"n_road_{axle}")
-    w_inputs.append("w_pulse")
+    w_inputs.extend(pulse_w)
 
     # --- measurement noise -----------------------------------------------------------
     sig = noise_sigmas(cfg)
@@ -209,7 +241,15 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
         z_names.append("delay")
         z_scales["delay"] = Fs
     blocks.append(_gain(Fs, "w_actuator", "u_dist", "actuator_dist"))
-    blocks.append(control.summing_junction(inputs=["u", "u_dist"], output="u_truck", name="sum_u"))
+    # computation delay + hold of the realized controller (design.delay): u reaches the truck through a
+    # Padé model of e^{-s lag}; the force output above stays the commanded force (same RMS and peak bound
+    # up to the all-pass model)
+    lag = actuator_lag(cfg)
+    u_act = "u"
+    if lag > 0:
+        blocks.append(_ss(road.pade_delay(lag, cfg.design.delay.order), ["u"], ["u_lag"], "delay_actuator"))
+        u_act = "u_lag"
+    blocks.append(control.summing_junction(inputs=[u_act, "u_dist"], output="u_truck", name="sum_u"))
     lim = limits.deflection_limits(params)
     for name in ("defl_susp_front", "defl_susp_rear", "defl_susp_trailer",
                  "defl_tire_front", "defl_tire_rear", "defl_tire_trailer",
@@ -251,7 +291,7 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     P = GeneralizedPlant.from_system(sys, w=w_inputs, u=["u"], z=z_names, y=y_names)
     groups = {
         "road": tuple(n for n in w_inputs if n.startswith("n_road")),
-        "pulse": ("w_pulse",),
+        "pulse": tuple(pulse_w),
         "actuator": ("w_actuator",),
         "noise": tuple(f"n_{m}" for m in MEASUREMENTS),
     }
