@@ -1,27 +1,27 @@
-# A mixed multiobjective design (the paper's section 6 formulation) on the 4-DOF design model:
+# A mixed multiobjective design (the paper's section 6 formulation) on the 10-DOF truck, delay-aware:
 #   - minimize the H2 norm from road and 12-bit noise to weighted comfort and force (comfort),
-#   - subject to a *-norm (peak-to-peak) bound on the normalized rear suspension deflection for the
-#     bounded pulse input (rounded pulses as a low-pass-filtered bounded signal), λ searched.
-# An H-infinity bound on the one-sample-delay channel (w: [actuator], z: [delay]) can be added; with it
-# Clarabel currently fails on this plant (open problem). The order is capped at 8 so that Ts = 4.56 ms.
-# STATUS: `synth run problems/mixed.yaml` synthesizes and verifies the continuous design (~2 min), then
-# stops with exit 3: the realized loop with the one-sample delay is unstable (spectral radius 1.91).
-# The *-norm bound makes the controller too aggressive for the delay; the delay-robustness bound that
-# should prevent this is the open problem above. Kept as the reference case for that work.
-# All objectives share one Lyapunov matrix (Scherer, Gahinet, Chilali 1997): the bounds hold, the
-# combination is conservative (compare the LMI bound with the verified value in the summary).
-# Verified and evaluated on the 10-DOF truck with exact delays.
+#   - subject to a generalized-H2 (energy-to-peak) bound on the normalized rear tire deflection for
+#     the medium Table 2 pulse (pulse_model.form: energy: the rounded pulse is exactly a known filter
+#     driven by a finite-energy signal, so the bound × 1 bounds the pulse peak per unit of the
+#     tire's smaller limit, 24 mm; synth/benchmark/pulse_bounds.py, docs/synthesis.md),
+#   - with the computation delay + hold (1.5 Ts) as a Padé model in series with the actuator
+#     command (design.delay), redesigned at Ts(n_c) of the reduced order.
+# Different inputs per objective: the SGC LMIs (one shared Lyapunov matrix: the bound holds, the
+# combination is conservative; compare the LMI bound with the verified value in the summary).
+# Before issue 13 this problem was designed on the 4-DOF model with a *-norm bound and no delay
+# model, and its realized loop was unstable with the one-sample delay (spectral radius 1.91, exit 3).
 name: mixed
-description: mixed H2 / *-norm / H-infinity design on the 4-DOF model, verified on 10 DOF
-truck: {load: 1.0, design_dof: 4}
+description: mixed H2 / generalized-H2 pulse bound design, delay-aware, 10-DOF, loaded truck, 25 m/s
+truck: {load: 1.0, design_dof: 10}
 speed: 25.0
 road: {class: minor, filter_order: 3, delays: {treatment: pade, order: 1}}
-pulse_model: {amplitude: 0.09, tau: 0.08}
+pulse_model: {form: energy, pulses: [medium], split: 1}
 noise: {bits: 12, scale: 30.0}
+design:
+  delay: {model: pade, order: 2, lag_samples: 1.5, iterate: 1}
 objectives:
   - {name: comfort, kind: h2, w: [road, noise], z: [comfort, force], weight: 1.0}
-  - {name: rear_susp_peak, kind: star, w: [pulse], z: [defl_susp_rear], bound: 4.0}
-
+  - {name: rear_tire_pulse, kind: genh2, w: [pulse], z: [defl_tire_rear], bound: 6.0}
 solver: {truncate: 1.0e-6}
 evaluation: {loads: [1.0, 0.0], roads: [minor], forms: [reduced, discrete]}
-reduction: {max_order: 8, tol: 0.05}
+reduction: {max_order: 14, tol: 0.05}

@@ -15,12 +15,15 @@ from synth.exceptions import UnstableError
 from synth.benchmark.pipeline import run_design
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = ["default", "h2"]
+SHIPPED = ["default", "h2", "hinf", "mixed"]
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_problem_designs_and_verifies(name):
+    """Every shipped problem verifies and its realized loop (n_c ≤ 14, Tustin at Ts(n_c), one-sample delay)
+    is stable: hinf.yaml and mixed.yaml were unstable with the delay until their designs modelled it
+    (design.delay, issue 13; tests/test_delay_design.py shows the blind design failing)."""
     res = run_design(load_config(ROOT / "problems" / f"{name}.yaml"), evaluate=False)
     assert res.verified
     for o in res.synthesis.objectives:
@@ -31,9 +34,11 @@ def test_shipped_problem_designs_and_verifies(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["mixed", "hinf"])
-def test_aggressive_designs_are_caught_by_the_delay_check(name):
-    """problems/mixed.yaml and hinf.yaml: the continuous design verifies, the realized loop with the
-    one-sample delay does not (documented open cases); the pipeline must say so, not report a design."""
+def test_delay_blind_hinf_is_caught_by_the_delay_check():
+    """problems/hinf.yaml designed delay-blind: the continuous design verifies, the realized loop with the
+    one-sample delay does not; the pipeline must say so, not report a design."""
+    cfg = load_config(ROOT / "problems" / "hinf.yaml")
+    blind = cfg.model_copy(update={"design": cfg.design.model_copy(update={
+        "delay": cfg.design.delay.model_copy(update={"model": "none"})})})
     with pytest.raises(UnstableError, match="one-sample delay"):
-        run_design(load_config(ROOT / "problems" / f"{name}.yaml"), evaluate=False)
+        run_design(blind, evaluate=False)

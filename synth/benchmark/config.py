@@ -197,6 +197,20 @@ class PulseModelConfig(_Strict):
         1, description="energy: poles of the pulse's 1/(s + a)^3 on the plant side (1 or 2; 0 would need "
         "strictly proper channels, which the tire deflections are not)")
     weight: PositiveFloat = Field(1.0, description="energy: design multiplier on every pulse input")
+    pulse_weights: dict[str, PositiveFloat] = Field(
+        default_factory=dict, description="energy: extra multiplier per pulse, e.g. {medium: 2.0} (default 1)")
+
+    @field_validator("pulse_weights")
+    @classmethod
+    def _known_pulse_weights(cls, v):
+        bad = sorted(set(v) - {"tiny", "small", "medium", "large", "huge"})
+        if bad:
+            raise ValueError(f"unknown pulse(s) {bad}; expected some of ['tiny', 'small', 'medium', 'large', 'huge']")
+        return v
+
+    def input_weight(self, pulse: str) -> float:
+        """Design multiplier of pulse ``pulse``'s input: ``weight × pulse_weights.get(pulse, 1)``."""
+        return float(self.weight) * float(self.pulse_weights.get(pulse, 1.0))
 
     @field_validator("pulses")
     @classmethod
@@ -398,7 +412,7 @@ class DesignDelayConfig(_Strict):
         description="sample time of the first design pass, s (default discretization.Ts, else eq. 4 at "
         "reduction.max_order)")
     iterate: int = Field(
-        1, ge=0, le=4,
+        2, ge=0, le=4,
         description="redesign passes at Ts(n_c) of the reduced controller when it differs from the design Ts "
         "by more than 5 %")
 

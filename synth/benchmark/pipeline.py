@@ -292,9 +292,10 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
         if abs(p["Ts"] - Ts_design) <= 0.05 * Ts_design:
             break  # the pass designed for the sample time it realized (always so for a fixed discretization.Ts)
         Ts_design = p["Ts"]  # redesign for the order the reduction reached
-    # the last pass whose realized loop is stable with the delay (the last one if none is)
+    # the last stable pass that designed for at least the lag it realized, else the last stable one, else the last
     stable = [p for p in passes if p["dc"].stable]
-    chosen = stable[-1] if stable else passes[-1]
+    covered = [p for p in stable if p["Ts_design"] >= 0.95 * p["Ts"]]
+    chosen = covered[-1] if covered else stable[-1] if stable else passes[-1]
     tp, tp10, syn, names, objectives = chosen["tp"], chosen["tp10"], chosen["syn"], chosen["names"], chosen["objectives"]
     red, reduced_values, Ts, Kd, dc = chosen["red"], chosen["reduced_values"], chosen["Ts"], chosen["Kd"], chosen["dc"]
     design_passes = tuple(
@@ -374,7 +375,8 @@ class DesignPass:
     spectral_radius : float
         Of the sampled-data loop with the one-sample delay (< 1: stable).
     chosen : bool
-        The pass the result reports (the last stable one).
+        The pass the result reports: the last stable pass whose design Ts covers its realized Ts (within
+        5 %), else the last stable one.
     """
 
     Ts_design: float

@@ -13,9 +13,13 @@ results::
 
 Exogenous inputs ``w``: ``n_road`` (unit white noise; ``n_road_rear`` and
 ``n_road_trailer`` with independent axle roads), ``w_pulse`` (bounded unit
-input of the peak channels), ``n_y_*`` (unit white measurement noise, one per
-measurement, scaled to the 12-bit quantization of its range).
-Control input ``u`` (N). Measurements ``y`` in physical units
+input of the peak channels; with ``pulse_model.form: energy`` one unit-energy
+input ``w_pulse_<name>`` per Table 2 pulse, synth.benchmark.pulse_bounds),
+``n_y_*`` (unit white measurement noise, one per measurement, scaled to the
+12-bit quantization of its range), ``w_actuator`` (force disturbance).
+Control input ``u`` (N); with ``design.delay.model: pade`` it reaches the truck
+through a Padé model of the realized controller's computation delay + hold
+(``lag_samples`` × Ts, :func:`actuator_lag`), the delay-aware design. Measurements ``y`` in physical units
 (``y_defl_front``, ``y_defl_rear``, ``y_acc_front``, ``y_acc_rear``).
 Performance outputs ``z``: :data:`synth.benchmark.config.Z_SIGNALS`.
 
@@ -159,13 +163,13 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     pulse_used = "pulse" in used_w or any(n.startswith("w_pulse") for n in used_w)
     if p.form == "energy" and pulse_used:
         # one unit-energy input per Table 2 pulse through ‖v‖₂/(s + a)^split (synth.benchmark.pulse_bounds),
-        # times the design multiplier pulse_model.weight
+        # times the design multiplier pulse_model.input_weight(pulse)
         from synth.benchmark.pulse_bounds import pulse_generator
 
         pulse_w = [f"w_pulse_{n}" for n in p.pulses]
         for n in p.pulses:
             g = pulse_generator(n, p.split)
-            blocks.append(_ss(p.weight * g.shaping(), [f"w_pulse_{n}"], [f"pulse_{n}"], f"pulse_{n}"))
+            blocks.append(_ss(p.input_weight(n) * g.shaping(), [f"w_pulse_{n}"], [f"pulse_{n}"], f"pulse_{n}"))
         blocks.append(control.summing_junction(inputs=[f"pulse_{n}" for n in p.pulses], output="pulse_front",
                                                name="sum_pulse"))
     else:
@@ -268,7 +272,7 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
         if zname not in z_names:
             continue
         for i, b in enumerate(blocks):
-            if zname in b.output_labels:
+            if i > 0 and zname in b.output_labels:  # not the truck block: its outputs are renamed below
                 labels = [f"{zname}_pre" if o == zname else o for o in b.output_labels]
                 blocks[i] = _ss(b, list(b.input_labels), labels, b.name)
                 break

@@ -24,6 +24,7 @@ the inequality; the peak is taken on a time grid, a lower estimate, so the ratio
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import control
@@ -126,8 +127,8 @@ class PulseBound:
         return self.bound / self.peak if self.peak > 0 else math.inf
 
 
-def pulse_bound_table(closed_loop: control.StateSpace, pulses, outputs, *, split: int = 1, weight: float = 1.0,
-                      n_t: int = 6000) -> tuple[PulseBound, ...]:
+def pulse_bound_table(closed_loop: control.StateSpace, pulses, outputs, *, split: int = 1,
+                      weights: float | Mapping[str, float] = 1.0, n_t: int = 6000) -> tuple[PulseBound, ...]:
     """Bounds and exact peaks of ``outputs`` on each pulse of a closed loop of the energy-form plant.
 
     Parameters
@@ -142,8 +143,8 @@ def pulse_bound_table(closed_loop: control.StateSpace, pulses, outputs, *, split
         Single outputs to bound (each separately).
     split : {1, 2}
         As the plant's ``pulse_model.split``.
-    weight : float
-        The plant's ``pulse_model.weight`` (divided out of the bound).
+    weights : float or mapping pulse → float
+        The design multiplier of each pulse input (``pulse_model.input_weight``), divided out of the bound.
     n_t : int
         Time-grid points of the exact pulse response over the pulse duration + 3 s.
 
@@ -156,8 +157,10 @@ def pulse_bound_table(closed_loop: control.StateSpace, pulses, outputs, *, split
     from synth.lti.analysis import h2norm, spectral_abscissa
     from synth.benchmark.road import PULSES
 
-    if not (weight > 0 and math.isfinite(weight)):
-        raise ParameterError(f"weight must be finite and > 0, got {weight}")
+    wt = {p: float(weights[p] if isinstance(weights, Mapping) else weights) for p in pulses}
+    bad = {p: x for p, x in wt.items() if not (x > 0 and math.isfinite(x))}
+    if bad:
+        raise ParameterError(f"weights must be finite and > 0 for every pulse, got {bad}")
     ins, outs = list(closed_loop.input_labels), list(closed_loop.output_labels)
     missing = [o for o in outputs if o not in outs]
     if missing:
@@ -169,6 +172,7 @@ def pulse_bound_table(closed_loop: control.StateSpace, pulses, outputs, *, split
         if f"w_pulse_{name}" not in ins:
             raise ParameterError(f"pulse {name!r}: the closed loop has no input 'w_pulse_{name}' (inputs {ins})")
         g = pulse_generator(name, split)
+        weight = wt[name]
         j = ins.index(f"w_pulse_{name}")
         rest = control.tf([2.0 * g.c / (weight * g.energy)], np.poly(np.full(3 - split, -g.a)))
         t = np.linspace(0.0, PULSES[name].duration + 3.0, n_t)
