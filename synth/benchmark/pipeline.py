@@ -416,11 +416,7 @@ def conditioned_plant(cfg: DesignConfig, tp: TruckPlant):
     used_z = sorted({z for o in cfg.objectives if o.kind != "poles" for z in (o.z or tp.plant.z)})
     if "force" not in used_z:
         used_z.append("force")
-    # no truncation with an actuator-lag model: its states are driven by u alone, so the estimator knows
-    # them exactly (LQG characteristic value ~0) and truncation drops them, leaving a controller that
-    # destabilizes the delayed loop (measured on problems/default.yaml: closed-loop pole at +39 rad/s)
-    truncate = None if cfg.design.delay.model != "none" else cfg.solver.truncate
-    bal = lqg_balance(tp.plant, w=None, z=used_z, truncate=truncate)
+    bal = lqg_balance(tp.plant, w=None, z=used_z, truncate=cfg.solver.truncate)
     return bal.plant, bal
 
 

@@ -248,12 +248,15 @@ def build_plant(cfg: DesignConfig) -> TruckPlant:
     # computation delay + hold of the realized controller (design.delay): u reaches the truck through a
     # Padé model of e^{-s lag}; the force output above stays the commanded force (same RMS and peak bound
     # up to the all-pass model)
+    # (the force disturbance w_actuator enters before the model, so the model's states are excited by an
+    # exogenous input: the LQG balancing of the design plant keeps them instead of truncating them as
+    # states the estimator knows exactly)
     lag = actuator_lag(cfg)
-    u_act = "u"
     if lag > 0:
-        blocks.append(_ss(road.pade_delay(lag, cfg.design.delay.order), ["u"], ["u_lag"], "delay_actuator"))
-        u_act = "u_lag"
-    blocks.append(control.summing_junction(inputs=[u_act, "u_dist"], output="u_truck", name="sum_u"))
+        blocks.append(control.summing_junction(inputs=["u", "u_dist"], output="u_cmd", name="sum_u"))
+        blocks.append(_ss(road.pade_delay(lag, cfg.design.delay.order), ["u_cmd"], ["u_truck"], "delay_actuator"))
+    else:
+        blocks.append(control.summing_junction(inputs=["u", "u_dist"], output="u_truck", name="sum_u"))
     lim = limits.deflection_limits(params)
     for name in ("defl_susp_front", "defl_susp_rear", "defl_susp_trailer",
                  "defl_tire_front", "defl_tire_rear", "defl_tire_trailer",
