@@ -78,6 +78,19 @@ def test_padé_lag_sits_in_series_with_the_actuator_command():
     np.testing.assert_allclose(G1[:, iy, ir], G0[:, iy, ir], rtol=1e-8)
 
 
+def test_z_gains_scale_a_deflection_output():
+    """weights.z_gains on a truck deflection multiplies that performance output (it was silently a no-op:
+    the gain was wired to the truck block's own output, which is renamed afterwards)."""
+    P0 = build_plant(_cfg()).plant
+    P2 = build_plant(_cfg(weights={"z_gains": {"defl_tire_rear": 3.0}})).plant
+    w = 1j * np.array([2.0, 20.0, 80.0])
+    i0, i2 = list(P0.sys.output_labels).index("defl_tire_rear"), list(P2.sys.output_labels).index("defl_tire_rear")
+    G0, G2 = frequency_response(P0.sys, w), frequency_response(P2.sys, w)
+    np.testing.assert_allclose(G2[:, i2, :], 3.0 * G0[:, i0, :], rtol=1e-9, atol=1e-15)
+    assert build_plant(_cfg(weights={"z_gains": {"defl_tire_rear": 3.0}})).z_scales["defl_tire_rear"] == \
+        pytest.approx(build_plant(_cfg()).z_scales["defl_tire_rear"] / 3.0)
+
+
 def test_design_sample_time_of_a_pass_overrides_the_configuration():
     cfg = _cfg(design={"delay": {"model": "pade", "Ts": 0.005}}, discretization={"Ts": 0.008})
     assert design_sample_time(cfg) == 0.005 and actuator_lag(cfg) == pytest.approx(0.0075)
