@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import ctypes.util
+import dataclasses
 import json
 import math
 import os
@@ -439,6 +440,8 @@ def design_summary(result, *, source: str | None = None, attainable=None,
             "spectral_radius_no_delay": dc.spectral_radius_no_delay, "Ts": dc.Ts, "Ts_min": dc.Ts_min,
             "meets_eq4": dc.meets_eq4, "wb_Ts": dc.wb_Ts, "max_pole_Ts": dc.max_pole_Ts,
             "norms": {k: dict(v) for k, v in dc.norms.items()}, "messages": list(dc.messages),
+            # the delay-aware design iteration (design.delay; one pass for a delay-blind design)
+            "design_passes": [dataclasses.asdict(p) for p in getattr(result, "design_passes", ())],
         },
         "evaluation": None,
         "attainable": None if attainable is None else attainable.to_dict(),
