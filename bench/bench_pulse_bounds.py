@@ -2,8 +2,8 @@
 
 Usage: ``.venv/bin/python bench/bench_pulse_bounds.py [--problem problems/default_mixed.yaml]``.
 Designs the problem (``synth.benchmark.pipeline.run_design``, no evaluation), closes its reduced
-controller on the 10-DOF design-model plant built with ``pulse_model.form: energy`` and each split
-``k = 1, 2``, and writes ``results/bench_pulse_bounds.json``: per pulse and output the energy-to-peak
+controller on the 10-DOF design-model plant of its chosen design pass (the lag model it was designed
+with) built with ``pulse_model.form: energy`` and each split ``k = 1, 2``, and writes ``results/bench_pulse_bounds.json``: per pulse and output the energy-to-peak
 bound ``‖T_{z, w_pulse}‖₂`` (synth.benchmark.pulse_bounds), the exact peak of the pulse response of the
 same loop and their ratio (≥ 1), plus the wall time of the table.
 """
@@ -32,11 +32,14 @@ def main() -> None:
     res = run_design(cfg, evaluate=False)
     t_design = time.perf_counter() - t0
     K = res.reduction.controller
+    chosen = next((p for p in res.design_passes if p.chosen), None)
+    delay = cfg.design.delay if chosen is None else cfg.design.delay.model_copy(update={"Ts": chosen.Ts_design})
     rows = []
     t0 = time.perf_counter()
     for split in (1, 2):
         c = cfg.model_copy(update={
             "truck": cfg.truck.model_copy(update={"design_dof": 10}),
+            "design": cfg.design.model_copy(update={"delay": delay}),  # the chosen pass's lag model
             "pulse_model": cfg.pulse_model.model_copy(update={"form": "energy", "split": split})})
         cl = build_plant(c).plant.lft(K)
         weights = {p: c.pulse_model.input_weight(p) for p in c.pulse_model.pulses}

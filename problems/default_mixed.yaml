@@ -12,10 +12,11 @@
 #    weights.z_gains the multipliers (chosen by a coarse search judged by the realized evaluation,
 #    loaded truck, reduced form: docs/synthesis.md "Delay-aware and pulse-aware design").
 #
-# MEASURED (not yet the default): realized loop stable with the delay, but on the loaded truck the
-# rear tire lifts off on the small and medium pulses and the medium pulse needs > 100 kN; the comfort
-# gain (about -13 %) is below the LMI H2 default's -17.5 %. problems/default.yaml stays the LMI H2
-# design until a formulation holds every loaded limit.
+# MEASURED (not yet the default): realized n_c = 9, Ts = 5.24 ms, stable with the delay (spectral
+# radius 0.99863); loaded, discrete: -13.4 % comfort, the rear tire lifts off on the tiny, small and
+# medium pulses and the medium pulse needs 165 kN (4 limits missed); unloaded +167 % (32 missed).
+# The LMI H2 default gains -17.5 % loaded (5 missed) and stays stable unloaded, so problems/default.yaml
+# stays the LMI H2 design until a formulation holds every loaded limit (docs/synthesis.md).
 name: default_mixed
 description: H2 comfort + pulse energy-to-peak penalties + delay-aware design (exact LQG), loaded truck, 25 m/s
 truck:
