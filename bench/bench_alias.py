@@ -17,6 +17,10 @@ import time
 from pathlib import Path
 
 from synth.benchmark import evaluate as E
+from synth.benchmark.evaluate import constants as E_constants
+from synth.benchmark.evaluate import controller as E_controller
+from synth.benchmark.evaluate import models as E_models
+from synth.benchmark.evaluate import stochastic as E_stochastic
 from synth.realize.export import controller_from_dict
 from synth.benchmark.params import TruckParameters
 from synth.results import versions, write_json
@@ -33,13 +37,13 @@ def main() -> None:
     rows = []
     for load in (1.0, 0.0):
         p = TruckParameters.at_load(load)
-        ctrl = E._as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=E._OMEGA_MAX)
-        poles = E._check_stable(p, ctrl, load)
+        ctrl = E_controller._as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=E_constants._OMEGA_MAX)
+        poles = E_models._check_stable(p, ctrl, load)
         row = {"load": load}
         for name, harmonics in (("exact", True), ("fundamental_only", False)):
             t0 = time.perf_counter()
-            sp = E._spectral(p, 25.0, ctrl, poles, harmonics=harmonics)
-            vals = {road: E._stochastic_values(p, 25.0, road, ctrl, sp, harmonics) for road in ("minor", "motorway")}
+            sp = E_stochastic._spectral(p, 25.0, ctrl, poles, harmonics=harmonics)
+            vals = {road: E_stochastic._stochastic_values(p, 25.0, road, ctrl, sp, harmonics) for road in ("minor", "motorway")}
             row[f"{name}_s"] = time.perf_counter() - t0
             row[f"{name}_rms_acc_cabin_w_minor"] = vals["minor"]["acc_cabin_w"]
             row[f"{name}_rms_defl_susp_rear_minor"] = vals["minor"]["defl_susp_rear"]

@@ -43,6 +43,10 @@ def main(argv: list[str] | None = None) -> int:
     import numpy as np
 
     from synth.benchmark import evaluate as ev
+    from synth.benchmark.evaluate import constants as ev_constants
+    from synth.benchmark.evaluate import controller as ev_controller
+    from synth.benchmark.evaluate import models as ev_models
+    from synth.benchmark.evaluate import pulses as ev_pulses
     from synth.realize.export import controller_from_dict
     from synth.benchmark.limit import LimitProblem
     from synth.lti.sampled import sampled_loop, simulate
@@ -52,8 +56,8 @@ def main(argv: list[str] | None = None) -> int:
 
     K = controller_from_dict(json.loads(args.controller.read_text())["discrete"])
     Ts = float(K.dt)
-    ctrl = ev._as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=ev._OMEGA_MAX)
-    pulses = ev._PULSE_NAMES
+    ctrl = ev_controller._as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=ev_constants._OMEGA_MAX)
+    pulses = ev_constants._PULSE_NAMES
     v = 25.0
     rows: dict[str, object] = {}
 
@@ -61,14 +65,14 @@ def main(argv: list[str] | None = None) -> int:
     cases = []
     for load in (1.0, 0.0):
         params = TruckParameters.at_load(load)
-        poles = ev._closed_loop_poles(params, ctrl)
+        poles = ev_models._closed_loop_poles(params, ctrl)
         cases.append((load, params, poles))
 
     def pulse_set() -> None:
-        ev._open_loop_road_response.cache_clear()
+        ev_pulses._open_loop_road_response.cache_clear()
         for _, params, poles in cases:
             for p in pulses:
-                ev._simulate_pulse(params, v, p, ctrl, poles)
+                ev_pulses._simulate_pulse(params, v, p, ctrl, poles)
 
     rows["evaluation_pulse_set_s"] = _best(pulse_set, args.repeat)
 
@@ -76,13 +80,13 @@ def main(argv: list[str] | None = None) -> int:
     kernel_runs = []
     n_fine = 0
     for load, params, poles in cases:
-        P = ev._with_weights(ev._truck(params, True), ("acc_cabin", "acc_driver"), ev._weights()[0])
+        P = ev_pulses._with_weights(ev_models._truck(params, True), ("acc_cabin", "acc_driver"), ev_models._weights()[0])
         loop = sampled_loop(P, Ts, y=list(ev.MEASUREMENTS), delay_samples=1)
-        _, tau_t = ev._delays(params, v)
+        _, tau_t = ev_models._delays(params, v)
         for p in pulses:
-            _, ld = ev._pulse_table()[p]
-            dt, n, sub = ev._pulse_grid(ld, tau_t, poles, Ts, 0)
-            road = ev._open_loop_road_response(params, v, p, dt, n)
+            _, ld = ev_models._pulse_table()[p]
+            dt, n, sub = ev_pulses._pulse_grid(ld, tau_t, poles, Ts, 0)
+            road = ev_pulses._open_loop_road_response(params, v, p, dt, n)
             kernel_runs.append((loop, sub, road))
             n_fine += n
 

@@ -28,6 +28,10 @@ import numpy as np
 import pytest
 
 from synth.benchmark import evaluate as E
+from synth.benchmark.evaluate import controller as E_controller
+from synth.benchmark.evaluate import models as E_models
+from synth.benchmark.evaluate import pulses as E_pulses
+from synth.benchmark.evaluate import stochastic as E_stochastic
 from synth.lti.sampled import sampled_plant
 from synth.exceptions import DimensionError, ParameterError
 from synth.realize.export import controller_from_dict
@@ -163,11 +167,11 @@ def test_fundamental_only_model_misrates_a_controller_with_gain_near_nyquist():
     K = controller_from_dict(json.load(open(DATA / "digital_limit_fundamental_only_load1.json")))
     noise = (4.3988227844238284e-12, 4.3988227844238284e-12, 1.221895217895508e-05, 1.221895217895508e-05)
     band = math.pi / float(K.dt)  # the limit problem's noise: white on the Nyquist band
-    ctrl = E._as_controller(K, noise=noise, quantizers=None, delay_samples=1, noise_band=band)
+    ctrl = E_controller._as_controller(K, noise=noise, quantizers=None, delay_samples=1, noise_band=band)
     p = TruckParameters.at_load(1.0)
-    sp = E._spectral(p, 25.0, ctrl, E._check_stable(p, ctrl, 1.0))
-    exact = E._stochastic_values(p, 25.0, "minor", ctrl, sp, harmonics=True)
-    fund = E._stochastic_values(p, 25.0, "minor", ctrl, sp, harmonics=False)
+    sp = E_stochastic._spectral(p, 25.0, ctrl, E_models._check_stable(p, ctrl, 1.0))
+    exact = E_stochastic._stochastic_values(p, 25.0, "minor", ctrl, sp, harmonics=True)
+    fund = E_stochastic._stochastic_values(p, 25.0, "minor", ctrl, sp, harmonics=False)
     assert fund["acc_cabin_w"] == pytest.approx(0.7825, rel=5e-3)
     assert exact["acc_cabin_w"] == pytest.approx(0.924, rel=2e-3)
     assert 3.0 * exact["defl_susp_rear"] == pytest.approx(0.153, rel=5e-3)
@@ -179,25 +183,25 @@ def test_high_band_tail_is_within_its_error_estimate():
     band continued to 16 π/0.002 within the stated error estimate (variance of the comfort and the
     rear-suspension deflection of the gain-near-Nyquist controller)."""
     K = controller_from_dict(json.load(open(DATA / "digital_limit_fundamental_only_load1.json")))
-    ctrl = E._as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=300.0)
+    ctrl = E_controller._as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=300.0)
     p = TruckParameters.at_load(1.0)
-    poles = E._check_stable(p, ctrl, 1.0)
+    poles = E_models._check_stable(p, ctrl, 1.0)
     iy = list(range(4))
-    names = list(E._truck(p, True).output_labels)
+    names = list(E_models._truck(p, True).output_labels)
     iy = [names.index(m) for m in E.MEASUREMENTS]
     pairs = [("acc_cabin_w",) * 2, ("defl_susp_rear",) * 2]
-    fn = lambda w: E._road_psd(w, "minor", 25.0)  # noqa: E731
+    fn = lambda w: E_models._road_psd(w, "minor", 25.0)  # noqa: E731
     out = {}
     for f in (8.0, 16.0):
-        old = E._HIGH_BAND_FACTOR
+        old = E_stochastic._HIGH_BAND_FACTOR
         try:
-            E._HIGH_BAND_FACTOR = f
-            out[f] = E._high_band(p, 25.0, ctrl, iy, poles, pairs)
+            E_stochastic._HIGH_BAND_FACTOR = f
+            out[f] = E_stochastic._high_band(p, 25.0, ctrl, iy, poles, pairs)
         finally:
-            E._HIGH_BAND_FACTOR = old
+            E_stochastic._HIGH_BAND_FACTOR = old
     for pair in pairs:
-        b8, t8, e8 = E._high_band_covariance(out[8.0], *pair, fn)
-        b16, t16, e16 = E._high_band_covariance(out[16.0], *pair, fn)
+        b8, t8, e8 = E_stochastic._high_band_covariance(out[8.0], *pair, fn)
+        b16, t16, e16 = E_stochastic._high_band_covariance(out[16.0], *pair, fn)
         assert t8 > 0 and e8 > 0
         assert abs((b8 + t8) - (b16 + t16)) <= e8 + e16
         assert b16 > b8  # the longer band carries more of it
@@ -239,7 +243,7 @@ def test_anti_alias_filter_dc_gain_and_phase_lag(order):
 def test_filtered_truck_measurements_are_the_filter_times_the_truck():
     from synth.lti.aliasing import AntiAliasFilter, filter_outputs
 
-    G = E._truck(TruckParameters.at_load(1.0), True)
+    G = E_models._truck(TruckParameters.at_load(1.0), True)
     filt = AntiAliasFilter(2, 40.0)
     Gf = filter_outputs(G, filt, E.MEASUREMENTS)
     assert Gf.nstates == G.nstates + 8 and list(Gf.output_labels) == list(G.output_labels)
@@ -302,19 +306,19 @@ def test_exact_power_of_the_truck_matches_a_seeded_road_realization():
     K = controller_from_dict(json.load(open(DATA / "digital_limit_fundamental_only_load1.json")))
     Ts, substeps, v = float(K.dt), 40, 25.0
     p = TruckParameters.at_load(1.0)
-    ctrl = E._as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=300.0)
-    sp = E._spectral(p, v, ctrl, E._check_stable(p, ctrl, 1.0))
-    exact = E._stochastic_values(p, v, "minor", ctrl, sp, harmonics=True)
-    fund = E._stochastic_values(p, v, "minor", ctrl, sp, harmonics=False)
+    ctrl = E_controller._as_controller(K, noise=None, quantizers=None, delay_samples=1, noise_band=300.0)
+    sp = E_stochastic._spectral(p, v, ctrl, E_models._check_stable(p, ctrl, 1.0))
+    exact = E_stochastic._stochastic_values(p, v, "minor", ctrl, sp, harmonics=True)
+    fund = E_stochastic._stochastic_values(p, v, "minor", ctrl, sp, harmonics=False)
     dt = Ts / substeps
     n = int(300.0 / Ts) * substeps
     t = np.arange(n) * dt
     w = road_realization("minor", v, t, rng=11)
-    tau_r, tau_t = E._delays(p, v)
+    tau_r, tau_t = E_models._delays(p, v)
     W = np.stack([w, np.roll(w, round(tau_r / dt)), np.roll(w, round(tau_t / dt))], axis=1)
-    G = E._truck(p, True)
-    Wv = E._weights()[0]
-    P = E._with_weights(G, ("acc_cabin",), Wv)
+    G = E_models._truck(p, True)
+    Wv = E_models._weights()[0]
+    P = E_pulses._with_weights(G, ("acc_cabin",), Wv)
     res = E.simulate_sampled_data(P, K, W, substeps, delay_samples=1)
     start = int(20.0 / dt)
     for sig in ("acc_cabin_w", "defl_susp_rear"):

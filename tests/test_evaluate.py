@@ -338,7 +338,8 @@ def test_held_force_peak_is_its_largest_sample():
     The parabolic refinement of `peak` (right for smooth extrema) overshoots a jump by 1/8 of it;
     it once reported 109.7 kN for a force held at 97.5 kN.
     """
-    from synth.benchmark.evaluate import _pulse_values, simulate_sampled_data
+    from synth.benchmark.evaluate import simulate_sampled_data
+    from synth.benchmark.evaluate.pulses import _pulse_values
     from synth.benchmark.truck import truck_model
 
     K = control.sample_system(_damper_controller(), 0.006, method="tustin")
@@ -431,7 +432,8 @@ def test_no_pass_tolerance_and_zero_passive_improvement(damper):
     with pytest.raises(TypeError, match="tolerance"):
         evaluate(None, tolerance=1e-3)  # the parameter is gone
     # a value a hair beyond its limit fails
-    from synth.benchmark.evaluate import Scenario, _make_figure
+    from synth.benchmark.evaluate import Scenario
+    from synth.benchmark.evaluate.figures import _make_figure
 
     sc = Scenario(1.0, 25.0, pulse="tiny")
     assert _make_figure("x", sc, 1.0 + 1e-12, "m", "peak", limit=1.0).passed is False

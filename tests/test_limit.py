@@ -29,7 +29,7 @@ from synth.benchmark.limit import (
     takenaka_malmquist,
     youla_controller,
 )
-from synth.benchmark.limit import _frequency_maps, _road_vector, _signal_maps
+from synth.benchmark.limit.frequency import _frequency_maps, _road_vector, _signal_maps
 from synth.benchmark.params import TruckParameters
 from synth.benchmark.truck import truck_model
 
@@ -114,7 +114,7 @@ def test_nominal_controller_stabilizes_and_emulates_damper():
         assert k[1] == pytest.approx(-params.b_sr * 200.0 * 1j / (1j + 200.0), rel=1e-12)
         assert abs(k[1] / (-params.b_sr * 1j) - 1) < 1e-2
         assert np.all(k[[0, 2, 3]] == 0)
-        from synth.benchmark.limit import _nominal_loop
+        from synth.benchmark.limit.youla import _nominal_loop
 
         nl = _nominal_loop(truck_model(params), K0)
         assert np.max(np.linalg.eigvals(nl["A"]).real) < -0.1
@@ -156,7 +156,7 @@ def test_affine_formula_equals_realized_loop(seed):
         assert np.allclose(aff_r, real_r, rtol=1e-7, atol=1e-12 * np.abs(real_r).max())
         assert np.allclose(aff_n, real_n, rtol=1e-7, atol=1e-9 * np.abs(real_n).max())
     # the realized K(Q) stabilizes: the loop holds the nominal poles twice, all stable
-    from synth.benchmark.evaluate import close_loop
+    from synth.lti.plant import close_loop
 
     cl = close_loop(G, K, iy)
     assert np.max(np.linalg.eigvals(np.asarray(cl.A)).real) < 0

@@ -1,4 +1,4 @@
-"""Tests of the digital (sampled-data) limit of performance: synth.benchmark.limit_digital and its use in synth.benchmark.limit.
+"""Tests of the digital (sampled-data) limit of performance: synth.benchmark.limit.digital and its use in synth.benchmark.limit.
 
 Small bases, coarse grids and two pulses keep the default tests fast; every check is against an
 independent code path: the evaluation's sampled-data simulator (synth.benchmark.evaluate.simulate_sampled_data),
@@ -31,7 +31,7 @@ from synth.benchmark.limit import (
     youla_controller,
 )
 from synth.lti.discretize import hold_response, sampled_plant
-from synth.benchmark.limit_digital import DiscreteBasis, discrete_basis
+from synth.benchmark.limit.digital import DiscreteBasis, discrete_basis
 from synth.benchmark.params import TruckParameters
 from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
 from synth.benchmark.truck import truck_model
@@ -148,7 +148,7 @@ def test_digital_youla_affine_pulse_response_equals_sampled_data_loop(truck):
 def test_digital_nominal_loop_needs_reduced_damping():
     """The full emulated damper with hold and delay destabilizes the sampled loop; prepare finds a
     gain that does not (the scan is part of the design, not a silent fallback)."""
-    from synth.benchmark.limit import _nominal_loop
+    from synth.benchmark.limit.youla import _nominal_loop
 
     p = TruckParameters.at_load(1.0)
     Gd = sampled_plant(truck_model(p, active=True), TS, 1)

@@ -373,7 +373,9 @@ def _committed() -> dict[str, control.StateSpace]:
 
 
 def test_delay_check_evaluation_and_tuner_agree_on_the_committed_designs():
-    from synth.benchmark.evaluate import MEASUREMENTS, _as_controller, _closed_loop_poles
+    from synth.benchmark.evaluate import MEASUREMENTS
+    from synth.benchmark.evaluate.controller import _as_controller
+    from synth.benchmark.evaluate.models import _closed_loop_poles
     from synth.benchmark.limit import LimitProblem
     from synth.benchmark.params import TruckParameters
     from synth.benchmark.truck import truck_model

@@ -103,7 +103,8 @@ def test_batched_pulse_model_matches_the_sampled_data_simulator(model):
 
 
 def test_spectral_radius_matches_the_evaluation_poles(model):
-    from synth.benchmark.evaluate import _as_controller, _closed_loop_poles
+    from synth.benchmark.evaluate.controller import _as_controller
+    from synth.benchmark.evaluate.models import _closed_loop_poles
 
     K = _two_state()
     rho = model.spectral_radius([K])[0]

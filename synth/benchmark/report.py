@@ -212,7 +212,7 @@ def close_truck_loop(params, K: control.StateSpace | None) -> control.StateSpace
     ``K = None`` gives the passive truck. The loop is closed by :func:`synth.benchmark.evaluate.close_loop`
     (the evaluation's own closure, exact with the accelerometers' force feedthrough).
     """
-    from synth.benchmark.evaluate import close_loop
+    from synth.lti.plant import close_loop
     from synth.benchmark.truck import truck_model
 
     T = truck_model(params, active=K is not None)
@@ -275,7 +275,9 @@ def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:
 
 def _sampled_pulse(cfg, params, K, pulse: str) -> dict | None:
     """The evaluation's sampled-data pulse response of a discrete controller (None: unstable loop)."""
-    from synth.benchmark.evaluate import _as_controller, _closed_loop_poles, _simulate_pulse
+    from synth.benchmark.evaluate.controller import _as_controller
+    from synth.benchmark.evaluate.models import _closed_loop_poles
+    from synth.benchmark.evaluate.pulses import _simulate_pulse
     from synth.benchmark.spec import measurement_quantizers
 
     ctrl = _as_controller(K, noise=None, quantizers=measurement_quantizers(dict(cfg.noise.ranges)),

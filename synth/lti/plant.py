@@ -23,7 +23,7 @@ import numpy as np
 from synth.exceptions import DimensionError, ParameterError, SignalError
 
 __all__ = [
-    "ssdata", "GeneralizedPlant", "resolve_signals"]
+    "ssdata", "GeneralizedPlant", "resolve_signals", "close_loop"]
 
 Selection = str | int | Sequence[str | int] | None
 
@@ -50,6 +50,52 @@ def ssdata(sys: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     if not isinstance(sys, control.StateSpace):
         raise ParameterError(f"sys must be a control.StateSpace, got {type(sys).__name__}")
     return tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))  # type: ignore[return-value]
+
+
+def close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) -> control.StateSpace:
+    """Continuous closed loop of ``P`` (inputs ``[w..., u]``, one control input last) with ``u = K y``, ``y = P[iy]``.
+
+    Positive feedback, as :meth:`control.StateSpace.lft`; written out because the loop is scalar and
+    python-control's rank test of the well-posedness matrix fails for the large gains of physical
+    units (N per m).  Outputs: all outputs of ``P``; inputs: the inputs ``w`` (all but the last).
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        Continuous plant, inputs ``[w..., u]`` with a scalar ``u`` last.
+    K : control.StateSpace
+        Continuous controller from the outputs ``iy`` of ``P`` (in that order) to ``u``.
+    iy : sequence of int
+        Indices of the measured outputs of ``P``.
+
+    Returns
+    -------
+    control.StateSpace
+        The closed loop from ``w`` to every output of ``P``, named as ``P``'s signals.
+
+    Raises
+    ------
+    ParameterError
+        If the loop is not well posed (``1 - D_K D_yu`` is zero).
+    """
+    A, B, C, D = ssdata(P)
+    Ak, Bk, Ck, Dk = ssdata(K)
+    nw = B.shape[1] - 1
+    Bw, bu = B[:, :nw], B[:, nw:]
+    Cy, Dyw, dyu = C[iy], D[iy, :nw], D[iy, nw:]
+    den = 1.0 - float((Dk @ dyu)[0, 0])
+    if abs(den) < 1e-9:
+        raise ParameterError(f"closed loop is not well posed: 1 - D_K D_yu = {den:.3g} (must be nonzero)")
+    # u = Fx x + Fc xc + Fw w
+    Fx, Fc, Fw = Dk @ Cy / den, Ck / den, Dk @ Dyw / den
+    # y = Cy x + Dyw w + dyu u
+    Yx, Yc, Yw = Cy + dyu @ Fx, dyu @ Fc, Dyw + dyu @ Fw
+    Acl = np.block([[A + bu @ Fx, bu @ Fc], [Bk @ Yx, Ak + Bk @ Yc]])
+    Bcl = np.vstack([Bw + bu @ Fw, Bk @ Yw])
+    Du = D[:, nw:]
+    Ccl = np.hstack([C + Du @ Fx, Du @ Fc])
+    Dcl = D[:, :nw] + Du @ Fw
+    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=list(P.input_labels)[:nw], outputs=list(P.output_labels))
 
 
 def resolve_signals(selection: Selection, names: Sequence[str], kind: str) -> tuple[int, ...]:

@@ -1,0 +1,282 @@
+"""Frequency maps and cones of the limit problem: the road vector with exact axle delays, the road
+PSD, quadrature weights, the frequency grids, the closed-loop maps affine in the Youla parameter,
+the alias factors of a digital loop and the cone of each RMS.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import control
+import numpy as np
+
+from synth.benchmark.comfort import vertical_weight
+from synth.benchmark.evaluate import evaluate, MEASUREMENTS
+from synth.benchmark.evaluate.stochastic import _HIGH_BAND_FACTOR
+from synth.benchmark.limit.problem import LimitProblem, _OMEGA_NOISE_LOW
+from synth.benchmark.road import axle_delays, pade_delay, temporal_psd
+from synth.lti.aliasing import alias_factor, hold_gramians
+from synth.lti.discretize import hold_response
+from synth.lti.plant import ssdata
+from synth.lti.response import frequency_grid, frequency_response
+
+
+def _road_vector(problem: LimitProblem, params: Any, omega: np.ndarray) -> np.ndarray:
+    tau_r, tau_t = (float(x) for x in axle_delays(params, problem.v))
+    s = 1j * omega
+    if problem.pade_order is None:
+        dr, dt = np.exp(-s * tau_r), np.exp(-s * tau_t)
+    else:
+
+        dr = frequency_response(pade_delay(tau_r, problem.pade_order), s)[:, 0, 0]
+        dt = frequency_response(pade_delay(tau_t, problem.pade_order), s)[:, 0, 0]
+    return np.stack([np.ones_like(s), dr, dt], axis=1)
+
+
+def _road_psd(problem: LimitProblem, omega: np.ndarray) -> np.ndarray:
+    """One-sided PSD of the front road height (variance = ∫₀^∞ Φ dω)."""
+    if problem.road_filter is None:
+
+        return np.asarray(temporal_psd(omega, problem.road, problem.v), dtype=float)
+
+    F = frequency_response(problem.road_filter, 1j * omega)[:, 0, 0]
+    return np.abs(F) ** 2 / math.pi
+
+
+def _trapezoid_weights(x: np.ndarray) -> np.ndarray:
+    w = np.zeros_like(x)
+    d = np.diff(x)
+    w[:-1] += d / 2
+    w[1:] += d / 2
+    return w
+
+
+def _noise_weights(omega: np.ndarray) -> np.ndarray:
+    """Trapezoid weights plus the rectangle ``[0, ω_0]`` (white noise, flat response at the bottom)."""
+    w = _trapezoid_weights(omega)
+    w[0] += omega[0]
+    return w
+
+
+def _compress(M: np.ndarray, m: np.ndarray, ncols: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """``||M x + m||² = ||R x + r||² + rest²`` with R square upper triangular (QR)."""
+    Qm, R = np.linalg.qr(M, mode="reduced")
+    r = Qm.T @ m
+    rest2 = float(m @ m - r @ r)
+    return R, r, math.sqrt(max(rest2, 0.0))
+
+
+def _passive_reference(problem: LimitProblem) -> Any:
+    roads = () if problem.road_filter is not None else (problem.road,)
+    return evaluate(
+        None, loads=(float(problem.load),), v=problem.v, roads=roads, pulses=problem.pulses,
+        params_factors=dict(problem.factors) or None,
+    )
+
+
+def _grid(problem: LimitProblem, params: Any, points_per_decade: int, points_per_period: int,
+          aliasing: bool = True) -> np.ndarray:
+    tau_t = float(axle_delays(params, problem.v)[1])
+    hi = max(problem.noise_band, 2.0 * math.pi * 250.0)
+    if problem.omega_min is not None:
+        return frequency_grid(problem.omega_min, hi, delay=tau_t, points_per_decade=points_per_decade,
+                              points_per_period=points_per_period)
+    # the road starts at 0.1 v (eq. 2 (docs/benchmark.md)); the measurement noise is white down to 0, and a
+    # controller with low-frequency gain on an accelerometer turns it into deflection drift (seen: a
+    # verified rear-suspension σ 22 % above the design's when the grid started at 0.1 v).  Below the
+    # road band a coarser log grid down to 1e-3 rad/s, as the evaluation integrates the noise, and a
+    # point just below 0.1 v so that no trapezoid straddles the PSD's jump.
+    lo = 0.1 * problem.v
+    road = frequency_grid(lo, hi, delay=tau_t, points_per_decade=points_per_decade,
+                          points_per_period=points_per_period)
+    low = frequency_grid(_OMEGA_NOISE_LOW, lo, points_per_decade=max(10, points_per_decade // 4))[:-1]
+    grid = np.concatenate([low, [lo * (1.0 - 1e-9)], road])
+    if problem.sample_time is not None and aliasing:
+        grid = np.concatenate([grid, _high_band_grid(problem, hi, tau_t, points_per_period)[1:]])
+    return grid
+
+
+def _high_band_grid(problem: LimitProblem, lo: float, tau_t: float, points_per_period: int) -> np.ndarray:
+    """Road band of a digital problem above the grid: whole sampling periods from `lo` up to at least
+    ``synth.benchmark.evaluate._HIGH_BAND_FACTOR · lo`` (its samples fold the road at every frequency), linear,
+    the step of the delay ripple or ``ω_s/64``."""
+
+    ws = 2.0 * math.pi / float(problem.sample_time)
+    P = max(1, int(math.ceil((_HIGH_BAND_FACTOR - 1.0) * lo / ws)))
+    step = min(2.0 * math.pi / (tau_t * points_per_period), ws / 64.0)
+    return np.linspace(lo, lo + P * ws, int(math.ceil(P * ws / step)) + 1)
+
+
+def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray,
+                    omega: np.ndarray, *, Gd: control.StateSpace | None = None,
+                    delay_samples: int = 1, aliasing: bool = True) -> dict[str, np.ndarray]:
+    """Nominal closed-loop maps on the grid by direct solves (scalar loop).
+
+    For a digital design (`K0` discrete, `Gd` the sampled truck) the model is the evaluation's
+    (:func:`synth.benchmark.evaluate.evaluate`): the command ``c = S_d (K0 (y_s + n) + v)`` closes the exact
+    sampled loop, ``S_d = 1/(1 - K0 G_d)``, the measurements seen by Q are
+    ``e = y_w + n + G_d c`` (exact at the samples for a road component at any ω) and the force is
+    ``h c`` with ``h`` the hold and delay (:func:`synth.lti.sampled.hold_response`).  Then
+    ``H_yv = G_d S_d`` is the rational map the realized ``K(Q)`` holds, and the maps are exactly
+    affine in Q for that model.  The measurements at the samples are exact for a road component at
+    any ω (``y_w(jω) e^{jωkTs}``, folded by the periodic maps); the held force's harmonics at
+    ``ω + m ω_s`` (all m ≠ 0) add ``|c|² γ_a`` per signal, ``γ_a`` the exact alias factor
+    (:mod:`synth.lti.aliasing`), stored as ``gamma`` with the command maps ``c_w, c_n, Sd`` (one more
+    cone row per signal and frequency, affine in Q).  ``aliasing=False`` keeps the fundamental only
+    (the former model, for comparison).
+    """
+
+    s = 1j * omega
+    Gj = frequency_response(G, s)  # (n, p, 4)
+    names = list(G.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    Gw = np.einsum("npk,nk->np", Gj[:, :, :3], r)  # road response of every output
+    Gu = Gj[:, :, 3]
+    Wv = frequency_response(control.ss(vertical_weight()), s)[:, 0, 0]
+    if Gd is None:
+        K0j = frequency_response(K0, s)[:, 0, :]  # (n, 4)
+        S = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gu[:, iy]))
+        u_w = S * np.einsum("nk,nk->n", K0j, Gw[:, iy])
+        u_n = S[:, None] * K0j  # (n, 4)
+        u_v = S
+        Z_w = Gw + Gu * u_w[:, None]  # (n, p)
+        Z_n = Gu[:, :, None] * u_n[:, None, :]  # (n, p, 4)
+        Z_v = Gu * u_v[:, None]  # (n, p)
+        E_w = Z_w[:, iy]  # (n, 4)
+        E_n = Z_n[:, iy, :] + np.eye(4)[None]  # (n, 4 (e_i), 4 (n_j))
+    else:
+
+        Ts = float(Gd.dt)
+        z = np.exp(s * Ts)
+        d = int(delay_samples)
+        K0j = frequency_response(K0, z)[:, 0, :]
+        Gdy = frequency_response(Gd, z)[:, iy, 3]  # exact sampled truck, (n, 4)
+        h = hold_response(omega, Ts, d)
+        Sd = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gdy))
+        c_w = Sd * np.einsum("nk,nk->n", K0j, Gw[:, iy])  # command per road / noise / v
+        c_n = Sd[:, None] * K0j
+        u_w, u_n, u_v = h * c_w, h[:, None] * c_n, h * Sd  # applied force
+        Z_w = Gw + Gu * u_w[:, None]
+        Z_n = Gu[:, :, None] * u_n[:, None, :]
+        Z_v = Gu * u_v[:, None]
+        E_w = Gw[:, iy] + Gdy * c_w[:, None]
+        E_n = np.eye(4)[None] + Gdy[:, :, None] * c_n[:, None, :]
+        if aliasing:
+            gam, gnames = _alias_factors(G, Ts, omega)
+    out = {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n,
+           "u_w": u_w, "u_n": u_n, "u_v": u_v, "Wv": Wv, "names": np.array(names), "Gw": Gw, "Gu": Gu}
+    if Gd is not None:  # the sampled truck's measurements per command, and the hold
+        out.update(Gdy=Gdy, hold=h, c_w=c_w, c_n=c_n, Sd=Sd)
+        if aliasing:  # harmonics of the held force: alias factors per signal (synth.lti.aliasing)
+            out.update(gamma=gam, gamma_names=np.array(gnames))
+    return out
+
+
+def _alias_factors(G: control.StateSpace, Ts: float, omega: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """``γ_a(ω)`` (:func:`synth.lti.aliasing.alias_factor`) of every truck output, the weighted cabin
+    acceleration (the vertical weight in series: its harmonics are weighted at ω + m ω_s) and the held
+    force itself; shape ``(nω, p + 2)``, names in that order."""
+
+    names = list(G.output_labels)
+    A, B, C, D = ssdata(G)
+    bu, du = B[:, 3], D[:, 3]
+    W = control.ss(vertical_weight())
+    Aw, Bw, Cw, Dw = ssdata(W)
+    n, k, i = A.shape[0], Aw.shape[0], names.index("acc_cabin")
+    Abig = np.block([[A, np.zeros((n, k))], [np.outer(Bw[:, 0], C[i]), Aw]])
+    Bbig = np.concatenate([bu, Bw[:, 0] * du[i]])
+    Cbig = np.vstack([np.hstack([C, np.zeros((C.shape[0], k))]),
+                      np.concatenate([Dw[0, 0] * C[i], Cw[0]])[None], np.zeros((1, n + k))])
+    Dbig = np.concatenate([du, [Dw[0, 0] * du[i], 1.0]])
+    g = hold_gramians(control.ss(Abig, Bbig[:, None], Cbig, Dbig[:, None]), Ts)
+    return np.real(alias_factor(g, omega)), [*names, "acc_cabin_w", "force_actuator"]
+
+
+def _signal_maps(fm: Mapping[str, np.ndarray], name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(road, noise (n,4), v-map) of one signal; ``"acc_cabin_w"`` is the weighted cabin acceleration."""
+    names = list(fm["names"])
+    if name == "force_actuator":
+        return fm["u_w"], fm["u_n"], fm["u_v"]
+    weighted = name.endswith("_w")
+    base = name[:-2] if weighted else name
+    i = names.index(base)
+    f = fm["Wv"] if weighted else 1.0
+    return fm["Z_w"][:, i] * f, fm["Z_n"][:, i, :] * (f[:, None] if weighted else 1.0), fm["Z_v"][:, i] * f
+
+
+def _cone(fm: Mapping[str, np.ndarray], phi: np.ndarray, scale: np.ndarray, psd: np.ndarray,
+          wq: np.ndarray, problem: LimitProblem, name: str, *, road: bool = True,
+          noise: bool = True) -> tuple[np.ndarray, np.ndarray, float]:
+    """Compressed variance of one signal: road part (one-sided PSD) + noise (two-sided, /π)."""
+    zr, zn, zv = _signal_maps(fm, name)
+    N = phi.shape[1]
+    blocks_M, blocks_m = [], []
+    # column (i, k): zv φ_k E_i scale_i
+    if road:
+        cw = np.sqrt(wq * psd)
+        Mc = (zv[:, None, None] * fm["E_w"][:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
+        Mc = Mc * cw[:, None]
+        mc = zr * cw
+        blocks_M += [Mc.real, Mc.imag]
+        blocks_m += [mc.real, mc.imag]
+    inten = np.asarray(problem.noise)
+    if noise and np.any(inten > 0):
+        band = fm["omega"] <= problem.noise_band
+        om_n = fm["omega"][band]
+        wn = _noise_weights(om_n)
+        for j in range(4):
+            if inten[j] == 0:
+                continue
+            cw = np.sqrt(wn * inten[j] / math.pi)
+            Mc = (zv[band, None, None] * fm["E_n"][band, :, j][:, :, None] * phi[band, None, :]
+                  * scale[None, :, None]).reshape(-1, 4 * N) * cw[:, None]
+            mc = zn[band, j] * cw
+            blocks_M += [Mc.real, Mc.imag]
+            blocks_m += [mc.real, mc.imag]
+    if "gamma" in fm:  # the held force's harmonics: |c|² γ per frequency, c = c_0 + S_d Q E (exact sum)
+        gi = list(fm["gamma_names"]).index(name)
+        sg = np.sqrt(np.maximum(fm["gamma"][:, gi], 0.0))
+        Sd = fm["Sd"]
+        if road:
+            cw = np.sqrt(wq * psd) * sg
+            Mc = (Sd[:, None, None] * fm["E_w"][:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
+            Mc = Mc * cw[:, None]
+            mc = fm["c_w"] * cw
+            blocks_M += [Mc.real, Mc.imag]
+            blocks_m += [mc.real, mc.imag]
+        if noise and np.any(inten > 0):
+            band = fm["omega"] <= problem.noise_band
+            wn = _noise_weights(fm["omega"][band])
+            for j in range(4):
+                if inten[j] == 0:
+                    continue
+                cw = np.sqrt(wn * inten[j] / math.pi) * sg[band]
+                Mc = (Sd[band, None, None] * fm["E_n"][band, :, j][:, :, None] * phi[band, None, :]
+                      * scale[None, :, None]).reshape(-1, 4 * N) * cw[:, None]
+                mc = fm["c_n"][band, j] * cw
+                blocks_M += [Mc.real, Mc.imag]
+                blocks_m += [mc.real, mc.imag]
+    if not blocks_M:
+        return np.zeros((1, 4 * N)), np.zeros(1), 0.0
+    R, r, rest = _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N)
+    if road:  # the road beyond the grid (as the evaluation: PSD ~ ω^-k, response at its last value)
+        rest = math.sqrt(rest**2 + float(_road_tail(fm["omega"], psd, zr)))
+    return R, r, rest
+
+
+def _road_tail(omega: np.ndarray, psd: np.ndarray, zr: np.ndarray) -> Any:
+    """Variance of the road response beyond the grid for a PSD falling as ``ω^-k`` (k > 1).
+
+    The response is taken at its mean over the last 5 % of the grid, where the controller no
+    longer acts (so the tail does not depend on Q): tire deflections follow the road there.
+    `zr` may carry leading batch axes (frequency last); the result has their shape.
+    """
+    if psd[-1] <= 0 or psd[-2] <= 0:
+        return 0.0
+    k = -math.log(psd[-1] / psd[-2]) / math.log(omega[-1] / omega[-2])
+    if k <= 1.0:
+        return 0.0
+    m = omega >= 0.95 * omega[-1]
+    return np.mean(np.abs(zr[..., m]) ** 2, axis=-1) * float(psd[-1]) * float(omega[-1]) / (k - 1.0)

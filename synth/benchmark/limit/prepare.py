@@ -1,0 +1,229 @@
+""":func:`prepare`: everything the SOCP needs for one :class:`LimitProblem` and basis (frequency
+maps, cones, pulse data, the input-sensitivity grid).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import control
+import numpy as np
+
+from synth.benchmark.evaluate import MEASUREMENTS
+from synth.benchmark.evaluate.models import _refinement
+from synth.benchmark.evaluate.stochastic import _pole_images
+from synth.benchmark.limit.basis import OrthonormalBasis
+from synth.benchmark.limit.data import LimitData, _Cone
+from synth.benchmark.limit.digital import discrete_basis
+from synth.benchmark.limit.frequency import (
+    _cone,
+    _frequency_maps,
+    _grid,
+    _passive_reference,
+    _road_psd,
+    _road_vector,
+    _trapezoid_weights,
+)
+from synth.benchmark.limit.problem import LimitProblem, STOCHASTIC_SIGNALS
+from synth.benchmark.limit.pulses import _pulse_data
+from synth.benchmark.limit.youla import _nominal_loop, nominal_controller
+from synth.benchmark.limits import deflection_limits
+from synth.benchmark.truck import truck_model
+from synth.exceptions import ParameterError, UnstableError
+from synth.lti.aliasing import filter_outputs
+from synth.lti.discretize import sampled_plant, tustin
+from synth.lti.response import frequency_response
+
+
+def prepare(
+    problem: LimitProblem,
+    basis: OrthonormalBasis,
+    *,
+    points_per_decade: int = 200,
+    points_per_period: int = 16,
+    horizon: float = 10.0,
+    dt_max: float = 1e-3,
+    dt_store_slow: float = 0.01,
+    decay_fraction: float = 0.05,
+    decay_window: float = 2.0,
+    omega_f: float | None = None,
+    filter_order: int = 1,
+    nominal_gain: float | None = None,
+    nominal: control.StateSpace | None = None,
+    aliasing: bool = True,
+    _passive: Any = None,
+) -> LimitData:
+    """Build the data of the SOCP: frequency-domain cones and stored pulse responses.
+
+    Parameters
+    ----------
+    problem : LimitProblem
+    basis : OrthonormalBasis
+    points_per_decade, points_per_period : int
+        Frequency grid (:func:`synth.benchmark.evaluate.frequency_grid`): log density and points per period
+        of the trailer-axle delay ripple.
+    horizon : float
+        Design horizon of the pulse responses, s (must outlast the responses: see `decay_fraction`).
+    dt_max : float
+        Largest simulation step, s (also ≤ l_d/v / 50 per pulse, continuous problems; digital ones ≤ l_d/v / 20 in whole substeps of Ts); samples are kept at every step
+        until ``τ_t + 3 l_d/v + 1 s`` and every `dt_store_slow` after.
+    decay_fraction, decay_window : float
+        On the last `decay_window` seconds of the horizon every bounded signal must stay within
+        `decay_fraction` of its limit (no slow tails parked beyond the horizon).
+    omega_f : float, optional
+        Filter corner of the nominal controller, rad/s (default 200, digital problems 100).
+    filter_order : int
+        Of the nominal controller (:func:`nominal_controller`).
+    nominal_gain : float, optional
+        Fraction of the passive damping the nominal controller emulates (default 1; for digital
+        problems the value in [0.02, 1] with the most stable sampled nominal loop: the hold and
+        the delay make the full damper unstable at Ts ≥ 6 ms).
+    nominal : control.StateSpace, optional
+        Any stabilizing controller to parametrize around instead of the emulated damper
+        (continuous, or discrete at ``problem.sample_time`` for a digital problem), e.g. a
+        realized LMI design: ``Q = 0`` is then that design, and a small ``Q`` a correction of it.
+    aliasing : bool
+        Digital problems: the exact sampled-data model (default; the held force's harmonics and the
+        road band above the grid, :func:`_frequency_maps`).  ``False``: the fundamental-only model,
+        kept only to show what it misses (tests/test_aliasing.py).
+
+    Returns
+    -------
+    LimitData
+    """
+
+    if not (horizon > decay_window > 0):
+        raise ParameterError(f"horizon must exceed decay_window > 0, got horizon={horizon}, decay_window={decay_window}")
+    if not 0 < decay_fraction <= 1:
+        raise ParameterError(f"decay_fraction must be in (0, 1], got {decay_fraction}")
+    params = problem.params()
+    G = truck_model(params, active=True)
+    if problem.anti_alias is not None:  # the analog filter in front of every converter
+
+        G = filter_outputs(G, problem.anti_alias, MEASUREMENTS)
+    Gd = K0d = None
+    if problem.sample_time is None:
+        omega_f = 200.0 if omega_f is None else omega_f
+        K0 = nominal if nominal is not None else nominal_controller(
+            params, omega_f=omega_f, filter_order=filter_order, gain=1.0 if nominal_gain is None else nominal_gain)
+        nl = _nominal_loop(G, K0)
+        unstable = np.max(np.linalg.eigvals(nl["A"]).real) >= 0
+    else:
+
+        Ts = problem.sample_time
+        omega_f = 100.0 if omega_f is None else omega_f
+        basis = discrete_basis(basis, Ts)
+        Gd = sampled_plant(G, Ts, problem.delay_samples)
+
+        def radius(g: float) -> tuple[float, control.StateSpace, control.StateSpace]:
+            k0 = nominal_controller(params, omega_f=omega_f, filter_order=filter_order, gain=g)
+            k0d = tustin(k0, Ts)
+            return float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, k0d)["A"])))), k0, k0d
+
+        if nominal is not None:
+            if not (nominal.isdtime(strict=True) and abs(float(nominal.dt) - Ts) <= 1e-9 * Ts):
+                raise ParameterError(f"nominal must be a discrete controller at Ts = {Ts} s for this problem")
+            K0 = K0d = nominal
+            rho = float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, K0d)["A"]))))
+        else:
+            gains = [nominal_gain] if nominal_gain is not None else list(np.geomspace(0.02, 1.0, 15))
+            rho, K0, K0d = min((radius(float(g)) for g in gains), key=lambda x: x[0])
+        nl = _nominal_loop(Gd, K0d)
+        unstable = rho >= 1.0
+    if unstable:
+        raise UnstableError(f"nominal controller (omega_f={omega_f}) does not stabilize the truck at load {problem.load}")
+    passive = _passive_reference(problem) if _passive is None else _passive
+    omega = _grid(problem, params, points_per_decade, points_per_period, aliasing)
+    # the nominal loop's poles are poles of every closed-loop map: resolve the lightly damped ones
+    # (the digital nominal loop has one at ~ -0.2 1/s) as the evaluation does
+
+    ev_nom = np.linalg.eigvals(nl["A"]).astype(complex)
+    if Gd is not None:  # a sampled loop's pole peaks at every image ω + m ω_s
+
+        ev_nom = _pole_images(np.log(ev_nom[np.abs(ev_nom) > 1e-12]) / Ts, Ts, 0.0, float(omega[-1]))
+    extra = _refinement(ev_nom, omega)
+    if extra.size:
+        omega = np.unique(np.concatenate([omega, extra]))
+    r = _road_vector(problem, params, omega)
+    if Gd is None:
+        fm = _frequency_maps(G, K0, r, omega)
+        phi = basis.response(1j * omega)
+    else:
+        fm = _frequency_maps(G, K0d, r, omega, Gd=Gd, delay_samples=problem.delay_samples, aliasing=aliasing)
+        phi = basis.response(np.exp(1j * omega * Ts))
+    psd = _road_psd(problem, omega)
+    wq = _trapezoid_weights(omega)
+    scale = 1e5 / np.asarray(problem.ranges)
+    cones: list[_Cone] = []
+    R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, "acc_cabin_w")
+    cones.append(_Cone("rms_acc_cabin_w", R, rr, rest, None, "objective"))
+    passive_sigma: dict[str, float] = {}
+    explicit = dict(problem.rms_bounds)
+    if problem.road_filter is None:
+
+        lim = deflection_limits(params)
+        for sname in STOCHASTIC_SIGNALS:
+            passive_sigma[sname] = float(passive.figure(f"rms_{sname}", load=float(problem.load), road=problem.road).value)
+            if problem.k_sigma is None or sname in explicit:
+                continue
+            lo, hi = (float(x) for x in lim[sname])
+            bound = max(min(hi, -lo) / problem.k_sigma, passive_sigma[sname])
+            R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, sname)
+            cones.append(_Cone(f"sigma_{sname}", R, rr, rest, bound, "sigma"))
+    elif problem.k_sigma is not None and not set(STOCHASTIC_SIGNALS) <= set(explicit):
+        raise ParameterError("with a road_filter the k-sigma rule needs no Table 1 road: give k_sigma=None and rms_bounds")
+    for sname, b in explicit.items():
+        R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, sname)
+        cones.append(_Cone(f"rms_{sname}", R, rr, rest, b, "rms"))
+    if problem.noise_force_rms is not None and any(x > 0 for x in problem.noise):
+        R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, "force_actuator", road=False)
+        cones.append(_Cone("noise_force_rms", R, rr, rest, float(problem.noise_force_rms), "noise_force"))
+    pulses = tuple(
+        _pulse_data(problem, params, G, K0 if K0d is None else K0d, basis, scale, passive, p, horizon=horizon,
+                    dt_max=dt_max, dt_store_slow=dt_store_slow, decay_fraction=decay_fraction,
+                    decay_window=decay_window)
+        for p in problem.pulses
+    )
+    sens = None
+    if problem.max_sensitivity is not None:
+        sens = _sensitivity_data(problem, G if Gd is None else Gd, K0 if K0d is None else K0d, basis, scale)
+    x0 = np.zeros(4 * basis.size)
+    pas = float("nan")
+    if problem.road_filter is None:
+        pas = float(passive.figure("rms_acc_cabin_w", load=float(problem.load), road=problem.road).value)
+    return LimitData(
+        problem=problem, basis=basis, scale=scale, omega=omega, cones=tuple(cones), pulses=pulses,
+        passive_rms=pas, nominal_rms=cones[0].value(x0), K0=K0 if K0d is None else K0d, G=G,
+        passive_sigma=passive_sigma, Gd=Gd,
+        frequency={**fm, "phi": phi, "psd": psd, "r": r, "decay_fraction": np.array(decay_fraction)},
+        sensitivity=sens,
+    )
+
+
+def sensitivity_grid(problem: LimitProblem, n: int = 400) -> np.ndarray:
+    """Log grid of the sensitivity bound: 0.1 rad/s to the Nyquist frequency (digital) or 2000 rad/s."""
+    hi = math.pi / problem.sample_time if problem.sample_time is not None else 2000.0
+    return np.logspace(-1.0, math.log10(hi), int(n))
+
+
+def _sensitivity_data(problem: LimitProblem, G: control.StateSpace, K0: control.StateSpace,
+                      basis: Any, scale: np.ndarray) -> dict[str, np.ndarray]:
+    """``S_Q = S_0 (1 + Q H_yv)`` with ``H_yv`` the nominal map from v to the measurements.
+
+    Continuous problems at ``jω``; digital ones on the exact sampled loop (`G` the sampled truck,
+    `K0` discrete) at ``e^{jωTs}``.
+    """
+
+    omega = sensitivity_grid(problem)
+    pts = 1j * omega if problem.sample_time is None else np.exp(1j * omega * problem.sample_time)
+    Gj = frequency_response(G, pts)
+    names = list(G.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    K0j = frequency_response(K0, pts)[:, 0, :]
+    Gyu = Gj[:, iy, 3]
+    S0 = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gyu))
+    Hyv = Gyu * S0[:, None]  # (n, 4)
+    phi = basis.response(pts)  # (n, N)
+    M = (S0[:, None, None] * Hyv[:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(omega.size, -1)
+    return {"omega": omega, "s0": S0, "M": M, "bound": np.array(float(problem.max_sensitivity))}
