@@ -144,13 +144,13 @@ def test_affine_formula_equals_realized_loop(seed):
     u_w = S * np.einsum("nk,nk->n", Kj, Gw[:, iy])
     for sig in ("acc_cabin_w", "defl_susp_rear", "defl_tire_trailer", "force_actuator"):
         zr, zn, zv = _signal_maps(fm, sig)
-        aff_r = zr + zv * np.einsum("ni,ni->n", Q, fm["E_w"])
-        aff_n = zn + zv[:, None] * np.einsum("ni,nij->nj", Q, fm["E_n"])
+        aff_r = zr + zv * np.einsum("ni,ni->n", Q, fm.E_w)
+        aff_n = zn + zv[:, None] * np.einsum("ni,nij->nj", Q, fm.E_n)
         if sig == "force_actuator":
             real_r, real_n = u_w, S[:, None] * Kj
         else:
             i = names.index(sig.removesuffix("_w"))
-            f = fm["Wv"] if sig.endswith("_w") else 1.0
+            f = fm.Wv if sig.endswith("_w") else 1.0
             real_r = (Gw[:, i] + Gj[:, i, 3] * u_w) * f
             real_n = Gj[:, i, 3][:, None] * S[:, None] * Kj * (f[:, None] if sig.endswith("_w") else 1.0)
         assert np.allclose(aff_r, real_r, rtol=1e-7, atol=1e-12 * np.abs(real_r).max())

@@ -98,7 +98,7 @@ def test_batched_pulse_model_matches_the_sampled_data_simulator(model):
         t = np.arange(pd.n_fine) * pd.dt
         w = np.stack([rounded_pulse(t - tau, q.q_max, q.ld_over_v) for tau in (0.0, tau_r, tau_t)], axis=1)
         z = simulate_sampled_data(model.data.G, K, w, pd.substeps, delay_samples=1).y[:, iz]
-        expect.append(np.stack([(z / pm["upper"]).max(axis=0), (z / pm["lower"]).max(axis=0)], axis=1).ravel())
+        expect.append(np.stack([(z / pm.upper).max(axis=0), (z / pm.lower).max(axis=0)], axis=1).ravel())
     assert np.allclose(ratios[0], np.concatenate(expect), rtol=1e-9, atol=1e-12)
 
 

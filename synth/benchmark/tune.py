@@ -193,6 +193,34 @@ class ModalController:
 # =============================================================================================
 # batched evaluation of the spec for one load
 # =============================================================================================
+@dataclass(frozen=True)
+class _PulseModel:
+    """One pulse of one load for the tuner: the road-only truck response and its peak limits.
+
+    Attributes
+    ----------
+    pulse : str
+        Table 2 pulse name.
+    substeps : int
+        Fine steps per sample of the sampled-data simulation.
+    road : numpy.ndarray
+        Road-only response of the truck outputs on the fine grid, ``(n_fine, p)``.
+    upper_spec, lower_spec : numpy.ndarray
+        The spec's effective limits per peak signal (SI units; lower ones negative).
+    upper, lower : numpy.ndarray
+        The design's limits: tightened by the limit's margins and :data:`TUNE_PEAK_MARGIN`, never
+        beyond the passive truck's own peaks.
+    """
+
+    pulse: str
+    substeps: int
+    road: np.ndarray
+    upper_spec: np.ndarray
+    lower_spec: np.ndarray
+    upper: np.ndarray
+    lower: np.ndarray
+
+
 class _LoadModel:
     """Everything one load needs to evaluate a batch of controllers fast (see :func:`tune`)."""
 
@@ -206,7 +234,7 @@ class _LoadModel:
         data = prepare(problem, takenaka_malmquist(1), horizon=horizon, dt_max=dt_max)
         self.data = data
         Ts = problem.sample_time
-        self.z = np.exp(1j * data.frequency["omega"] * Ts)
+        self.z = np.exp(1j * data.frequency.omega * Ts)
         G, Gd = data.G, data.Gd
         names = list(G.output_labels)
         iy = [names.index(m) for m in MEASUREMENTS]
@@ -220,7 +248,7 @@ class _LoadModel:
         self.loop = sampled_loop(G, Ts, y=iy, delay_samples=problem.delay_samples)
         self.pulses = [self._pulse_road(pd) for pd in data.pulses]
 
-    def _pulse_road(self, pd: Any) -> dict[str, Any]:
+    def _pulse_road(self, pd: Any) -> _PulseModel:
         """Road-only truck response of one pulse on the fine grid and its limits (spec and design)."""
         from synth.lti.response import simulate_lti
         from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
@@ -237,11 +265,11 @@ class _LoadModel:
         if pd.passive_upper is not None:  # never tighten beyond the passive truck's own peak (no controller
             upper = np.maximum(upper, pd.passive_upper)  # can go below a peak set before it acts)
             lower = np.minimum(lower, pd.passive_lower)
-        return {
-            "pulse": pd.pulse, "M": pd.substeps, "road": simulate_lti(Pw, t, w),
-            "upper_spec": np.asarray(pd.upper, float), "lower_spec": np.asarray(pd.lower, float),
-            "upper": upper, "lower": lower,
-        }
+        return _PulseModel(
+            pulse=pd.pulse, substeps=int(pd.substeps), road=simulate_lti(Pw, t, w),
+            upper_spec=np.asarray(pd.upper, float), lower_spec=np.asarray(pd.lower, float),
+            upper=upper, lower=lower,
+        )
 
     # ------------------------------------------------------------------ frequency domain
     def stochastic(self, Kz: np.ndarray, Kz_s: np.ndarray) -> dict[str, np.ndarray]:
@@ -250,7 +278,7 @@ class _LoadModel:
 
         fm = self.data.frequency
         # the force map of synth.benchmark.limit.force_map, for the whole batch
-        A = fm["hold"][None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, fm["Gdy"]))[:, :, None]
+        A = fm.hold[None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, fm.Gdy))[:, :, None]
         out = closed_loop_rms(self.data, A)
         S = 1.0 / (1.0 - np.einsum("bnk,nk->bn", Kz_s, self.Gd_s))
         out["max_sensitivity"] = np.max(np.abs(S), axis=1)
@@ -281,8 +309,8 @@ class _LoadModel:
         S = len(self.iz)
         out = np.empty((nb, len(self.pulses), S, 2))
         for ip, pm in enumerate(self.pulses):
-            lim = RatioMax(pm["upper_spec"], pm["lower_spec"]) if spec else RatioMax(pm["upper"], pm["lower"])
-            r = simulate(self.loop, Kb, pm["M"], road=pm["road"], outputs=self.iz, reducer=lim,
+            lim = RatioMax(pm.upper_spec, pm.lower_spec) if spec else RatioMax(pm.upper, pm.lower)
+            r = simulate(self.loop, Kb, pm.substeps, road=pm.road, outputs=self.iz, reducer=lim,
                          on_divergence="mark")
             out[:, ip] = r.reduced
         return out.reshape(nb, -1) if per_signal else out.max(axis=(2, 3))
@@ -497,7 +525,7 @@ def tune(
         passive[L] = float(m.passive)
         cs: dict[str, tuple[float, float, float]] = {}
         for j, pm in enumerate(m.pulses):
-            cs[f"pulse_{pm['pulse']}"] = (float(pr[0, j]), float(pr[1, j]), 1.0)
+            cs[f"pulse_{pm.pulse}"] = (float(pr[0, j]), float(pr[1, j]), 1.0)
         for name, bound in m.cones:
             cs[name] = (float(st[name][0]), float(st[name][1]), float(bound))
         cs["max_sensitivity"] = (float(st["max_sensitivity"][0]), float(st["max_sensitivity"][1]), max_sensitivity)

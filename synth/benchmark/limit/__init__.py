@@ -62,7 +62,7 @@ from __future__ import annotations
 from synth.benchmark.limit.basis import laguerre, OrthonormalBasis, takenaka_malmquist
 from synth.benchmark.limit.bounds import full_information_h2
 from synth.benchmark.limit.closed_loop import closed_loop_rms, force_map, input_sensitivity_peak
-from synth.benchmark.limit.data import LimitData
+from synth.benchmark.limit.data import FrequencyMaps, LimitData, SensitivityData
 from synth.benchmark.limit.digital import discrete_basis, DiscreteBasis
 from synth.benchmark.limit.drivers import limit, solve_limit
 from synth.benchmark.limit.prepare import prepare, sensitivity_grid
@@ -95,6 +95,8 @@ __all__ = [
     "nominal_controller",
     "youla_controller",
     "LimitData",
+    "FrequencyMaps",
+    "SensitivityData",
     "prepare",
     "ActiveConstraint",
     "LimitStep",

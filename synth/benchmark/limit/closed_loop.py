@@ -30,14 +30,13 @@ def force_map(data: LimitData, K: control.StateSpace) -> np.ndarray:
     """
 
     fm = data.frequency
-    omega = fm["omega"]
+    omega = fm.omega
     if K.isdtime(strict=True):
-        if "Gdy" not in fm:
+        if fm.Gdy is None:
             raise ParameterError("a discrete controller needs a digital limit problem (sample_time)")
         Kd = frequency_response(K, np.exp(1j * omega * float(K.dt)))[:, 0, :]
-        return fm["hold"][:, None] * Kd / (1.0 - np.einsum("nk,nk->n", Kd, fm["Gdy"]))[:, None]
-    names = list(fm["names"])
-    Gyu = fm["Gu"][:, [names.index(m) for m in MEASUREMENTS]]
+        return fm.hold[:, None] * Kd / (1.0 - np.einsum("nk,nk->n", Kd, fm.Gdy))[:, None]
+    Gyu = fm.Gu[:, fm.indices(MEASUREMENTS)]
     Kj = frequency_response(K, 1j * omega)[:, 0, :]
     return Kj / (1.0 - np.einsum("nk,nk->n", Kj, Gyu))[:, None]
 
@@ -50,35 +49,33 @@ def closed_loop_rms(data: LimitData, A: np.ndarray) -> dict[str, np.ndarray]:
     beyond the grid) plus measurement noise (two-sided, over the noise band), as the cones.
     """
     fm = data.frequency
-    omega, psd, Wv = fm["omega"], fm["psd"], fm["Wv"]
-    names = list(fm["names"])
-    Gw, Gu = fm["Gw"], fm["Gu"]
+    omega, psd, Wv = fm.omega, fm.psd, fm.Wv
+    Gw, Gu = fm.Gw, fm.Gu
     wq = _trapezoid_weights(omega)
     band = omega <= data.problem.noise_band
     wn = _noise_weights(omega[band])
     inten = np.asarray(data.problem.noise)
-    u_w = np.einsum("bnk,nk->bn", A, Gw[:, [names.index(m) for m in MEASUREMENTS]])  # force per road
+    u_w = np.einsum("bnk,nk->bn", A, Gw[:, fm.indices(MEASUREMENTS)])  # force per road
     u_n = A  # force per noise
 
-    alias = "gamma" in fm
+    alias = fm.gamma is not None
     if alias:  # applied samples c = A/h (A = h c): the harmonics of the held force add |c|² γ
-        h = fm["hold"]
+        h = fm.hold
         hs = np.where(np.abs(h) > 1e-300, h, 1.0)
         c_w2 = np.abs(u_w / hs) ** 2
         c_n2 = np.abs(u_n / hs[None, :, None]) ** 2
-        gnames = list(fm["gamma_names"])
 
     def rms(zr: np.ndarray, zn: np.ndarray, name: str, road: bool = True) -> np.ndarray:
         var = np.sum(wq * psd * np.abs(zr) ** 2, axis=1) + _road_tail(omega, psd, zr) if road else 0.0
         var = var + np.sum(wn[None, :, None] * np.abs(zn[:, band]) ** 2 * inten, axis=(1, 2)) / math.pi
         if alias:
-            g = fm["gamma"][:, gnames.index(name)]
+            g = fm.gamma_of(name)
             if road:
                 var = var + np.sum(wq * psd * g * c_w2, axis=1)
             var = var + np.sum((wn * g[band])[None, :, None] * c_n2[:, band] * inten, axis=(1, 2)) / math.pi
         return np.sqrt(var)
 
-    i = names.index("acc_cabin")
+    i = fm.index("acc_cabin")
     out = {"rms_acc_cabin_w": rms((Gw[:, i] + Gu[:, i] * u_w) * Wv, Gu[None, :, i, None] * u_n * Wv[None, :, None],
                                   "acc_cabin_w")}
     for c in data.cones[1:]:
@@ -89,7 +86,7 @@ def closed_loop_rms(data: LimitData, A: np.ndarray) -> dict[str, np.ndarray]:
             if sname == "force_actuator":
                 out[c.name] = rms(u_w, u_n, sname)
             else:
-                j = names.index(sname)
+                j = fm.index(sname)
                 out[c.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[None, :, j, None] * u_n, sname)
     return out
 

@@ -12,11 +12,119 @@ import numpy as np
 
 from synth.benchmark.limit.basis import OrthonormalBasis
 from synth.benchmark.limit.problem import LimitProblem
+from synth.exceptions import SignalError
 
 
 # =============================================================================================
 # data of the convex problem
 # =============================================================================================
+@dataclass(frozen=True)
+class FrequencyMaps:
+    """Nominal closed-loop maps of the limit problem on its frequency grid (:func:`prepare`).
+
+    Every closed-loop map is affine in the Youla parameter ``Q`` (docs/limit.md): for an output ``z``,
+    ``z = (Z_w + Z_v Q E_w) w + (Z_n + Z_v Q E_n) n`` per frequency.  Shapes: ``n`` frequencies,
+    ``p`` truck outputs (:attr:`names`), 4 measurements.  Forces in N, deflections in m, accelerations
+    in m/s², per unit road height (m) or per unit measurement noise.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray
+        Frequency grid, rad/s, ``(n,)``.
+    names : tuple of str
+        Truck output names, the columns of the ``(n, p)`` maps.
+    Z_w, Z_v : numpy.ndarray
+        Nominal output per road (``(n, p)``) and per Youla output ``v`` (``(n, p)``).
+    Z_n : numpy.ndarray
+        Nominal output per measurement noise, ``(n, p, 4)``.
+    E_w, E_n : numpy.ndarray
+        Youla input ``e`` per road ``(n, 4)`` and per noise ``(n, 4, 4)``.
+    u_w, u_n, u_v : numpy.ndarray
+        Applied force per road ``(n,)``, noise ``(n, 4)`` and ``v`` ``(n,)``.
+    Wv : numpy.ndarray
+        Table 4 vertical comfort weight, ``(n,)``.
+    Gw, Gu : numpy.ndarray
+        Open-loop truck outputs per road (with the axle delays) and per force, ``(n, p)``.
+    Gdy, hold, c_w, c_n, Sd : numpy.ndarray or None
+        Digital design only: the sampled truck's measurements per command ``(n, 4)``, the hold and
+        delay ``(n,)``, the command per road ``(n,)`` and per noise ``(n, 4)``, the sampled
+        sensitivity ``(n,)``.
+    gamma : numpy.ndarray or None
+        Digital design with aliasing: alias factors of the held force per signal, ``(n, len(gamma_names))``.
+    gamma_names : tuple of str
+        Signals of the columns of `gamma` (empty without aliasing).
+    phi : numpy.ndarray or None
+        Basis responses on the grid, ``(n, N)`` (set by :func:`prepare`).
+    psd : numpy.ndarray or None
+        Road PSD on the grid, m²/(rad/s) (set by :func:`prepare`).
+    r : numpy.ndarray or None
+        Road vector ``[1, e^{-jωτ_r}, e^{-jωτ_t}]`` (or the rational road's), ``(n, 3)`` (set by :func:`prepare`).
+    """
+
+    omega: np.ndarray
+    names: tuple[str, ...]
+    Z_w: np.ndarray
+    Z_n: np.ndarray
+    Z_v: np.ndarray
+    E_w: np.ndarray
+    E_n: np.ndarray
+    u_w: np.ndarray
+    u_n: np.ndarray
+    u_v: np.ndarray
+    Wv: np.ndarray
+    Gw: np.ndarray
+    Gu: np.ndarray
+    Gdy: np.ndarray | None = None
+    hold: np.ndarray | None = None
+    c_w: np.ndarray | None = None
+    c_n: np.ndarray | None = None
+    Sd: np.ndarray | None = None
+    gamma: np.ndarray | None = None
+    gamma_names: tuple[str, ...] = ()
+    phi: np.ndarray | None = None
+    psd: np.ndarray | None = None
+    r: np.ndarray | None = None
+
+    def index(self, name: str) -> int:
+        """Column of the truck output `name` in the ``(n, p)`` maps."""
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise SignalError(f"name {name!r} is not a truck output; outputs are {list(self.names)}") from None
+
+    def indices(self, names: tuple[str, ...] | list[str]) -> list[int]:
+        """Columns of several truck outputs, in the order given."""
+        return [self.index(n) for n in names]
+
+    def gamma_of(self, name: str) -> np.ndarray:
+        """Alias factor column of the signal `name` (digital design with aliasing)."""
+        if self.gamma is None or name not in self.gamma_names:
+            raise SignalError(f"no alias factor for {name!r}; signals with one are {list(self.gamma_names)}")
+        return self.gamma[:, self.gamma_names.index(name)]
+
+
+@dataclass(frozen=True)
+class SensitivityData:
+    """Input sensitivity of the Youla loop on its grid: ``S(jω) = s0 + M @ θ̃`` (:func:`prepare`).
+
+    Attributes
+    ----------
+    omega : numpy.ndarray
+        Grid, rad/s (:func:`sensitivity_grid`).
+    s0 : numpy.ndarray
+        Nominal sensitivity, ``(n,)`` complex.
+    M : numpy.ndarray
+        Its affine part per scaled coefficient, ``(n, 4 N)`` complex.
+    bound : float
+        Upper bound on ``|S|`` (the problem's ``max_sensitivity``).
+    """
+
+    omega: np.ndarray
+    s0: np.ndarray
+    M: np.ndarray
+    bound: float
+
+
 @dataclass(frozen=True)
 class _Cone:
     """``||R θ + r||² + rest²`` = variance (compressed least-squares form), bound ``bound``."""
@@ -74,6 +182,20 @@ class LimitData:
         Passive truck's weighted cabin RMS (same grid, :func:`synth.benchmark.evaluate.evaluate`).
     nominal_rms : float
         Weighted cabin RMS of the nominal loop (``Q = 0``), noise included.
+    K0 : control.StateSpace
+        Nominal controller (discrete for a digital design).
+    G : control.StateSpace
+        Active truck model (continuous).
+    passive_sigma : mapping of str to float
+        Passive truck's σ of every k·σ-bounded deflection, m.
+    frequency : FrequencyMaps
+        Nominal closed-loop maps on the grid, with the basis responses, road PSD and road vector.
+    decay_fraction : float
+        Fraction of each peak a pulse response may keep at the end of the horizon.
+    sensitivity : SensitivityData or None
+        Input-sensitivity data (None without ``problem.max_sensitivity``).
+    Gd : control.StateSpace or None
+        Digital design: the sampled truck.
     """
 
     problem: LimitProblem
@@ -87,9 +209,11 @@ class LimitData:
     K0: control.StateSpace
     G: control.StateSpace
     passive_sigma: Mapping[str, float]
-    frequency: Mapping[str, np.ndarray] = field(repr=False, default_factory=dict)
-    #: input sensitivity on its grid, ``S(jω) = s0 + Ms @ θ̃`` (None without max_sensitivity)
-    sensitivity: Mapping[str, np.ndarray] | None = field(repr=False, default=None)
+    frequency: FrequencyMaps = field(repr=False)
+    #: fraction of each peak the response may keep at the end of the horizon (decay constraint)
+    decay_fraction: float = 0.05
+    #: input sensitivity on its grid, ``S(jω) = s0 + M @ θ̃`` (None without max_sensitivity)
+    sensitivity: SensitivityData | None = field(repr=False, default=None)
     #: digital design: the sampled truck (:func:`synth.benchmark.limit.digital.sampled_plant`); `K0` is then
     #: the discrete nominal controller and `basis` a :class:`synth.benchmark.limit.digital.DiscreteBasis`
     Gd: control.StateSpace | None = None

@@ -131,7 +131,7 @@ def solve_limit(
             f"scaled coefficient norm {coef_norm:.3g} reached its bound {COEF_NORM_MAX:.0e}: the problem is "
             "ill-conditioned (directions of Q the road does not excite; is the measurement noise modelled?)"
         )
-    if sol.max_violation > data.frequency["decay_fraction"] and sol.iterations >= max_rounds:
+    if sol.max_violation > data.decay_fraction and sol.iterations >= max_rounds:
         warnings.append(f"cutting planes stopped after {max_rounds} rounds with violation {sol.max_violation:.3g}")
     ver = _verify(data, K, sol.value, verify_tol) if verify else None
     if ver is not None and not ver.stable:

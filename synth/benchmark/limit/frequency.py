@@ -5,8 +5,8 @@ the alias factors of a digital loop and the cone of each RMS.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Mapping
 from typing import Any
 
 import control
@@ -15,6 +15,7 @@ import numpy as np
 from synth.benchmark.comfort import vertical_weight
 from synth.benchmark.evaluate import evaluate, MEASUREMENTS
 from synth.benchmark.evaluate.stochastic import _HIGH_BAND_FACTOR
+from synth.benchmark.limit.data import FrequencyMaps
 from synth.benchmark.limit.problem import LimitProblem, _OMEGA_NOISE_LOW
 from synth.benchmark.road import axle_delays, pade_delay, temporal_psd
 from synth.lti.aliasing import alias_factor, hold_gramians
@@ -111,7 +112,7 @@ def _high_band_grid(problem: LimitProblem, lo: float, tau_t: float, points_per_p
 
 def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray,
                     omega: np.ndarray, *, Gd: control.StateSpace | None = None,
-                    delay_samples: int = 1, aliasing: bool = True) -> dict[str, np.ndarray]:
+                    delay_samples: int = 1, aliasing: bool = True) -> FrequencyMaps:
     """Nominal closed-loop maps on the grid by direct solves (scalar loop).
 
     For a digital design (`K0` discrete, `Gd` the sampled truck) the model is the evaluation's
@@ -165,13 +166,13 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
         E_n = np.eye(4)[None] + Gdy[:, :, None] * c_n[:, None, :]
         if aliasing:
             gam, gnames = _alias_factors(G, Ts, omega)
-    out = {"omega": omega, "Z_w": Z_w, "Z_n": Z_n, "Z_v": Z_v, "E_w": E_w, "E_n": E_n,
-           "u_w": u_w, "u_n": u_n, "u_v": u_v, "Wv": Wv, "names": np.array(names), "Gw": Gw, "Gu": Gu}
+    fm = FrequencyMaps(omega=omega, names=tuple(names), Z_w=Z_w, Z_n=Z_n, Z_v=Z_v, E_w=E_w, E_n=E_n,
+                       u_w=u_w, u_n=u_n, u_v=u_v, Wv=Wv, Gw=Gw, Gu=Gu)
     if Gd is not None:  # the sampled truck's measurements per command, and the hold
-        out.update(Gdy=Gdy, hold=h, c_w=c_w, c_n=c_n, Sd=Sd)
+        fm = dataclasses.replace(fm, Gdy=Gdy, hold=h, c_w=c_w, c_n=c_n, Sd=Sd)
         if aliasing:  # harmonics of the held force: alias factors per signal (synth.lti.aliasing)
-            out.update(gamma=gam, gamma_names=np.array(gnames))
-    return out
+            fm = dataclasses.replace(fm, gamma=gam, gamma_names=tuple(gnames))
+    return fm
 
 
 def _alias_factors(G: control.StateSpace, Ts: float, omega: np.ndarray) -> tuple[np.ndarray, list[str]]:
@@ -194,19 +195,18 @@ def _alias_factors(G: control.StateSpace, Ts: float, omega: np.ndarray) -> tuple
     return np.real(alias_factor(g, omega)), [*names, "acc_cabin_w", "force_actuator"]
 
 
-def _signal_maps(fm: Mapping[str, np.ndarray], name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _signal_maps(fm: FrequencyMaps, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(road, noise (n,4), v-map) of one signal; ``"acc_cabin_w"`` is the weighted cabin acceleration."""
-    names = list(fm["names"])
     if name == "force_actuator":
-        return fm["u_w"], fm["u_n"], fm["u_v"]
+        return fm.u_w, fm.u_n, fm.u_v
     weighted = name.endswith("_w")
     base = name[:-2] if weighted else name
-    i = names.index(base)
-    f = fm["Wv"] if weighted else 1.0
-    return fm["Z_w"][:, i] * f, fm["Z_n"][:, i, :] * (f[:, None] if weighted else 1.0), fm["Z_v"][:, i] * f
+    i = fm.index(base)
+    f = fm.Wv if weighted else 1.0
+    return fm.Z_w[:, i] * f, fm.Z_n[:, i, :] * (f[:, None] if weighted else 1.0), fm.Z_v[:, i] * f
 
 
-def _cone(fm: Mapping[str, np.ndarray], phi: np.ndarray, scale: np.ndarray, psd: np.ndarray,
+def _cone(fm: FrequencyMaps, phi: np.ndarray, scale: np.ndarray, psd: np.ndarray,
           wq: np.ndarray, problem: LimitProblem, name: str, *, road: bool = True,
           noise: bool = True) -> tuple[np.ndarray, np.ndarray, float]:
     """Compressed variance of one signal: road part (one-sided PSD) + noise (two-sided, /π)."""
@@ -216,53 +216,52 @@ def _cone(fm: Mapping[str, np.ndarray], phi: np.ndarray, scale: np.ndarray, psd:
     # column (i, k): zv φ_k E_i scale_i
     if road:
         cw = np.sqrt(wq * psd)
-        Mc = (zv[:, None, None] * fm["E_w"][:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
+        Mc = (zv[:, None, None] * fm.E_w[:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
         Mc = Mc * cw[:, None]
         mc = zr * cw
         blocks_M += [Mc.real, Mc.imag]
         blocks_m += [mc.real, mc.imag]
     inten = np.asarray(problem.noise)
     if noise and np.any(inten > 0):
-        band = fm["omega"] <= problem.noise_band
-        om_n = fm["omega"][band]
+        band = fm.omega <= problem.noise_band
+        om_n = fm.omega[band]
         wn = _noise_weights(om_n)
         for j in range(4):
             if inten[j] == 0:
                 continue
             cw = np.sqrt(wn * inten[j] / math.pi)
-            Mc = (zv[band, None, None] * fm["E_n"][band, :, j][:, :, None] * phi[band, None, :]
+            Mc = (zv[band, None, None] * fm.E_n[band, :, j][:, :, None] * phi[band, None, :]
                   * scale[None, :, None]).reshape(-1, 4 * N) * cw[:, None]
             mc = zn[band, j] * cw
             blocks_M += [Mc.real, Mc.imag]
             blocks_m += [mc.real, mc.imag]
-    if "gamma" in fm:  # the held force's harmonics: |c|² γ per frequency, c = c_0 + S_d Q E (exact sum)
-        gi = list(fm["gamma_names"]).index(name)
-        sg = np.sqrt(np.maximum(fm["gamma"][:, gi], 0.0))
-        Sd = fm["Sd"]
+    if fm.gamma is not None:  # the held force's harmonics: |c|² γ per frequency, c = c_0 + S_d Q E (exact sum)
+        sg = np.sqrt(np.maximum(fm.gamma_of(name), 0.0))
+        Sd = fm.Sd
         if road:
             cw = np.sqrt(wq * psd) * sg
-            Mc = (Sd[:, None, None] * fm["E_w"][:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
+            Mc = (Sd[:, None, None] * fm.E_w[:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
             Mc = Mc * cw[:, None]
-            mc = fm["c_w"] * cw
+            mc = fm.c_w * cw
             blocks_M += [Mc.real, Mc.imag]
             blocks_m += [mc.real, mc.imag]
         if noise and np.any(inten > 0):
-            band = fm["omega"] <= problem.noise_band
-            wn = _noise_weights(fm["omega"][band])
+            band = fm.omega <= problem.noise_band
+            wn = _noise_weights(fm.omega[band])
             for j in range(4):
                 if inten[j] == 0:
                     continue
                 cw = np.sqrt(wn * inten[j] / math.pi) * sg[band]
-                Mc = (Sd[band, None, None] * fm["E_n"][band, :, j][:, :, None] * phi[band, None, :]
+                Mc = (Sd[band, None, None] * fm.E_n[band, :, j][:, :, None] * phi[band, None, :]
                       * scale[None, :, None]).reshape(-1, 4 * N) * cw[:, None]
-                mc = fm["c_n"][band, j] * cw
+                mc = fm.c_n[band, j] * cw
                 blocks_M += [Mc.real, Mc.imag]
                 blocks_m += [mc.real, mc.imag]
     if not blocks_M:
         return np.zeros((1, 4 * N)), np.zeros(1), 0.0
     R, r, rest = _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N)
     if road:  # the road beyond the grid (as the evaluation: PSD ~ ω^-k, response at its last value)
-        rest = math.sqrt(rest**2 + float(_road_tail(fm["omega"], psd, zr)))
+        rest = math.sqrt(rest**2 + float(_road_tail(fm.omega, psd, zr)))
     return R, r, rest
 
 

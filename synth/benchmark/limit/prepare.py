@@ -4,6 +4,7 @@ maps, cones, pulse data, the input-sensitivity grid).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -14,7 +15,7 @@ from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.evaluate.models import _refinement
 from synth.benchmark.evaluate.stochastic import _pole_images
 from synth.benchmark.limit.basis import OrthonormalBasis
-from synth.benchmark.limit.data import LimitData, _Cone
+from synth.benchmark.limit.data import LimitData, SensitivityData, _Cone
 from synth.benchmark.limit.digital import discrete_basis
 from synth.benchmark.limit.frequency import (
     _cone,
@@ -196,7 +197,7 @@ def prepare(
         problem=problem, basis=basis, scale=scale, omega=omega, cones=tuple(cones), pulses=pulses,
         passive_rms=pas, nominal_rms=cones[0].value(x0), K0=K0 if K0d is None else K0d, G=G,
         passive_sigma=passive_sigma, Gd=Gd,
-        frequency={**fm, "phi": phi, "psd": psd, "r": r, "decay_fraction": np.array(decay_fraction)},
+        frequency=dataclasses.replace(fm, phi=phi, psd=psd, r=r), decay_fraction=float(decay_fraction),
         sensitivity=sens,
     )
 
@@ -208,7 +209,7 @@ def sensitivity_grid(problem: LimitProblem, n: int = 400) -> np.ndarray:
 
 
 def _sensitivity_data(problem: LimitProblem, G: control.StateSpace, K0: control.StateSpace,
-                      basis: Any, scale: np.ndarray) -> dict[str, np.ndarray]:
+                      basis: Any, scale: np.ndarray) -> SensitivityData:
     """``S_Q = S_0 (1 + Q H_yv)`` with ``H_yv`` the nominal map from v to the measurements.
 
     Continuous problems at ``jω``; digital ones on the exact sampled loop (`G` the sampled truck,
@@ -226,4 +227,4 @@ def _sensitivity_data(problem: LimitProblem, G: control.StateSpace, K0: control.
     Hyv = Gyu * S0[:, None]  # (n, 4)
     phi = basis.response(pts)  # (n, N)
     M = (S0[:, None, None] * Hyv[:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(omega.size, -1)
-    return {"omega": omega, "s0": S0, "M": M, "bound": np.array(float(problem.max_sensitivity))}
+    return SensitivityData(omega=omega, s0=S0, M=M, bound=float(problem.max_sensitivity))

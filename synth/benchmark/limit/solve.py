@@ -77,7 +77,7 @@ def _violations(pd: _PulseData, x: np.ndarray, decay_fraction: float) -> tuple[n
 def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float, cuts_per_signal: int,
                 solver_options: Mapping[str, Any] | None) -> _Solution:
     n = 4 * data.basis.size
-    dec = float(data.frequency["decay_fraction"])
+    dec = data.decay_fraction
     # initial cuts: the nominal loop's worst points, and a coarse uniform subsample
     cuts: list[set[tuple[int, int, int]]] = []  # per pulse: (signal, time index, side)
     for pd in data.pulses:
@@ -114,9 +114,9 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
             cons.append(cc)
         if data.sensitivity is not None:
             sd = data.sensitivity
-            Sm = float(sd["bound"]) * (1.0 - DESIGN_MARGIN)
-            re = sd["M"].real @ x + sd["s0"].real
-            im = sd["M"].imag @ x + sd["s0"].imag
+            Sm = sd.bound * (1.0 - DESIGN_MARGIN)
+            re = sd.M.real @ x + sd.s0.real
+            im = sd.M.imag @ x + sd.s0.imag
             cons.append(cp.norm(cp.vstack([re, im]), 2, axis=0) <= Sm)
         lin_rows, lin_rhs = [], []
         for pd, cset in zip(data.pulses, cuts):
