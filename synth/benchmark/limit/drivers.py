@@ -112,7 +112,8 @@ def solve_limit(
     active_tol : float
         Relative slack under which a constraint is reported as binding.
     verify_tol : float
-        Tolerance of the verified pulse ratios and comfort mismatch (grid tolerance).
+        Tolerance of the comfort mismatch between the affine design model and the verification (a grid
+        error).  The verified pulse peaks and k·σ have none: they pass iff within their limits.
 
     Returns
     -------
@@ -141,8 +142,10 @@ def solve_limit(
             f"affine comfort {sol.value:.4g} vs realized {ver.comfort_rms:.4g}: mismatch "
             f"{100 * ver.comfort_mismatch:.2f} % > {100 * verify_tol:g} % (ill-conditioned coefficients or grid)"
         )
-    if ver is not None and ver.worst_peak_ratio > 1 + verify_tol:
-        warnings.append(f"verified peak ratio {ver.worst_peak_ratio:.4f} ({ver.worst_peak}) exceeds 1 + {verify_tol:g}")
+    if ver is not None and ver.worst_peak_ratio > 1.0:
+        warnings.append(f"verified peak ratio {ver.worst_peak_ratio:.6f} ({ver.worst_peak}) exceeds its limit (ratio > 1)")
+    if ver is not None and ver.worst_sigma_ratio > 1.0:
+        warnings.append(f"verified k-sigma ratio {ver.worst_sigma_ratio:.6f} exceeds its limit (ratio > 1)")
     pas = data.passive_rms
     imp = 1.0 - sol.value / pas if math.isfinite(pas) else float("nan")
     step = LimitStep(

@@ -68,8 +68,10 @@ class LimitVerification:
     noise_force_rms : float
         Verified noise-driven force RMS, N (affine formula on the verification grid).
     passed : bool
-        Stable, every pulse ratio ≤ 1 + tol and comfort mismatch ≤ tol.
+        Stable, every verified pulse peak and k·σ within its limit (ratio ≤ 1, no tolerance, as the
+        evaluation judges a limit) and the comfort mismatch ≤ tol.
     tol : float
+        Tolerance of the comfort mismatch (the affine design model against the verification).
     evaluation : Any
         The full :class:`synth.benchmark.evaluate.Evaluation`.
     """

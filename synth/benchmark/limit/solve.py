@@ -210,7 +210,9 @@ def _verify(data: LimitData, K: control.StateSpace, value: float, tol: float) ->
             bound = max(min(hi, -lo) / p.k_sigma, data.passive_sigma.get(s, 0.0))
             ws = max(ws, ev.figure(f"rms_{s}", load=L, road=p.road).value / bound)
     mism = abs(comfort - value) / value
-    passed = bool(worst <= 1.0 + tol and mism <= tol and ws <= 1.0 + tol)
+    # a limit holds iff its margin is >= 0, as in the evaluation (no pass tolerance on the spec's limits);
+    # `tol` bounds only the agreement of the affine design model with the verification (a grid error)
+    passed = bool(worst <= 1.0 and ws <= 1.0 and mism <= tol)
     return LimitVerification(True, float(np.max(poles.real)), float(comfort), float(mism), float(worst), where,
                              float(ws), passed, tol, ev)
 
