@@ -90,14 +90,14 @@ def test_batched_pulse_model_matches_the_sampled_data_simulator(model):
 
     p = model.problem
     tau_r, tau_t = axle_delays(p.params(), p.v)
-    names = list(model.data.G.output_labels)
+    names = list(model.model.G.output_labels)
     iz = [names.index(s) for s in PEAK_SIGNALS]
     expect = []
-    for pd, pm in zip(model.data.pulses, model.pulses):
+    for pd, pm in zip(model.model.pulses, model.pulses):
         q = PULSES[pd.pulse]
         t = np.arange(pd.n_fine) * pd.dt
         w = np.stack([rounded_pulse(t - tau, q.q_max, q.ld_over_v) for tau in (0.0, tau_r, tau_t)], axis=1)
-        z = simulate_sampled_data(model.data.G, K, w, pd.substeps, delay_samples=1).y[:, iz]
+        z = simulate_sampled_data(model.model.G, K, w, pd.substeps, delay_samples=1).y[:, iz]
         expect.append(np.stack([(z / pm.upper).max(axis=0), (z / pm.lower).max(axis=0)], axis=1).ravel())
     assert np.allclose(ratios[0], np.concatenate(expect), rtol=1e-9, atol=1e-12)
 
@@ -126,7 +126,7 @@ def test_tuner_designs_with_its_margin_and_judges_on_the_spec(model):
     tight = model.pulse_ratios(mc, x0[None], per_signal=True)[0].reshape(shape)
     spec = model.pulse_ratios(mc, x0[None], per_signal=True, spec=True)[0].reshape(shape)
     capped = 0
-    for pd, t, s in zip(model.data.pulses, tight, spec):
+    for pd, t, s in zip(model.model.pulses, tight, spec):
         mu = np.zeros(t.shape[0]) if pd.margin_upper is None else np.asarray(pd.margin_upper)
         ml = np.zeros(t.shape[0]) if pd.margin_lower is None else np.asarray(pd.margin_lower)
         up = np.maximum(pd.upper * (1 - mu) * (1 - TUNE_PEAK_MARGIN), pd.passive_upper)

@@ -40,9 +40,12 @@ from typing import Any
 import control
 import numpy as np
 
+from synth.benchmark.evaluate import MEASUREMENTS
+from synth.benchmark.limit import PEAK_SIGNALS, PulseSpec, closed_loop_rms, sensitivity_grid, spec_model
 from synth.exceptions import DimensionError, ParameterError, UnstableError
-from synth.lti.sampled import ControllerBatch, RatioMax, sampled_loop, simulate, spectral_radius
 from synth.lti.plant import ssdata
+from synth.lti.response import frequency_response, simulate_lti
+from synth.lti.sampled import ControllerBatch, RatioMax, sampled_loop, simulate, spectral_radius
 
 __all__ = ["ModalController", "TuneResult", "tune", "TUNE_PEAK_MARGIN"]
 
@@ -225,48 +228,37 @@ class _LoadModel:
     """Everything one load needs to evaluate a batch of controllers fast (see :func:`tune`)."""
 
     def __init__(self, problem: Any, horizon: float, dt_max: float) -> None:
-        from synth.benchmark.evaluate import MEASUREMENTS
-        from synth.lti.response import frequency_response
-        from synth.benchmark.limit import PEAK_SIGNALS, prepare, sensitivity_grid, takenaka_malmquist
-
         self.problem = problem
-        # the limit problem's data holds the grids, truck maps and pulse limits (basis unused)
-        data = prepare(problem, takenaka_malmquist(1), horizon=horizon, dt_max=dt_max)
-        self.data = data
+        # the spec as a controller sees it (the limit's basis-free model): grids, truck maps, bounds, pulses
+        model = spec_model(problem, horizon=horizon, dt_max=dt_max)
+        self.model = model
         Ts = problem.sample_time
-        self.z = np.exp(1j * data.frequency.omega * Ts)
-        G, Gd = data.G, data.Gd
-        names = list(G.output_labels)
-        iy = [names.index(m) for m in MEASUREMENTS]
-        self.cones = [(c.name, c.bound) for c in data.cones[1:]]
-        self.passive = data.passive_rms
+        self.z = np.exp(1j * model.frequency.omega * Ts)
+        G, Gd = model.G, model.Gd
+        fm = model.frequency
+        iy = fm.indices(MEASUREMENTS)
+        self.cones = [(b.name, b.bound) for b in model.bounds]
+        self.passive = model.passive_rms
         # sensitivity grid (exact sampled loop)
         self.z_s = np.exp(1j * sensitivity_grid(problem) * Ts)
         self.Gd_s = frequency_response(Gd, self.z_s)[:, iy, 3]
         # sampled-data pulses and the loop matrix: the kernel (synth.lti.sampled), one loop per load
-        self.iy, self.iz = iy, [names.index(s) for s in PEAK_SIGNALS]
+        self.iy, self.iz = iy, fm.indices(PEAK_SIGNALS)
         self.loop = sampled_loop(G, Ts, y=iy, delay_samples=problem.delay_samples)
-        self.pulses = [self._pulse_road(pd) for pd in data.pulses]
+        self.pulses = [self._pulse_road(ps) for ps in model.pulses]
 
-    def _pulse_road(self, pd: Any) -> _PulseModel:
+    def _pulse_road(self, pd: PulseSpec) -> _PulseModel:
         """Road-only truck response of one pulse on the fine grid and its limits (spec and design)."""
-        from synth.lti.response import simulate_lti
-        from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
-
-        p, loop = self.problem, self.loop
-        q = PULSES[pd.pulse]
-        tau_r, tau_t = (float(x) for x in axle_delays(p.params(), p.v))
-        t = np.arange(pd.n_fine) * pd.dt
-        w = pulse_inputs(t, float(q.q_max), float(q.ld_over_v), (tau_r, tau_t))
+        loop = self.loop
         Pw = control.ss(loop.A, loop.B[:, list(loop.iw)], loop.C, loop.D[:, list(loop.iw)])
-        mu, ml = (pd.margin_upper, pd.margin_lower) if pd.margin_upper is not None else (0.0, 0.0)
         keep = 1.0 - TUNE_PEAK_MARGIN
-        upper, lower = pd.upper * (1.0 - mu) * keep, pd.lower * (1.0 - ml) * keep
-        if pd.passive_upper is not None:  # never tighten beyond the passive truck's own peak (no controller
-            upper = np.maximum(upper, pd.passive_upper)  # can go below a peak set before it acts)
-            lower = np.minimum(lower, pd.passive_lower)
+        upper = pd.upper * (1.0 - pd.margin_upper) * keep
+        lower = pd.lower * (1.0 - pd.margin_lower) * keep
+        # never tighten beyond the passive truck's own peak (no controller can go below a peak set before it acts)
+        upper = np.maximum(upper, pd.passive_upper)
+        lower = np.minimum(lower, pd.passive_lower)
         return _PulseModel(
-            pulse=pd.pulse, substeps=int(pd.substeps), road=simulate_lti(Pw, t, w),
+            pulse=pd.pulse, substeps=int(pd.substeps), road=simulate_lti(Pw, pd.t, pd.w),
             upper_spec=np.asarray(pd.upper, float), lower_spec=np.asarray(pd.lower, float),
             upper=upper, lower=lower,
         )
@@ -274,12 +266,10 @@ class _LoadModel:
     # ------------------------------------------------------------------ frequency domain
     def stochastic(self, Kz: np.ndarray, Kz_s: np.ndarray) -> dict[str, np.ndarray]:
         """Comfort, σ's, noise force and sensitivity peak for controller responses ``(nb, nω, 4)``."""
-        from synth.benchmark.limit import closed_loop_rms
-
-        fm = self.data.frequency
+        fm = self.model.frequency
         # the force map of synth.benchmark.limit.force_map, for the whole batch
         A = fm.hold[None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, fm.Gdy))[:, :, None]
-        out = closed_loop_rms(self.data, A)
+        out = closed_loop_rms(self.model, A)
         S = 1.0 / (1.0 - np.einsum("bnk,nk->bn", Kz_s, self.Gd_s))
         out["max_sensitivity"] = np.max(np.abs(S), axis=1)
         return out

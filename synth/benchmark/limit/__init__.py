@@ -62,10 +62,10 @@ from __future__ import annotations
 from synth.benchmark.limit.basis import laguerre, OrthonormalBasis, takenaka_malmquist
 from synth.benchmark.limit.bounds import full_information_h2
 from synth.benchmark.limit.closed_loop import closed_loop_rms, force_map, input_sensitivity_peak
-from synth.benchmark.limit.data import FrequencyMaps, LimitData, SensitivityData
+from synth.benchmark.limit.data import FrequencyMaps, LimitData, PulseSpec, SensitivityData, SpecBound, SpecModel
 from synth.benchmark.limit.digital import discrete_basis, DiscreteBasis
 from synth.benchmark.limit.drivers import limit, solve_limit
-from synth.benchmark.limit.prepare import prepare, sensitivity_grid
+from synth.benchmark.limit.prepare import prepare, sensitivity_grid, spec_model
 from synth.benchmark.limit.problem import (
     COEF_NORM_MAX,
     DESIGN_MARGIN,
@@ -97,6 +97,10 @@ __all__ = [
     "LimitData",
     "FrequencyMaps",
     "SensitivityData",
+    "SpecModel",
+    "SpecBound",
+    "PulseSpec",
+    "spec_model",
     "prepare",
     "ActiveConstraint",
     "LimitStep",

@@ -10,7 +10,7 @@ import control
 import numpy as np
 
 from synth.benchmark.evaluate import MEASUREMENTS
-from synth.benchmark.limit.data import LimitData
+from synth.benchmark.limit.data import LimitData, SpecModel
 from synth.benchmark.limit.frequency import _noise_weights, _road_tail, _trapezoid_weights
 from synth.benchmark.limit.prepare import sensitivity_grid
 from synth.benchmark.limit.pulses import pulse_peak_ratios
@@ -21,7 +21,7 @@ from synth.lti.response import frequency_response
 # =============================================================================================
 # from limit to realizable design
 # =============================================================================================
-def force_map(data: LimitData, K: control.StateSpace) -> np.ndarray:
+def force_map(data: SpecModel | LimitData, K: control.StateSpace) -> np.ndarray:
     """``A(jω)`` with ``u = A (y_w + n)``: the applied force per (road-driven measurement + noise).
 
     Continuous `K`: ``A = K/(1 - K G_yu)``; discrete `K` (a digital problem): the evaluation's
@@ -41,20 +41,20 @@ def force_map(data: LimitData, K: control.StateSpace) -> np.ndarray:
     return Kj / (1.0 - np.einsum("nk,nk->n", Kj, Gyu))[:, None]
 
 
-def closed_loop_rms(data: LimitData, A: np.ndarray) -> dict[str, np.ndarray]:
-    """Comfort RMS and the RMS of every bounded signal of the problem for force maps ``A``.
+def closed_loop_rms(model: SpecModel, A: np.ndarray) -> dict[str, np.ndarray]:
+    """Comfort RMS and the RMS of every bounded signal of the problem (``model.bounds``) for force maps ``A``.
 
     ``A`` (:func:`force_map`) has shape ``(nb, nω, 4)``: a batch of controllers at once (the
     tuner's finite differences); the values have shape ``(nb,)``.  Road (one-sided PSD, its tail
     beyond the grid) plus measurement noise (two-sided, over the noise band), as the cones.
     """
-    fm = data.frequency
+    fm = model.frequency
     omega, psd, Wv = fm.omega, fm.psd, fm.Wv
     Gw, Gu = fm.Gw, fm.Gu
     wq = _trapezoid_weights(omega)
-    band = omega <= data.problem.noise_band
+    band = omega <= model.problem.noise_band
     wn = _noise_weights(omega[band])
-    inten = np.asarray(data.problem.noise)
+    inten = np.asarray(model.problem.noise)
     u_w = np.einsum("bnk,nk->bn", A, Gw[:, fm.indices(MEASUREMENTS)])  # force per road
     u_n = A  # force per noise
 
@@ -78,22 +78,20 @@ def closed_loop_rms(data: LimitData, A: np.ndarray) -> dict[str, np.ndarray]:
     i = fm.index("acc_cabin")
     out = {"rms_acc_cabin_w": rms((Gw[:, i] + Gu[:, i] * u_w) * Wv, Gu[None, :, i, None] * u_n * Wv[None, :, None],
                                   "acc_cabin_w")}
-    for c in data.cones[1:]:
-        if c.kind == "noise_force":
-            out[c.name] = rms(u_w, u_n, "force_actuator", road=False)
-        elif c.kind in ("sigma", "rms"):
-            sname = c.name.split("_", 1)[1]
-            if sname == "force_actuator":
-                out[c.name] = rms(u_w, u_n, sname)
-            else:
-                j = fm.index(sname)
-                out[c.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[None, :, j, None] * u_n, sname)
+    for b in model.bounds:
+        if b.kind == "noise_force":
+            out[b.name] = rms(u_w, u_n, "force_actuator", road=False)
+        elif b.signal == "force_actuator":
+            out[b.name] = rms(u_w, u_n, b.signal)
+        else:
+            j = fm.index(b.signal)
+            out[b.name] = rms(Gw[:, j] + Gu[:, j] * u_w, Gu[None, :, j, None] * u_n, b.signal)
     return out
 
 
 def _fast_metrics(data: LimitData, K: control.StateSpace) -> dict[str, float]:
     """Comfort RMS, k·σ-bounded deflection σ's and noise force of a general controller on the grid."""
-    out = {name: float(v[0]) for name, v in closed_loop_rms(data, force_map(data, K)[None]).items()}
+    out = {name: float(v[0]) for name, v in closed_loop_rms(data.model, force_map(data, K)[None]).items()}
     if data.sensitivity is not None:
         out["max_sensitivity"] = input_sensitivity_peak(data, K)
     return out
@@ -107,7 +105,7 @@ def _realization_metrics(data: LimitData, K: control.StateSpace) -> dict[str, fl
     return out
 
 
-def input_sensitivity_peak(data: LimitData, K: control.StateSpace) -> float:
+def input_sensitivity_peak(data: SpecModel | LimitData, K: control.StateSpace) -> float:
     """Peak of ``|1/(1 - K G_yu)|`` on the sensitivity grid (a discrete `K` with the sampled truck)."""
 
     omega = sensitivity_grid(data.problem)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import control
 import numpy as np
@@ -163,6 +164,109 @@ class _PulseData:
 
 
 @dataclass(frozen=True)
+class PulseSpec:
+    """One Table 2 pulse of a limit problem, before any controller: the fine grid, the road inputs on
+    it and the effective peak limits of :data:`PEAK_SIGNALS` with the design's tightening.
+
+    Attributes
+    ----------
+    pulse : str
+        Table 2 pulse name.
+    t : numpy.ndarray
+        Fine simulation grid from 0, s, ``(T,)`` (whole samples of ``substeps`` steps for a digital problem).
+    w : numpy.ndarray
+        Road heights under the front, rear and trailer axles on `t`, m, ``(T, 3)``.
+    dt : float
+        Fine step, s.
+    substeps : int
+        Fine steps per sample (1 for a continuous problem).
+    t_decay : float
+        Start of the decay window, s.
+    upper, lower : numpy.ndarray
+        Effective limits per signal (SI units; lower ones negative), ``(S,)``.
+    margin_upper, margin_lower : numpy.ndarray
+        The design's tightening of each limit (fractions), ``(S,)``.
+    passive_upper, passive_lower : numpy.ndarray
+        The passive truck's largest / smallest sample of each signal on `t` (0 for the force): no margin
+        tightens a limit beyond it (docs/benchmark.md §4).
+    """
+
+    pulse: str
+    t: np.ndarray
+    w: np.ndarray
+    dt: float
+    substeps: int
+    t_decay: float
+    upper: np.ndarray
+    lower: np.ndarray
+    margin_upper: np.ndarray
+    margin_lower: np.ndarray
+    passive_upper: np.ndarray
+    passive_lower: np.ndarray
+
+    @property
+    def n_fine(self) -> int:
+        """Fine steps of the horizon."""
+        return int(self.t.size)
+
+
+@dataclass(frozen=True)
+class SpecBound:
+    """One RMS bound of a limit problem: ``name`` (e.g. ``"sigma_defl_susp_rear"``), the signal it
+    bounds, its kind (``"sigma"``, ``"rms"``, ``"noise_force"``) and the bound (SI units)."""
+
+    name: str
+    signal: str
+    kind: str
+    bound: float
+
+
+@dataclass(frozen=True)
+class SpecModel:
+    """The spec of one :class:`LimitProblem` as a controller sees it, independent of any Youla basis.
+
+    Shared by the limit (:func:`prepare` adds a basis to it) and the tuner
+    (:mod:`synth.benchmark.tune`): the truck model, the nominal controller and its loop maps on the
+    frequency grid, the road, the RMS bounds, the pulses and the passive reference.
+
+    Attributes
+    ----------
+    problem : LimitProblem
+    G : control.StateSpace
+        Active 10-DOF truck (with the anti-alias filter where the problem has one).
+    Gd : control.StateSpace or None
+        Digital problem: the sampled truck (ZOH, delay).
+    K0 : control.StateSpace
+        Nominal stabilizing controller (discrete for a digital problem).
+    nominal_poles : numpy.ndarray
+        Eigenvalues of the nominal loop (discrete: in z).
+    frequency : FrequencyMaps
+        Nominal loop maps on the grid, with the road PSD and road vector (no basis responses).
+    bounds : tuple of SpecBound
+        The RMS bounds, in the order of the cones.
+    pulses : tuple of PulseSpec
+    passive : Any
+        The passive truck's :class:`synth.benchmark.evaluate.Evaluation` at this problem.
+    passive_rms : float
+        Passive weighted cabin RMS, m/s² (nan with a rational road filter).
+    passive_sigma : mapping of str to float
+        Passive σ of every k·σ-bounded deflection, m.
+    """
+
+    problem: LimitProblem
+    G: control.StateSpace
+    Gd: control.StateSpace | None
+    K0: control.StateSpace
+    nominal_poles: np.ndarray
+    frequency: FrequencyMaps = field(repr=False)
+    bounds: tuple[SpecBound, ...]
+    pulses: tuple[PulseSpec, ...] = field(repr=False)
+    passive: Any = field(repr=False)
+    passive_rms: float
+    passive_sigma: Mapping[str, float]
+
+
+@dataclass(frozen=True)
 class LimitData:
     """Everything the SOCP of one basis needs (see :func:`prepare`).
 
@@ -196,6 +300,8 @@ class LimitData:
         Input-sensitivity data (None without ``problem.max_sensitivity``).
     Gd : control.StateSpace or None
         Digital design: the sampled truck.
+    model : SpecModel
+        The basis-free spec model the data was built on.
     """
 
     problem: LimitProblem
@@ -217,3 +323,5 @@ class LimitData:
     #: digital design: the sampled truck (:func:`synth.benchmark.limit.digital.sampled_plant`); `K0` is then
     #: the discrete nominal controller and `basis` a :class:`synth.benchmark.limit.digital.DiscreteBasis`
     Gd: control.StateSpace | None = None
+    #: the basis-free spec model the data was built on (shared with the tuner)
+    model: SpecModel | None = field(repr=False, default=None)

@@ -215,7 +215,7 @@ def limit(
         t0 = time.perf_counter()
         if progress:
             progress(f"basis of {b.size} poles per channel")
-        data = prepare(prob, b, _passive=passive, **dict(grid or {}))
+        data = prepare(prob, b, passive=passive, **dict(grid or {}))
         last = i == len(bases) - 1
         result = solve_limit(data, verify=verify and (last or verify_all), **solve_options)
         step = result.history[0]

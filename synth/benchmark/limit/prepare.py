@@ -15,7 +15,7 @@ from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.evaluate.models import _refinement
 from synth.benchmark.evaluate.stochastic import _pole_images
 from synth.benchmark.limit.basis import OrthonormalBasis
-from synth.benchmark.limit.data import LimitData, SensitivityData, _Cone
+from synth.benchmark.limit.data import LimitData, SensitivityData, SpecBound, SpecModel, _Cone
 from synth.benchmark.limit.digital import discrete_basis
 from synth.benchmark.limit.frequency import (
     _cone,
@@ -27,7 +27,7 @@ from synth.benchmark.limit.frequency import (
     _trapezoid_weights,
 )
 from synth.benchmark.limit.problem import LimitProblem, STOCHASTIC_SIGNALS
-from synth.benchmark.limit.pulses import _pulse_data
+from synth.benchmark.limit.pulses import _pulse_data, pulse_spec
 from synth.benchmark.limit.youla import _nominal_loop, nominal_controller
 from synth.benchmark.limits import deflection_limits
 from synth.benchmark.truck import truck_model
@@ -35,6 +35,114 @@ from synth.exceptions import ParameterError, UnstableError
 from synth.lti.aliasing import filter_outputs
 from synth.lti.discretize import sampled_plant, tustin
 from synth.lti.response import frequency_response
+
+
+def spec_model(
+    problem: LimitProblem,
+    *,
+    points_per_decade: int = 200,
+    points_per_period: int = 16,
+    horizon: float = 10.0,
+    dt_max: float = 1e-3,
+    decay_window: float = 2.0,
+    omega_f: float | None = None,
+    filter_order: int = 1,
+    nominal_gain: float | None = None,
+    nominal: control.StateSpace | None = None,
+    aliasing: bool = True,
+    passive: Any = None,
+) -> SpecModel:
+    """The spec of `problem` as a controller sees it, independent of any Youla basis.
+
+    The truck (and the sampled truck of a digital problem), a stabilizing nominal controller and its
+    loop maps on the frequency grid (refined at the nominal loop's lightly damped poles), the road,
+    the RMS bounds (k·σ rule, explicit bounds, noise force), the pulses' grids and effective limits,
+    and the passive reference.  :func:`prepare` adds a basis to it; the tuner
+    (:mod:`synth.benchmark.tune`) evaluates its controllers on it.  The parameters are those of
+    :func:`prepare`; `passive` is a precomputed passive :class:`synth.benchmark.evaluate.Evaluation`
+    of the problem (computed when None).
+
+    Returns
+    -------
+    SpecModel
+    """
+    if not (horizon > decay_window > 0):
+        raise ParameterError(f"horizon must exceed decay_window > 0, got horizon={horizon}, decay_window={decay_window}")
+    params = problem.params()
+    G = truck_model(params, active=True)
+    if problem.anti_alias is not None:  # the analog filter in front of every converter
+        G = filter_outputs(G, problem.anti_alias, MEASUREMENTS)
+    Gd = None
+    if problem.sample_time is None:
+        omega_f = 200.0 if omega_f is None else omega_f
+        K0 = nominal if nominal is not None else nominal_controller(
+            params, omega_f=omega_f, filter_order=filter_order, gain=1.0 if nominal_gain is None else nominal_gain)
+        nl = _nominal_loop(G, K0)
+        unstable = np.max(np.linalg.eigvals(nl["A"]).real) >= 0
+    else:
+        Ts = problem.sample_time
+        omega_f = 100.0 if omega_f is None else omega_f
+        Gd = sampled_plant(G, Ts, problem.delay_samples)
+
+        def radius(g: float) -> tuple[float, control.StateSpace]:
+            k0d = tustin(nominal_controller(params, omega_f=omega_f, filter_order=filter_order, gain=g), Ts)
+            return float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, k0d)["A"])))), k0d
+
+        if nominal is not None:
+            if not (nominal.isdtime(strict=True) and abs(float(nominal.dt) - Ts) <= 1e-9 * Ts):
+                raise ParameterError(f"nominal must be a discrete controller at Ts = {Ts} s for this problem")
+            K0 = nominal
+            rho = float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, K0)["A"]))))
+        else:
+            gains = [nominal_gain] if nominal_gain is not None else list(np.geomspace(0.02, 1.0, 15))
+            rho, K0 = min((radius(float(g)) for g in gains), key=lambda x: x[0])
+        nl = _nominal_loop(Gd, K0)
+        unstable = rho >= 1.0
+    if unstable:
+        raise UnstableError(f"nominal controller (omega_f={omega_f}) does not stabilize the truck at load {problem.load}")
+    passive = _passive_reference(problem) if passive is None else passive
+    omega = _grid(problem, params, points_per_decade, points_per_period, aliasing)
+    # the nominal loop's poles are poles of every closed-loop map: resolve the lightly damped ones
+    # (the digital nominal loop has one at ~ -0.2 1/s) as the evaluation does
+    nominal_poles = np.linalg.eigvals(nl["A"]).astype(complex)
+    ev_nom = nominal_poles
+    if Gd is not None:  # a sampled loop's pole peaks at every image ω + m ω_s
+        ev_nom = _pole_images(np.log(ev_nom[np.abs(ev_nom) > 1e-12]) / Ts, Ts, 0.0, float(omega[-1]))
+    extra = _refinement(ev_nom, omega)
+    if extra.size:
+        omega = np.unique(np.concatenate([omega, extra]))
+    r = _road_vector(problem, params, omega)
+    if Gd is None:
+        fm = _frequency_maps(G, K0, r, omega)
+    else:
+        fm = _frequency_maps(G, K0, r, omega, Gd=Gd, delay_samples=problem.delay_samples, aliasing=aliasing)
+    fm = dataclasses.replace(fm, psd=_road_psd(problem, omega), r=r)
+    bounds: list[SpecBound] = []
+    passive_sigma: dict[str, float] = {}
+    explicit = dict(problem.rms_bounds)
+    if problem.road_filter is None:
+        lim = deflection_limits(params)
+        for sname in STOCHASTIC_SIGNALS:
+            passive_sigma[sname] = float(passive.figure(f"rms_{sname}", load=float(problem.load), road=problem.road).value)
+            if problem.k_sigma is None or sname in explicit:
+                continue
+            lo, hi = (float(x) for x in lim[sname])
+            bound = max(min(hi, -lo) / problem.k_sigma, passive_sigma[sname])
+            bounds.append(SpecBound(f"sigma_{sname}", sname, "sigma", bound))
+    elif problem.k_sigma is not None and not set(STOCHASTIC_SIGNALS) <= set(explicit):
+        raise ParameterError("with a road_filter the k-sigma rule needs no Table 1 road: give k_sigma=None and rms_bounds")
+    for sname, b in explicit.items():
+        bounds.append(SpecBound(f"rms_{sname}", sname, "rms", b))
+    if problem.noise_force_rms is not None and any(x > 0 for x in problem.noise):
+        bounds.append(SpecBound("noise_force_rms", "force_actuator", "noise_force", float(problem.noise_force_rms)))
+    pulses = tuple(pulse_spec(problem, params, passive, p, horizon=horizon, dt_max=dt_max, decay_window=decay_window)
+                   for p in problem.pulses)
+    pas = float("nan")
+    if problem.road_filter is None:
+        pas = float(passive.figure("rms_acc_cabin_w", load=float(problem.load), road=problem.road).value)
+    return SpecModel(problem=problem, G=G, Gd=Gd, K0=K0, nominal_poles=nominal_poles, frequency=fm,
+                     bounds=tuple(bounds), pulses=pulses, passive=passive, passive_rms=pas,
+                     passive_sigma=passive_sigma)
 
 
 def prepare(
@@ -53,22 +161,24 @@ def prepare(
     nominal_gain: float | None = None,
     nominal: control.StateSpace | None = None,
     aliasing: bool = True,
-    _passive: Any = None,
+    passive: Any = None,
 ) -> LimitData:
-    """Build the data of the SOCP: frequency-domain cones and stored pulse responses.
+    """Build the data of the SOCP: the spec model (:func:`spec_model`) with the basis, i.e. the
+    frequency-domain cones and the stored pulse responses.
 
     Parameters
     ----------
     problem : LimitProblem
     basis : OrthonormalBasis
     points_per_decade, points_per_period : int
-        Frequency grid (:func:`synth.benchmark.evaluate.frequency_grid`): log density and points per period
+        Frequency grid (:func:`synth.lti.response.frequency_grid`): log density and points per period
         of the trailer-axle delay ripple.
     horizon : float
         Design horizon of the pulse responses, s (must outlast the responses: see `decay_fraction`).
     dt_max : float
-        Largest simulation step, s (also ≤ l_d/v / 50 per pulse, continuous problems; digital ones ≤ l_d/v / 20 in whole substeps of Ts); samples are kept at every step
-        until ``τ_t + 3 l_d/v + 1 s`` and every `dt_store_slow` after.
+        Largest simulation step, s (also ≤ l_d/v / 50 per pulse, continuous problems; digital ones ≤ l_d/v / 20 in whole substeps of Ts).
+    dt_store_slow : float
+        Samples are kept at every step until ``τ_t + 3 l_d/v + 1 s`` and every `dt_store_slow` s after.
     decay_fraction, decay_window : float
         On the last `decay_window` seconds of the horizon every bounded signal must stay within
         `decay_fraction` of its limit (no slow tails parked beyond the horizon).
@@ -88,117 +198,46 @@ def prepare(
         Digital problems: the exact sampled-data model (default; the held force's harmonics and the
         road band above the grid, :func:`_frequency_maps`).  ``False``: the fundamental-only model,
         kept only to show what it misses (tests/test_aliasing.py).
+    passive : synth.benchmark.evaluate.Evaluation, optional
+        The passive truck's evaluation at this problem, if already computed.
 
     Returns
     -------
     LimitData
     """
-
-    if not (horizon > decay_window > 0):
-        raise ParameterError(f"horizon must exceed decay_window > 0, got horizon={horizon}, decay_window={decay_window}")
     if not 0 < decay_fraction <= 1:
         raise ParameterError(f"decay_fraction must be in (0, 1], got {decay_fraction}")
+    model = spec_model(problem, points_per_decade=points_per_decade, points_per_period=points_per_period,
+                       horizon=horizon, dt_max=dt_max, decay_window=decay_window, omega_f=omega_f,
+                       filter_order=filter_order, nominal_gain=nominal_gain, nominal=nominal,
+                       aliasing=aliasing, passive=passive)
     params = problem.params()
-    G = truck_model(params, active=True)
-    if problem.anti_alias is not None:  # the analog filter in front of every converter
-
-        G = filter_outputs(G, problem.anti_alias, MEASUREMENTS)
-    Gd = K0d = None
-    if problem.sample_time is None:
-        omega_f = 200.0 if omega_f is None else omega_f
-        K0 = nominal if nominal is not None else nominal_controller(
-            params, omega_f=omega_f, filter_order=filter_order, gain=1.0 if nominal_gain is None else nominal_gain)
-        nl = _nominal_loop(G, K0)
-        unstable = np.max(np.linalg.eigvals(nl["A"]).real) >= 0
-    else:
-
-        Ts = problem.sample_time
-        omega_f = 100.0 if omega_f is None else omega_f
-        basis = discrete_basis(basis, Ts)
-        Gd = sampled_plant(G, Ts, problem.delay_samples)
-
-        def radius(g: float) -> tuple[float, control.StateSpace, control.StateSpace]:
-            k0 = nominal_controller(params, omega_f=omega_f, filter_order=filter_order, gain=g)
-            k0d = tustin(k0, Ts)
-            return float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, k0d)["A"])))), k0, k0d
-
-        if nominal is not None:
-            if not (nominal.isdtime(strict=True) and abs(float(nominal.dt) - Ts) <= 1e-9 * Ts):
-                raise ParameterError(f"nominal must be a discrete controller at Ts = {Ts} s for this problem")
-            K0 = K0d = nominal
-            rho = float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, K0d)["A"]))))
-        else:
-            gains = [nominal_gain] if nominal_gain is not None else list(np.geomspace(0.02, 1.0, 15))
-            rho, K0, K0d = min((radius(float(g)) for g in gains), key=lambda x: x[0])
-        nl = _nominal_loop(Gd, K0d)
-        unstable = rho >= 1.0
-    if unstable:
-        raise UnstableError(f"nominal controller (omega_f={omega_f}) does not stabilize the truck at load {problem.load}")
-    passive = _passive_reference(problem) if _passive is None else _passive
-    omega = _grid(problem, params, points_per_decade, points_per_period, aliasing)
-    # the nominal loop's poles are poles of every closed-loop map: resolve the lightly damped ones
-    # (the digital nominal loop has one at ~ -0.2 1/s) as the evaluation does
-
-    ev_nom = np.linalg.eigvals(nl["A"]).astype(complex)
-    if Gd is not None:  # a sampled loop's pole peaks at every image ω + m ω_s
-
-        ev_nom = _pole_images(np.log(ev_nom[np.abs(ev_nom) > 1e-12]) / Ts, Ts, 0.0, float(omega[-1]))
-    extra = _refinement(ev_nom, omega)
-    if extra.size:
-        omega = np.unique(np.concatenate([omega, extra]))
-    r = _road_vector(problem, params, omega)
+    G, Gd, K0, fm = model.G, model.Gd, model.K0, model.frequency
+    omega, psd = fm.omega, fm.psd
     if Gd is None:
-        fm = _frequency_maps(G, K0, r, omega)
         phi = basis.response(1j * omega)
     else:
-        fm = _frequency_maps(G, K0d, r, omega, Gd=Gd, delay_samples=problem.delay_samples, aliasing=aliasing)
-        phi = basis.response(np.exp(1j * omega * Ts))
-    psd = _road_psd(problem, omega)
+        basis = discrete_basis(basis, problem.sample_time)
+        phi = basis.response(np.exp(1j * omega * problem.sample_time))
     wq = _trapezoid_weights(omega)
     scale = 1e5 / np.asarray(problem.ranges)
-    cones: list[_Cone] = []
     R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, "acc_cabin_w")
-    cones.append(_Cone("rms_acc_cabin_w", R, rr, rest, None, "objective"))
-    passive_sigma: dict[str, float] = {}
-    explicit = dict(problem.rms_bounds)
-    if problem.road_filter is None:
-
-        lim = deflection_limits(params)
-        for sname in STOCHASTIC_SIGNALS:
-            passive_sigma[sname] = float(passive.figure(f"rms_{sname}", load=float(problem.load), road=problem.road).value)
-            if problem.k_sigma is None or sname in explicit:
-                continue
-            lo, hi = (float(x) for x in lim[sname])
-            bound = max(min(hi, -lo) / problem.k_sigma, passive_sigma[sname])
-            R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, sname)
-            cones.append(_Cone(f"sigma_{sname}", R, rr, rest, bound, "sigma"))
-    elif problem.k_sigma is not None and not set(STOCHASTIC_SIGNALS) <= set(explicit):
-        raise ParameterError("with a road_filter the k-sigma rule needs no Table 1 road: give k_sigma=None and rms_bounds")
-    for sname, b in explicit.items():
-        R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, sname)
-        cones.append(_Cone(f"rms_{sname}", R, rr, rest, b, "rms"))
-    if problem.noise_force_rms is not None and any(x > 0 for x in problem.noise):
-        R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, "force_actuator", road=False)
-        cones.append(_Cone("noise_force_rms", R, rr, rest, float(problem.noise_force_rms), "noise_force"))
-    pulses = tuple(
-        _pulse_data(problem, params, G, K0 if K0d is None else K0d, basis, scale, passive, p, horizon=horizon,
-                    dt_max=dt_max, dt_store_slow=dt_store_slow, decay_fraction=decay_fraction,
-                    decay_window=decay_window)
-        for p in problem.pulses
-    )
+    cones: list[_Cone] = [_Cone("rms_acc_cabin_w", R, rr, rest, None, "objective")]
+    for b in model.bounds:
+        R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, b.signal, road=b.kind != "noise_force")
+        cones.append(_Cone(b.name, R, rr, rest, b.bound, b.kind))
+    pulses = tuple(_pulse_data(problem, params, G, K0, basis, scale, ps, dt_store_slow=dt_store_slow)
+                   for ps in model.pulses)
     sens = None
     if problem.max_sensitivity is not None:
-        sens = _sensitivity_data(problem, G if Gd is None else Gd, K0 if K0d is None else K0d, basis, scale)
+        sens = _sensitivity_data(problem, G if Gd is None else Gd, K0, basis, scale)
     x0 = np.zeros(4 * basis.size)
-    pas = float("nan")
-    if problem.road_filter is None:
-        pas = float(passive.figure("rms_acc_cabin_w", load=float(problem.load), road=problem.road).value)
     return LimitData(
         problem=problem, basis=basis, scale=scale, omega=omega, cones=tuple(cones), pulses=pulses,
-        passive_rms=pas, nominal_rms=cones[0].value(x0), K0=K0 if K0d is None else K0d, G=G,
-        passive_sigma=passive_sigma, Gd=Gd,
-        frequency=dataclasses.replace(fm, phi=phi, psd=psd, r=r), decay_fraction=float(decay_fraction),
-        sensitivity=sens,
+        passive_rms=model.passive_rms, nominal_rms=cones[0].value(x0), K0=K0, G=G,
+        passive_sigma=model.passive_sigma, Gd=Gd,
+        frequency=dataclasses.replace(fm, phi=phi), decay_fraction=float(decay_fraction),
+        sensitivity=sens, model=model,
     )
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from synth.benchmark.evaluate import MEASUREMENTS, simulate_sampled_data
 from synth.benchmark.limit.basis import OrthonormalBasis
-from synth.benchmark.limit.data import LimitData, _PulseData
+from synth.benchmark.limit.data import LimitData, PulseSpec, _PulseData
 from synth.benchmark.limit.problem import DESIGN_MARGIN, LimitProblem, PEAK_MARGIN, PEAK_SIGNALS
 from synth.benchmark.limit.youla import _mats, _nominal_loop
 from synth.benchmark.road import axle_delays, pulse_inputs, PULSES
@@ -48,30 +48,59 @@ def _lsim_states(A: np.ndarray, B: np.ndarray, dt: float, U: np.ndarray,
     return out
 
 
-def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: control.StateSpace,
-                basis: OrthonormalBasis, scale: np.ndarray, passive: Any, pulse: str, *,
-                horizon: float, dt_max: float, dt_store_slow: float, decay_fraction: float,
-                decay_window: float) -> _PulseData:
-    if problem.sample_time is not None:
-        return _pulse_data_sampled(problem, params, G, K0, basis, scale, passive, pulse, horizon=horizon,
-                                   dt_max=dt_max, dt_store_slow=dt_store_slow, decay_window=decay_window)
+def pulse_spec(problem: LimitProblem, params: Any, passive: Any, pulse: str, *, horizon: float,
+               dt_max: float, decay_window: float) -> PulseSpec:
+    """The fine grid, road inputs and effective limits of one pulse (no controller, no basis).
+
+    Continuous problems: step ``min(dt_max, l_d/v / 50)`` over `horizon`; digital ones: whole samples
+    of ``M = ceil(Ts / min(dt_max, l_d/v / 20))`` steps over ``ceil(horizon/Ts) + 1`` samples.  The
+    limits are :func:`_peak_limits` with the passive truck's own peaks on this grid.
+    """
     q_max, ld = float(PULSES[pulse].q_max), float(PULSES[pulse].ld_over_v)
     tau_r, tau_t = (float(x) for x in axle_delays(params, problem.v))
-    # l_d/v / 50: the continuous limit controller's force follows the tiny pulse (11.6 ms) with
-    # transients of a few samples at l_d/v / 20 (verified 1.011-1.015 x 100 kN with the 2.5 % margin)
-    dt = min(dt_max, ld / 50.0)
-    T = int(math.ceil(horizon / dt)) + 1
+    if problem.sample_time is None:
+        # l_d/v / 50: the continuous limit controller's force follows the tiny pulse (11.6 ms) with
+        # transients of a few samples at l_d/v / 20 (verified 1.011-1.015 x 100 kN with the 2.5 % margin)
+        M = 1
+        dt = min(dt_max, ld / 50.0)
+        T = int(math.ceil(horizon / dt)) + 1
+    else:
+        Ts = float(problem.sample_time)
+        M = max(1, int(math.ceil(Ts / min(dt_max, ld / 20.0))))
+        dt = Ts / M
+        T = (int(math.ceil(horizon / Ts)) + 1) * M
     t = np.arange(T) * dt
+    t_decay = horizon - decay_window if problem.sample_time is None else float(t[-1]) - decay_window
+    w = pulse_inputs(t, q_max, ld, (tau_r, tau_t))
+    lim = _peak_limits(problem, passive, pulse, _passive_peaks_on_grid(params, t, w))
+    return PulseSpec(pulse, t, w, dt, M, t_decay, lim["upper"], lim["lower"], lim["margin_upper"],
+                     lim["margin_lower"], lim["passive_upper"], lim["passive_lower"])
+
+
+def _stored(ps: PulseSpec, tau_t: float, dt_store_slow: float) -> np.ndarray:
+    """Indices of the fine grid the design keeps: every step until ``τ_t + 3 l_d/v + 1 s``, then every
+    `dt_store_slow`."""
+    ld = float(PULSES[ps.pulse].ld_over_v)
     t_fast = tau_t + 3.0 * ld + 1.0
-    stride = max(1, int(round(dt_store_slow / dt)))
+    stride = max(1, int(round(dt_store_slow / ps.dt)))
+    idx = np.arange(ps.n_fine)
+    return idx[(ps.t <= t_fast) | (idx % stride == 0)]
+
+
+def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: control.StateSpace,
+                basis: OrthonormalBasis, scale: np.ndarray, ps: PulseSpec, *,
+                dt_store_slow: float) -> _PulseData:
+    if problem.sample_time is not None:
+        return _pulse_data_sampled(problem, params, G, K0, basis, scale, ps, dt_store_slow=dt_store_slow)
+    tau_r, tau_t = (float(x) for x in axle_delays(params, problem.v))
+    t, w, dt, T = ps.t, ps.w, ps.dt, ps.n_fine
     idx = np.arange(T)
-    keep = idx[(t <= t_fast) | (idx % stride == 0)]
+    keep = _stored(ps, tau_t, dt_store_slow)
     nl = _nominal_loop(G, K0)
     A, B, C, D = nl["A"], nl["B"], nl["C"], nl["D"]
     outs = nl["outputs"]
     iz = [outs.index(s) for s in PEAK_SIGNALS]
     ie = [outs.index(m + "_m") for m in MEASUREMENTS]
-    w = pulse_inputs(t, q_max, ld, (tau_r, tau_t))
     # nominal response (v = 0, n = 0) on the full fine grid
     X = _lsim_states(A, B[:, :3], dt, w[:, :, None], idx)[:, :, 0]
     Y = X @ C.T + w @ D[:, :3].T
@@ -87,11 +116,10 @@ def _pulse_data(problem: LimitProblem, params: Any, G: control.StateSpace, K0: c
     zeta = np.einsum("kn,tnb->tkb", Cb, Xb).reshape(keep.size, Nb, S, 4)  # (Tk, N, S, 4)
     Z = np.transpose(zeta, (2, 0, 3, 1)).reshape(S, keep.size, 4 * Nb)  # column i*N + k
     Z = Z * np.repeat(scale, Nb)[None, None, :]
-    lim = _peak_limits(problem, passive, pulse, _passive_peaks_on_grid(params, t, w))
-    return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, lim["upper"], lim["lower"],
-                      t_decay=horizon - decay_window, margin_upper=lim["margin_upper"],
-                      passive_upper=lim["passive_upper"], passive_lower=lim["passive_lower"],
-                      margin_lower=lim["margin_lower"])
+    return _PulseData(ps.pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, ps.upper, ps.lower,
+                      t_decay=ps.t_decay, margin_upper=ps.margin_upper,
+                      passive_upper=ps.passive_upper, passive_lower=ps.passive_lower,
+                      margin_lower=ps.margin_lower)
 
 
 def _passive_peaks_on_grid(params: Any, t: np.ndarray, w: np.ndarray) -> dict[str, tuple[float, float]]:
@@ -161,8 +189,7 @@ def _margin_to_passive(f: Any) -> float:
 
 
 def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpace, K0d: control.StateSpace,
-                        basis: Any, scale: np.ndarray, passive: Any, pulse: str, *, horizon: float,
-                        dt_max: float, dt_store_slow: float, decay_window: float) -> _PulseData:
+                        basis: Any, scale: np.ndarray, ps: PulseSpec, *, dt_store_slow: float) -> _PulseData:
     """Exact sampled-data pulse responses of the digital Youla loop (see :mod:`synth.benchmark.limit.digital`).
 
     The lifted loop (one sample → the fine grid in between) is LTI in the sample index, so the
@@ -171,18 +198,13 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
     """
 
     Ts, d = float(problem.sample_time), int(problem.delay_samples)
-    q_max, ld = float(PULSES[pulse].q_max), float(PULSES[pulse].ld_over_v)
     tau_r, tau_t = (float(x) for x in axle_delays(params, problem.v))
-    M = max(1, int(math.ceil(Ts / min(dt_max, ld / 20.0))))
-    dt = Ts / M
-    n_s = int(math.ceil(horizon / Ts)) + 1
-    T = n_s * M
-    t = np.arange(T) * dt
+    M, dt, T, w = ps.substeps, ps.dt, ps.n_fine, ps.w
+    n_s = T // M
     names = list(G.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
     iz = [names.index(s) for s in PEAK_SIGNALS]
     A, B, C, D = _mats(G)
-    w = pulse_inputs(t, q_max, ld, (tau_r, tau_t))
     X = _lsim_states(A, B[:, :3], dt, w[:, :, None], np.arange(T))[:, :, 0]
     Y = X @ C.T + w @ D[:, :3].T  # road-only truck response on the fine grid
     S = len(iz)
@@ -204,16 +226,12 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
         xb = Ab @ xb + Bb @ gk[k][None, :]
     zeta = zeta.reshape(n_s, Nb, M, S, 4)
     zeta = np.transpose(zeta, (0, 2, 3, 4, 1)).reshape(T, S, 4 * Nb)  # fine time, signal, column i*N + k
-    t_fast = tau_t + 3.0 * ld + 1.0
-    stride = max(1, int(round(dt_store_slow / dt)))
-    idx = np.arange(T)
-    keep = idx[(t <= t_fast) | (idx % stride == 0)]
+    keep = _stored(ps, tau_t, dt_store_slow)
     Z = np.ascontiguousarray(np.transpose(zeta[keep], (1, 0, 2))) * np.repeat(scale, Nb)[None, None, :]
-    lim = _peak_limits(problem, passive, pulse, _passive_peaks_on_grid(params, t, w))
-    return _PulseData(pulse, t[keep], np.ascontiguousarray(z0[keep].T), Z, lim["upper"], lim["lower"],
-                      t_decay=t[-1] - decay_window, dt=dt, n_fine=T, substeps=M,
-                      margin_upper=lim["margin_upper"], margin_lower=lim["margin_lower"],
-                      passive_upper=lim["passive_upper"], passive_lower=lim["passive_lower"])
+    return _PulseData(ps.pulse, ps.t[keep], np.ascontiguousarray(z0[keep].T), Z, ps.upper, ps.lower,
+                      t_decay=ps.t_decay, dt=dt, n_fine=T, substeps=M,
+                      margin_upper=ps.margin_upper, margin_lower=ps.margin_lower,
+                      passive_upper=ps.passive_upper, passive_lower=ps.passive_lower)
 
 
 def pulse_peak_ratios(data: LimitData, K: control.StateSpace) -> dict[str, float]:
