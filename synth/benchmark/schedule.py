@@ -36,6 +36,11 @@ from typing import Any
 import control
 import numpy as np
 
+from synth.benchmark.evaluate import MEASUREMENTS
+from synth.benchmark.params import TruckParameters
+from synth.benchmark.spec import check_sample_time
+from synth.benchmark.truck import truck_model
+from synth.benchmark.tune import ModalController, _check_problems, _LoadModel, _slsqp
 from synth.exceptions import ParameterError, UnstableError
 from synth.lti.sampled import SampledLoop, sampled_loop
 from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability
@@ -55,7 +60,6 @@ def check_realizable(Ks: ScheduledController) -> ScheduledController:
     RealizationError
         Naming the order or the sample time that eq. 4 does not admit.
     """
-    from synth.benchmark.spec import check_sample_time
 
     check_sample_time(int(sum(Ks.blocks)), Ks.Ts)
     return Ks
@@ -68,7 +72,6 @@ def start_schedule(K: control.StateSpace) -> tuple[ScheduledController, Any]:
     -------
     (ScheduledController, synth.benchmark.tune.ModalController)
     """
-    from synth.benchmark.tune import ModalController
 
     mc, x = ModalController.from_ss(K)
     Ks = ScheduledController.affine(mc.blocks, mc.C[None, :], x, np.zeros_like(x), mc.Ts, mc.inputs, ("u",),
@@ -77,7 +80,6 @@ def start_schedule(K: control.StateSpace) -> tuple[ScheduledController, Any]:
 
 
 def _modal(Ks: ScheduledController) -> Any:
-    from synth.benchmark.tune import ModalController
 
     if Ks.nu != 1 or Ks.ny != 4:
         raise ParameterError(f"the truck controller must map 4 measurements to 1 force, got {Ks.ny} -> {Ks.nu}")
@@ -156,10 +158,6 @@ def tune_scheduled(
     UnstableError
         The start does not stabilize some design load.
     """
-    import scipy.optimize
-
-    from synth.benchmark.tune import TUNE_PEAK_MARGIN, _check, _LoadModel
-
     t0 = time.perf_counter()
     if not isinstance(start, ScheduledController):
         raise ParameterError(f"start must be a ScheduledController, got {type(start).__name__}")
@@ -167,14 +165,7 @@ def tune_scheduled(
     if start.knots.tolist() != [0.0, 1.0]:
         raise ParameterError(f"start must be affine in theta on [0, 1] (knots [0, 1]), got knots {start.knots.tolist()}")
     mc = _modal(start)
-    if not problems:
-        raise ParameterError("problems must name at least one load (a digital LimitProblem each)")
-    for p in problems:
-        if p.sample_time is None or abs(p.sample_time - mc.Ts) > 1e-9 * mc.Ts:
-            raise ParameterError(f"every problem must be digital at the schedule's Ts = {mc.Ts} s, got {p.sample_time}")
-    _check("max_sensitivity", max_sensitivity, 1.0, 1e6)
-    _check("rho_max", rho_max, 0.0, 1.0)
-    _check("pole_radius_max", pole_radius_max, 0.0, 1.0)
+    _check_problems(problems, mc.Ts, "schedule", max_sensitivity, rho_max, pole_radius_max)
     thetas = [float(p.load) for p in problems]
     models = [_LoadModel(p, horizon, dt_max) for p in problems]
     p_ = mc.n_params
@@ -193,21 +184,7 @@ def tune_scheduled(
     for m, th in zip(models, thetas):
         xl = x0s + th * x1s
         X = np.vstack([xl, xl[None, :] + np.diag(fd_step * np.maximum(1.0, np.abs(xl)))])
-        R0 = m.pulse_ratios(mc, X, per_signal=True)
-        fixed.append(np.all(R0[1:] == R0[0][None, :], axis=0))
-
-    def load_values(m: Any, fx: np.ndarray, Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[str]]:
-        st = m.stochastic(mc.response(Xs, m.z), mc.response(Xs, m.z_s))
-        f = st["rms_acc_cabin_w"] / m.passive
-        pr = m.pulse_ratios(mc, Xs, per_signal=True)
-        pr[:, fx] *= 1.0 - TUNE_PEAK_MARGIN
-        rows = [1.0 - pr, np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in m.cones], axis=1),
-                (1.0 - st["max_sensitivity"] / max_sensitivity)[:, None]]
-        rho = m.spectral_radius([mc.to_ss(x) for x in Xs])
-        rows.append((rho_max - rho)[:, None] * 100.0)
-        names = [f"pulse[{j}]" for j in range(pr.shape[1])] + [nm for nm, _ in m.cones] + ["max_sensitivity",
-                                                                                          "spectral_radius"]
-        return f, np.hstack(rows), names
+        fixed.append(m.fixed_peaks(mc, X))
 
     cache: dict[bytes, tuple[float, np.ndarray, np.ndarray, np.ndarray]] = {}
 
@@ -223,7 +200,7 @@ def tune_scheduled(
             xl = x0 + th * x1
             steps = fd_step * np.maximum(1.0, np.abs(xl / sc))  # in the scaled coordinates of x0
             X = np.vstack([xl, xl[None, :] + np.diag(steps * sc)])
-            f, c, _ = load_values(m, fx, X)
+            f, c = m.values(mc, X, fx, max_sensitivity=max_sensitivity, rho_max=rho_max)
             f = np.where(np.isfinite(f), f, 1e3)
             c = np.where(np.isfinite(c), c, -1e3)
             g = (f[1:] - f[0]) / steps  # d f_l / d y0 (scaled x0)
@@ -251,27 +228,8 @@ def tune_scheduled(
         cache[key] = out
         return out
 
-    y0 = np.concatenate([x0s, x1s]) / scale
-    f_start, c_start, _, _ = at(y0)
-    best = {"y": y0, "f": f_start, "viol": float(-min(np.min(c_start), 0.0))}
-    history: list[float] = []
-
-    def keep(y: np.ndarray) -> None:
-        fv, cv, _, _ = at(y)
-        viol = float(-min(np.min(cv), 0.0))
-        if (viol < 1e-4 and (best["viol"] >= 1e-4 or fv < best["f"])) or (best["viol"] >= 1e-4 and viol < best["viol"]):
-            best.update(y=y.copy(), f=fv, viol=viol)
-        history.append(fv)
-        if progress:
-            progress(f"iteration {len(history)}: objective {fv:.4f}, worst constraint {-viol:+.5f}")
-
-    res = scipy.optimize.minimize(
-        lambda y: at(y)[0], y0, jac=lambda y: at(y)[2], method="SLSQP",
-        constraints=[{"type": "ineq", "fun": lambda y: at(y)[1], "jac": lambda y: at(y)[3]}],
-        options={"maxiter": int(max_iter), "ftol": 1e-7}, callback=keep,
-    )
-    keep(res.x)
-    x = best["y"] * scale
+    y_best, res, history = _slsqp(at, np.concatenate([x0s, x1s]) / scale, max_iter=max_iter, progress=progress)
+    x = y_best * scale
     Ks = ScheduledController.affine(start.blocks, start.C, x[:p_], x[p_:], start.Ts, start.inputs, start.outputs,
                                     name=start.name)
     comfort, passive, worst = {}, {}, {}
@@ -282,12 +240,9 @@ def tune_scheduled(
         st = m.stochastic(mc.response(Xs, m.z), mc.response(Xs, m.z_s))
         comfort[th] = (float(st["rms_acc_cabin_w"][0]), float(st["rms_acc_cabin_w"][1]))
         passive[th] = float(m.passive)
-        spec = m.pulse_ratios(mc, Xs[1:], spec=True)
         rho = float(m.spectral_radius([mc.to_ss(Xs[1])])[0])
-        feasible &= bool(np.all(spec <= 1.0))
-        feasible &= all(float(st[nm][1]) <= float(b) for nm, b in m.cones)
-        feasible &= float(st["max_sensitivity"][1]) <= max_sensitivity * (1.0 + 1e-4)
-        feasible &= rho <= rho_max + 1e-6
+        ok, spec = m.holds(mc, Xs, st, rho, max_sensitivity=max_sensitivity, rho_max=rho_max)
+        feasible &= ok
         ratios = {"pulses (spec)": float(np.max(spec)), "max_sensitivity": float(st["max_sensitivity"][1]) / max_sensitivity,
                   "spectral_radius": rho / rho_max, **{nm: float(st[nm][1]) / float(b) for nm, b in m.cones}}
         k = max(ratios, key=ratios.get)
@@ -301,9 +256,6 @@ def truck_family(Ts: float, *, delay_samples: int = 1,
                  factors: dict[str, float] | None = None) -> Callable[[float], SampledLoop]:
     """``θ ↦`` the sampled loop of the 10-DOF truck at load ``θ`` (hold at ``Ts``, delay, the
     measurements of :data:`synth.benchmark.evaluate.MEASUREMENTS`), the loop the evaluation uses."""
-    from synth.benchmark.evaluate import MEASUREMENTS
-    from synth.benchmark.params import TruckParameters
-    from synth.benchmark.truck import truck_model
 
     def family(theta: float) -> SampledLoop:
         p = TruckParameters.at_load(float(theta))

@@ -274,6 +274,43 @@ class _LoadModel:
         out["max_sensitivity"] = np.max(np.abs(S), axis=1)
         return out
 
+    def values(self, mc: ModalController, Xs: np.ndarray, fixed: np.ndarray, *, max_sensitivity: float,
+               rho_max: float) -> tuple[np.ndarray, np.ndarray]:
+        """Objective share (comfort / passive, ``(nb,)``) and constraint rows (``(nb, m)``, ≥ 0 feasible)
+        of parameter rows `Xs` (unscaled): pulse peaks per (pulse, signal, side) against the design's
+        limits (no margin on the `fixed` peaks no controller moves), every RMS/σ bound tightened by
+        :data:`TUNE_PEAK_MARGIN`, the sensitivity peak and the spectral radius."""
+        st = self.stochastic(mc.response(Xs, self.z), mc.response(Xs, self.z_s))
+        f = st["rms_acc_cabin_w"] / self.passive
+        pr = self.pulse_ratios(mc, Xs, per_signal=True)
+        pr[:, fixed] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
+        rows = [1.0 - pr, np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1),
+                (1.0 - st["max_sensitivity"] / max_sensitivity)[:, None]]
+        rho = self.spectral_radius([mc.to_ss(x) for x in Xs])
+        rows.append((rho_max - rho)[:, None] * 100.0)
+        return f, np.hstack(rows)
+
+    def fixed_peaks(self, mc: ModalController, X: np.ndarray) -> np.ndarray:
+        """Peaks (per pulse, signal, side) bit-identical over the perturbed rows `X` (the first one the
+        point, the others its perturbations): set before the first command acts, no controller moves
+        them, so they get no design margin (it could not be met, and SLSQP's linearized subproblem
+        fails on a violated constraint with a zero gradient)."""
+        R0 = self.pulse_ratios(mc, X, per_signal=True)
+        return np.all(R0[1:] == R0[0][None, :], axis=0)
+
+    def holds(self, mc: ModalController, X: np.ndarray, st: dict[str, np.ndarray], rho: float, *,
+              max_sensitivity: float, rho_max: float) -> tuple[bool, np.ndarray]:
+        """Whether the tuned parameters (row ``X[1]``; `st` the stochastic values of `X`, `rho` its
+        spectral radius) hold this load's spec: every pulse peak within the spec's effective limit and
+        every RMS/σ bound, with no tolerance; the design-side bounds (sensitivity peak, spectral radius)
+        to the optimizer's slack :data:`_SLACK`.  Returns the verdict and the pulse ratios on the spec."""
+        spec = self.pulse_ratios(mc, X[1:], spec=True)
+        ok = bool(np.all(spec <= 1.0))
+        ok &= all(float(st[nm][1]) <= float(b) for nm, b in self.cones)
+        ok &= float(st["max_sensitivity"][1]) <= max_sensitivity * (1.0 + _SLACK)
+        ok &= float(rho) <= rho_max + 1e-6
+        return ok, spec
+
     # ------------------------------------------------------------------ loop and pulses
     def spectral_radius(self, Ks: list[control.StateSpace]) -> np.ndarray:
         """Closed-loop spectral radius per controller (:func:`synth.lti.sampled.spectral_radius`)."""
@@ -353,6 +390,64 @@ class TuneResult:
     history: tuple[float, ...] = field(default=())
 
 
+#: the optimizer's slack on a constraint row (a smaller violation counts as met while tuning) and on
+#: the sensitivity bound in the final verdict
+_SLACK = 1e-4
+
+
+def _slsqp(at: Callable[[np.ndarray], tuple[float, np.ndarray, np.ndarray, np.ndarray]], y0: np.ndarray, *,
+           max_iter: int, progress: Callable[[str], None] | None) -> tuple[np.ndarray, Any, list[float]]:
+    """SLSQP on ``at(y) = (f, c, ∇f, ∂c/∂y)`` (constraints ``c ≥ 0``) from `y0`, the one driver of
+    :func:`tune` and :func:`synth.benchmark.schedule.tune_scheduled`.
+
+    Keeps the best iterate (least violation first, then the objective; SLSQP's last iterate can be a
+    worse trial point when it stops on the iteration limit), never worse than the start.
+
+    Returns
+    -------
+    y : numpy.ndarray
+        The best iterate.
+    res : scipy.optimize.OptimizeResult
+    history : list of float
+        Objective per iteration.
+    """
+    import scipy.optimize
+
+    f_start, c_start, _, _ = at(y0)
+    best = {"y": y0, "f": f_start, "viol": float(-min(np.min(c_start), 0.0))}  # never worse than the start
+    history: list[float] = []
+
+    def keep(y: np.ndarray) -> None:
+        fv, cv, _, _ = at(y)
+        viol = float(-min(np.min(cv), 0.0))
+        if (viol < _SLACK and (best["viol"] >= _SLACK or fv < best["f"])) or (best["viol"] >= _SLACK and viol < best["viol"]):
+            best.update(y=y.copy(), f=fv, viol=viol)
+        history.append(fv)
+        if progress:
+            progress(f"iteration {len(history)}: objective {fv:.4f}, worst constraint {-viol:+.5f}")
+
+    res = scipy.optimize.minimize(
+        lambda y: at(y)[0], y0, jac=lambda y: at(y)[2], method="SLSQP",
+        constraints=[{"type": "ineq", "fun": lambda y: at(y)[1], "jac": lambda y: at(y)[3]}],
+        options={"maxiter": int(max_iter), "ftol": 1e-7}, callback=keep,
+    )
+    keep(res.x)
+    return best["y"], res, history
+
+
+def _check_problems(problems: Sequence[Any], Ts: float, what: str, max_sensitivity: float, rho_max: float,
+                    pole_radius_max: float) -> None:
+    """The checks of :func:`tune` and :func:`synth.benchmark.schedule.tune_scheduled` on their inputs."""
+    if not problems:
+        raise ParameterError("problems must name at least one load (a digital LimitProblem each)")
+    for p in problems:
+        if p.sample_time is None or abs(p.sample_time - Ts) > 1e-9 * Ts:
+            raise ParameterError(f"every problem must be digital at the {what}'s Ts = {Ts} s, got {p.sample_time}")
+    _check("max_sensitivity", max_sensitivity, 1.0, 1e6)
+    _check("rho_max", rho_max, 0.0, 1.0)
+    _check("pole_radius_max", pole_radius_max, 0.0, 1.0)
+
+
 def _check(name: str, value: float, lo: float, hi: float) -> float:
     if not (math.isfinite(value) and lo < value < hi):
         raise ParameterError(f"{name} must be in ({lo}, {hi}), got {value!r}")
@@ -406,19 +501,9 @@ def tune(
     UnstableError
         The starting controller does not stabilize the sampled loop of some load.
     """
-    import scipy.optimize
-
     t0 = time.perf_counter()
     mc, x0 = ModalController.from_ss(controller)
-    Ts = mc.Ts
-    if not problems:
-        raise ParameterError("problems must name at least one load (a digital LimitProblem each)")
-    for p in problems:
-        if p.sample_time is None or abs(p.sample_time - Ts) > 1e-9 * Ts:
-            raise ParameterError(f"every problem must be digital at the controller's Ts = {Ts} s, got {p.sample_time}")
-    _check("max_sensitivity", max_sensitivity, 1.0, 1e6)
-    _check("rho_max", rho_max, 0.0, 1.0)
-    _check("pole_radius_max", pole_radius_max, 0.0, 1.0)
+    _check_problems(problems, mc.Ts, "controller", max_sensitivity, rho_max, pole_radius_max)
     models = [_LoadModel(p, horizon, dt_max) for p in problems]
     for m, p in zip(models, problems):
         rho = m.spectral_radius([controller])[0]
@@ -429,33 +514,19 @@ def tune(
     scale[: mc.n] = 1.0  # pole parameters: absolute (they live in (-1, 1))
     cache: dict[bytes, tuple[float, np.ndarray]] = {}
 
-    # peaks the controller cannot move (set before the first command acts: bit-identical under every
-    # parameter perturbation) get no design margin: it could not be met, and SLSQP's linearized
-    # subproblem fails on a violated constraint with a zero gradient
+    # peaks the controller cannot move get no design margin (_LoadModel.fixed_peaks)
     y0s = x0 / scale
     X0 = np.vstack([y0s, y0s[None, :] + np.diag(fd_step * np.maximum(1.0, np.abs(y0s)))]) * scale[None, :]
-    fixed = {}
-    for m in models:
-        R0 = m.pulse_ratios(mc, X0, per_signal=True)
-        fixed[id(m)] = np.all(R0[1:] == R0[0][None, :], axis=0)
+    fixed = [m.fixed_peaks(mc, X0) for m in models]
 
     def evaluate_batch(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Objective (nb,) and constraint vectors (nb, m) for parameter rows (unscaled)."""
         f = np.zeros(Xs.shape[0])
         cons = []
-        for m in models:
-            Kz, Kz_s = mc.response(Xs, m.z), mc.response(Xs, m.z_s)
-            st = m.stochastic(Kz, Kz_s)
-            f += st["rms_acc_cabin_w"] / m.passive
-            pr = m.pulse_ratios(mc, Xs, per_signal=True)
-            pr[:, fixed[id(m)]] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
-            rows = [1.0 - pr]
-            rows.append(np.stack([1.0 - st[name] / (bound * (1.0 - TUNE_PEAK_MARGIN)) for name, bound in m.cones],
-                                 axis=1))
-            rows.append((1.0 - st["max_sensitivity"] / max_sensitivity)[:, None])
-            rho = m.spectral_radius([mc.to_ss(x) for x in Xs])
-            rows.append((rho_max - rho)[:, None] * 100.0)
-            cons.append(np.hstack(rows))
+        for m, fx in zip(models, fixed):
+            fl, cl = m.values(mc, Xs, fx, max_sensitivity=max_sensitivity, rho_max=rho_max)
+            f += fl
+            cons.append(cl)
         radii = np.stack([mc.radii(mc.split(x)[0]) for x in Xs])
         cons.append((pole_radius_max - radii) * 100.0)
         return f, np.hstack(cons)
@@ -476,31 +547,8 @@ def tune(
             cache[key] = (float(f[0]), c[0], gf, gc)
         return cache[key]
 
-    history: list[float] = []
-    y0 = x0 / scale
-    f_start, c_start, _, _ = at(y0)
-    best = {"y": y0, "f": f_start, "viol": float(-min(np.min(c_start), 0.0))}  # never worse than the start
-
-    def keep(y: np.ndarray) -> None:
-        """Best iterate so far: least violation first, then the objective (SLSQP's last iterate
-        can be a worse trial point when it stops on the iteration limit)."""
-        fv, cv, _, _ = at(y)
-        viol = float(-min(np.min(cv), 0.0))
-        if (viol < 1e-4 and (best["viol"] >= 1e-4 or fv < best["f"])) or (best["viol"] >= 1e-4 and viol < best["viol"]):
-            best.update(y=y.copy(), f=fv, viol=viol)
-        history.append(fv)
-        if progress:
-            progress(f"iteration {len(history)}: objective {fv:.4f}, worst constraint {-viol:+.5f}")
-
-    res = scipy.optimize.minimize(
-        lambda y: at(y)[0], y0, jac=lambda y: at(y)[2], method="SLSQP",
-        constraints=[{"type": "ineq", "fun": lambda y: at(y)[1], "jac": lambda y: at(y)[3]}],
-        options={"maxiter": int(max_iter), "ftol": 1e-7}, callback=keep,
-    )
-    keep(res.x)
-    y = best["y"]
+    y_best, res, history = _slsqp(at, x0 / scale, max_iter=max_iter, progress=progress)
     message, nit = str(res.message), int(res.nit)
-    y_best = y
     K = mc.to_ss(y_best * scale)
     # report per load on the design model
     comfort, passive, constraints = {}, {}, {}
@@ -522,11 +570,7 @@ def tune(
         cs["spectral_radius"] = (float(rho[0]), float(rho[1]), rho_max)
         constraints[L] = cs
         # strict on the spec's limits (no tolerance), the optimizer's slack on the design-side bounds
-        spec_ratios = m.pulse_ratios(mc, Xs[1:], spec=True)
-        feasible &= bool(np.all(spec_ratios <= 1.0))
-        feasible &= all(float(st[name][1]) <= float(bound) for name, bound in m.cones)
-        feasible &= float(st["max_sensitivity"][1]) <= max_sensitivity * (1.0 + 1e-4)
-        feasible &= float(rho[1]) <= rho_max + 1e-6
+        feasible &= m.holds(mc, Xs, st, float(rho[1]), max_sensitivity=max_sensitivity, rho_max=rho_max)[0]
     return TuneResult(
         controller=K, start=controller, loads=tuple(float(p.load) for p in problems), comfort=comfort,
         passive=passive, constraints=constraints, feasible=feasible,

@@ -42,6 +42,14 @@ from synth.lti.aliasing import alias_sum, zoh_factor
 from synth.lti.response import frequency_response, integrate
 
 
+def _weighted_signals(names: Sequence[str], omega: np.ndarray) -> list[tuple[str, int, Any]]:
+    """``(name, output column in names, weight)`` of every stochastic signal, the weight being the Table 4
+    comfort filter's response on `omega` (``(n,)`` complex) or ``1.0`` for an unweighted signal."""
+    Wv, Wh = _weights()
+    resp = {"v": frequency_response(Wv, 1j * omega)[:, 0, 0], "h": frequency_response(Wh, 1j * omega)[:, 0, 0]}
+    return [(name, list(names).index(out), 1.0 if wgt is None else resp[wgt]) for name, out, wgt in _STOCHASTIC_SIGNALS]
+
+
 @dataclass(frozen=True)
 class _Spectral:
     """Closed-loop responses on a grid (internal): road transfer and noise transfer per signal."""
@@ -102,16 +110,11 @@ def _spectral(params: Any, v: float, ctrl: _Controller, poles: np.ndarray, harmo
         Zn = np.zeros((N, len(names), 4), dtype=complex)
         ir = names.index("rate_susp_rear")
         force_r, force_n = -params.b_sr * Zr[:, ir], np.zeros((N, 4), dtype=complex)
-    Wv, Wh = _weights()
-    wv = frequency_response(Wv, 1j * omega)[:, 0, 0]
-    wh = frequency_response(Wh, 1j * omega)[:, 0, 0]
     road: dict[str, np.ndarray] = {}
     noise: dict[str, np.ndarray] = {}
-    for name, out, wgt in _STOCHASTIC_SIGNALS:
-        i = names.index(out)
-        f = 1.0 if wgt is None else (wv if wgt == "v" else wh)
+    for name, i, f in _weighted_signals(names, omega):
         road[name] = Zr[:, i] * f
-        noise[name] = Zn[:, i, :] * (f if wgt is None else f[:, None])
+        noise[name] = Zn[:, i, :] * (f if isinstance(f, float) else f[:, None])
     road["force_actuator"], noise["force_actuator"] = force_r, force_n
     if active and ctrl.Ts is not None and harmonics:
         return _Spectral(omega, 0.1 * v, road, noise, alias_road, alias_noise, high)
@@ -189,14 +192,9 @@ def _high_band(params: Any, v: float, ctrl: _Controller, iy: Sequence[int], pole
     Ms = np.tile(_sampled_map(ctrl, theta, params), (P, 1))  # periodic
     beta = np.einsum("nk,nk->n", Ms, Gwr[:, iy])
     h = zoh_factor(nu, Ts)
-    Wv, Wh = _weights()
-    wv = frequency_response(Wv, 1j * nu)[:, 0, 0]
-    wh = frequency_response(Wh, 1j * nu)[:, 0, 0]
     F0: dict[str, np.ndarray] = {}
     Gh: dict[str, np.ndarray] = {}
-    for name, out, wgt in _STOCHASTIC_SIGNALS:
-        i = names.index(out)
-        f = 1.0 if wgt is None else (wv if wgt == "v" else wh)
+    for name, i, f in _weighted_signals(names, nu):
         Gh[name] = Gu[:, i] * h * f
         F0[name] = Gwr[:, i] * f + Gh[name] * beta
     Gh["force_actuator"], F0["force_actuator"] = h, h * beta

@@ -213,50 +213,33 @@ def _cone(fm: FrequencyMaps, phi: np.ndarray, scale: np.ndarray, psd: np.ndarray
     zr, zn, zv = _signal_maps(fm, name)
     N = phi.shape[1]
     blocks_M, blocks_m = [], []
-    # column (i, k): zv φ_k E_i scale_i
-    if road:
-        cw = np.sqrt(wq * psd)
-        Mc = (zv[:, None, None] * fm.E_w[:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
+
+    def block(gain: np.ndarray, E: np.ndarray, ph: np.ndarray, cw: np.ndarray, m0: np.ndarray) -> None:
+        """Rows ``cw (gain φ_k E_i scale_i θ̃ + m0)`` (column (i, k)), real and imaginary parts."""
+        Mc = (gain[:, None, None] * E[:, :, None] * ph[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
         Mc = Mc * cw[:, None]
-        mc = zr * cw
-        blocks_M += [Mc.real, Mc.imag]
-        blocks_m += [mc.real, mc.imag]
+        mc = m0 * cw
+        blocks_M.extend([Mc.real, Mc.imag])
+        blocks_m.extend([mc.real, mc.imag])
+
     inten = np.asarray(problem.noise)
-    if noise and np.any(inten > 0):
-        band = fm.omega <= problem.noise_band
-        om_n = fm.omega[band]
-        wn = _noise_weights(om_n)
-        for j in range(4):
-            if inten[j] == 0:
-                continue
-            cw = np.sqrt(wn * inten[j] / math.pi)
-            Mc = (zv[band, None, None] * fm.E_n[band, :, j][:, :, None] * phi[band, None, :]
-                  * scale[None, :, None]).reshape(-1, 4 * N) * cw[:, None]
-            mc = zn[band, j] * cw
-            blocks_M += [Mc.real, Mc.imag]
-            blocks_m += [mc.real, mc.imag]
-    if fm.gamma is not None:  # the held force's harmonics: |c|² γ per frequency, c = c_0 + S_d Q E (exact sum)
-        sg = np.sqrt(np.maximum(fm.gamma_of(name), 0.0))
-        Sd = fm.Sd
+    band = fm.omega <= problem.noise_band
+    wn = _noise_weights(fm.omega[band])
+    # the fundamental (gain zv, offsets zr / zn) and, for a digital loop, the held force's harmonics:
+    # |c|² γ per frequency, c = c_0 + S_d Q E (exact sum), gain S_d, offsets c_w / c_n, weight √γ
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]] = [(zv, zr, zn, None)]
+    if fm.gamma is not None:
+        parts.append((fm.Sd, fm.c_w, fm.c_n, np.sqrt(np.maximum(fm.gamma_of(name), 0.0))))
+    for gain, m_road, m_noise, sg in parts:
         if road:
-            cw = np.sqrt(wq * psd) * sg
-            Mc = (Sd[:, None, None] * fm.E_w[:, :, None] * phi[:, None, :] * scale[None, :, None]).reshape(-1, 4 * N)
-            Mc = Mc * cw[:, None]
-            mc = fm.c_w * cw
-            blocks_M += [Mc.real, Mc.imag]
-            blocks_m += [mc.real, mc.imag]
+            cw = np.sqrt(wq * psd) if sg is None else np.sqrt(wq * psd) * sg
+            block(gain, fm.E_w, phi, cw, m_road)
         if noise and np.any(inten > 0):
-            band = fm.omega <= problem.noise_band
-            wn = _noise_weights(fm.omega[band])
             for j in range(4):
                 if inten[j] == 0:
                     continue
-                cw = np.sqrt(wn * inten[j] / math.pi) * sg[band]
-                Mc = (Sd[band, None, None] * fm.E_n[band, :, j][:, :, None] * phi[band, None, :]
-                      * scale[None, :, None]).reshape(-1, 4 * N) * cw[:, None]
-                mc = fm.c_n[band, j] * cw
-                blocks_M += [Mc.real, Mc.imag]
-                blocks_m += [mc.real, mc.imag]
+                cw = np.sqrt(wn * inten[j] / math.pi) if sg is None else np.sqrt(wn * inten[j] / math.pi) * sg[band]
+                block(gain[band], fm.E_n[band, :, j], phi[band], cw, m_noise[band, j])
     if not blocks_M:
         return np.zeros((1, 4 * N)), np.zeros(1), 0.0
     R, r, rest = _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N)

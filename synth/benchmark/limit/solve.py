@@ -16,7 +16,7 @@ import numpy as np
 from synth.benchmark.evaluate import DEFLECTIONS, evaluate, MEASUREMENTS
 from synth.benchmark.evaluate.controller import _as_controller
 from synth.benchmark.evaluate.models import _closed_loop_poles
-from synth.benchmark.limit.data import LimitData, _PulseData
+from synth.benchmark.limit.data import LimitData, _Cone, _PulseData
 from synth.benchmark.limit.problem import COEF_NORM_MAX, DESIGN_MARGIN, PEAK_SIGNALS, STOCHASTIC_SIGNALS
 from synth.benchmark.limit.results import LimitVerification
 from synth.benchmark.limits import deflection_limits
@@ -74,6 +74,11 @@ def _violations(pd: _PulseData, x: np.ndarray, decay_fraction: float) -> tuple[n
     return (z - hi) / np.abs(pd.upper)[:, None], (lo - z) / np.abs(pd.lower)[:, None]
 
 
+def _soc(lhs: Any, c: _Cone, s: float, x: Any) -> Any:
+    """The cone ``‖(R x + r, rest)‖ / s ≤ lhs`` of a compressed variance (:class:`_Cone`), scaled by `s`."""
+    return cp.SOC(lhs, cp.hstack([(c.R @ x + c.r) / s, np.array([c.rest / s])]))
+
+
 def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float, cuts_per_signal: int,
                 solver_options: Mapping[str, Any] | None) -> _Solution:
     n = 4 * data.basis.size
@@ -105,11 +110,10 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
         cons = [cp.norm(x, 2) <= COEF_NORM_MAX]
         obj = data.cones[0]
         oscale = max(obj.value(np.zeros(n)), 1e-12)
-        cons.append(cp.SOC(t, cp.hstack([(obj.R @ x + obj.r) / oscale, np.array([obj.rest / oscale])])))
+        cons.append(_soc(t, obj, oscale, x))
         cone_cons = []
         for c in data.cones[1:]:
-            cb = c.bound * (1.0 - _margin(data, c))
-            cc = cp.SOC(cp.Constant(1.0), cp.hstack([(c.R @ x + c.r) / cb, np.array([c.rest / cb])]))
+            cc = _soc(cp.Constant(1.0), c, c.bound * (1.0 - _margin(data, c)), x)
             cone_cons.append((c, cc))
             cons.append(cc)
         if data.sensitivity is not None:
