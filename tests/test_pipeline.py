@@ -198,7 +198,10 @@ def test_headline_comfort_figure_recomputed_independently(run_dir):
     exact axle delays, a uniform grid (trapezoid) and the 12-bit noise of every measurement.
 
     Error bound of this recomputation: halving the grid step (0.05 -> 0.025 rad/s) changes it by 2e-7
-    relative; the part above 2π·300 rad/s is 5e-13 of the variance (both measured); so rel 1e-5.
+    relative; the part above 2π·300 rad/s is 5e-13 of the variance (both measured).  The evaluation
+    integrates its grid (200 points/decade, 16 per trailer-delay period) by the trapezoidal rule
+    (synth.lti.response.quadrature_weights): 1.1e-5 relative on this figure, measured as its difference to
+    Simpson's O(h⁴) rule on the same grid.  So rel 2e-5 (the sum, rounded up).
     """
     from synth.benchmark.comfort import vertical_weight
     from synth.benchmark.params import TruckParameters
@@ -244,5 +247,5 @@ def test_headline_comfort_figure_recomputed_independently(run_dir):
     _, Tn = transfer(wn)
     noise = sum(qs[m].noise_variance * 0.002 * np.trapezoid(np.abs(Tn[i]) ** 2, wn)
                 for i, m in enumerate(K["inputs"])) / np.pi
-    assert math.sqrt(road + noise) == pytest.approx(fig["value"], rel=1e-5)
+    assert math.sqrt(road + noise) == pytest.approx(fig["value"], rel=2e-5)
     assert fig["value"] < 0.8 * fig["passive_value"]  # the fast design: about -24 % on the passive truck

@@ -3,7 +3,8 @@
 General toolkit (no truck names, no benchmark numbers):
 
 * :func:`frequency_grid` — an integration grid, logarithmic at low frequency and linear where the
-  ripple ``e^{-jωτ}`` of a delay needs it; :func:`integrate` — Simpson's rule on it;
+  ripple ``e^{-jωτ}`` of a delay needs it; :func:`quadrature_weights` / :func:`integrate` — the
+  trapezoidal rule on it, the one quadrature of synth's RMS integrals;
 * :func:`frequency_response` — ``C (sI - A)^{-1} B + D`` at many points at once (Hessenberg solves);
 * :func:`simulate_lti` — the exact response from rest to inputs linear between the samples of a
   uniform grid (first-order hold, :func:`foh_matrices`), the same step as
@@ -18,13 +19,12 @@ import math
 import control
 import numpy as np
 import numpy.typing as npt
-import scipy.integrate
 import scipy.linalg
 
 from synth.exceptions import DimensionError, ParameterError
 from synth.lti.plant import ssdata
 
-__all__ = ["frequency_grid", "frequency_response", "integrate", "foh_matrices", "recursion", "simulate_lti", "peak"]
+__all__ = ["frequency_grid", "frequency_response", "quadrature_weights", "integrate", "foh_matrices", "recursion", "simulate_lti", "peak"]
 
 
 def frequency_grid(
@@ -109,9 +109,50 @@ def frequency_response(sys: control.StateSpace, s: npt.ArrayLike) -> np.ndarray:
     return np.einsum("pi,nim->npm", Ch, X) + D[None, :, :]
 
 
+def quadrature_weights(x: npt.ArrayLike) -> np.ndarray:
+    """Trapezoid weights on the (irregular, increasing) grid `x`: ``∫ f dx ≈ Σ_i w_i f(x_i)``.
+
+    The one quadrature rule of synth's RMS integrals (the evaluation's spectra and the limit's cones).
+    Chosen over Simpson's rule because its weights are nonnegative on any grid: a variance
+    ``Σ w_i |z_i|²`` is then a sum of squares, the form a second-order cone needs (the limit of
+    performance, :mod:`synth.benchmark.limit`); Simpson's weights on an irregular grid can be
+    negative.  With one rule the limit and the evaluation integrate the same spectrum alike.
+
+    Error: on an interval of width ``h`` the rule errs by ``h³ f''(ξ)/12``, so the total error is at
+    most ``Σ h_i³ max|f''| / 12``, exactly ``Σ h_i³ / 6`` for ``f = x²`` (tests/test_response.py).
+
+    Parameters
+    ----------
+    x : array_like
+        Abscissae, shape ``(n,)``, strictly increasing, n ≥ 2.
+
+    Returns
+    -------
+    numpy.ndarray
+        Weights, shape ``(n,)``, nonnegative, summing to ``x[-1] - x[0]``.
+
+    Raises
+    ------
+    DimensionError
+        If `x` is not a 1-D grid of at least two points.
+    ParameterError
+        If `x` is not strictly increasing.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1 or x.size < 2:
+        raise DimensionError(f"x must be a 1-D grid of at least 2 points, got shape {x.shape}")
+    d = np.diff(x)
+    if not np.all(d > 0):
+        raise ParameterError(f"x must be strictly increasing, got a step of {float(np.min(d)):.3g}")
+    w = np.zeros_like(x)
+    w[:-1] += d / 2
+    w[1:] += d / 2
+    return w
+
+
 def integrate(y: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Simpson integral along axis 0 on the (irregular) grid `x`."""
-    return scipy.integrate.simpson(y, x=x, axis=0)
+    """Trapezoid integral along axis 0 on the (irregular) grid `x` (:func:`quadrature_weights`)."""
+    return np.tensordot(quadrature_weights(x), np.asarray(y), axes=(0, 0))
 
 
 # =============================================================================================

@@ -279,7 +279,7 @@ def _refinement(poles: np.ndarray, omega: np.ndarray) -> np.ndarray:
     if not extra:
         return np.zeros(0)
     pts = np.unique(np.concatenate(extra))
-    # drop points that (nearly) coincide with the grid: Simpson needs strictly increasing abscissae
+    # drop points that (nearly) coincide with the grid: the quadrature needs strictly increasing abscissae
     j = np.clip(np.searchsorted(omega, pts), 1, omega.size - 1)
     gap = np.minimum(np.abs(pts - omega[j - 1]), np.abs(omega[j] - pts))
     return pts[gap > 1e-6 * pts]

@@ -165,7 +165,7 @@ def _high_band(params: Any, v: float, ctrl: _Controller, iy: Sequence[int], pole
     :mod:`synth.lti.aliasing`.  They are computed once on a fine grid ``θ`` of one period (the
     delay-ripple step of the main grid, plus the refinement around the loop poles' images there) and
     reused at every ``θ + m ω_s``, where only the truck's (smooth) response is evaluated.  So the
-    integral ``∫ Φ I dω = ∫ Σ_m (Φ I)(θ + m ω_s) dθ`` is the same Simpson quadrature as below
+    integral ``∫ Φ I dω = ∫ Σ_m (Φ I)(θ + m ω_s) dθ`` is the same (trapezoid) quadrature as below
     ``Ω``, with the sharp features resolved.
     """
 
@@ -255,7 +255,7 @@ def _covariance(sp: _Spectral, a: str, b: str, psd: np.ndarray, ctrl: _Controlle
     A digital form continues the road band above the grid (:func:`_high_band`); `psd_fn` gives the
     one-sided road PSD there.
     """
-    # road: only over its band ω ≥ 0.1 v (the PSD jumps there; Simpson must not straddle it)
+    # road: only over its band ω ≥ 0.1 v (the PSD jumps there; no quadrature interval may straddle it)
     r0 = int(np.searchsorted(sp.omega, sp.omega_road, side="left"))
     om = sp.omega[r0:]
     ra, rb, psd = sp.road[a][r0:], sp.road[b][r0:], psd[r0:]

@@ -11,11 +11,11 @@ import numpy as np
 
 from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.limit.data import LimitData, SpecModel
-from synth.benchmark.limit.frequency import _noise_weights, _road_tail, _trapezoid_weights
+from synth.benchmark.limit.frequency import _noise_weights, _road_tail
 from synth.benchmark.limit.prepare import sensitivity_grid
 from synth.benchmark.limit.pulses import pulse_peak_ratios
 from synth.exceptions import ParameterError
-from synth.lti.response import frequency_response
+from synth.lti.response import frequency_response, quadrature_weights
 
 
 # =============================================================================================
@@ -51,7 +51,7 @@ def closed_loop_rms(model: SpecModel, A: np.ndarray) -> dict[str, np.ndarray]:
     fm = model.frequency
     omega, psd, Wv = fm.omega, fm.psd, fm.Wv
     Gw, Gu = fm.Gw, fm.Gu
-    wq = _trapezoid_weights(omega)
+    wq = quadrature_weights(omega)
     band = omega <= model.problem.noise_band
     wn = _noise_weights(omega[band])
     inten = np.asarray(model.problem.noise)

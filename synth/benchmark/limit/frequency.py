@@ -21,7 +21,7 @@ from synth.benchmark.road import axle_delays, pade_delay, temporal_psd
 from synth.lti.aliasing import alias_factor, hold_gramians
 from synth.lti.discretize import hold_response
 from synth.lti.plant import ssdata
-from synth.lti.response import frequency_grid, frequency_response
+from synth.lti.response import frequency_grid, frequency_response, quadrature_weights
 
 
 def _road_vector(problem: LimitProblem, params: Any, omega: np.ndarray) -> np.ndarray:
@@ -46,17 +46,10 @@ def _road_psd(problem: LimitProblem, omega: np.ndarray) -> np.ndarray:
     return np.abs(F) ** 2 / math.pi
 
 
-def _trapezoid_weights(x: np.ndarray) -> np.ndarray:
-    w = np.zeros_like(x)
-    d = np.diff(x)
-    w[:-1] += d / 2
-    w[1:] += d / 2
-    return w
-
-
 def _noise_weights(omega: np.ndarray) -> np.ndarray:
-    """Trapezoid weights plus the rectangle ``[0, ω_0]`` (white noise, flat response at the bottom)."""
-    w = _trapezoid_weights(omega)
+    """Quadrature weights (:func:`synth.lti.response.quadrature_weights`) plus the rectangle ``[0, ω_0]``
+    (white noise, flat response at the bottom)."""
+    w = quadrature_weights(omega)
     w[0] += omega[0]
     return w
 

@@ -24,7 +24,6 @@ from synth.benchmark.limit.frequency import (
     _passive_reference,
     _road_psd,
     _road_vector,
-    _trapezoid_weights,
 )
 from synth.benchmark.limit.problem import LimitProblem, STOCHASTIC_SIGNALS
 from synth.benchmark.limit.pulses import _pulse_data, pulse_spec
@@ -34,7 +33,7 @@ from synth.benchmark.truck import truck_model
 from synth.exceptions import ParameterError, UnstableError
 from synth.lti.aliasing import filter_outputs
 from synth.lti.discretize import sampled_plant, tustin
-from synth.lti.response import frequency_response
+from synth.lti.response import frequency_response, quadrature_weights
 
 
 def spec_model(
@@ -219,7 +218,7 @@ def prepare(
     else:
         basis = discrete_basis(basis, problem.sample_time)
         phi = basis.response(np.exp(1j * omega * problem.sample_time))
-    wq = _trapezoid_weights(omega)
+    wq = quadrature_weights(omega)
     scale = 1e5 / np.asarray(problem.ranges)
     R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, "acc_cabin_w")
     cones: list[_Cone] = [_Cone("rms_acc_cabin_w", R, rr, rest, None, "objective")]
