@@ -15,22 +15,35 @@ transform, so matrices would fail for no reason and pass nothing of value).
 Each metric carries its own tolerance: a check passes when
 ``|current − baseline| ≤ atol + rtol·|baseline|``. A metric in the baseline that the rerun
 does not produce fails; new metrics are reported and ignored until ``--update``.
+
+The comparison, the tolerances, the baseline documents and their checks are the toolkit's
+(:mod:`synth.study.regress`, re-exported here); this module holds what is the truck's: the design
+metrics, their default tolerances (:data:`DEFAULT_TOLERANCES`) and the driver that reruns a problem
+file (:func:`run_regression`, :func:`make_baseline`).
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import importlib
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from synth.exceptions import ConfigError, ParameterError
+from synth.exceptions import ParameterError
+from synth.study import regress as _study
+from synth.study.regress import (
+    MetricCheck,
+    ProblemReport,
+    Tolerance,
+    check_baseline,
+    load_baselines,
+    metrics_section,
+    resolve_runner,
+    select_baselines,
+)
 
 __all__ = [
     "Tolerance",
@@ -45,6 +58,7 @@ __all__ = [
     "compare_metrics",
     "make_baseline",
     "load_baselines",
+    "check_baseline",
     "run_regression",
 ]
 
@@ -53,28 +67,6 @@ DEFAULT_RUNNER = "synth.benchmark.regress:design_metrics"
 #: number of slowest / fastest closed-loop poles and of Hankel singular values recorded
 N_POLES = 3
 N_HSV = 6
-
-
-@dataclass(frozen=True)
-class Tolerance:
-    """Per-metric tolerance: pass when ``|current − baseline| ≤ atol + rtol·|baseline|``.
-
-    Attributes
-    ----------
-    rtol : float
-        Relative tolerance (≥ 0).
-    atol : float
-        Absolute tolerance (≥ 0).
-    """
-
-    rtol: float
-    atol: float
-
-    def __post_init__(self) -> None:
-        for name in ("rtol", "atol"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise ParameterError(f"tolerance {name} must be finite and >= 0, got {v!r}")
 
 
 #: default tolerance by metric-name prefix (the longest matching prefix wins)
@@ -95,7 +87,7 @@ DEFAULT_TOLERANCES: dict[str, Tolerance] = {
 
 
 def tolerance_for(name: str) -> Tolerance:
-    """Default :class:`Tolerance` of a metric (longest matching prefix of :data:`DEFAULT_TOLERANCES`).
+    """Default :class:`Tolerance` of a design metric (longest matching prefix of :data:`DEFAULT_TOLERANCES`).
 
     Parameters
     ----------
@@ -105,11 +97,7 @@ def tolerance_for(name: str) -> Tolerance:
     -------
     Tolerance
     """
-    best = ""
-    for prefix in DEFAULT_TOLERANCES:
-        if name.startswith(prefix) and len(prefix) > len(best):
-            best = prefix
-    return DEFAULT_TOLERANCES[best] if best else Tolerance(0.02, 1e-9)
+    return _study.tolerance_for(name, DEFAULT_TOLERANCES)
 
 
 # ---------------------------------------------------------------------------------------- metrics
@@ -212,129 +200,24 @@ def design_metrics(cfg: Any) -> dict[str, float]:
 
 
 # ---------------------------------------------------------------------------------------- comparison
-@dataclass(frozen=True)
-class MetricCheck:
-    """One metric compared with its baseline.
-
-    Attributes
-    ----------
-    name : str
-    baseline, current : float
-        ``current`` is NaN when the rerun did not produce the metric.
-    tolerance : Tolerance
-    passed : bool
-    note : str
-        Why it failed (or ``""``).
-    """
-
-    name: str
-    baseline: float
-    current: float
-    tolerance: Tolerance
-    passed: bool
-    note: str = ""
-
-    @property
-    def deviation(self) -> float:
-        """Relative deviation ``|current − baseline| / |baseline|`` (inf for a zero baseline)."""
-        d = abs(self.current - self.baseline)
-        return d / abs(self.baseline) if self.baseline else (0.0 if d == 0 else math.inf)
-
-
-def _num(x: Any) -> float:
-    if isinstance(x, str) and x in ("nan", "inf", "-inf"):
-        return float(x)
-    return float(x)
-
-
 def compare_metrics(baseline: Mapping[str, Mapping[str, Any]], current: Mapping[str, float]) -> tuple[MetricCheck, ...]:
-    """Compare rerun metrics with a baseline's ``metrics`` section.
+    """Compare rerun metrics with a baseline's ``metrics`` section (:func:`synth.study.regress.compare_metrics`
+    with the design metrics' default tolerances, :func:`tolerance_for`).
 
     Parameters
     ----------
     baseline : mapping name → {"value", "rtol", "atol"}
-        Missing ``rtol`` / ``atol`` default to :func:`tolerance_for`.
     current : mapping name → float
 
     Returns
     -------
     tuple of MetricCheck
-        One per baseline metric, in the baseline's order.
     """
-    checks = []
-    for name, spec in baseline.items():
-        if not isinstance(spec, Mapping) or "value" not in spec:
-            raise ConfigError(f"baseline metric {name!r} must be a mapping with a 'value', got {spec!r}")
-        d = tolerance_for(name)
-        tol = Tolerance(float(spec.get("rtol", d.rtol)), float(spec.get("atol", d.atol)))
-        b = _num(spec["value"])
-        if name not in current:
-            checks.append(MetricCheck(name, b, math.nan, tol, False, "not produced by the rerun"))
-            continue
-        c = float(current[name])
-        if math.isnan(b) or math.isnan(c):
-            ok = math.isnan(b) and math.isnan(c)
-        elif math.isinf(b) or math.isinf(c):
-            ok = b == c
-        else:
-            ok = abs(c - b) <= tol.atol + tol.rtol * abs(b)
-        note = "" if ok else f"|{c:.6g} − {b:.6g}| > {tol.atol:g} + {tol.rtol:g}·|{b:.6g}|"
-        checks.append(MetricCheck(name, b, c, tol, ok, note))
-    return tuple(checks)
-
-
-@dataclass(frozen=True)
-class ProblemReport:
-    """The regression result of one baseline.
-
-    Attributes
-    ----------
-    baseline : Path
-        The baseline file.
-    problem : str
-        Problem path as stored.
-    checks : tuple of MetricCheck
-    new_metrics : tuple of str
-        Metrics the rerun produced that the baseline lacks.
-    error : str or None
-        The rerun failed (message); then ``checks`` is empty.
-    config_changed : bool
-        The problem file no longer resolves to the baseline's config hash.
-    updated : bool
-        The baseline was rewritten (``update=True``).
-    seconds : float
-    """
-
-    baseline: Path
-    problem: str
-    checks: tuple[MetricCheck, ...]
-    new_metrics: tuple[str, ...]
-    error: str | None
-    config_changed: bool
-    updated: bool
-    seconds: float
-
-    @property
-    def passed(self) -> bool:
-        """No error and every check passed."""
-        return self.error is None and all(c.passed for c in self.checks)
-
-    @property
-    def failures(self) -> tuple[MetricCheck, ...]:
-        """The failed checks."""
-        return tuple(c for c in self.checks if not c.passed)
+    return _study.compare_metrics(baseline, current, tolerance_for)
 
 
 # ---------------------------------------------------------------------------------------- baselines
-def _resolve_metric_fn(path: str) -> Callable[[Any], Mapping[str, float]]:
-    if not isinstance(path, str) or ":" not in path:
-        raise ConfigError(f"baseline runner must be 'module:function', got {path!r}")
-    mod, _, fn = path.partition(":")
-    try:
-        f = getattr(importlib.import_module(mod), fn)
-    except (ImportError, AttributeError) as exc:
-        raise ConfigError(f"baseline runner {path!r} cannot be imported: {exc}") from None
-    return f
+_resolve_metric_fn = resolve_runner  # module attribute: the driver looks it up at call time
 
 
 def _problem_path(problem: str, baseline_file: Path | None) -> Path:
@@ -343,17 +226,6 @@ def _problem_path(problem: str, baseline_file: Path | None) -> Path:
         return p
     root = baseline_file.resolve().parent.parent.parent  # results/baselines/x.json → repo root
     return root / p if (root / p).exists() else p
-
-
-def _metrics_section(values: Mapping[str, float], old: Mapping[str, Mapping[str, Any]] | None = None) -> dict:
-    out = {}
-    for name in sorted(values):
-        prev = (old or {}).get(name)
-        tol = tolerance_for(name)
-        if isinstance(prev, Mapping):
-            tol = Tolerance(float(prev.get("rtol", tol.rtol)), float(prev.get("atol", tol.atol)))
-        out[name] = {"value": float(values[name]), "rtol": tol.rtol, "atol": tol.atol}
-    return out
 
 
 def make_baseline(problem: str | Path, *, fast: bool = False, runner: str = DEFAULT_RUNNER,
@@ -394,73 +266,8 @@ def make_baseline(problem: str | Path, *, fast: bool = False, runner: str = DEFA
         "config_hash": config_hash(cfg),
         "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "versions": versions(),
-        "metrics": _metrics_section(values, old),
+        "metrics": metrics_section(values, tolerance_for, old),
     }
-
-
-def _check_number(f: Path, name: str, key: str, x: Any, *, tolerance: bool) -> None:
-    ok = not isinstance(x, bool) and (isinstance(x, (int, float)) or (not tolerance and x in ("nan", "inf", "-inf")))
-    if ok and tolerance:
-        ok = math.isfinite(x) and x >= 0
-    if not ok:
-        rule = ("a finite number >= 0" if tolerance
-                else 'a number (or "nan", "inf", "-inf" as written for non-finite values)')
-        raise ConfigError(f"baseline {f}: metrics.{name}.{key} must be {rule}, got {x!r}")
-
-
-def check_baseline(doc: Any, f: str | Path) -> dict[str, Any]:
-    """Check the layout of one baseline document before anything is rerun.
-
-    Parameters
-    ----------
-    doc : object
-        The parsed JSON of ``f``.
-    f : path
-        The file (for the message).
-
-    Returns
-    -------
-    dict
-        ``doc``.
-
-    Raises
-    ------
-    ConfigError
-        Not an object with ``problem`` (str) and ``metrics``; a metric that is not a mapping with a
-        numeric ``value``; an ``rtol`` / ``atol`` that is not a finite number >= 0.  The message
-        names the file, the field and the value.
-    """
-    f = Path(f)
-    if not isinstance(doc, dict) or "problem" not in doc or not isinstance(doc.get("metrics"), dict):
-        raise ConfigError(f"baseline {f}: expected an object with 'problem' and 'metrics' keys")
-    if not isinstance(doc["problem"], str):
-        raise ConfigError(f"baseline {f}: problem must be a path string, got {doc['problem']!r}")
-    for name, spec in doc["metrics"].items():
-        if not isinstance(spec, dict) or "value" not in spec:
-            raise ConfigError(f"baseline {f}: metrics.{name} must be a mapping with a 'value', got {spec!r}")
-        _check_number(f, name, "value", spec["value"], tolerance=False)
-        for key in ("rtol", "atol"):
-            if key in spec:
-                _check_number(f, name, key, spec[key], tolerance=True)
-    return doc
-
-
-def load_baselines(directory: str | Path) -> list[tuple[Path, dict[str, Any]]]:
-    """Every ``*.json`` baseline of a folder, sorted by file name, each checked (:func:`check_baseline`).
-
-    Raises
-    ------
-    ConfigError
-        A file that is not valid JSON or not a valid baseline (checked before any rerun).
-    """
-    out = []
-    for f in sorted(Path(directory).glob("*.json")):
-        try:
-            doc = json.loads(f.read_text())
-        except json.JSONDecodeError as exc:
-            raise ConfigError(f"baseline {f}: not valid JSON: {exc}") from None
-        out.append((f, check_baseline(doc, f)))
-    return out
 
 
 def run_regression(
@@ -503,20 +310,7 @@ def run_regression(
     from synth.exceptions import SynthError
     from synth.results import write_json
 
-    d = Path(directory)
-    if not d.is_dir():
-        raise ConfigError(f"baselines folder {str(d)!r} does not exist (expected e.g. results/baselines)")
-    baselines = load_baselines(d)
-    if not baselines:
-        raise ConfigError(f"baselines folder {str(d)!r} holds no baseline (*.json): nothing would be checked; "
-                          "add one with `synth regress --add <problem.yaml>`")
-    selected = [(f, doc) for f, doc in baselines
-                if (not fast or doc.get("fast", False)) and (not only or f.stem in only or doc.get("name") in only)]
-    if not selected:
-        raise ConfigError(
-            f"no baseline of {str(d)!r} is selected" + (" (none is marked fast)" if fast else "")
-            + (f" (--only {list(only)} matches none of {[f.stem for f, _ in baselines]})" if only else "")
-            + ": nothing would be checked")
+    selected = select_baselines(directory, fast=fast, only=only)
     reports = []
     for f, doc in selected:
         t0 = time.perf_counter()

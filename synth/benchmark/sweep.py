@@ -64,6 +64,7 @@ from synth.exceptions import (
     SynthError,
     VerificationError,
 )
+from synth.study.runner import connect, run_dask, run_pool
 
 __all__ = [
     "SweepPoint",
@@ -816,7 +817,7 @@ def run_sweep(
         raise ParameterError(f"workers must be an integer >= 1, got {workers!r}")
     _resolve_runner(runner)  # fail early on a bad runner
     points = expand_sweep(cfg)
-    client = _connect(scheduler, connect_timeout) if scheduler is not None else None  # before creating anything
+    client = connect(scheduler, connect_timeout) if scheduler is not None else None  # before creating anything
     from synth.results import folder_lock, write_json
 
     out = Path(outdir)
@@ -844,13 +845,15 @@ def run_sweep(
             n_workers = workers or os.cpu_count() or 1
             try:
                 if todo:
+                    order = _ordered_for_reuse(todo)  # the toolkit's runners (synth.study.runner) keep this order
+                    tasks = [(p, runner, str(out), evaluate) for p in order]
                     if client is not None:
-                        _run_dask(todo, client, runner, str(out), evaluate, record)
+                        run_dask(tasks, execute_point, client, record, keys=[f"synth-sweep-{p.key}" for p in order])
                     elif n_workers == 1 or len(todo) == 1:
                         for p in todo:
                             record(execute_point(p, runner, str(out), evaluate))
                     else:
-                        _run_pool(todo, min(n_workers, len(todo)), runner, str(out), evaluate, record)
+                        run_pool(tasks, execute_point, min(n_workers, len(todo)), record)
             except KeyboardInterrupt:
                 raise SweepInterrupted(out, recorded=len(finished), computed=len(finished) - len(done),
                                        total=total) from None
@@ -901,96 +904,3 @@ class SweepInterrupted(KeyboardInterrupt):
 def _ordered_for_reuse(todo: Sequence[SweepPoint]) -> list[SweepPoint]:
     # points of one structure together, so each worker's cache hits
     return sorted(todo, key=lambda p: (structure_key(p.config), p.index))
-
-
-def _worker_init(parent: int) -> None:
-    """Initializer of pool workers: leave SIGINT to the parent, die with the parent."""
-    import signal
-    import threading
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent records what finished, then stops us
-    try:  # Linux: the kernel kills this process when the parent dies (SIGKILL included)
-        import ctypes
-        import ctypes.util
-
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
-        PR_SET_PDEATHSIG = 1
-        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    except (OSError, AttributeError):  # pragma: no cover - not Linux: the watch below does it
-        pass
-    if os.getppid() != parent:  # the parent died before prctl
-        os._exit(1)
-
-    def watch() -> None:
-        while True:
-            time.sleep(1.0)
-            if os.getppid() != parent:
-                os._exit(1)
-
-    threading.Thread(target=watch, name="synth-parent-watch", daemon=True).start()
-
-
-def _run_pool(todo: Sequence[SweepPoint], n: int, runner: str, outdir: str, evaluate: bool,
-              record: Callable[[dict[str, Any]], None]) -> None:
-    import multiprocessing as mp
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-
-    ctx = mp.get_context("spawn")  # no fork of a process holding solver threads / a progress thread
-    ex = ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),))
-    pending = set()
-    try:
-        pending = {ex.submit(execute_point, p, runner, outdir, evaluate) for p in _ordered_for_reuse(todo)}
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                record(fut.result())
-    except BaseException:
-        # record what finished meanwhile, then stop the workers at once (not after their points)
-        for fut in pending:
-            fut.cancel()
-        for fut in list(pending):
-            if fut.done() and not fut.cancelled() and fut.exception() is None:
-                record(fut.result())
-        procs = list((getattr(ex, "_processes", None) or {}).values())
-        ex.shutdown(wait=False, cancel_futures=True)
-        for proc in procs:
-            if proc.is_alive():
-                proc.kill()
-        for proc in procs:
-            proc.join(timeout=5)
-        raise
-    ex.shutdown(wait=True)
-
-
-def _connect(scheduler: str, timeout: float):
-    """A Dask client of ``scheduler``; ParameterError (before anything is created) when it fails."""
-    try:
-        from distributed import Client
-    except ImportError:  # pragma: no cover - dask is in the test and cluster extras
-        raise ParameterError(
-            "scheduler given but dask.distributed is not installed (pip install 'synth[cluster]')"
-        ) from None
-    try:
-        return Client(scheduler, timeout=timeout, set_as_default=False)
-    except (OSError, TimeoutError, ValueError, TypeError) as exc:
-        raise ParameterError(f"scheduler {scheduler!r}: cannot connect within {timeout} s ({exc})") from None
-
-
-def _run_dask(todo: Sequence[SweepPoint], client, runner: str, outdir: str, evaluate: bool,
-              record: Callable[[dict[str, Any]], None]) -> None:
-    from distributed import as_completed
-
-    order = _ordered_for_reuse(todo)
-    futures = [
-        client.submit(execute_point, p, runner, outdir, evaluate, key=f"synth-sweep-{p.key}", pure=False)
-        for p in order
-    ]
-    try:
-        for fut in as_completed(futures, loop=client.loop):
-            record(fut.result())
-    except BaseException:
-        for fut in futures:  # record what finished meanwhile, then cancel the rest
-            if fut.status == "finished":
-                record(fut.result())
-        client.cancel(futures)
-        raise
