@@ -1,6 +1,6 @@
 """The package's layers: the general toolkit never imports the benchmark application or the CLI.
 
-``synth.lti``, ``synth.synthesis``, ``synth.realize`` and ``synth.study`` are the toolkit; ``synth.benchmark``
+``synth.lti``, ``synth.synthesis``, ``synth.realize``, ``synth.study`` and ``synth.youla`` are the toolkit; ``synth.benchmark``
 is the DAF truck application built on it; ``synth.cli`` is the command line.  An import from the toolkit into
 the application (at module level or inside a function) is a layering bug: this test reads every module's
 syntax tree, so a function-local import is caught too.
@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "synth"
-TOOLKIT = ("lti", "synthesis", "realize", "study")
+TOOLKIT = ("lti", "synthesis", "realize", "study", "youla")
 FORBIDDEN = ("synth.benchmark", "synth.cli")
 
 

@@ -1,4 +1,4 @@
-"""Tests of the digital (sampled-data) limit of performance: synth.benchmark.limit.digital and its use in synth.benchmark.limit.
+"""Tests of the digital (sampled-data) limit of performance: the discrete basis (synth.youla.basis) and its use in synth.benchmark.limit.
 
 Small bases, coarse grids and two pulses keep the default tests fast; every check is against an
 independent code path: the evaluation's sampled-data simulator (synth.benchmark.evaluate.simulate_sampled_data),
@@ -31,7 +31,7 @@ from synth.benchmark.limit import (
     youla_controller,
 )
 from synth.lti.discretize import hold_response, sampled_plant
-from synth.benchmark.limit.digital import DiscreteBasis, discrete_basis
+from synth.youla.basis import DiscreteBasis, discrete_basis
 from synth.benchmark.params import TruckParameters
 from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
 from synth.benchmark.truck import truck_model

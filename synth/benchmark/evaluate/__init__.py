@@ -53,7 +53,6 @@ from synth.benchmark.evaluate.constants import (
 )
 from synth.benchmark.evaluate.driver import evaluate, evaluate_forms
 from synth.benchmark.evaluate.figures import Evaluation, Figure, Scenario
-from synth.lti.plant import close_loop
 from synth.benchmark.evaluate.sampled import SampledDataResponse, simulate_sampled_data
 from synth.benchmark.evaluate.stats import (
     GaussianPower,
@@ -61,6 +60,7 @@ from synth.benchmark.evaluate.stats import (
     gaussian_power,
     iso_exposure_hours,
 )
+from synth.lti.plant import close_loop
 from synth.lti.response import frequency_grid, frequency_response, peak, simulate_lti
 
 __all__ = [

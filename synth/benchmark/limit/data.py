@@ -11,9 +11,9 @@ from typing import Any
 import control
 import numpy as np
 
-from synth.benchmark.limit.basis import OrthonormalBasis
 from synth.benchmark.limit.problem import LimitProblem
 from synth.exceptions import SignalError
+from synth.youla.basis import OrthonormalBasis
 
 
 # =============================================================================================
@@ -320,8 +320,8 @@ class LimitData:
     decay_fraction: float = 0.05
     #: input sensitivity on its grid, ``S(jω) = s0 + M @ θ̃`` (None without max_sensitivity)
     sensitivity: SensitivityData | None = field(repr=False, default=None)
-    #: digital design: the sampled truck (:func:`synth.benchmark.limit.digital.sampled_plant`); `K0` is then
-    #: the discrete nominal controller and `basis` a :class:`synth.benchmark.limit.digital.DiscreteBasis`
+    #: digital design: the sampled truck (:func:`synth.lti.sampled.sampled_plant`); `K0` is then
+    #: the discrete nominal controller and `basis` a :class:`synth.youla.basis.DiscreteBasis`
     Gd: control.StateSpace | None = None
     #: the basis-free spec model the data was built on (shared with the tuner)
     model: SpecModel | None = field(repr=False, default=None)

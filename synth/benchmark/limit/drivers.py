@@ -12,7 +12,6 @@ from typing import Any
 import numpy as np
 
 from synth.benchmark.config import DesignConfig
-from synth.benchmark.limit.basis import OrthonormalBasis, takenaka_malmquist
 from synth.benchmark.limit.data import LimitData
 from synth.benchmark.limit.frequency import _passive_reference
 from synth.benchmark.limit.prepare import prepare
@@ -21,6 +20,7 @@ from synth.benchmark.limit.results import ActiveConstraint, LimitResult, LimitSt
 from synth.benchmark.limit.solve import _Solution, _margin, _pulse_margins, _solve_socp, _verify
 from synth.benchmark.limit.youla import youla_controller
 from synth.exceptions import ParameterError
+from synth.youla.basis import OrthonormalBasis, takenaka_malmquist
 
 
 # =============================================================================================

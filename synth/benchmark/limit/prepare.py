@@ -14,9 +14,7 @@ import numpy as np
 from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.evaluate.models import _refinement
 from synth.benchmark.evaluate.stochastic import _pole_images
-from synth.benchmark.limit.basis import OrthonormalBasis
 from synth.benchmark.limit.data import LimitData, SensitivityData, SpecBound, SpecModel, _Cone
-from synth.benchmark.limit.digital import discrete_basis
 from synth.benchmark.limit.frequency import (
     _cone,
     _frequency_maps,
@@ -34,6 +32,7 @@ from synth.exceptions import ParameterError, UnstableError
 from synth.lti.aliasing import filter_outputs
 from synth.lti.discretize import sampled_plant, tustin
 from synth.lti.response import frequency_response, quadrature_weights
+from synth.youla.basis import OrthonormalBasis, discrete_basis
 
 
 def spec_model(

@@ -107,7 +107,7 @@ class LimitProblem:
         Lower end of the frequency grid, rad/s (default 0.1 v, eq. 2 (docs/benchmark.md) for Table 1 roads).
     sample_time : float or None
         Digital implementation (None: the limit over continuous controllers).  The Youla design
-        is then one of the sampled loop (:mod:`synth.benchmark.limit.digital`): ZOH at ``Ts``,
+        is then one of the sampled loop (:mod:`synth.benchmark.limit` ("Digital limit")): ZOH at ``Ts``,
         `delay_samples` of computation delay, a discrete ``Q(z)``; the attaining ``K(Q)`` is a
         discrete controller, verified by the sampled-data evaluation.  Use :meth:`digital` to also
         move the noise to the Nyquist band of ``Ts`` and bound the sensitivity.

@@ -12,7 +12,6 @@ import control
 import numpy as np
 
 from synth.benchmark.evaluate import MEASUREMENTS, simulate_sampled_data
-from synth.benchmark.limit.basis import OrthonormalBasis
 from synth.benchmark.limit.data import LimitData, PulseSpec, _PulseData
 from synth.benchmark.limit.problem import DESIGN_MARGIN, LimitProblem, PEAK_MARGIN, PEAK_SIGNALS
 from synth.benchmark.limit.youla import _mats, _nominal_loop
@@ -21,6 +20,7 @@ from synth.benchmark.truck import truck_model
 from synth.lti.plant import close_loop
 from synth.lti.response import foh_matrices, simulate_lti
 from synth.lti.sampled import sampled_loop, simulate
+from synth.youla.basis import OrthonormalBasis
 
 
 # ------------------------------------------------------------------------------ time domain
@@ -190,7 +190,7 @@ def _margin_to_passive(f: Any) -> float:
 
 def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpace, K0d: control.StateSpace,
                         basis: Any, scale: np.ndarray, ps: PulseSpec, *, dt_store_slow: float) -> _PulseData:
-    """Exact sampled-data pulse responses of the digital Youla loop (see :mod:`synth.benchmark.limit.digital`).
+    """Exact sampled-data pulse responses of the digital Youla loop (see :mod:`synth.benchmark.limit` ("Digital limit")).
 
     The lifted loop (one sample → the fine grid in between) is LTI in the sample index, so the
     response to ``v = φ_k(z) e_i`` is ``φ_k`` applied along the samples to the response to

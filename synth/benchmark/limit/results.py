@@ -11,8 +11,8 @@ from typing import Any
 import control
 import numpy as np
 
-from synth.benchmark.limit.basis import OrthonormalBasis
 from synth.benchmark.limit.problem import LimitProblem
+from synth.youla.basis import OrthonormalBasis
 
 
 # =============================================================================================

@@ -12,9 +12,9 @@ import numpy as np
 import scipy.linalg
 
 from synth.benchmark.evaluate import MEASUREMENTS
-from synth.benchmark.limit.basis import OrthonormalBasis
 from synth.exceptions import DimensionError, ParameterError
 from synth.lti.plant import ssdata
+from synth.youla.basis import OrthonormalBasis
 
 
 # =============================================================================================
