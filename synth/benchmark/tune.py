@@ -40,9 +40,12 @@ from typing import Any
 import control
 import numpy as np
 
+from synth.benchmark.evaluate import MEASUREMENTS
+from synth.benchmark.limit import PEAK_SIGNALS, PulseSpec, closed_loop_rms, sensitivity_grid, spec_model
 from synth.exceptions import DimensionError, ParameterError, UnstableError
-from synth.lti.sampled import ControllerBatch, RatioMax, sampled_loop, simulate, spectral_radius
 from synth.lti.plant import ssdata
+from synth.lti.response import frequency_response, simulate_lti
+from synth.lti.sampled import ControllerBatch, RatioMax, sampled_loop, simulate, spectral_radius
 
 __all__ = ["ModalController", "TuneResult", "tune", "TUNE_PEAK_MARGIN"]
 
@@ -193,68 +196,120 @@ class ModalController:
 # =============================================================================================
 # batched evaluation of the spec for one load
 # =============================================================================================
+@dataclass(frozen=True)
+class _PulseModel:
+    """One pulse of one load for the tuner: the road-only truck response and its peak limits.
+
+    Attributes
+    ----------
+    pulse : str
+        Table 2 pulse name.
+    substeps : int
+        Fine steps per sample of the sampled-data simulation.
+    road : numpy.ndarray
+        Road-only response of the truck outputs on the fine grid, ``(n_fine, p)``.
+    upper_spec, lower_spec : numpy.ndarray
+        The spec's effective limits per peak signal (SI units; lower ones negative).
+    upper, lower : numpy.ndarray
+        The design's limits: tightened by the limit's margins and :data:`TUNE_PEAK_MARGIN`, never
+        beyond the passive truck's own peaks.
+    """
+
+    pulse: str
+    substeps: int
+    road: np.ndarray
+    upper_spec: np.ndarray
+    lower_spec: np.ndarray
+    upper: np.ndarray
+    lower: np.ndarray
+
+
 class _LoadModel:
     """Everything one load needs to evaluate a batch of controllers fast (see :func:`tune`)."""
 
     def __init__(self, problem: Any, horizon: float, dt_max: float) -> None:
-        from synth.benchmark.evaluate import MEASUREMENTS
-        from synth.lti.response import frequency_response
-        from synth.benchmark.limit import PEAK_SIGNALS, prepare, sensitivity_grid, takenaka_malmquist
-
         self.problem = problem
-        # the limit problem's data holds the grids, truck maps and pulse limits (basis unused)
-        data = prepare(problem, takenaka_malmquist(1), horizon=horizon, dt_max=dt_max)
-        self.data = data
+        # the spec as a controller sees it (the limit's basis-free model): grids, truck maps, bounds, pulses
+        model = spec_model(problem, horizon=horizon, dt_max=dt_max)
+        self.model = model
         Ts = problem.sample_time
-        self.z = np.exp(1j * data.frequency["omega"] * Ts)
-        G, Gd = data.G, data.Gd
-        names = list(G.output_labels)
-        iy = [names.index(m) for m in MEASUREMENTS]
-        self.cones = [(c.name, c.bound) for c in data.cones[1:]]
-        self.passive = data.passive_rms
+        self.z = np.exp(1j * model.frequency.omega * Ts)
+        G, Gd = model.G, model.Gd
+        fm = model.frequency
+        iy = fm.indices(MEASUREMENTS)
+        self.cones = [(b.name, b.bound) for b in model.bounds]
+        self.passive = model.passive_rms
         # sensitivity grid (exact sampled loop)
         self.z_s = np.exp(1j * sensitivity_grid(problem) * Ts)
         self.Gd_s = frequency_response(Gd, self.z_s)[:, iy, 3]
         # sampled-data pulses and the loop matrix: the kernel (synth.lti.sampled), one loop per load
-        self.iy, self.iz = iy, [names.index(s) for s in PEAK_SIGNALS]
+        self.iy, self.iz = iy, fm.indices(PEAK_SIGNALS)
         self.loop = sampled_loop(G, Ts, y=iy, delay_samples=problem.delay_samples)
-        self.pulses = [self._pulse_road(pd) for pd in data.pulses]
+        self.pulses = [self._pulse_road(ps) for ps in model.pulses]
 
-    def _pulse_road(self, pd: Any) -> dict[str, Any]:
+    def _pulse_road(self, pd: PulseSpec) -> _PulseModel:
         """Road-only truck response of one pulse on the fine grid and its limits (spec and design)."""
-        from synth.lti.response import simulate_lti
-        from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
-
-        p, loop = self.problem, self.loop
-        q = PULSES[pd.pulse]
-        tau_r, tau_t = (float(x) for x in axle_delays(p.params(), p.v))
-        t = np.arange(pd.n_fine) * pd.dt
-        w = pulse_inputs(t, float(q.q_max), float(q.ld_over_v), (tau_r, tau_t))
+        loop = self.loop
         Pw = control.ss(loop.A, loop.B[:, list(loop.iw)], loop.C, loop.D[:, list(loop.iw)])
-        mu, ml = (pd.margin_upper, pd.margin_lower) if pd.margin_upper is not None else (0.0, 0.0)
         keep = 1.0 - TUNE_PEAK_MARGIN
-        upper, lower = pd.upper * (1.0 - mu) * keep, pd.lower * (1.0 - ml) * keep
-        if pd.passive_upper is not None:  # never tighten beyond the passive truck's own peak (no controller
-            upper = np.maximum(upper, pd.passive_upper)  # can go below a peak set before it acts)
-            lower = np.minimum(lower, pd.passive_lower)
-        return {
-            "pulse": pd.pulse, "M": pd.substeps, "road": simulate_lti(Pw, t, w),
-            "upper_spec": np.asarray(pd.upper, float), "lower_spec": np.asarray(pd.lower, float),
-            "upper": upper, "lower": lower,
-        }
+        upper = pd.upper * (1.0 - pd.margin_upper) * keep
+        lower = pd.lower * (1.0 - pd.margin_lower) * keep
+        # never tighten beyond the passive truck's own peak (no controller can go below a peak set before it acts)
+        upper = np.maximum(upper, pd.passive_upper)
+        lower = np.minimum(lower, pd.passive_lower)
+        return _PulseModel(
+            pulse=pd.pulse, substeps=int(pd.substeps), road=simulate_lti(Pw, pd.t, pd.w),
+            upper_spec=np.asarray(pd.upper, float), lower_spec=np.asarray(pd.lower, float),
+            upper=upper, lower=lower,
+        )
 
     # ------------------------------------------------------------------ frequency domain
     def stochastic(self, Kz: np.ndarray, Kz_s: np.ndarray) -> dict[str, np.ndarray]:
         """Comfort, σ's, noise force and sensitivity peak for controller responses ``(nb, nω, 4)``."""
-        from synth.benchmark.limit import closed_loop_rms
-
-        fm = self.data.frequency
+        fm = self.model.frequency
         # the force map of synth.benchmark.limit.force_map, for the whole batch
-        A = fm["hold"][None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, fm["Gdy"]))[:, :, None]
-        out = closed_loop_rms(self.data, A)
+        A = fm.hold[None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, fm.Gdy))[:, :, None]
+        out = closed_loop_rms(self.model, A)
         S = 1.0 / (1.0 - np.einsum("bnk,nk->bn", Kz_s, self.Gd_s))
         out["max_sensitivity"] = np.max(np.abs(S), axis=1)
         return out
+
+    def values(self, mc: ModalController, Xs: np.ndarray, fixed: np.ndarray, *, max_sensitivity: float,
+               rho_max: float) -> tuple[np.ndarray, np.ndarray]:
+        """Objective share (comfort / passive, ``(nb,)``) and constraint rows (``(nb, m)``, ≥ 0 feasible)
+        of parameter rows `Xs` (unscaled): pulse peaks per (pulse, signal, side) against the design's
+        limits (no margin on the `fixed` peaks no controller moves), every RMS/σ bound tightened by
+        :data:`TUNE_PEAK_MARGIN`, the sensitivity peak and the spectral radius."""
+        st = self.stochastic(mc.response(Xs, self.z), mc.response(Xs, self.z_s))
+        f = st["rms_acc_cabin_w"] / self.passive
+        pr = self.pulse_ratios(mc, Xs, per_signal=True)
+        pr[:, fixed] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
+        rows = [1.0 - pr, np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1),
+                (1.0 - st["max_sensitivity"] / max_sensitivity)[:, None]]
+        rho = self.spectral_radius([mc.to_ss(x) for x in Xs])
+        rows.append((rho_max - rho)[:, None] * 100.0)
+        return f, np.hstack(rows)
+
+    def fixed_peaks(self, mc: ModalController, X: np.ndarray) -> np.ndarray:
+        """Peaks (per pulse, signal, side) bit-identical over the perturbed rows `X` (the first one the
+        point, the others its perturbations): set before the first command acts, no controller moves
+        them, so they get no design margin (it could not be met, and SLSQP's linearized subproblem
+        fails on a violated constraint with a zero gradient)."""
+        R0 = self.pulse_ratios(mc, X, per_signal=True)
+        return np.all(R0[1:] == R0[0][None, :], axis=0)
+
+    def holds(self, mc: ModalController, X: np.ndarray, st: dict[str, np.ndarray], rho: float, *,
+              max_sensitivity: float, rho_max: float) -> tuple[bool, np.ndarray]:
+        """Whether the tuned parameters (row ``X[1]``; `st` the stochastic values of `X`, `rho` its
+        spectral radius) hold this load's spec: every pulse peak within the spec's effective limit and
+        every RMS/σ bound, with no tolerance; the design-side bounds (sensitivity peak, spectral radius)
+        to the optimizer's slack :data:`_SLACK`.  Returns the verdict and the pulse ratios on the spec."""
+        spec = self.pulse_ratios(mc, X[1:], spec=True)
+        ok = bool(np.all(spec <= 1.0))
+        ok &= all(float(st[nm][1]) <= float(b) for nm, b in self.cones)
+        ok &= float(st["max_sensitivity"][1]) <= max_sensitivity * (1.0 + _SLACK)
+        ok &= float(rho) <= rho_max + 1e-6
+        return ok, spec
 
     # ------------------------------------------------------------------ loop and pulses
     def spectral_radius(self, Ks: list[control.StateSpace]) -> np.ndarray:
@@ -281,8 +336,8 @@ class _LoadModel:
         S = len(self.iz)
         out = np.empty((nb, len(self.pulses), S, 2))
         for ip, pm in enumerate(self.pulses):
-            lim = RatioMax(pm["upper_spec"], pm["lower_spec"]) if spec else RatioMax(pm["upper"], pm["lower"])
-            r = simulate(self.loop, Kb, pm["M"], road=pm["road"], outputs=self.iz, reducer=lim,
+            lim = RatioMax(pm.upper_spec, pm.lower_spec) if spec else RatioMax(pm.upper, pm.lower)
+            r = simulate(self.loop, Kb, pm.substeps, road=pm.road, outputs=self.iz, reducer=lim,
                          on_divergence="mark")
             out[:, ip] = r.reduced
         return out.reshape(nb, -1) if per_signal else out.max(axis=(2, 3))
@@ -333,6 +388,64 @@ class TuneResult:
     seconds: float
     message: str
     history: tuple[float, ...] = field(default=())
+
+
+#: the optimizer's slack on a constraint row (a smaller violation counts as met while tuning) and on
+#: the sensitivity bound in the final verdict
+_SLACK = 1e-4
+
+
+def _slsqp(at: Callable[[np.ndarray], tuple[float, np.ndarray, np.ndarray, np.ndarray]], y0: np.ndarray, *,
+           max_iter: int, progress: Callable[[str], None] | None) -> tuple[np.ndarray, Any, list[float]]:
+    """SLSQP on ``at(y) = (f, c, ∇f, ∂c/∂y)`` (constraints ``c ≥ 0``) from `y0`, the one driver of
+    :func:`tune` and :func:`synth.benchmark.schedule.tune_scheduled`.
+
+    Keeps the best iterate (least violation first, then the objective; SLSQP's last iterate can be a
+    worse trial point when it stops on the iteration limit), never worse than the start.
+
+    Returns
+    -------
+    y : numpy.ndarray
+        The best iterate.
+    res : scipy.optimize.OptimizeResult
+    history : list of float
+        Objective per iteration.
+    """
+    import scipy.optimize
+
+    f_start, c_start, _, _ = at(y0)
+    best = {"y": y0, "f": f_start, "viol": float(-min(np.min(c_start), 0.0))}  # never worse than the start
+    history: list[float] = []
+
+    def keep(y: np.ndarray) -> None:
+        fv, cv, _, _ = at(y)
+        viol = float(-min(np.min(cv), 0.0))
+        if (viol < _SLACK and (best["viol"] >= _SLACK or fv < best["f"])) or (best["viol"] >= _SLACK and viol < best["viol"]):
+            best.update(y=y.copy(), f=fv, viol=viol)
+        history.append(fv)
+        if progress:
+            progress(f"iteration {len(history)}: objective {fv:.4f}, worst constraint {-viol:+.5f}")
+
+    res = scipy.optimize.minimize(
+        lambda y: at(y)[0], y0, jac=lambda y: at(y)[2], method="SLSQP",
+        constraints=[{"type": "ineq", "fun": lambda y: at(y)[1], "jac": lambda y: at(y)[3]}],
+        options={"maxiter": int(max_iter), "ftol": 1e-7}, callback=keep,
+    )
+    keep(res.x)
+    return best["y"], res, history
+
+
+def _check_problems(problems: Sequence[Any], Ts: float, what: str, max_sensitivity: float, rho_max: float,
+                    pole_radius_max: float) -> None:
+    """The checks of :func:`tune` and :func:`synth.benchmark.schedule.tune_scheduled` on their inputs."""
+    if not problems:
+        raise ParameterError("problems must name at least one load (a digital LimitProblem each)")
+    for p in problems:
+        if p.sample_time is None or abs(p.sample_time - Ts) > 1e-9 * Ts:
+            raise ParameterError(f"every problem must be digital at the {what}'s Ts = {Ts} s, got {p.sample_time}")
+    _check("max_sensitivity", max_sensitivity, 1.0, 1e6)
+    _check("rho_max", rho_max, 0.0, 1.0)
+    _check("pole_radius_max", pole_radius_max, 0.0, 1.0)
 
 
 def _check(name: str, value: float, lo: float, hi: float) -> float:
@@ -388,19 +501,9 @@ def tune(
     UnstableError
         The starting controller does not stabilize the sampled loop of some load.
     """
-    import scipy.optimize
-
     t0 = time.perf_counter()
     mc, x0 = ModalController.from_ss(controller)
-    Ts = mc.Ts
-    if not problems:
-        raise ParameterError("problems must name at least one load (a digital LimitProblem each)")
-    for p in problems:
-        if p.sample_time is None or abs(p.sample_time - Ts) > 1e-9 * Ts:
-            raise ParameterError(f"every problem must be digital at the controller's Ts = {Ts} s, got {p.sample_time}")
-    _check("max_sensitivity", max_sensitivity, 1.0, 1e6)
-    _check("rho_max", rho_max, 0.0, 1.0)
-    _check("pole_radius_max", pole_radius_max, 0.0, 1.0)
+    _check_problems(problems, mc.Ts, "controller", max_sensitivity, rho_max, pole_radius_max)
     models = [_LoadModel(p, horizon, dt_max) for p in problems]
     for m, p in zip(models, problems):
         rho = m.spectral_radius([controller])[0]
@@ -411,33 +514,19 @@ def tune(
     scale[: mc.n] = 1.0  # pole parameters: absolute (they live in (-1, 1))
     cache: dict[bytes, tuple[float, np.ndarray]] = {}
 
-    # peaks the controller cannot move (set before the first command acts: bit-identical under every
-    # parameter perturbation) get no design margin: it could not be met, and SLSQP's linearized
-    # subproblem fails on a violated constraint with a zero gradient
+    # peaks the controller cannot move get no design margin (_LoadModel.fixed_peaks)
     y0s = x0 / scale
     X0 = np.vstack([y0s, y0s[None, :] + np.diag(fd_step * np.maximum(1.0, np.abs(y0s)))]) * scale[None, :]
-    fixed = {}
-    for m in models:
-        R0 = m.pulse_ratios(mc, X0, per_signal=True)
-        fixed[id(m)] = np.all(R0[1:] == R0[0][None, :], axis=0)
+    fixed = [m.fixed_peaks(mc, X0) for m in models]
 
     def evaluate_batch(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Objective (nb,) and constraint vectors (nb, m) for parameter rows (unscaled)."""
         f = np.zeros(Xs.shape[0])
         cons = []
-        for m in models:
-            Kz, Kz_s = mc.response(Xs, m.z), mc.response(Xs, m.z_s)
-            st = m.stochastic(Kz, Kz_s)
-            f += st["rms_acc_cabin_w"] / m.passive
-            pr = m.pulse_ratios(mc, Xs, per_signal=True)
-            pr[:, fixed[id(m)]] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
-            rows = [1.0 - pr]
-            rows.append(np.stack([1.0 - st[name] / (bound * (1.0 - TUNE_PEAK_MARGIN)) for name, bound in m.cones],
-                                 axis=1))
-            rows.append((1.0 - st["max_sensitivity"] / max_sensitivity)[:, None])
-            rho = m.spectral_radius([mc.to_ss(x) for x in Xs])
-            rows.append((rho_max - rho)[:, None] * 100.0)
-            cons.append(np.hstack(rows))
+        for m, fx in zip(models, fixed):
+            fl, cl = m.values(mc, Xs, fx, max_sensitivity=max_sensitivity, rho_max=rho_max)
+            f += fl
+            cons.append(cl)
         radii = np.stack([mc.radii(mc.split(x)[0]) for x in Xs])
         cons.append((pole_radius_max - radii) * 100.0)
         return f, np.hstack(cons)
@@ -458,31 +547,8 @@ def tune(
             cache[key] = (float(f[0]), c[0], gf, gc)
         return cache[key]
 
-    history: list[float] = []
-    y0 = x0 / scale
-    f_start, c_start, _, _ = at(y0)
-    best = {"y": y0, "f": f_start, "viol": float(-min(np.min(c_start), 0.0))}  # never worse than the start
-
-    def keep(y: np.ndarray) -> None:
-        """Best iterate so far: least violation first, then the objective (SLSQP's last iterate
-        can be a worse trial point when it stops on the iteration limit)."""
-        fv, cv, _, _ = at(y)
-        viol = float(-min(np.min(cv), 0.0))
-        if (viol < 1e-4 and (best["viol"] >= 1e-4 or fv < best["f"])) or (best["viol"] >= 1e-4 and viol < best["viol"]):
-            best.update(y=y.copy(), f=fv, viol=viol)
-        history.append(fv)
-        if progress:
-            progress(f"iteration {len(history)}: objective {fv:.4f}, worst constraint {-viol:+.5f}")
-
-    res = scipy.optimize.minimize(
-        lambda y: at(y)[0], y0, jac=lambda y: at(y)[2], method="SLSQP",
-        constraints=[{"type": "ineq", "fun": lambda y: at(y)[1], "jac": lambda y: at(y)[3]}],
-        options={"maxiter": int(max_iter), "ftol": 1e-7}, callback=keep,
-    )
-    keep(res.x)
-    y = best["y"]
+    y_best, res, history = _slsqp(at, x0 / scale, max_iter=max_iter, progress=progress)
     message, nit = str(res.message), int(res.nit)
-    y_best = y
     K = mc.to_ss(y_best * scale)
     # report per load on the design model
     comfort, passive, constraints = {}, {}, {}
@@ -497,18 +563,14 @@ def tune(
         passive[L] = float(m.passive)
         cs: dict[str, tuple[float, float, float]] = {}
         for j, pm in enumerate(m.pulses):
-            cs[f"pulse_{pm['pulse']}"] = (float(pr[0, j]), float(pr[1, j]), 1.0)
+            cs[f"pulse_{pm.pulse}"] = (float(pr[0, j]), float(pr[1, j]), 1.0)
         for name, bound in m.cones:
             cs[name] = (float(st[name][0]), float(st[name][1]), float(bound))
         cs["max_sensitivity"] = (float(st["max_sensitivity"][0]), float(st["max_sensitivity"][1]), max_sensitivity)
         cs["spectral_radius"] = (float(rho[0]), float(rho[1]), rho_max)
         constraints[L] = cs
         # strict on the spec's limits (no tolerance), the optimizer's slack on the design-side bounds
-        spec_ratios = m.pulse_ratios(mc, Xs[1:], spec=True)
-        feasible &= bool(np.all(spec_ratios <= 1.0))
-        feasible &= all(float(st[name][1]) <= float(bound) for name, bound in m.cones)
-        feasible &= float(st["max_sensitivity"][1]) <= max_sensitivity * (1.0 + 1e-4)
-        feasible &= float(rho[1]) <= rho_max + 1e-6
+        feasible &= m.holds(mc, Xs, st, float(rho[1]), max_sensitivity=max_sensitivity, rho_max=rho_max)[0]
     return TuneResult(
         controller=K, start=controller, loads=tuple(float(p.load) for p in problems), comfort=comfort,
         passive=passive, constraints=constraints, feasible=feasible,
