@@ -220,10 +220,8 @@ def test_committed_files_default_design_beside_the_limits(passive_loaded):
     assert att.rejected == ()
     e1, e0 = att.entries  # in the order of evaluation.loads: loaded, then unloaded
     assert (e1.load, e0.load) == (1.0, 0.0) and e1.verified and e0.verified
-    # the files hold today's passive truck, up to the quadrature: results/default was computed with Simpson's
-    # rule before the RMS integrals became one trapezoid rule, 1.1e-8 relative apart on this figure (back
-    # to rel 1e-9 once `make run` regenerates the folder)
-    assert e1.passive == pytest.approx(passive_loaded, rel=1e-7)
+    # the files hold today's passive truck (results/default regenerated with the trapezoid rule)
+    assert e1.passive == pytest.approx(passive_loaded, rel=1e-9)
     rec1 = _record("default_load1")
     assert e1.limit == pytest.approx(rec1["value"])
     assert e1.realized == pytest.approx((e1.passive - e1.design["discrete"]) / (e1.passive - e1.limit))
