@@ -22,6 +22,10 @@ design:
 objectives:
   - {name: comfort, kind: h2, w: [road, noise], z: [comfort, force], weight: 1.0}
   - {name: rear_tire_pulse, kind: genh2, w: [pulse], z: [defl_tire_rear], bound: 6.0}
-solver: {truncate: 1.0e-6}
+# refine: off — the SGC LMI controller (31 states). With the Youla refinement (refine: auto) the design is
+# tight (bounds = verified) and takes 19 s instead of ~450 s, but its 100+-state controller does not survive
+# the reduction with the delay: n_c 13 at 8.76 ms and n_c 10 at 6 ms both realized unstable loops
+# (spectral radius 1.000769, exit 3; measured after merging issue 12's refinement).
+solver: {truncate: 1.0e-6, refine: false}
 evaluation: {loads: [1.0, 0.0], roads: [minor], forms: [reduced, discrete]}
 reduction: {max_order: 14, tol: 0.05}

@@ -63,6 +63,7 @@ BAD = [
     ("objectives.0.bound", -1.0, "objectives[0].bound", "greater than 0"),
     ("solver.name", "OSQP", "solver.name", "CLARABEL"),
     ("solver.backoff", 0.9, "solver.backoff", "less than or equal to 0.5"),
+    ("solver.refine", "sometimes", "solver.refine", "auto"),
     ("reduction.max_order", 15, "reduction.max_order", "less than or equal to 14"),
     ("discretization.Ts", 0.02, "discretization.Ts", "less than or equal to 0.01"),
     ("evaluation.pulses", ["giant"], "evaluation.pulses[0]", "tiny"),

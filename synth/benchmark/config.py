@@ -329,6 +329,10 @@ class SolverConfig(_Strict):
     method: Literal["auto", "lmi", "riccati"] = Field(
         "auto", description="auto: exact Riccati synthesis when the problem is one H2 or one H∞ problem, else LMIs"
     )
+    refine: Literal["auto"] | bool = Field(
+        "auto", description="mixed problems: convex Youla refinement of the LMI / exact-H2 controller "
+        "(auto: where it applies; false/off: the SGC LMI controller, of the design plant's order; true/on: required)"
+    )
     backoff: float = Field(0.01, ge=0.0, le=0.5, description="relative back-off from the optimum")
     tol: PositiveFloat = Field(1e-7, description="solver feasibility / gap tolerance")
     max_iter: int = Field(500, ge=10)

@@ -346,6 +346,7 @@ def _design_pass(cfg: DesignConfig, cache: dict | None, say: Progress, timings: 
         bounds=[o.bound if o.bound is not None else None for o in channel],
         backoff=cfg.solver.backoff, check=True, rtol=cfg.solver.verify_rtol, recovery=cfg.solver.backoff,
         recovery_pole=RECOVERY_POLE_FACTOR * _fastest_pole(problem.plant),
+        refine=cfg.solver.refine,
     )
     timings["synthesis"] = timings.get("synthesis", 0.0) + time.perf_counter() - t
     ch_names, ch_obj = _channel_objectives(objectives, names)
