@@ -44,7 +44,7 @@ from synth.synthesis.scaling import Scaling, compute_scaling, identity_scaling
 from synth.synthesis.verify import Verification, verify
 
 __all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "DEFAULT_SOLVER_OPTIONS", "SDP_SOLVERS",
-           "solver_settings", "solver_status"]
+           "gap_settings", "solver_settings", "solver_status"]
 
 #: SDP solvers cvxpy can drive (those installed are listed by ``cvxpy.installed_solvers()``)
 SDP_SOLVERS = ("CLARABEL", "SCS", "MOSEK", "COPT", "SDPA", "CVXOPT")
@@ -94,6 +94,45 @@ def solver_settings(name: str, tol: float = 1e-7, max_iter: int = 300) -> dict[s
 #: Explicit tolerances per solver (merged with user options).
 DEFAULT_SOLVER_OPTIONS: dict[str, dict[str, Any]] = {name: solver_settings(name) for name in SDP_SOLVERS}
 
+
+def gap_settings(name: str, gap: float, scale: float = 1.0) -> dict[str, Any]:
+    """Options that stop an interior-point solver at a relative duality gap ``gap`` (feasibility untouched).
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SDP_SOLVERS`.
+    gap : float
+        Relative gap (> 0).
+    scale : float
+        Magnitude of the expected optimal cost; the absolute gap is ``gap · scale``.
+
+    Returns
+    -------
+    dict
+        Keyword arguments for ``cvxpy.Problem.solve`` to merge over :func:`solver_settings`; empty for
+        solvers without a separate gap tolerance (SCS, SDPA), which then run at their full tolerances.
+
+    Raises
+    ------
+    ParameterError
+        For a non-positive or non-finite ``gap`` or ``scale``.
+    """
+    if not (math.isfinite(gap) and gap > 0):
+        raise ParameterError(f"gap must be finite and > 0, got {gap}")
+    if not (math.isfinite(scale) and scale > 0):
+        raise ParameterError(f"scale must be finite and > 0, got {scale}")
+    name = name.upper()
+    if name == "CLARABEL":
+        return {"tol_gap_abs": gap * scale, "tol_gap_rel": gap}
+    if name == "MOSEK":
+        return {"mosek_params": {"MSK_DPAR_INTPNT_CO_TOL_REL_GAP": gap}}
+    if name == "COPT":
+        return {"RelGap": gap}
+    if name == "CVXOPT":
+        return {"abstol": gap * scale, "reltol": gap}
+    return {}
+
 _OK = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}
 _INFEASIBLE = {"infeasible", "infeasible_inaccurate"}
 #: input sensitivity peak the exact H2 path's robustness recovery aims at (S&P: M_S ≤ 2)
@@ -102,6 +141,10 @@ INPUT_SENSITIVITY_MAX = 2.0
 #: closed-loop poles lie within DEFAULT_POLE_GUARD·ρ(A) (or pole_guard·ρ(A)) and it verifies
 COND_I_XY_MAX = 1e14
 DEFAULT_POLE_GUARD = 20.0
+#: relative duality gap of the strip-guarded re-solve: an interior-point solver stopped there returns
+#: a point off the singular boundary (well-conditioned I − XY, no poles at infinity) in ~2/3 of the
+#: iterations of a full solve; its cost is then checked against (1 + backoff)·J* of the first solve
+STRIP_RESOLVE_GAP = 1e-3
 #: mixed problems on plants up to this order also refine the LMI controller (besides the exact H2
 #: start); above it the LMI is solved only when the refinement of the exact start fails (measured:
 #: the 16-state truck's mixed LMI takes ~110 s with Clarabel, the Youla steps ~2 s)
@@ -471,7 +514,8 @@ class SynthesisProblem:
         AX = A @ X + B2 @ Ch
         AA = cp.bmat([[AX, A + B2 @ Dh @ C2], [Ah, Y @ A + Bh @ C2]])
         He = _sym(AA + AA.T)
-        cons.append(_sym(XX) >> eps * np.eye(2 * n))
+        xx_con = _sym(XX) >> eps * np.eye(2 * n)
+        cons.append(xx_con)
         self._channels: list[_Channel] = []
         cost_terms = []
         # H2 channels with the same inputs share one closed-loop Gramian, so a common Lyapunov
@@ -564,6 +608,11 @@ class SynthesisProblem:
         self._cost = cp.sum(cp.hstack(cost_terms)) if cost_terms else cp.Constant(0.0)
         self._cons = cons
         self._prob = cp.Problem(cp.Minimize(self._cost), cons)
+        # the strip-guarded re-solve (built and compiled on first use, :meth:`_strip_resolve`): the
+        # strip Re s > −r, He + 2r(𝒳 − εI) ⪰ 0, REPLACES 𝒳 ⪰ εI (implied by it and the top-left block
+        # He ⪯ −εI of every H∞ / H2 / GenH2 LMI), so the problem keeps the size of the first one
+        self._strip_parts = ([c for c in cons if c is not xx_con], He, _sym(XX), n)
+        self._prob_strip_min: cp.Problem | None = None
         # conditioning re-solve: stay within (1 + backoff) of the optimum, maximize t
         self._t = cp.Variable(name="t")
         self._jmax = cp.Parameter(name="cost_max", value=1.0)
@@ -661,7 +710,7 @@ class SynthesisProblem:
         return self._chan_objs
 
     # ------------------------------------------------------------------ solving
-    def _solve(self, prob: cp.Problem, stats: dict[str, Any]) -> str:
+    def _solve(self, prob: cp.Problem, stats: dict[str, Any], options: Mapping[str, Any] | None = None) -> str:
         import warnings
 
         t0 = time.perf_counter()
@@ -669,7 +718,7 @@ class SynthesisProblem:
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                prob.solve(solver=self.solver, **self.solver_options)
+                prob.solve(solver=self.solver, **(self.solver_options if options is None else options))
         except cp.error.SolverError as exc:
             stats["time"] += time.perf_counter() - t0
             events.append(f"{self.solver}: solver error ({str(exc).splitlines()[0] if str(exc) else 'no message'})")
@@ -942,6 +991,9 @@ class SynthesisProblem:
             first = self._first_if_well_conditioned(J, final_status, stats, rtol)
             if first is not None:
                 return first
+            guarded = self._strip_resolve(J, final_status, stats, backoff, rtol)
+            if guarded is not None:
+                return guarded
             # conditioning re-solve: back off, keep the poles in the guard disk, maximize t; if that
             # is infeasible back off further, then drop the guard, then keep the first solution
             attempts = [(backoff * f, self._prob2, self.pole_guard is not None) for f in (1, 3, 10)]
@@ -978,6 +1030,65 @@ class SynthesisProblem:
                     self._raise_status(status)
                 final_status = _OK[status]
         return self._finish(J, final_status, stats, check, rtol)
+
+    def _strip_resolve(self, J: float, status: str, stats: dict[str, Any], backoff: float,
+                       rtol: float) -> SynthesisResult | None:
+        """The strip-guarded re-solve (minimum cost, closed-loop poles in ``Re s > −r``), or None.
+
+        The strip LMI ``He + 2r(𝒳 − εI) ⪰ 0`` (r the pole-guard radius) replaces ``𝒳 ⪰ εI``, which
+        it implies with the channel LMIs, so the problem has the blocks of the first one; it
+        minimizes the same cost and is stopped at the relative gap :data:`STRIP_RESOLVE_GAP`.  Kept when its cost is
+        within ``(1 + backoff)·J`` of the first (unguarded, full-accuracy) optimum ``J``, its
+        closed-loop poles lie in the guard disk ``|s| ≤ r``, ``I − XY`` is well conditioned and the
+        loop verifies; ``Diagnostics.backoff`` is then its actual relative cost ``J_g/J − 1``.
+        Applies when every channel objective is H∞, H2 or generalized H2 (their LMIs hold
+        ``He ⪯ −εI``) and the pole guard is on.
+        """
+        if self.pole_guard is None or not all(isinstance(o, (Hinf, H2, GenH2)) for o in self._chan_objs):
+            return None
+        events = stats["events"]
+        Ps = self._Ps_lmi
+        r = self._guard_radius(Ps)
+        self._guard.value = r
+        if self._prob_strip_min is None:
+            others, He, XX, n = self._strip_parts
+            strip = _sym(He + 2 * self._guard * (XX - self.eps * np.eye(2 * n))) >> 0
+            self._prob_strip_min = cp.Problem(cp.Minimize(self._cost), [*others, strip])
+        opts = {**self.solver_options, **gap_settings(self.solver, STRIP_RESOLVE_GAP, max(abs(J), 1e-12)),
+                **self._user_solver_options}
+        try:
+            status2 = self._solve(self._prob_strip_min, stats, options=opts)
+        except SolverError:
+            status2 = "solver_error"
+        if status2 not in _OK:
+            events.append(f"strip-guarded re-solve: status {status2}; conditioning re-solves")
+            return None
+        Jg = float(self._prob_strip_min.value)
+        budget = J + backoff * abs(J) + 1e-9
+        if not Jg <= budget:
+            events.append(f"strip-guarded re-solve: cost {Jg:.6g} beyond (1 + {backoff:g})·{J:.6g} (the guard "
+                          "costs more than the back-off); conditioning re-solves")
+            return None
+        fastest = self._loop_fastest_pole()
+        if not fastest <= r:
+            events.append(f"strip-guarded re-solve: closed-loop pole at |s| = {fastest:.4g} beyond the pole guard "
+                          f"{r:.4g}; conditioning re-solves")
+            return None
+        _, info = self._controller_scaled()
+        if not info["cond_I_XY"] <= COND_I_XY_MAX:
+            events.append(f"strip-guarded re-solve: cond(I - XY) = {info['cond_I_XY']:.3g}; conditioning re-solves")
+            return None
+        self._t.value = None
+        stats["guard"], stats["backoff"] = True, max(Jg / J - 1.0, 0.0) if J > 0 else 0.0
+        res = self._finish(J, _OK[status2] if status2 != "optimal" else status, stats, False, rtol)
+        if not res.verification.all_ok:
+            events.append("strip-guarded re-solve failed verification; conditioning re-solves")
+            return None
+        res = replace(res, diagnostics=replace(res.diagnostics, events=res.diagnostics.events + (
+            f"strip-guarded re-solve (strip in place of X-Y coupling, gap {STRIP_RESOLVE_GAP:g}) kept: cost "
+            f"{Jg / J - 1:+.3%} over the optimum (budget {backoff:g}), fastest closed-loop pole {fastest:.4g} "
+            f"<= {r:.4g}, cond(I - XY) = {info['cond_I_XY']:.3g}",)))
+        return res
 
     def _loop_fastest_pole(self) -> float:
         """Largest |s| of the design loop's poles for the current solution (inf if unstable or singular)."""
