@@ -41,9 +41,12 @@ def test_public_api_hinf_example7(ex7):
     assert res.diagnostics.method == "lmi"
     assert isinstance(res.controller, control.StateSpace) and res.controller.isctime()
     o = res.objectives[0]
-    # SGC 1997 Ex. 7: H∞ optimum 9.51; 1 % back-off for conditioning
-    assert res.diagnostics.optimum == pytest.approx(SGC7_HINF_OPT, rel=2e-3)
-    assert o.bound == pytest.approx(1.01 * res.diagnostics.optimum, rel=1e-4)
+    # SGC 1997 Ex. 7: H∞ optimum 9.51; the conditioning re-solve costs at most the 1 % back-off and
+    # its actual relative cost is recorded
+    d = res.diagnostics
+    assert d.optimum == pytest.approx(SGC7_HINF_OPT, rel=2e-3)
+    assert d.optimum * (1 - 1e-9) <= o.bound <= 1.01 * d.optimum * (1 + 1e-9)
+    assert o.bound == pytest.approx(d.optimum * (1 + d.backoff), rel=1e-6)
     assert o.verified <= o.bound * (1 + 1e-6) and o.verified >= 0.99 * res.diagnostics.optimum
     assert o.ok and res.verified and res.status in ("optimal", "optimal_inaccurate")
     assert synth.hinfnorm(ex7.channel(z=list(SGC7_ZINF)).lft(res.controller)) == pytest.approx(o.verified, rel=1e-6)
