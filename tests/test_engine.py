@@ -420,3 +420,30 @@ def test_auto_balance_takes_the_system_matrix_only_where_it_helps():
     np.testing.assert_array_equal(compute_scaling(Pr, "auto").tx, compute_scaling(Pr, "A").tx)
     with pytest.raises(ParameterError, match="balance must be"):
         compute_scaling(P, "rows")
+
+
+# ---------------------------------------------------------------- the strip-guarded re-solve (speed)
+def test_strip_guarded_resolve_is_one_solve_within_the_backoff_and_the_pole_guard():
+    # a singular H∞ optimum (closed-loop pole at ~1e5-1e6 rad/s): one strip-guarded min-cost
+    # re-solve, kept because it costs less than the back-off, with every pole in the guard disk
+    P = sp_ex3_8(1)
+    r = synth.synthesize(P, [synth.Hinf()], method="lmi")
+    d, o = r.diagnostics, r.objectives[0]
+    assert d.solves == 2 and any("strip-guarded re-solve" in e and "kept" in e for e in d.events)
+    assert 0 <= d.backoff <= 0.01 and d.pole_guard is not None
+    assert d.optimum * (1 - 1e-9) <= o.bound <= 1.01 * d.optimum * (1 + 1e-9)
+    assert o.ok and o.verified <= o.bound * (1 + 1e-6)  # the claim bounds the verified value
+    cl_poles = np.linalg.eigvals(np.asarray(P.lft(r.controller).A))
+    assert np.max(cl_poles.real) < 0 and np.max(np.abs(cl_poles)) <= d.pole_guard * (1 + 1e-9)
+    # within 1 % of the exact path (SLICOT at a bisected, verified γ)
+    assert o.verified <= 1.01 * synth.synthesize(P, [synth.Hinf()]).objectives[0].verified
+
+
+def test_strip_guard_costlier_than_the_backoff_falls_back_to_the_conditioning_resolves():
+    # DC servo: the strip Re s > −20 ρ(A) doubles γ (9.27 vs 4.46), so it is refused and the
+    # back-off re-solves of the optimum run instead; the result keeps the 1 % budget
+    P = julia_dc_servo()
+    r = synth.synthesize(P, [synth.Hinf()], method="lmi")
+    d = r.diagnostics
+    assert any("the guard costs more than the back-off" in e for e in d.events)
+    assert r.verified and r.objectives[0].bound <= 1.01 * d.optimum * (1 + 1e-9)
