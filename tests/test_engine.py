@@ -447,3 +447,30 @@ def test_strip_guard_costlier_than_the_backoff_falls_back_to_the_conditioning_re
     d = r.diagnostics
     assert any("the guard costs more than the back-off" in e for e in d.events)
     assert r.verified and r.objectives[0].bound <= 1.01 * d.optimum * (1 + 1e-9)
+
+
+# ---------------------------------------------------------------- the two remaining LMI-path failures say why
+def test_lmi_solver_failure_on_a_regular_plant_names_the_exact_optimum():
+    # seeded order-12 random H2 plant (bench_engine's random_n12_s0_h2): regular (no assumption
+    # violated, entry spread 2.8 decades), but its H2 optimum 257.6 (LMI cost ν = 6.6e4) is not
+    # reached by Clarabel (NumericalError); the error names the optimum, computed exactly
+    from synth.exceptions import SolverError
+    from synth.synthesis.riccati import h2_exact
+
+    P = random_plant(12, rng=0)
+    assert check_assumptions(P).messages == ()
+    exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    with pytest.raises(SolverError, match=r"exact optimum of this objective alone 257\.") as info:
+        synth.synthesize(P, [synth.H2()], method="lmi")
+    assert f"{exact:.6g}" in str(info.value) and "method='auto'" in str(info.value)
+    assert synth.synthesize(P, [synth.H2()]).objectives[0].verified == pytest.approx(exact, rel=1e-6)
+
+
+def test_inaccurate_lmi_on_slow_fixed_modes_says_why():
+    # S&P Ex. 2.11 design 2: double weight pole at −1e-3, unobservable from y (fixed): the LMI ends
+    # optimal_inaccurate far above the exact optimum 2.21 and the events say which modes are to blame
+    P = sp_ex2_11(2)
+    r = synth.synthesize(P, [synth.Hinf()], method="lmi", check=False)
+    assert r.status == "optimal_inaccurate"
+    assert any("fixed mode(s) -0.001" in e and "nearly singular" in e for e in r.diagnostics.events)
+    assert r.objectives[0].verified > 10 * synth.synthesize(P, [synth.Hinf()]).objectives[0].verified

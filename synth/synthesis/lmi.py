@@ -983,6 +983,8 @@ class SynthesisProblem:
             self._raise_status(status)
         J = float(self._prob.value)
         final_status = _OK[status]
+        if final_status == "optimal_inaccurate":
+            self._note_slow_fixed_modes(stats)
         stats["guard"] = False
         stats["backoff"] = backoff
         if backoff > 0:
@@ -1030,6 +1032,27 @@ class SynthesisProblem:
                     self._raise_status(status)
                 final_status = _OK[status]
         return self._finish(J, final_status, stats, check, rtol)
+
+    def _note_slow_fixed_modes(self, stats: dict[str, Any]) -> None:
+        """Record (event) the fixed modes within 1e-4·ρ(A) of the imaginary axis after an inaccurate solve.
+
+        S&P Ex. 2.11 design 2 (double weight pole at −1e-3, unobservable from y): the Lyapunov
+        certificate of a slow, nearly defective fixed mode needs entries ~1/|λ|^k apart, beyond the
+        solver's accuracy; the LMI ends ``optimal_inaccurate`` at γ ≈ 900 (verified 633) where the
+        exact optimum is 2.21.
+        """
+        from synth.synthesis.riccati import check_assumptions
+
+        Ps = self._Ps
+        rho = self._plant_radius(Ps)
+        slow = [m for m in check_assumptions(Ps).fixed_modes if abs(m.real) < 1e-4 * rho]
+        if slow:
+            stats["events"].append(
+                "inaccurate LMI solve on a plant with fixed mode(s) "
+                + ", ".join(f"{m.real:.4g}{m.imag:+.4g}j" for m in slow)
+                + f" within 1e-4·ρ(A) = {1e-4 * rho:.3g} of the imaginary axis (no controller moves them): their "
+                "Lyapunov certificate is nearly singular, so the LMI optimum may lie far above the exact one "
+                "(method='auto' takes the exact Riccati path for a single H2 / H∞ objective)")
 
     def _strip_resolve(self, J: float, status: str, stats: dict[str, Any], backoff: float,
                        rtol: float) -> SynthesisResult | None:
@@ -1490,6 +1513,27 @@ class SynthesisProblem:
         if asm.messages and what in _INFEASIBLE:
             raise InfeasibleError("the LMI problem is infeasible; the plant violates the standard assumptions: "
                                   + "; ".join(asm.messages), objectives=names)
+        if what not in _INFEASIBLE:
+            # a regular plant on which the conic solver stalls: say what the optimum is (measured on
+            # the order-12 high-gain random H2 plant: H2 optimum 257.6, i.e. an LMI cost ν = 6.6e4 that
+            # Clarabel approaches from below with a growing k/τ and ends in NumericalError)
+            exact = []
+            for i, o in enumerate(self._chan_objs):
+                if self._weights[i] <= 0 or not isinstance(o, (H2, Hinf)):
+                    continue
+                wi, zi = self._chan_idx[i]
+                try:
+                    opt = h2_exact(Ps, wi, [(zi, 1.0)]).claimed[0] if isinstance(o, H2) else hinf_exact(Ps, wi, zi).optimum
+                except NotExact:
+                    continue
+                exact.append(f"{self._objective_name(i)}: exact optimum of this objective alone {opt:.6g}"
+                             + (f" (LMI cost ν = ‖·‖₂² = {opt**2:.3g})" if isinstance(o, H2) else ""))
+            if exact:
+                raise SolverError(
+                    f"solver {self.solver} failed ({what}) on a plant that meets the standard assumptions; "
+                    + "; ".join(exact) + ": the solver did not reach this optimum at its tolerances (large optimal "
+                    "cost or high-gain optimal controller: the LMI variables span more decades than it resolves); "
+                    "method='auto' solves a single H2 / H∞ objective exactly (Riccati)", status="solver_error")
 
     # ------------------------------------------------------------------ reconstruction
     def _controller_scaled(self) -> tuple[control.StateSpace, dict[str, float]]:
