@@ -1,6 +1,6 @@
 """Benchmark of the synthesis engine against python-control and a plain SGC LMI.
 
-Run ``.venv/bin/python bench/bench_engine.py [--orders 6 12 20 30] [--lmi-orders 6 12]
+Run ``.venv/bin/python bench/bench_engine.py [--orders 6 12 20 30] [--lmi-orders 6 12 20 30]
 [--out results/bench_engine.json]``.
 
 For every case (the public case library of ``tests/reference_problems.py`` and seeded random
@@ -230,7 +230,7 @@ def run_mixed() -> list[dict]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--orders", type=int, nargs="+", default=[6, 12, 20, 30])
-    ap.add_argument("--lmi-orders", type=int, nargs="+", default=[6, 12])
+    ap.add_argument("--lmi-orders", type=int, nargs="+", default=[6, 12, 20, 30])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--out", default="results/bench_engine.json")
     ap.add_argument("--no-mixed", action="store_true", help="skip the SGC Ex. 7 mixed trade-off")
