@@ -142,8 +142,9 @@ INPUT_SENSITIVITY_MAX = 2.0
 COND_I_XY_MAX = 1e14
 DEFAULT_POLE_GUARD = 20.0
 #: relative duality gap of the strip-guarded re-solve: an interior-point solver stopped there returns
-#: a point off the singular boundary (well-conditioned I − XY, no poles at infinity) in ~2/3 of the
-#: iterations of a full solve; its cost is then checked against (1 + backoff)·J* of the first solve
+#: a point off the singular boundary (well-conditioned I − XY, no poles at infinity) in 16-19 iterations
+#: where a full solve takes 25 (n ≤ 12; 21 vs 23 at n = 30); its cost is then checked against
+#: (1 + backoff)·J* of the first, full-accuracy solve
 STRIP_RESOLVE_GAP = 1e-3
 #: mixed problems on plants up to this order also refine the LMI controller (besides the exact H2
 #: start); above it the LMI is solved only when the refinement of the exact start fails (measured:
