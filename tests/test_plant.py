@@ -121,3 +121,21 @@ def test_ssdata_is_the_one_validated_matrix_reader():
     np.testing.assert_array_equal(A, [[-1.0, 2.0], [0.0, -3.0]])
     with pytest.raises(ParameterError, match="control.StateSpace, got TransferFunction"):
         ssdata(control.tf([1], [1, 1]))
+
+
+def test_close_loop_by_name_equals_by_index_and_rejects_unknown_names():
+    """Named connections: the measured outputs of close_loop are given by name or index, same loop."""
+    import control
+    from synth.exceptions import SignalError
+    from synth.lti.plant import close_loop
+
+    rng = np.random.default_rng(3)
+    P = control.ss(-np.eye(3) + 0.1 * rng.standard_normal((3, 3)), rng.standard_normal((3, 2)),
+                   rng.standard_normal((3, 3)), np.zeros((3, 2)),
+                   inputs=["w", "u"], outputs=["a", "b", "c"])
+    K = control.ss([[-2.0]], [[1.0, 0.5]], [[0.3]], [[0.1, -0.2]])
+    by_name, by_index = close_loop(P, K, ["c", "a"]), close_loop(P, K, [2, 0])
+    for m1, m2 in zip((by_name.A, by_name.B, by_name.C, by_name.D), (by_index.A, by_index.B, by_index.C, by_index.D)):
+        np.testing.assert_array_equal(m1, m2)
+    with pytest.raises(SignalError, match="cc"):
+        close_loop(P, K, ["a", "cc"])

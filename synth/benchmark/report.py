@@ -221,7 +221,7 @@ def close_truck_loop(params, K: control.StateSpace | None) -> control.StateSpace
         iw = [list(T.input_labels).index(n) for n in ("w_front", "w_rear", "w_trailer")]
         return control.ss(T.A, np.asarray(T.B)[:, iw], T.C, np.asarray(T.D)[:, iw],
                           inputs=["w_front", "w_rear", "w_trailer"], outputs=outs)
-    return close_loop(T, K, [outs.index(n) for n in _Y])
+    return close_loop(T, K, _Y)
 
 
 def pulse_traces(cfg, forms: dict, load: float, pulse: str) -> dict:

@@ -262,8 +262,7 @@ def truck_family(Ts: float, *, delay_samples: int = 1,
         if factors:
             p = p.perturbed(**dict(factors))
         G = truck_model(p, active=True, dof=10)
-        names = list(G.output_labels)
-        return sampled_loop(G, Ts, y=[names.index(m) for m in MEASUREMENTS], delay_samples=delay_samples)
+        return sampled_loop(G, Ts, y=MEASUREMENTS, delay_samples=delay_samples)
 
     return family
 

@@ -52,8 +52,8 @@ def ssdata(sys: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))  # type: ignore[return-value]
 
 
-def close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) -> control.StateSpace:
-    """Continuous closed loop of ``P`` (inputs ``[w..., u]``, one control input last) with ``u = K y``, ``y = P[iy]``.
+def close_loop(P: control.StateSpace, K: control.StateSpace, y: Selection) -> control.StateSpace:
+    """Continuous closed loop of ``P`` (inputs ``[w..., u]``, one control input last) with ``u = K y``, ``y = P[y]``.
 
     Positive feedback, as :meth:`control.StateSpace.lft`; written out because the loop is scalar and
     python-control's rank test of the well-posedness matrix fails for the large gains of physical
@@ -65,8 +65,8 @@ def close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) 
         Continuous plant, inputs ``[w..., u]`` with a scalar ``u`` last.
     K : control.StateSpace
         Continuous controller from the outputs ``iy`` of ``P`` (in that order) to ``u``.
-    iy : sequence of int
-        Indices of the measured outputs of ``P``.
+    y : str, int or sequence of str/int
+        The measured outputs of ``P``, by name (``P.output_labels``) or index, in the controller's input order.
 
     Returns
     -------
@@ -77,7 +77,10 @@ def close_loop(P: control.StateSpace, K: control.StateSpace, iy: Sequence[int]) 
     ------
     ParameterError
         If the loop is not well posed (``1 - D_K D_yu`` is zero).
+    SignalError
+        If a measured output is not an output of ``P``.
     """
+    iy = list(resolve_signals(y, list(P.output_labels), "y"))
     A, B, C, D = ssdata(P)
     Ak, Bk, Ck, Dk = ssdata(K)
     nw = B.shape[1] - 1

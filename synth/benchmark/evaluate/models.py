@@ -241,12 +241,10 @@ def _closed_loop_poles(params: Any, ctrl: _Controller) -> np.ndarray:
     G = _truck(params, ctrl.K is not None)
     if ctrl.K is None:
         return np.linalg.eigvals(np.asarray(G.A, dtype=float))
-    names = list(G.output_labels)
-    iy = [names.index(m) for m in MEASUREMENTS]
     if ctrl.Ts is None:
-        cl = close_loop(G, ctrl.K, iy)
+        cl = close_loop(G, ctrl.K, MEASUREMENTS)
         return np.linalg.eigvals(np.asarray(cl.A, dtype=float))
-    T = loop_matrix(sampled_loop(G, ctrl.Ts, y=iy, delay_samples=ctrl.delay_samples), ctrl.K)
+    T = loop_matrix(sampled_loop(G, ctrl.Ts, y=MEASUREMENTS, delay_samples=ctrl.delay_samples), ctrl.K)
     z = np.linalg.eigvals(T)
     z = z[np.abs(z) > 1e-12]
     return np.log(z.astype(complex)) / ctrl.Ts

@@ -125,7 +125,7 @@ def _simulate_pulse(
         elif ctrl.Ts is None:
             P = _with_weights(_truck(params, True), ("acc_cabin", "acc_driver"), Wv)
             names = list(P.output_labels)
-            cl = close_loop(P, ctrl.K, [names.index(m) for m in MEASUREMENTS])
+            cl = close_loop(P, ctrl.K, MEASUREMENTS)
             y = simulate_lti(cl, t, _road_inputs(t, q_max, ld, tau_r, tau_t))
             force = y[:, names.index("force_actuator")]
         else:

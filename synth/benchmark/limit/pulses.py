@@ -257,7 +257,7 @@ def pulse_peak_ratios(data: LimitData, K: control.StateSpace) -> dict[str, float
         if K.isdtime(strict=True):
             z = simulate_sampled_data(G, K, w, pd.substeps, delay_samples=p.delay_samples).y[:, iz]
         else:
-            z = simulate_lti(close_loop(G, K, [names.index(m) for m in MEASUREMENTS]), t, w)[:, iz]
+            z = simulate_lti(close_loop(G, K, MEASUREMENTS), t, w)[:, iz]
         if not np.all(np.isfinite(z)):
             out[pd.pulse] = float("inf")
             continue
