@@ -53,6 +53,7 @@ import scipy.linalg as sla
 from synth.exceptions import ParameterError, SolverError
 from synth.lti.plant import GeneralizedPlant, resolve_signals
 from synth.synthesis.objectives import ChannelObjective, GenH2, H2, Hinf
+from synth.youla.basis import OrthonormalBasis
 
 __all__ = ["YOULA_BOUND_MARGIN", "YOULA_MAX_STATES", "YOULA_POLES", "YOULA_SOLVER_OPTIONS", "YoulaStep", "YoulaResult", "youla_basis_poles", "youla_controller", "youla_step",
            "youla_refine"]
@@ -206,13 +207,14 @@ def youla_basis_poles(loop_poles: np.ndarray, m: int, plant_radius: float) -> tu
 def _tm_basis(poles: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
     """``(A_b, b)`` whose states are the Takenaka–Malmquist functions of real poles ``p_k``.
 
-    ``φ_k(s) = √(2p_k)/(s + p_k) · Π_{i<k} (s − p_i)/(s + p_i)``: orthonormal in H2, so the
+    ``φ_k(s) = √(2p_k)/(s + p_k) · Π_{i<k} (p_i − s)/(s + p_i)``: orthonormal in H2, so the
     controllability Gramian of ``(A_b, b)`` is the identity.
     """
-    p = np.asarray(poles, dtype=float)
-    r = np.sqrt(2 * p)
-    Ab = -np.diag(p) - np.tril(np.outer(r, r), -1)
-    return Ab, r.copy()
+    # the one Takenaka–Malmquist realization of the toolkit (synth.youla.basis, all-pass factors
+    # (p_i - s)/(s + p_i): the sign of φ_k is immaterial here, Θ_k is free), in coordinates x_k = φ_k e
+    A, B, C = OrthonormalBasis(tuple(float(x) for x in poles)).state_space()
+    c = np.diag(C)
+    return (c[:, None] * A) / c[None, :], c * B[:, 0]
 
 
 def _q_system(theta0: np.ndarray, thetas: np.ndarray, poles: Sequence[float]) -> control.StateSpace:
