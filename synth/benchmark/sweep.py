@@ -39,7 +39,6 @@ plug in a runner by dotted path ``"module:function"`` with the signature of
 from __future__ import annotations
 
 import csv
-import importlib
 import io
 import itertools
 import json
@@ -64,7 +63,7 @@ from synth.exceptions import (
     SynthError,
     VerificationError,
 )
-from synth.study.runner import connect, run_dask, run_pool
+from synth.study.runner import connect, import_callable, run_dask, run_pool
 
 __all__ = [
     "SweepPoint",
@@ -422,18 +421,7 @@ def clear_cache() -> None:
 
 
 def _resolve_runner(path: str | Runner) -> Runner:
-    if callable(path):
-        return path
-    if not isinstance(path, str) or ":" not in path:
-        raise ParameterError(f"runner must be a callable or 'module:function', got {path!r}")
-    mod, _, fn = path.partition(":")
-    try:
-        obj = getattr(importlib.import_module(mod), fn)
-    except (ImportError, AttributeError) as exc:
-        raise ParameterError(f"runner {path!r} cannot be imported: {exc}") from None
-    if not callable(obj):
-        raise ParameterError(f"runner {path!r} is not callable")
-    return obj
+    return path if callable(path) else import_callable(path, "runner")
 
 
 def _figure_key(f: Any, form: str) -> str:

@@ -15,7 +15,6 @@ tolerance per metric name.
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -24,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from synth.exceptions import ConfigError, ParameterError
+from synth.study.runner import import_callable
 
 __all__ = [
     "Tolerance",
@@ -243,16 +243,9 @@ def resolve_runner(path: str) -> Callable[[Any], Mapping[str, float]]:
     Raises
     ------
     ConfigError
-        Not of that form, or not importable.
+        Not of that form, not importable, or not callable.
     """
-    if not isinstance(path, str) or ":" not in path:
-        raise ConfigError(f"baseline runner must be 'module:function', got {path!r}")
-    mod, _, fn = path.partition(":")
-    try:
-        f = getattr(importlib.import_module(mod), fn)
-    except (ImportError, AttributeError) as exc:
-        raise ConfigError(f"baseline runner {path!r} cannot be imported: {exc}") from None
-    return f
+    return import_callable(path, "baseline runner", ConfigError)
 
 
 def _check_number(f: Path, name: str, key: str, x: Any, *, tolerance: bool) -> None:

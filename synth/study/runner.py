@@ -10,6 +10,7 @@ Pool workers ignore SIGINT (the parent records what finished, then stops them) a
 
 from __future__ import annotations
 
+import importlib
 import os
 import time
 from collections.abc import Callable, Sequence
@@ -17,7 +18,37 @@ from typing import Any
 
 from synth.exceptions import ParameterError
 
-__all__ = ["worker_init", "run_pool", "connect", "run_dask"]
+__all__ = ["import_callable", "worker_init", "run_pool", "connect", "run_dask"]
+
+
+def import_callable(path: str, what: str, error: type[Exception] = ParameterError) -> Callable[..., Any]:
+    """The callable named ``"module:function"`` (a sweep's point runner, a baseline's metric function).
+
+    Parameters
+    ----------
+    path : str
+        ``"module:function"``.
+    what : str
+        What it is, for the messages (``"runner"``, ``"baseline runner"``).
+    error : exception class
+        Raised on a bad `path` (the caller's vocabulary: ParameterError for an argument, ConfigError
+        for a file).
+
+    Raises
+    ------
+    error
+        Not of the form ``"module:function"``, not importable, or not callable.
+    """
+    if not isinstance(path, str) or ":" not in path:
+        raise error(f"{what} must be 'module:function', got {path!r}")
+    mod, _, fn = path.partition(":")
+    try:
+        obj = getattr(importlib.import_module(mod), fn)
+    except (ImportError, AttributeError) as exc:
+        raise error(f"{what} {path!r} cannot be imported: {exc}") from None
+    if not callable(obj):
+        raise error(f"{what} {path!r} is not callable")
+    return obj
 
 
 def worker_init(parent: int) -> None:
