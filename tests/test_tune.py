@@ -211,3 +211,23 @@ def test_cli_tune_end_to_end(tmp_path):
     bad = CliRunner().invoke(app, ["tune", "problems/fast.yaml", "--controller", str(tmp_path / "none.json")])
     text = "".join(ch for ch in bad.output if ch.isalnum())  # rich boxes wrap long paths
     assert bad.exit_code == 1 and "nosuchfile" in text and "none" in text
+
+
+def test_cli_summary_per_load_layout():
+    """The tune summary's per-load table (one helper for the fixed and the scheduled tune): passive
+    comfort in every form's entry, or once per load; instabilities recorded by form."""
+    from types import SimpleNamespace as N
+
+    from synth.cli.tune import _per_load
+
+    fig = N(value=0.8, passive_value=1.0, improvement=-0.2)
+    e = N(figure=lambda *a, **k: fig, passed_limits=True, passed=False,
+          failures=[N(name="peak_x", scenario=N(pulse="tiny", road=None))])
+    ev = N(evaluations=[("discrete", 1.0, e)], instabilities=[("discrete", 0.0, "diverged")])
+    fixed = _per_load(ev, "minor", passive_per_load=False)
+    assert fixed["1.0"]["discrete"] == {"comfort": 0.8, "passive": 1.0, "improvement": -0.2,
+                                        "holds_limits_except_power_references": True,
+                                        "holds_every_limit": False, "failed": ["peak_x@tiny"]}
+    sched = _per_load(ev, "minor", passive_per_load=True)
+    assert sched["1.0"]["passive"] == 1.0 and "passive" not in sched["1.0"]["discrete"]
+    assert fixed["0.0"] == sched["0.0"] == {"discrete": {"unstable": "diverged"}}

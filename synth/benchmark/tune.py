@@ -46,6 +46,7 @@ from synth.exceptions import DimensionError, ParameterError, UnstableError
 from synth.lti.plant import ssdata
 from synth.lti.response import frequency_response, simulate_lti
 from synth.lti.sampled import ControllerBatch, RatioMax, sampled_loop, simulate, spectral_radius
+from synth.synthesis.scheduled import modal_matrix
 
 __all__ = ["ModalController", "TuneResult", "tune", "TUNE_PEAK_MARGIN"]
 
@@ -144,17 +145,7 @@ class ModalController:
         return x[:n], x[n:n + 4 * n].reshape(n, 4), x[n + 4 * n:]
 
     def A(self, a: np.ndarray) -> np.ndarray:
-        n = self.n
-        A = np.zeros((n, n))
-        k = 0
-        for b in self.blocks:
-            if b == 1:
-                A[k, k] = a[k]
-            else:
-                A[k, k] = A[k + 1, k + 1] = a[k]
-                A[k, k + 1], A[k + 1, k] = a[k + 1], -a[k + 1]
-            k += b
-        return A
+        return modal_matrix(self.blocks, a)
 
     def radii(self, a: np.ndarray) -> np.ndarray:
         """Pole radius of each block."""

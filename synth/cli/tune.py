@@ -137,16 +137,7 @@ def tune_cmd(
             instabilities=tuple(("discrete", L, m) for f, L, m in ev.instabilities if f == "tuned"),
         )
         att = attainable(cfg, tuned_ev, records)
-        per_load = {}
-        for f, L, e in ev.evaluations:
-            c = e.figure("rms_acc_cabin_w", load=L, road=cfg.evaluation.roads[0])
-            per_load.setdefault(str(L), {})[f] = {
-                "comfort": c.value, "passive": c.passive_value, "improvement": c.improvement,
-                "holds_limits_except_power_references": e.passed_limits, "holds_every_limit": e.passed,
-                "failed": sorted(f"{x.name}@{x.scenario.pulse or x.scenario.road}" for x in e.failures),
-            }
-        for f, L, m in ev.instabilities:
-            per_load.setdefault(str(L), {})[f] = {"unstable": m}
+        per_load = _per_load(ev, cfg.evaluation.roads[0], passive_per_load=False)
         summary = {
             "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
             "form": form, "order": res.controller.nstates, "Ts": Ts, "loads": list(load_list),
@@ -211,16 +202,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                 ev = evaluate_schedule(cfg, {"fixed": K0, "scheduled": res.controller}, loads, progress=say)
         except SynthError as exc:
             fail_error(exc)
-        per_load: dict = {}
-        for f, L, e in ev.evaluations:
-            c = e.figure("rms_acc_cabin_w", load=L, road=cfg.evaluation.roads[0])
-            per_load.setdefault(str(L), {"passive": c.passive_value})[f] = {
-                "comfort": c.value, "improvement": c.improvement,
-                "holds_limits_except_power_references": e.passed_limits, "holds_every_limit": e.passed,
-                "failed": sorted(f"{x.name}@{x.scenario.pulse or x.scenario.road}" for x in e.failures),
-            }
-        for f, L, m in ev.instabilities:
-            per_load.setdefault(str(L), {})[f] = {"unstable": m}
+        per_load = _per_load(ev, cfg.evaluation.roads[0], passive_per_load=True)
         summary = {
             "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
             "form": form, "order": K0.nstates, "Ts": Ts, "load_range": list(cfg.truck.load_range), "loads": loads,
@@ -259,6 +241,25 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
             raise typer.Exit(EXIT_UNSTABLE)
         ok = cert.certified and len(sched) == len(loads) and all(e.passed_limits for e in sched)
         raise typer.Exit(EXIT_OK if ok else EXIT_MISSES_SPEC)
+
+
+def _per_load(ev, road: str, *, passive_per_load: bool) -> dict:
+    """Comfort and limit verdicts per load and controller form of an evaluation, for the summary.
+
+    The passive comfort is written once per load (``passive_per_load``: the scheduled tune, whose
+    forms share the load's passive truck) or in every form's entry (the fixed tune)."""
+    per_load: dict = {}
+    for f, L, e in ev.evaluations:
+        c = e.figure("rms_acc_cabin_w", load=L, road=road)
+        per_load.setdefault(str(L), {"passive": c.passive_value} if passive_per_load else {})[f] = {
+            "comfort": c.value, **({} if passive_per_load else {"passive": c.passive_value}),
+            "improvement": c.improvement,
+            "holds_limits_except_power_references": e.passed_limits, "holds_every_limit": e.passed,
+            "failed": sorted(f"{x.name}@{x.scenario.pulse or x.scenario.road}" for x in e.failures),
+        }
+    for f, L, m in ev.instabilities:
+        per_load.setdefault(str(L), {})[f] = {"unstable": m}
+    return per_load
 
 
 def _echo_per_load(per_load: dict, forms: tuple[str, ...], *, failed: bool) -> None:

@@ -37,9 +37,8 @@ import control
 import numpy as np
 import scipy.linalg as sla
 
-from synth.lti.plant import resolve_signals
 from synth.exceptions import DimensionError, ParameterError, RealizationError, SignalError
-from synth.lti.sampled import closed_loop, hold_response, hold_substeps, sampled_loop, sampled_plant, spectral_radius
+from synth.lti.sampled import _indices, closed_loop, hold_response, hold_substeps, sampled_loop, sampled_plant, spectral_radius
 from synth.lti.plant import ssdata
 
 __all__ = [
@@ -384,13 +383,6 @@ def sampling_check(
 # the sampled-data loop with the computation delay
 
 
-def _indices(labels: list[str], sel: Signals, what: str, default: Sequence[str | int]) -> list[int]:
-    """Indices of the selected signals (`default` when `sel` is None), by :func:`synth.lti.plant.resolve_signals`
-    (a list: it indexes arrays)."""
-    chosen = default if sel is None else sel
-    if sel is None and not list(default):
-        return []
-    return list(resolve_signals(chosen, labels, what))
 
 
 def _h2_cont(sys: control.StateSpace) -> float:
