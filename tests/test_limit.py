@@ -173,7 +173,7 @@ def test_youla_controller_bad_theta():
 def small_limit():
     """Loaded truck, 4 poles per channel, three pulses, verified by synth.benchmark.evaluate."""
     prob = LimitProblem(pulses=("small", "medium", "huge"))
-    return limit(prob, basis=(3, 4), grid=COARSE, verify=True)
+    return limit(prob, basis=(3, 4), grid=COARSE, verify=True, tighten_rounds=0)
 
 
 def test_limit_beats_passive_and_is_verified(small_limit):
@@ -222,6 +222,29 @@ def test_affine_pulse_peaks_match_realized_simulation(small_limit):
             comp = ev.figure(f"peak_{s}_comp", load=1.0, pulse=pd.pulse).value
             assert z[k].max() == pytest.approx(ext, rel=0.01, abs=2e-4)
             assert z[k].min() == pytest.approx(comp, rel=0.01, abs=2e-4)
+
+
+def test_verified_excess_is_removed_by_tightened_margins(small_limit):
+    """The coarse design grid lets a verified pulse peak exceed its limit; re-solving with that limit's
+    margin raised by the excess (limit(..., tighten_rounds)) removes it at a comfort cost, never a gain."""
+    from synth.benchmark.limit.drivers import tightened
+
+    r0 = small_limit
+    ver0 = r0.verification
+    data, changed = tightened(r0.data, ver0.evaluation)
+    if ver0.worst_peak_ratio <= 1.0:
+        assert changed == []
+        pytest.skip("the coarse design already verifies strictly")
+    assert changed and all("margin" in c for c in changed)
+    # only the exceeded limits move, and only up
+    moved = 0
+    for pd0, pd1 in zip(r0.data.pulses, data.pulses):
+        assert np.all(pd1.margin_upper >= pd0.margin_upper) and np.all(pd1.margin_lower >= pd0.margin_lower)
+        moved += int(np.sum(pd1.margin_upper > pd0.margin_upper) + np.sum(pd1.margin_lower > pd0.margin_lower))
+    assert moved == len(changed)
+    r1 = solve_limit(data, verify=True)
+    assert r1.value >= r0.value * (1 - 1e-6)  # a tighter problem never improves the optimum
+    assert r1.verification.worst_peak_ratio < ver0.worst_peak_ratio
 
 
 def test_tightening_a_bound_never_helps():

@@ -4,6 +4,7 @@ verified).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -161,6 +162,53 @@ def solve_limit(
     )
 
 
+#: extra tightening added to a pulse limit's design margin beyond the excess the verification found
+TIGHTEN_EXTRA = 3e-4
+
+
+def tightened(data: LimitData, evaluation: Any, *, extra: float = TIGHTEN_EXTRA) -> tuple[LimitData, list[str]]:
+    """The problem data with the design margin of every pulse limit the verification found exceeded
+    raised by the excess (plus `extra`).
+
+    The design holds the pulse limits on its stored grid; the verifying evaluation simulates on a finer
+    grid and a longer horizon, where a peak may exceed the limit by a fraction of a percent. A limit
+    that the passive truck itself sets (its own peak, the effective-limit rule) keeps no margin: no
+    controller moves it.
+
+    Returns
+    -------
+    data : LimitData
+        With new ``margin_upper`` / ``margin_lower`` of the affected pulses (the rest shared).
+    changed : list of str
+        ``"figure@pulse: margin a -> b"`` per raised margin (empty: nothing exceeded).
+    """
+    L = float(data.problem.load)
+    out, changed = [], []
+    for pd in data.pulses:
+        mu, ml = (np.array(m, dtype=float) for m in _pulse_margins(pd))
+        for j, sname in enumerate(PEAK_SIGNALS):
+            if sname == "force_actuator":
+                f = evaluation.figure("peak_force_actuator", load=L, pulse=pd.pulse)
+                r = float(f.value) / float(data.problem.force_limit)
+                sides = ((r, mu), (r, ml))
+            else:
+                fu = evaluation.figure(f"peak_{sname}_ext", load=L, pulse=pd.pulse)
+                fl = evaluation.figure(f"peak_{sname}_comp", load=L, pulse=pd.pulse)
+                # a limit that is the passive truck's own peak (the figure then keeps the printed one
+                # apart, ``printed_limit``) is not the design's to move
+                ru = float(fu.value) / float(fu.limit) if fu.printed_limit is None else 0.0
+                rl = float(fl.value) / float(fl.limit) if fl.printed_limit is None else 0.0
+                sides = ((ru, mu), (rl, ml))
+            for k, (r, m) in enumerate(sides):
+                if r > 1.0:
+                    new = float(min(m[j] + (r - 1.0) + extra, 0.5))
+                    changed.append(f"peak_{sname}_{'ext' if k == 0 else 'comp'}@{pd.pulse}: verified {r:.6f}, "
+                                   f"margin {m[j]:.4g} -> {new:.4g}")
+                    m[j] = new
+        out.append(dataclasses.replace(pd, margin_upper=mu, margin_lower=ml))
+    return dataclasses.replace(data, pulses=tuple(out)), changed
+
+
 def limit(
     problem: LimitProblem | Any,
     basis: int | OrthonormalBasis | Sequence[int | OrthonormalBasis] = (10, 20, 30),
@@ -170,6 +218,7 @@ def limit(
     verify_all: bool = False,
     grid: Mapping[str, Any] | None = None,
     progress: Any = None,
+    tighten_rounds: int = 2,
     **solve_options: Any,
 ) -> LimitResult:
     """Limit of performance: minimal weighted comfort RMS over all stabilizing LTI controllers.
@@ -192,6 +241,10 @@ def limit(
         Keyword arguments of :func:`prepare` (grid densities, horizon, steps).
     progress : callable, optional
         Called with a short message per basis size.
+    tighten_rounds : int
+        When the final design's verified pulse peaks exceed a limit (the design grid is coarser than
+        the verification's), re-solve up to this many times with those limits' design margins raised by
+        the excess (:func:`tightened`); each round is one more step in the history. 0: never.
     **solve_options
         Keyword arguments of :func:`solve_limit`.
 
@@ -221,4 +274,20 @@ def limit(
         step = result.history[0]
         history.append(LimitStep(**{**step.__dict__, "seconds": time.perf_counter() - t0}))
     assert result is not None
-    return LimitResult(**{**result.__dict__, "history": tuple(history)})
+    notes: list[str] = []
+    for _round in range(int(tighten_rounds)):
+        ver = result.verification
+        if ver is None or not ver.stable or ver.evaluation is None or ver.worst_peak_ratio <= 1.0:
+            break
+        data, changed = tightened(result.data, ver.evaluation)
+        if not changed:
+            break
+        if progress:
+            progress(f"verified peak {ver.worst_peak_ratio:.6f} x its limit: re-solve with " + "; ".join(changed))
+        t0 = time.perf_counter()
+        result = solve_limit(data, verify=True, **solve_options)
+        step = result.history[0]
+        history.append(LimitStep(**{**step.__dict__, "seconds": time.perf_counter() - t0}))
+        notes.append("re-solved with tightened pulse margins: " + "; ".join(changed))
+    return LimitResult(**{**result.__dict__, "history": tuple(history),
+                          "warnings": tuple(result.warnings) + tuple(notes)})
