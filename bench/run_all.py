@@ -4,6 +4,8 @@
 - bench_lmi.py   — LMI solve times / iterations, random plants of order 10, 20 (40 is slow), LMI vs Riccati
 - bench_engine.py — synth (exact path / LMI) vs python-control vs a plain SGC LMI: case library, random plants 6-30
 - bench_sweep.py — sweep throughput with 1 and 2 workers, compiled-problem reuse vs rebuild
+- bench_front.py — the truck's Pareto front (problems/front.yaml, 2 workers): time, memory, the benchmark
+  front's best points, beside the committed designs and limits
 - bench_limit.py — time, memory and value of the Youla limit per basis size (continuous and digital)
 - bench_sampled.py — the sampled-data kernel: the default design's pulse set (loaded + unloaded) and a
   batch of 50 controllers (the tuner's use)
@@ -27,6 +29,7 @@ BENCHES = [
     ("bench_lmi.py", ["--orders", "10", "20", "--out", "results/bench_lmi.json"]),
     ("bench_engine.py", ["--out", "results/bench_engine.json"]),
     ("bench_sweep.py", ["--out", "results/bench_sweep.json"]),
+    ("bench_front.py", ["--out", "results/bench_front.json"]),
     ("bench_limit.py", ["--sizes", "10,20", "--loads", "1,0", "--digital-orders", "14",
                         "--out", "results/bench_limit.json"]),
     ("bench_sampled.py", ["--out", "results/bench_sampled.json"]),

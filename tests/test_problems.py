@@ -42,3 +42,20 @@ def test_delay_blind_hinf_is_caught_by_the_delay_check():
         "delay": cfg.design.delay.model_copy(update={"model": "none"})})})
     with pytest.raises(UnstableError, match="one-sample delay"):
         run_design(blind, evaluate=False)
+
+
+def test_front_points_realize_stable_with_the_delay():
+    """problems/front.yaml is solved exactly and delay-aware: its most comfort-weighted point (the
+    hardest for the delay: the delay-blind LMI front lost its second point to it) realizes n_c ≤ 14 at
+    Ts(n_c), stable with the one-sample delay, its verified objectives at the exact optimum (bound =
+    verified to the verification's tolerance: no LMI back-off on the exact path)."""
+    from synth.benchmark.sweep import expand_sweep
+
+    pts = expand_sweep(load_config(ROOT / "problems" / "front.yaml"))
+    first = min(pts, key=lambda p: p.params["working_space.weight"])
+    res = run_design(first.config, evaluate=False)
+    assert res.verified and res.delay.stable
+    assert res.reduction.controller.nstates <= 14
+    assert res.synthesis.diagnostics.method.startswith(("riccati", "exact")), res.synthesis.diagnostics.method
+    for o in res.synthesis.objectives:
+        assert o.verified <= o.bound * (1 + 1e-6)

@@ -388,3 +388,86 @@ def test_sweep_default_is_the_default_problem_with_a_front_sweep():
         d["objectives"][i]["weight"] = b["objectives"][i]["weight"]
         d["name"], d["description"] = b["name"], b["description"]
         assert d == b
+
+
+# ------------------------------------------------------------------------------ benchmark front
+def _spec_record(index: int, comfort: float, peaks: dict, *, passed_power: bool = False, status: str = "ok",
+                 load: float = 1.0) -> PointRecord:
+    """A point record holding evaluated figures as the truck runner writes them."""
+    figs = {f"discrete/rms_acc_cabin_w/load={load},road=minor":
+            {"value": comfort, "limit": None, "passed": None, "kind": "comfort", "passive": 1.0117}}
+    for (name, pulse), (value, limit) in peaks.items():
+        figs[f"discrete/{name}/load={load},pulse={pulse}"] = {
+            "value": value, "limit": limit, "passed": value / limit <= 1.0, "kind": "peak", "passive": None}
+    # a Table 7 power reference missed: not a limit of the front's 'held'
+    figs[f"discrete/peak_power_supplied/load={load},pulse=medium"] = {
+        "value": 3e4, "limit": 8e3, "passed": passed_power, "kind": "power", "passive": None}
+    # the continuous form's figures are not the realized controller's
+    figs[f"full/rms_acc_cabin_w/load={load},road=minor"] = {"value": 0.1, "limit": None, "passed": None}
+    return PointRecord(key=f"k{index}", index=index, params={"w": float(index)}, status=status, reason=None,
+                       objectives={}, bounds={}, reduced={}, n_c=10, verified=True, meets_spec=False,
+                       figures=figs, passed=False, seconds=1.0, runner="r", evaluate=True)
+
+
+def test_spec_front_ratios_held_flags_and_power_references_apart():
+    from synth.benchmark.sweep import spec_front
+
+    recs = [
+        # compression peaks are negative against a negative limit: the ratio is still value / limit
+        _spec_record(0, 0.85, {("peak_defl_tire_rear_ext", "medium"): (0.030, 0.024),
+                               ("peak_defl_susp_rear_comp", "huge"): (-0.08, -0.09),
+                               ("peak_force_actuator", "medium"): (1.2e5, 1e5)}),
+        _spec_record(1, 0.95, {("peak_defl_tire_rear_ext", "medium"): (0.020, 0.024),
+                               ("peak_defl_susp_rear_comp", "huge"): (-0.0891, -0.09),
+                               ("peak_force_actuator", "medium"): (0.9e5, 1e5)}),
+        _spec_record(2, 0.90, {("peak_defl_tire_rear_ext", "medium"): (0.020, 0.024)}, status="infeasible"),
+    ]
+    sp = spec_front(recs, load=1.0, road="minor")
+    assert [p.index for p in sp] == [0, 1]  # the failed point is left out
+    a, b = sp
+    assert a.comfort == 0.85 and a.passive == pytest.approx(1.0117)
+    assert a.worst_ratio == pytest.approx(0.030 / 0.024) and a.worst == "peak_defl_tire_rear_ext@medium"
+    assert a.force_ratio == pytest.approx(1.2) and not a.held
+    assert b.worst_ratio == pytest.approx(0.0891 / 0.09) and b.worst == "peak_defl_susp_rear_comp@huge"
+    assert b.held  # the missed power reference does not count
+    assert spec_front(recs, load=0.0, road="minor") == ()  # nothing evaluated at that load
+
+
+def test_write_front_draws_the_benchmark_front_beside_the_limit(tmp_path):
+    from synth.benchmark.sweep import write_front
+
+    cfg = load_config(ROOT / "problems" / "front.yaml")
+    pts = expand_sweep(cfg)[:2]
+    recs = [
+        _spec_record(0, 0.85, {("peak_defl_tire_rear_ext", "medium"): (0.030, 0.024)}),
+        _spec_record(1, 0.95, {("peak_defl_tire_rear_ext", "medium"): (0.020, 0.024)}),
+    ]
+    recs = [PointRecord(**{**r.__dict__, "key": p.key, "index": p.index, "params": p.params,
+                           "objectives": {"comfort": 1.0 + i, "working_space": 1.0 - 0.5 * i}})
+            for i, (r, p) in enumerate(zip(recs, pts))]
+    limit_records = [(str(f), json.loads(f.read_text())) for f in sorted((ROOT / "results" / "limit").rglob("limit.json"))]
+    files, _names, _mask = write_front(cfg, tmp_path, pts, recs, limit_records=limit_records)
+    doc = json.loads((tmp_path / "front.json").read_text())
+    sf = doc["spec_front"]
+    assert (tmp_path / "spec_front.png").read_bytes()[:4] == b"\x89PNG"
+    assert [p["index"] for p in sf["points"]] == [0, 1] and sf["best_holding_every_limit"] == 1
+    assert sf["passive"] == pytest.approx(1.0117)
+    # the loaded limits of the default problem (continuous and digital) are the problem's; unloaded ones are not
+    assert len(sf["limits"]) == 2 and all(e["load"] == 1.0 for e in sf["limits"])
+    assert all(e["limit"] < sf["passive"] for e in sf["limits"])
+
+
+def test_front_problem_is_the_default_objectives_delay_aware_and_exact():
+    cfg = load_config(ROOT / "problems" / "front.yaml")
+    base = load_config(ROOT / "problems" / "default.yaml")
+    assert [o.model_dump() for o in cfg.objectives] == [o.model_dump() for o in base.objectives]
+    assert cfg.solver.method == "auto" and cfg.design.delay is not None
+    assert len(expand_sweep(cfg)) >= 12 and list(cfg.evaluation.loads) == [1.0]
+
+
+def test_cli_sweep_missing_limit_file_is_a_clear_error(tmp_path):
+    r = subprocess.run([*SYNTH, "sweep", str(ROOT / "problems" / "front.yaml"),
+                        "--out", str(tmp_path / "s"), "--limit", str(tmp_path / "nope.json")],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 1
+    assert "--limit" in r.stdout + r.stderr and "nope.json" in r.stdout + r.stderr

@@ -46,7 +46,7 @@ import math
 import os
 import time
 import traceback
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -463,7 +463,8 @@ def outcome_from_design(result: Any, *, reused: bool = False) -> PointOutcome:
         for form, f in ev.figures:
             figures[_figure_key(f, form)] = {
                 "value": float(f.value), "limit": None if f.limit is None else float(f.limit),
-                "passed": None if f.passed is None else bool(f.passed),
+                "passed": None if f.passed is None else bool(f.passed), "kind": str(f.kind),
+                "passive": None if getattr(f, "passive_value", None) is None else float(f.passive_value),
             }
     return PointOutcome(
         objectives=objs, bounds=bounds, verified=bool(result.verified), reduced=reduced,
@@ -721,8 +722,11 @@ def _front_documents(cfg: DesignConfig, points: Sequence[SweepPoint], records: S
 
 
 def write_front(cfg: DesignConfig, outdir: str | Path, points: Sequence[SweepPoint],
-                records: Sequence[PointRecord]) -> tuple[list[Path], tuple[str, ...], np.ndarray]:
-    """Write ``front.json``, ``front.csv`` and ``pareto.png`` of the given records.
+                records: Sequence[PointRecord], *,
+                limit_records: Iterable[tuple[str, Any]] = ()) -> tuple[list[Path], tuple[str, ...], np.ndarray]:
+    """Write ``front.json``, ``front.csv`` and ``pareto.png`` of the given records, and for evaluated
+    sweeps the benchmark front ``spec_front.png`` (:func:`spec_front`) with the passive truck and the
+    limits of performance among `limit_records` beside it (its data in ``front.json["spec_front"]``).
 
     Returns
     -------
@@ -735,13 +739,234 @@ def write_front(cfg: DesignConfig, outdir: str | Path, points: Sequence[SweepPoi
     names = front_names(cfg)
     V, mask = front_table(records, names)
     doc, text = _front_documents(cfg, points, records, names, mask)
+    load, road = float(cfg.evaluation.loads[0]), str(cfg.road.road_class)
+    sp = spec_front(records, load=load, road=road)
+    spec_png = None
+    if sp:
+        passive = next((p.passive for p in sp if p.passive is not None), None)
+        refs, used = spec_references(cfg, limit_records, load=load, passive=passive)
+        held = [p for p in sp if p.held]
+        best = min(held, key=lambda p: p.comfort) if held else None
+        doc["spec_front"] = {
+            "form": SPEC_FORM, "load": load, "road": road, "comfort": SPEC_COMFORT,
+            "abscissa": f"max {SPEC_PEAK_PREFIX}* pulse peak / effective limit", "passive": passive,
+            "points": [p.to_dict() for p in sp], "limits": used,
+            "best_holding_every_limit": None if best is None else best.index,
+        }
+        title = (f"{cfg.name}: {len(sp)} realized points, {len(held)} hold every limit"
+                 + ("" if best is None else f" (best: point {best.index}, {best.comfort:.4f} m/s²)"))
+        spec_png = spec_front_plot(sp, references=refs, title=title, load=load, road=road)
     files = [write_json(out / "front.json", doc), atomic_write(out / "front.csv", text)]
     if len(names) >= 2 and np.any(np.all(np.isfinite(V), axis=1)):
         failed = np.array([r.status != "ok" for r in records])
         png = pareto_plot(V, names, front=mask, failed=failed, labels=[str(p.index) for p in points],
                           title=f"{cfg.name}: {int(mask.sum())} nondominated of {len(points)} points")
         files.append(atomic_write(out / "pareto.png", png))
+    if spec_png is not None:
+        files.append(atomic_write(out / "spec_front.png", spec_png))
     return files, names, mask
+
+
+# ------------------------------------------------------------------------------- benchmark front
+#: the form whose evaluated figures span the benchmark front: the realized controller
+SPEC_FORM = "discrete"
+#: figures whose ratio to their (effective) limit is the front's abscissa: the pulse peaks of the
+#: working space and tire deflections (Tables 5 and 6)
+SPEC_PEAK_PREFIX = "peak_defl_"
+#: the front's ordinate: the ISO-weighted cabin acceleration RMS (Table 4)
+SPEC_COMFORT = "rms_acc_cabin_w"
+#: largest pulse ratio drawn where it is; beyond (or a diverged response) at this abscissa, marked
+SPEC_RATIO_SHOWN = 10.0
+
+
+@dataclass(frozen=True)
+class SpecPoint:
+    """One sweep point as the benchmark sees it: the realized controller's evaluated figures.
+
+    Attributes
+    ----------
+    index : int
+        Point index (:attr:`SweepPoint.index`).
+    comfort : float
+        Realized weighted cabin RMS at the front's load and road, m/s².
+    passive : float or None
+        The passive truck's value of the same figure (None in records written before it was kept).
+    worst_ratio : float
+        Largest ratio peak / effective limit over the working-space and tire deflections of every
+        evaluated pulse (≤ 1: every such limit held).
+    worst : str
+        The figure of that ratio (``name@pulse``).
+    force_ratio : float
+        Largest pulse peak actuator force over its limit (nan where not evaluated).
+    held : bool
+        Every limit of the realized form held at the front's load, the Table 7 power references apart.
+    """
+
+    index: int
+    comfort: float
+    passive: float | None
+    worst_ratio: float
+    worst: str
+    force_ratio: float
+    held: bool
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready mapping."""
+        return asdict(self)
+
+
+def _scenario(key: str) -> tuple[str, str, dict[str, str]]:
+    form, name, rest = key.split("/", 2)
+    return form, name, dict(kv.split("=", 1) for kv in rest.split(",") if "=" in kv)
+
+
+def spec_front(records: Sequence[PointRecord], *, load: float, road: str,
+               form: str = SPEC_FORM) -> tuple[SpecPoint, ...]:
+    """The benchmark front of a sweep: realized comfort against the worst pulse working-space / tire ratio.
+
+    Parameters
+    ----------
+    records : sequence of PointRecord
+        Evaluated points (points without the figures of `form` at `load` are left out).
+    load : float
+        Trailer load of the front.
+    road : str
+        Road class of the comfort figure.
+    form : str
+        Controller form (default the realized one, :data:`SPEC_FORM`).
+
+    Returns
+    -------
+    tuple of SpecPoint
+        One per ``ok`` record evaluated at `load`, in record order.
+    """
+    out: list[SpecPoint] = []
+    for rec in records:
+        if rec.status != "ok" or not rec.figures:
+            continue
+        comfort = passive = None
+        worst, worst_name, force, held, seen = -math.inf, "", math.nan, True, False
+        for key, fig in rec.figures.items():
+            f_form, name, sc = _scenario(key)
+            if f_form != form or not math.isclose(float(sc.get("load", "nan")), load, abs_tol=1e-9):
+                continue
+            seen = True
+            if name == SPEC_COMFORT and sc.get("road") == road:
+                comfort, passive = float(fig["value"]), fig.get("passive")
+            is_power = fig.get("kind") == "power" or "power" in name
+            if fig.get("passed") is False and not is_power:
+                held = False
+            lim = fig.get("limit")
+            if "pulse" not in sc or lim is None or float(lim) == 0.0:
+                continue
+            r = float(fig["value"]) / float(lim)
+            if name.startswith(SPEC_PEAK_PREFIX) and r > worst:
+                worst, worst_name = r, f"{name}@{sc['pulse']}"
+            elif name == "peak_force_actuator":
+                force = r if math.isnan(force) else max(force, r)
+        if not seen or comfort is None:
+            continue
+        out.append(SpecPoint(index=rec.index, comfort=comfort, passive=None if passive is None else float(passive),
+                             worst_ratio=float(worst), worst=worst_name, force_ratio=float(force), held=held))
+    return tuple(out)
+
+
+def spec_front_plot(points: Sequence[SpecPoint], *, references: Sequence[tuple[str, float]] = (),
+                    title: str | None = None, load: float = 1.0, road: str = "minor") -> bytes:
+    """PNG of the benchmark front: realized comfort against the worst pulse working-space / tire ratio.
+
+    Points that hold every limit (power references apart) are filled; the limit ratio 1 is a vertical
+    line. Of `references` (``(label, value)``), a label starting with ``"limit"`` is a limit of
+    performance (it holds every limit: a segment up to ratio 1, a star at its end), any other (the
+    passive truck) a horizontal line.
+
+    Returns
+    -------
+    bytes
+        PNG image.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.4, 4.6), dpi=110)
+    ax = fig.add_subplot(1, 1, 1)
+    pts = [p for p in points if math.isfinite(p.comfort)]
+    # a pulse response that diverged (12-bit converters clipped, the loop opened) has no meaningful
+    # ratio: such points are drawn at the right edge as crosses
+    far = [p for p in pts if not (math.isfinite(p.worst_ratio) and p.worst_ratio <= SPEC_RATIO_SHOWN)]
+    pts = sorted((p for p in pts if p not in far), key=lambda p: p.worst_ratio)
+    if pts:
+        ax.plot([p.worst_ratio for p in pts], [p.comfort for p in pts], "-", c="0.7", lw=1, zorder=1)
+    for held, style in ((True, dict(c="tab:green", marker="o", label="realized, every limit held")),
+                        (False, dict(facecolors="none", edgecolors="tab:blue", marker="o",
+                                     label="realized, a limit missed"))):
+        sel = [p for p in pts if p.held is held]
+        if sel:
+            ax.scatter([p.worst_ratio for p in sel], [p.comfort for p in sel], s=30, zorder=3, **style)
+    if far:
+        ax.scatter([SPEC_RATIO_SHOWN] * len(far), [p.comfort for p in far], s=36, marker="x", c="tab:red", zorder=3,
+                   label=f"pulse ratio > {SPEC_RATIO_SHOWN:g} or diverged (drawn at {SPEC_RATIO_SHOWN:g})")
+    for p in (*pts, *far):
+        x = p.worst_ratio if p not in far else SPEC_RATIO_SHOWN
+        ax.annotate(str(p.index), (x, p.comfort), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    ax.axvline(1.0, c="tab:red", lw=1, ls="--", label="pulse limit (ratio 1)")
+    colors = ["tab:purple", "tab:orange", "tab:brown", "tab:olive"]
+    k = 0
+    for label, value in references:
+        if label.startswith("limit"):
+            # a limit of performance holds every limit: it lives left of ratio 1 (a star at the edge)
+            c = colors[k % len(colors)]
+            k += 1
+            ax.plot([0.0, 1.0], [value, value], c=c, lw=1.5, ls="-" if k == 1 else ":")
+            ax.scatter([1.0], [value], marker="*", s=90, c=c, zorder=4, label=f"{label}: {value:.4f}")
+        else:
+            ax.axhline(float(value), c="k", lw=1, ls="-.", label=f"{label}: {value:.4f}")
+    ax.set_xlim(left=0.0)
+    ax.set_xlabel("worst pulse peak / limit, working space and tire deflections (realized)")
+    ax.set_ylabel(f"weighted cabin RMS, m/s² (realized, load {load:g}, {road} road)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    if title:
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    return buf.getvalue()
+
+
+def spec_references(cfg: DesignConfig, limit_records: Iterable[tuple[str, Any]], *, load: float,
+                    passive: float | None) -> tuple[list[tuple[str, float]], list[dict[str, Any]]]:
+    """Horizontal references of the benchmark front: the passive truck and every limit of the problem.
+
+    `limit_records` are ``(file, limit.json content)`` pairs (:func:`synth.results.read_limit_records`);
+    a record is used where :func:`synth.benchmark.attainable.attainable` finds it a limit of `cfg`'s
+    problem at `load`.
+
+    Returns
+    -------
+    references : list of (label, value)
+    limits : list of dict
+        The used limit entries (``AttainableEntry.to_dict``), for ``front.json``.
+    """
+    from synth.benchmark.attainable import attainable
+
+    refs: list[tuple[str, float]] = []
+    if passive is not None:
+        refs.append(("passive truck", float(passive)))
+    found = attainable(cfg, None, limit_records)
+    used: list[dict[str, Any]] = []
+    for e in found.entries:
+        if not math.isclose(e.load, load, abs_tol=1e-9):
+            continue
+        digital = any(c.startswith("digital") for c in e.conditions)
+        label = "limit of performance, " + ("digital Ts(14), delay" if digital else "continuous")
+        if not e.verified:
+            label += " (unverified)"
+        refs.append((label, float(e.limit)))
+        used.append(e.to_dict())
+    return refs, used
 
 
 # ---------------------------------------------------------------------------------------- execution
@@ -760,6 +985,7 @@ def run_sweep(
     progress: Progress | None = None,
     start: Callable[[int, int], None] | None = None,
     connect_timeout: float = 30.0,
+    limit_records: Iterable[tuple[str, Any]] = (),
 ) -> SweepResult:
     """Run (or resume) a sweep and write its front.
 
@@ -788,6 +1014,8 @@ def run_sweep(
         ``start(already_done, total)`` once before computing.
     connect_timeout : float
         Seconds to wait for the Dask scheduler.
+    limit_records : iterable of (file, record)
+        Limit records (:func:`synth.results.read_limit_records`) set beside the benchmark front.
 
     Returns
     -------
@@ -846,7 +1074,7 @@ def run_sweep(
                 raise SweepInterrupted(out, recorded=len(finished), computed=len(finished) - len(done),
                                        total=total) from None
             records = tuple(finished[p.key] for p in points)
-            files, names, mask = write_front(cfg, out, points, records)
+            files, names, mask = write_front(cfg, out, points, records, limit_records=list(limit_records))
             meta = {
                 "name": cfg.name, "config_hash": config_hash(cfg), "points": total, "computed": len(todo),
                 "skipped": len(done), "seconds": time.perf_counter() - t0,

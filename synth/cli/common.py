@@ -19,12 +19,14 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
-__all__ = ["EXIT_ERROR", "EXIT_INTERRUPTED", "err_console", "fail", "fail_error", "output_dir",
+__all__ = ["DEFAULT_LIMIT_DIR", "EXIT_ERROR", "EXIT_INTERRUPTED", "err_console", "fail", "fail_error", "output_dir",
            "Stages", "captured_warnings", "interruptible"]
 
 EXIT_ERROR = 1
 #: exit code after SIGINT / SIGTERM (128 + SIGINT, the shell's convention)
 EXIT_INTERRUPTED = 130
+#: where ``synth run`` and ``synth sweep`` look for limit records (``synth limit``'s default output) without ``--limit``
+DEFAULT_LIMIT_DIR = Path("results") / "limit"
 
 err_console = Console(stderr=True, soft_wrap=True, highlight=False)
 

@@ -19,8 +19,7 @@ EXIT_MISSES_SPEC = 4     # verified, but at least one benchmark limit is missed
 
 console = Console(stderr=True)
 
-#: where ``synth run`` looks for limit records (``synth limit``'s default output) without ``--limit``
-DEFAULT_LIMIT_DIR = Path("results") / "limit"
+from synth.cli.common import DEFAULT_LIMIT_DIR  # noqa: E402  (re-exported: where the limit records are looked for)
 
 
 @app.command("run")

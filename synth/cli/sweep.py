@@ -29,8 +29,15 @@ def sweep(
     no_eval: bool = typer.Option(False, "--no-eval", help="skip the benchmark evaluation of each point"),
     retry_failed: bool = typer.Option(False, "--retry-failed", help="recompute points recorded as failed"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
+    limit: list[Path] = typer.Option(
+        None, "--limit",
+        help="limit.json of `synth limit`, or a folder searched for them (repeatable; default: results/limit/); "
+        "the limits of the problem are drawn beside the benchmark front (spec_front.png)",
+    ),
 ) -> None:
-    """Run (or resume) a sweep: one design per point, in parallel; write front.csv, front.json, pareto.png.
+    """Run (or resume) a sweep: one design per point, in parallel; write front.csv, front.json, pareto.png
+    and, for an evaluated sweep, spec_front.png (realized comfort against the worst pulse working-space /
+    tire ratio, beside the passive truck and the limits of performance).
 
     Finished points are kept in <out>/points/<key>.json and skipped on a rerun. Exit code 0: every
     point ok; 2: some points failed (infeasible, unverified, solver error; see front.csv);
@@ -45,7 +52,7 @@ def sweep(
     from synth.benchmark.config import load_config
     from synth.exceptions import SynthError
     from synth.benchmark.sweep import SweepInterrupted, run_sweep
-    from synth.cli.common import EXIT_INTERRUPTED, fail, output_dir
+    from synth.cli.common import DEFAULT_LIMIT_DIR, EXIT_INTERRUPTED, fail, output_dir
 
     try:
         cfg = load_config(config)
@@ -58,6 +65,15 @@ def sweep(
     if workers < 0:
         console.print(f"[red]error:[/red] --workers must be >= 0, got {workers}")
         raise typer.Exit(EXIT_ERROR)
+    from synth.results import read_limit_records
+
+    for p in limit or ():
+        if not p.exists():
+            console.print(f"[red]error:[/red] --limit {p}: no such file or folder (expected a limit.json or a folder of them)")
+            raise typer.Exit(EXIT_ERROR)
+    limit_records, limit_warnings = read_limit_records(limit or [DEFAULT_LIMIT_DIR])
+    for w in limit_warnings:
+        console.print(f"[yellow]warning:[/yellow] {w}")
     outdir = output_dir(out or (Path(cfg.output) if cfg.output else Path("results") / "sweeps" / cfg.name),
                         option="--out" if out else ("output" if cfg.output else "name"))
     bar = Progress(
@@ -90,7 +106,7 @@ def sweep(
         with bar:
             res = run_sweep(
                 cfg, outdir, workers=workers or None, scheduler=scheduler, runner=runner, evaluate=not no_eval,
-                retry_failed=retry_failed, progress=progress, start=start,
+                retry_failed=retry_failed, progress=progress, start=start, limit_records=limit_records,
             )
     except SweepInterrupted as exc:
         console.print(f"[yellow]interrupted:[/yellow] {exc}")
@@ -108,7 +124,8 @@ def sweep(
         f"{cfg.name}: {len(res.points)} points ({res.computed} computed, {res.skipped} already recorded), "
         f"{len(res.failed)} failed, {n_nd} nondominated on ({', '.join(res.front)}); {res.seconds:.1f} s"
     )
-    console.print(f"wrote {outdir}/front.csv, front.json" + (", pareto.png" if (outdir / "pareto.png").exists() else ""))
+    written = [f for f in ("pareto.png", "spec_front.png") if (outdir / f).exists()]
+    console.print(f"wrote {outdir}/front.csv, front.json" + "".join(f", {f}" for f in written))
     raise typer.Exit(EXIT_SOME_FAILED if res.failed else EXIT_OK)
 
 
