@@ -19,6 +19,8 @@ verified value of the case, and the wall time (s).  Methods:
 
 ``solve_seconds`` is the conic solving and problem setup of a synth call (``Diagnostics``), i.e.
 the wall time without the verification; the LMI overhead over the plain SGC LMI is given on both.
+``synth-lmi`` and ``plain-sgc`` runs shorter than :data:`TIMING_REPEAT_BELOW` s are timed as the fastest
+of :data:`TIMING_REPEATS` runs.
 ``mixed_sgc_ex7`` is the trade-off min H2 s.t. H∞ ≤ b of SGC 1997 Ex. 7 (:data:`MIXED_BOUNDS`): the
 LMI alone (``refine=False``) and the default (convex Youla refinement), claims against values
 recomputed here.
@@ -171,6 +173,16 @@ def run(orders, lmi_orders, seeds) -> list[dict]:
             except Exception as exc:  # a failure is a result of the benchmark
                 dt, claimed, ver, err = time.perf_counter() - t0, math.nan, math.inf, f"{type(exc).__name__}: {exc}"[:300]
                 solve_dt = dt
+            if err is None and mname in TIMING_REPEATED and dt < TIMING_REPEAT_BELOW:
+                # short runs on a shared machine: the fastest of TIMING_REPEATS (both LMI methods alike)
+                for _ in range(TIMING_REPEATS - 1):
+                    t1 = time.perf_counter()
+                    _LAST_SOLVE.clear()
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")
+                        fn()
+                    d1 = time.perf_counter() - t1
+                    dt, solve_dt = min(dt, d1), min(solve_dt, _LAST_SOLVE.get("seconds", d1))
             case_rows.append({"case": name, "kind": kind, "order": n, "d22": bool(np.any(P.D22 != 0)),
                               "method": mname, "claimed": claimed, "verified": ver, "seconds": dt,
                               "solve_seconds": solve_dt, "error": err})
@@ -182,6 +194,12 @@ def run(orders, lmi_orders, seeds) -> list[dict]:
         rows.extend(case_rows)
     return rows
 
+
+#: the LMI methods whose wall time is the fastest of TIMING_REPEATS runs when one run is shorter than
+#: TIMING_REPEAT_BELOW seconds (single runs of 0.05-0.3 s moved by 2× under the load of other sessions)
+TIMING_REPEATED = ("synth-lmi", "plain-sgc")
+TIMING_REPEATS = 3
+TIMING_REPEAT_BELOW = 2.0
 
 #: conic-solve + setup seconds of the last synth call (the verification measured apart)
 _LAST_SOLVE: dict[str, float] = {}

@@ -166,12 +166,16 @@ def test_exact_path_equals_the_lmi_on_random_plants(seed, nx, d22):
     # H2: the exact value is the optimum; the LMI optimum (squared) agrees within its tolerance
     assert e2.objectives[0].verified <= l2.objectives[0].verified * (1 + 1e-6)
     assert math.sqrt(l2.diagnostics.optimum) == pytest.approx(e2.objectives[0].verified, rel=5e-3)
+    assert l2.objectives[0].bound == pytest.approx(e2.objectives[0].verified, rel=5e-3)
     ei = synth.synthesize(P, [synth.Hinf()])
     li = synth.synthesize(P, [synth.Hinf()], method="lmi")
     assert ei.diagnostics.method == "riccati-hinf" and ei.verified and li.verified
-    # H∞: both within 1 % (bisection width 1e-3 plus the design margin ≤ 1e-2) of the LMI optimum
-    assert ei.objectives[0].verified <= li.diagnostics.optimum * 1.011
+    # H∞: both within 1 % (bisection width 1e-3 plus the design margin ≤ 1e-2) of the LMI optimum,
+    # which lies between Diagnostics.optimum (a lower bound where the strip-first solve was kept,
+    # else the optimum) and the LMI bound; the lower bound is below what SLICOT's loop achieves
+    assert ei.objectives[0].verified <= li.objectives[0].bound * 1.011
     assert ei.diagnostics.optimum >= li.diagnostics.optimum * (1 - 5e-3)
+    assert li.diagnostics.optimum <= ei.diagnostics.optimum * (1 + 1e-9)
 
 
 # ---------------------------------------------------------------- failure classes

@@ -133,6 +133,17 @@ def gap_settings(name: str, gap: float, scale: float = 1.0) -> dict[str, Any]:
         return {"abstol": gap * scale, "reltol": gap}
     return {}
 
+
+def _iteration_limit(name: str, max_iter: int) -> dict[str, Any]:
+    """The iteration-limit option of :func:`solver_settings` alone (empty for MOSEK, whose options
+    are one nested dict that a merge would replace)."""
+    full = solver_settings(name, max_iter=max_iter)
+    keys = {"CLARABEL": "max_iter", "SCS": "max_iters", "COPT": "BarIterLimit", "SDPA": "maxIteration",
+            "CVXOPT": "max_iters"}
+    key = keys.get(name.upper())
+    return {key: full[key]} if key else {}
+
+
 _OK = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}
 _INFEASIBLE = {"infeasible", "infeasible_inaccurate"}
 #: input sensitivity peak the exact H2 path's robustness recovery aims at (S&P: M_S ≤ 2)
@@ -146,6 +157,13 @@ DEFAULT_POLE_GUARD = 20.0
 #: where a full solve takes 25 (n ≤ 12; 21 vs 23 at n = 30); its cost is then checked against
 #: (1 + backoff)·J* of the first, full-accuracy solve
 STRIP_RESOLVE_GAP = 1e-3
+#: relative margin below the Riccati H2 optimum taken as the lower bound of the LMI optimum in the
+#: strip-first solve (:meth:`SynthesisProblem._strip_first`; the Riccati value is accurate to ~1e-12)
+H2_LOWER_BOUND_RTOL = 1e-6
+#: interior-point iteration limit of the strip-first solve (SCS: 400× as in :func:`solver_settings`)
+STRIP_FIRST_MAX_ITER = 30
+#: the H∞ γ-test is trusted on a plant when it passes at (1 + this)·(verified norm of the strip loop)
+HINF_TEST_CHECK_REL = 1e-4
 #: mixed problems on plants up to this order also refine the LMI controller (besides the exact H2
 #: start); above it the LMI is solved only when the refinement of the exact start fails (measured:
 #: the 16-state truck's mixed LMI takes ~110 s with Clarabel, the Youla steps ~2 s)
@@ -199,12 +217,14 @@ class Diagnostics:
     solves : int
         Number of conic solves.
     optimum : float
-        Optimal cost of the first solve (before backing off).  After a Youla refinement
+        Optimal cost of the first solve (before backing off).  When the strip-first solve was
+        kept (event ``"strip-first accepted"``, :meth:`SynthesisProblem._strip_first`): the exact
+        lower bound ``L`` of the LMI optimum it was certified against.  After a Youla refinement
         (``method`` ending in ``"+youla"``): the LMI optimum when the LMI was solved (the
         shared-Lyapunov relaxation), else the exact H2 optimum of the minimized objective alone.
     backoff : float
         Relative back-off from the optimum of the conditioning re-solve actually used
-        (0: the first solution was kept).
+        (0: the first solution was kept; strip-first: ``cost/L − 1``, an upper bound on it).
     pole_guard : float or None
         Radius (rad/s) of the disk that held the closed-loop poles in the re-solve (None: no guard).
     t : float
@@ -312,10 +332,6 @@ class SynthesisResult:
 
     def __str__(self) -> str:
         return self.table()
-
-
-def _sym(M: cp.Expression) -> cp.Expression:
-    return 0.5 * (M + M.T)
 
 
 @dataclass
@@ -514,8 +530,11 @@ class SynthesisProblem:
         XX = cp.bmat([[X, In], [In, Y]])
         AX = A @ X + B2 @ Ch
         AA = cp.bmat([[AX, A + B2 @ Dh @ C2], [Ah, Y @ A + Bh @ C2]])
-        He = _sym(AA + AA.T)
-        xx_con = _sym(XX) >> eps * np.eye(2 * n)
+        He = AA + AA.T
+        # every matrix inequality below is built from blocks that make it symmetric, and cvxpy's PSD
+        # constraint is on the symmetric part (X + Xᵀ)/2 anyway: no explicit symmetrization (the
+        # same conic data, half the compile time)
+        xx_con = XX >> eps * np.eye(2 * n)
         cons.append(xx_con)
         self._channels: list[_Channel] = []
         cost_terms = []
@@ -529,14 +548,14 @@ class SynthesisProblem:
         for o in self.objectives:
             if isinstance(o, PoleRegion):
                 if o.alpha is not None:
-                    cons.append(He + 2 * o.alpha * _sym(XX) << -eps * np.eye(2 * n))
+                    cons.append(He + 2 * o.alpha * XX << -eps * np.eye(2 * n))
                 if o.radius is not None:
                     r = o.radius
-                    cons.append(_sym(cp.bmat([[-r * XX, AA.T], [AA, -r * XX]])) << -eps * np.eye(4 * n))
+                    cons.append(cp.bmat([[-r * XX, AA.T], [AA, -r * XX]]) << -eps * np.eye(4 * n))
                 if o.angle is not None:
                     s_, c_ = math.sin(o.angle), math.cos(o.angle)
                     Sk = AA - AA.T
-                    cons.append(_sym(cp.bmat([[s_ * He, c_ * Sk], [-c_ * Sk, s_ * He]])) << -eps * np.eye(4 * n))
+                    cons.append(cp.bmat([[s_ * He, c_ * Sk], [-c_ * Sk, s_ * He]]) << -eps * np.eye(4 * n))
                 continue
             wi = resolve_signals(o.w, Ps.w, "w")
             zi = resolve_signals(o.z, Ps.z, "z")
@@ -559,7 +578,7 @@ class SynthesisProblem:
             Iw, Iz = np.eye(mw), np.eye(mz)
             if isinstance(o, Hinf):
                 M = cp.bmat([[He, BB, CC.T], [BB.T, -g * Iw, DD.T], [CC, DD, -g * Iz]])
-                cons.append(_sym(M) << -eps * np.eye(2 * n + mw + mz))
+                cons.append(M << -eps * np.eye(2 * n + mw + mz))
             elif isinstance(o, H2) and pure_h2:
                 ch.squared = True
                 if bpar is not None:
@@ -567,25 +586,25 @@ class SynthesisProblem:
                 key = tuple(wi)
                 if key not in h2_groups:
                     M1 = cp.bmat([[He, BB], [BB.T, -Iw]])
-                    cons.append(_sym(M1) << -eps * np.eye(2 * n + mw))
+                    cons.append(M1 << -eps * np.eye(2 * n + mw))
                     h2_groups[key] = True
                 Q = cp.Variable((mz, mz), symmetric=True, name=f"Q_{len(self._channels)}")
                 M2 = cp.bmat([[XX, CC.T], [CC, Q]])
-                cons.append(_sym(M2) >> eps * np.eye(2 * n + mz))
+                cons.append(M2 >> eps * np.eye(2 * n + mz))
                 cons.append(cp.trace(Q) <= g)
                 ch.extra.append(Q)
             elif isinstance(o, (H2, GenH2)):
                 M1 = cp.bmat([[He, BB], [BB.T, -g * Iw]])
-                cons.append(_sym(M1) << -eps * np.eye(2 * n + mw))
+                cons.append(M1 << -eps * np.eye(2 * n + mw))
                 if isinstance(o, H2) or o.per_output:
                     Q = cp.Variable((mz, mz), symmetric=True, name=f"Q_{len(self._channels)}")
                     M2 = cp.bmat([[XX, CC.T], [CC, Q]])
-                    cons.append(_sym(M2) >> eps * np.eye(2 * n + mz))
+                    cons.append(M2 >> eps * np.eye(2 * n + mz))
                     cons.append(cp.trace(Q) <= g if isinstance(o, H2) else cp.diag(Q) <= g)
                     ch.extra.append(Q)
                 else:
                     M2 = cp.bmat([[XX, CC.T], [CC, g * Iz]])
-                    cons.append(_sym(M2) >> eps * np.eye(2 * n + mz))
+                    cons.append(M2 >> eps * np.eye(2 * n + mz))
             elif isinstance(o, StarNorm):
                 lam0 = o.lam if o.lam is not None else 1.0
                 lpar = cp.Parameter(pos=True, value=lam0, name=f"lam_{len(self._channels)}")
@@ -593,7 +612,7 @@ class SynthesisProblem:
                 mu = cp.Variable(nonneg=True, name=f"mu_{len(self._channels)}")
                 ch.extra.append(mu)
                 M1 = cp.bmat([[He + lpar * XX, BB], [BB.T, -mu * Iw]])
-                cons.append(_sym(M1) << -eps * np.eye(2 * n + mw))
+                cons.append(M1 << -eps * np.eye(2 * n + mw))
                 M2 = cp.bmat(
                     [
                         [lpar * XX, np.zeros((2 * n, mw)), CC.T],
@@ -601,7 +620,7 @@ class SynthesisProblem:
                         [CC, DD, g * Iz],
                     ]
                 )
-                cons.append(_sym(M2) >> eps * np.eye(2 * n + mw + mz))
+                cons.append(M2 >> eps * np.eye(2 * n + mw + mz))
             else:  # pragma: no cover - guarded in __init__
                 raise ParameterError(f"unsupported objective {o!r}")
             cost_terms.append(wpar * g)
@@ -612,24 +631,34 @@ class SynthesisProblem:
         # the strip-guarded re-solve (built and compiled on first use, :meth:`_strip_resolve`): the
         # strip Re s > −r, He + 2r(𝒳 − εI) ⪰ 0, REPLACES 𝒳 ⪰ εI (implied by it and the top-left block
         # He ⪯ −εI of every H∞ / H2 / GenH2 LMI), so the problem keeps the size of the first one
-        self._strip_parts = ([c for c in cons if c is not xx_con], He, _sym(XX), n)
+        self._strip_parts = ([c for c in cons if c is not xx_con], He, XX, n)
         self._prob_strip_min: cp.Problem | None = None
-        # conditioning re-solve: stay within (1 + backoff) of the optimum, maximize t
         self._t = cp.Variable(name="t")
         self._jmax = cp.Parameter(name="cost_max", value=1.0)
+        self._guard = cp.Parameter(pos=True, name="pole_guard_radius", value=self._guard_radius(Ps))
+        # the conditioning re-solves are built on first use (:meth:`_build_conditioning`): most
+        # solves never need them, and building their expressions costs setup time
+        self._cond_parts = (cons, X, Y, In, XX, AA, He)
+        self._prob2_free = self._prob2 = self._prob2_strip = None
+
+    def _build_conditioning(self) -> None:
+        """The back-off re-solves: cost within ``(1 + backoff)·J``, maximize ``t`` (with / without guard)."""
+        if self._prob2_free is not None:
+            return
+        cons, X, Y, In, XX, AA, He = self._cond_parts
+        # conditioning re-solve: stay within (1 + backoff) of the optimum, maximize t
         cons2 = list(cons) + [
             self._cost <= self._jmax,
-            _sym(cp.bmat([[X, self._t * In], [self._t * In, Y]])) >> 0,
+            cp.bmat([[X, self._t * In], [self._t * In, Y]]) >> 0,
         ]
         # without the guard (last resort), and with it: closed-loop poles in |s| < guard radius
         self._prob2_free = cp.Problem(cp.Maximize(self._t), cons2)
-        self._guard = cp.Parameter(pos=True, name="pole_guard_radius", value=self._guard_radius(Ps))
         if self.pole_guard is not None:
-            disk = _sym(cp.bmat([[-self._guard * XX, AA.T], [AA, -self._guard * XX]])) << 0
+            disk = cp.bmat([[-self._guard * XX, AA.T], [AA, -self._guard * XX]]) << 0
             self._prob2 = cp.Problem(cp.Maximize(self._t), [*cons2, disk])
             # the strip Re s > −radius: a 2n × 2n LMI (the disk's is 4n × 4n, ~10× the solve time);
             # singular designs push poles to −∞ along the real axis, which the strip stops
-            strip = He + 2 * self._guard * _sym(XX) >> 0
+            strip = He + 2 * self._guard * XX >> 0
             self._prob2_strip = cp.Problem(cp.Maximize(self._t), [*cons2, strip])
         else:
             self._prob2 = self._prob2_free
@@ -824,8 +853,9 @@ class SynthesisProblem:
         weights, bounds, lams : sequence (one entry per channel objective, None = keep) or mapping index→value
             Overrides of the objectives' weights, bounds and *-norm λ for this solve.
         backoff : float
-            Relative back-off from the optimal cost in the conditioning re-solve of the LMIs (0
-            disables it).  The exact path needs no conditioning re-solve and ignores it.
+            Relative back-off from the optimal cost in the conditioning re-solve of the LMIs and
+            budget of the strip-first solve over its lower bound (:meth:`_strip_first`; 0 disables
+            both).  The exact path needs no conditioning re-solve and ignores it.
         recovery : float
             Exact H2 path only: relative cost budget for robustness recovery at the plant input
             (fictitious input noise ``q² B2 B2ᵀ`` in the filter Riccati equation, Doyle–Stein): the
@@ -973,6 +1003,13 @@ class SynthesisProblem:
             if skip_lmi and self._exact_start is not None:
                 return None
         self._ensure_built()
+        self._strip_cache = None
+        if backoff > 0:
+            # one strip-guarded solve, certified against a lower bound of the optimum, where the
+            # problem is one H∞ channel or one H2 problem; else (or when it is refused) the path below
+            res = self._strip_first(stats, backoff, rtol)
+            if res is not None:
+                return res
         self._search_lams(stats)
         try:
             status = self._solve(self._prob, stats)
@@ -999,6 +1036,7 @@ class SynthesisProblem:
                 return guarded
             # conditioning re-solve: back off, keep the poles in the guard disk, maximize t; if that
             # is infeasible back off further, then drop the guard, then keep the first solution
+            self._build_conditioning()
             attempts = [(backoff * f, self._prob2, self.pole_guard is not None) for f in (1, 3, 10)]
             attempts.append((backoff, self._prob2_free, False))
             if self.pole_guard is not None:
@@ -1073,21 +1111,27 @@ class SynthesisProblem:
         events = stats["events"]
         Ps = self._Ps_lmi
         r = self._guard_radius(Ps)
-        self._guard.value = r
-        if self._prob_strip_min is None:
-            others, He, XX, n = self._strip_parts
-            strip = _sym(He + 2 * self._guard * (XX - self.eps * np.eye(2 * n))) >> 0
-            self._prob_strip_min = cp.Problem(cp.Minimize(self._cost), [*others, strip])
-        opts = {**self.solver_options, **gap_settings(self.solver, STRIP_RESOLVE_GAP, max(abs(J), 1e-12)),
-                **self._user_solver_options}
-        try:
-            status2 = self._solve(self._prob_strip_min, stats, options=opts)
-        except SolverError:
-            status2 = "solver_error"
+        prob = self._strip_problem()
+        cache = getattr(self, "_strip_cache", None)
+        if cache is not None:
+            # the strip-first solve of this call (same parameters, refused against its lower bound)
+            status2 = cache[0]
+            for var, val in cache[1]:
+                var.value = val
+            events.append("strip-guarded re-solve: the strip-first solution reused (no second solve)")
+        else:
+            # a fresh solver (cvxpy would update the one of a capped strip-first solve in place; on the
+            # MIT plant that moved the result across the back-off budget, +1.02 % instead of +0.99 %)
+            opts = {**self.solver_options, **gap_settings(self.solver, STRIP_RESOLVE_GAP, max(abs(J), 1e-12)),
+                    **self._user_solver_options, "warm_start": False}
+            try:
+                status2 = self._solve(prob, stats, options=opts)
+            except SolverError:
+                status2 = "solver_error"
         if status2 not in _OK:
             events.append(f"strip-guarded re-solve: status {status2}; conditioning re-solves")
             return None
-        Jg = float(self._prob_strip_min.value)
+        Jg = float(self._cost.value)
         budget = J + backoff * abs(J) + 1e-9
         if not Jg <= budget:
             events.append(f"strip-guarded re-solve: cost {Jg:.6g} beyond (1 + {backoff:g})·{J:.6g} (the guard "
@@ -1112,6 +1156,155 @@ class SynthesisProblem:
             f"strip-guarded re-solve (strip in place of X-Y coupling, gap {STRIP_RESOLVE_GAP:g}) kept: cost "
             f"{Jg / J - 1:+.3%} over the optimum (budget {backoff:g}), fastest closed-loop pole {fastest:.4g} "
             f"<= {r:.4g}, cond(I - XY) = {info['cond_I_XY']:.3g}",)))
+        return res
+
+    def _strip_problem(self) -> cp.Problem:
+        """The strip-guarded problem (minimum cost, ``He + 2r(𝒳 − εI) ⪰ 0`` in place of ``𝒳 ⪰ εI``)."""
+        self._guard.value = self._guard_radius(self._Ps_lmi)
+        if self._prob_strip_min is None:
+            others, He, XX, n = self._strip_parts
+            strip = He + 2 * self._guard * (XX - self.eps * np.eye(2 * n)) >> 0
+            self._prob_strip_min = cp.Problem(cp.Minimize(self._cost), [*others, strip])
+        return self._prob_strip_min
+
+    def _lower_bound_kind(self) -> tuple[str | None, str]:
+        """Which exact lower bound of the LMI optimum applies: ``("hinf" | "h2", "")`` or ``(None, why)``.
+
+        ``"hinf"``: the only channel objective is one H∞ channel (its LMI is exact: optimum ``w·γ*``);
+        ``"h2"``: every channel objective is H2 and the minimized ones share their inputs (the pure-H2
+        LMI, one Gramian per input set, is exact: optimum ``Σ wᵢ‖Tᵢ‖₂²``, the Riccati H2 optimum).
+        Bounds only raise the optimum, so the bound stays a lower bound with them.
+        """
+        if self.pole_guard is None:
+            return None, "no pole guard"
+        if any(isinstance(o, PoleRegion) for o in self.objectives):
+            return None, "pole regions"
+        objs, W = self._chan_objs, self._weights
+        weighted = [i for i in range(len(objs)) if W[i] > 0]
+        if not weighted:
+            return None, "no objective is minimized"
+        if len(objs) == 1 and isinstance(objs[0], Hinf):
+            return "hinf", ""
+        if all(isinstance(o, H2) for o in objs) and len({tuple(self._chan_idx[i][0]) for i in weighted}) == 1:
+            return "h2", ""
+        return None, "not one H∞ channel nor one H2 problem (no exact lower bound of the LMI optimum)"
+
+    def _strip_first(self, stats: dict[str, Any], backoff: float, rtol: float) -> SynthesisResult | None:
+        """One strip-guarded solve, accepted against a lower bound ``L`` of the LMI optimum, or None.
+
+        Where the problem is one H∞ channel or one H2 problem (:meth:`_lower_bound_kind`), the
+        strip-guarded problem of :meth:`_strip_resolve` is solved FIRST (H∞: relative gap
+        :data:`STRIP_RESOLVE_GAP`; H2: full tolerances) and kept, with no other conic solve, when its cost
+        ``J_g ≤ (1 + backoff)·L``, its closed-loop poles lie in the guard disk, ``cond(I − XY) ≤``
+        :data:`COND_I_XY_MAX` and the loop verifies.  ``L`` needs no LMI solve:
+
+        - H2: the Riccati optimum ``Σ wᵢ‖Tᵢ‖₂²`` (:func:`synth.synthesis.riccati.h2_exact`) times
+          ``1 −`` :data:`H2_LOWER_BOUND_RTOL`;
+        - H∞ (standard assumptions regular): ``w·γ_t`` with ``γ_t = J_g / (w (1 + δ))``, ``δ = backoff``
+          (or ``backoff/10`` when that fails too), where the Riccati γ-test
+          (:func:`synth.synthesis.riccati.hinf_gamma_test`) fails, so ``γ_t ≤ γ*``; the test must
+          also pass just above the verified norm of the strip loop (a level some controller
+          achieves), else it is not trusted on this plant.
+
+        ``Diagnostics.optimum`` is then ``L`` and ``backoff`` is ``J_g/L − 1`` (an upper bound on the
+        actual back-off).  When refused, the solution is kept for :meth:`_strip_resolve` of the
+        path that follows (no second strip solve); every refusal is recorded in the events.
+        """
+        from synth.synthesis.riccati import NotExact, check_assumptions, h2_exact, hinf_gamma_test
+
+        events = stats["events"]
+        kind, why = self._lower_bound_kind()
+        if kind is None:
+            events.append(f"strip-first not taken: {why}")
+            return None
+        Ps = self._Ps
+        W = self._weights
+        L = math.nan
+        if kind == "h2":
+            weighted = [i for i in range(len(self._chan_objs)) if W[i] > 0]
+            try:
+                sol = h2_exact(Ps, self._chan_idx[weighted[0]][0], [(self._chan_idx[i][1], W[i]) for i in weighted])
+            except NotExact as exc:
+                events.append(f"strip-first not taken: no exact H2 lower bound ({exc})")
+                return None
+            L = sol.optimum * (1 - H2_LOWER_BOUND_RTOL)
+            if not (math.isfinite(L) and L > 0):
+                events.append(f"strip-first not taken: exact H2 optimum {sol.optimum:.6g}")
+                return None
+        prob = self._strip_problem()
+        # H∞ at the relative gap of the strip re-solve (L is known only after the solve: the absolute
+        # gap never stops it first); H2 at the full tolerances: stopped at the gap, the pure-H2 LMI's
+        # bound undershot the verified norm (by 1e-6 to 7e-5 relative on seeded plants of order 2-6)
+        # an iteration cap: the accepted solves took 13-24 iterations; on the high-gain random plants
+        # (n = 20, 30) where Clarabel fails, a strip solve capped at 50 ran 17-70 s before the
+        # failing unguarded one (2.7-28 s; a capped solve that stops early is still checked)
+        cap = _iteration_limit(self.solver, STRIP_FIRST_MAX_ITER)
+        opts = {**self.solver_options, **cap, **self._user_solver_options} if kind == "h2" else {
+            **self.solver_options, **gap_settings(self.solver, STRIP_RESOLVE_GAP, 1e-12), **cap,
+            **self._user_solver_options}
+        try:
+            status = self._solve(prob, stats, options=opts)
+        except SolverError:
+            events.append("strip-first: solver error; the unguarded solve follows")
+            return None
+        if status not in _OK:
+            events.append(f"strip-first: status {status}; the unguarded solve follows")
+            return None
+        if status == "optimal":  # (a solve stopped at the iteration cap is not reused)
+            self._strip_cache = (status, [(v, v.value) for v in prob.variables()])
+        Jg = float(self._cost.value)
+        r = self._guard_radius(self._Ps_lmi)
+
+        def refuse(msg: str) -> None:
+            events.append(f"strip-first refused: {msg}; the unguarded solve follows")
+
+        if kind == "h2" and not Jg <= (1 + backoff) * L:
+            return refuse(f"cost {Jg:.6g} > (1 + {backoff:g})·{L:.6g} (exact H2 lower bound)")
+        fastest = self._loop_fastest_pole()
+        if not fastest <= r:
+            return refuse(f"closed-loop pole at |s| = {fastest:.4g} beyond the pole guard {r:.4g}")
+        try:
+            _, info = self._controller_scaled()
+        except np.linalg.LinAlgError:
+            return refuse("reconstruction singular")
+        if not info["cond_I_XY"] <= COND_I_XY_MAX:
+            return refuse(f"cond(I - XY) = {info['cond_I_XY']:.3g}")
+        if kind == "hinf":
+            w = W[0]
+            wi, zi = self._chan_idx[0]
+            asm = check_assumptions(Ps, wi, zi)
+            if not asm.regular:
+                return refuse("no H∞ lower bound: the standard assumptions fail (" + "; ".join(asm.messages) + ")")
+            # the acceptance needs γ* ≥ J_g / (w (1 + backoff)); a second test at a tenth of the
+            # back-off tightens the reported L
+            test = hinf_gamma_test(Ps, wi, zi, Jg / (w * (1 + backoff)), check=False)
+            if test.admissible is not False:
+                return refuse(f"no H∞ lower bound within the back-off: the Riccati γ-test at γ = {test.gamma:.6g} "
+                              f"gives {test.admissible} ({test.reason})")
+            tight = hinf_gamma_test(Ps, wi, zi, Jg / (w * (1 + 0.1 * backoff)), check=False)
+            test = tight if tight.admissible is False else test
+            L = w * test.gamma
+            why = f"Riccati γ-test fails at γ = {test.gamma:.6g}: {test.reason}"
+        else:
+            why = f"exact H2 optimum (Riccati) {sol.optimum:.6g}"
+        self._t.value = None
+        stats["guard"], stats["backoff"] = True, max(Jg / L - 1.0, 0.0)
+        res = self._finish(L, _OK[status], stats, False, rtol)
+        if not res.verification.all_ok:
+            return refuse("verification failed: " + "; ".join(res.verification.messages or ("closed loop unstable",)))
+        if kind == "hinf":
+            v = float(res.verification.values[0])  # the only objective
+            chk = hinf_gamma_test(Ps, wi, zi, v * (1 + HINF_TEST_CHECK_REL), check=False)
+            if chk.admissible is not True:
+                return refuse(f"the Riccati γ-test is not trusted on this plant: at γ = {chk.gamma:.6g}, above the "
+                              f"verified norm {v:.6g} of the strip loop, it gives {chk.admissible} ({chk.reason})")
+        res = replace(res, diagnostics=replace(res.diagnostics, events=res.diagnostics.events + (
+            f"strip-first accepted (one strip-guarded solve, "
+            f"{'full tolerances' if kind == 'h2' else f'gap {STRIP_RESOLVE_GAP:g}'}): cost {Jg:.6g} <= "
+            f"(1 + {backoff:g})·L, L = {L:.6g} a lower bound of the LMI optimum ({why}); cost/L - 1 = "
+            f"{Jg / L - 1:+.3%}, fastest closed-loop pole {fastest:.4g} <= {r:.4g}, cond(I - XY) = "
+            f"{info['cond_I_XY']:.3g}",)))
+        self._strip_cache = None
         return res
 
     def _loop_fastest_pole(self) -> float:
@@ -1658,10 +1851,13 @@ def synthesize(
     """Multiobjective output-feedback synthesis with verified norms.
 
     Minimizes the weighted sum of the objectives' norms subject to their bounds, with one
-    closed-loop Lyapunov matrix (Scherer, Gahinet, Chilali 1997), then backs off by
-    ``backoff`` from the optimum and re-solves for a well-conditioned reconstruction
-    (maximizing ``t`` in ``[[X, tI], [tI, Y]] ⪰ 0``), and verifies every norm on
-    ``P.lft(K)`` by :mod:`synth.synthesis.verify`.
+    closed-loop Lyapunov matrix (Scherer, Gahinet, Chilali 1997), and verifies every norm on
+    ``P.lft(K)`` by :mod:`synth.synthesis.verify`.  On the LMI path a single H∞ channel or one
+    H2 problem is solved once with the closed-loop poles in the strip of the pole guard and kept
+    when its cost is within ``backoff`` of an exact lower bound of the optimum (Riccati; see
+    :meth:`SynthesisProblem._strip_first`); otherwise the optimum is solved first and, where its
+    reconstruction needs it, re-solved within ``backoff`` of it for a well-conditioned, guarded
+    controller (strip-guarded minimum, then maximizing ``t`` in ``[[X, tI], [tI, Y]] ⪰ 0``).
 
     Parameters
     ----------
@@ -1671,7 +1867,8 @@ def synthesize(
     solver, solver_options, eps, scale, strictly_proper, pole_guard
         See :class:`SynthesisProblem`.
     backoff : float
-        Relative back-off of the conditioning re-solve (default 1 %).
+        Relative back-off of the conditioning re-solve and of the strip-first solve (default 1 %;
+        0 disables both).
     check : bool
         Raise :class:`VerificationError` when verification fails (default True).
     rtol : float

@@ -41,7 +41,11 @@ from synth.lti.plant import GeneralizedPlant
 #: design margins above the smallest verified γ tried in turn by :func:`hinf_exact`
 GAMMA_REL = (1e-3, 1e-2)
 
-__all__ = ["GAMMA_REL", "Assumptions", "check_assumptions", "ExactSolution", "h2_exact", "hinf_exact", "NotExact"]
+#: relative margin by which a necessary condition of :func:`hinf_gamma_test` must fail to count
+GAMMA_TEST_MARGIN = 1e-6
+
+__all__ = ["GAMMA_REL", "GAMMA_TEST_MARGIN", "Assumptions", "check_assumptions", "ExactSolution", "GammaTest",
+           "h2_exact", "hinf_exact", "hinf_gamma_test", "NotExact"]
 
 
 class NotExact(SynthError, ValueError):
@@ -412,3 +416,160 @@ def hinf_exact(P: GeneralizedPlant, wi: Sequence[int], zi: Sequence[int], *, gua
         ok = [c for c in candidates if guard_radius is None or c[2] <= guard_radius]
         chosen_rel, chosen, _ = ok[0] if ok else candidates[0]
     return ExactSolution(chosen, (gmin * (1 + chosen_rel),), gmin, chosen_rel, evals)
+
+
+@dataclass(frozen=True)
+class GammaTest:
+    """Outcome of :func:`hinf_gamma_test`.
+
+    Attributes
+    ----------
+    gamma : float
+        The level tested.
+    admissible : bool or None
+        False: a necessary condition for a stabilizing controller with ``‖T_zw‖∞ < γ`` fails
+        clearly, so ``γ ≤ γ*`` (a lower bound on the optimal H∞ norm); True: all conditions hold
+        (a γ-suboptimal controller exists); None: inconclusive (assumptions fail, a Riccati
+        equation has no stabilizing solution or a condition is within the margin).
+    reason : str
+        The condition that decided (or why the test is inconclusive).
+    """
+
+    gamma: float
+    admissible: bool | None
+    reason: str
+
+
+def _indefinite_care(A, B, Q, R, S) -> np.ndarray | None:
+    """Stabilizing solution of ``AᵀX + XA − (XB + S) R⁻¹ (BᵀX + Sᵀ) + Q = 0`` (R indefinite), or None.
+
+    Schur method on the Hamiltonian ``[[F, −B R⁻¹ Bᵀ], [−(Q − S R⁻¹ Sᵀ), −Fᵀ]]``, ``F = A − B R⁻¹ Sᵀ``
+    (Laub 1979): its ordered real Schur form gives the stable invariant subspace ``[U1; U2]`` and
+    ``X = U2 U1⁻¹``.  None when the Hamiltonian has eigenvalues within ``1e-9·‖H‖`` of the
+    imaginary axis, ``U1`` is singular, the solution is not finite or not symmetric, its residual
+    is not small or the closed-loop matrix ``A − B R⁻¹ (BᵀX + Sᵀ)`` is not Hurwitz.  (scipy's
+    ``solve_continuous_are`` gives the same solution; on this machine its triangular solves take
+    milliseconds on 6 × 6 systems, which the strip-first solve of the LMIs pays four times.)
+    """
+    n = A.shape[0]
+    if n == 0:
+        return np.zeros((0, 0))
+    try:
+        RiBt = np.linalg.solve(R, B.T)
+        RiSt = np.linalg.solve(R, S.T)
+    except np.linalg.LinAlgError:
+        return None
+    F = A - B @ RiSt
+    H = np.block([[F, -B @ RiBt], [-(Q - S @ RiSt), -F.T]])
+    hn = max(float(np.linalg.norm(H, 1)), 1e-300)
+    try:
+        T, U, sdim = sla.schur(H, output="real", sort="lhp")
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    ev = np.linalg.eigvals(T) if T.size else np.zeros(0)
+    if sdim != n or np.min(np.abs(ev.real)) <= 1e-9 * hn:
+        return None
+    U1, U2 = U[:n, :n], U[n:, :n]
+    if np.linalg.cond(U1) > 1e12:
+        return None
+    X = np.linalg.solve(U1.T, U2.T).T
+    if not np.all(np.isfinite(X)):
+        return None
+    if np.linalg.norm(X - X.T, 1) > 1e-8 * max(np.linalg.norm(X, 1), 1e-300):
+        return None
+    X = 0.5 * (X + X.T)
+    G = RiBt @ X + RiSt
+    res = A.T @ X + X @ A - (X @ B + S) @ G + Q
+    scale = max(np.linalg.norm(A.T @ X, 1), np.linalg.norm(Q, 1), np.linalg.norm((X @ B + S) @ G, 1), 1e-300)
+    if not np.linalg.norm(res, 1) <= 1e-8 * scale:
+        return None
+    if np.max(np.linalg.eigvals(A - B @ G).real) >= 0:
+        return None
+    return X
+
+
+def hinf_gamma_test(P: GeneralizedPlant, wi: Sequence[int], zi: Sequence[int], gamma: float, *,
+                    margin: float = GAMMA_TEST_MARGIN, check: bool = True) -> GammaTest:
+    """Whether a stabilizing controller with ``‖T_zw‖∞ < γ`` can exist, by the Riccati conditions.
+
+    The conditions of Glover and Doyle (1988) in the general form of Green and Limebeer (1995,
+    Thm. 8.3.2; Zhou, Doyle, Glover 1996, sec. 17.3), which need no normalization of ``D12`` and
+    ``D21``: with ``D1• = [D11 D12]``, ``D•1 = [D11; D21]`` on the channel,
+
+    1. ``σ̄((I − D12 D12⁺) D11) < γ`` and ``σ̄(D11 (I − D21⁺ D21)) < γ`` (the feedthrough no
+       controller can cancel);
+    2. the full-information Riccati equation with ``R = D1•ᵀD1• − diag(γ²I, 0)``, ``S = C1ᵀD1•``
+       on ``(A, [B1 B2], C1ᵀC1)`` has a stabilizing solution ``X∞ ⪰ 0``;
+    3. the dual (filter) equation on ``(Aᵀ, [C1; C2]ᵀ, B1B1ᵀ)`` with ``R̃ = D•1D•1ᵀ − diag(γ²I, 0)``,
+       ``S̃ = B1D•1ᵀ`` has a stabilizing solution ``Y∞ ⪰ 0``;
+    4. ``ρ(X∞ Y∞) < γ²``.
+
+    Under the standard assumptions (:func:`check_assumptions` regular) they are necessary and
+    sufficient.  A condition counts as failed only when it fails by the relative ``margin``
+    (1, 4: ``σ̄ ≥ γ(1 + margin)``, ``ρ ≥ γ²(1 + margin)``; 2, 3: an eigenvalue of ``X∞`` / ``Y∞``
+    below ``−margin`` times the larger of its norm and ``‖C1ᵀC1‖/‖A‖`` / ``‖B1B1ᵀ‖/‖A‖``); a Riccati equation without a verified stabilizing solution makes the
+    test inconclusive rather than failed.  Unlike SLICOT SB10FD (which returns a controller for
+    any γ, so that only verifying its loop decides) this decides ``γ < γ*`` from the plant alone:
+    ``admissible is False`` makes ``γ`` a lower bound on the optimal H∞ norm.
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+        Design plant (``D22`` ignored, as in :func:`h2_exact`).
+    wi, zi : sequences of int
+        The channel.
+    gamma : float
+        Level to test (> 0).
+    margin : float
+        Relative margin of a failure.
+    check : bool
+        Check the standard assumptions first (False: the caller has, for a series of tests).
+
+    Returns
+    -------
+    GammaTest
+    """
+    wl, zl = list(wi), list(zi)
+    g = float(gamma)
+    if not (math.isfinite(g) and g > 0):
+        return GammaTest(g, None, f"gamma must be finite and > 0, got {gamma}")
+    asm = check_assumptions(P, wl, zl) if check else None
+    if asm is not None and not asm.regular:
+        return GammaTest(g, None, "the standard assumptions fail: " + "; ".join(asm.messages))
+    A, B1, B2 = P.A, P.B1[:, wl], P.B2
+    C1, C2 = P.C1[zl, :], P.C2
+    D11, D12, D21 = P.D11[np.ix_(zl, wl)], P.D12[zl, :], P.D21[:, wl]
+    nw, nz = len(wl), len(zl)
+    # 1. feedthrough that no controller can cancel
+    s12 = float(np.linalg.norm(D11 - D12 @ np.linalg.pinv(D12) @ D11, 2)) if D11.size else 0.0
+    s21 = float(np.linalg.norm(D11 - D11 @ np.linalg.pinv(D21) @ D21, 2)) if D11.size else 0.0
+    if max(s12, s21) >= g * (1 + margin):
+        return GammaTest(g, False, f"uncancellable feedthrough σ̄ = {max(s12, s21):.6g} >= γ")
+    if max(s12, s21) >= g * (1 - margin):
+        return GammaTest(g, None, f"uncancellable feedthrough σ̄ = {max(s12, s21):.6g} within the margin of γ")
+    D1 = np.hstack([D11, D12])
+    R = D1.T @ D1
+    R[:nw, :nw] -= g * g * np.eye(nw)
+    X = _indefinite_care(A, np.hstack([B1, B2]), C1.T @ C1, R, C1.T @ D1)
+    if X is None:
+        return GammaTest(g, None, "the full-information Riccati equation has no verified stabilizing solution")
+    Dd = np.vstack([D11, D21])
+    Rt = Dd @ Dd.T
+    Rt[:nz, :nz] -= g * g * np.eye(nz)
+    Y = _indefinite_care(A.T, np.vstack([C1, C2]).T, B1 @ B1.T, Rt, B1 @ Dd.T)
+    if Y is None:
+        return GammaTest(g, None, "the filter Riccati equation has no verified stabilizing solution")
+    # the scale of a Riccati solution is ‖X‖ or, when X is (nearly) zero, ‖Q‖/‖A‖: an eigenvalue
+    # −1e-16 of a zero Y∞ (a disturbance that excites nothing) is round-off, not indefiniteness
+    a = max(float(np.linalg.norm(A, 2)) if A.size else 0.0, 1e-300)
+    for M, Qm, name in ((X, C1.T @ C1, "X∞"), (Y, B1 @ B1.T, "Y∞")):
+        ev = np.linalg.eigvalsh(M) if M.size else np.zeros(1)
+        scale = max(abs(ev[-1]), abs(ev[0]), float(np.linalg.norm(Qm, 2)) / a if Qm.size else 0.0)
+        if ev[0] < -margin * scale:
+            return GammaTest(g, False, f"{name} is not positive semidefinite (eigenvalue {ev[0]:.3g})")
+    rho = float(np.max(np.abs(np.linalg.eigvals(X @ Y)))) if X.size else 0.0
+    if rho >= g * g * (1 + margin):
+        return GammaTest(g, False, f"ρ(X∞Y∞) = {rho:.6g} >= γ² = {g * g:.6g}")
+    if rho >= g * g * (1 - margin):
+        return GammaTest(g, None, f"ρ(X∞Y∞) = {rho:.6g} within the margin of γ² = {g * g:.6g}")
+    return GammaTest(g, True, f"X∞, Y∞ ⪰ 0 and ρ(X∞Y∞) = {rho:.6g} < γ² = {g * g:.6g}")
