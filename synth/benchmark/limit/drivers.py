@@ -20,7 +20,7 @@ from synth.benchmark.limit.problem import COEF_NORM_MAX, LimitProblem, PEAK_SIGN
 from synth.benchmark.limit.results import ActiveConstraint, LimitResult, LimitStep
 from synth.benchmark.limit.solve import _Solution, _margin, _pulse_margins, _solve_socp, _verify
 from synth.benchmark.limit.youla import youla_controller
-from synth.exceptions import ParameterError
+from synth.exceptions import InfeasibleError, ParameterError
 from synth.youla.basis import OrthonormalBasis, takenaka_malmquist
 
 
@@ -168,12 +168,12 @@ TIGHTEN_EXTRA = 3e-4
 
 def tightened(data: LimitData, evaluation: Any, *, extra: float = TIGHTEN_EXTRA) -> tuple[LimitData, list[str]]:
     """The problem data with the design margin of every pulse limit the verification found exceeded
-    raised by the excess (plus `extra`).
+    raised by twice the excess (plus `extra`).
 
     The design holds the pulse limits on its stored grid; the verifying evaluation simulates on a finer
-    grid and a longer horizon, where a peak may exceed the limit by a fraction of a percent. A limit
-    that the passive truck itself sets (its own peak, the effective-limit rule) keeps no margin: no
-    controller moves it.
+    grid and a longer horizon, where a peak may exceed the limit by a fraction of a percent. Each
+    exceeded margin grows by twice the excess (plus `extra`): the stored grid can miss the verified
+    peak's instant, so one excess' worth removes only part of it.
 
     Returns
     -------
@@ -194,14 +194,15 @@ def tightened(data: LimitData, evaluation: Any, *, extra: float = TIGHTEN_EXTRA)
             else:
                 fu = evaluation.figure(f"peak_{sname}_ext", load=L, pulse=pd.pulse)
                 fl = evaluation.figure(f"peak_{sname}_comp", load=L, pulse=pd.pulse)
-                # a limit that is the passive truck's own peak (the figure then keeps the printed one
-                # apart, ``printed_limit``) is not the design's to move
-                ru = float(fu.value) / float(fu.limit) if fu.printed_limit is None else 0.0
-                rl = float(fl.value) / float(fl.limit) if fl.printed_limit is None else 0.0
-                sides = ((ru, mu), (rl, ml))
+                # also a limit that is the passive truck's own peak (effective-limit rule): a design that
+                # exceeds it is worse than passive there; where no controller can lower that peak the
+                # verification finds it equal, not above
+                sides = ((float(fu.value) / float(fu.limit), mu), (float(fl.value) / float(fl.limit), ml))
             for k, (r, m) in enumerate(sides):
                 if r > 1.0:
-                    new = float(min(m[j] + (r - 1.0) + extra, 0.5))
+                    # twice the excess: the stored design grid can sit off the verified peak's instant
+                    # (measured: one excess' worth of margin removed a quarter of a 0.4 % excess)
+                    new = float(min(m[j] + 2.0 * (r - 1.0) + extra, 0.5))
                     changed.append(f"peak_{sname}_{'ext' if k == 0 else 'comp'}@{pd.pulse}: verified {r:.6f}, "
                                    f"margin {m[j]:.4g} -> {new:.4g}")
                     m[j] = new
@@ -218,7 +219,7 @@ def limit(
     verify_all: bool = False,
     grid: Mapping[str, Any] | None = None,
     progress: Any = None,
-    tighten_rounds: int = 2,
+    tighten_rounds: int = 3,
     **solve_options: Any,
 ) -> LimitResult:
     """Limit of performance: minimal weighted comfort RMS over all stabilizing LTI controllers.
@@ -243,8 +244,10 @@ def limit(
         Called with a short message per basis size.
     tighten_rounds : int
         When the final design's verified pulse peaks exceed a limit (the design grid is coarser than
-        the verification's), re-solve up to this many times with those limits' design margins raised by
-        the excess (:func:`tightened`); each round is one more step in the history. 0: never.
+        the verification's), re-solve up to this many times with those limits' design margins raised
+        (:func:`tightened`); each round is one more step in the history and a warning line. A round
+        that is infeasible or does not verify stable ends the rounds and keeps the design before it.
+        0: never.
     **solve_options
         Keyword arguments of :func:`solve_limit`.
 
@@ -285,7 +288,15 @@ def limit(
         if progress:
             progress(f"verified peak {ver.worst_peak_ratio:.6f} x its limit: re-solve with " + "; ".join(changed))
         t0 = time.perf_counter()
-        result = solve_limit(data, verify=True, **solve_options)
+        try:
+            tighter = solve_limit(data, verify=True, **solve_options)
+        except InfeasibleError:
+            notes.append("tightened pulse margins (" + "; ".join(changed) + ") are infeasible: the design above is kept")
+            break
+        if tighter.verification is None or not tighter.verification.stable:
+            notes.append("the design with tightened pulse margins did not verify stable: the design above is kept")
+            break
+        result = tighter
         step = result.history[0]
         history.append(LimitStep(**{**step.__dict__, "seconds": time.perf_counter() - t0}))
         notes.append("re-solved with tightened pulse margins: " + "; ".join(changed))
