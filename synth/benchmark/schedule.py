@@ -40,7 +40,7 @@ from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.params import TruckParameters
 from synth.benchmark.spec import check_sample_time
 from synth.benchmark.truck import truck_model
-from synth.benchmark.tune import ModalController, _check_problems, _LoadModel, _slsqp
+from synth.benchmark.tune import ModalController, _check_problems, _LoadModel, _optimize
 from synth.exceptions import ParameterError, UnstableError
 from synth.lti.sampled import SampledLoop, sampled_loop
 from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability
@@ -107,6 +107,8 @@ class ScheduledTuneResult:
     seconds : float
     message : str
     history : tuple of float
+    optimizer : dict
+        Which optimizer ran and its facts.
     """
 
     controller: ScheduledController
@@ -120,6 +122,7 @@ class ScheduledTuneResult:
     seconds: float
     message: str
     history: tuple[float, ...] = field(default=())
+    optimizer: dict = field(default_factory=dict)
 
 
 def tune_scheduled(
@@ -133,6 +136,8 @@ def tune_scheduled(
     horizon: float = 8.0,
     dt_max: float = 1.5e-3,
     fd_step: float = 1e-4,
+    method: str = "trust-region",
+    max_seconds: float | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> ScheduledTuneResult:
     """Tune an affine schedule ``x(θ) = x0 + θ x1`` against the spec at every design load.
@@ -144,7 +149,7 @@ def tune_scheduled(
         controller that holds every limit at every load.
     problems : sequence of synth.benchmark.limit.LimitProblem
         One per design load, digital at ``start.Ts``.
-    max_sensitivity, rho_max, pole_radius_max, max_iter, horizon, dt_max, fd_step, progress
+    max_sensitivity, rho_max, pole_radius_max, max_iter, horizon, dt_max, fd_step, method, max_seconds, progress
         As for :func:`synth.benchmark.tune.tune`.
 
     Returns
@@ -165,7 +170,7 @@ def tune_scheduled(
     if start.knots.tolist() != [0.0, 1.0]:
         raise ParameterError(f"start must be affine in theta on [0, 1] (knots [0, 1]), got knots {start.knots.tolist()}")
     mc = _modal(start)
-    _check_problems(problems, mc.Ts, "schedule", max_sensitivity, rho_max, pole_radius_max)
+    _check_problems(problems, mc.Ts, "schedule", max_sensitivity, rho_max, pole_radius_max, method)
     thetas = [float(p.load) for p in problems]
     models = [_LoadModel(p, horizon, dt_max) for p in problems]
     p_ = mc.n_params
@@ -228,7 +233,9 @@ def tune_scheduled(
         cache[key] = out
         return out
 
-    y_best, res, history = _slsqp(at, np.concatenate([x0s, x1s]) / scale, max_iter=max_iter, progress=progress)
+    poles = np.tile(np.arange(p_) < mc.n, 2)
+    y_best, message, nit, history, facts = _optimize(at, np.concatenate([x0s, x1s]) / scale, poles, method=method,
+                                                     max_iter=max_iter, max_seconds=max_seconds, progress=progress)
     x = y_best * scale
     Ks = ScheduledController.affine(start.blocks, start.C, x[:p_], x[p_:], start.Ts, start.inputs, start.outputs,
                                     name=start.name)
@@ -248,8 +255,9 @@ def tune_scheduled(
         k = max(ratios, key=ratios.get)
         worst[th] = (k, ratios[k])
     return ScheduledTuneResult(controller=Ks, start=start, loads=tuple(thetas), comfort=comfort, passive=passive,
-                               feasible=bool(feasible), worst=worst, iterations=int(res.nit),
-                               seconds=time.perf_counter() - t0, message=str(res.message), history=tuple(history))
+                               feasible=bool(feasible), worst=worst, iterations=nit,
+                               seconds=time.perf_counter() - t0, message=message, history=tuple(history),
+                               optimizer=facts)
 
 
 def truck_family(Ts: float, *, delay_samples: int = 1,

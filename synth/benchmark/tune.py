@@ -18,10 +18,12 @@ convex design:
   :data:`TUNE_PEAK_MARGIN` (the sampled-data kernel :mod:`synth.lti.sampled` on a fine grid), 3σ
   of every suspension and tire deflection within its limit (same margin), noise-driven force
   RMS ≤ 1 kN, input-sensitivity peak ≤ ``max_sensitivity``, closed-loop spectral radius ≤ ``rho_max``;
-* SLSQP (scipy) with finite-difference gradients, all perturbed controllers simulated as one batch;
-  a pulse constraint per (pulse, signal, side) (the max over time of one signal is smoother than the
-  max over all); an unstable trial point gets large finite violations so the line search backs off;
-  the best iterate (least violation, then comfort) is returned.
+* a two-phase trust-region SQP (:mod:`synth.synthesis.trust_region`: feasibility first, then comfort
+  near the feasible set; or plain SLSQP, ``method="slsqp"``) with finite-difference gradients, all
+  perturbed controllers simulated as one batch; a pulse constraint per (pulse, signal, side) (the max
+  over time of one signal is smoother than the max over all); an unstable trial point gets large
+  finite violations so the step is rejected; the best iterate (the best feasible one, else the least
+  violation) is returned.
 
 A local method: no optimality claim, and the result is only as good as it verifies.
 :func:`tune` returns the tuned controller with the constraint values it reached;
@@ -256,13 +258,15 @@ class _LoadModel:
 
     # ------------------------------------------------------------------ frequency domain
     def stochastic(self, Kz: np.ndarray, Kz_s: np.ndarray) -> dict[str, np.ndarray]:
-        """Comfort, σ's, noise force and sensitivity peak for controller responses ``(nb, nω, 4)``."""
+        """Comfort, σ's, noise force, ``|S|`` on the sensitivity grid and its peak for controller
+        responses ``(nb, nω, 4)``."""
         fm = self.model.frequency
         # the force map of synth.benchmark.limit.force_map, for the whole batch
         A = fm.hold[None, :, None] * Kz / (1.0 - np.einsum("bnk,nk->bn", Kz, fm.Gdy))[:, :, None]
         out = closed_loop_rms(self.model, A)
         S = 1.0 / (1.0 - np.einsum("bnk,nk->bn", Kz_s, self.Gd_s))
-        out["max_sensitivity"] = np.max(np.abs(S), axis=1)
+        out["sensitivity"] = np.abs(S)  # (nb, n_grid)
+        out["max_sensitivity"] = np.max(out["sensitivity"], axis=1)
         return out
 
     def values(self, mc: ModalController, Xs: np.ndarray, fixed: np.ndarray, *, max_sensitivity: float,
@@ -270,13 +274,20 @@ class _LoadModel:
         """Objective share (comfort / passive, ``(nb,)``) and constraint rows (``(nb, m)``, ≥ 0 feasible)
         of parameter rows `Xs` (unscaled): pulse peaks per (pulse, signal, side) against the design's
         limits (no margin on the `fixed` peaks no controller moves), every RMS/σ bound tightened by
-        :data:`TUNE_PEAK_MARGIN`, the sensitivity peak and the spectral radius."""
+        :data:`TUNE_PEAK_MARGIN`, the sensitivity bound at every frequency of the grid (each row smooth,
+        where the peak is a max with kinks) and the spectral radius.  A peak ratio ``r`` (pulse peak /
+        limit, ``|S(e^{jωTs})|`` / bound) enters as ``1/r − 1``."""
         st = self.stochastic(mc.response(Xs, self.z), mc.response(Xs, self.z_s))
         f = st["rms_acc_cabin_w"] / self.passive
         pr = self.pulse_ratios(mc, Xs, per_signal=True)
         pr[:, fixed] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
-        rows = [1.0 - pr, np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1),
-                (1.0 - st["max_sensitivity"] / max_sensitivity)[:, None]]
+        # the peak ratios r as 1/r − 1 (≥ 0 ⟺ r ≤ 1, the same first order at r = 1): bounded below by −1
+        # (a diverging pulse is −1, not −1e18) and nearly linear where r grows like 1/damping (a
+        # resonant sensitivity peak, a pulse near instability), so a trust-region model of it holds
+        with np.errstate(divide="ignore"):
+            rows = [1.0 / pr - 1.0,
+                    np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1),
+                    max_sensitivity / st["sensitivity"] - 1.0]  # one row per frequency: smooth, not a max
         rho = self.spectral_radius([mc.to_ss(x) for x in Xs])
         rows.append((rho_max - rho)[:, None] * 100.0)
         return f, np.hstack(rows)
@@ -366,6 +377,8 @@ class TuneResult:
         The optimizer's message.
     history : tuple of float
         Objective per iteration.
+    optimizer : dict
+        Which optimizer ran and its facts (phase-1 iterations, accepted steps, …).
     """
 
     controller: control.StateSpace
@@ -379,6 +392,7 @@ class TuneResult:
     seconds: float
     message: str
     history: tuple[float, ...] = field(default=())
+    optimizer: dict = field(default_factory=dict)
 
 
 #: the optimizer's slack on a constraint row (a smaller violation counts as met while tuning) and on
@@ -426,9 +440,40 @@ def _slsqp(at: Callable[[np.ndarray], tuple[float, np.ndarray, np.ndarray, np.nd
     return best["y"], res, history
 
 
+#: the optimizers of :func:`tune` and :func:`synth.benchmark.schedule.tune_scheduled`
+OPTIMIZERS = ("trust-region", "slsqp")
+
+
+def _optimize(at: Callable[[np.ndarray], tuple[float, np.ndarray, np.ndarray, np.ndarray]], y0: np.ndarray,
+              n_poles: np.ndarray, *, method: str, max_iter: int, max_seconds: float | None,
+              progress: Callable[[str], None] | None) -> tuple[np.ndarray, str, int, list[float], dict]:
+    """Run the chosen optimizer on scaled parameters `y0` (``n_poles``: mask of the pole parameters,
+    absolute in (-1, 1), whose trust box is a tenth of the others', relative to their start;
+    ``max_seconds``: the trust-region method's wall-clock budget, SLSQP has none).
+
+    Returns the best iterate, the optimizer's message, its iteration count, the objective per
+    iteration and a dict of optimizer facts for the summary."""
+    if method == "slsqp":
+        y, res, history = _slsqp(at, y0, max_iter=max_iter, progress=progress)
+        return y, str(res.message), int(res.nit), history, {"optimizer": "SLSQP (scipy), finite differences"}
+    if method != "trust-region":
+        raise ParameterError(f"method must be one of {OPTIMIZERS}, got {method!r}")
+    from synth.synthesis.trust_region import trust_region_sqp
+
+    step_scale = np.where(n_poles, 0.1, 1.0)
+    r = trust_region_sqp(at, y0, max_iter=max_iter, step_scale=step_scale, slack=_SLACK, max_seconds=max_seconds,
+                         progress=progress)
+    facts = {"optimizer": "two-phase trust-region SQP (synth.synthesis.trust_region), finite differences",
+             "phase1_iterations": r.phase1_iterations, "accepted_steps": r.accepted, "final_radius": r.radius,
+             "best_violation": r.violation, "violations": list(r.violations)}
+    return r.x, r.message, r.nit, list(r.history), facts
+
+
 def _check_problems(problems: Sequence[Any], Ts: float, what: str, max_sensitivity: float, rho_max: float,
-                    pole_radius_max: float) -> None:
+                    pole_radius_max: float, method: str = "trust-region") -> None:
     """The checks of :func:`tune` and :func:`synth.benchmark.schedule.tune_scheduled` on their inputs."""
+    if method not in OPTIMIZERS:
+        raise ParameterError(f"method must be one of {OPTIMIZERS}, got {method!r}")
     if not problems:
         raise ParameterError("problems must name at least one load (a digital LimitProblem each)")
     for p in problems:
@@ -456,6 +501,8 @@ def tune(
     horizon: float = 8.0,
     dt_max: float = 1.5e-3,
     fd_step: float = 1e-4,
+    method: str = "trust-region",
+    max_seconds: float | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> TuneResult:
     """Tune a realized discrete controller against the spec of one or more loads (see module doc).
@@ -478,6 +525,11 @@ def tune(
         Pulse simulation horizon and largest fine step, s.
     fd_step : float
         Relative finite-difference step.
+    method : {"trust-region", "slsqp"}
+        The optimizer: the two-phase trust-region SQP of :mod:`synth.synthesis.trust_region`
+        (feasibility first; default) or plain SLSQP (scipy; it diverges from starts that miss limits).
+    max_seconds : float, optional
+        Wall-clock budget of the trust-region optimizer (no new iteration after it).
     progress : callable, optional
         Called with a message per iteration.
 
@@ -494,7 +546,7 @@ def tune(
     """
     t0 = time.perf_counter()
     mc, x0 = ModalController.from_ss(controller)
-    _check_problems(problems, mc.Ts, "controller", max_sensitivity, rho_max, pole_radius_max)
+    _check_problems(problems, mc.Ts, "controller", max_sensitivity, rho_max, pole_radius_max, method)
     models = [_LoadModel(p, horizon, dt_max) for p in problems]
     for m, p in zip(models, problems):
         rho = m.spectral_radius([controller])[0]
@@ -538,8 +590,9 @@ def tune(
             cache[key] = (float(f[0]), c[0], gf, gc)
         return cache[key]
 
-    y_best, res, history = _slsqp(at, x0 / scale, max_iter=max_iter, progress=progress)
-    message, nit = str(res.message), int(res.nit)
+    poles = np.arange(x0.size) < mc.n
+    y_best, message, nit, history, facts = _optimize(at, x0 / scale, poles, method=method, max_iter=max_iter,
+                                                     max_seconds=max_seconds, progress=progress)
     K = mc.to_ss(y_best * scale)
     # report per load on the design model
     comfort, passive, constraints = {}, {}, {}
@@ -566,4 +619,5 @@ def tune(
         controller=K, start=controller, loads=tuple(float(p.load) for p in problems), comfort=comfort,
         passive=passive, constraints=constraints, feasible=feasible,
         iterations=nit, seconds=time.perf_counter() - t0, message=message, history=tuple(history),
+        optimizer=facts,
     )

@@ -73,6 +73,10 @@ def tune_cmd(
     max_iter: int = typer.Option(None, "--max-iter", min=1,
                                  help="SLSQP iterations (default 150; a schedule: schedule.max_iter)"),
     max_sensitivity: float = typer.Option(2.5, "--max-sensitivity", help="input-sensitivity peak bound"),
+    optimizer: str = typer.Option("trust-region", "--optimizer",
+                                  help="trust-region (feasibility first, default) or slsqp (plain scipy SLSQP)"),
+    max_minutes: float = typer.Option(None, "--max-minutes", min=0.01,
+                                      help="wall-clock budget of the trust-region optimizer, minutes"),
     limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no stage lines or progress indicator"),
 ) -> None:
@@ -103,6 +107,11 @@ def tune_cmd(
 
     start = time.perf_counter()
     load_list = _loads(loads)
+    from synth.benchmark.tune import OPTIMIZERS
+
+    if optimizer not in OPTIMIZERS:
+        raise typer.BadParameter(f"--optimizer must be one of {list(OPTIMIZERS)}, got {optimizer!r}")
+    max_seconds = None if max_minutes is None else 60.0 * max_minutes
     try:
         cfg = load_config(config)
     except SynthError as exc:
@@ -111,7 +120,8 @@ def tune_cmd(
         K0 = _read_controller(controller, form)
         outdir = output_dir(out or Path("results") / "scheduled" / cfg.name, option="--out" if out else "name")
         _tune_schedule(cfg, config, controller, form, K0, outdir, quiet=quiet, start=start,
-                       max_iter=cfg.schedule.max_iter if max_iter is None else max_iter)
+                       max_iter=cfg.schedule.max_iter if max_iter is None else max_iter, method=optimizer,
+                       max_seconds=max_seconds)
         return
     outdir = output_dir(out or Path("results") / "tuned" / cfg.name, option="--out" if out else "name")
     K0 = _read_controller(controller, form)
@@ -123,7 +133,8 @@ def tune_cmd(
                 problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in load_list]
                 say(f"tuning a {K0.nstates}-state controller at Ts = {1e3 * Ts:.2f} ms for loads {list(load_list)}")
                 max_iter = 150 if max_iter is None else max_iter
-                res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity,
+                res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity, method=optimizer,
+                           max_seconds=max_seconds,
                            progress=lambda m: say(m) if m.split(":")[0].endswith("0") else None)
                 say("evaluating the start and the tuned controller against every limit (independent path)")
                 ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller}, progress=say)
@@ -141,9 +152,10 @@ def tune_cmd(
         summary = {
             "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
             "form": form, "order": res.controller.nstates, "Ts": Ts, "loads": list(load_list),
-            "method": {"optimizer": "SLSQP (scipy), finite differences", "max_iter": max_iter,
+            "method": {**res.optimizer, "max_iter": max_iter, "max_seconds": max_seconds,
                        "max_sensitivity": max_sensitivity, "iterations": res.iterations, "message": res.message,
-                       "feasible_on_design_model": res.feasible, "seconds": res.seconds},
+                       "feasible_on_design_model": res.feasible, "seconds": res.seconds,
+                       "history": list(res.history)},
             "design_model": {str(L): {"comfort": res.comfort[L], "passive": res.passive[L],
                                       "constraints": {k: {"start": a, "tuned": b, "bound": c}
                                                       for k, (a, b, c) in res.constraints[L].items()}}
@@ -170,7 +182,7 @@ def tune_cmd(
 
 
 def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: Path, *, quiet: bool, start: float,
-                   max_iter: int) -> None:
+                   max_iter: int, method: str = "trust-region", max_seconds: float | None = None) -> None:
     """`synth tune` of a config with a load range and a ``schedule:`` section (synth.benchmark.schedule):
     the affine schedule started from the fixed controller `K0`, tuned at ``schedule.loads``, certified
     stable on the range, and evaluated (independent path) at every schedule load beside `K0`."""
@@ -193,7 +205,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                 problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in loads]
                 say(f"tuning a {K0.nstates}-state schedule x0 + θ x1 at Ts = {1e3 * Ts:.2f} ms for loads {loads}")
                 res = tune_scheduled(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
-                                     progress=say)
+                                     method=method, max_seconds=max_seconds, progress=say)
                 say(f"certifying stability for every θ in {list(cfg.truck.load_range)}")
                 cert = certify(res.controller, delay_samples=cfg.discretization.delay_samples,
                                factors=dict(cfg.truck.factors) or None, grid_points=sch.certify_grid,
@@ -207,9 +219,10 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
             "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
             "form": form, "order": K0.nstates, "Ts": Ts, "load_range": list(cfg.truck.load_range), "loads": loads,
             "method": {"parametrization": "real modal form, x(theta) = x0 + theta x1 (synth.benchmark.schedule)",
-                       "optimizer": "SLSQP (scipy), finite differences", "max_iter": max_iter,
+                       **res.optimizer, "max_iter": max_iter, "max_seconds": max_seconds,
                        "max_sensitivity": sch.max_sensitivity, "iterations": res.iterations, "message": res.message,
-                       "feasible_on_design_model": res.feasible, "seconds": res.seconds},
+                       "feasible_on_design_model": res.feasible, "seconds": res.seconds,
+                       "history": list(res.history)},
             "design_model": {str(L): {"comfort_start": res.comfort[L][0], "comfort": res.comfort[L][1],
                                       "passive": res.passive[L], "closest_constraint": list(res.worst[L])}
                              for L in res.loads},
