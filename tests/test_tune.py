@@ -102,6 +102,35 @@ def test_batched_pulse_model_matches_the_sampled_data_simulator(model):
     assert np.allclose(ratios[0], np.concatenate(expect), rtol=1e-9, atol=1e-12)
 
 
+def test_windowed_pulse_rows_are_the_peaks_of_each_time_window(model):
+    """The design's pulse rows (per pulse, signal, side and PEAK_WINDOW window, the last one
+    open-ended) against the sampled-data simulator's trajectory cut into the same windows; their max
+    over the windows is the per-signal peak."""
+    from synth.benchmark.road import PULSES, axle_delays, rounded_pulse
+    from synth.benchmark.tune import PEAK_WINDOW
+
+    K = _two_state()
+    mc, x0 = ModalController.from_ss(K)
+    W = model.n_windows
+    rows = model.pulse_ratios(mc, x0[None], windows=True)[0].reshape(len(model.pulses), -1, 2, W)
+    np.testing.assert_array_equal(rows.max(axis=3).ravel(), model.pulse_ratios(mc, x0[None], per_signal=True)[0])
+    p = model.problem
+    tau_r, tau_t = axle_delays(p.params(), p.v)
+    names = list(model.model.G.output_labels)
+    iz = [names.index(s) for s in PEAK_SIGNALS]
+    spw = int(round(PEAK_WINDOW / TS))
+    for pd, pm, r in zip(model.model.pulses, model.pulses, rows):
+        q = PULSES[pd.pulse]
+        t = np.arange(pd.n_fine) * pd.dt
+        w = np.stack([rounded_pulse(t - tau, q.q_max, q.ld_over_v) for tau in (0.0, tau_r, tau_t)], axis=1)
+        z = simulate_sampled_data(model.model.G, K, w, pd.substeps, delay_samples=1).y[:, iz]
+        n = spw * pd.substeps  # fine steps per window
+        for k in (0, 3, W - 1):
+            seg = z[k * n:(k + 1) * n] if k < W - 1 else z[k * n:]
+            np.testing.assert_allclose(r[:, 0, k], (seg / pm.upper).max(axis=0), rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(r[:, 1, k], (seg / pm.lower).max(axis=0), rtol=1e-9, atol=1e-12)
+
+
 def test_spectral_radius_matches_the_evaluation_poles(model):
     from synth.benchmark.evaluate.controller import _as_controller
     from synth.benchmark.evaluate.models import _closed_loop_poles
@@ -116,8 +145,9 @@ def test_spectral_radius_matches_the_evaluation_poles(model):
 def test_tuner_designs_with_its_margin_and_judges_on_the_spec(model):
     """The design constraints are the spec's effective limits tightened by the limit's margins and
     TUNE_PEAK_MARGIN (larger than the optimizer's 1e-4 slack), but never beyond the passive truck's own
-    peak on the design grid (no controller goes below a peak set before it acts: tightening past it made
-    the loaded tuning infeasible on the tiny pulse); `spec=True` judges on the limits."""
+    peak on the design grid tightened by the same margin (a peak set before the first command acts is
+    bit-identical under perturbation and gets its margin back in `values`; tightening past the passive
+    peak made the loaded tuning infeasible on the tiny pulse); `spec=True` judges on the limits."""
     from synth.benchmark.tune import TUNE_PEAK_MARGIN
 
     assert TUNE_PEAK_MARGIN > 1e-4
@@ -125,25 +155,24 @@ def test_tuner_designs_with_its_margin_and_judges_on_the_spec(model):
     shape = (len(model.pulses), -1, 2)
     tight = model.pulse_ratios(mc, x0[None], per_signal=True)[0].reshape(shape)
     spec = model.pulse_ratios(mc, x0[None], per_signal=True, spec=True)[0].reshape(shape)
-    capped = 0
     for pd, t, s in zip(model.model.pulses, tight, spec):
         mu = np.zeros(t.shape[0]) if pd.margin_upper is None else np.asarray(pd.margin_upper)
         ml = np.zeros(t.shape[0]) if pd.margin_lower is None else np.asarray(pd.margin_lower)
-        up = np.maximum(pd.upper * (1 - mu) * (1 - TUNE_PEAK_MARGIN), pd.passive_upper)
-        lo = np.minimum(pd.lower * (1 - ml) * (1 - TUNE_PEAK_MARGIN), pd.passive_lower)
-        capped += int(np.sum(up > pd.upper * (1 - mu) * (1 - TUNE_PEAK_MARGIN)))
-        capped += int(np.sum(lo < pd.lower * (1 - ml) * (1 - TUNE_PEAK_MARGIN)))
+        up = np.maximum(pd.upper * (1 - mu) * (1 - TUNE_PEAK_MARGIN), pd.passive_upper * (1 - TUNE_PEAK_MARGIN))
+        lo = np.minimum(pd.lower * (1 - ml) * (1 - TUNE_PEAK_MARGIN), pd.passive_lower * (1 - TUNE_PEAK_MARGIN))
         assert np.all(up <= pd.upper) and np.all(lo >= pd.lower)  # never looser than the spec
+        # a design limit is never the passive peak itself: the margin holds below it too
+        assert np.all(up < np.maximum(pd.upper, pd.passive_upper))
+        assert np.all(lo > np.minimum(pd.lower, pd.passive_lower))
         np.testing.assert_allclose(t[:, 0], s[:, 0] * pd.upper / up, rtol=1e-12)
         np.testing.assert_allclose(t[:, 1], s[:, 1] * pd.lower / lo, rtol=1e-12)
-    assert capped >= 1  # the tiny pulse's front tire: the passive peak is the limit, no margin below it
 
 
 # ------------------------------------------------------------------------------ the tuner
 @pytest.fixture(scope="module")
 def tuned():
     problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=None)
-    return tune(_two_state(), [problem], max_iter=12, max_sensitivity=4.0)
+    return tune(_two_state(), [problem], max_iter=30, max_sensitivity=4.0)
 
 
 def _violation(cons: dict, which: int) -> float:
@@ -156,13 +185,14 @@ def _violation(cons: dict, which: int) -> float:
 
 def test_tuning_never_returns_worse_than_its_start(tuned):
     """The start (a low-gain damper) violates the small pulse (1.26 x) and two 3σ bounds; the
-    tuner returns its best iterate: least violation first, so never worse than the start."""
+    tuner returns its best iterate: the best feasible one, else the least violation, so never worse
+    than the start (measured: the trust-region tuner is feasible after 24 of the 30 iterations)."""
     (L,) = tuned.loads
     cons = tuned.constraints[L]
     before, after = _violation(cons, 0), _violation(cons, 1)
     assert before > 0.2  # an infeasible start
     assert after <= before
-    assert after < 0.5 * before  # and 12 iterations do reduce it
+    assert after < 0.5 * before  # and 30 iterations do reduce it
     assert tuned.controller.nstates == 2 and float(tuned.controller.dt) == pytest.approx(TS)
     assert len(tuned.history) >= 1 and tuned.seconds > 0
 

@@ -71,7 +71,8 @@ def test_known_answer_of_a_convex_qp():
 
     def at(y):
         f = (y[0] - 2.0) ** 2 + (y[1] - 1.0) ** 2
-        return f, np.array([1.0 - y[0] - y[1]]), np.array([2 * (y[0] - 2.0), 2 * (y[1] - 1.0)]), np.array([[-1.0, -1.0]])
+        g = np.array([2 * (y[0] - 2.0), 2 * (y[1] - 1.0)])
+        return f, np.array([1.0 - y[0] - y[1]]), g, np.array([[-1.0, -1.0]])
 
     r = trust_region_sqp(at, np.array([3.0, 3.0]), max_iter=60, radius=0.5)
     assert r.feasible and r.phase1_iterations is not None and r.phase1_iterations >= 1  # the start violates

@@ -40,7 +40,7 @@ from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.params import TruckParameters
 from synth.benchmark.spec import check_sample_time
 from synth.benchmark.truck import truck_model
-from synth.benchmark.tune import ModalController, _check_problems, _LoadModel, _optimize
+from synth.benchmark.tune import ModalController, _check_problems, _LoadModel, _optimize, _step_scale
 from synth.exceptions import ParameterError, UnstableError
 from synth.lti.sampled import SampledLoop, sampled_loop
 from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability
@@ -192,6 +192,9 @@ def tune_scheduled(
         fixed.append(m.fixed_peaks(mc, X))
 
     cache: dict[bytes, tuple[float, np.ndarray, np.ndarray, np.ndarray]] = {}
+    # the trust box: the fixed tuner's per pole, from the poles at the worse end of the range (x1 alike);
+    # the finite-difference steps scale with it
+    ss = np.minimum(_step_scale(mc, x0s), _step_scale(mc, x0s + x1s))
 
     def at(y: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
         key = y.tobytes()
@@ -203,7 +206,7 @@ def tune_scheduled(
         cs, gcs = [], []
         for m, th, fx in zip(models, thetas, fixed):
             xl = x0 + th * x1
-            steps = fd_step * np.maximum(1.0, np.abs(xl / sc))  # in the scaled coordinates of x0
+            steps = fd_step * np.maximum(1.0, np.abs(xl / sc)) * ss  # scaled x0 coordinates, poles by their box
             X = np.vstack([xl, xl[None, :] + np.diag(steps * sc)])
             f, c = m.values(mc, X, fx, max_sensitivity=max_sensitivity, rho_max=rho_max)
             f = np.where(np.isfinite(f), f, 1e3)
@@ -233,9 +236,12 @@ def tune_scheduled(
         cache[key] = out
         return out
 
-    poles = np.tile(np.arange(p_) < mc.n, 2)
-    y_best, message, nit, history, facts = _optimize(at, np.concatenate([x0s, x1s]) / scale, poles, method=method,
-                                                     max_iter=max_iter, max_seconds=max_seconds, progress=progress)
+    names = [f"load {th}: {nm}" for m, th in zip(models, thetas) for nm in m.row_names()]
+    names += [f"theta {th}: pole radius {i}" for th in (0.0, 1.0) for i in range(len(mc.blocks))]
+    y_best, message, nit, history, facts = _optimize(at, np.concatenate([x0s, x1s]) / scale, np.tile(ss, 2),
+                                                     method=method,
+                                                     max_iter=max_iter, max_seconds=max_seconds, progress=progress,
+                                                     row_names=names)
     x = y_best * scale
     Ks = ScheduledController.affine(start.blocks, start.C, x[:p_], x[p_:], start.Ts, start.inputs, start.outputs,
                                     name=start.name)

@@ -47,7 +47,7 @@ from synth.benchmark.limit import PEAK_SIGNALS, PulseSpec, closed_loop_rms, sens
 from synth.exceptions import DimensionError, ParameterError, UnstableError
 from synth.lti.plant import ssdata
 from synth.lti.response import frequency_response, simulate_lti
-from synth.lti.sampled import ControllerBatch, RatioMax, sampled_loop, simulate, spectral_radius
+from synth.lti.sampled import ControllerBatch, sampled_loop, simulate, spectral_radius
 from synth.synthesis.scheduled import modal_matrix
 
 __all__ = ["ModalController", "TuneResult", "tune", "TUNE_PEAK_MARGIN"]
@@ -59,6 +59,14 @@ __all__ = ["ModalController", "TuneResult", "tune", "TUNE_PEAK_MARGIN"]
 #: optimizer's 1e-4 constraint slack: the committed tuned designs passed only with the 0.1 % pass
 #: tolerance the evaluation once had, five peaks 0.03-0.07 % over their effective limits.
 TUNE_PEAK_MARGIN = 2e-3
+
+#: The design's pulse constraints are the peaks per (pulse, signal, side) and time window: windows of
+#: :data:`PEAK_WINDOW` s up to :data:`PEAK_WINDOWS_UNTIL` s, the rest of the horizon one more window.
+#: A peak over the whole run is a max whose argmax jumps between the local maxima of the response
+#: (a kink: its finite-difference gradient then predicts a trust-region step wrongly however short);
+#: a window holds one or two local maxima, so its row is smooth where the whole-run peak is not.
+PEAK_WINDOW = 0.1
+PEAK_WINDOWS_UNTIL = 4.0
 
 
 # =============================================================================================
@@ -189,6 +197,43 @@ class ModalController:
 # =============================================================================================
 # batched evaluation of the spec for one load
 # =============================================================================================
+def _ratio_row(r: np.ndarray) -> np.ndarray:
+    """Constraint row of a peak ratio ``r`` (peak / limit; ``r ≤ 1`` holds): ``1/r − 1`` for
+    ``r ≥ ½``, continued by its tangent ``3 − 4r`` below (C¹, decreasing, 0 at ``r = 1``).
+
+    Against ``1 − r``: the same first order at ``r = 1``, but bounded below by −1 (a diverging pulse
+    is −1, not −1e18) and nearly linear where ``r`` grows like 1/damping (a resonant sensitivity
+    peak, a pulse near instability), so a trust-region model of it holds over longer steps."""
+    r = np.asarray(r, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(r >= 0.5, 1.0 / np.where(r >= 0.5, r, 1.0) - 1.0, 3.0 - 4.0 * r)
+
+
+@dataclass(frozen=True)
+class _WindowedRatioMax:
+    """The :class:`synth.lti.sampled.RatioMax` reduction per time window of whole samples: result
+    ``(batch, n_out, 2, n_windows)``, the last window open-ended; ``inf`` for a diverged member."""
+
+    upper: np.ndarray
+    lower: np.ndarray
+    samples_per_window: int
+    n_windows: int
+
+    def start(self, batch: int, n_out: int) -> dict[str, Any]:
+        return {"k": 0, "acc": np.full((batch, n_out, 2, self.n_windows), -np.inf)}
+
+    def step(self, acc: dict[str, Any], z: np.ndarray) -> dict[str, Any]:
+        w = min(acc["k"] // self.samples_per_window, self.n_windows - 1)
+        a = acc["acc"]
+        a[:, :, 0, w] = np.maximum(a[:, :, 0, w], (z / np.asarray(self.upper)[None, :, None]).max(axis=0).T)
+        a[:, :, 1, w] = np.maximum(a[:, :, 1, w], (z / np.asarray(self.lower)[None, :, None]).max(axis=0).T)
+        acc["k"] += 1
+        return acc
+
+    def finish(self, acc: dict[str, Any], diverged: np.ndarray) -> np.ndarray:
+        a = acc["acc"]
+        a[diverged] = np.inf
+        return a
 @dataclass(frozen=True)
 class _PulseModel:
     """One pulse of one load for the tuner: the road-only truck response and its peak limits.
@@ -247,9 +292,13 @@ class _LoadModel:
         keep = 1.0 - TUNE_PEAK_MARGIN
         upper = pd.upper * (1.0 - pd.margin_upper) * keep
         lower = pd.lower * (1.0 - pd.margin_lower) * keep
-        # never tighten beyond the passive truck's own peak (no controller can go below a peak set before it acts)
-        upper = np.maximum(upper, pd.passive_upper)
-        lower = np.minimum(lower, pd.passive_lower)
+        # where the passive truck's own peak exceeds the tightened limit, the design limit is that peak
+        # tightened by the same margin: a peak set before the first command acts is bit-identical under
+        # every perturbation and gets its margin back (`values`, `fixed`), one the controller moves
+        # keeps the margin (without it, peaks at their passive value missed by 0.03-0.08 % in the
+        # evaluation's finer grid)
+        upper = np.maximum(upper, pd.passive_upper * keep)
+        lower = np.minimum(lower, pd.passive_lower * keep)
         return _PulseModel(
             pulse=pd.pulse, substeps=int(pd.substeps), road=simulate_lti(Pw, pd.t, pd.w),
             upper_spec=np.asarray(pd.upper, float), lower_spec=np.asarray(pd.lower, float),
@@ -276,28 +325,34 @@ class _LoadModel:
         limits (no margin on the `fixed` peaks no controller moves), every RMS/σ bound tightened by
         :data:`TUNE_PEAK_MARGIN`, the sensitivity bound at every frequency of the grid (each row smooth,
         where the peak is a max with kinks) and the spectral radius.  A peak ratio ``r`` (pulse peak /
-        limit, ``|S(e^{jωTs})|`` / bound) enters as ``1/r − 1``."""
+        limit per time window, ``|S(e^{jωTs})|`` / bound) enters as :func:`_ratio_row`."""
         st = self.stochastic(mc.response(Xs, self.z), mc.response(Xs, self.z_s))
         f = st["rms_acc_cabin_w"] / self.passive
-        pr = self.pulse_ratios(mc, Xs, per_signal=True)
+        pr = self.pulse_ratios(mc, Xs, windows=True)
         pr[:, fixed] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
-        # the peak ratios r as 1/r − 1 (≥ 0 ⟺ r ≤ 1, the same first order at r = 1): bounded below by −1
-        # (a diverging pulse is −1, not −1e18) and nearly linear where r grows like 1/damping (a
-        # resonant sensitivity peak, a pulse near instability), so a trust-region model of it holds
-        with np.errstate(divide="ignore"):
-            rows = [1.0 / pr - 1.0,
-                    np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1),
-                    max_sensitivity / st["sensitivity"] - 1.0]  # one row per frequency: smooth, not a max
+        rows = [_ratio_row(pr),
+                np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1),
+                _ratio_row(st["sensitivity"] / max_sensitivity)]  # one row per frequency: smooth, not a max
         rho = self.spectral_radius([mc.to_ss(x) for x in Xs])
         rows.append((rho_max - rho)[:, None] * 100.0)
         return f, np.hstack(rows)
 
+    def row_names(self) -> list[str]:
+        """Names of the constraint rows of :meth:`values`, in their order (for progress lines)."""
+        sides = ("upper", "lower")
+        W = self.n_windows
+        names = [f"{pm.pulse}:{s}:{side}:t{w * PEAK_WINDOW:.1f}{'+' if w == W - 1 else ''}"
+                 for pm in self.pulses for s in PEAK_SIGNALS for side in sides for w in range(W)]
+        names += [nm for nm, _ in self.cones]
+        names += [f"sensitivity@{w:.3g}rad/s" for w in np.angle(self.z_s) / self.problem.sample_time]
+        return names + ["spectral_radius"]
+
     def fixed_peaks(self, mc: ModalController, X: np.ndarray) -> np.ndarray:
-        """Peaks (per pulse, signal, side) bit-identical over the perturbed rows `X` (the first one the
+        """Peaks (per pulse, signal, side, window) bit-identical over the perturbed rows `X` (the first one the
         point, the others its perturbations): set before the first command acts, no controller moves
         them, so they get no design margin (it could not be met, and SLSQP's linearized subproblem
         fails on a violated constraint with a zero gradient)."""
-        R0 = self.pulse_ratios(mc, X, per_signal=True)
+        R0 = self.pulse_ratios(mc, X, windows=True)
         return np.all(R0[1:] == R0[0][None, :], axis=0)
 
     def holds(self, mc: ModalController, X: np.ndarray, st: dict[str, np.ndarray], rho: float, *,
@@ -318,10 +373,17 @@ class _LoadModel:
         """Closed-loop spectral radius per controller (:func:`synth.lti.sampled.spectral_radius`)."""
         return np.asarray(spectral_radius(self.loop, Ks))
 
+    @property
+    def n_windows(self) -> int:
+        """Time windows of the windowed pulse rows (:data:`PEAK_WINDOW`)."""
+        return int(round(PEAK_WINDOWS_UNTIL / PEAK_WINDOW)) + 1
+
     def pulse_ratios(self, mc: ModalController, X: np.ndarray, *, per_signal: bool = False,
-                     spec: bool = False) -> np.ndarray:
+                     spec: bool = False, windows: bool = False) -> np.ndarray:
         """Worst peak / (tightened) effective limit per pulse, shape (nb, n_pulses), or with
-        `per_signal` per (pulse, signal, side), shape (nb, n_pulses · S · 2) (smoother constraints).
+        `per_signal` per (pulse, signal, side), shape (nb, n_pulses · S · 2) (smoother constraints),
+        or with `windows` (implies `per_signal`) per (pulse, signal, side, time window), shape
+        (nb, n_pulses · S · 2 · n_windows): the design's rows (:data:`PEAK_WINDOW`).
 
         `spec`: against the spec's effective limits themselves (no design margin).  A diverging
         member gets ``inf``.
@@ -335,13 +397,17 @@ class _LoadModel:
             Ds.append(Di)
         Kb = ControllerBatch(np.stack(a), np.stack(Bs), np.repeat(mc.C[None, None, :], nb, axis=0),
                              np.stack(Ds)[:, None, :], mc.Ts)
-        S = len(self.iz)
-        out = np.empty((nb, len(self.pulses), S, 2))
+        S, W = len(self.iz), self.n_windows
+        spw = max(1, int(round(PEAK_WINDOW / mc.Ts)))
+        out = np.empty((nb, len(self.pulses), S, 2, W))
         for ip, pm in enumerate(self.pulses):
-            lim = RatioMax(pm.upper_spec, pm.lower_spec) if spec else RatioMax(pm.upper, pm.lower)
-            r = simulate(self.loop, Kb, pm.substeps, road=pm.road, outputs=self.iz, reducer=lim,
-                         on_divergence="mark")
+            up, lo = (pm.upper_spec, pm.lower_spec) if spec else (pm.upper, pm.lower)
+            r = simulate(self.loop, Kb, pm.substeps, road=pm.road, outputs=self.iz,
+                         reducer=_WindowedRatioMax(up, lo, spw, W), on_divergence="mark")
             out[:, ip] = r.reduced
+        if windows:
+            return out.reshape(nb, -1)
+        out = out.max(axis=4)
         return out.reshape(nb, -1) if per_signal else out.max(axis=(2, 3))
 
 
@@ -444,12 +510,28 @@ def _slsqp(at: Callable[[np.ndarray], tuple[float, np.ndarray, np.ndarray, np.nd
 OPTIMIZERS = ("trust-region", "slsqp")
 
 
+def _step_scale(mc: ModalController, x: np.ndarray) -> np.ndarray:
+    """Trust-box scale per parameter of the tuners' scaled coordinates: 1 for ``B`` and ``D`` (relative
+    to their start), and for a block's pole parameters (absolute) its distance to the unit circle
+    ``1 − r`` (clipped to [1e-3, 0.1]): a step moves a slow pole by a fraction of its distance to
+    instability, not by a fixed amount (a pole at 0.995 moved by 0.007 changes its time constant
+    2.4-fold: the linear models of the pulse peaks failed at such steps)."""
+    out = np.ones(mc.n_params)
+    k = 0
+    for b, r in zip(mc.blocks, mc.radii(mc.split(x)[0])):
+        out[k:k + b] = float(np.clip(1.0 - r, 1e-3, 0.1))
+        k += b
+    return out
+
+
 def _optimize(at: Callable[[np.ndarray], tuple[float, np.ndarray, np.ndarray, np.ndarray]], y0: np.ndarray,
-              n_poles: np.ndarray, *, method: str, max_iter: int, max_seconds: float | None,
-              progress: Callable[[str], None] | None) -> tuple[np.ndarray, str, int, list[float], dict]:
-    """Run the chosen optimizer on scaled parameters `y0` (``n_poles``: mask of the pole parameters,
-    absolute in (-1, 1), whose trust box is a tenth of the others', relative to their start;
-    ``max_seconds``: the trust-region method's wall-clock budget, SLSQP has none).
+              step_scale: np.ndarray, *, method: str, max_iter: int, max_seconds: float | None,
+              progress: Callable[[str], None] | None,
+              row_names: Sequence[str] | None = None) -> tuple[np.ndarray, str, int, list[float], dict]:
+    """Run the chosen optimizer on scaled parameters `y0` (``step_scale``: the trust box per
+    coordinate, :func:`_step_scale`; ``max_seconds``: the trust-region method's wall-clock budget,
+    SLSQP has none; ``row_names``: the
+    constraint rows' names for its progress lines).
 
     Returns the best iterate, the optimizer's message, its iteration count, the objective per
     iteration and a dict of optimizer facts for the summary."""
@@ -460,9 +542,8 @@ def _optimize(at: Callable[[np.ndarray], tuple[float, np.ndarray, np.ndarray, np
         raise ParameterError(f"method must be one of {OPTIMIZERS}, got {method!r}")
     from synth.synthesis.trust_region import trust_region_sqp
 
-    step_scale = np.where(n_poles, 0.1, 1.0)
     r = trust_region_sqp(at, y0, max_iter=max_iter, step_scale=step_scale, slack=_SLACK, max_seconds=max_seconds,
-                         progress=progress)
+                         progress=progress, row_names=row_names)
     facts = {"optimizer": "two-phase trust-region SQP (synth.synthesis.trust_region), finite differences",
              "phase1_iterations": r.phase1_iterations, "accepted_steps": r.accepted, "final_radius": r.radius,
              "best_violation": r.violation, "violations": list(r.violations)}
@@ -556,6 +637,7 @@ def tune(
     scale = np.maximum(np.abs(x0), 1e-6 * max(1.0, float(np.max(np.abs(x0)))))
     scale[: mc.n] = 1.0  # pole parameters: absolute (they live in (-1, 1))
     cache: dict[bytes, tuple[float, np.ndarray]] = {}
+    box = _step_scale(mc, x0)  # the trust box per coordinate; the finite-difference steps scale with it
 
     # peaks the controller cannot move get no design margin (_LoadModel.fixed_peaks)
     y0s = x0 / scale
@@ -578,7 +660,7 @@ def tune(
         """Objective, constraints and their finite-difference gradients at scaled parameters `y`."""
         key = y.tobytes()
         if key not in cache:
-            steps = fd_step * np.maximum(1.0, np.abs(y))
+            steps = fd_step * np.maximum(1.0, np.abs(y)) * box  # a pole's step a fraction of its box
             Y = np.vstack([y, y[None, :] + np.diag(steps)])
             f, c = evaluate_batch(Y * scale[None, :])
             # a diverged trial point (unstable loop) is "far off", with a finite value
@@ -590,9 +672,10 @@ def tune(
             cache[key] = (float(f[0]), c[0], gf, gc)
         return cache[key]
 
-    poles = np.arange(x0.size) < mc.n
-    y_best, message, nit, history, facts = _optimize(at, x0 / scale, poles, method=method, max_iter=max_iter,
-                                                     max_seconds=max_seconds, progress=progress)
+    names = [f"load {p.load}: {nm}" for m, p in zip(models, problems) for nm in m.row_names()]
+    names += [f"pole radius {i}" for i in range(len(mc.blocks))]
+    y_best, message, nit, history, facts = _optimize(at, x0 / scale, box, method=method, max_iter=max_iter,
+                                                     max_seconds=max_seconds, progress=progress, row_names=names)
     K = mc.to_ss(y_best * scale)
     # report per load on the design model
     comfort, passive, constraints = {}, {}, {}

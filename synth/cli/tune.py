@@ -295,3 +295,46 @@ def _echo_per_load(per_load: dict, forms: tuple[str, ...], *, failed: bool) -> N
             if failed and not held:
                 line += f" ({', '.join(x for x in r['failed'] if 'power' not in x)[:160]})"
             typer.echo(line)
+
+
+@app.command("schedule-plot")
+def schedule_plot_cmd(
+    scheduled: Path = typer.Option(..., "--scheduled", help="schedule.json of a scheduled `synth tune`"),
+    fixed: Path = typer.Option(None, "--fixed", help="tune.json of a fixed `synth tune` (the robust baseline)"),
+    limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
+    out: Path = typer.Option(..., "--out", help="PNG to write"),
+) -> None:
+    """Comfort against the trailer load θ: passive, the fixed start, the robust fixed baseline, the
+    scheduled K(θ) and the continuous limits of performance found (open markers: a limit missed)."""
+    import json
+
+    from synth.benchmark.schedule_report import comfort_series, comfort_vs_load_png, limit_series, passive_series
+    from synth.cli.common import fail, fail_error
+    from synth.exceptions import SynthError
+    from synth.results import atomic_write, read_limit_records
+
+    def read(path: Path, option: str) -> dict:
+        try:
+            return json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            fail(f"{option} {path}: cannot be read as JSON ({exc})")
+
+    try:
+        sch = read(scheduled, "--scheduled")
+        series = [passive_series(sch, what=str(scheduled)),
+                  comfort_series(sch, "fixed", "fixed start (dual-load design)", what=str(scheduled))]
+        if fixed is not None:
+            series.append(comfort_series(read(fixed, "--fixed"), "tuned", "robust fixed baseline", what=str(fixed)))
+        series.append(comfort_series(sch, "scheduled", "scheduled K(θ)", what=str(scheduled)))
+        records, warnings = read_limit_records(limit or [Path("results") / "limit"])
+        for w in warnings:
+            console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False)
+        lim = limit_series(records)
+        if lim.loads:
+            series.append(lim)
+        png = comfort_vs_load_png(series, title="weighted cabin RMS against the trailer load "
+                                                "(evaluation, 12-bit, delay)")
+    except SynthError as exc:
+        fail_error(exc)
+    atomic_write(out, png)
+    console.print(f"wrote {out} ({', '.join(s.label for s in series)})")

@@ -34,7 +34,7 @@ no global optimality claim.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -99,6 +99,22 @@ class TrustRegionResult:
 
 def _solve_step(g: np.ndarray, B: np.ndarray | None, J: np.ndarray, rhs: np.ndarray, box: np.ndarray,
                 penalty: float) -> tuple[np.ndarray, float, np.ndarray] | None:
+    """:func:`_solve_qp` on the rows that can bind in the box: a row with ``−rhsᵢ ≥ Σⱼ |Jᵢⱼ| boxⱼ``
+    holds for every ``d`` in the box with ``t = 0``, so dropping it changes nothing (its multiplier
+    is 0)."""
+    keep = -rhs < np.abs(J) @ box
+    if not np.any(keep):
+        keep[int(np.argmax(rhs))] = True
+    out = _solve_qp(g, B, J[keep], rhs[keep], box, penalty)
+    if out is None:
+        return None
+    lam = np.zeros(rhs.size)
+    lam[keep] = out[2]
+    return out[0], out[1], lam
+
+
+def _solve_qp(g: np.ndarray, B: np.ndarray | None, J: np.ndarray, rhs: np.ndarray, box: np.ndarray,
+              penalty: float) -> tuple[np.ndarray, float, np.ndarray] | None:
     """One step subproblem, solved by Clarabel:
     ``min g·d + ½ dᵀBd + penalty·t  s.t.  J d + t ≥ rhs, t ≥ 0, |d| ≤ box`` (one elastic slack ``t``:
     the ℓ∞ form).
@@ -177,6 +193,7 @@ def trust_region_sqp(
     accept: float = 0.1,
     unusable: float = 1e2,
     max_seconds: float | None = None,
+    row_names: Sequence[str] | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> TrustRegionResult:
     """Minimize ``f`` subject to ``c ≥ 0`` from `y0` (see the module doc).
@@ -213,6 +230,9 @@ def trust_region_sqp(
         See `at`.
     max_seconds : float, optional
         Wall-clock budget: no new iteration starts after it (the start's evaluation included).
+    row_names : sequence of str, optional
+        Names of the constraint rows: the progress lines name the worst row and, after a rejected
+        step, the row whose linear model erred most.
     progress : callable, optional
         Called with one line per iteration (``"iteration k: ..."``).
 
@@ -318,6 +338,7 @@ def trust_region_sqp(
         dn = float(np.max(np.abs(d) / sscale))
         if usable:  # the curvature of this phase's Lagrangian wf·f − λᵀc along d, multipliers of this step
             B = _bfgs(B, d, (wf * g_t - J_t.T @ lam_qp) - (wf * g - J.T @ lam_qp))
+        c_prev, J_prev = c, J
         ok = ratio >= accept
         if phase == 2 and usable and violation(c_t) > max(tube, v):  # phase 2 stays near the feasible set
             ok, ratio = False, min(ratio, 0.0)
@@ -333,8 +354,16 @@ def trust_region_sqp(
         history.append(float(f))
         viols.append(violation(c))
         if progress:
-            progress(f"iteration {it}: phase {phase}, objective {f:.4f}, worst constraint {-violation(c):+.5f}, "
-                     f"{'accepted' if ok else 'rejected'} (ratio {ratio:.2f}), radius {delta:.2e}")
+            line = (f"iteration {it}: phase {phase}, objective {f:.4f}, worst constraint {-violation(c):+.5f}, "
+                    f"{'accepted' if ok else 'rejected'} (ratio {ratio:.2f}), radius {delta:.2e}")
+            if row_names is not None and len(row_names) == c.size:
+                line += f"; worst row {row_names[int(np.argmin(c))]}"
+                if not ok and usable:
+                    # the linear model's error (optimistic > 0) on the rows the trial point violates
+                    err = np.where(c_t < 0.0, (c_prev + J_prev @ d) - c_t, -np.inf)
+                    if np.any(np.isfinite(err)):
+                        line += f"; model error {float(np.max(err)):.2e} at {row_names[int(np.argmax(err))]}"
+            progress(line)
         if delta < min_radius:
             message = "trust radius below min_radius"
             break
