@@ -104,7 +104,7 @@ def comfort_vs_load_png(series: list[ComfortSeries], *, title: str = "") -> byte
 
     from synth.benchmark.report import _png
 
-    fig, ax = plt.subplots(figsize=(7.0, 4.2))
+    fig, ax = plt.subplots(figsize=(9.0, 4.2))
     styles = {"passive": dict(color="0.4", ls="--", marker="s")}
     markers = ["o", "D", "^", "v", "P"]
     k = 0
@@ -127,7 +127,7 @@ def comfort_vs_load_png(series: list[ComfortSeries], *, title: str = "") -> byte
     ax.set_ylabel("weighted cabin RMS, minor road (m/s²)")
     ax.set_xticks(sorted({L for s in series for L in s.loads}))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
     if title:
         ax.set_title(title, fontsize=9)
     return _png(fig)
