@@ -261,3 +261,25 @@ def test_cli_summary_per_load_layout():
     sched = _per_load(ev, "minor", passive_per_load=True)
     assert sched["1.0"]["passive"] == 1.0 and "passive" not in sched["1.0"]["discrete"]
     assert fixed["0.0"] == sched["0.0"] == {"discrete": {"unstable": "diverged"}}
+
+
+def test_cli_start_schedule_needs_a_schedule_and_a_readable_file(tmp_path):
+    """--start-schedule on a config without a schedule: section is a usage error (exit 2) before any
+    work; an unreadable schedule file is one clear error line (exit 1)."""
+    from typer.testing import CliRunner
+
+    from synth.cli import _register, app
+    from synth.realize.export import controller_to_dict
+
+    _register()
+    runner = CliRunner()
+    bad = tmp_path / "sched.json"
+    bad.write_text("{}")
+    r = runner.invoke(app, ["tune", "problems/default.yaml", "--controller", str(tmp_path / "none.json"),
+                            "--start-schedule", str(bad)])
+    assert r.exit_code == 2 and "schedule" in r.output
+    K = tmp_path / "K.json"
+    K.write_text(json.dumps(controller_to_dict(_two_state())))
+    r = runner.invoke(app, ["tune", "problems/scheduled.yaml", "--controller", str(K), "--start-schedule", str(bad),
+                            "--out", str(tmp_path / "out")])
+    assert r.exit_code == 1 and "--start-schedule" in r.output

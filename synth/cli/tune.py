@@ -63,6 +63,24 @@ def _read_controller(path: Path, form: str):
     return K0
 
 
+def _read_schedule(path: Path, Ts: float):
+    """The ScheduledController of ``--start-schedule`` (a controller_scheduled.json of a scheduled
+    ``synth tune``) at the sample time `Ts` of ``--controller``, or one clear error line."""
+    import json
+
+    from synth.cli.common import fail
+    from synth.exceptions import SynthError
+    from synth.realize.export import scheduled_controller_from_dict
+
+    try:
+        Ks = scheduled_controller_from_dict(json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, UnicodeDecodeError, ValueError, SynthError) as exc:
+        fail(f"--start-schedule {path}: not a readable scheduled controller ({exc})")
+    if abs(Ks.Ts - Ts) > 1e-12 * Ts:
+        fail(f"--start-schedule {path}: Ts = {Ks.Ts} s, but --controller runs at {Ts} s")
+    return Ks
+
+
 @app.command("tune")
 def tune_cmd(
     config: Path = typer.Argument(..., help="YAML design problem whose spec the controller must meet"),
@@ -77,6 +95,10 @@ def tune_cmd(
                                   help="trust-region (feasibility first, default) or slsqp (plain scipy SLSQP)"),
     max_minutes: float = typer.Option(None, "--max-minutes", min=0.01,
                                       help="wall-clock budget of the trust-region optimizer, minutes"),
+    start_schedule: Path = typer.Option(None, "--start-schedule",
+                                        help="a schedule: start from this controller_scheduled.json instead of "
+                                             "the constant schedule of --controller (which stays the fixed "
+                                             "comparison)"),
     limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no stage lines or progress indicator"),
 ) -> None:
@@ -116,12 +138,15 @@ def tune_cmd(
         cfg = load_config(config)
     except SynthError as exc:
         fail_error(exc)
+    if start_schedule is not None and cfg.schedule is None:
+        raise typer.BadParameter(f"--start-schedule needs a config with a schedule: section ({config} has none)")
     if cfg.schedule is not None:  # truck.load is a range: one load-scheduled controller K(θ)
         K0 = _read_controller(controller, form)
+        Ks_start = None if start_schedule is None else _read_schedule(start_schedule, float(K0.dt))
         outdir = output_dir(out or Path("results") / "scheduled" / cfg.name, option="--out" if out else "name")
         _tune_schedule(cfg, config, controller, form, K0, outdir, quiet=quiet, start=start,
                        max_iter=cfg.schedule.max_iter if max_iter is None else max_iter, method=optimizer,
-                       max_seconds=max_seconds)
+                       max_seconds=max_seconds, Ks_start=Ks_start, start_source=start_schedule)
         return
     outdir = output_dir(out or Path("results") / "tuned" / cfg.name, option="--out" if out else "name")
     K0 = _read_controller(controller, form)
@@ -182,7 +207,8 @@ def tune_cmd(
 
 
 def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: Path, *, quiet: bool, start: float,
-                   max_iter: int, method: str = "trust-region", max_seconds: float | None = None) -> None:
+                   max_iter: int, method: str = "trust-region", max_seconds: float | None = None,
+                   Ks_start=None, start_source: Path | None = None) -> None:
     """`synth tune` of a config with a load range and a ``schedule:`` section (synth.benchmark.schedule):
     the affine schedule started from the fixed controller `K0`, tuned at ``schedule.loads``, certified
     stable on the range, and evaluated (independent path) at every schedule load beside `K0`."""
@@ -201,7 +227,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
         try:
             with say, captured_warnings() as diagnostics:
                 Ts = float(K0.dt)
-                Ks0, _ = start_schedule(K0)
+                Ks0 = start_schedule(K0)[0] if Ks_start is None else Ks_start
                 problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in loads]
                 say(f"tuning a {K0.nstates}-state schedule x0 + θ x1 at Ts = {1e3 * Ts:.2f} ms for loads {loads}")
                 res = tune_scheduled(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
@@ -218,6 +244,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
         summary = {
             "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
             "form": form, "order": K0.nstates, "Ts": Ts, "load_range": list(cfg.truck.load_range), "loads": loads,
+            "start_schedule_source": None if start_source is None else str(start_source),
             "method": {"parametrization": "real modal form, x(theta) = x0 + theta x1 (synth.benchmark.schedule)",
                        **res.optimizer, "max_iter": max_iter, "max_seconds": max_seconds,
                        "max_sensitivity": sch.max_sensitivity, "iterations": res.iterations, "message": res.message,
