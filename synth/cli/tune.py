@@ -63,6 +63,24 @@ def _read_controller(path: Path, form: str):
     return K0
 
 
+def _read_schedule(path: Path, Ts: float):
+    """The ScheduledController of ``--start-schedule`` (a controller_scheduled.json of a scheduled
+    ``synth tune``) at the sample time `Ts` of ``--controller``, or one clear error line."""
+    import json
+
+    from synth.cli.common import fail
+    from synth.exceptions import SynthError
+    from synth.realize.export import scheduled_controller_from_dict
+
+    try:
+        Ks = scheduled_controller_from_dict(json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, UnicodeDecodeError, ValueError, SynthError) as exc:
+        fail(f"--start-schedule {path}: not a readable scheduled controller ({exc})")
+    if abs(Ks.Ts - Ts) > 1e-12 * Ts:
+        fail(f"--start-schedule {path}: Ts = {Ks.Ts} s, but --controller runs at {Ts} s")
+    return Ks
+
+
 @app.command("tune")
 def tune_cmd(
     config: Path = typer.Argument(..., help="YAML design problem whose spec the controller must meet"),
@@ -73,6 +91,14 @@ def tune_cmd(
     max_iter: int = typer.Option(None, "--max-iter", min=1,
                                  help="SLSQP iterations (default 150; a schedule: schedule.max_iter)"),
     max_sensitivity: float = typer.Option(2.5, "--max-sensitivity", help="input-sensitivity peak bound"),
+    optimizer: str = typer.Option("trust-region", "--optimizer",
+                                  help="trust-region (feasibility first, default) or slsqp (plain scipy SLSQP)"),
+    max_minutes: float = typer.Option(None, "--max-minutes", min=0.01,
+                                      help="wall-clock budget of the trust-region optimizer, minutes"),
+    start_schedule: Path = typer.Option(None, "--start-schedule",
+                                        help="a schedule: start from this controller_scheduled.json instead of "
+                                             "the constant schedule of --controller (which stays the fixed "
+                                             "comparison)"),
     limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no stage lines or progress indicator"),
 ) -> None:
@@ -103,15 +129,24 @@ def tune_cmd(
 
     start = time.perf_counter()
     load_list = _loads(loads)
+    from synth.benchmark.tune import OPTIMIZERS
+
+    if optimizer not in OPTIMIZERS:
+        raise typer.BadParameter(f"--optimizer must be one of {list(OPTIMIZERS)}, got {optimizer!r}")
+    max_seconds = None if max_minutes is None else 60.0 * max_minutes
     try:
         cfg = load_config(config)
     except SynthError as exc:
         fail_error(exc)
+    if start_schedule is not None and cfg.schedule is None:
+        raise typer.BadParameter(f"--start-schedule needs a config with a schedule: section ({config} has none)")
     if cfg.schedule is not None:  # truck.load is a range: one load-scheduled controller K(θ)
         K0 = _read_controller(controller, form)
+        Ks_start = None if start_schedule is None else _read_schedule(start_schedule, float(K0.dt))
         outdir = output_dir(out or Path("results") / "scheduled" / cfg.name, option="--out" if out else "name")
         _tune_schedule(cfg, config, controller, form, K0, outdir, quiet=quiet, start=start,
-                       max_iter=cfg.schedule.max_iter if max_iter is None else max_iter)
+                       max_iter=cfg.schedule.max_iter if max_iter is None else max_iter, method=optimizer,
+                       max_seconds=max_seconds, Ks_start=Ks_start, start_source=start_schedule)
         return
     outdir = output_dir(out or Path("results") / "tuned" / cfg.name, option="--out" if out else "name")
     K0 = _read_controller(controller, form)
@@ -123,7 +158,8 @@ def tune_cmd(
                 problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in load_list]
                 say(f"tuning a {K0.nstates}-state controller at Ts = {1e3 * Ts:.2f} ms for loads {list(load_list)}")
                 max_iter = 150 if max_iter is None else max_iter
-                res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity,
+                res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity, method=optimizer,
+                           max_seconds=max_seconds,
                            progress=lambda m: say(m) if m.split(":")[0].endswith("0") else None)
                 say("evaluating the start and the tuned controller against every limit (independent path)")
                 ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller}, progress=say)
@@ -141,9 +177,10 @@ def tune_cmd(
         summary = {
             "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
             "form": form, "order": res.controller.nstates, "Ts": Ts, "loads": list(load_list),
-            "method": {"optimizer": "SLSQP (scipy), finite differences", "max_iter": max_iter,
+            "method": {**res.optimizer, "max_iter": max_iter, "max_seconds": max_seconds,
                        "max_sensitivity": max_sensitivity, "iterations": res.iterations, "message": res.message,
-                       "feasible_on_design_model": res.feasible, "seconds": res.seconds},
+                       "feasible_on_design_model": res.feasible, "seconds": res.seconds,
+                       "history": list(res.history)},
             "design_model": {str(L): {"comfort": res.comfort[L], "passive": res.passive[L],
                                       "constraints": {k: {"start": a, "tuned": b, "bound": c}
                                                       for k, (a, b, c) in res.constraints[L].items()}}
@@ -170,7 +207,8 @@ def tune_cmd(
 
 
 def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: Path, *, quiet: bool, start: float,
-                   max_iter: int) -> None:
+                   max_iter: int, method: str = "trust-region", max_seconds: float | None = None,
+                   Ks_start=None, start_source: Path | None = None) -> None:
     """`synth tune` of a config with a load range and a ``schedule:`` section (synth.benchmark.schedule):
     the affine schedule started from the fixed controller `K0`, tuned at ``schedule.loads``, certified
     stable on the range, and evaluated (independent path) at every schedule load beside `K0`."""
@@ -189,11 +227,11 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
         try:
             with say, captured_warnings() as diagnostics:
                 Ts = float(K0.dt)
-                Ks0, _ = start_schedule(K0)
+                Ks0 = start_schedule(K0)[0] if Ks_start is None else Ks_start
                 problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in loads]
                 say(f"tuning a {K0.nstates}-state schedule x0 + θ x1 at Ts = {1e3 * Ts:.2f} ms for loads {loads}")
                 res = tune_scheduled(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
-                                     progress=say)
+                                     method=method, max_seconds=max_seconds, progress=say)
                 say(f"certifying stability for every θ in {list(cfg.truck.load_range)}")
                 cert = certify(res.controller, delay_samples=cfg.discretization.delay_samples,
                                factors=dict(cfg.truck.factors) or None, grid_points=sch.certify_grid,
@@ -206,10 +244,12 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
         summary = {
             "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
             "form": form, "order": K0.nstates, "Ts": Ts, "load_range": list(cfg.truck.load_range), "loads": loads,
+            "start_schedule_source": None if start_source is None else str(start_source),
             "method": {"parametrization": "real modal form, x(theta) = x0 + theta x1 (synth.benchmark.schedule)",
-                       "optimizer": "SLSQP (scipy), finite differences", "max_iter": max_iter,
+                       **res.optimizer, "max_iter": max_iter, "max_seconds": max_seconds,
                        "max_sensitivity": sch.max_sensitivity, "iterations": res.iterations, "message": res.message,
-                       "feasible_on_design_model": res.feasible, "seconds": res.seconds},
+                       "feasible_on_design_model": res.feasible, "seconds": res.seconds,
+                       "history": list(res.history)},
             "design_model": {str(L): {"comfort_start": res.comfort[L][0], "comfort": res.comfort[L][1],
                                       "passive": res.passive[L], "closest_constraint": list(res.worst[L])}
                              for L in res.loads},
@@ -282,3 +322,46 @@ def _echo_per_load(per_load: dict, forms: tuple[str, ...], *, failed: bool) -> N
             if failed and not held:
                 line += f" ({', '.join(x for x in r['failed'] if 'power' not in x)[:160]})"
             typer.echo(line)
+
+
+@app.command("schedule-plot")
+def schedule_plot_cmd(
+    scheduled: Path = typer.Option(..., "--scheduled", help="schedule.json of a scheduled `synth tune`"),
+    fixed: Path = typer.Option(None, "--fixed", help="tune.json of a fixed `synth tune` (the robust baseline)"),
+    limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
+    out: Path = typer.Option(..., "--out", help="PNG to write"),
+) -> None:
+    """Comfort against the trailer load θ: passive, the fixed start, the robust fixed baseline, the
+    scheduled K(θ) and the continuous limits of performance found (open markers: a limit missed)."""
+    import json
+
+    from synth.benchmark.schedule_report import comfort_series, comfort_vs_load_png, limit_series, passive_series
+    from synth.cli.common import fail, fail_error
+    from synth.exceptions import SynthError
+    from synth.results import atomic_write, read_limit_records
+
+    def read(path: Path, option: str) -> dict:
+        try:
+            return json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            fail(f"{option} {path}: cannot be read as JSON ({exc})")
+
+    try:
+        sch = read(scheduled, "--scheduled")
+        series = [passive_series(sch, what=str(scheduled)),
+                  comfort_series(sch, "fixed", "fixed start (dual-load design)", what=str(scheduled))]
+        if fixed is not None:
+            series.append(comfort_series(read(fixed, "--fixed"), "tuned", "robust fixed baseline", what=str(fixed)))
+        series.append(comfort_series(sch, "scheduled", "scheduled K(θ)", what=str(scheduled)))
+        records, warnings = read_limit_records(limit or [Path("results") / "limit"])
+        for w in warnings:
+            console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False)
+        lim = limit_series(records)
+        if lim.loads:
+            series.append(lim)
+        png = comfort_vs_load_png(series, title="weighted cabin RMS against the trailer load "
+                                                "(evaluation, 12-bit, delay)")
+    except SynthError as exc:
+        fail_error(exc)
+    atomic_write(out, png)
+    console.print(f"wrote {out} ({', '.join(s.label for s in series)})")
