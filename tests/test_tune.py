@@ -158,14 +158,25 @@ def test_tuner_designs_with_its_margin_and_judges_on_the_spec(model):
     for pd, t, s in zip(model.model.pulses, tight, spec):
         mu = np.zeros(t.shape[0]) if pd.margin_upper is None else np.asarray(pd.margin_upper)
         ml = np.zeros(t.shape[0]) if pd.margin_lower is None else np.asarray(pd.margin_lower)
-        up = np.maximum(pd.upper * (1 - mu) * (1 - TUNE_PEAK_MARGIN), pd.passive_upper * (1 - TUNE_PEAK_MARGIN))
-        lo = np.minimum(pd.lower * (1 - ml) * (1 - TUNE_PEAK_MARGIN), pd.passive_lower * (1 - TUNE_PEAK_MARGIN))
+        # the fixed tuner's default (passive_margin=False): the passive peak itself where it exceeds the
+        # tightened limit
+        assert not model.passive_margin
+        up = np.maximum(pd.upper * (1 - mu) * (1 - TUNE_PEAK_MARGIN), pd.passive_upper)
+        lo = np.minimum(pd.lower * (1 - ml) * (1 - TUNE_PEAK_MARGIN), pd.passive_lower)
         assert np.all(up <= pd.upper) and np.all(lo >= pd.lower)  # never looser than the spec
-        # a design limit is never the passive peak itself: the margin holds below it too
-        assert np.all(up < np.maximum(pd.upper, pd.passive_upper))
-        assert np.all(lo > np.minimum(pd.lower, pd.passive_lower))
         np.testing.assert_allclose(t[:, 0], s[:, 0] * pd.upper / up, rtol=1e-12)
         np.testing.assert_allclose(t[:, 1], s[:, 1] * pd.lower / lo, rtol=1e-12)
+    # the scheduled tuner's rule (passive_margin=True): the passive peak tightened by the same margin,
+    # so a design limit is never the passive peak itself
+    import copy
+
+    m2 = copy.copy(model)
+    m2.passive_margin = True
+    for pd in model.model.pulses:
+        pm = m2._pulse_road(pd)
+        assert np.all(pm.upper <= pd.upper) and np.all(pm.lower >= pd.lower)
+        assert np.all(pm.upper < np.maximum(pd.upper, pd.passive_upper))
+        assert np.all(pm.lower > np.minimum(pd.lower, pd.passive_lower))
 
 
 # ------------------------------------------------------------------------------ the tuner

@@ -137,6 +137,8 @@ def tune_scheduled(
     dt_max: float = 1.5e-3,
     fd_step: float = 1e-4,
     method: str = "trust-region",
+    passive_margin: bool = True,
+    rows: str = "smooth",
     max_seconds: float | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> ScheduledTuneResult:
@@ -150,7 +152,13 @@ def tune_scheduled(
     problems : sequence of synth.benchmark.limit.LimitProblem
         One per design load, digital at ``start.Ts``.
     max_sensitivity, rho_max, pole_radius_max, max_iter, horizon, dt_max, fd_step, method, max_seconds, progress
-        As for :func:`synth.benchmark.tune.tune`.
+        As for :func:`synth.benchmark.tune.tune`; here the trust region is the default optimizer (the
+        schedule starts infeasible at some load, where SLSQP stalls).
+    passive_margin : bool
+        As for :func:`synth.benchmark.tune.tune`, default True here (K(θ) missed limits that are the
+        passive truck's own peak by 0.03-0.08 % without it).
+    rows : {"peak", "smooth"}
+        As for :func:`synth.benchmark.tune.tune`, default ``"smooth"`` here (the trust region's rows).
 
     Returns
     -------
@@ -172,7 +180,7 @@ def tune_scheduled(
     mc = _modal(start)
     _check_problems(problems, mc.Ts, "schedule", max_sensitivity, rho_max, pole_radius_max, method)
     thetas = [float(p.load) for p in problems]
-    models = [_LoadModel(p, horizon, dt_max) for p in problems]
+    models = [_LoadModel(p, horizon, dt_max, passive_margin, rows) for p in problems]
     p_ = mc.n_params
     x0s, x1s = start.X[0].copy(), start.X[1] - start.X[0]
     for m, th in zip(models, thetas):

@@ -265,8 +265,13 @@ class _PulseModel:
 class _LoadModel:
     """Everything one load needs to evaluate a batch of controllers fast (see :func:`tune`)."""
 
-    def __init__(self, problem: Any, horizon: float, dt_max: float) -> None:
+    def __init__(self, problem: Any, horizon: float, dt_max: float, passive_margin: bool = False,
+                 rows: str = "peak") -> None:
+        if rows not in ROWS:
+            raise ParameterError(f"rows must be one of {ROWS}, got {rows!r}")
         self.problem = problem
+        self.passive_margin = bool(passive_margin)
+        self.rows = rows
         # the spec as a controller sees it (the limit's basis-free model): grids, truck maps, bounds, pulses
         model = spec_model(problem, horizon=horizon, dt_max=dt_max)
         self.model = model
@@ -292,13 +297,17 @@ class _LoadModel:
         keep = 1.0 - TUNE_PEAK_MARGIN
         upper = pd.upper * (1.0 - pd.margin_upper) * keep
         lower = pd.lower * (1.0 - pd.margin_lower) * keep
-        # where the passive truck's own peak exceeds the tightened limit, the design limit is that peak
-        # tightened by the same margin: a peak set before the first command acts is bit-identical under
-        # every perturbation and gets its margin back (`values`, `fixed`), one the controller moves
-        # keeps the margin (without it, peaks at their passive value missed by 0.03-0.08 % in the
-        # evaluation's finer grid)
-        upper = np.maximum(upper, pd.passive_upper * keep)
-        lower = np.minimum(lower, pd.passive_lower * keep)
+        # where the passive truck's own peak exceeds the tightened limit, the design limit is that peak:
+        # - passive_margin=False (the fixed tuner's default): the peak itself, as before session 5 — a
+        #   margin below it made the loaded tuning stall (measured: −10 % in session 3; −14.9 % against
+        #   −18.7 % from the same start with this session's rows and SLSQP);
+        # - passive_margin=True (the scheduled tuner's default): the peak tightened by the same margin: a
+        #   peak set before the first command acts is bit-identical under every perturbation and gets its
+        #   margin back (`values`, `fixed`), one the controller moves keeps it (without it, K(θ)'s peaks at
+        #   their passive value missed by 0.03-0.08 % in the evaluation's finer grid)
+        cap = keep if self.passive_margin else 1.0
+        upper = np.maximum(upper, pd.passive_upper * cap)
+        lower = np.minimum(lower, pd.passive_lower * cap)
         return _PulseModel(
             pulse=pd.pulse, substeps=int(pd.substeps), road=simulate_lti(Pw, pd.t, pd.w),
             upper_spec=np.asarray(pd.upper, float), lower_spec=np.asarray(pd.lower, float),
@@ -328,6 +337,15 @@ class _LoadModel:
         limit per time window, ``|S(e^{jωTs})|`` / bound) enters as :func:`_ratio_row`."""
         st = self.stochastic(mc.response(Xs, self.z), mc.response(Xs, self.z_s))
         f = st["rms_acc_cabin_w"] / self.passive
+        if self.rows == "peak":  # session 4's rows: one whole-run peak per (pulse, signal, side), the sensitivity peak
+            pr = self.pulse_ratios(mc, Xs, per_signal=True)
+            pr[:, fixed] *= 1.0 - TUNE_PEAK_MARGIN
+            rows = [1.0 - pr,
+                    np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1),
+                    (1.0 - st["max_sensitivity"] / max_sensitivity)[:, None]]
+            rho = self.spectral_radius([mc.to_ss(x) for x in Xs])
+            rows.append((rho_max - rho)[:, None] * 100.0)
+            return f, np.hstack(rows)
         pr = self.pulse_ratios(mc, Xs, windows=True)
         pr[:, fixed] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
         rows = [_ratio_row(pr),
@@ -340,6 +358,9 @@ class _LoadModel:
     def row_names(self) -> list[str]:
         """Names of the constraint rows of :meth:`values`, in their order (for progress lines)."""
         sides = ("upper", "lower")
+        if self.rows == "peak":
+            names = [f"{pm.pulse}:{s}:{side}" for pm in self.pulses for s in PEAK_SIGNALS for side in sides]
+            return names + [nm for nm, _ in self.cones] + ["sensitivity_peak", "spectral_radius"]
         W = self.n_windows
         names = [f"{pm.pulse}:{s}:{side}:t{w * PEAK_WINDOW:.1f}{'+' if w == W - 1 else ''}"
                  for pm in self.pulses for s in PEAK_SIGNALS for side in sides for w in range(W)]
@@ -352,7 +373,7 @@ class _LoadModel:
         point, the others its perturbations): set before the first command acts, no controller moves
         them, so they get no design margin (it could not be met, and SLSQP's linearized subproblem
         fails on a violated constraint with a zero gradient)."""
-        R0 = self.pulse_ratios(mc, X, windows=True)
+        R0 = self.pulse_ratios(mc, X, windows=self.rows == "smooth", per_signal=True)
         return np.all(R0[1:] == R0[0][None, :], axis=0)
 
     def holds(self, mc: ModalController, X: np.ndarray, st: dict[str, np.ndarray], rho: float, *,
@@ -508,6 +529,11 @@ def _slsqp(at: Callable[[np.ndarray], tuple[float, np.ndarray, np.ndarray, np.nd
 
 #: the optimizers of :func:`tune` and :func:`synth.benchmark.schedule.tune_scheduled`
 OPTIMIZERS = ("trust-region", "slsqp")
+#: constraint-row formulations of the tuners: ``"peak"`` (one whole-run peak per pulse, signal and
+#: side, ``1 − r``, the sensitivity peak: the fixed tuner's default, with which SLSQP holds every
+#: loaded limit at −18.7 %) and ``"smooth"`` (per 0.1 s window, ``1/r − 1``, the sensitivity per
+#: frequency: what the trust region needs, the scheduled tuner's default)
+ROWS = ("peak", "smooth")
 
 
 def _step_scale(mc: ModalController, x: np.ndarray) -> np.ndarray:
@@ -582,7 +608,9 @@ def tune(
     horizon: float = 8.0,
     dt_max: float = 1.5e-3,
     fd_step: float = 1e-4,
-    method: str = "trust-region",
+    method: str = "slsqp",
+    passive_margin: bool = False,
+    rows: str = "peak",
     max_seconds: float | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> TuneResult:
@@ -606,9 +634,18 @@ def tune(
         Pulse simulation horizon and largest fine step, s.
     fd_step : float
         Relative finite-difference step.
-    method : {"trust-region", "slsqp"}
-        The optimizer: the two-phase trust-region SQP of :mod:`synth.synthesis.trust_region`
-        (feasibility first; default) or plain SLSQP (scipy; it diverges from starts that miss limits).
+    method : {"slsqp", "trust-region"}
+        The optimizer: plain SLSQP (scipy; default: from the realized default design, loaded, it holds
+        every limit at −18.7 % where the trust region stopped at −6.6 % in 80 iterations) or the two-phase
+        trust-region SQP of :mod:`synth.synthesis.trust_region` (feasibility first: it reaches feasibility
+        from starts where SLSQP stalls; the scheduled tuner's default).
+    passive_margin : bool
+        Tighten a limit that is the passive truck's own peak by the design margin too (see
+        ``_LoadModel``; default False: it made the loaded tuning stall).
+    rows : {"peak", "smooth"}
+        Constraint-row formulation (:data:`ROWS`; default ``"peak"``: measured from the realized
+        default design, loaded, SLSQP, 80 iterations: ``"peak"`` holds every limit at −18.7 %,
+        ``"smooth"`` ends at −17.9 % missing one).
     max_seconds : float, optional
         Wall-clock budget of the trust-region optimizer (no new iteration after it).
     progress : callable, optional
@@ -628,7 +665,7 @@ def tune(
     t0 = time.perf_counter()
     mc, x0 = ModalController.from_ss(controller)
     _check_problems(problems, mc.Ts, "controller", max_sensitivity, rho_max, pole_radius_max, method)
-    models = [_LoadModel(p, horizon, dt_max) for p in problems]
+    models = [_LoadModel(p, horizon, dt_max, passive_margin, rows) for p in problems]
     for m, p in zip(models, problems):
         rho = m.spectral_radius([controller])[0]
         if rho >= 1.0:
@@ -638,6 +675,9 @@ def tune(
     scale[: mc.n] = 1.0  # pole parameters: absolute (they live in (-1, 1))
     cache: dict[bytes, tuple[float, np.ndarray]] = {}
     box = _step_scale(mc, x0)  # the trust box per coordinate; the finite-difference steps scale with it
+    # on the session-4 rows the session-4 finite differences (relative steps; the SLSQP result they give
+    # is the committed one)
+    fd_box = box if rows == "smooth" else np.ones_like(box)
 
     # peaks the controller cannot move get no design margin (_LoadModel.fixed_peaks)
     y0s = x0 / scale
@@ -660,7 +700,7 @@ def tune(
         """Objective, constraints and their finite-difference gradients at scaled parameters `y`."""
         key = y.tobytes()
         if key not in cache:
-            steps = fd_step * np.maximum(1.0, np.abs(y)) * box  # a pole's step a fraction of its box
+            steps = fd_step * np.maximum(1.0, np.abs(y)) * fd_box  # smooth rows: a pole's step a fraction of its box
             Y = np.vstack([y, y[None, :] + np.diag(steps)])
             f, c = evaluate_batch(Y * scale[None, :])
             # a diverged trial point (unstable loop) is "far off", with a finite value

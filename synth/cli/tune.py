@@ -91,8 +91,9 @@ def tune_cmd(
     max_iter: int = typer.Option(None, "--max-iter", min=1,
                                  help="SLSQP iterations (default 150; a schedule: schedule.max_iter)"),
     max_sensitivity: float = typer.Option(2.5, "--max-sensitivity", help="input-sensitivity peak bound"),
-    optimizer: str = typer.Option("trust-region", "--optimizer",
-                                  help="trust-region (feasibility first, default) or slsqp (plain scipy SLSQP)"),
+    optimizer: str = typer.Option(None, "--optimizer",
+                                  help="slsqp (plain scipy SLSQP; default for one fixed controller) or trust-region "
+                                       "(feasibility first; default for a schedule)"),
     max_minutes: float = typer.Option(None, "--max-minutes", min=0.01,
                                       help="wall-clock budget of the trust-region optimizer, minutes"),
     start_schedule: Path = typer.Option(None, "--start-schedule",
@@ -131,13 +132,15 @@ def tune_cmd(
     load_list = _loads(loads)
     from synth.benchmark.tune import OPTIMIZERS
 
-    if optimizer not in OPTIMIZERS:
+    if optimizer is not None and optimizer not in OPTIMIZERS:
         raise typer.BadParameter(f"--optimizer must be one of {list(OPTIMIZERS)}, got {optimizer!r}")
     max_seconds = None if max_minutes is None else 60.0 * max_minutes
     try:
         cfg = load_config(config)
     except SynthError as exc:
         fail_error(exc)
+    if optimizer is None:  # measured defaults (docs/tuning.md): SLSQP for a fixed controller, the trust region for K(θ)
+        optimizer = "trust-region" if cfg.schedule is not None else "slsqp"
     if start_schedule is not None and cfg.schedule is None:
         raise typer.BadParameter(f"--start-schedule needs a config with a schedule: section ({config} has none)")
     if cfg.schedule is not None:  # truck.load is a range: one load-scheduled controller K(θ)
