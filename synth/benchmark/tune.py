@@ -337,20 +337,14 @@ class _LoadModel:
         limit per time window, ``|S(e^{jωTs})|`` / bound) enters as :func:`_ratio_row`."""
         st = self.stochastic(mc.response(Xs, self.z), mc.response(Xs, self.z_s))
         f = st["rms_acc_cabin_w"] / self.passive
-        if self.rows == "peak":  # session 4's rows: one whole-run peak per (pulse, signal, side), the sensitivity peak
-            pr = self.pulse_ratios(mc, Xs, per_signal=True)
-            pr[:, fixed] *= 1.0 - TUNE_PEAK_MARGIN
-            rows = [1.0 - pr,
-                    np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1),
-                    (1.0 - st["max_sensitivity"] / max_sensitivity)[:, None]]
-            rho = self.spectral_radius([mc.to_ss(x) for x in Xs])
-            rows.append((rho_max - rho)[:, None] * 100.0)
-            return f, np.hstack(rows)
-        pr = self.pulse_ratios(mc, Xs, windows=True)
+        smooth = self.rows == "smooth"
+        pr = self.pulse_ratios(mc, Xs, windows=smooth, per_signal=True)
         pr[:, fixed] *= 1.0 - TUNE_PEAK_MARGIN  # peaks no controller moves: no margin
-        rows = [_ratio_row(pr),
-                np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1),
-                _ratio_row(st["sensitivity"] / max_sensitivity)]  # one row per frequency: smooth, not a max
+        cones = np.stack([1.0 - st[nm] / (b * (1.0 - TUNE_PEAK_MARGIN)) for nm, b in self.cones], axis=1)
+        if smooth:  # per time window and per frequency (one smooth row each, not a max with kinks)
+            rows = [_ratio_row(pr), cones, _ratio_row(st["sensitivity"] / max_sensitivity)]
+        else:  # session 4's rows: one whole-run peak per (pulse, signal, side), the sensitivity peak
+            rows = [1.0 - pr, cones, (1.0 - st["max_sensitivity"] / max_sensitivity)[:, None]]
         rho = self.spectral_radius([mc.to_ss(x) for x in Xs])
         rows.append((rho_max - rho)[:, None] * 100.0)
         return f, np.hstack(rows)

@@ -19,7 +19,7 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
-__all__ = ["DEFAULT_LIMIT_DIR", "EXIT_ERROR", "EXIT_INTERRUPTED", "err_console", "fail", "fail_error", "output_dir",
+__all__ = ["DEFAULT_LIMIT_DIR", "EXIT_ERROR", "EXIT_INTERRUPTED", "err_console", "fail", "fail_error", "limit_records", "output_dir",
            "Stages", "captured_warnings", "interruptible"]
 
 EXIT_ERROR = 1
@@ -39,6 +39,21 @@ def fail(message: str, code: int = EXIT_ERROR) -> None:
     """Print ``error: <message>`` on stderr and exit with ``code`` (no traceback)."""
     err_console.print(f"[red]error:[/red] {escape(message)}")
     raise typer.Exit(code)
+
+
+def limit_records(sources: list[Path] | None, console: Console) -> list:
+    """The limit records a command sets its designs beside: ``--limit`` files / folders (each must exist:
+    :func:`fail` names the first that does not), else :data:`DEFAULT_LIMIT_DIR`; a file that cannot be
+    read is a warning line on `console` and skipped (:func:`synth.results.read_limit_records`)."""
+    from synth.results import read_limit_records
+
+    for p in sources or ():
+        if not p.exists():
+            fail(f"--limit {p}: no such file or folder (expected a limit.json or a folder of them)")
+    records, warnings = read_limit_records(sources or [DEFAULT_LIMIT_DIR])
+    for w in warnings:
+        console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False, soft_wrap=True)
+    return records
 
 
 def fail_error(exc: BaseException, code: int = EXIT_ERROR) -> None:

@@ -19,8 +19,6 @@ EXIT_MISSES_SPEC = 4     # verified, but at least one benchmark limit is missed
 
 console = Console(stderr=True)
 
-from synth.cli.common import DEFAULT_LIMIT_DIR  # noqa: E402  (re-exported: where the limit records are looked for)
-
 
 @app.command("run")
 def run(
@@ -45,21 +43,16 @@ def run(
     from synth.benchmark.config import load_config
     from synth.exceptions import SynthError, VerificationError
     from synth.benchmark.pipeline import run_design
-    from synth.results import read_limit_records, write_design
-    from synth.cli.common import Stages, captured_warnings, fail, fail_error, interruptible, output_dir
+    from synth.results import write_design
+    from synth.cli.common import Stages, captured_warnings, fail_error, interruptible, limit_records, output_dir
 
     try:
         cfg = load_config(config)
     except SynthError as exc:
         fail_error(exc)
-    for p in limit or ():
-        if not p.exists():
-            fail(f"--limit {p}: no such file or folder")
+    records = limit_records(limit, console)
     outdir = output_dir(out or cfg.output or Path("results") / "runs" / cfg.name,
                         option="--out" if out else ("output" if cfg.output else "name"))
-    records, warnings = read_limit_records(limit or [DEFAULT_LIMIT_DIR])
-    for w in warnings:
-        console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False, soft_wrap=True)
     stages = Stages(quiet=quiet, console=console)
     with interruptible(outdir):
         try:

@@ -52,7 +52,7 @@ def sweep(
     from synth.benchmark.config import load_config
     from synth.exceptions import SynthError
     from synth.benchmark.sweep import SweepInterrupted, run_sweep
-    from synth.cli.common import DEFAULT_LIMIT_DIR, EXIT_INTERRUPTED, fail, output_dir
+    from synth.cli.common import EXIT_INTERRUPTED, fail, limit_records, output_dir
 
     try:
         cfg = load_config(config)
@@ -65,15 +65,7 @@ def sweep(
     if workers < 0:
         console.print(f"[red]error:[/red] --workers must be >= 0, got {workers}")
         raise typer.Exit(EXIT_ERROR)
-    from synth.results import read_limit_records
-
-    for p in limit or ():
-        if not p.exists():
-            console.print(f"[red]error:[/red] --limit {p}: no such file or folder (expected a limit.json or a folder of them)")
-            raise typer.Exit(EXIT_ERROR)
-    limit_records, limit_warnings = read_limit_records(limit or [DEFAULT_LIMIT_DIR])
-    for w in limit_warnings:
-        console.print(f"[yellow]warning:[/yellow] {w}")
+    records_of_limits = limit_records(limit, console)
     outdir = output_dir(out or (Path(cfg.output) if cfg.output else Path("results") / "sweeps" / cfg.name),
                         option="--out" if out else ("output" if cfg.output else "name"))
     bar = Progress(
@@ -106,7 +98,7 @@ def sweep(
         with bar:
             res = run_sweep(
                 cfg, outdir, workers=workers or None, scheduler=scheduler, runner=runner, evaluate=not no_eval,
-                retry_failed=retry_failed, progress=progress, start=start, limit_records=limit_records,
+                retry_failed=retry_failed, progress=progress, start=start, limit_records=records_of_limits,
             )
     except SweepInterrupted as exc:
         console.print(f"[yellow]interrupted:[/yellow] {exc}")

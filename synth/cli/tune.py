@@ -10,6 +10,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from synth.cli import app
+from synth.cli.common import DEFAULT_LIMIT_DIR
 
 EXIT_OK = 0  # the tuned controller holds every limit at every load (Table 7 power references apart)
 EXIT_ERROR = 1  # bad input or a failed stage
@@ -126,7 +127,7 @@ def tune_cmd(
         write_json,
     )
     from synth.benchmark.tune import tune
-    from synth.cli.common import Stages, captured_warnings, fail, fail_error, interruptible, output_dir
+    from synth.cli.common import Stages, captured_warnings, fail_error, interruptible, output_dir
 
     start = time.perf_counter()
     load_list = _loads(loads)
@@ -168,7 +169,7 @@ def tune_cmd(
                 ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller}, progress=say)
         except SynthError as exc:
             fail_error(exc)
-        records, warnings = read_limit_records(limit or [Path("results") / "limit"])
+        records, warnings = read_limit_records(limit or [DEFAULT_LIMIT_DIR])
         for w in warnings:
             console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False)
         tuned_ev = DesignEvaluation(
@@ -356,7 +357,7 @@ def schedule_plot_cmd(
         if fixed is not None:
             series.append(comfort_series(read(fixed, "--fixed"), "tuned", "robust fixed baseline", what=str(fixed)))
         series.append(comfort_series(sch, "scheduled", "scheduled K(θ)", what=str(scheduled)))
-        records, warnings = read_limit_records(limit or [Path("results") / "limit"])
+        records, warnings = read_limit_records(limit or [DEFAULT_LIMIT_DIR])
         for w in warnings:
             console.print(f"[yellow]warning:[/yellow] {escape(w)}", highlight=False)
         lim = limit_series(records)

@@ -18,7 +18,7 @@ from synth.benchmark.limit.frequency import _passive_reference
 from synth.benchmark.limit.prepare import prepare
 from synth.benchmark.limit.problem import COEF_NORM_MAX, LimitProblem, PEAK_SIGNALS
 from synth.benchmark.limit.results import ActiveConstraint, LimitResult, LimitStep
-from synth.benchmark.limit.solve import _Solution, _margin, _pulse_margins, _solve_socp, _verify
+from synth.benchmark.limit.solve import _Solution, _margin, _peak_ratios, _pulse_margins, _solve_socp, _verify
 from synth.benchmark.limit.youla import youla_controller
 from synth.exceptions import InfeasibleError, ParameterError
 from synth.youla.basis import OrthonormalBasis, takenaka_malmquist
@@ -182,29 +182,28 @@ def tightened(data: LimitData, evaluation: Any, *, extra: float = TIGHTEN_EXTRA)
     changed : list of str
         ``"figure@pulse: margin a -> b"`` per raised margin (empty: nothing exceeded).
     """
-    L = float(data.problem.load)
+    # every verified ratio, also against a limit that is the passive truck's own peak (effective-limit
+    # rule): a design that exceeds it is worse than passive there; where no controller can lower that
+    # peak the verification finds it equal, not above
+    ratios = {(p, s, side): r for p, s, side, r in
+              _peak_ratios(evaluation, float(data.problem.load), [pd.pulse for pd in data.pulses],
+                           data.problem.force_limit)}
     out, changed = [], []
     for pd in data.pulses:
         mu, ml = (np.array(m, dtype=float) for m in _pulse_margins(pd))
         for j, sname in enumerate(PEAK_SIGNALS):
-            if sname == "force_actuator":
-                f = evaluation.figure("peak_force_actuator", load=L, pulse=pd.pulse)
-                r = float(f.value) / float(data.problem.force_limit)
-                sides = ((r, mu), (r, ml))
+            if sname == "force_actuator":  # one magnitude against both margins
+                r = ratios[(pd.pulse, sname, "both")]
+                sides = (("peak_force_actuator (upper)", r, mu), ("peak_force_actuator (lower)", r, ml))
             else:
-                fu = evaluation.figure(f"peak_{sname}_ext", load=L, pulse=pd.pulse)
-                fl = evaluation.figure(f"peak_{sname}_comp", load=L, pulse=pd.pulse)
-                # also a limit that is the passive truck's own peak (effective-limit rule): a design that
-                # exceeds it is worse than passive there; where no controller can lower that peak the
-                # verification finds it equal, not above
-                sides = ((float(fu.value) / float(fu.limit), mu), (float(fl.value) / float(fl.limit), ml))
-            for k, (r, m) in enumerate(sides):
+                sides = ((f"peak_{sname}_ext", ratios[(pd.pulse, sname, "ext")], mu),
+                         (f"peak_{sname}_comp", ratios[(pd.pulse, sname, "comp")], ml))
+            for name, r, m in sides:
                 if r > 1.0:
                     # twice the excess: the stored design grid can sit off the verified peak's instant
                     # (measured: one excess' worth of margin removed a quarter of a 0.4 % excess)
                     new = float(min(m[j] + 2.0 * (r - 1.0) + extra, 0.5))
-                    changed.append(f"peak_{sname}_{'ext' if k == 0 else 'comp'}@{pd.pulse}: verified {r:.6f}, "
-                                   f"margin {m[j]:.4g} -> {new:.4g}")
+                    changed.append(f"{name}@{pd.pulse}: verified {r:.6f}, margin {m[j]:.4g} -> {new:.4g}")
                     m[j] = new
         out.append(dataclasses.replace(pd, margin_upper=mu, margin_lower=ml))
     return dataclasses.replace(data, pulses=tuple(out)), changed

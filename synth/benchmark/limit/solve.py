@@ -221,19 +221,27 @@ def _verify(data: LimitData, K: control.StateSpace, value: float, tol: float) ->
                              float(ws), passed, tol, ev)
 
 
-def _worst_peak(ev: Any, load: float, pulses: Sequence[str], force_limit: float) -> tuple[float, str]:
-    worst, where = 0.0, ""
+def _peak_ratios(ev: Any, load: float, pulses: Sequence[str], force_limit: float) -> list[tuple[str, str, str, float]]:
+    """Every verified pulse peak over its limit: ``(pulse, signal, side, ratio)``, side ``"ext"`` /
+    ``"comp"`` for a deflection (against its effective limit) and ``"both"`` for the actuator force
+    (its peak magnitude against `force_limit`)."""
+    out: list[tuple[str, str, str, float]] = []
     for pulse in pulses:
         for s in DEFLECTIONS:
             for side in ("ext", "comp"):
                 f = ev.figure(f"peak_{s}_{side}", load=load, pulse=pulse)
-                r = f.value / f.limit
-                if r > worst:
-                    worst, where = r, f"{f.name} on {pulse}"
+                out.append((pulse, s, side, float(f.value / f.limit)))
         f = ev.figure("peak_force_actuator", load=load, pulse=pulse)
-        r = f.value / force_limit
+        out.append((pulse, "force_actuator", "both", float(f.value / force_limit)))
+    return out
+
+
+def _worst_peak(ev: Any, load: float, pulses: Sequence[str], force_limit: float) -> tuple[float, str]:
+    worst, where = 0.0, ""
+    for pulse, s, side, r in _peak_ratios(ev, load, pulses, force_limit):
         if r > worst:
-            worst, where = r, f"{f.name} on {pulse}"
+            name = "peak_force_actuator" if side == "both" else f"peak_{s}_{side}"
+            worst, where = r, f"{name} on {pulse}"
     return float(worst), where
 
 
