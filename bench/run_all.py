@@ -10,6 +10,7 @@
 - bench_sampled.py — the sampled-data kernel: the default design's pulse set (loaded + unloaded) and a
   batch of 50 controllers (the tuner's use)
 - bench_alias.py — one exact sampled-data evaluation of the default design beside the fundamental-only one
+- bench_certify.py — the scheduled truck controllers' stability certificate, proven vs chord estimate
 
 ``--out`` names an index file listing what ran and where each result went.
 """
@@ -34,6 +35,7 @@ BENCHES = [
                         "--out", "results/bench_limit.json"]),
     ("bench_sampled.py", ["--out", "results/bench_sampled.json"]),
     ("bench_alias.py", ["--out", "results/bench_alias.json"]),
+    ("bench_certify.py", ["--out", "results/bench_certify.json"]),
 ]
 
 

@@ -296,8 +296,9 @@ def test_start_schedule_is_the_fixed_controller_at_every_theta():
 
 @pytest.mark.slow
 def test_truck_certificate_of_the_fixed_controller_over_every_load():
-    """The committed dual-load design, constant in θ: certified stable on [0, 1] (about 90 s), and the
-    independent eigenvalue check on 201 loads agrees with the evaluation's stability at 0 and 1."""
+    """The committed dual-load design, constant in θ: certified stable on [0, 1] by the proven Taylor
+    model (the default of `certify`; a few minutes), and the independent eigenvalue check on 201 loads
+    agrees with the evaluation's stability at 0 and 1."""
     from synth.benchmark.schedule import certify, start_schedule, truck_family
     from synth.lti.sampled import spectral_radius as rho_of
 
@@ -305,6 +306,7 @@ def test_truck_certificate_of_the_fixed_controller_over_every_load():
     Ks, _ = start_schedule(K)
     cert = certify(Ks)
     assert cert.certified and cert.checked_stable
+    assert cert.lipschitz_source == "proven (Taylor model)"
     assert cert.contraction.max() < 1.0
     fam = truck_family(Ks.Ts)
     for theta in (0.0, 0.123, 1.0):

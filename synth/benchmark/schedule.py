@@ -39,14 +39,15 @@ import numpy as np
 from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.params import TruckParameters
 from synth.benchmark.spec import check_sample_time
-from synth.benchmark.truck import truck_model
+from synth.benchmark.truck import second_order_model, truck_model
 from synth.benchmark.tune import ModalController, _check_problems, _LoadModel, _optimize, _step_scale
 from synth.exceptions import ParameterError, UnstableError
+from synth.lti.parametric import MassFamily
 from synth.lti.sampled import SampledLoop, sampled_loop
 from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability
 
 __all__ = ["SCHEDULE_LOADS", "ScheduledTuneResult", "start_schedule", "tune_scheduled", "truck_family",
-           "certify", "evaluate_schedule"]
+           "truck_mass_family", "certify", "evaluate_schedule"]
 
 #: Design and evaluation loads of the scheduled controller (issue 14).
 SCHEDULE_LOADS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -289,19 +290,72 @@ def truck_family(Ts: float, *, delay_samples: int = 1,
     return family
 
 
+def truck_mass_family(Ts: float, *, delay_samples: int = 1,
+                      factors: dict[str, float] | None = None) -> MassFamily:
+    """The sampled loop of :func:`truck_family` in the affine-mass form of :mod:`synth.lti.parametric`.
+
+    Only the trailer's mass and pitch inertia depend on ``θ`` (docs/benchmark.md §2), and linearly,
+    so ``M(θ) = M(0) + θ (M(1) − M(0))``; the damping, stiffness, actuator and kinematic data are
+    the same at every load.  Both facts are checked here on the model (at ``θ = 0, ½, 1``), so a
+    model in which another parameter moved with the load is refused rather than certified wrongly.
+
+    Raises
+    ------
+    ParameterError
+        The truck model is not of the affine-mass class in ``θ``.
+    """
+    def model(theta: float):
+        p = TruckParameters.at_load(theta)
+        if factors:
+            p = p.perturbed(**dict(factors))
+        return second_order_model(p, active=True, dof=10)
+
+    m0, mh, m1 = model(0.0), model(0.5), model(1.0)
+    scale = float(np.max(np.abs(m1.M)))
+    if np.max(np.abs(mh.M - 0.5 * (m0.M + m1.M))) > 1e-12 * scale:
+        raise ParameterError("the truck's mass matrix is not affine in the load fraction")
+    for name in ("K", "B", "B_u"):
+        a, b = np.asarray(getattr(m0, name)), np.asarray(getattr(m1, name))
+        if np.max(np.abs(a - b)) > 1e-12 * max(1.0, float(np.max(np.abs(a)))):
+            raise ParameterError(f"the truck's {name} depends on the load fraction: not of the affine-mass class")
+    n = m0.n
+    rows, lrows = [], []
+    for name in MEASUREMENTS:
+        kind, key = {"y_defl_front": ("defl", "susp_front"), "y_defl_rear": ("defl", "susp_rear"),
+                     "y_acc_front": ("acc", "axle_front"), "y_acc_rear": ("acc", "axle_rear")}[name]
+        if kind == "defl":
+            rows.append(np.concatenate([m0.deflections[key], np.zeros(n)]))
+            lrows.append(np.zeros(n))
+        else:
+            if np.max(np.abs(m0.kinematics[key] - m1.kinematics[key])) > 0:
+                raise ParameterError(f"the kinematics of {key} depend on the load fraction")
+            rows.append(np.zeros(2 * n))
+            lrows.append(np.asarray(m0.kinematics[key], float))
+    Z = np.zeros((n, n))
+    return MassFamily(
+        A_c=np.block([[Z, np.eye(n)], [Z, Z]]), J=np.vstack([Z, np.eye(n)]), H=np.hstack([-m0.K, -m0.B]),
+        b_c=np.zeros((2 * n, 1)), g=np.asarray(m0.B_u, float).reshape(n, 1), C_c=np.array(rows),
+        L=np.array(lrows), d_c=np.zeros((len(MEASUREMENTS), 1)), M0=np.asarray(m0.M, float),
+        M1=np.asarray(m1.M - m0.M, float), Ts=float(Ts), delay_samples=int(delay_samples),
+        stiffness=np.asarray(m0.K, float))
+
+
 def certify(Ks: ScheduledController, *, delay_samples: int = 1, factors: dict[str, float] | None = None,
             grid_points: int = 41, check_points: int = 201, max_depth: int = 12,
-            substeps: int = 2) -> StabilityCertificate:
+            substeps: int = 2, proven: bool = True) -> StabilityCertificate:
     """:func:`synth.synthesis.scheduled.certify_stability` of ``K(θ)`` on the truck family.
 
-    The truck's matrices depend on ``θ`` (the trailer mass and inertia), so the Lipschitz bound
-    between grid points is the chord estimate (``lipschitz_source``), checked independently on
-    ``check_points`` uniform points.
+    With ``proven`` (default) the cells are covered by the proven Taylor model of the truck's
+    affine-mass loop (:func:`truck_mass_family`, ``lipschitz_source = "proven (Taylor model)"``);
+    otherwise by the chord estimate of a Lipschitz bound (not a proof).  Either way the spectral
+    radius is also checked independently on ``check_points`` uniform points.
     """
     lo, hi = Ks.range
+    grid = np.union1d(np.linspace(lo, hi, grid_points), Ks.knots)
+    mass = truck_mass_family(Ks.Ts, delay_samples=delay_samples, factors=factors) if proven else None
     return certify_stability(truck_family(Ks.Ts, delay_samples=delay_samples, factors=factors), Ks,
-                             grid=np.linspace(lo, hi, grid_points), max_depth=max_depth, substeps=substeps,
-                             check_points=check_points)
+                             grid=grid, max_depth=max_depth, substeps=substeps,
+                             check_points=check_points, proven=mass)
 
 
 def evaluate_schedule(cfg: Any, controllers: dict[str, ScheduledController | control.StateSpace],

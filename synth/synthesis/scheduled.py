@@ -39,6 +39,12 @@ delay, the exact sampled loop of the kernel), the closed-loop transition matrix
    ``T`` is affine on the cell (a plant that does not depend on ``θ``: the controller is linear on
    every cell); for a plant that depends on ``θ`` smoothly it is an **estimate** (the factor covers a
    derivative up to twice the largest sampled chord slope), and the certificate says which was used.
+3'. ``proven``: for a plant of the affine-mass class (:mod:`synth.lti.parametric`) no Lipschitz
+   constant is needed: ``T(θ_i + δ) = T_i + δ T'_i + R(δ)`` with the exact derivative and a proven
+   ``‖S R S⁻¹‖ ≤ r δ²`` on the cell, so ``‖T(θ) − T_i‖_i ≤ |δ| ‖T'_i‖_i + κ_i r δ²``
+   (``κ_i = ‖W_i S⁻¹‖ ‖S W_i⁻¹‖``) and the reach of an end is the root of
+   ``c_i + |δ| ‖T'_i‖_i + κ_i r δ² = 1`` (capped at the cell's width, where the remainder bound
+   holds).  The controller must be affine on each cell: the initial grid contains its knots.
 
 Independently, :func:`certify_stability` evaluates the spectral radius (eigenvalues, another path)
 on a uniform grid of ``check_points`` points.
@@ -55,6 +61,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from synth.exceptions import DimensionError, ParameterError
+from synth.lti.parametric import MassFamily, loop_expansion
 from synth.lti.sampled import ControllerBatch, SampledLoop, loop_matrix, spectral_radius
 
 __all__ = [
@@ -391,6 +398,7 @@ def certify_stability(
     substeps: int = 4,
     max_depth: int = 8,
     check_points: int = 401,
+    proven: MassFamily | None = None,
 ) -> StabilityCertificate:
     """Certify that ``K(θ)`` stabilizes the sampled loop of ``family(θ)`` for every ``θ`` of its range.
 
@@ -412,6 +420,12 @@ def certify_stability(
         Bisections of a cell that is not covered (>= 0).
     check_points : int
         Points of the independent uniform check (>= 2).
+    proven : synth.lti.parametric.MassFamily, optional
+        The same plant family in the affine-mass form: the reach of each end of a cell then comes
+        from the proven Taylor model of :func:`synth.lti.parametric.loop_expansion` (exact first
+        derivative, bounded remainder) instead of a Lipschitz bound (module doc, step 3'); its
+        value at every certification point must equal ``loop_matrix(family(θ), K(θ))`` (to 1e-9
+        relative) or the certificate is refused.
 
     Returns
     -------
@@ -432,6 +446,11 @@ def certify_stability(
     pts = np.union1d(pts, [lo, hi])
     if lipschitz is not None and not (math.isfinite(lipschitz) and lipschitz >= 0):
         raise ParameterError(f"lipschitz must be a finite bound >= 0, got {lipschitz!r}")
+    if proven is not None:
+        if not isinstance(proven, MassFamily):
+            raise ParameterError(f"proven must be a synth.lti.parametric.MassFamily, got {type(proven).__name__}")
+        if abs(proven.Ts - controller.Ts) > 1e-12 * controller.Ts:
+            raise ParameterError(f"proven family has Ts = {proven.Ts} s, the controller Ts = {controller.Ts} s")
     if not (math.isfinite(lipschitz_factor) and lipschitz_factor >= 1.0):
         raise ParameterError(f"lipschitz_factor must be >= 1, got {lipschitz_factor!r}")
     for nm, v, low in (("substeps", substeps, 1), ("max_depth", max_depth, 0), ("check_points", check_points, 2)):
@@ -457,12 +476,38 @@ def certify_stability(
 
     def reach(t: float, a: float, b: float) -> tuple[float, float, float]:
         """Best ``(r / L, c, L)`` over the weightings of the end ``t`` of the cell ``[a, b]``."""
+        if proven is not None:
+            return proven_reach(t, a, b)
         best = (0.0, math.inf, math.inf)
         for W, Wi, c in fac(t):
             L = slope(a, b, W, Wi)
             q = (1.0 - c) / L if L > 0 else math.inf
             if q > best[0]:
                 best = (q, c, L)
+        return best
+
+    def proven_reach(t: float, a: float, b: float) -> tuple[float, float, float]:
+        """Reach from the end ``t`` by the Taylor model: the largest ``q <= b - a`` with
+        ``c + e0 + g q + κ r q² < 1`` (``g = ‖T1‖_W``, ``κ = ‖W S⁻¹‖ ‖S W⁻¹‖``, ``e0`` the distance of
+        the model's value to ``T(t)``); returned as ``(q, c, L)`` with ``L`` the mean rate on the reach."""
+        Ka, Kb = controller.matrices(a), controller.matrices(b)
+        slope_k = tuple((xb - xa) / (b - a) for xa, xb in zip(Ka, Kb))
+        ex = loop_expansion(proven, controller.matrices(t), slope_k, t, a, b)
+        Tt = T(t)
+        if np.linalg.norm(ex.T0 - Tt, 2) > 1e-9 * max(1.0, float(np.linalg.norm(Tt, 2))):
+            raise ParameterError(f"the proven family does not reproduce the loop of `family` at theta = {t} "
+                                 f"(mismatch {np.linalg.norm(ex.T0 - Tt, 2):.3g})")
+        best = (0.0, math.inf, math.inf)
+        for W, Wi, c in fac(t):
+            g = float(np.linalg.norm(W @ ex.T1 @ Wi, 2))
+            kr = float(np.linalg.norm(W @ ex.S_inv, 2) * np.linalg.norm(ex.S @ Wi, 2)) * ex.r
+            slack = 1.0 - c - float(np.linalg.norm(W @ (ex.T0 - Tt) @ Wi, 2))
+            if slack <= 0:
+                continue
+            q = 2.0 * slack / (g + math.sqrt(g * g + 4.0 * kr * slack)) if math.isfinite(kr) else 0.0
+            q = min(q, b - a)
+            if q > best[0]:
+                best = (q, c, slack / q if q > 0 else math.inf)
         return best
 
     def slope(a: float, b: float, W: np.ndarray, Wi: np.ndarray) -> float:
@@ -496,6 +541,7 @@ def certify_stability(
     return StabilityCertificate(
         certified=not failed, grid=g, contraction=np.array([min((w[2] for w in fac(float(t))), default=math.inf) for t in g]),
         lipschitz=np.array([[c[2], c[3]] for c in done]), failed=tuple(sorted(failed)),
-        lipschitz_source="given" if lipschitz is not None else f"chord x {lipschitz_factor:g}",
+        lipschitz_source=("proven (Taylor model)" if proven is not None else "given" if lipschitz is not None
+                          else f"chord x {lipschitz_factor:g}"),
         check_theta=theta_c, check_radius=rho,
     )
