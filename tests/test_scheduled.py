@@ -330,3 +330,75 @@ def test_start_schedule_of_the_committed_tuned_design_is_realizable_and_stable_a
     fam = truck_family(Ks.Ts)
     for theta in SCHEDULE_LOADS:
         assert rho_of(fam(theta), Ks.at(theta)) < 1.0
+
+
+def _committed_schedule():
+    import json
+
+    from synth.realize.export import scheduled_controller_from_dict
+
+    with open("results/schedule/scheduled_continued/controller_scheduled.json", encoding="utf-8") as f:
+        return scheduled_controller_from_dict(json.load(f))
+
+
+def test_tune_vertices_refuses_loads_that_do_not_make_a_schedule():
+    from types import SimpleNamespace
+
+    from synth.benchmark.schedule import tune_vertices
+
+    Ks = _committed_schedule()
+    with pytest.raises(ParameterError, match="at least one load"):
+        tune_vertices(Ks, [])
+    with pytest.raises(ParameterError, match="distinct"):
+        tune_vertices(Ks, [SimpleNamespace(load=0.0), SimpleNamespace(load=0.0)])
+    with pytest.raises(ParameterError, match=r"must include the ends of the schedule's range \[0.0, 1.0\]"):
+        tune_vertices(Ks, [SimpleNamespace(load=0.0), SimpleNamespace(load=0.5)])
+
+
+def test_tune_in_a_given_structure_refuses_a_controller_of_another_one():
+    """`tune(..., structure=)` needs the controller in that modal structure (the fixed C), and says so."""
+    from synth.benchmark.schedule import _modal
+    from synth.benchmark.tune import tune
+
+    Ks = _committed_schedule()
+    K = _fixed_truck_controller()  # another modal form (its own C)
+    with pytest.raises(ParameterError, match="not the structure's fixed C"):
+        tune(K, [], structure=_modal(Ks))
+
+
+def test_vertex_config_form():
+    from synth.exceptions import ConfigError
+
+    assert _cfg().schedule.form == "affine"
+    import yaml
+
+    from synth.benchmark.config import parse_config
+
+    base = yaml.safe_load(open("problems/scheduled.yaml", encoding="utf-8"))
+    base["schedule"]["form"] = "vertex"
+    with pytest.raises(ConfigError, match="form"):
+        parse_config(base)
+    base["schedule"]["form"] = "vertices"
+    assert parse_config(base).schedule.form == "vertices"
+
+
+@pytest.mark.slow
+def test_tune_vertices_keeps_one_structure_and_each_knot_is_its_load_design():
+    """Two knots (0 and 1), two iterations each: the result is one ScheduledController with knots at
+    the loads, the start re-knotted there is the committed K(θ), and K(½) is the interpolation of the
+    knots' parameters."""
+    from synth.benchmark.config import load_config
+    from synth.benchmark.limit import LimitProblem
+    from synth.benchmark.schedule import tune_vertices
+
+    Ks = _committed_schedule()
+    cfg = load_config("problems/default.yaml")
+    probs = [LimitProblem.from_config(cfg, load=L).digital(Ks.Ts, max_sensitivity=None) for L in (1.0, 0.0)]
+    res = tune_vertices(Ks, probs, max_iter=2)
+    out = res.controller
+    assert out.blocks == Ks.blocks and np.array_equal(out.C, Ks.C) and list(out.knots) == [0.0, 1.0]
+    np.testing.assert_allclose(out.params(0.5), 0.5 * (out.X[0] + out.X[1]), rtol=0, atol=1e-12)
+    for th in (0.0, 1.0):
+        _, tuned = res.comfort[th]
+        np.testing.assert_allclose(res.start.params(th), Ks.params(th), rtol=0, atol=1e-12)
+        assert np.isfinite(tuned) and res.worst[th][1] > 0

@@ -444,7 +444,10 @@ class ScheduleConfig(_Strict):
     loads: list[Annotated[float, Field(ge=0.0, le=1.0)]] = Field(
         default_factory=lambda: [0.0, 0.25, 0.5, 0.75, 1.0], min_length=1,
         description="design and evaluation loads of the schedule (within truck.load's range)")
-    max_iter: int = Field(20, ge=1, description="SLSQP iterations of the joint tuning")
+    form: Literal["affine", "vertices"] = Field(
+        "affine", description="affine: x(θ) = x0 + θ x1 tuned jointly at every load; vertices: a knot per "
+        "design load (piecewise linear), each tuned at its own load (the loads must include the range's ends)")
+    max_iter: int = Field(20, ge=1, description="optimizer iterations of the joint tuning (vertices: per knot)")
     max_sensitivity: PositiveFloat = Field(2.5, description="input-sensitivity peak bound at every load")
     certify_grid: int = Field(41, ge=2, description="initial points of the stability certificate")
     check_points: int = Field(201, ge=2, description="points of the certificate's independent check")

@@ -44,9 +44,9 @@ from synth.benchmark.tune import ModalController, _check_problems, _LoadModel, _
 from synth.exceptions import ParameterError, UnstableError
 from synth.lti.parametric import MassFamily
 from synth.lti.sampled import SampledLoop, sampled_loop
-from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability
+from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability, modal_parameters
 
-__all__ = ["SCHEDULE_LOADS", "ScheduledTuneResult", "start_schedule", "tune_scheduled", "truck_family",
+__all__ = ["SCHEDULE_LOADS", "ScheduledTuneResult", "start_schedule", "tune_scheduled", "tune_vertices", "truck_family",
            "truck_mass_family", "certify", "evaluate_schedule"]
 
 #: Design and evaluation loads of the scheduled controller (issue 14).
@@ -273,6 +273,91 @@ def tune_scheduled(
                                feasible=bool(feasible), worst=worst, iterations=nit,
                                seconds=time.perf_counter() - t0, message=message, history=tuple(history),
                                optimizer=facts)
+
+
+def tune_vertices(
+    start: ScheduledController,
+    problems: Sequence[Any],
+    *,
+    max_sensitivity: float = 2.5,
+    max_iter: int = 80,
+    method: str = "slsqp",
+    max_seconds: float | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> ScheduledTuneResult:
+    """A piecewise-linear ``K(θ)`` with a knot at every design load, each knot tuned at its own load.
+
+    The schedule is re-knotted at the design loads (``X_l = x_start(θ_l)``: the same controller as
+    `start` at those loads); the parameters of knot ``l`` are then tuned by the fixed tuner
+    (:func:`synth.benchmark.tune.tune`, its defaults: SLSQP on the session-4 rows) against the spec of
+    load ``θ_l`` alone, in the schedule's one modal structure (``structure=``), so every knot stays a
+    vertex of one interpolable ``K(θ)`` and ``K(θ_l)`` is exactly the design tuned for ``θ_l``.  Between
+    the knots nothing is designed: stability there is what :func:`certify` proves (or refuses), and
+    the controller-pole bound holds on each segment (a block's radius is convex along an affine
+    segment).  Each knot's tune starts from its own load's ``K(θ_l)``, so a start that holds the
+    limits everywhere (a tuned schedule) gives vertices that hold them too.
+
+    Parameters
+    ----------
+    start : ScheduledController
+    problems : sequence of synth.benchmark.limit.LimitProblem
+        One per design load (digital at ``start.Ts``); the loads must include the range's ends.
+    max_sensitivity, max_iter, method, max_seconds, progress
+        As :func:`synth.benchmark.tune.tune`, per knot (``max_seconds`` per knot).
+
+    Returns
+    -------
+    ScheduledTuneResult
+        ``iterations`` summed over the knots, ``history`` the concatenated per-knot histories.
+
+    Raises
+    ------
+    ParameterError
+        No design load, loads that do not cover the schedule's range, a repeated load.
+    """
+    from synth.benchmark.tune import tune
+
+    t0 = time.perf_counter()
+    thetas = [float(p.load) for p in problems]
+    lo, hi = start.range
+    if not thetas:
+        raise ParameterError("tune_vertices needs at least one load (one LimitProblem per design load)")
+    if len(set(thetas)) != len(thetas):
+        raise ParameterError(f"design loads must be distinct, got {thetas}")
+    order = np.argsort(thetas)
+    thetas = [thetas[i] for i in order]
+    problems = [problems[i] for i in order]
+    if thetas[0] != lo or thetas[-1] != hi:
+        raise ParameterError(f"the design loads {thetas} must include the ends of the schedule's range [{lo}, {hi}]")
+    re_knotted = ScheduledController(start.blocks, start.C, thetas, np.vstack([start.params(t) for t in thetas]),
+                                     start.Ts, start.inputs, start.outputs, name=start.name)
+    mc = _modal(re_knotted)
+    X, comfort, passive, worst, history, nit, msgs, feasible = [], {}, {}, {}, [], 0, [], True
+    for th, prob in zip(thetas, problems):
+        if progress is not None:
+            progress(f"vertex theta = {th}: tuning the knot at its own load")
+        res = tune(re_knotted.at(th), [prob], max_sensitivity=max_sensitivity, max_iter=max_iter, method=method,
+                   max_seconds=max_seconds, structure=mc,
+                   progress=None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m}")))
+        A, B, _, D = (np.asarray(x, float) for x in (res.controller.A, res.controller.B, res.controller.C,
+                                                      res.controller.D))
+        X.append(modal_parameters(mc.blocks, A, B, D))
+        comfort[th] = res.comfort[th]
+        passive[th] = res.passive[th]
+        ratios = {k: (v[1] / v[2] if v[2] else float(v[1])) for k, v in res.constraints[th].items()}
+        k = max(ratios, key=ratios.get)
+        worst[th] = (k, ratios[k])
+        feasible &= res.feasible
+        nit += res.iterations
+        history += list(res.history)
+        msgs.append(f"theta {th}: {res.message}")
+    Ks = ScheduledController(start.blocks, start.C, thetas, np.vstack(X), start.Ts, start.inputs, start.outputs,
+                             name=start.name)
+    return ScheduledTuneResult(controller=Ks, start=re_knotted, loads=tuple(thetas), comfort=comfort, passive=passive,
+                               feasible=bool(feasible), worst=worst, iterations=nit,
+                               seconds=time.perf_counter() - t0, message="; ".join(msgs), history=tuple(history),
+                               optimizer={"optimizer": method, "form": "vertices (one knot per design load, "
+                                                                       "each tuned at its own load)"})
 
 
 def truck_family(Ts: float, *, delay_samples: int = 1,

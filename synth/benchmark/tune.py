@@ -585,6 +585,20 @@ def _check_problems(problems: Sequence[Any], Ts: float, what: str, max_sensitivi
     _check("pole_radius_max", pole_radius_max, 0.0, 1.0)
 
 
+def _structure_params(mc: ModalController, K: control.StateSpace) -> np.ndarray:
+    """Parameters of `K` in the modal structure `mc` (its ``A``, ``C``, ``Ts`` and inputs must be those of `mc`)."""
+    from synth.synthesis.scheduled import modal_parameters
+
+    A, B, C, D = ssdata(K)
+    if not (K.isdtime(strict=True) and abs(float(K.dt) - mc.Ts) <= 1e-12 * mc.Ts):
+        raise ParameterError(f"controller must be discrete at the structure's Ts = {mc.Ts} s, got dt = {K.dt}")
+    if tuple(K.input_labels) != tuple(mc.inputs) or C.shape != (1, mc.n):
+        raise DimensionError(f"controller must map {list(mc.inputs)} to one force with {mc.n} states")
+    if np.max(np.abs(C[0] - mc.C)) > 1e-12 * max(1.0, float(np.max(np.abs(mc.C)))):
+        raise ParameterError("controller C is not the structure's fixed C")
+    return modal_parameters(mc.blocks, A, B, D)
+
+
 def _check(name: str, value: float, lo: float, hi: float) -> float:
     if not (math.isfinite(value) and lo < value < hi):
         raise ParameterError(f"{name} must be in ({lo}, {hi}), got {value!r}")
@@ -607,6 +621,7 @@ def tune(
     rows: str = "peak",
     max_seconds: float | None = None,
     progress: Callable[[str], None] | None = None,
+    structure: ModalController | None = None,
 ) -> TuneResult:
     """Tune a realized discrete controller against the spec of one or more loads (see module doc).
 
@@ -644,6 +659,11 @@ def tune(
         Wall-clock budget of the trust-region optimizer (no new iteration after it).
     progress : callable, optional
         Called with a message per iteration.
+    structure : ModalController, optional
+        Tune in this modal structure (blocks, fixed ``C``) instead of the controller's own modal form:
+        `controller` must already be in it (its ``A`` block diagonal of those blocks, its ``C`` that
+        ``C``), and the result stays in it -- the vertices of a schedule tuned one load at a time
+        (:func:`synth.benchmark.schedule.tune_vertices`) then share one structure.
 
     Returns
     -------
@@ -657,7 +677,10 @@ def tune(
         The starting controller does not stabilize the sampled loop of some load.
     """
     t0 = time.perf_counter()
-    mc, x0 = ModalController.from_ss(controller)
+    if structure is None:
+        mc, x0 = ModalController.from_ss(controller)
+    else:
+        mc, x0 = structure, _structure_params(structure, controller)
     _check_problems(problems, mc.Ts, "controller", max_sensitivity, rho_max, pole_radius_max, method)
     models = [_LoadModel(p, horizon, dt_max, passive_margin, rows) for p in problems]
     for m, p in zip(models, problems):

@@ -140,8 +140,9 @@ def tune_cmd(
         cfg = load_config(config)
     except SynthError as exc:
         fail_error(exc)
-    if optimizer is None:  # measured defaults (docs/tuning.md): SLSQP for a fixed controller, the trust region for K(θ)
-        optimizer = "trust-region" if cfg.schedule is not None else "slsqp"
+    if optimizer is None:  # measured defaults (docs/tuning.md): SLSQP for a fixed controller (and a schedule's
+        # vertices, each a fixed tune at its load), the trust region for a jointly tuned affine K(θ)
+        optimizer = "trust-region" if cfg.schedule is not None and cfg.schedule.form == "affine" else "slsqp"
     if start_schedule is not None and cfg.schedule is None:
         raise typer.BadParameter(f"--start-schedule needs a config with a schedule: section ({config} has none)")
     if cfg.schedule is not None:  # truck.load is a range: one load-scheduled controller K(θ)
@@ -218,7 +219,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
     stable on the range, and evaluated (independent path) at every schedule load beside `K0`."""
     from synth.benchmark.config import config_hash
     from synth.benchmark.limit import LimitProblem
-    from synth.benchmark.schedule import certify, evaluate_schedule, start_schedule, tune_scheduled
+    from synth.benchmark.schedule import certify, evaluate_schedule, start_schedule, tune_scheduled, tune_vertices
     from synth.cli.common import Stages, captured_warnings, fail_error, interruptible
     from synth.exceptions import SynthError
     from synth.realize.export import controller_to_dict, scheduled_controller_to_c, scheduled_controller_to_dict
@@ -233,9 +234,20 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                 Ts = float(K0.dt)
                 Ks0 = start_schedule(K0)[0] if Ks_start is None else Ks_start
                 problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in loads]
-                say(f"tuning a {K0.nstates}-state schedule x0 + θ x1 at Ts = {1e3 * Ts:.2f} ms for loads {loads}")
-                res = tune_scheduled(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
-                                     method=method, max_seconds=max_seconds, progress=say)
+                if sch.form == "vertices":
+                    say(f"tuning a {K0.nstates}-state schedule with a knot per load at Ts = {1e3 * Ts:.2f} ms, "
+                        f"loads {loads} (each knot at its own load)")
+                    def every_tenth(m: str) -> None:  # "theta θ: <iteration message>" or "vertex ..."
+                        inner = m.split(": ", 1)[-1]
+                        if m.startswith("vertex") or inner.split(":")[0].endswith("0"):
+                            say(m)
+
+                    res = tune_vertices(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
+                                        method=method, max_seconds=max_seconds, progress=every_tenth)
+                else:
+                    say(f"tuning a {K0.nstates}-state schedule x0 + θ x1 at Ts = {1e3 * Ts:.2f} ms for loads {loads}")
+                    res = tune_scheduled(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
+                                         method=method, max_seconds=max_seconds, progress=say)
                 say(f"certifying stability for every θ in {list(cfg.truck.load_range)}")
                 cert = certify(res.controller, delay_samples=cfg.discretization.delay_samples,
                                factors=dict(cfg.truck.factors) or None, grid_points=sch.certify_grid,
@@ -249,7 +261,10 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
             "source": str(config), "config_hash": config_hash(cfg), "controller_source": str(controller),
             "form": form, "order": K0.nstates, "Ts": Ts, "load_range": list(cfg.truck.load_range), "loads": loads,
             "start_schedule_source": None if start_source is None else str(start_source),
-            "method": {"parametrization": "real modal form, x(theta) = x0 + theta x1 (synth.benchmark.schedule)",
+            "method": {"parametrization": ("real modal form, x(theta) = x0 + theta x1 (synth.benchmark.schedule)"
+                                           if sch.form == "affine" else "real modal form, piecewise linear in theta "
+                                           "with a knot per design load, each tuned at its own load "
+                                           "(synth.benchmark.schedule.tune_vertices)"),
                        **res.optimizer, "max_iter": max_iter, "max_seconds": max_seconds,
                        "max_sensitivity": sch.max_sensitivity, "iterations": res.iterations, "message": res.message,
                        "feasible_on_design_model": res.feasible, "seconds": res.seconds,

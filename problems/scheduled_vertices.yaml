@@ -1,0 +1,37 @@
+# One controller for every load (issue 14), the vertex form: K(θ) piecewise linear in its modal
+# parameters with a knot at every design load, each knot tuned by the fixed tuner (SLSQP) against the
+# spec of its own load alone, in one modal structure (so the knots interpolate); stability between the
+# knots is proven by the certificate, not designed. `synth tune problems/scheduled_vertices.yaml
+# --controller <fixed controller> [--start-schedule <controller_scheduled.json>]` (docs/schedule.md).
+name: scheduled_vertices
+description: load-scheduled K(θ), θ ∈ [0, 1], a knot per design load tuned at its own load (default.yaml problem)
+truck:
+  load: [0.0, 1.0]
+  design_dof: 10
+speed: 25.0
+road:
+  class: minor
+  filter_order: 3
+  delays: {treatment: pade, order: 1}
+noise: {bits: 12, scale: 30.0}
+weights:
+  force_scale: 100000.0
+objectives:
+  - {name: comfort, kind: h2, w: [road, noise], z: [comfort, force], weight: 1.0}
+  - {name: working_space, kind: h2, w: [road, noise], z: [defl_susp_rear, defl_tire_rear], weight: 1.0}
+solver:
+  name: CLARABEL
+  backoff: 0.01
+  truncate: 1.0e-6
+reduction: {max_order: 14, tol: 0.05}
+discretization: {delay_samples: 1}
+evaluation:
+  loads: [1.0, 0.0]
+  roads: [minor, motorway]
+schedule:
+  loads: [0.0, 0.25, 0.5, 0.75, 1.0]
+  form: vertices
+  max_iter: 60
+  max_sensitivity: 2.5
+  certify_grid: 41
+  check_points: 201
