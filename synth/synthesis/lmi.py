@@ -40,7 +40,7 @@ from synth.lti import analysis
 from synth.exceptions import InfeasibleError, ParameterError, SignalError, SolverError, VerificationError
 from synth.synthesis.objectives import ChannelObjective, GenH2, H2, Hinf, Objective, ObjectiveResult, PoleRegion, StarNorm
 from synth.lti.plant import GeneralizedPlant, resolve_signals
-from synth.synthesis.scaling import Scaling, compute_scaling, identity_scaling
+from synth.synthesis.scaling import Scaling, compute_scaling, identity_scaling, normalize_performance, performance_scale
 from synth.synthesis.verify import Verification, verify
 
 __all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "DEFAULT_SOLVER_OPTIONS", "SDP_SOLVERS",
@@ -164,6 +164,9 @@ H2_LOWER_BOUND_RTOL = 1e-6
 STRIP_FIRST_MAX_ITER = 30
 #: the H∞ γ-test is trusted on a plant when it passes at (1 + this)·(verified norm of the strip loop)
 HINF_TEST_CHECK_REL = 1e-4
+#: the γ-scaled LMIs (H∞, mixed) are normalized (:meth:`SynthesisProblem._performance_scale`) only when
+#: the reference norm is above this or below its inverse (Clarabel's equilibration spans 1e-4..1e4)
+GAMMA_FORM_NORMALIZE_ABOVE = 1e4
 #: mixed problems on plants up to this order also refine the LMI controller (besides the exact H2
 #: start); above it the LMI is solved only when the refinement of the exact start fails (measured:
 #: the 16-state truck's mixed LMI takes ~110 s with Clarabel, the Youla steps ~2 s)
@@ -250,6 +253,9 @@ class Diagnostics:
         refined the LMI controller of a mixed problem.
     controller_order : int or None
         Number of states of the returned controller.
+    performance_scale : float
+        Factor ``s`` on ``w`` and ``z`` of the LMI plant (:func:`synth.synthesis.scaling.performance_scale`;
+        every channel norm of the LMIs is ``s²`` times the reported one, 1: not normalized).
     """
 
     solver: str
@@ -272,6 +278,7 @@ class Diagnostics:
     method: str = "lmi"
     events: tuple[str, ...] = ()
     controller_order: int | None = None
+    performance_scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -346,15 +353,28 @@ class _Channel:
     extra: list[Any] = field(default_factory=list)
     #: the variable is the squared norm (H2 in the unscaled form); bound parameter holds bound²
     squared: bool = False
+    #: the LMI plant's norms are ``unit`` times the plant's (performance normalization, ``s²``)
+    unit: float = 1.0
 
     def norm_value(self) -> float:
-        """The LMI bound on the norm (square root of the variable for squared channels)."""
+        """The LMI bound on the plant's norm (square root of the variable for squared channels)."""
         g = float(self.gamma.value)
-        return math.sqrt(max(g, 0.0)) if self.squared else g
+        return (math.sqrt(max(g, 0.0)) if self.squared else g) / self.unit
+
+    def cost_value(self) -> float:
+        """The variable in the plant's units (the squared norm for squared channels)."""
+        return float(self.gamma.value) / (self.unit**2 if self.squared else self.unit)
+
+    def bound_value(self) -> float:
+        """The bound parameter as a bound on the plant's norm."""
+        assert self.bound is not None
+        b = float(self.bound.value)
+        return (math.sqrt(b) if self.squared else b) / self.unit
 
     def set_bound(self, b: float) -> None:
         assert self.bound is not None
-        self.bound.value = b * b if self.squared else b
+        bu = b * self.unit
+        self.bound.value = bu * bu if self.squared else bu
 
 
 class SynthesisProblem:
@@ -443,6 +463,9 @@ class SynthesisProblem:
         self.solver_options = {**DEFAULT_SOLVER_OPTIONS.get(solver, {}), **dict(solver_options or {})}
         self._user_solver_options = dict(solver_options or {})  # the Youla step has its own defaults
         self.eps = float(eps)
+        self._scale = bool(scale)
+        # performance normalization of the LMI plant (w and z by s, every norm by s², set in _ensure_built)
+        self._perf_s, self._cost_unit = 1.0, 1.0
         # the exact path balances A alone (its robustness recovery is tuned in those coordinates);
         # the LMIs balance the system matrix [[A, B], [C, 0]] where that shrinks the entry spread by
         # > 1e3 (synth.synthesis.scaling "auto"): on A alone, near-integrator weight states (fed by
@@ -469,10 +492,44 @@ class SynthesisProblem:
         if self._built:
             return
         t0 = time.perf_counter()
-        self._build(self._Ps_lmi, self._strictly_proper)
+        self._perf_s = self._performance_scale() if self._scale else 1.0
+        self._build(normalize_performance(self._Ps_lmi, self._perf_s), self._strictly_proper)
         self._built = True
         self._push_params()
         self.setup_time = getattr(self, "setup_time", 0.0) + time.perf_counter() - t0
+
+    def _performance_scale(self) -> float:
+        """The factor ``s`` on ``w`` and ``z`` of the LMI plant (:func:`synth.synthesis.scaling.performance_scale`).
+
+        The reference is the optimal H2 norm (:func:`synth.synthesis.riccati.h2_reference`, ``D11``
+        ignored) of the channel from the inputs to the outputs of the minimized objectives (all
+        channel objectives when none is minimized).  The LMIs are homogeneous in the norms, the
+        solver's absolute tolerances, regularization and strictness margin are not: on the bench's
+        high-gain random plants (H2 optima 257, 8.7e4 and 2.6e3, an LMI cost ``ν = ‖T‖₂²`` up to
+        7.6e9) Clarabel failed, normalized it solves them.  1 when no reference exists.
+
+        Pure H2 problems (the squared form) are always normalized: scaling ``w`` and ``z`` by ``s``
+        rescales ``X`` and ``Y`` oppositely there and so changes their balance.  The γ-scaled form
+        (H∞, mixed) is homogeneous in the Lyapunov variables (``X``, ``Y`` do not change, only the
+        γ blocks), so it is normalized only when the reference lies beyond
+        :data:`GAMMA_FORM_NORMALIZE_ABOVE` (measured: normalized, the order-12 random H∞ plant
+        (γ* = 177) ended at 177.06 with an unstable reconstruction where the plain form gave
+        176.99; the order-20 one (γ* = 1.1e5) failed plainly and solved normalized).
+        """
+        from synth.synthesis.riccati import h2_reference
+
+        idx = [i for i in range(len(self._chan_objs)) if self._weights[i] > 0] or list(range(len(self._chan_objs)))
+        wi = sorted({k for i in idx for k in self._chan_idx[i][0]})
+        zi = sorted({k for i in idx for k in self._chan_idx[i][1]})
+        ref = h2_reference(self._Ps_lmi, wi, zi)
+        pure_h2 = all(isinstance(o, H2) for o in self._chan_objs)
+        if ref is None or not (pure_h2 or ref > GAMMA_FORM_NORMALIZE_ABOVE or ref < 1 / GAMMA_FORM_NORMALIZE_ABOVE):
+            return 1.0
+        return performance_scale(ref)
+
+    def _cost_now(self) -> float:
+        """The current value of the LMI cost in the plant's units (undoing the performance normalization)."""
+        return float(self._cost.value) / self._cost_unit
 
     # ------------------------------------------------------------------ formulation
     def _build(self, Ps: GeneralizedPlant, strictly_proper: bool) -> None:
@@ -526,6 +583,7 @@ class SynthesisProblem:
         else:
             Dh = cp.Variable((nu, ny), name="Dhat")
         self._vars = dict(X=X, Y=Y, Ah=Ah, Bh=Bh, Ch=Ch, Dh=Dh)
+        unit = self._perf_s**2  # every norm of Ps is unit × the plant's
         In = np.eye(n)
         XX = cp.bmat([[X, In], [In, Y]])
         AX = A @ X + B2 @ Ch
@@ -572,9 +630,9 @@ class SynthesisProblem:
             wpar = cp.Parameter(nonneg=True, value=o.effective_weight, name=f"weight_{len(self._channels)}")
             bpar = None
             if o.bound is not None:
-                bpar = cp.Parameter(pos=True, value=o.bound, name=f"bound_{len(self._channels)}")
+                bpar = cp.Parameter(pos=True, value=o.bound * unit, name=f"bound_{len(self._channels)}")
                 cons.append(g <= bpar)
-            ch = _Channel(o, wi, zi, g, wpar, bpar)
+            ch = _Channel(o, wi, zi, g, wpar, bpar, unit=unit)
             Iw, Iz = np.eye(mw), np.eye(mz)
             if isinstance(o, Hinf):
                 M = cp.bmat([[He, BB, CC.T], [BB.T, -g * Iw, DD.T], [CC, DD, -g * Iz]])
@@ -582,7 +640,7 @@ class SynthesisProblem:
             elif isinstance(o, H2) and pure_h2:
                 ch.squared = True
                 if bpar is not None:
-                    bpar.value = o.bound**2
+                    bpar.value = (o.bound * unit) ** 2
                 key = tuple(wi)
                 if key not in h2_groups:
                     M1 = cp.bmat([[He, BB], [BB.T, -Iw]])
@@ -626,6 +684,7 @@ class SynthesisProblem:
             cost_terms.append(wpar * g)
             self._channels.append(ch)
         self._cost = cp.sum(cp.hstack(cost_terms)) if cost_terms else cp.Constant(0.0)
+        self._cost_unit = unit**2 if pure_h2 else unit
         self._cons = cons
         self._prob = cp.Problem(cp.Minimize(self._cost), cons)
         # the strip-guarded re-solve (built and compiled on first use, :meth:`_strip_resolve`): the
@@ -1019,7 +1078,7 @@ class SynthesisProblem:
         if status not in _OK:
             self._diagnose(status, stats)
             self._raise_status(status)
-        J = float(self._prob.value)
+        J = float(self._prob.value) / self._cost_unit
         final_status = _OK[status]
         if final_status == "optimal_inaccurate":
             self._note_slow_fixed_modes(stats)
@@ -1046,7 +1105,7 @@ class SynthesisProblem:
                 attempts.insert(0, (backoff, self._prob2_strip, "check"))
             done = False
             for bo, prob, guarded in attempts:
-                self._jmax.value = J + bo * abs(J) + 1e-9
+                self._jmax.value = (J + bo * abs(J)) * self._cost_unit + 1e-9
                 try:
                     status2 = self._solve(prob, stats)
                 except SolverError:
@@ -1122,7 +1181,8 @@ class SynthesisProblem:
         else:
             # a fresh solver (cvxpy would update the one of a capped strip-first solve in place; on the
             # MIT plant that moved the result across the back-off budget, +1.02 % instead of +0.99 %)
-            opts = {**self.solver_options, **gap_settings(self.solver, STRIP_RESOLVE_GAP, max(abs(J), 1e-12)),
+            opts = {**self.solver_options, **gap_settings(self.solver, STRIP_RESOLVE_GAP,
+                                                          max(abs(J) * self._cost_unit, 1e-12)),
                     **self._user_solver_options, "warm_start": False}
             try:
                 status2 = self._solve(prob, stats, options=opts)
@@ -1131,7 +1191,7 @@ class SynthesisProblem:
         if status2 not in _OK:
             events.append(f"strip-guarded re-solve: status {status2}; conditioning re-solves")
             return None
-        Jg = float(self._cost.value)
+        Jg = self._cost_now()
         budget = J + backoff * abs(J) + 1e-9
         if not Jg <= budget:
             events.append(f"strip-guarded re-solve: cost {Jg:.6g} beyond (1 + {backoff:g})·{J:.6g} (the guard "
@@ -1252,7 +1312,7 @@ class SynthesisProblem:
             return None
         if status == "optimal":  # (a solve stopped at the iteration cap is not reused)
             self._strip_cache = (status, [(v, v.value) for v in prob.variables()])
-        Jg = float(self._cost.value)
+        Jg = self._cost_now()
         r = self._guard_radius(self._Ps_lmi)
 
         def refuse(msg: str) -> None:
@@ -1275,13 +1335,17 @@ class SynthesisProblem:
             asm = check_assumptions(Ps, wi, zi)
             if not asm.regular:
                 return refuse("no H∞ lower bound: the standard assumptions fail (" + "; ".join(asm.messages) + ")")
+            # the test on the LMI plant (system-balanced where that shrinks the entry spread): on the
+            # A-balanced one (weight states scaled by up to 1e10) it was inconclusive on S&P Ex. 3.8,
+            # the MIT and DC-servo plants (Hamiltonian norms 1e9 … 5e21)
+            Pt = self._Ps_lmi
             # the acceptance needs γ* ≥ J_g / (w (1 + backoff)); a second test at a tenth of the
             # back-off tightens the reported L
-            test = hinf_gamma_test(Ps, wi, zi, Jg / (w * (1 + backoff)), check=False)
+            test = hinf_gamma_test(Pt, wi, zi, Jg / (w * (1 + backoff)), check=False)
             if test.admissible is not False:
                 return refuse(f"no H∞ lower bound within the back-off: the Riccati γ-test at γ = {test.gamma:.6g} "
                               f"gives {test.admissible} ({test.reason})")
-            tight = hinf_gamma_test(Ps, wi, zi, Jg / (w * (1 + 0.1 * backoff)), check=False)
+            tight = hinf_gamma_test(Pt, wi, zi, Jg / (w * (1 + 0.1 * backoff)), check=False)
             test = tight if tight.admissible is False else test
             L = w * test.gamma
             why = f"Riccati γ-test fails at γ = {test.gamma:.6g}: {test.reason}"
@@ -1294,7 +1358,7 @@ class SynthesisProblem:
             return refuse("verification failed: " + "; ".join(res.verification.messages or ("closed loop unstable",)))
         if kind == "hinf":
             v = float(res.verification.values[0])  # the only objective
-            chk = hinf_gamma_test(Ps, wi, zi, v * (1 + HINF_TEST_CHECK_REL), check=False)
+            chk = hinf_gamma_test(Pt, wi, zi, v * (1 + HINF_TEST_CHECK_REL), check=False)
             if chk.admissible is not True:
                 return refuse(f"the Riccati γ-test is not trusted on this plant: at γ = {chk.gamma:.6g}, above the "
                               f"verified norm {v:.6g} of the strip loop, it gives {chk.admissible} ({chk.reason})")
@@ -1774,7 +1838,7 @@ class SynthesisProblem:
                 continue
             ch = next(chans)
             gval = ch.norm_value()
-            cost += float(ch.weight.value) * float(ch.gamma.value)
+            cost += float(ch.weight.value) * ch.cost_value()
             results.append(
                 ObjectiveResult(
                     o,
@@ -1784,8 +1848,7 @@ class SynthesisProblem:
                     float(ch.weight.value),
                     gval,
                     lam=(float(ch.lam.value) / self._time_unit() if ch.lam is not None else None),
-                    required=(math.sqrt(float(ch.bound.value)) if ch.squared else float(ch.bound.value))
-                    if ch.bound is not None else None,
+                    required=ch.bound_value() if ch.bound is not None else None,
                 )
             )
         ver = verify(P, K, results, rtol=rtol)
@@ -1813,6 +1876,7 @@ class SynthesisProblem:
             scaling=tuple(float(np.max(s) / np.min(s)) for s in (sc.tx, sc.su, sc.sy)),  # type: ignore[arg-type]
             method="lmi",
             events=tuple(stats.get("events", ())),
+            performance_scale=self._perf_s,
         )
         res = SynthesisResult(K, cl, tuple(results), status, cost, diag, ver)
         if check and not ver.all_ok:

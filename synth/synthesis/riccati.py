@@ -44,8 +44,12 @@ GAMMA_REL = (1e-3, 1e-2)
 #: relative margin by which a necessary condition of :func:`hinf_gamma_test` must fail to count
 GAMMA_TEST_MARGIN = 1e-6
 
+#: relative rounding level of a computed Riccati residual (floor of the forward-error estimate of
+#: :func:`_indefinite_care`; double precision times a modest growth factor)
+RICCATI_ROUNDING = 1e-14
+
 __all__ = ["GAMMA_REL", "GAMMA_TEST_MARGIN", "Assumptions", "check_assumptions", "ExactSolution", "GammaTest",
-           "h2_exact", "hinf_exact", "hinf_gamma_test", "NotExact"]
+           "h2_exact", "h2_reference", "hinf_exact", "hinf_gamma_test", "NotExact"]
 
 
 class NotExact(SynthError, ValueError):
@@ -440,20 +444,46 @@ class GammaTest:
     reason: str
 
 
-def _indefinite_care(A, B, Q, R, S) -> np.ndarray | None:
+def _symplectic_balance(H: np.ndarray) -> np.ndarray:
+    """The diagonal ``d`` (powers of two) of a state scaling ``x = diag(d) x̃`` that balances a Hamiltonian.
+
+    Osborne balancing (LAPACK gebal) of ``|H|`` without its diagonal, made symplectic as in scipy's
+    ``solve_continuous_are`` (Benner 1999): ``T = diag(d, 1/d)`` with ``d`` from the mean of the
+    logarithms of the two halves, so that ``T⁻¹HT`` is again Hamiltonian (the plant in the
+    coordinates ``x̃``).
+    """
+    n = H.shape[0] // 2
+    M = np.abs(H)
+    np.fill_diagonal(M, 0.0)
+    if not np.any(M):
+        return np.ones(n)
+    _, (sca, _p) = sla.matrix_balance(M, permute=False, separate=True)
+    ls = np.log2(np.asarray(sca, dtype=float))
+    return np.exp2(-np.round((ls[n:] - ls[:n]) / 2))
+
+
+def _indefinite_care(A, B, Q, R, S, *, with_scaling: bool = False):
     """Stabilizing solution of ``AᵀX + XA − (XB + S) R⁻¹ (BᵀX + Sᵀ) + Q = 0`` (R indefinite), or None.
 
     Schur method on the Hamiltonian ``[[F, −B R⁻¹ Bᵀ], [−(Q − S R⁻¹ Sᵀ), −Fᵀ]]``, ``F = A − B R⁻¹ Sᵀ``
-    (Laub 1979): its ordered real Schur form gives the stable invariant subspace ``[U1; U2]`` and
-    ``X = U2 U1⁻¹``.  None when the Hamiltonian has eigenvalues within ``1e-9·‖H‖`` of the
-    imaginary axis, ``U1`` is singular, the solution is not finite or not symmetric, its residual
-    is not small or the closed-loop matrix ``A − B R⁻¹ (BᵀX + Sᵀ)`` is not Hurwitz.  (scipy's
+    (Laub 1979), after a symplectic diagonal balancing (:func:`_symplectic_balance`: the state
+    scaling ``x = diag(d) x̃``): its ordered real Schur form gives the stable invariant subspace
+    ``[U1; U2]`` and ``X̃ = U2 U1⁻¹`` in the balanced coordinates, ``X = X̃ / (d dᵀ)``.  None when the
+    balanced Hamiltonian has eigenvalues within ``1e-9·‖H̃‖`` of the imaginary axis, ``U1`` is
+    singular, the solution is not finite or not symmetric, its residual is not small (balanced
+    coordinates) or the closed-loop matrix ``A − B R⁻¹ (BᵀX + Sᵀ)`` is not Hurwitz.  (scipy's
     ``solve_continuous_are`` gives the same solution; on this machine its triangular solves take
     milliseconds on 6 × 6 systems, which the strip-first solve of the LMIs pays four times.)
+    Without the balancing the test failed on every mixed-sensitivity plant of the library: their
+    near-integrator weights (poles −2.5e-5 … −2e-7) put ``‖H‖`` at 1e9 … 5e21 (A-balanced plant),
+    and the criteria relative to it rejected well-separated eigenvalues (±0.017 on S&P Ex. 3.8).
+
+    With ``with_scaling`` the triple ``(X, d, err)`` (``X̃ = d X d`` is the balanced solution, ``err`` an
+    estimate of its forward error in the 2-norm: ``‖L⁻¹‖·max(‖residual‖, RICCATI_ROUNDING·scale)``), else ``X``.
     """
     n = A.shape[0]
     if n == 0:
-        return np.zeros((0, 0))
+        return (np.zeros((0, 0)), np.ones(0)) if with_scaling else np.zeros((0, 0))
     try:
         RiBt = np.linalg.solve(R, B.T)
         RiSt = np.linalg.solve(R, S.T)
@@ -461,9 +491,14 @@ def _indefinite_care(A, B, Q, R, S) -> np.ndarray | None:
         return None
     F = A - B @ RiSt
     H = np.block([[F, -B @ RiBt], [-(Q - S @ RiSt), -F.T]])
-    hn = max(float(np.linalg.norm(H, 1)), 1e-300)
+    if not np.all(np.isfinite(H)):
+        return None
+    d = _symplectic_balance(H)
+    t = np.concatenate([d, 1.0 / d])
+    Hb = H * (t[None, :] / t[:, None])  # T⁻¹ H T, T = diag(d, 1/d)
+    hn = max(float(np.linalg.norm(Hb, 1)), 1e-300)
     try:
-        T, U, sdim = sla.schur(H, output="real", sort="lhp")
+        T, U, sdim = sla.schur(Hb, output="real", sort="lhp")
     except (np.linalg.LinAlgError, ValueError):
         return None
     ev = np.linalg.eigvals(T) if T.size else np.zeros(0)
@@ -472,20 +507,81 @@ def _indefinite_care(A, B, Q, R, S) -> np.ndarray | None:
     U1, U2 = U[:n, :n], U[n:, :n]
     if np.linalg.cond(U1) > 1e12:
         return None
-    X = np.linalg.solve(U1.T, U2.T).T
-    if not np.all(np.isfinite(X)):
+    Xb = np.linalg.solve(U1.T, U2.T).T
+    if not np.all(np.isfinite(Xb)):
         return None
-    if np.linalg.norm(X - X.T, 1) > 1e-8 * max(np.linalg.norm(X, 1), 1e-300):
+    # the balanced plant: A → A/d·d, B → B/d, Q → dQd, S → dS
+    Ab = A * (d[None, :] / d[:, None])
+    Bb, Qb, Sb = B / d[:, None], Q * (d[:, None] * d[None, :]), S * d[:, None]
+    # symmetry relative to ‖X̃‖ or, for a (nearly) zero solution, ‖Q̃‖/‖Ã‖ (S&P Ex. 3.8: Y∞ = 0, the
+    # computed one 1e-17 with an asymmetry of its own size, was rejected)
+    xs = max(float(np.linalg.norm(Xb, 1)), float(np.linalg.norm(Qb, 1)) / max(float(np.linalg.norm(Ab, 1)), 1e-300),
+             1e-300)
+    if np.linalg.norm(Xb - Xb.T, 1) > 1e-8 * xs:
         return None
-    X = 0.5 * (X + X.T)
-    G = RiBt @ X + RiSt
-    res = A.T @ X + X @ A - (X @ B + S) @ G + Q
-    scale = max(np.linalg.norm(A.T @ X, 1), np.linalg.norm(Q, 1), np.linalg.norm((X @ B + S) @ G, 1), 1e-300)
-    if not np.linalg.norm(res, 1) <= 1e-8 * scale:
+    Xb = 0.5 * (Xb + Xb.T)
+    Gb = RiBt / d[None, :] @ Xb + RiSt * d[None, :]  # R⁻¹(BbᵀXb + Sbᵀ)
+    res = Ab.T @ Xb + Xb @ Ab - (Xb @ Bb + Sb) @ Gb + Qb
+    scale = max(np.linalg.norm(Ab.T @ Xb, 1), np.linalg.norm(Qb, 1), np.linalg.norm((Xb @ Bb + Sb) @ Gb, 1), 1e-300)
+    rn = float(np.linalg.norm(res, 1))
+    if not rn <= 1e-8 * scale:
         return None
-    if np.max(np.linalg.eigvals(A - B @ G).real) >= 0:
+    Ac = Ab - Bb @ Gb
+    if np.max(np.linalg.eigvals(Ac).real) >= 0:
         return None
-    return X
+    X = Xb / (d[:, None] * d[None, :])
+    if not with_scaling:
+        return X
+    # forward error of X̃ (first order): ‖L⁻¹‖·‖residual‖, L(Δ) = AcᵀΔ + ΔAc the Lyapunov operator of the
+    # closed loop (‖L⁻¹‖ ≥ ‖Z‖, AcᵀZ + ZAc = −I), the residual at least the rounding of its terms
+    try:
+        Z = sla.solve_continuous_lyapunov(Ac.T, -np.eye(n))
+        lnorm = float(np.linalg.norm(Z, 2))
+    except (np.linalg.LinAlgError, ValueError):
+        lnorm = math.inf
+    err = lnorm * max(rn, RICCATI_ROUNDING * scale) if math.isfinite(lnorm) else math.inf
+    return X, d, err
+
+
+def h2_reference(P: GeneralizedPlant, wi: Sequence[int], zi: Sequence[int]) -> float | None:
+    """The optimal H2 norm of the strictly proper part of ``w[wi] → z[zi]``: a scale, not a claim.
+
+    The control and filter Riccati equations (general cross terms) by the Schur method of
+    :func:`_indefinite_care` (a few milliseconds at n = 6, where scipy's ``solve_continuous_are``
+    took 16 ms per equation on the loaded machine), ``D11`` ignored.  The LMI path normalizes its
+    performance channels by it (:func:`synth.synthesis.scaling.performance_scale`): on the bench's
+    high-gain random plants (H2 optima 257, 8.7e4, 2.6e3) the unnormalized LMI cost ``ν = ‖T‖₂²``
+    reached 7.6e9 and Clarabel failed.
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+        Design plant (``D22`` ignored).
+    wi, zi : sequences of int
+        The channel.
+
+    Returns
+    -------
+    float or None
+        The norm, or None where it is not defined (``D12`` / ``D21`` rank deficient on the
+        channel, no stabilizing Riccati solution, a non-finite or non-positive value).
+    """
+    wl, zl = list(wi), list(zi)
+    if P.nx == 0 or not wl or not zl:
+        return None
+    A, B1, B2 = P.A, P.B1[:, wl], P.B2
+    C1, C2, D12, D21 = P.C1[zl, :], P.C2, P.D12[zl, :], P.D21[:, wl]
+    R, V = D12.T @ D12, D21 @ D21.T
+    for M in (R, V):
+        if M.size == 0 or np.linalg.cond(M) > 1e12:
+            return None
+    X = _indefinite_care(A, B2, C1.T @ C1, R, C1.T @ D12)
+    Y = _indefinite_care(A.T, C2.T, B1 @ B1.T, V, B1 @ D21.T) if X is not None else None
+    if X is None or Y is None:
+        return None
+    F = -np.linalg.solve(R, B2.T @ X + D12.T @ C1)
+    J = float(np.trace(B1.T @ X @ B1) + np.trace(F @ Y @ F.T @ R))
+    return math.sqrt(J) if math.isfinite(J) and J > 0 else None
 
 
 def hinf_gamma_test(P: GeneralizedPlant, wi: Sequence[int], zi: Sequence[int], gamma: float, *,
@@ -550,23 +646,34 @@ def hinf_gamma_test(P: GeneralizedPlant, wi: Sequence[int], zi: Sequence[int], g
     D1 = np.hstack([D11, D12])
     R = D1.T @ D1
     R[:nw, :nw] -= g * g * np.eye(nw)
-    X = _indefinite_care(A, np.hstack([B1, B2]), C1.T @ C1, R, C1.T @ D1)
-    if X is None:
+    sx = _indefinite_care(A, np.hstack([B1, B2]), C1.T @ C1, R, C1.T @ D1, with_scaling=True)
+    if sx is None:
         return GammaTest(g, None, "the full-information Riccati equation has no verified stabilizing solution")
     Dd = np.vstack([D11, D21])
     Rt = Dd @ Dd.T
     Rt[:nz, :nz] -= g * g * np.eye(nz)
-    Y = _indefinite_care(A.T, np.vstack([C1, C2]).T, B1 @ B1.T, Rt, B1 @ Dd.T)
-    if Y is None:
+    sy = _indefinite_care(A.T, np.vstack([C1, C2]).T, B1 @ B1.T, Rt, B1 @ Dd.T, with_scaling=True)
+    if sy is None:
         return GammaTest(g, None, "the filter Riccati equation has no verified stabilizing solution")
-    # the scale of a Riccati solution is ‖X‖ or, when X is (nearly) zero, ‖Q‖/‖A‖: an eigenvalue
-    # −1e-16 of a zero Y∞ (a disturbance that excites nothing) is round-off, not indefiniteness
-    a = max(float(np.linalg.norm(A, 2)) if A.size else 0.0, 1e-300)
-    for M, Qm, name in ((X, C1.T @ C1, "X∞"), (Y, B1 @ B1.T, "Y∞")):
-        ev = np.linalg.eigvalsh(M) if M.size else np.zeros(1)
-        scale = max(abs(ev[-1]), abs(ev[0]), float(np.linalg.norm(Qm, 2)) / a if Qm.size else 0.0)
+    X, Y = sx[0], sy[0]
+    # semidefiniteness in the balanced coordinates of each equation (the inertia does not depend on
+    # them), against the larger of: margin × the solution's scale (‖X̃‖ or, when X̃ is (nearly) zero,
+    # ‖Q̃‖/‖Ã‖: an eigenvalue −1e-16 of a zero Y∞ is round-off) and the forward-error estimate of X̃
+    # (S&P Ex. 2.11 design 2, a nearly defective fixed mode at −1e-3: Y∞ had an eigenvalue −3e-6 at
+    # 1.01·γ*, within its error estimate; counted as a failure it claimed an achievable γ infeasible)
+    for (M, d, err), (At, Qm), name in ((sx, (A, C1.T @ C1), "X∞"), (sy, (A.T, B1 @ B1.T), "Y∞")):
+        Mb = M * (d[:, None] * d[None, :])
+        ev = np.linalg.eigvalsh(Mb) if Mb.size else np.zeros(1)
+        ab = max(float(np.linalg.norm(At * (d[None, :] / d[:, None]), 2)) if At.size else 0.0, 1e-300)
+        qb = float(np.linalg.norm(Qm * (d[:, None] * d[None, :]), 2)) if Qm.size else 0.0
+        scale = max(abs(ev[-1]), abs(ev[0]), qb / ab)
+        tol = max(margin * scale, err)
+        if ev[0] < -tol:
+            return GammaTest(g, False, f"{name} is not positive semidefinite (eigenvalue {ev[0]:.3g} of the "
+                                       f"balanced solution, beyond its error estimate {tol:.3g})")
         if ev[0] < -margin * scale:
-            return GammaTest(g, False, f"{name} is not positive semidefinite (eigenvalue {ev[0]:.3g})")
+            return GammaTest(g, None, f"{name} has an eigenvalue {ev[0]:.3g} (balanced) within its error "
+                                      f"estimate {err:.3g}: semidefiniteness undecided")
     rho = float(np.max(np.abs(np.linalg.eigvals(X @ Y)))) if X.size else 0.0
     if rho >= g * g * (1 + margin):
         return GammaTest(g, False, f"ρ(X∞Y∞) = {rho:.6g} >= γ² = {g * g:.6g}")

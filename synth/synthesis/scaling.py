@@ -21,7 +21,8 @@ import scipy.linalg as sla
 from synth.exceptions import ParameterError
 from synth.lti.plant import GeneralizedPlant
 
-__all__ = ["AUTO_SPREAD_GAIN", "Scaling", "compute_scaling", "entry_spread", "identity_scaling"]
+__all__ = ["AUTO_SPREAD_GAIN", "Scaling", "compute_scaling", "entry_spread", "identity_scaling", "normalize_performance",
+           "performance_scale"]
 
 
 def _pow2(v: np.ndarray) -> np.ndarray:
@@ -168,3 +169,50 @@ def compute_scaling(P: GeneralizedPlant, balance: str = "A") -> Scaling:
     rn = np.linalg.norm(np.hstack([C2t / ref, P.D21]), axis=1)
     sy = np.where(rn > 0, rn, 1.0)
     return Scaling(tx, _pow2(su), _pow2(sy))
+
+
+def performance_scale(reference: float | None) -> float:
+    """The factor ``s`` (a power of two) on ``w`` and on ``z`` that brings a norm of size ``reference`` to O(1).
+
+    Every channel norm of the plant scaled by :func:`normalize_performance` is ``s²`` times the
+    original one (``s = 2^round(−½ log2 reference)``, so ``reference·s²`` lies in ``[1/2, 2]``; ``s = 1``
+    for a reference within a factor 2 of 1, or none).  Scaling ``w`` and ``z`` alike keeps the
+    control and filter Riccati solutions in balance (each scales by ``s²``), where scaling ``z``
+    alone unbalanced them (measured on the order-12 random H2 plant: bound 1.8 % above the
+    verified value against 0.01 %).
+
+    Parameters
+    ----------
+    reference : float or None
+        A norm of the plant's performance channels at a good controller (e.g. the H2 optimum
+        :func:`synth.synthesis.riccati.h2_reference`).
+
+    Returns
+    -------
+    float
+    """
+    if reference is None or not (math.isfinite(reference) and reference > 0):
+        return 1.0
+    return float(np.exp2(np.round(-0.5 * np.log2(reference))))
+
+
+def normalize_performance(P: GeneralizedPlant, s: float) -> GeneralizedPlant:
+    """The plant with ``w`` and ``z`` scaled by ``s`` (``B1, D21, C1, D12`` by ``s``, ``D11`` by ``s²``).
+
+    ``A, B2, C2, D22`` are unchanged, so a controller of the scaled plant is the same controller of
+    the original one, and every closed-loop channel norm is multiplied by ``s²``.
+
+    Parameters
+    ----------
+    P : GeneralizedPlant
+    s : float
+        Factor (> 0; a power of two keeps the scaling exact).
+
+    Returns
+    -------
+    GeneralizedPlant
+    """
+    if s == 1.0:
+        return P
+    return GeneralizedPlant.from_matrices(P.A, s * P.B1, P.B2, s * P.C1, P.C2, (s * s) * P.D11, s * P.D12,
+                                          s * P.D21, P.D22, w=P.w, u=P.u, z=P.z, y=P.y, states=P.states)
