@@ -428,12 +428,16 @@ def test_auto_balance_takes_the_system_matrix_only_where_it_helps():
 
 # ---------------------------------------------------------------- the strip-guarded re-solve (speed)
 def test_strip_guarded_resolve_is_one_solve_within_the_backoff_and_the_pole_guard():
-    # a singular H∞ optimum (closed-loop pole at ~1e5-1e6 rad/s): one strip-guarded min-cost
-    # re-solve, kept because it costs less than the back-off, with every pole in the guard disk
-    P = sp_ex3_8(1)
+    # a singular H∞ optimum (closed-loop poles far beyond the guard): one strip-guarded min-cost
+    # re-solve after the optimum, kept because it costs less than the back-off, with every pole in
+    # the guard disk.  The MIT plant: its (capped) strip-first solve is refused for a pole beyond the
+    # guard, so the optimum and the re-solve follow (S&P Ex. 3.8 design 1, used here before, is now
+    # accepted by the strip-first solve: tests/test_strip_first.py)
+    P = julia_mit()
     r = synth.synthesize(P, [synth.Hinf()], method="lmi")
     d, o = r.diagnostics, r.objectives[0]
-    assert d.solves == 2 and any("strip-guarded re-solve" in e and "kept" in e for e in d.events)
+    assert any(e.startswith("strip-first refused") for e in d.events)
+    assert d.solves == 3 and any("strip-guarded re-solve" in e and "kept" in e for e in d.events)
     assert 0 <= d.backoff <= 0.01 and d.pole_guard is not None
     assert d.optimum * (1 - 1e-9) <= o.bound <= 1.01 * d.optimum * (1 + 1e-9)
     assert o.ok and o.verified <= o.bound * (1 + 1e-6)  # the claim bounds the verified value
@@ -453,21 +457,52 @@ def test_strip_guard_costlier_than_the_backoff_falls_back_to_the_conditioning_re
     assert r.verified and r.objectives[0].bound <= 1.01 * d.optimum * (1 + 1e-9)
 
 
-# ---------------------------------------------------------------- the two remaining LMI-path failures say why
-def test_lmi_solver_failure_on_a_regular_plant_names_the_exact_optimum():
-    # seeded order-12 random H2 plant (bench_engine's random_n12_s0_h2): regular (no assumption
-    # violated, entry spread 2.8 decades), but its H2 optimum 257.6 (LMI cost ν = 6.6e4) is not
-    # reached by Clarabel (NumericalError); the error names the optimum, computed exactly
+# ---------------------------------------------------------------- high-gain plants: normalized performance channels
+@pytest.mark.parametrize("d22", [False, True])
+def test_high_gain_random_h2_plant_solves_on_the_lmi_path_within_1pct_of_the_exact_optimum(d22):
+    # seeded order-12 random H2 plant (bench_engine's random_n12_s0[_d22]_h2, the same generator):
+    # regular, but its H2 optimum 257.6 is an LMI cost ν = 6.6e4 on which Clarabel failed
+    # (NumericalError) before w and z were normalized by the Riccati reference (s = 2^-4)
+    from synth.synthesis.riccati import h2_exact
+
+    P = random_plant(12, rng=0)
+    if d22:
+        g = np.random.default_rng(1)
+        P = synth.GeneralizedPlant.from_matrices(P.A, P.B1, P.B2, P.C1, P.C2, P.D11, P.D12, P.D21,
+                                                 0.5 * g.standard_normal((P.ny, P.nu)))
+    exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    assert exact == pytest.approx(257.57, rel=1e-4)
+    r = synth.synthesize(P, [synth.H2()], method="lmi")
+    o, d = r.objectives[0], r.diagnostics
+    assert d.method == "lmi" and d.performance_scale == 2.0**-4
+    assert r.verified and o.bound >= o.verified * (1 - 1e-9)  # the claim bounds the verified value
+    assert exact * (1 - 1e-6) <= o.verified <= 1.01 * exact
+    assert o.verified == pytest.approx(float(synth.h2norm(P.lft(r.controller))), rel=1e-9)
+
+
+def test_lmi_solver_failure_on_a_regular_plant_names_the_exact_optimum(monkeypatch):
+    # the same plant with the normalization switched off: Clarabel stops with NumericalError, and
+    # the error names the exact optimum and the exact path
     from synth.exceptions import SolverError
     from synth.synthesis.riccati import h2_exact
 
     P = random_plant(12, rng=0)
     assert check_assumptions(P).messages == ()
     exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    monkeypatch.setattr(SynthesisProblem, "_performance_scale", lambda self: 1.0)
     with pytest.raises(SolverError, match=r"exact optimum of this objective alone 257\.") as info:
         synth.synthesize(P, [synth.H2()], method="lmi")
     assert f"{exact:.6g}" in str(info.value) and "method='auto'" in str(info.value)
-    assert synth.synthesize(P, [synth.H2()]).objectives[0].verified == pytest.approx(exact, rel=1e-6)
+
+
+def test_ill_posed_plant_fails_fast_with_the_cause_on_the_lmi_path():
+    # an unstable mode (+1) that u cannot reach, forced onto the LMIs: InfeasibleError naming the mode
+    A = np.diag([1.0, -1.0])
+    P = synth.GeneralizedPlant.from_matrices(A, [[1.0], [1.0]], [[0.0], [1.0]], [[1.0, 1.0], [0.0, 0.0]],
+                                             [[1.0, 1.0]], [[0.0], [0.0]], [[0.0], [1.0]], [[1.0]], None)
+    for obj in (synth.Hinf(), synth.H2()):
+        with pytest.raises(InfeasibleError, match=r"no controller stabilizes the loop.*mode 1 .*uncontrollable from u"):
+            synth.synthesize(P, [obj], method="lmi")
 
 
 def test_inaccurate_lmi_on_slow_fixed_modes_says_why():

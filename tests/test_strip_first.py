@@ -13,7 +13,7 @@ import synth
 from synth.synthesis.lmi import SynthesisProblem
 from synth.synthesis.riccati import hinf_exact, hinf_gamma_test
 
-from reference_problems import random_plant, sgc_example7
+from reference_problems import julia_dc_servo, julia_mit, random_plant, sgc_example7, sp_ex2_11, sp_ex3_8
 
 BACKOFF = 0.01  # synthesize's default
 
@@ -32,6 +32,45 @@ def test_gamma_test_brackets_the_verified_hinf_optimum(seed, nx):
     g_hi = hinf_exact(Ps, w, z).optimum
     assert hinf_gamma_test(Ps, w, z, 0.99 * g_hi).admissible is False
     assert hinf_gamma_test(Ps, w, z, 1.01 * g_hi).admissible is True
+
+
+FIXED_MODE_PLANTS = {
+    # stable fixed modes (weights unobservable from y) close to the imaginary axis
+    "sp_ex3_8_1": lambda: sp_ex3_8(1),  # −2.5e-5 (double)
+    "sp_ex3_8_2": lambda: sp_ex3_8(2),  # −2.5e-5, −2.5e-3
+    "sp_ex3_8_3": lambda: sp_ex3_8(3),
+    "sp_ex2_11_2": lambda: sp_ex2_11(2),  # −1e-3, nearly defective (double)
+    "julia_mit": julia_mit,  # −1e-3
+    "julia_dc_servo": julia_dc_servo,  # −2e-7
+}
+
+
+@pytest.mark.parametrize("name", sorted(FIXED_MODE_PLANTS))
+def test_gamma_test_on_fixed_mode_plants_brackets_the_verified_optimum(name):
+    # on the LMI plant (the one the strip-first solve tests): never a failure at a γ some verified
+    # loop achieves (SB10FD bisected on verified loops: hinf_exact), a pass 1 % above it, a failure
+    # 5 % below it (before the symplectic balancing every one of these tests was inconclusive)
+    P = FIXED_MODE_PLANTS[name]()
+    sp = SynthesisProblem(P, [synth.Hinf()])
+    Pt = sp._Ps_lmi
+    w, z = range(P.nw), range(P.nz)
+    g_hi = hinf_exact(sp._Ps, w, z).optimum
+    for f in (1.0, 1.0001, 1.001, 1.1, 1.5, 3.0, 10.0):
+        assert hinf_gamma_test(Pt, w, z, f * g_hi).admissible is not False, f
+    assert hinf_gamma_test(Pt, w, z, 1.01 * g_hi).admissible is True
+    assert hinf_gamma_test(Pt, w, z, 0.95 * g_hi).admissible is False
+
+
+@pytest.mark.parametrize("design", [1, 2, 3])
+def test_strip_first_is_accepted_on_sp_ex3_8(design):
+    # fixed modes at −2.5e-5 / −2.5e-3: the γ-test is conclusive on the LMI plant, so one solve
+    P = sp_ex3_8(design)
+    r = synth.synthesize(P, [synth.Hinf()], method="lmi")
+    d, o = r.diagnostics, r.objectives[0]
+    assert _accepted(r) and d.solves == 1
+    assert r.verified and o.verified <= o.bound * (1 + 1e-6)
+    g_hi = synth.synthesize(P, [synth.Hinf()]).diagnostics.optimum
+    assert d.optimum <= g_hi * (1 + 1e-9) and o.bound <= (1 + BACKOFF) * d.optimum * (1 + 1e-9)
 
 
 @pytest.mark.parametrize("case", ["random4", "sgc_ex7"])

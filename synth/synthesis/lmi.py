@@ -1291,6 +1291,14 @@ class SynthesisProblem:
             if not (math.isfinite(L) and L > 0):
                 events.append(f"strip-first not taken: exact H2 optimum {sol.optimum:.6g}")
                 return None
+        if kind == "hinf":
+            # the γ-test needs the standard assumptions: decided before the solve, which is then not
+            # spent on a plant where the strip solution could not be accepted
+            asm = check_assumptions(Ps, *self._chan_idx[0])
+            if not asm.regular:
+                events.append("strip-first not taken: no H∞ lower bound, the standard assumptions fail ("
+                              + "; ".join(asm.messages) + ")")
+                return None
         prob = self._strip_problem()
         # H∞ at the relative gap of the strip re-solve (L is known only after the solve: the absolute
         # gap never stops it first); H2 at the full tolerances: stopped at the gap, the pure-H2 LMI's
@@ -1332,9 +1340,6 @@ class SynthesisProblem:
         if kind == "hinf":
             w = W[0]
             wi, zi = self._chan_idx[0]
-            asm = check_assumptions(Ps, wi, zi)
-            if not asm.regular:
-                return refuse("no H∞ lower bound: the standard assumptions fail (" + "; ".join(asm.messages) + ")")
             # the test on the LMI plant (system-balanced where that shrinks the entry spread): on the
             # A-balanced one (weight states scaled by up to 1e10) it was inconclusive on S&P Ex. 3.8,
             # the MIT and DC-servo plants (Hamiltonian norms 1e9 … 5e21)
