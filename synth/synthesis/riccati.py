@@ -478,8 +478,9 @@ def _indefinite_care(A, B, Q, R, S, *, with_scaling: bool = False):
     near-integrator weights (poles −2.5e-5 … −2e-7) put ``‖H‖`` at 1e9 … 5e21 (A-balanced plant),
     and the criteria relative to it rejected well-separated eigenvalues (±0.017 on S&P Ex. 3.8).
 
-    With ``with_scaling`` the triple ``(X, d, err)`` (``X̃ = d X d`` is the balanced solution, ``err`` an
-    estimate of its forward error in the 2-norm: ``‖L⁻¹‖·max(‖residual‖, RICCATI_ROUNDING·scale)``), else ``X``.
+    With ``with_scaling`` the triple ``(X, d, (Ã_c, r))`` (``X̃ = d X d`` is the balanced solution, ``Ã_c``
+    its closed-loop matrix and ``r = max(‖residual‖, RICCATI_ROUNDING·scale)``, the inputs of
+    :func:`_forward_error`), else ``X``.
     """
     n = A.shape[0]
     if n == 0:
@@ -530,17 +531,22 @@ def _indefinite_care(A, B, Q, R, S, *, with_scaling: bool = False):
     if np.max(np.linalg.eigvals(Ac).real) >= 0:
         return None
     X = Xb / (d[:, None] * d[None, :])
-    if not with_scaling:
-        return X
-    # forward error of X̃ (first order): ‖L⁻¹‖·‖residual‖, L(Δ) = AcᵀΔ + ΔAc the Lyapunov operator of the
-    # closed loop (‖L⁻¹‖ ≥ ‖Z‖, AcᵀZ + ZAc = −I), the residual at least the rounding of its terms
+    return (X, d, (Ac, max(rn, RICCATI_ROUNDING * scale))) if with_scaling else X
+
+
+def _forward_error(Ac: np.ndarray, residual: float) -> float:
+    """First-order forward error of a Riccati solution: ``‖L⁻¹‖·residual``.
+
+    ``L(Δ) = AcᵀΔ + ΔAc`` is the Lyapunov operator of the closed loop ``Ac``; ``‖L⁻¹‖ ≥ ‖Z‖`` with
+    ``AcᵀZ + ZAc = −I`` (used as the estimate).  Slow or nearly defective closed-loop modes (fixed
+    modes near the axis) make it large.
+    """
     try:
-        Z = sla.solve_continuous_lyapunov(Ac.T, -np.eye(n))
-        lnorm = float(np.linalg.norm(Z, 2))
+        Z = sla.solve_continuous_lyapunov(Ac.T, -np.eye(Ac.shape[0]))
     except (np.linalg.LinAlgError, ValueError):
-        lnorm = math.inf
-    err = lnorm * max(rn, RICCATI_ROUNDING * scale) if math.isfinite(lnorm) else math.inf
-    return X, d, err
+        return math.inf
+    z = float(np.linalg.norm(Z, 2))
+    return z * residual if math.isfinite(z) else math.inf
 
 
 def h2_reference(P: GeneralizedPlant, wi: Sequence[int], zi: Sequence[int]) -> float | None:
@@ -661,19 +667,21 @@ def hinf_gamma_test(P: GeneralizedPlant, wi: Sequence[int], zi: Sequence[int], g
     # ‖Q̃‖/‖Ã‖: an eigenvalue −1e-16 of a zero Y∞ is round-off) and the forward-error estimate of X̃
     # (S&P Ex. 2.11 design 2, a nearly defective fixed mode at −1e-3: Y∞ had an eigenvalue −3e-6 at
     # 1.01·γ*, within its error estimate; counted as a failure it claimed an achievable γ infeasible)
-    for (M, d, err), (At, Qm), name in ((sx, (A, C1.T @ C1), "X∞"), (sy, (A.T, B1 @ B1.T), "Y∞")):
+    for (M, d, fe), (At, Qm), name in ((sx, (A, C1.T @ C1), "X∞"), (sy, (A.T, B1 @ B1.T), "Y∞")):
         Mb = M * (d[:, None] * d[None, :])
         ev = np.linalg.eigvalsh(Mb) if Mb.size else np.zeros(1)
         ab = max(float(np.linalg.norm(At * (d[None, :] / d[:, None]), 2)) if At.size else 0.0, 1e-300)
         qb = float(np.linalg.norm(Qm * (d[:, None] * d[None, :]), 2)) if Qm.size else 0.0
         scale = max(abs(ev[-1]), abs(ev[0]), qb / ab)
+        if not ev[0] < -margin * scale:
+            continue
+        err = _forward_error(*fe)  # only where it decides (a Lyapunov solve)
         tol = max(margin * scale, err)
         if ev[0] < -tol:
             return GammaTest(g, False, f"{name} is not positive semidefinite (eigenvalue {ev[0]:.3g} of the "
                                        f"balanced solution, beyond its error estimate {tol:.3g})")
-        if ev[0] < -margin * scale:
-            return GammaTest(g, None, f"{name} has an eigenvalue {ev[0]:.3g} (balanced) within its error "
-                                      f"estimate {err:.3g}: semidefiniteness undecided")
+        return GammaTest(g, None, f"{name} has an eigenvalue {ev[0]:.3g} (balanced) within its error "
+                                  f"estimate {err:.3g}: semidefiniteness undecided")
     rho = float(np.max(np.abs(np.linalg.eigvals(X @ Y)))) if X.size else 0.0
     if rho >= g * g * (1 + margin):
         return GammaTest(g, False, f"ρ(X∞Y∞) = {rho:.6g} >= γ² = {g * g:.6g}")
