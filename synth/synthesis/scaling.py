@@ -4,9 +4,11 @@ States are balanced (``balance="A"``: Osborne/LAPACK ``gebal`` without permutati
 ``balance="system"``: Osborne on the system matrix ``[[A, B], [C, 0]]``, like SLICOT TB01ID, so that
 a weight state that ``w`` barely drives and ``z`` strongly reads is not scaled by 1e10), then control
 inputs and measurements are scaled so that the columns of ``B2`` and rows of ``[C2 D21]`` have
-the size of the balanced ``A``.  ``w`` and ``z`` are left alone: scaling them would change the
-norms being designed.  A controller ``K̃`` designed for the scaled plant maps back as
-``K = Su K̃ Sy⁻¹``.
+the size of the balanced ``A``.  A controller ``K̃`` designed for the scaled plant maps back as
+``K = Su K̃ Sy⁻¹``.  ``w`` and ``z`` are not scaled by :class:`Scaling` (per-signal factors would
+change the norms being designed); :func:`normalize_performance` scales all of them by one factor
+``s``, which multiplies every channel norm by ``s²`` and leaves the controller unchanged (the LMI
+path undoes it in the claims).
 """
 
 from __future__ import annotations
