@@ -393,7 +393,8 @@ class SynthesisProblem:
     eps : float
         Strictness margin: ``≺ 0`` is imposed as ``⪯ −eps I`` (scaled coordinates).
     scale : bool
-        Balance states and normalize u and y (:mod:`synth.synthesis.scaling`).
+        Balance states and normalize u and y (:mod:`synth.synthesis.scaling`); on the LMI path also
+        scale all of w and z by one power of two (:meth:`_performance_scale`, undone in the claims).
     strictly_proper : bool
         Force ``D_K = 0``.
     pole_guard : float or None

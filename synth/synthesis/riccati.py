@@ -484,7 +484,7 @@ def _indefinite_care(A, B, Q, R, S, *, with_scaling: bool = False):
     """
     n = A.shape[0]
     if n == 0:
-        return (np.zeros((0, 0)), np.ones(0)) if with_scaling else np.zeros((0, 0))
+        return (np.zeros((0, 0)), np.ones(0), (np.zeros((0, 0)), 0.0)) if with_scaling else np.zeros((0, 0))
     try:
         RiBt = np.linalg.solve(R, B.T)
         RiSt = np.linalg.solve(R, S.T)
