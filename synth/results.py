@@ -443,6 +443,7 @@ def design_summary(result, *, source: str | None = None, attainable=None,
             # the delay-aware design iteration (design.delay; one pass for a delay-blind design)
             "design_passes": [dataclasses.asdict(p) for p in getattr(result, "design_passes", ())],
         },
+        "refinement": _refinement_dict(getattr(result, "refinement", None)),
         "evaluation": None,
         "attainable": None if attainable is None else attainable.to_dict(),
         "timings": dict(result.timings),
@@ -450,6 +451,26 @@ def design_summary(result, *, source: str | None = None, attainable=None,
     if result.evaluation is not None:
         summary["evaluation"] = evaluation_dict(result.evaluation)
     return to_jsonable(summary)
+
+
+def _refinement_dict(ref) -> dict | None:
+    """The refinement stage (``design.refine``) on its own exact sampled-data model: start and final
+    figures and one row per convex step (the evaluation verifies the result independently)."""
+    if ref is None:
+        return None
+
+    def figs(f):
+        return None if f is None else {"comfort": f.comfort, "improvement": f.improvement,
+                                       "violation": f.violation, "violations": dict(f.violations)}
+
+    return {
+        "start": figs(ref.start), "final": figs(ref.final), "penalty": ref.penalty,
+        "merit_start": ref.start.merit(ref.penalty), "merit_final": ref.final.merit(ref.penalty),
+        "seconds": ref.seconds,
+        "steps": [{"iteration": s.iteration, "trust": s.trust, "predicted_comfort": s.predicted,
+                   "slack": s.slack, "accepted": s.accepted, "seconds": s.seconds, "note": s.note,
+                   "figures": figs(s.figures)} for s in ref.steps],
+    }
 
 
 def evaluation_dict(ev) -> dict:

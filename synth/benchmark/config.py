@@ -421,10 +421,32 @@ class DesignDelayConfig(_Strict):
         "by more than 5 %")
 
 
+class RefineConfig(_Strict):
+    """Refinement of the realized controller by sequential convex programming (synth.benchmark.refine).
+
+    After reduction and Tustin, the discrete controller (same order and Ts) is moved by trust-region
+    convex steps on the exact sampled-data loop with the delay, at the nominal load: every Table 2
+    pulse peak, the k-sigma and noise-force bounds, the input-sensitivity peak and the controller pole
+    radii held (elastic, feasibility first), comfort minimized. Each step is accepted only if the merit
+    (comfort, then the worst violation times ``penalty``) improves. ``iterations: 0`` (default) is off.
+    With it on, the ``discrete`` form is the refined controller; ``full`` and ``reduced`` stay the
+    convex design before it (docs/synthesis.md "Refinement of the realized controller").
+    """
+
+    iterations: int = Field(0, ge=0, le=200, description="convex steps (0: no refinement)")
+    max_sensitivity: float = Field(
+        2.5, gt=1.0, le=100.0, description="bound on the input-sensitivity peak |1/(1 - K G_yu)| of the sampled loop")
+    trust: float = Field(0.3, gt=0.0, le=10.0, description="initial trust radius on the normalized coefficients")
+    penalty: float = Field(30.0, gt=0.0, le=1e6, description="weight of the worst relative violation in the merit")
+    pole_radius: float = Field(0.998, gt=0.0, lt=1.0, description="bound on every controller pole radius")
+    max_minutes: float | None = Field(None, gt=0.0, description="stop after the step that passes this wall time")
+
+
 class DesignSection(_Strict):
-    """What the design plant models beyond the truck, road and noise."""
+    """What the design plant models beyond the truck, road and noise, and the refinement stage."""
 
     delay: DesignDelayConfig = DesignDelayConfig()
+    refine: RefineConfig = RefineConfig()
 
 
 class EvaluationConfig(_Strict):

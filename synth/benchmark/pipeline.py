@@ -61,6 +61,9 @@ class DesignResult:
         Wall time per stage, s (summed over the design passes).
     design_passes : tuple of DesignPass
         The passes of the delay-aware design iteration (``design.delay``; one for a delay-blind design).
+    refinement : synth.benchmark.refine.RefineResult or None
+        The refinement of the realized controller (``design.refine``); ``discrete`` is then its
+        controller and ``delay`` its sampled loop.
     """
 
     config: DesignConfig
@@ -78,6 +81,7 @@ class DesignResult:
     evaluation: object
     timings: dict = field(default_factory=dict)
     design_passes: tuple = ()
+    refinement: object = None
 
     @property
     def verified(self) -> bool:
@@ -140,8 +144,8 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
     -------
     (reduction, reduced_values, Ts, discrete, delay_check)
     """
-    from synth.benchmark.spec import benchmark_spec, check_sample_time, sample_time
-    from synth.lti.discretize import delay_check, tustin
+    from synth.benchmark.spec import check_sample_time, sample_time
+    from synth.lti.discretize import tustin
     from synth.realize.reduction import reduce_controller
     from synth.synthesis.verify import objective_values
 
@@ -169,14 +173,24 @@ def realize(cfg: DesignConfig, K_full: control.StateSpace, P_verify, objectives,
     if progress:
         progress(f"discretizing (Tustin, n_c = {nc}, Ts = {Ts * 1e3:.2f} ms) and checking the delay")
     Kd = tustin(Kr, Ts, prewarp=cfg.discretization.prewarp)
-    first = ch_obj[0]
-    P_check = P_verify if P_check is None else P_check
+    dc = check_delay(cfg, P_verify if P_check is None else P_check, Kd, ch_obj, K=Kr)
+    return red, reduced_values, Ts, Kd, dc
+
+
+def check_delay(cfg: DesignConfig, P_check, Kd: control.StateSpace, channel_objectives, *, K=None):
+    """The sampled-data loop of `Kd` with the configured computation delay on ``P_check`` (a plant
+    without a model of that delay), its norms on the first objective's channels
+    (:func:`synth.lti.discretize.delay_check`); `K` the continuous controller of the "continuous"
+    norms (default ``from_tustin(Kd)``)."""
+    from synth.benchmark.spec import benchmark_spec, sample_time
+    from synth.lti.discretize import delay_check
+
+    first = channel_objectives[0]
     w_sel = list(first.w) if first.w is not None else list(P_check.w)
     z_sel = list(first.z) if first.z is not None else list(P_check.z)
-    dc = delay_check(P_check.sys, Kd, K=Kr, u=list(P_check.u), y=list(P_check.y), w=w_sel, z=z_sel,
-                     delay=cfg.discretization.delay_samples == 1, min_sample_time=sample_time,
-                     max_sample_time=benchmark_spec().sample_time.ts_max)
-    return red, reduced_values, Ts, Kd, dc
+    return delay_check(P_check.sys, Kd, K=K, u=list(P_check.u), y=list(P_check.y), w=w_sel, z=z_sel,
+                       delay=cfg.discretization.delay_samples == 1, min_sample_time=sample_time,
+                       max_sample_time=benchmark_spec().sample_time.ts_max)
 
 
 def structure_key(cfg: DesignConfig) -> str:
@@ -310,6 +324,27 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
                if dl.model != "none" else "")
         )
 
+    refinement = None
+    rc = cfg.design.refine
+    if rc.iterations > 0:
+        from synth.benchmark.refine import refine_problem, refine_realized
+
+        say(f"refining the realized controller (n_c = {Kd.nstates}, Ts = {Ts * 1e3:.2f} ms; up to "
+            f"{rc.iterations} convex steps on the sampled loop, |S| <= {rc.max_sensitivity:g})")
+        t = time.perf_counter()
+        refinement = refine_realized(
+            Kd, refine_problem(cfg, Ts, max_sensitivity=rc.max_sensitivity), iterations=rc.iterations,
+            trust=rc.trust, penalty=rc.penalty, pole_radius=rc.pole_radius,
+            max_seconds=None if rc.max_minutes is None else 60.0 * rc.max_minutes, progress=say)
+        Kd = refinement.controller
+        P_check = chosen["tp10"].plant if tp_check is None else tp_check.plant
+        dc = check_delay(cfg, P_check, Kd, _channel_objectives(objectives, names)[1])
+        timings["refinement"] = time.perf_counter() - t
+        if not dc.stable:  # the stage accepts only loops its exact model finds stable: a disagreement
+            raise UnstableError(
+                f"the refined controller's sampled-data loop with the delay is unstable in the delay check "
+                f"(spectral radius {dc.spectral_radius:.6f})")
+
     ev = None
     if evaluate:
         say("evaluating against every limit of the benchmark (exact delays, loaded and unloaded)")
@@ -321,7 +356,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
         config=cfg, config_hash=config_hash(cfg), plant=tp, verify_plant=tp10, synthesis=syn,
         objective_names=names, objectives=tuple(objectives), reduction=red,
         reduced_values=reduced_values, Ts=Ts, discrete=Kd, delay=dc, evaluation=ev, timings=timings,
-        design_passes=design_passes,
+        design_passes=design_passes, refinement=refinement,
     )
 
 

@@ -16,6 +16,7 @@ from synth.benchmark.comfort import vertical_weight
 from synth.benchmark.evaluate import evaluate, MEASUREMENTS
 from synth.benchmark.evaluate.stochastic import _HIGH_BAND_FACTOR
 from synth.benchmark.limit.data import FrequencyMaps
+from synth.exceptions import ParameterError
 from synth.benchmark.limit.problem import LimitProblem, _OMEGA_NOISE_LOW
 from synth.benchmark.road import axle_delays, pade_delay, temporal_psd
 from synth.lti.aliasing import alias_factor, hold_gramians
@@ -54,8 +55,25 @@ def _noise_weights(omega: np.ndarray) -> np.ndarray:
     return w
 
 
-def _compress(M: np.ndarray, m: np.ndarray, ncols: int) -> tuple[np.ndarray, np.ndarray, float]:
-    """``||M x + m||² = ||R x + r||² + rest²`` with R square upper triangular (QR)."""
+#: how :func:`_compress` factors a cone: ``"qr"`` (Householder QR of the stacked rows, the limit's
+#: default) or ``"gram"`` (Cholesky of ``MᵀM``, several times faster on the tall blocks of a
+#: digital problem; falls back to QR when the Gram matrix is not numerically positive definite)
+COMPRESS = ("qr", "gram")
+
+
+def _compress(M: np.ndarray, m: np.ndarray, ncols: int, method: str = "qr") -> tuple[np.ndarray, np.ndarray, float]:
+    """``||M x + m||² = ||R x + r||² + rest²`` with R square upper triangular (QR or Gram/Cholesky)."""
+    if method == "gram":
+        G = M.T @ M
+        try:
+            L = np.linalg.cholesky(G)
+        except np.linalg.LinAlgError:
+            L = None
+        if L is not None and np.min(np.abs(np.diag(L))) > 1e-7 * np.max(np.abs(np.diag(L))):
+            r = np.linalg.solve(L, M.T @ m)
+            return L.T, r, math.sqrt(max(float(m @ m - r @ r), 0.0))
+    elif method != "qr":
+        raise ParameterError(f"compress must be one of {list(COMPRESS)}, got {method!r}")
     Qm, R = np.linalg.qr(M, mode="reduced")
     r = Qm.T @ m
     rest2 = float(m @ m - r @ r)
@@ -201,8 +219,9 @@ def _signal_maps(fm: FrequencyMaps, name: str) -> tuple[np.ndarray, np.ndarray, 
 
 def _cone(fm: FrequencyMaps, phi: np.ndarray, scale: np.ndarray, psd: np.ndarray,
           wq: np.ndarray, problem: LimitProblem, name: str, *, road: bool = True,
-          noise: bool = True) -> tuple[np.ndarray, np.ndarray, float]:
-    """Compressed variance of one signal: road part (one-sided PSD) + noise (two-sided, /π)."""
+          noise: bool = True, compress: str = "qr") -> tuple[np.ndarray, np.ndarray, float]:
+    """Compressed variance of one signal: road part (one-sided PSD) + noise (two-sided, /π);
+    `compress` as :func:`_compress`."""
     zr, zn, zv = _signal_maps(fm, name)
     N = phi.shape[1]
     blocks_M, blocks_m = [], []
@@ -235,7 +254,7 @@ def _cone(fm: FrequencyMaps, phi: np.ndarray, scale: np.ndarray, psd: np.ndarray
                 block(gain[band], fm.E_n[band, :, j], phi[band], cw, m_noise[band, j])
     if not blocks_M:
         return np.zeros((1, 4 * N)), np.zeros(1), 0.0
-    R, r, rest = _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N)
+    R, r, rest = _compress(np.vstack(blocks_M), np.concatenate(blocks_m), 4 * N, compress)
     if road:  # the road beyond the grid (as the evaluation: PSD ~ ω^-k, response at its last value)
         rest = math.sqrt(rest**2 + float(_road_tail(fm.omega, psd, zr)))
     return R, r, rest

@@ -160,6 +160,7 @@ def prepare(
     nominal: control.StateSpace | None = None,
     aliasing: bool = True,
     passive: Any = None,
+    compress: str = "qr",
 ) -> LimitData:
     """Build the data of the SOCP: the spec model (:func:`spec_model`) with the basis, i.e. the
     frequency-domain cones and the stored pulse responses.
@@ -198,6 +199,9 @@ def prepare(
         kept only to show what it misses (tests/test_aliasing.py).
     passive : synth.benchmark.evaluate.Evaluation, optional
         The passive truck's evaluation at this problem, if already computed.
+    compress : str
+        How each cone is factored (:data:`synth.benchmark.limit.frequency.COMPRESS`): ``"qr"``
+        (default) or ``"gram"`` (Cholesky of the Gram matrix, faster; QR where it is ill-conditioned).
 
     Returns
     -------
@@ -219,10 +223,11 @@ def prepare(
         phi = basis.response(np.exp(1j * omega * problem.sample_time))
     wq = quadrature_weights(omega)
     scale = 1e5 / np.asarray(problem.ranges)
-    R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, "acc_cabin_w")
+    R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, "acc_cabin_w", compress=compress)
     cones: list[_Cone] = [_Cone("rms_acc_cabin_w", R, rr, rest, None, "objective")]
     for b in model.bounds:
-        R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, b.signal, road=b.kind != "noise_force")
+        R, rr, rest = _cone(fm, phi, scale, psd, wq, problem, b.signal, road=b.kind != "noise_force",
+                            compress=compress)
         cones.append(_Cone(b.name, R, rr, rest, b.bound, b.kind))
     pulses = tuple(_pulse_data(problem, params, G, K0, basis, scale, ps, dt_store_slow=dt_store_slow)
                    for ps in model.pulses)

@@ -1,0 +1,448 @@
+"""Refinement of a realized controller by sequential convex programming (``design.refine``).
+
+The convex design (H2 by LMI) ignores the pulses and the input sensitivity, and a convex Youla
+step around its realized controller gives a controller of unbounded order that no reduction to
+``n_c ≤ 14`` keeps within the limits (docs/limit.md "What survives realization").  This stage
+keeps the order: it moves the realized discrete controller itself, in real modal form
+(:class:`synth.benchmark.tune.ModalController`: poles ``a`` and input matrix ``B`` free, output row
+``C`` and feedthrough ``D`` fixed), by a sequence of convex programs on the exact sampled-data
+loop (ZOH, computation delay).
+
+One step, at the current controller ``K_k``:
+
+* the limit data of :func:`synth.benchmark.limit.prepare` with ``nominal = K_k`` and a basis of
+  the controller's own parameter directions (:class:`DirectionBasis`): the Youla loop around
+  ``K_k`` is ``K(Q) = K_k + Q (I + H_yv Q)^{-1} = K_k + Q + O(Q²)``, so its affine closed-loop maps
+  are the exact first-order change of the loop in ``ΔK = Q``.  The first-order change of ``K`` in
+  ``ΔB`` is ``C R ΔB`` and in a modal pole parameter ``C R E R B`` (``R = (zI - A)^{-1}``): the
+  ``2 n`` scalar functions ``[C R]_l`` and ``[C R²]_l`` carry both, with coefficients linear in
+  ``(ΔB, Δa)``;
+* the convex program (a second-order cone program) in ``(ΔB, Δa)``: minimize the linearized cabin
+  RMS plus ``penalty`` times one elastic slack ``e ≥ 0`` by which every linearized constraint may
+  be exceeded (relative): the k·σ and noise-force cones, every Table 2 pulse peak on the stored
+  time grid (cutting planes), the input sensitivity ``|S| ≤ M`` on its grid, the controller pole
+  radii ``≤ pole_radius``; all within a trust region ``‖x‖₂ ≤ ρ`` on the normalized coefficients.
+  The design margins of the limit (:data:`synth.benchmark.limit.DESIGN_MARGIN`, the pulse margins)
+  apply;
+* the candidate ``K_{k+1} = (A(a + Δa), B + ΔB, C, D)`` has the order of ``K_k``; its exact figures
+  are the ``Q = 0`` values of the next step's data (the data are built around it anyway).  The step
+  is accepted iff the merit ``comfort / passive + penalty · max(0, worst violation)`` decreases (the
+  trust region then grows by 1.5), else rejected (it shrinks by 0.4).
+
+So the result never has a worse merit than the start.  Every figure the pipeline reports comes from
+the independent evaluation (:func:`synth.benchmark.evaluate.evaluate`) of the returned controller.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import control
+import cvxpy as cp
+import numpy as np
+
+from synth.benchmark.limit.data import LimitData
+from synth.benchmark.limit.prepare import prepare
+from synth.benchmark.limit.problem import DESIGN_MARGIN, LimitProblem
+from synth.benchmark.limit.solve import _bounds_in_time, _margin, _pulse_margins, _soc, _violations
+from synth.benchmark.tune import ModalController
+from synth.exceptions import ParameterError, SolverError, UnstableError
+from synth.youla.basis import DiscreteBasis
+
+__all__ = ["DirectionBasis", "LoopFigures", "RefineStep", "RefineResult", "refine_realized", "refine_problem"]
+
+#: trust region grows by this factor after an accepted step, shrinks by the other after a rejected one
+_GROW, _SHRINK = 1.5, 0.4
+#: cutting-plane rounds of one step and the pulse rows added per round
+_CUT_ROUNDS, _CUT_ROWS = 8, 2000
+#: rows of the first round: the stored pulse samples within this relative distance of their limit
+_CUT_NEAR = 0.3
+#: largest back-off of a step's bounds for the linearization error (relative)
+_MAX_BACKOFF = 0.05
+
+
+@dataclass(frozen=True, eq=False)
+class DirectionBasis(DiscreteBasis):
+    """A discrete basis of scalar functions ``φ(z) = C_b (zI - A_b)^{-1} B_b`` (one input, D = 0).
+
+    Same interface as :class:`synth.youla.basis.DiscreteBasis` (what :func:`synth.benchmark.limit.prepare`
+    uses: :meth:`state_space`, :meth:`response`, :attr:`size`), but neither orthonormal nor stable in
+    general: the directions of a controller with an unstable pole carry that pole (the loop maps
+    they multiply have a zero there, so every product stays stable).  :attr:`poles` is a placeholder
+    of the parent class and is not used.
+    """
+
+    Ab: np.ndarray | None = None
+    Bb: np.ndarray | None = None
+    Cb: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.Ab is None or self.Bb is None or self.Cb is None:
+            raise ParameterError("DirectionBasis needs its state-space matrices Ab, Bb, Cb")
+        n = self.Ab.shape[0]
+        if self.Ab.shape != (n, n) or self.Bb.shape != (n, 1) or self.Cb.shape[1] != n:
+            raise ParameterError(f"DirectionBasis matrices do not fit: Ab {self.Ab.shape}, Bb {self.Bb.shape}, "
+                                 f"Cb {self.Cb.shape}")
+
+    @property
+    def size(self) -> int:
+        """Number of functions (rows of ``C_b``)."""
+        return int(self.Cb.shape[0])
+
+    def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(A_b, B_b, C_b)``."""
+        return self.Ab, self.Bb, self.Cb
+
+    def response(self, z: np.ndarray) -> np.ndarray:
+        """Values ``φ(z)`` at the points `z`, shape ``(len(z), size)``."""
+        z = np.atleast_1d(np.asarray(z, dtype=complex))
+        n = self.Ab.shape[0]
+        X = np.linalg.solve(z[:, None, None] * np.eye(n)[None] - self.Ab[None],
+                            np.broadcast_to(self.Bb.astype(complex), (z.size, n, 1)))
+        return (self.Cb @ X)[:, :, 0]
+
+
+def _directions(mc: ModalController, x: np.ndarray) -> tuple[DirectionBasis, np.ndarray]:
+    """The direction basis at the modal parameters `x` and the map ``V`` from ``y = (ΔB (n·4), Δa (n))``
+    to the basis coefficients, shape ``(4, 2n, 5n)`` (channel, function, parameter).
+
+    Functions ``k < n``: ``[C R]_k``; ``k ≥ n``: ``[C R²]_{k-n}``, each normalized to unit RMS on the
+    unit circle (the normalization is in ``C_b``; ``V`` maps to the coefficients of the normalized
+    functions).
+    """
+    n = mc.n
+    a, B, _D = mc.split(x)
+    A = mc.A(a)
+    c = mc.C[:, None]
+    Ab = np.block([[A.T, np.zeros((n, n))], [np.eye(n), A.T]])  # x2 = R^T x1: functions [C R^2]
+    Bb = np.vstack([c, np.zeros((n, 1))])
+    raw = DirectionBasis((1.0,), mc.Ts, Ab=Ab, Bb=Bb, Cb=np.eye(2 * n))
+    w = np.linspace(1e-3, math.pi / mc.Ts, 2000)
+    rms = np.sqrt(np.mean(np.abs(raw.response(np.exp(1j * w * mc.Ts))) ** 2, axis=0))
+    if not np.all(np.isfinite(rms)) or np.any(rms <= 0):
+        raise ParameterError("the controller's parameter directions are degenerate (a pole on the unit circle?)")
+    basis = DirectionBasis((1.0,), mc.Ts, Ab=Ab, Bb=Bb, Cb=np.diag(1.0 / rms))
+    V = np.zeros((4, 2 * n, 5 * n))
+    for l in range(n):
+        for j in range(4):
+            V[j, l, 4 * l + j] = 1.0  # ΔB[l, j]: function [C R]_l on channel j
+    J = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    k = 0
+    for b in mc.blocks:
+        if b == 1:  # ∂K/∂a_k = C_k B_k / (z - a_k)^2
+            V[:, n + k, 4 * n + k] = B[k]
+        else:  # block α I + β J: ∂/∂α = C R² B, ∂/∂β = C R² J B (R commutes with J)
+            V[:, n + k:n + k + 2, 4 * n + k] = B[k:k + 2].T
+            V[:, n + k:n + k + 2, 4 * n + k + 1] = (J @ B[k:k + 2]).T
+        k += b
+    V = V * rms[None, :, None]  # coefficient of a normalized function = raw coefficient × its RMS
+    return basis, V
+
+
+# =============================================================================================
+# figures of one controller (Q = 0 of its own data)
+# =============================================================================================
+@dataclass(frozen=True)
+class LoopFigures:
+    """The spec figures of one controller on the exact sampled-data model of the limit.
+
+    Attributes
+    ----------
+    comfort : float
+        Weighted cabin RMS on the problem's road with the measurement noise, m/s².
+    passive : float
+        The passive truck's, m/s².
+    violations : mapping of str to float
+        Per bound, the relative excess over the spec's limit (no design margin): ``value / limit - 1``
+        (≤ 0: held) for every k·σ and noise-force bound, the worst pulse peak per pulse
+        (``pulse_<name>``, the stored time grid), the input sensitivity peak (``sensitivity``) and
+        the controller pole radius (``pole_radius``, in units of ``1 - pole_radius``).
+    """
+
+    comfort: float
+    passive: float
+    violations: Mapping[str, float]
+
+    @property
+    def violation(self) -> float:
+        """The worst relative excess (≤ 0: every bound held)."""
+        return float(max(self.violations.values()))
+
+    @property
+    def improvement(self) -> float:
+        """``comfort / passive - 1``."""
+        return float(self.comfort / self.passive - 1.0)
+
+    def merit(self, penalty: float) -> float:
+        """``comfort / passive + penalty · max(0, violation)``: the stage's acceptance test."""
+        return float(self.comfort / self.passive + penalty * max(0.0, self.violation))
+
+
+def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: float) -> LoopFigures:
+    x0 = np.zeros(4 * data.basis.size)
+    v: dict[str, float] = {}
+    for c in data.cones[1:]:
+        v[c.name] = float(c.value(x0) / c.bound - 1.0)
+    for pd in data.pulses:
+        vh, vl = _violations(pd, x0, data.decay_fraction)
+        v[f"pulse_{pd.pulse}"] = float(max(vh.max(), vl.max()))
+    if data.sensitivity is not None:
+        v["sensitivity"] = float(np.max(np.abs(data.sensitivity.s0)) / data.sensitivity.bound - 1.0)
+    v["pole_radius"] = float((np.max(mc.radii(mc.split(x)[0])) - pole_radius) / (1.0 - pole_radius))
+    return LoopFigures(float(data.nominal_rms), float(data.passive_rms), v)
+
+
+# =============================================================================================
+# one convex step
+# =============================================================================================
+def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, trust: float, *,
+          penalty: float, pole_radius: float, solver_tol: float, backoff: float = 0.0) -> tuple[np.ndarray, float, float]:
+    """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
+    predicted slack)``.  Every relative bound is tightened by `backoff` (the expected second-order
+    error of the linearization over the step).
+
+    Raises
+    ------
+    SolverError
+        Clarabel fails or returns a status other than optimal.
+    """
+    n, N = mc.n, data.basis.size
+    M = (V / data.scale[:, None, None]).reshape(4 * N, -1)  # y -> scaled coefficients (layout i*N + k)
+    ny = M.shape[1]
+    y, t, e = cp.Variable(ny), cp.Variable(), cp.Variable(nonneg=True)
+    xq = M @ y
+    cons = [cp.norm(xq, 2) <= trust, _soc(t, data.cones[0], data.passive_rms, xq)]
+    for c in data.cones[1:]:
+        cons.append(_soc(1.0 + e, c, c.bound * (1.0 - _margin(data, c)) * (1.0 - backoff), xq))
+    if data.sensitivity is not None:
+        sd = data.sensitivity
+        Ms = sd.M @ M
+        re, im = Ms.real @ y + sd.s0.real, Ms.imag @ y + sd.s0.imag
+        cons.append(cp.norm(cp.vstack([re, im]), 2, axis=0) <= sd.bound * (1.0 - DESIGN_MARGIN) * (1.0 - backoff) * (1.0 + e))
+    a = mc.split(x)[0]
+    da = y[4 * n:]
+    k = 0
+    for b in mc.blocks:
+        rmax = pole_radius + (1.0 - pole_radius) * e
+        if b == 1:
+            cons += [a[k] + da[k] <= rmax, a[k] + da[k] >= -rmax]
+        else:
+            cons.append(cp.norm(cp.hstack([a[k] + da[k], a[k + 1] + da[k + 1]])) <= rmax)
+        k += b
+    rows, rhs = [], []
+    for pd in data.pulses:
+        hi, lo = _bounds_in_time(pd, data.decay_fraction)
+        mu, ml = _pulse_margins(pd)
+        hi, lo = hi * (1.0 - mu)[:, None], lo * (1.0 - ml)[:, None]
+        ZM = pd.Z @ M
+        zu, zl = np.abs(pd.upper)[:, None], np.abs(pd.lower)[:, None]
+        rows += [(ZM / zu[:, :, None]).reshape(-1, ny), (-ZM / zl[:, :, None]).reshape(-1, ny)]
+        rhs += [((hi - pd.z0) / zu).ravel() - backoff, ((pd.z0 - lo) / zl).ravel() - backoff]
+    R = np.vstack(rows) if rows else np.zeros((0, ny))
+    r = np.concatenate(rhs) if rhs else np.zeros(0)
+    keep = np.zeros(r.size, dtype=bool)
+    near = np.flatnonzero(-r > -_CUT_NEAR)
+    keep[near[np.argsort(r[near])[:_CUT_ROWS]]] = True
+    options = {"tol_gap_abs": solver_tol, "tol_gap_rel": solver_tol, "tol_feas": solver_tol, "max_iter": 400}
+    yv = np.zeros(ny)
+    for _round in range(_CUT_ROUNDS):
+        extra = [R[keep] @ y <= r[keep] + e] if keep.any() else []
+        prob = cp.Problem(cp.Minimize(t + penalty * e), cons + extra)
+        try:
+            prob.solve(solver=cp.CLARABEL, **options)
+        except cp.error.SolverError as exc:
+            raise SolverError(f"Clarabel failed on the refinement step: {exc}", status="error") from exc
+        if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or y.value is None:
+            raise SolverError(f"Clarabel returned status {prob.status!r} on the refinement step", status=prob.status)
+        yv = np.asarray(y.value, dtype=float)
+        excess = R @ yv - r - float(e.value)
+        new = np.flatnonzero((excess > 1e-4) & ~keep)
+        if new.size == 0:
+            break
+        keep[new[np.argsort(-excess[new])[:_CUT_ROWS]]] = True
+    xn = x.copy()
+    xn[:n] += yv[4 * n:]
+    xn[n:5 * n] += yv[:4 * n].reshape(n, 4).ravel()
+    return xn, float(t.value) * float(data.passive_rms), float(e.value)
+
+
+# =============================================================================================
+# the stage
+# =============================================================================================
+@dataclass(frozen=True)
+class RefineStep:
+    """One step: trust radius, predicted (linearized) comfort and slack, the candidate's exact figures
+    (None when its loop is unstable or the step failed) and whether it was accepted."""
+
+    iteration: int
+    trust: float
+    predicted: float
+    slack: float
+    figures: LoopFigures | None
+    accepted: bool
+    seconds: float
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class RefineResult:
+    """Result of :func:`refine_realized`.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        The refined discrete controller (same order and sample time as the start).
+    start, final : LoopFigures
+        Figures of the start and of the returned controller.
+    steps : tuple of RefineStep
+    penalty : float
+        Of the merit.
+    seconds : float
+    """
+
+    controller: control.StateSpace
+    start: LoopFigures
+    final: LoopFigures
+    steps: tuple[RefineStep, ...]
+    penalty: float
+    seconds: float
+
+    @property
+    def improved(self) -> bool:
+        """The returned controller's merit is below the start's."""
+        return self.final.merit(self.penalty) < self.start.merit(self.penalty)
+
+
+def refine_problem(cfg: Any, Ts: float, *, max_sensitivity: float) -> LimitProblem:
+    """The digital limit problem the stage works on: the config's nominal load, road, pulses and
+    noise, run at `Ts` with the configured computation delay and the sensitivity bound."""
+
+    base = LimitProblem.from_config(cfg)
+    return base.digital(float(Ts), delay_samples=int(cfg.discretization.delay_samples),
+                        max_sensitivity=float(max_sensitivity))
+
+
+def refine_realized(
+    K: control.StateSpace,
+    problem: LimitProblem,
+    *,
+    iterations: int = 20,
+    trust: float = 0.3,
+    penalty: float = 30.0,
+    pole_radius: float = 0.998,
+    min_trust: float = 1e-3,
+    max_seconds: float | None = None,
+    solver_tol: float = 1e-8,
+    progress: Callable[[str], None] | None = None,
+) -> RefineResult:
+    """Refine a realized discrete controller by trust-region sequential convex programming.
+
+    Parameters
+    ----------
+    K : control.StateSpace
+        Discrete controller ``u = K y`` at ``problem.sample_time`` (4 measurements, 1 force), e.g. the
+        pipeline's Tustin realization; its sampled loop with the delay must be stable.
+    problem : LimitProblem
+        A digital problem (:meth:`LimitProblem.digital`) with ``max_sensitivity`` set.
+    iterations : int
+        Convex steps (each one SOCP and one build of the exact loop data).
+    trust : float
+        Initial trust radius on the normalized coefficients.
+    penalty : float
+        Weight of the worst relative violation in the merit and of the elastic slack in each step.
+    pole_radius : float
+        Bound on every controller pole radius (a stable controller does not wind up when a 12-bit
+        converter clips; the start may violate it, the merit counts it).
+    min_trust : float
+        Stop when the trust radius falls below this.
+    max_seconds : float, optional
+        Stop after the step that passes this wall time.
+    solver_tol : float
+        Clarabel's gap and feasibility tolerances.
+    progress : callable, optional
+        Called with one line per step.
+
+    Returns
+    -------
+    RefineResult
+        Never a worse merit than the start (only improving steps are accepted).
+
+    Raises
+    ------
+    ParameterError
+        A continuous controller, a sample time other than the problem's, a continuous problem or one
+        without a sensitivity bound, or settings out of range.
+    UnstableError
+        The start's sampled loop with the delay is unstable.
+    """
+    if problem.sample_time is None or problem.max_sensitivity is None:
+        raise ParameterError("refine_realized needs a digital problem with a sensitivity bound "
+                             "(LimitProblem.digital(Ts, max_sensitivity=M))")
+    if not K.isdtime(strict=True) or abs(float(K.dt) - problem.sample_time) > 1e-9 * problem.sample_time:
+        raise ParameterError(f"the controller must be discrete at the problem's Ts = {problem.sample_time} s, "
+                             f"got dt = {K.dt!r}")
+    if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations < 0:
+        raise ParameterError(f"iterations must be an integer >= 0, got {iterations!r}")
+    for name, val, lo, hi in (("trust", trust, 0.0, math.inf), ("penalty", penalty, 0.0, math.inf),
+                              ("pole_radius", pole_radius, 0.0, 1.0), ("min_trust", min_trust, 0.0, trust)):
+        if not (isinstance(val, (int, float)) and math.isfinite(val) and lo < val and (val < hi or hi == math.inf)):
+            raise ParameterError(f"{name} must be in ({lo}, {hi}), got {val!r}")
+    say = progress or (lambda msg: None)
+    t0 = time.perf_counter()
+    mc, x = ModalController.from_ss(K)
+
+    def build(xc: np.ndarray, passive: Any) -> tuple[LimitData, np.ndarray]:
+        basis, V = _directions(mc, xc)
+        return prepare(problem, basis, nominal=mc.to_ss(xc), passive=passive, compress="gram"), V
+
+    data, V = build(x, None)  # raises UnstableError for an unstable start loop
+    passive = data.model.passive
+    start = cur = _figures(data, mc, x, pole_radius)
+    say(f"refining: start comfort {start.comfort:.4f} ({start.improvement:+.1%}), worst violation "
+        f"{start.violation:+.3f}, merit {start.merit(penalty):.4f}")
+    steps: list[RefineStep] = []
+    rho = float(trust)
+    # second-order error of the linear model, relative violation per unit trust²: measured after
+    # every step (actual worst violation minus the predicted one), used to back the next step off
+    kappa = 0.0
+    for it in range(int(iterations)):
+        if rho < min_trust or (max_seconds is not None and time.perf_counter() - t0 > max_seconds):
+            break
+        ts = time.perf_counter()
+        try:
+            backoff = min(kappa * rho**2, _MAX_BACKOFF)
+            xn, pred, slack = _step(data, V, mc, x, rho, penalty=penalty, pole_radius=pole_radius,
+                                    solver_tol=solver_tol, backoff=backoff)
+        except SolverError as exc:
+            steps.append(RefineStep(it, rho, math.nan, math.nan, None, False, time.perf_counter() - ts, str(exc)))
+            rho *= _SHRINK
+            continue
+        try:
+            dn, Vn = build(xn, passive)
+            fig = _figures(dn, mc, xn, pole_radius)
+            note = ""
+        except UnstableError as exc:
+            dn = Vn = fig = None
+            note = str(exc)
+        accepted = fig is not None and fig.merit(penalty) < cur.merit(penalty)
+        if fig is not None:  # predicted worst violation about slack - backoff (the elastic bound)
+            kappa = max(0.5 * kappa, (fig.violation - (slack - backoff)) / rho**2)
+        steps.append(RefineStep(it, rho, pred, slack, fig, accepted, time.perf_counter() - ts, note))
+        say(f"  step {it + 1}: trust {rho:.3g}, predicted {pred:.4f} (slack {slack:.3g}); "
+            + ("unstable" if fig is None else f"comfort {fig.comfort:.4f} ({fig.improvement:+.1%}), violation "
+               f"{fig.violation:+.4f}") + (" accepted" if accepted else " rejected"))
+        if accepted:
+            x, data, V, cur = xn, dn, Vn, fig
+            rho *= _GROW
+        else:
+            rho *= _SHRINK
+    Kr = mc.to_ss(x)
+    Kr = control.ss(Kr.A, Kr.B, Kr.C, Kr.D, Kr.dt, inputs=list(K.input_labels), outputs=list(K.output_labels),
+                    name="K_refined")
+    return RefineResult(Kr, start, cur, tuple(steps), float(penalty), time.perf_counter() - t0)

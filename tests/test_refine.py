@@ -1,0 +1,137 @@
+"""Tests of synth.benchmark.refine: sequential convex refinement of a realized controller.
+
+* the direction basis is the exact first-order change of the controller in its modal parameters
+  (finite differences of K(z), an identity of the construction that a wrong map V breaks);
+* the Gram factorization of a cone equals the QR one (and falls back to QR when ill-conditioned);
+* on a small case (two pulses, a 2-state controller) the stage never returns a worse merit than its
+  start, keeps the order and sample time, and its controller runs stable with the delay in the
+  independent evaluation, whose comfort agrees with the stage's model;
+* bad settings and a bad configuration give clear errors.
+"""
+
+from __future__ import annotations
+
+import math
+
+import control
+import numpy as np
+import pytest
+
+from synth.benchmark.config import load_config
+from synth.benchmark.evaluate import MEASUREMENTS, evaluate
+from synth.benchmark.limit import LimitProblem, nominal_controller
+from synth.benchmark.limit.frequency import _compress
+from synth.benchmark.refine import _directions, refine_problem, refine_realized
+from synth.benchmark.spec import sample_time
+from synth.benchmark.tune import ModalController
+from synth.exceptions import ConfigError, ParameterError
+from synth.lti.discretize import tustin
+from synth.lti.response import frequency_response
+
+TS = sample_time(10)  # 6 ms
+
+
+def _two_state(load: float = 1.0) -> control.StateSpace:
+    """The tuner tests' 2-state controller: a partial damper plus a slow path on the rear accelerometer."""
+    p = LimitProblem(load=load).params()
+    K = tustin(nominal_controller(p, omega_f=100.0, gain=0.4), TS)
+    extra = tustin(control.ss([[-5.0]], [[0.0, 0.0, 0.0, 1.0]], [[-30.0]], [[0.0, 0.0, 0.0, 0.0]]), TS)
+    S = control.parallel(K, extra)
+    return control.ss(S.A, S.B, S.C, S.D, TS, inputs=list(MEASUREMENTS), outputs=["u"])
+
+
+def _modal_example() -> control.StateSpace:
+    rng = np.random.default_rng(7)
+    A = np.block([[np.diag([0.9, -0.3]), np.zeros((2, 2))], [np.zeros((2, 2)), np.array([[0.8, 0.3], [-0.3, 0.8]])]])
+    T = rng.normal(size=(4, 4))
+    return control.ss(T @ A @ np.linalg.inv(T), rng.normal(size=(4, 4)), rng.normal(size=(1, 4)),
+                      rng.normal(size=(1, 4)), TS, inputs=list(MEASUREMENTS), outputs=["u"])
+
+
+# ------------------------------------------------------------------------------ direction basis
+def test_directions_are_the_first_order_change_of_the_controller():
+    mc, x = ModalController.from_ss(_modal_example())
+    basis, V = _directions(mc, x)
+    n = mc.n
+    assert basis.size == 2 * n and V.shape == (4, 2 * n, 5 * n)
+    z = np.exp(1j * np.array([0.5, 7.0, 90.0, 400.0]) * TS)
+    phi = basis.response(z)  # (nz, 2n)
+    rng = np.random.default_rng(1)
+    y = rng.normal(size=5 * n)
+    dK_model = np.einsum("zk,jky,y->zj", phi, V, y)
+    h = 1e-6
+    xp = x.copy()
+    xp[:n] += h * y[4 * n:]
+    xp[n:5 * n] += h * y[:4 * n]
+    K0 = frequency_response(mc.to_ss(x), z)[:, 0, :]
+    K1 = frequency_response(mc.to_ss(xp), z)[:, 0, :]
+    dK_fd = (K1 - K0) / h
+    assert np.allclose(dK_model, dK_fd, rtol=1e-4, atol=1e-6 * np.max(np.abs(dK_fd)))
+    # the pole directions alone matter (a wrong V for the modal blocks fails here)
+    y_pole = np.zeros(5 * n)
+    y_pole[4 * n:] = 1.0
+    assert np.max(np.abs(np.einsum("zk,jky,y->zj", phi, V, y_pole))) > 1e-3
+
+
+def test_gram_compression_equals_qr_and_falls_back():
+    rng = np.random.default_rng(0)
+    M = rng.normal(size=(500, 12))
+    m = rng.normal(size=500)
+    x = rng.normal(size=12)
+    for method in ("qr", "gram"):
+        R, r, rest = _compress(M, m, 12, method)
+        assert math.isclose(np.linalg.norm(R @ x + r) ** 2 + rest**2, np.linalg.norm(M @ x + m) ** 2, rel_tol=1e-10)
+    M[:, 3] = M[:, 2]  # rank deficient: the Cholesky fails or is singular, QR is used
+    R, r, rest = _compress(M, m, 12, "gram")
+    assert math.isclose(np.linalg.norm(R @ x + r) ** 2 + rest**2, np.linalg.norm(M @ x + m) ** 2, rel_tol=1e-9)
+    with pytest.raises(ParameterError, match="compress must be one of"):
+        _compress(M, m, 12, "svd")
+
+
+# ------------------------------------------------------------------------------ the stage
+def test_refinement_never_worsens_its_merit_and_runs_stable_with_the_delay():
+    problem = LimitProblem(load=1.0, pulses=("small", "medium")).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    res = refine_realized(K, problem, iterations=3, trust=0.3)
+    assert res.final.merit(res.penalty) <= res.start.merit(res.penalty)
+    assert any(s.accepted for s in res.steps) == res.improved
+    Kr = res.controller
+    assert Kr.nstates == K.nstates and Kr.dt == K.dt
+    assert list(Kr.input_labels) == list(K.input_labels)
+    # the independent path: the sampled-data loop with the one-sample delay is stable, and its comfort
+    # agrees with the stage's exact model (the tuner's agreement, 0.3 %)
+    noise = dict(zip(MEASUREMENTS, problem.noise))
+    ev = evaluate(Kr, loads=(1.0,), v=problem.v, roads=(problem.road,), pulses=(), noise=noise,
+                  noise_band=problem.noise_band, delay_samples=problem.delay_samples)
+    comfort = ev.figure("rms_acc_cabin_w", load=1.0, road=problem.road).value
+    assert comfort == pytest.approx(res.final.comfort, rel=3e-3)
+
+
+def test_bad_settings_give_clear_errors():
+    K = _two_state()
+    digital = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    with pytest.raises(ParameterError, match="digital problem with a sensitivity bound"):
+        refine_realized(K, LimitProblem(load=1.0))
+    with pytest.raises(ParameterError, match="digital problem with a sensitivity bound"):
+        refine_realized(K, LimitProblem(load=1.0).digital(TS, max_sensitivity=None))
+    with pytest.raises(ParameterError, match="discrete at the problem's Ts"):
+        refine_realized(tustin(control.ss([[-1.0]], [[0, 1.0, 0, 0]], [[1.0]], [[0, 0, 0, 0]]), 2 * TS), digital)
+    with pytest.raises(ParameterError, match="iterations"):
+        refine_realized(K, digital, iterations=-1)
+    with pytest.raises(ParameterError, match="trust"):
+        refine_realized(K, digital, trust=0.0)
+    with pytest.raises(ParameterError, match="pole_radius"):
+        refine_realized(K, digital, pole_radius=1.0)
+
+
+def test_refine_config_and_problem():
+    cfg = load_config("problems/mixed_default.yaml")
+    assert cfg.design.refine.iterations > 0 and cfg.design.refine.max_sensitivity == 2.5
+    assert cfg.evaluation.forms == ["discrete"]
+    p = refine_problem(cfg, TS, max_sensitivity=2.5)
+    assert p.sample_time == TS and p.max_sensitivity == 2.5 and p.load == 1.0 and p.delay_samples == 1
+    assert load_config("problems/default.yaml").design.refine.iterations == 0  # off by default
+    for bad, match in (({"iterations": -1}, "iterations"), ({"max_sensitivity": 1.0}, "max_sensitivity"),
+                       ({"pole_radius": 1.0}, "pole_radius"), ({"bogus": 1}, "bogus")):
+        with pytest.raises(ConfigError, match=match):
+            load_config("problems/mixed_default.yaml", overrides={"design": {"refine": bad}})
