@@ -46,12 +46,14 @@ import control
 import cvxpy as cp
 import numpy as np
 
+from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.limit.data import LimitData
 from synth.benchmark.limit.prepare import prepare
 from synth.benchmark.limit.problem import DESIGN_MARGIN, LimitProblem
 from synth.benchmark.limit.solve import _bounds_in_time, _margin, _pulse_margins, _soc, _violations
 from synth.benchmark.tune import ModalController
 from synth.exceptions import ParameterError, SolverError, UnstableError
+from synth.lti.response import frequency_response
 from synth.youla.basis import DiscreteBasis
 
 __all__ = ["DirectionBasis", "LoopFigures", "RefineStep", "RefineResult", "refine_realized", "refine_problem"]
@@ -63,7 +65,9 @@ _CUT_ROUNDS, _CUT_ROWS = 8, 2000
 #: rows of the first round: the stored pulse samples within this relative distance of their limit
 _CUT_NEAR = 0.3
 #: largest back-off of a step's bounds for the linearization error (relative)
-_MAX_BACKOFF = 0.05
+_MAX_BACKOFF = 0.02
+#: re-solves of one step with the sensitivity backed off where its exact value exceeds the bound
+_SENS_CORRECTIONS = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -201,6 +205,14 @@ def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: f
 # =============================================================================================
 # one convex step
 # =============================================================================================
+def _row_backoff(R: np.ndarray, Mpinv: np.ndarray, trust: float, backoff: float) -> np.ndarray:
+    """Back-off per linear row ``R_i y ≤ r_i``: `backoff`, but at most half of what the trust region
+    can move the row (``trust ‖R_i M⁺‖``), so that a sample no step can move (a peak set before the
+    first command acts, a bound the actuator barely reaches) is not made infeasible by it."""
+    reach = trust * np.linalg.norm(R @ Mpinv, axis=1)
+    return np.minimum(backoff, 0.5 * reach)
+
+
 def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, trust: float, *,
           penalty: float, pole_radius: float, solver_tol: float, backoff: float = 0.0) -> tuple[np.ndarray, float, float]:
     """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
@@ -215,21 +227,36 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     n, N = mc.n, data.basis.size
     M = (V / data.scale[:, None, None]).reshape(4 * N, -1)  # y -> scaled coefficients (layout i*N + k)
     ny = M.shape[1]
+    Mpinv = np.linalg.pinv(M)
     y, t, e = cp.Variable(ny), cp.Variable(), cp.Variable(nonneg=True)
     xq = M @ y
     cons = [cp.norm(xq, 2) <= trust, _soc(t, data.cones[0], data.passive_rms, xq)]
     for c in data.cones[1:]:
-        cons.append(_soc(1.0 + e, c, c.bound * (1.0 - _margin(data, c)) * (1.0 - backoff), xq))
+        m = _margin(data, c)  # 0 where the bound is the passive truck's own σ: no back-off there either
+        cons.append(_soc(1.0 + e, c, c.bound * (1.0 - m) * (1.0 - (backoff if m > 0 else 0.0)), xq))
     if data.sensitivity is not None:
+        # |S| <= M as |1 - K G| >= 1/M: the return difference d = 1 - K G is affine in K (exact in ΔB;
+        # the Youla data give ΔS = S0 Q H_yv, i.e. Δd = -(M x) / S0²); the reverse-convex bound is
+        # replaced by its tangent half-plane at the current d0 (an inner, i.e. safe, approximation)
         sd = data.sensitivity
-        Ms = sd.M @ M
-        re, im = Ms.real @ y + sd.s0.real, Ms.imag @ y + sd.s0.imag
-        cons.append(cp.norm(cp.vstack([re, im]), 2, axis=0) <= sd.bound * (1.0 - DESIGN_MARGIN) * (1.0 - backoff) * (1.0 + e))
+        d0 = 1.0 / sd.s0
+        u = d0 / np.abs(d0)
+        Md = -(sd.M @ M) / (sd.s0**2)[:, None]
+        proj = (np.conj(u)[:, None] * Md).real
+        base = (np.conj(u) * d0).real  # = |d0|
+        sm = sd.bound * (1.0 - DESIGN_MARGIN)
+        bs = _row_backoff(proj * sm, Mpinv, trust, backoff) if backoff > 0 else np.zeros(sd.omega.size)
+        bs_param = cp.Parameter(sd.omega.size, nonneg=True, value=np.asarray(bs, dtype=float))
+        # |S| <= sm (1 + e) / (1 + bs)
+        cons.append(proj @ y + base >= cp.multiply((1.0 + bs_param) / sm, cp.inv_pos(1.0 + e)))
+        pts = np.exp(1j * sd.omega * mc.Ts)
+        names = list(data.Gd.output_labels)
+        Gyu = frequency_response(data.Gd, pts)[:, [names.index(m_) for m_ in MEASUREMENTS], 3]
     a = mc.split(x)[0]
     da = y[4 * n:]
     k = 0
     for b in mc.blocks:
-        rmax = pole_radius + (1.0 - pole_radius) * e
+        rmax = pole_radius + (1.0 - pole_radius) * (e - backoff)  # exact in Δa: the back-off only keeps it level
         if b == 1:
             cons += [a[k] + da[k] <= rmax, a[k] + da[k] >= -rmax]
         else:
@@ -243,33 +270,53 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         ZM = pd.Z @ M
         zu, zl = np.abs(pd.upper)[:, None], np.abs(pd.lower)[:, None]
         rows += [(ZM / zu[:, :, None]).reshape(-1, ny), (-ZM / zl[:, :, None]).reshape(-1, ny)]
-        rhs += [((hi - pd.z0) / zu).ravel() - backoff, ((pd.z0 - lo) / zl).ravel() - backoff]
+        rhs += [((hi - pd.z0) / zu).ravel(), ((pd.z0 - lo) / zl).ravel()]
     R = np.vstack(rows) if rows else np.zeros((0, ny))
     r = np.concatenate(rhs) if rhs else np.zeros(0)
+    if R.size and backoff > 0:
+        r = r - _row_backoff(R, Mpinv, trust, backoff)
     keep = np.zeros(r.size, dtype=bool)
     near = np.flatnonzero(-r > -_CUT_NEAR)
     keep[near[np.argsort(r[near])[:_CUT_ROWS]]] = True
     options = {"tol_gap_abs": solver_tol, "tol_gap_rel": solver_tol, "tol_feas": solver_tol, "max_iter": 400}
+
+    def candidate(yv: np.ndarray) -> np.ndarray:
+        xn = x.copy()
+        xn[:n] += yv[4 * n:]
+        xn[n:5 * n] += yv[:4 * n].reshape(n, 4).ravel()
+        return xn
+
     yv = np.zeros(ny)
-    for _round in range(_CUT_ROUNDS):
-        extra = [R[keep] @ y <= r[keep] + e] if keep.any() else []
-        prob = cp.Problem(cp.Minimize(t + penalty * e), cons + extra)
-        try:
-            prob.solve(solver=cp.CLARABEL, **options)
-        except cp.error.SolverError as exc:
-            raise SolverError(f"Clarabel failed on the refinement step: {exc}", status="error") from exc
-        if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or y.value is None:
-            raise SolverError(f"Clarabel returned status {prob.status!r} on the refinement step", status=prob.status)
-        yv = np.asarray(y.value, dtype=float)
-        excess = R @ yv - r - float(e.value)
-        new = np.flatnonzero((excess > 1e-4) & ~keep)
-        if new.size == 0:
+    for _correction in range(_SENS_CORRECTIONS + 1):
+        for _round in range(_CUT_ROUNDS):
+            extra = [R[keep] @ y <= r[keep] + e] if keep.any() else []
+            prob = cp.Problem(cp.Minimize(t + penalty * e), cons + extra)
+            try:
+                prob.solve(solver=cp.CLARABEL, **options)
+            except cp.error.SolverError as exc:
+                raise SolverError(f"Clarabel failed on the refinement step: {exc}", status="error") from exc
+            if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or y.value is None:
+                raise SolverError(f"Clarabel returned status {prob.status!r} on the refinement step",
+                                  status=prob.status)
+            yv = np.asarray(y.value, dtype=float)
+            excess = R @ yv - r - float(e.value)
+            new = np.flatnonzero((excess > 1e-4) & ~keep)
+            if new.size == 0:
+                break
+            keep[new[np.argsort(-excess[new])[:_CUT_ROWS]]] = True
+        if data.sensitivity is None:
             break
-        keep[new[np.argsort(-excess[new])[:_CUT_ROWS]]] = True
-    xn = x.copy()
-    xn[:n] += yv[4 * n:]
-    xn[n:5 * n] += yv[:4 * n].reshape(n, 4).ravel()
-    return xn, float(t.value) * float(data.passive_rms), float(e.value)
+        # second-order correction of the sensitivity, the least linear bound: its exact value at the
+        # candidate costs one frequency response; where it exceeds the bound the step is re-solved with
+        # those points backed off by the excess
+        Kz = mc.response(candidate(yv)[None], pts)[0]
+        s_true = np.abs(1.0 / (1.0 - np.einsum("zk,zk->z", Kz, Gyu)))
+        ratio = s_true * (1.0 + bs_param.value) / (sm * (1.0 + float(e.value)))
+        over = ratio > 1.0 + 1e-3
+        if not over.any():
+            break
+        bs_param.value = np.where(over, bs_param.value + (ratio - 1.0) + 2e-3, bs_param.value)
+    return candidate(yv), float(t.value) * float(data.passive_rms), float(e.value)
 
 
 # =============================================================================================
@@ -436,7 +483,8 @@ def refine_realized(
         steps.append(RefineStep(it, rho, pred, slack, fig, accepted, time.perf_counter() - ts, note))
         say(f"  step {it + 1}: trust {rho:.3g}, predicted {pred:.4f} (slack {slack:.3g}); "
             + ("unstable" if fig is None else f"comfort {fig.comfort:.4f} ({fig.improvement:+.1%}), violation "
-               f"{fig.violation:+.4f}") + (" accepted" if accepted else " rejected"))
+               f"{fig.violation:+.4f} ({max(fig.violations, key=fig.violations.get)})")
+            + (" accepted" if accepted else " rejected"))
         if accepted:
             x, data, V, cur = xn, dn, Vn, fig
             rho *= _GROW
