@@ -33,7 +33,7 @@ solver:
 reduction: {max_order: 14, tol: 0.05}
 discretization: {delay_samples: 1}
 design:
-  refine: {iterations: 30, max_sensitivity: 2.5, trust: 0.3, penalty: 30.0, pole_radius: 0.998}
+  refine: {iterations: 25, max_sensitivity: 2.5, trust: 0.3, penalty: 30.0, pole_radius: 0.998}
 evaluation:
   loads: [1.0]
   roads: [minor, motorway]

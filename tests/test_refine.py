@@ -19,7 +19,9 @@ import pytest
 
 from synth.benchmark.config import load_config
 from synth.benchmark.evaluate import MEASUREMENTS, evaluate
-from synth.benchmark.limit import LimitProblem, nominal_controller
+from synth.benchmark.evaluate import simulate_sampled_data
+from synth.benchmark.limit import PEAK_SIGNALS, LimitProblem, nominal_controller, prepare
+from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
 from synth.benchmark.limit.frequency import _compress
 from synth.benchmark.refine import _directions, refine_problem, refine_realized
 from synth.benchmark.spec import sample_time
@@ -53,24 +55,58 @@ def test_directions_are_the_first_order_change_of_the_controller():
     mc, x = ModalController.from_ss(_modal_example())
     basis, V = _directions(mc, x)
     n = mc.n
-    assert basis.size == 2 * n and V.shape == (4, 2 * n, 5 * n)
+    assert basis.size == 2 * n + 1 and V.shape == (4, 2 * n + 1, 5 * n + 4)
     z = np.exp(1j * np.array([0.5, 7.0, 90.0, 400.0]) * TS)
-    phi = basis.response(z)  # (nz, 2n)
+    phi = basis.response(z)  # (nz, 2n + 1)
     rng = np.random.default_rng(1)
-    y = rng.normal(size=5 * n)
+    y = rng.normal(size=5 * n + 4)  # (ΔB, Δa, ΔD)
     dK_model = np.einsum("zk,jky,y->zj", phi, V, y)
     h = 1e-6
     xp = x.copy()
-    xp[:n] += h * y[4 * n:]
+    xp[:n] += h * y[4 * n:5 * n]
     xp[n:5 * n] += h * y[:4 * n]
+    xp[5 * n:] += h * y[5 * n:]
     K0 = frequency_response(mc.to_ss(x), z)[:, 0, :]
     K1 = frequency_response(mc.to_ss(xp), z)[:, 0, :]
     dK_fd = (K1 - K0) / h
     assert np.allclose(dK_model, dK_fd, rtol=1e-4, atol=1e-6 * np.max(np.abs(dK_fd)))
     # the pole directions alone matter (a wrong V for the modal blocks fails here)
-    y_pole = np.zeros(5 * n)
-    y_pole[4 * n:] = 1.0
+    y_pole = np.zeros(5 * n + 4)
+    y_pole[4 * n:5 * n] = 1.0
     assert np.max(np.abs(np.einsum("zk,jky,y->zj", phi, V, y_pole))) > 1e-3
+
+
+def test_pulse_data_carry_every_direction_including_the_feedthrough():
+    """The stored pulse responses of the direction basis predict the simulated change of the pulse
+    response under a small change of D (the basis' feedthrough), of B and of a pole, to first order."""
+    problem = LimitProblem(load=1.0, pulses=("medium",)).digital(TS, max_sensitivity=2.5)
+    mc, x = ModalController.from_ss(_two_state())
+    n = mc.n
+    basis, V = _directions(mc, x)
+    data = prepare(problem, basis, nominal=mc.to_ss(x), compress="gram")
+    pd = data.pulses[0]
+    M = (V / data.scale[:, None, None]).reshape(4 * basis.size, -1)
+    names = list(data.G.output_labels)
+    iz = [names.index(sig) for sig in PEAK_SIGNALS]
+    tau = tuple(float(v) for v in axle_delays(problem.params(), problem.v))
+    t = np.arange(pd.n_fine) * pd.dt
+    w = pulse_inputs(t, float(PULSES["medium"].q_max), float(PULSES["medium"].ld_over_v), tau)
+    idx = np.rint(pd.t / pd.dt).astype(int)
+    for j in (5 * n + 1, 5 * n + 3, n + 4 * 0 + 1, 4 * n):  # ΔD (2 channels), a ΔB, a pole
+        y = np.zeros(5 * n + 4)
+        h = 1e-3 * max(abs(x[j]), 1.0) if j >= 5 * n else 1e-4
+        y[j] = h
+        xp = x.copy()
+        xp[:n] += y[4 * n:5 * n]
+        xp[n:5 * n] += y[:4 * n]
+        xp[5 * n:] += y[5 * n:]
+        z0 = simulate_sampled_data(data.G, mc.to_ss(x), w, pd.substeps, delay_samples=1).y[idx][:, iz].T
+        z1 = simulate_sampled_data(data.G, mc.to_ss(xp), w, pd.substeps, delay_samples=1).y[idx][:, iz].T
+        assert np.allclose(z0, pd.z0, rtol=1e-6, atol=1e-9 * np.abs(pd.z0).max())
+        dz_model = pd.Z @ (M @ y)
+        dz = z1 - z0
+        assert np.abs(dz).max() > 0
+        assert np.abs(dz_model - dz).max() <= 0.02 * np.abs(dz).max()
 
 
 def test_gram_compression_equals_qr_and_falls_back():

@@ -84,6 +84,7 @@ class DirectionBasis(DiscreteBasis):
     Ab: np.ndarray | None = None
     Bb: np.ndarray | None = None
     Cb: np.ndarray | None = None
+    Db: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -93,6 +94,12 @@ class DirectionBasis(DiscreteBasis):
         if self.Ab.shape != (n, n) or self.Bb.shape != (n, 1) or self.Cb.shape[1] != n:
             raise ParameterError(f"DirectionBasis matrices do not fit: Ab {self.Ab.shape}, Bb {self.Bb.shape}, "
                                  f"Cb {self.Cb.shape}")
+        if self.Db is not None and self.Db.shape != (self.Cb.shape[0], 1):
+            raise ParameterError(f"DirectionBasis feedthrough must have shape ({self.Cb.shape[0]}, 1), got {self.Db.shape}")
+
+    def feedthrough(self) -> np.ndarray:
+        """``D_b`` (zeros when none): ``φ(z) = C_b (zI - A_b)^{-1} B_b + D_b``."""
+        return np.zeros((self.size, 1)) if self.Db is None else self.Db
 
     @property
     def size(self) -> int:
@@ -109,16 +116,17 @@ class DirectionBasis(DiscreteBasis):
         n = self.Ab.shape[0]
         X = np.linalg.solve(z[:, None, None] * np.eye(n)[None] - self.Ab[None],
                             np.broadcast_to(self.Bb.astype(complex), (z.size, n, 1)))
-        return (self.Cb @ X)[:, :, 0]
+        return (self.Cb @ X)[:, :, 0] + self.feedthrough()[:, 0][None, :]
 
 
 def _directions(mc: ModalController, x: np.ndarray) -> tuple[DirectionBasis, np.ndarray]:
-    """The direction basis at the modal parameters `x` and the map ``V`` from ``y = (ΔB (n·4), Δa (n))``
-    to the basis coefficients, shape ``(4, 2n, 5n)`` (channel, function, parameter).
+    """The direction basis at the modal parameters `x` and the map ``V`` from
+    ``y = (ΔB (n·4), Δa (n), ΔD (4))`` to the basis coefficients, shape ``(4, 2n+1, 5n+4)`` (channel,
+    function, parameter).
 
-    Functions ``k < n``: ``[C R]_k``; ``k ≥ n``: ``[C R²]_{k-n}``, each normalized to unit RMS on the
-    unit circle (the normalization is in ``C_b``; ``V`` maps to the coefficients of the normalized
-    functions).
+    Functions ``k < n``: ``[C R]_k``; ``n ≤ k < 2n``: ``[C R²]_{k-n}``; ``k = 2n``: the constant 1 (the
+    feedthrough), each normalized to unit RMS on the unit circle (the normalization is in ``C_b``;
+    ``V`` maps to the coefficients of the normalized functions).
     """
     n = mc.n
     a, B, _D = mc.split(x)
@@ -126,13 +134,18 @@ def _directions(mc: ModalController, x: np.ndarray) -> tuple[DirectionBasis, np.
     c = mc.C[:, None]
     Ab = np.block([[A.T, np.zeros((n, n))], [np.eye(n), A.T]])  # x2 = R^T x1: functions [C R^2]
     Bb = np.vstack([c, np.zeros((n, 1))])
-    raw = DirectionBasis((1.0,), mc.Ts, Ab=Ab, Bb=Bb, Cb=np.eye(2 * n))
+    Cb = np.vstack([np.eye(2 * n), np.zeros((1, 2 * n))])
+    Db = np.zeros((2 * n + 1, 1))
+    Db[-1, 0] = 1.0
+    raw = DirectionBasis((1.0,), mc.Ts, Ab=Ab, Bb=Bb, Cb=Cb, Db=Db)
     w = np.linspace(1e-3, math.pi / mc.Ts, 2000)
     rms = np.sqrt(np.mean(np.abs(raw.response(np.exp(1j * w * mc.Ts))) ** 2, axis=0))
     if not np.all(np.isfinite(rms)) or np.any(rms <= 0):
         raise ParameterError("the controller's parameter directions are degenerate (a pole on the unit circle?)")
-    basis = DirectionBasis((1.0,), mc.Ts, Ab=Ab, Bb=Bb, Cb=np.diag(1.0 / rms))
-    V = np.zeros((4, 2 * n, 5 * n))
+    basis = DirectionBasis((1.0,), mc.Ts, Ab=Ab, Bb=Bb, Cb=Cb / rms[:, None], Db=Db / rms[:, None])
+    V = np.zeros((4, 2 * n + 1, 5 * n + 4))
+    for j in range(4):
+        V[j, 2 * n, 5 * n + j] = 1.0  # ΔD[j]: the constant on channel j
     for l in range(n):
         for j in range(4):
             V[j, l, 4 * l + j] = 1.0  # ΔB[l, j]: function [C R]_l on channel j
@@ -214,10 +227,12 @@ def _row_backoff(R: np.ndarray, Mpinv: np.ndarray, trust: float, backoff: float)
 
 
 def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, trust: float, *,
-          penalty: float, pole_radius: float, solver_tol: float, backoff: float = 0.0) -> tuple[np.ndarray, float, float]:
+          penalty: float, pole_radius: float, solver_tol: float, backoff: float = 0.0,
+          elastic: bool = True) -> tuple[np.ndarray, float, float]:
     """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
     predicted slack)``.  Every relative bound is tightened by `backoff` (the expected second-order
-    error of the linearization over the step).
+    error of the linearization over the step).  ``elastic=False`` (a start that holds every bound)
+    fixes the slack at 0.
 
     Raises
     ------
@@ -252,8 +267,10 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         pts = np.exp(1j * sd.omega * mc.Ts)
         names = list(data.Gd.output_labels)
         Gyu = frequency_response(data.Gd, pts)[:, [names.index(m_) for m_ in MEASUREMENTS], 3]
+    if not elastic:  # a feasible start: hard bounds (the linear model's step stays feasible)
+        cons.append(e == 0)
     a = mc.split(x)[0]
-    da = y[4 * n:]
+    da = y[4 * n:5 * n]
     k = 0
     for b in mc.blocks:
         rmax = pole_radius + (1.0 - pole_radius) * (e - backoff)  # exact in Δa: the back-off only keeps it level
@@ -282,8 +299,9 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
 
     def candidate(yv: np.ndarray) -> np.ndarray:
         xn = x.copy()
-        xn[:n] += yv[4 * n:]
+        xn[:n] += yv[4 * n:5 * n]
         xn[n:5 * n] += yv[:4 * n].reshape(n, 4).ravel()
+        xn[5 * n:] += yv[5 * n:]
         return xn
 
     yv = np.zeros(ny)
@@ -464,8 +482,13 @@ def refine_realized(
         ts = time.perf_counter()
         try:
             backoff = min(kappa * rho**2, _MAX_BACKOFF)
-            xn, pred, slack = _step(data, V, mc, x, rho, penalty=penalty, pole_radius=pole_radius,
-                                    solver_tol=solver_tol, backoff=backoff)
+            kw = dict(penalty=penalty, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff)
+            try:
+                xn, pred, slack = _step(data, V, mc, x, rho, elastic=cur.violation > 0, **kw)
+            except SolverError:
+                if cur.violation > 0:
+                    raise
+                xn, pred, slack = _step(data, V, mc, x, rho, elastic=True, **kw)  # the back-off left no room
         except SolverError as exc:
             steps.append(RefineStep(it, rho, math.nan, math.nan, None, False, time.perf_counter() - ts, str(exc)))
             rho *= _SHRINK

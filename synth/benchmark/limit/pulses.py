@@ -218,11 +218,13 @@ def _pulse_data_sampled(problem: LimitProblem, params: Any, G: control.StateSpac
     # basis filters along the samples, every (substep, signal, channel) at once
     Ab, Bb, Cb = basis.state_space()
     Nb = basis.size
+    # a basis with feedthrough (synth.benchmark.refine.DirectionBasis: the controller's D) adds Db e_k
+    Db = basis.feedthrough() if hasattr(basis, "feedthrough") else None
     gk = g.reshape(n_s, -1)
-    xb = np.zeros((Nb, gk.shape[1]))
+    xb = np.zeros((Ab.shape[0], gk.shape[1]))
     zeta = np.empty((n_s, Nb, gk.shape[1]))
     for k in range(n_s):
-        zeta[k] = Cb @ xb
+        zeta[k] = Cb @ xb if Db is None else Cb @ xb + Db @ gk[k][None, :]
         xb = Ab @ xb + Bb @ gk[k][None, :]
     zeta = zeta.reshape(n_s, Nb, M, S, 4)
     zeta = np.transpose(zeta, (0, 2, 3, 4, 1)).reshape(T, S, 4 * Nb)  # fine time, signal, column i*N + k
