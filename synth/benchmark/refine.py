@@ -231,8 +231,10 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
           elastic: bool = True) -> tuple[np.ndarray, float, float]:
     """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
     predicted slack)``.  Every relative bound is tightened by `backoff` (the expected second-order
-    error of the linearization over the step).  ``elastic=False`` (a start that holds every bound)
-    fixes the slack at 0.
+    error of the linearization over the step).  ``elastic=True``: one slack ``e ≥ 0`` relaxes every
+    bound (relative; a start that violates some).  ``elastic=False`` (a start that holds every bound):
+    the slack ``λ ∈ [0, 1]`` gives back only a share of each bound's back-off, never more than the
+    bound itself (the spec's bounds are hard); the returned slack is ``λ · backoff``.
 
     Raises
     ------
@@ -246,9 +248,13 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     y, t, e = cp.Variable(ny), cp.Variable(), cp.Variable(nonneg=True)
     xq = M @ y
     cons = [cp.norm(xq, 2) <= trust, _soc(t, data.cones[0], data.passive_rms, xq)]
+    if not elastic:
+        cons.append(e <= 1.0)  # e is λ: the share of the back-off given back
     for c in data.cones[1:]:
         m = _margin(data, c)  # 0 where the bound is the passive truck's own σ: no back-off there either
-        cons.append(_soc(1.0 + e, c, c.bound * (1.0 - m) * (1.0 - (backoff if m > 0 else 0.0)), xq))
+        bc = backoff if m > 0 else 0.0
+        lhs = 1.0 + e if elastic else 1.0 + e * (bc / (1.0 - bc))
+        cons.append(_soc(lhs, c, c.bound * (1.0 - m) * (1.0 - bc), xq))
     if data.sensitivity is not None:
         # |S| <= M as |1 - K G| >= 1/M: the return difference d = 1 - K G is affine in K (exact in ΔB;
         # the Youla data give ΔS = S0 Q H_yv, i.e. Δd = -(M x) / S0²); the reverse-convex bound is
@@ -261,19 +267,21 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         base = (np.conj(u) * d0).real  # = |d0|
         sm = sd.bound * (1.0 - DESIGN_MARGIN)
         bs = _row_backoff(proj * sm, Mpinv, trust, backoff) if backoff > 0 else np.zeros(sd.omega.size)
-        bs_param = cp.Parameter(sd.omega.size, nonneg=True, value=np.asarray(bs, dtype=float))
-        # |S| <= sm (1 + e) / (1 + bs)
-        cons.append(proj @ y + base >= cp.multiply((1.0 + bs_param) / sm, cp.inv_pos(1.0 + e)))
+        bs = np.asarray(bs, dtype=float) * np.ones(sd.omega.size)
+        corr = cp.Parameter(sd.omega.size, nonneg=True, value=np.zeros(sd.omega.size))  # the correction below
+        if elastic:  # |S| <= sm (1 + e) / (1 + bs + corr)
+            cons.append(proj @ y + base >= cp.multiply((1.0 + bs + corr) / sm, cp.inv_pos(1.0 + e)))
+        else:  # |S| <= sm / (1 + bs (1 - λ) + corr)
+            cons.append(proj @ y + base >= (1.0 + bs - e * bs + corr) / sm)
         pts = np.exp(1j * sd.omega * mc.Ts)
         names = list(data.Gd.output_labels)
         Gyu = frequency_response(data.Gd, pts)[:, [names.index(m_) for m_ in MEASUREMENTS], 3]
-    if not elastic:  # a feasible start: hard bounds (the linear model's step stays feasible)
-        cons.append(e == 0)
     a = mc.split(x)[0]
     da = y[4 * n:5 * n]
     k = 0
     for b in mc.blocks:
-        rmax = pole_radius + (1.0 - pole_radius) * (e - backoff)  # exact in Δa: the back-off only keeps it level
+        # exact in Δa: the back-off only keeps it level with the others
+        rmax = pole_radius + (1.0 - pole_radius) * ((e - backoff) if elastic else (e - 1.0) * backoff)
         if b == 1:
             cons += [a[k] + da[k] <= rmax, a[k] + da[k] >= -rmax]
         else:
@@ -290,8 +298,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         rhs += [((hi - pd.z0) / zu).ravel(), ((pd.z0 - lo) / zl).ravel()]
     R = np.vstack(rows) if rows else np.zeros((0, ny))
     r = np.concatenate(rhs) if rhs else np.zeros(0)
-    if R.size and backoff > 0:
-        r = r - _row_backoff(R, Mpinv, trust, backoff)
+    brow = _row_backoff(R, Mpinv, trust, backoff) if (R.size and backoff > 0) else np.zeros(r.size)
+    r = r - brow
     keep = np.zeros(r.size, dtype=bool)
     near = np.flatnonzero(-r > -_CUT_NEAR)
     keep[near[np.argsort(r[near])[:_CUT_ROWS]]] = True
@@ -307,8 +315,9 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     yv = np.zeros(ny)
     for _correction in range(_SENS_CORRECTIONS + 1):
         for _round in range(_CUT_ROUNDS):
-            extra = [R[keep] @ y <= r[keep] + e] if keep.any() else []
-            prob = cp.Problem(cp.Minimize(t + penalty * e), cons + extra)
+            give = e if elastic else e * brow[keep]
+            extra = [R[keep] @ y <= r[keep] + give] if keep.any() else []
+            prob = cp.Problem(cp.Minimize(t + penalty * (e if elastic else backoff * e)), cons + extra)
             try:
                 prob.solve(solver=cp.CLARABEL, **options)
             except cp.error.SolverError as exc:
@@ -317,7 +326,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
                 raise SolverError(f"Clarabel returned status {prob.status!r} on the refinement step",
                                   status=prob.status)
             yv = np.asarray(y.value, dtype=float)
-            excess = R @ yv - r - float(e.value)
+            excess = R @ yv - r - (float(e.value) if elastic else float(e.value) * brow)
             new = np.flatnonzero((excess > 1e-4) & ~keep)
             if new.size == 0:
                 break
@@ -329,12 +338,14 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         # those points backed off by the excess
         Kz = mc.response(candidate(yv)[None], pts)[0]
         s_true = np.abs(1.0 / (1.0 - np.einsum("zk,zk->z", Kz, Gyu)))
-        ratio = s_true * (1.0 + bs_param.value) / (sm * (1.0 + float(e.value)))
+        ev = float(e.value)
+        ratio = (s_true * (1.0 + bs + corr.value) / (sm * (1.0 + ev)) if elastic
+                 else s_true * (1.0 + bs * (1.0 - ev) + corr.value) / sm)
         over = ratio > 1.0 + 1e-3
         if not over.any():
             break
-        bs_param.value = np.where(over, bs_param.value + (ratio - 1.0) + 2e-3, bs_param.value)
-    return candidate(yv), float(t.value) * float(data.passive_rms), float(e.value)
+        corr.value = np.where(over, corr.value + (ratio - 1.0) + 2e-3, corr.value)
+    return candidate(yv), float(t.value) * float(data.passive_rms), float(e.value) * (1.0 if elastic else backoff)
 
 
 # =============================================================================================
