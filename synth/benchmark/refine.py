@@ -66,6 +66,8 @@ _CUT_ROUNDS, _CUT_ROWS = 8, 2000
 _CUT_NEAR = 0.3
 #: largest back-off of a step's bounds for the linearization error (relative)
 _MAX_BACKOFF = 0.02
+#: the pole-radius bound is imposed this much inside (the solver's feasibility tolerance)
+_POLE_SLACK = 1e-6
 #: re-solves of one step with the sensitivity backed off where its exact value exceeds the bound
 _SENS_CORRECTIONS = 3
 
@@ -176,10 +178,11 @@ class LoopFigures:
     passive : float
         The passive truck's, m/s².
     violations : mapping of str to float
-        Per bound, the relative excess over the spec's limit (no design margin): ``value / limit - 1``
-        (≤ 0: held) for every k·σ and noise-force bound, the worst pulse peak per pulse
-        (``pulse_<name>``, the stored time grid), the input sensitivity peak (``sensitivity``) and
-        the controller pole radius (``pole_radius``, in units of ``1 - pole_radius``).
+        Per bound, the relative excess over its limit: ``value / limit - 1`` (≤ 0: held) for every k·σ and
+        noise-force bound, the worst pulse peak per pulse (``pulse_<name>``, the stored time grid, against
+        the limit less the pulse design margin of the limit, 0.2 %, none on a passive-owned peak), the
+        input sensitivity peak (``sensitivity``) and the controller pole radius (``pole_radius``, in units
+        of ``1 - pole_radius``).
     """
 
     comfort: float
@@ -207,7 +210,12 @@ def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: f
     for c in data.cones[1:]:
         v[c.name] = float(c.value(x0) / c.bound - 1.0)
     for pd in data.pulses:
+        # against the limits less the pulse design margins (none on a passive-owned peak): the stored
+        # grid holds to them what the evaluation's finer, longer one holds to the limit (measured: a
+        # design held on the stored grid with no margin verified at 1.0013 x the rear tire limit)
         vh, vl = _violations(pd, x0, data.decay_fraction)
+        mu, ml = _pulse_margins(pd)
+        vh, vl = vh + mu[:, None], vl + ml[:, None]  # (conservative by (1 - f) mu on the decay window)
         v[f"pulse_{pd.pulse}"] = float(max(vh.max(), vl.max()))
     if data.sensitivity is not None:
         v["sensitivity"] = float(np.max(np.abs(data.sensitivity.s0)) / data.sensitivity.bound - 1.0)
@@ -281,7 +289,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     k = 0
     for b in mc.blocks:
         # exact in Δa: the back-off only keeps it level with the others
-        rmax = pole_radius + (1.0 - pole_radius) * ((e - backoff) if elastic else (e - 1.0) * backoff)
+        # (less 1e-6: the radius is a design-side bound, held strictly despite the solver's tolerance)
+        rmax = pole_radius - _POLE_SLACK + (1.0 - pole_radius) * ((e - backoff) if elastic else (e - 1.0) * backoff)
         if b == 1:
             cons += [a[k] + da[k] <= rmax, a[k] + da[k] >= -rmax]
         else:
@@ -317,7 +326,9 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         for _round in range(_CUT_ROUNDS):
             give = e if elastic else e * brow[keep]
             extra = [R[keep] @ y <= r[keep] + give] if keep.any() else []
-            prob = cp.Problem(cp.Minimize(t + penalty * (e if elastic else backoff * e)), cons + extra)
+            # feasible start: giving back the whole back-off costs `backoff` in comfort ratio (a safety
+            # preference, not a bound: at the penalty's price the step gave up 10 % comfort for it, measured)
+            prob = cp.Problem(cp.Minimize(t + (penalty * e if elastic else backoff * e)), cons + extra)
             try:
                 prob.solve(solver=cp.CLARABEL, **options)
             except cp.error.SolverError as exc:
