@@ -35,7 +35,6 @@ the independent evaluation (:func:`synth.benchmark.evaluate.evaluate`) of the re
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from collections.abc import Callable, Mapping
