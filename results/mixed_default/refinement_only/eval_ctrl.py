@@ -10,7 +10,7 @@ from synth.lti.discretize import sampled_plant
 from synth.lti.response import frequency_response
 from synth.benchmark.evaluate import MEASUREMENTS
 d = json.load(open(sys.argv[1])); K = controller_from_dict(d["discrete"] if "discrete" in d else d)
-cfg = load_config("/work/wt/mixed13/problems/mixed_default.yaml")
+cfg = load_config("problems/mixed_default.yaml")
 ev = evaluate_controllers(cfg, {"discrete": K})
 print("instabilities", ev.instabilities, "passed_limits (power refs apart)", ev.passed_limits)
 for form, load, e in ev.evaluations:
