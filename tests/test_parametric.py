@@ -165,3 +165,13 @@ def test_truck_proven_certificate_on_a_sub_range_of_the_committed_schedule():
     assert cert.certified and cert.checked_stable
     assert cert.lipschitz_source == "proven (Taylor model)"
     assert cert.grid[0] == 0.45 and cert.grid[-1] == 0.5
+
+
+def test_certification_grid_always_holds_the_knots():
+    """The proven model needs K(θ) affine on every cell: a schedule's interior knot joins any grid."""
+    f = _oscillator(1.0, 0.5, 0.2, c=0.5)
+    K0 = control.ss(np.array([[0.5]]), np.array([[0.1]]), np.ones((1, 1)), np.array([[-0.2]]), f.Ts)
+    K1 = control.ss(np.array([[0.4]]), np.array([[0.12]]), np.ones((1, 1)), np.array([[-0.25]]), f.Ts)
+    Ks = ScheduledController.from_vertices((1,), [0.0, 0.5, 1.0], [K0, K1, K0])
+    cert = certify_stability(_family_loops(f), Ks, grid=[0.0, 1.0], check_points=11, proven=f)
+    assert cert.certified and 0.5 in cert.grid

@@ -39,12 +39,12 @@ import numpy as np
 from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.params import TruckParameters
 from synth.benchmark.spec import check_sample_time
-from synth.benchmark.truck import second_order_model, truck_model
+from synth.benchmark.truck import _output_rows, second_order_model, truck_model
 from synth.benchmark.tune import ModalController, _check_problems, _LoadModel, _optimize, _step_scale
 from synth.exceptions import ParameterError, UnstableError
 from synth.lti.parametric import MassFamily
 from synth.lti.sampled import SampledLoop, sampled_loop
-from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability, modal_parameters
+from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability
 
 __all__ = ["SCHEDULE_LOADS", "ScheduledTuneResult", "start_schedule", "tune_scheduled", "tune_vertices", "truck_family",
            "truck_mass_family", "certify", "evaluate_schedule"]
@@ -315,7 +315,7 @@ def tune_vertices(
     ParameterError
         No design load, loads that do not cover the schedule's range, a repeated load.
     """
-    from synth.benchmark.tune import tune
+    from synth.benchmark.tune import _structure_params, tune
 
     t0 = time.perf_counter()
     thetas = [float(p.load) for p in problems]
@@ -339,9 +339,7 @@ def tune_vertices(
         res = tune(re_knotted.at(th), [prob], max_sensitivity=max_sensitivity, max_iter=max_iter, method=method,
                    max_seconds=max_seconds, structure=mc,
                    progress=None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m}")))
-        A, B, _, D = (np.asarray(x, float) for x in (res.controller.A, res.controller.B, res.controller.C,
-                                                      res.controller.D))
-        X.append(modal_parameters(mc.blocks, A, B, D))
+        X.append(_structure_params(mc, res.controller))
         comfort[th] = res.comfort[th]
         passive[th] = res.passive[th]
         ratios = {k: (v[1] / v[2] if v[2] else float(v[1])) for k, v in res.constraints[th].items()}
@@ -404,10 +402,12 @@ def truck_mass_family(Ts: float, *, delay_samples: int = 1,
         if np.max(np.abs(a - b)) > 1e-12 * max(1.0, float(np.max(np.abs(a)))):
             raise ParameterError(f"the truck's {name} depends on the load fraction: not of the affine-mass class")
     n = m0.n
+    outputs = {name: (kind, key) for name, kind, key in _output_rows(m0)}  # the truck's own output table
     rows, lrows = [], []
     for name in MEASUREMENTS:
-        kind, key = {"y_defl_front": ("defl", "susp_front"), "y_defl_rear": ("defl", "susp_rear"),
-                     "y_acc_front": ("acc", "axle_front"), "y_acc_rear": ("acc", "axle_rear")}[name]
+        kind, key = outputs[name]
+        if kind not in ("defl", "acc"):
+            raise ParameterError(f"measurement {name} is a {kind} output: not of the affine-mass form here")
         if kind == "defl":
             rows.append(np.concatenate([m0.deflections[key], np.zeros(n)]))
             lrows.append(np.zeros(n))
@@ -436,10 +436,9 @@ def certify(Ks: ScheduledController, *, delay_samples: int = 1, factors: dict[st
     radius is also checked independently on ``check_points`` uniform points.
     """
     lo, hi = Ks.range
-    grid = np.union1d(np.linspace(lo, hi, grid_points), Ks.knots)
     mass = truck_mass_family(Ks.Ts, delay_samples=delay_samples, factors=factors) if proven else None
     return certify_stability(truck_family(Ks.Ts, delay_samples=delay_samples, factors=factors), Ks,
-                             grid=grid, max_depth=max_depth, substeps=substeps,
+                             grid=np.linspace(lo, hi, grid_points), max_depth=max_depth, substeps=substeps,
                              check_points=check_points, proven=mass)
 
 

@@ -443,7 +443,7 @@ def certify_stability(
         pts = np.union1d(controller.knots, np.linspace(lo, hi, 21))
     else:
         pts = np.array([_check_theta(t, lo, hi, "grid point") for t in grid])
-    pts = np.union1d(pts, [lo, hi])
+    pts = np.union1d(pts, [lo, hi, *controller.knots])  # K(θ) is affine on every cell
     if lipschitz is not None and not (math.isfinite(lipschitz) and lipschitz >= 0):
         raise ParameterError(f"lipschitz must be a finite bound >= 0, got {lipschitz!r}")
     if proven is not None:
@@ -494,9 +494,10 @@ def certify_stability(
         slope_k = tuple((xb - xa) / (b - a) for xa, xb in zip(Ka, Kb))
         ex = loop_expansion(proven, controller.matrices(t), slope_k, t, a, b)
         Tt = T(t)
-        if np.linalg.norm(ex.T0 - Tt, 2) > 1e-9 * max(1.0, float(np.linalg.norm(Tt, 2))):
+        mismatch = float(np.linalg.norm(ex.T0 - Tt, 2))
+        if mismatch > 1e-9 * max(1.0, float(np.linalg.norm(Tt, 2))):
             raise ParameterError(f"the proven family does not reproduce the loop of `family` at theta = {t} "
-                                 f"(mismatch {np.linalg.norm(ex.T0 - Tt, 2):.3g})")
+                                 f"(mismatch {mismatch:.3g})")
         best = (0.0, math.inf, math.inf)
         for W, Wi, c in fac(t):
             g = float(np.linalg.norm(W @ ex.T1 @ Wi, 2))
