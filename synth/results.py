@@ -466,7 +466,10 @@ def _refinement_dict(ref) -> dict | None:
     return {
         "start": figs(ref.start), "final": figs(ref.final), "penalty": ref.penalty,
         "merit_start": ref.start.merit(ref.penalty), "merit_final": ref.final.merit(ref.penalty),
-        "seconds": ref.seconds,
+        "seconds": ref.seconds, "verified": ref.verified,
+        "verifications": [{"after_step": v.after_step, "worst_peak_ratio": v.worst_peak_ratio,
+                           "worst_peak": v.worst_peak, "worst_sigma_ratio": v.worst_sigma_ratio,
+                           "passed": v.passed, "tightened": list(v.tightened)} for v in ref.verifications],
         "steps": [{"iteration": s.iteration, "trust": s.trust, "predicted_comfort": s.predicted,
                    "slack": s.slack, "accepted": s.accepted, "seconds": s.seconds, "note": s.note,
                    "figures": figs(s.figures)} for s in ref.steps],

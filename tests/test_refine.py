@@ -2,7 +2,11 @@
 
 * the direction basis is the exact first-order change of the controller in its modal parameters
   (finite differences of K(z), an identity of the construction that a wrong map V breaks);
-* the Gram factorization of a cone equals the QR one (and falls back to QR when ill-conditioned);
+* the Gram factorization of a cone equals the QR one, and is rank-revealing where the parameter
+  directions are dependent (fewer rows, the same values);
+* the acceptance rule: by merit while a bound is violated, then only candidates that hold every bound;
+  raised pulse margins survive a rebuild of the data; a failed independent check raises the margins and
+  starts another round, a passed one ends the stage;
 * on a small case (two pulses, a 2-state controller) the stage never returns a worse merit than its
   start, keeps the order and sample time, and its controller runs stable with the delay in the
   independent evaluation, whose comfort agrees with the stage's model;
@@ -11,6 +15,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import control
@@ -23,7 +28,9 @@ from synth.benchmark.evaluate import simulate_sampled_data
 from synth.benchmark.limit import PEAK_SIGNALS, LimitProblem, nominal_controller, prepare
 from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
 from synth.benchmark.limit.frequency import _compress
-from synth.benchmark.refine import _directions, refine_problem, refine_realized
+import synth.benchmark.refine as refine_mod
+from synth.benchmark.limit.results import LimitVerification
+from synth.benchmark.refine import LoopFigures, _accept, _directions, _with_margins, refine_problem, refine_realized
 from synth.benchmark.spec import sample_time
 from synth.benchmark.tune import ModalController
 from synth.exceptions import ConfigError, ParameterError
@@ -109,19 +116,94 @@ def test_pulse_data_carry_every_direction_including_the_feedthrough():
         assert np.abs(dz_model - dz).max() <= 0.02 * np.abs(dz).max()
 
 
-def test_gram_compression_equals_qr_and_falls_back():
+def test_gram_compression_equals_qr_and_is_rank_revealing():
     rng = np.random.default_rng(0)
     M = rng.normal(size=(500, 12))
     m = rng.normal(size=500)
     x = rng.normal(size=12)
     for method in ("qr", "gram"):
         R, r, rest = _compress(M, m, 12, method)
+        assert R.shape == (12, 12)
         assert math.isclose(np.linalg.norm(R @ x + r) ** 2 + rest**2, np.linalg.norm(M @ x + m) ** 2, rel_tol=1e-10)
-    M[:, 3] = M[:, 2]  # rank deficient: the Cholesky fails or is singular, QR is used
+    R, _r, _rest = _compress(M, m, 12, "qr")
+    assert np.allclose(R, np.triu(R))  # Householder: upper triangular
+    # two dependent pairs of columns (two real controller poles at the same radius make two pairs of
+    # direction functions equal): the Gram factor drops those directions and keeps every value
+    M[:, 3] = M[:, 2]
+    M[:, 7] = -2.0 * M[:, 5]
     R, r, rest = _compress(M, m, 12, "gram")
-    assert math.isclose(np.linalg.norm(R @ x + r) ** 2 + rest**2, np.linalg.norm(M @ x + m) ** 2, rel_tol=1e-9)
+    assert R.shape == (10, 12)
+    for xx in (x, np.zeros(12), 1e3 * rng.normal(size=12)):
+        assert math.isclose(np.linalg.norm(R @ xx + r) ** 2 + rest**2, np.linalg.norm(M @ xx + m) ** 2, rel_tol=1e-9)
+    Rq, rq, restq = _compress(M, m, 12, "qr")  # QR keeps 12 rows (two of them ~0 in R) and the same values
+    assert math.isclose(np.linalg.norm(Rq @ x + rq) ** 2 + restq**2, np.linalg.norm(M @ x + m) ** 2, rel_tol=1e-9)
     with pytest.raises(ParameterError, match="compress must be one of"):
         _compress(M, m, 12, "svd")
+
+
+def _figs(comfort: float, violation: float) -> LoopFigures:
+    return LoopFigures(comfort, 1.0, {"pulse_medium": violation, "sensitivity": -0.5})
+
+
+def test_acceptance_keeps_a_feasible_iterate_feasible():
+    pen = 30.0
+    infeasible, feasible = _figs(0.85, 0.2), _figs(0.84, -1e-4)
+    assert _accept(infeasible, _figs(0.90, 0.1), pen)  # merit 0.9 + 3 < 0.85 + 6
+    assert not _accept(infeasible, _figs(0.80, 0.25), pen)  # more comfort, a worse merit: 0.8 + 7.5 > 0.85 + 6
+    assert not _accept(infeasible, None, pen)  # an unstable candidate
+    # once every bound holds: a slightly infeasible candidate is refused however much comfort it buys
+    # (the merit would take it: 0.80 + 30 * 1e-4 < 0.84), a feasible one only with less comfort RMS
+    assert _figs(0.80, 1e-4).merit(pen) < feasible.merit(pen)
+    assert not _accept(feasible, _figs(0.80, 1e-4), pen)
+    assert _accept(feasible, _figs(0.83, -1e-6), pen)
+    assert _accept(feasible, _figs(0.83, 0.0), pen)
+    assert not _accept(feasible, _figs(0.845, -0.1), pen)
+
+
+def test_raised_pulse_margins_survive_a_rebuild():
+    problem = LimitProblem(load=1.0, pulses=("small", "medium")).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    basis, _V = _directions(mc, x)
+    data = prepare(problem, basis, nominal=K, compress="gram")
+    pd = data.pulses[1]
+    raised = (np.full(pd.upper.size, 0.01), np.zeros(pd.upper.size))
+    out = _with_margins(data, {"medium": raised})
+    mu, ml = out.pulses[1].margin_upper, out.pulses[1].margin_lower
+    assert np.all(mu >= 0.01) and np.array_equal(ml, pd.margin_lower)  # the larger of the two, per side
+    assert out.pulses[0] is data.pulses[0]  # the other pulse untouched
+    assert _with_margins(data, {}) is data
+
+
+def test_a_failed_check_raises_margins_and_refines_again(monkeypatch):
+    """The stage's control flow around the independent check (its figures and the check mocked: the
+    truck's own check is exercised by the slow mixed-default test)."""
+    problem = LimitProblem(load=1.0, pulses=("small", "medium")).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    seen = []
+    monkeypatch.setattr(refine_mod, "_figures", lambda data, mc, x, r: _figs(0.9 - 0.01 * len(seen), -0.01))
+
+    def fake_verify(data, Kc, value, tol):
+        seen.append(max(float(np.max(pd.margin_upper)) for pd in data.pulses))
+        ok = len(seen) > 1
+        return LimitVerification(True, -1.0, value, 0.0, 0.999 if ok else 1.004, "peak_defl_tire_rear_ext on medium",
+                                 0.5, ok, tol, object())
+
+    def fake_tightened(data, ev):
+        pd = data.pulses[1]
+        new = dataclasses.replace(pd, margin_upper=np.full(pd.upper.size, 0.05))
+        return dataclasses.replace(data, pulses=(data.pulses[0], new)), ["peak_defl_tire_rear_ext@medium: ..."]
+
+    monkeypatch.setattr(refine_mod, "_verify", fake_verify)
+    monkeypatch.setattr(refine_mod, "tightened", fake_tightened)
+    res = refine_realized(K, problem, iterations=1, round_iterations=1, verify_rounds=2)
+    assert [v.passed for v in res.verifications] == [False, True]
+    assert res.verifications[0].tightened and not res.verifications[1].tightened
+    assert res.verified is True
+    assert len(res.steps) == 2  # one step per round
+    assert seen[0] < 0.05 and seen[1] >= 0.05  # the second check saw data rebuilt with the raised margin
+    res = refine_realized(K, problem, iterations=1, verify=False)
+    assert res.verifications == () and res.verified is None
 
 
 # ------------------------------------------------------------------------------ the stage

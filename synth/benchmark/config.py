@@ -427,8 +427,11 @@ class RefineConfig(_Strict):
     After reduction and Tustin, the discrete controller (same order and Ts) is moved by trust-region
     convex steps on the exact sampled-data loop with the delay, at the nominal load: every Table 2
     pulse peak, the k-sigma and noise-force bounds, the input-sensitivity peak and the controller pole
-    radii held (elastic, feasibility first), comfort minimized. Each step is accepted only if the merit
-    (comfort, then the worst violation times ``penalty``) improves. ``iterations: 0`` (default) is off.
+    radii held (elastic, feasibility first), comfort minimized. While a bound is violated a step is
+    accepted if the merit (comfort plus the worst violation times ``penalty``) improves; once every bound
+    holds, only steps that keep every bound and lower the comfort RMS. With ``verify`` the result is checked
+    independently and, where a pulse limit is exceeded, refined again with that margin raised.
+    ``iterations: 0`` (default) is off.
     With it on, the ``discrete`` form is the refined controller; ``full`` and ``reduced`` stay the
     convex design before it (docs/synthesis.md "Refinement of the realized controller").
     """
@@ -440,6 +443,10 @@ class RefineConfig(_Strict):
     penalty: float = Field(30.0, gt=0.0, le=1e6, description="weight of the worst relative violation in the merit")
     pole_radius: float = Field(0.998, gt=0.0, lt=1.0, description="bound on every controller pole radius")
     max_minutes: float | None = Field(None, gt=0.0, description="stop after the step that passes this wall time")
+    verify: bool = Field(
+        True, description="check the result independently (finer pulse grid, longer horizon) and, where a pulse "
+        "limit is exceeded, raise its design margin and refine again")
+    verify_rounds: int = Field(2, ge=0, le=10, description="further rounds after a failed check (at most)")
 
 
 class DesignSection(_Strict):

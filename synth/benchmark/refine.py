@@ -35,6 +35,7 @@ the independent evaluation (:func:`synth.benchmark.evaluate.evaluate`) of the re
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -49,13 +50,16 @@ from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.limit.data import LimitData
 from synth.benchmark.limit.prepare import prepare
 from synth.benchmark.limit.problem import DESIGN_MARGIN, LimitProblem
-from synth.benchmark.limit.solve import _bounds_in_time, _margin, _pulse_margins, _soc, _violations
+from synth.benchmark.limit.drivers import tightened
+from synth.benchmark.limit.frequency import ResponseCache
+from synth.benchmark.limit.solve import _bounds_in_time, _margin, _pulse_margins, _soc, _verify, _violations
 from synth.benchmark.tune import ModalController
 from synth.exceptions import ParameterError, SolverError, UnstableError
 from synth.lti.response import frequency_response
 from synth.youla.basis import DiscreteBasis
 
-__all__ = ["DirectionBasis", "LoopFigures", "RefineStep", "RefineResult", "refine_realized", "refine_problem"]
+__all__ = ["DirectionBasis", "LoopFigures", "RefineStep", "RefineVerification", "RefineResult", "refine_realized",
+           "refine_problem"]
 
 #: trust region grows by this factor after an accepted step, shrinks by the other after a rejected one
 _GROW, _SHRINK = 1.5, 0.4
@@ -69,6 +73,10 @@ _MAX_BACKOFF = 0.02
 _POLE_SLACK = 1e-6
 #: re-solves of one step with the sensitivity backed off where its exact value exceeds the bound
 _SENS_CORRECTIONS = 3
+#: from a start that holds every bound, each bound is tightened by this much more (relative), not given
+#: back: a step that ends on an active bound of its linear model lands a hair beyond it on the true loop
+#: (measured: +1e-6 ... +5e-5 on the medium-pulse rear tire, every such step refused)
+_HARD_BACKOFF = 1e-4
 
 
 @dataclass(frozen=True, eq=False)
@@ -241,7 +249,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     error of the linearization over the step).  ``elastic=True``: one slack ``e ≥ 0`` relaxes every
     bound (relative; a start that violates some).  ``elastic=False`` (a start that holds every bound):
     the slack ``λ ∈ [0, 1]`` gives back only a share of each bound's back-off, never more than the
-    bound itself (the spec's bounds are hard); the returned slack is ``λ · backoff``.
+    bound itself (the spec's bounds are hard), and every bound that a step can move is tightened by
+    :data:`_HARD_BACKOFF` more, which is not given back; the returned slack is ``λ · backoff``.
 
     Raises
     ------
@@ -254,6 +263,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     Mpinv = np.linalg.pinv(M)
     y, t, e = cp.Variable(ny), cp.Variable(), cp.Variable(nonneg=True)
     xq = M @ y
+    hard = 0.0 if elastic else _HARD_BACKOFF
     cons = [cp.norm(xq, 2) <= trust, _soc(t, data.cones[0], data.passive_rms, xq)]
     if not elastic:
         cons.append(e <= 1.0)  # e is λ: the share of the back-off given back
@@ -261,7 +271,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         m = _margin(data, c)  # 0 where the bound is the passive truck's own σ: no back-off there either
         bc = backoff if m > 0 else 0.0
         lhs = 1.0 + e if elastic else 1.0 + e * (bc / (1.0 - bc))
-        cons.append(_soc(lhs, c, c.bound * (1.0 - m) * (1.0 - bc), xq))
+        hc = hard if m > 0 else 0.0
+        cons.append(_soc(lhs, c, c.bound * (1.0 - m) * (1.0 - bc) * (1.0 - hc), xq))
     if data.sensitivity is not None:
         # |S| <= M as |1 - K G| >= 1/M: the return difference d = 1 - K G is affine in K (exact in ΔB;
         # the Youla data give ΔS = S0 Q H_yv, i.e. Δd = -(M x) / S0²); the reverse-convex bound is
@@ -275,11 +286,12 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         sm = sd.bound * (1.0 - DESIGN_MARGIN)
         bs = _row_backoff(proj * sm, Mpinv, trust, backoff) if backoff > 0 else np.zeros(sd.omega.size)
         bs = np.asarray(bs, dtype=float) * np.ones(sd.omega.size)
+        hs = _row_backoff(proj * sm, Mpinv, trust, hard) if hard > 0 else np.zeros(sd.omega.size)
         corr = cp.Parameter(sd.omega.size, nonneg=True, value=np.zeros(sd.omega.size))  # the correction below
         if elastic:  # |S| <= sm (1 + e) / (1 + bs + corr)
             cons.append(proj @ y + base >= cp.multiply((1.0 + bs + corr) / sm, cp.inv_pos(1.0 + e)))
-        else:  # |S| <= sm / (1 + bs (1 - λ) + corr)
-            cons.append(proj @ y + base >= (1.0 + bs - e * bs + corr) / sm)
+        else:  # |S| <= sm / (1 + bs (1 - λ) + hs + corr)
+            cons.append(proj @ y + base >= (1.0 + bs + hs - e * bs + corr) / sm)
         pts = np.exp(1j * sd.omega * mc.Ts)
         names = list(data.Gd.output_labels)
         Gyu = frequency_response(data.Gd, pts)[:, [names.index(m_) for m_ in MEASUREMENTS], 3]
@@ -289,7 +301,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     for b in mc.blocks:
         # exact in Δa: the back-off only keeps it level with the others
         # (less 1e-6: the radius is a design-side bound, held strictly despite the solver's tolerance)
-        rmax = pole_radius - _POLE_SLACK + (1.0 - pole_radius) * ((e - backoff) if elastic else (e - 1.0) * backoff)
+        rmax = pole_radius - _POLE_SLACK + (1.0 - pole_radius) * ((e - backoff) if elastic
+                                                                  else (e - 1.0) * backoff - hard)
         if b == 1:
             cons += [a[k] + da[k] <= rmax, a[k] + da[k] >= -rmax]
         else:
@@ -307,7 +320,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     R = np.vstack(rows) if rows else np.zeros((0, ny))
     r = np.concatenate(rhs) if rhs else np.zeros(0)
     brow = _row_backoff(R, Mpinv, trust, backoff) if (R.size and backoff > 0) else np.zeros(r.size)
-    r = r - brow
+    hrow = _row_backoff(R, Mpinv, trust, hard) if (R.size and hard > 0) else np.zeros(r.size)
+    r = r - brow - hrow
     keep = np.zeros(r.size, dtype=bool)
     near = np.flatnonzero(-r > -_CUT_NEAR)
     keep[near[np.argsort(r[near])[:_CUT_ROWS]]] = True
@@ -350,7 +364,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         s_true = np.abs(1.0 / (1.0 - np.einsum("zk,zk->z", Kz, Gyu)))
         ev = float(e.value)
         ratio = (s_true * (1.0 + bs + corr.value) / (sm * (1.0 + ev)) if elastic
-                 else s_true * (1.0 + bs * (1.0 - ev) + corr.value) / sm)
+                 else s_true * (1.0 + bs * (1.0 - ev) + hs + corr.value) / sm)
         over = ratio > 1.0 + 1e-3
         if not over.any():
             break
@@ -377,6 +391,35 @@ class RefineStep:
 
 
 @dataclass(frozen=True)
+class RefineVerification:
+    """The independent check of one returned candidate (:func:`synth.benchmark.evaluate.evaluate` on the
+    problem's load, road and pulses: a finer grid and a longer horizon than the stage's stored one).
+
+    Attributes
+    ----------
+    after_step : int
+        Number of steps taken when it ran.
+    worst_peak_ratio : float
+        Largest pulse peak over its effective limit (≤ 1: every pulse limit held, no tolerance).
+    worst_peak : str
+        Which figure and pulse.
+    worst_sigma_ratio : float
+        Largest k·σ over its limit (the stage's k·σ rule).
+    passed : bool
+        Both ratios ≤ 1.
+    tightened : tuple of str
+        The pulse margins raised for the next round (empty when it passed).
+    """
+
+    after_step: int
+    worst_peak_ratio: float
+    worst_peak: str
+    worst_sigma_ratio: float
+    passed: bool
+    tightened: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
 class RefineResult:
     """Result of :func:`refine_realized`.
 
@@ -385,11 +428,14 @@ class RefineResult:
     controller : control.StateSpace
         The refined discrete controller (same order and sample time as the start).
     start, final : LoopFigures
-        Figures of the start and of the returned controller.
+        Figures of the start and of the returned controller (against the last round's margins).
     steps : tuple of RefineStep
     penalty : float
         Of the merit.
     seconds : float
+    verifications : tuple of RefineVerification
+        The independent checks of the candidate at the end of each round (empty with ``verify=False``
+        or when the stage ended infeasible on its own model).
     """
 
     controller: control.StateSpace
@@ -398,11 +444,43 @@ class RefineResult:
     steps: tuple[RefineStep, ...]
     penalty: float
     seconds: float
+    verifications: tuple[RefineVerification, ...] = ()
 
     @property
     def improved(self) -> bool:
         """The returned controller's merit is below the start's."""
         return self.final.merit(self.penalty) < self.start.merit(self.penalty)
+
+    @property
+    def verified(self) -> bool | None:
+        """The last independent check passed (None: none ran)."""
+        return self.verifications[-1].passed if self.verifications else None
+
+
+def _accept(cur: LoopFigures, fig: LoopFigures | None, penalty: float) -> bool:
+    """Acceptance of a candidate: from a start that violates a bound, a lower merit; once every bound
+    holds, only a candidate that holds every bound too, with less comfort RMS (a feasible iterate is
+    never traded for a slightly infeasible one, whatever the comfort it buys)."""
+    if fig is None:
+        return False
+    if cur.violation <= 0.0:
+        return fig.violation <= 0.0 and fig.comfort < cur.comfort
+    return fig.merit(penalty) < cur.merit(penalty)
+
+
+def _with_margins(data: LimitData, margins: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> LimitData:
+    """`data` with the pulse design margins of `margins` (per pulse: upper, lower), the larger of the two
+    per signal (a rebuilt model starts from the default margins)."""
+    if not margins:
+        return data
+    out = []
+    for pd in data.pulses:
+        if pd.pulse in margins:
+            mu, ml = _pulse_margins(pd)
+            au, al = margins[pd.pulse]
+            pd = dataclasses.replace(pd, margin_upper=np.maximum(mu, au), margin_lower=np.maximum(ml, al))
+        out.append(pd)
+    return dataclasses.replace(data, pulses=tuple(out))
 
 
 def refine_problem(cfg: Any, Ts: float, *, max_sensitivity: float) -> LimitProblem:
@@ -425,6 +503,9 @@ def refine_realized(
     min_trust: float = 1e-3,
     max_seconds: float | None = None,
     solver_tol: float = 1e-8,
+    verify: bool = True,
+    verify_rounds: int = 2,
+    round_iterations: int | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> RefineResult:
     """Refine a realized discrete controller by trust-region sequential convex programming.
@@ -437,7 +518,7 @@ def refine_realized(
     problem : LimitProblem
         A digital problem (:meth:`LimitProblem.digital`) with ``max_sensitivity`` set.
     iterations : int
-        Convex steps (each one SOCP and one build of the exact loop data).
+        Convex steps of the first round (each one SOCP and one build of the exact loop data).
     trust : float
         Initial trust radius on the normalized coefficients.
     penalty : float
@@ -446,18 +527,28 @@ def refine_realized(
         Bound on every controller pole radius (a stable controller does not wind up when a 12-bit
         converter clips; the start may violate it, the merit counts it).
     min_trust : float
-        Stop when the trust radius falls below this.
+        End a round when the trust radius falls below this.
     max_seconds : float, optional
-        Stop after the step that passes this wall time.
+        Stop after the step that passes this wall time (no further round either).
     solver_tol : float
         Clarabel's gap and feasibility tolerances.
+    verify : bool
+        At the end of a round that holds every bound of the stage's model, check the candidate
+        independently (:func:`synth.benchmark.evaluate.evaluate`: the pulses on a finer grid and a
+        longer horizon, the k·σ bounds). Where a pulse limit is exceeded, its design margin is raised
+        (:func:`synth.benchmark.limit.drivers.tightened`) and another round starts from the candidate.
+    verify_rounds : int
+        Further rounds after a failed check (at most).
+    round_iterations : int, optional
+        Steps of each further round (default ``max(5, iterations // 3)``).
     progress : callable, optional
         Called with one line per step.
 
     Returns
     -------
     RefineResult
-        Never a worse merit than the start (only improving steps are accepted).
+        From a start that violates a bound, never a worse merit than the start; once a candidate holds
+        every bound, only candidates that hold every bound (and lower the comfort RMS) are accepted.
 
     Raises
     ------
@@ -473,8 +564,12 @@ def refine_realized(
     if not K.isdtime(strict=True) or abs(float(K.dt) - problem.sample_time) > 1e-9 * problem.sample_time:
         raise ParameterError(f"the controller must be discrete at the problem's Ts = {problem.sample_time} s, "
                              f"got dt = {K.dt!r}")
-    if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations < 0:
-        raise ParameterError(f"iterations must be an integer >= 0, got {iterations!r}")
+    for name, val in (("iterations", iterations), ("verify_rounds", verify_rounds)):
+        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 0:
+            raise ParameterError(f"{name} must be an integer >= 0, got {val!r}")
+    if round_iterations is not None and (isinstance(round_iterations, bool) or not isinstance(
+            round_iterations, (int, np.integer)) or round_iterations < 1):
+        raise ParameterError(f"round_iterations must be an integer >= 1 or None, got {round_iterations!r}")
     for name, val, lo, hi in (("trust", trust, 0.0, math.inf), ("penalty", penalty, 0.0, math.inf),
                               ("pole_radius", pole_radius, 0.0, 1.0), ("min_trust", min_trust, 0.0, trust)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and lo < val and (val < hi or hi == math.inf)):
@@ -482,10 +577,16 @@ def refine_realized(
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
     mc, x = ModalController.from_ss(K)
+    margins: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # raised pulse margins, kept across rebuilds
+    cache = ResponseCache()  # the plant's responses on the grid, the same for every controller
 
     def build(xc: np.ndarray, passive: Any) -> tuple[LimitData, np.ndarray]:
         basis, V = _directions(mc, xc)
-        return prepare(problem, basis, nominal=mc.to_ss(xc), passive=passive, compress="gram"), V
+        data = prepare(problem, basis, nominal=mc.to_ss(xc), passive=passive, compress="gram", cache=cache)
+        return _with_margins(data, margins), V
+
+    def out_of_time() -> bool:
+        return max_seconds is not None and time.perf_counter() - t0 > max_seconds
 
     data, V = build(x, None)  # raises UnstableError for an unstable start loop
     passive = data.model.passive
@@ -493,48 +594,73 @@ def refine_realized(
     say(f"refining: start comfort {start.comfort:.4f} ({start.improvement:+.1%}), worst violation "
         f"{start.violation:+.3f}, merit {start.merit(penalty):.4f}")
     steps: list[RefineStep] = []
+    checks: list[RefineVerification] = []
     rho = float(trust)
     # second-order error of the linear model, relative violation per unit trust²: measured after
     # every step (actual worst violation minus the predicted one), used to back the next step off
     kappa = 0.0
-    for it in range(int(iterations)):
-        if rho < min_trust or (max_seconds is not None and time.perf_counter() - t0 > max_seconds):
-            break
-        ts = time.perf_counter()
-        try:
-            backoff = min(kappa * rho**2, _MAX_BACKOFF)
-            kw = dict(penalty=penalty, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff)
+    budget = int(iterations)
+    more = max(5, int(iterations) // 3) if round_iterations is None else int(round_iterations)
+    for rnd in range(int(verify_rounds) + 1):
+        for _ in range(budget):
+            it = len(steps)
+            if rho < min_trust or out_of_time():
+                break
+            ts = time.perf_counter()
             try:
-                xn, pred, slack = _step(data, V, mc, x, rho, elastic=cur.violation > 0, **kw)
-            except SolverError:
-                if cur.violation > 0:
-                    raise
-                xn, pred, slack = _step(data, V, mc, x, rho, elastic=True, **kw)  # the back-off left no room
-        except SolverError as exc:
-            steps.append(RefineStep(it, rho, math.nan, math.nan, None, False, time.perf_counter() - ts, str(exc)))
-            rho *= _SHRINK
-            continue
-        try:
-            dn, Vn = build(xn, passive)
-            fig = _figures(dn, mc, xn, pole_radius)
-            note = ""
-        except UnstableError as exc:
-            dn = Vn = fig = None
-            note = str(exc)
-        accepted = fig is not None and fig.merit(penalty) < cur.merit(penalty)
-        if fig is not None:  # predicted worst violation about slack - backoff (the elastic bound)
-            kappa = max(0.5 * kappa, (fig.violation - (slack - backoff)) / rho**2)
-        steps.append(RefineStep(it, rho, pred, slack, fig, accepted, time.perf_counter() - ts, note))
-        say(f"  step {it + 1}: trust {rho:.3g}, predicted {pred:.4f} (slack {slack:.3g}); "
-            + ("unstable" if fig is None else f"comfort {fig.comfort:.4f} ({fig.improvement:+.1%}), violation "
-               f"{fig.violation:+.4f} ({max(fig.violations, key=fig.violations.get)})")
-            + (" accepted" if accepted else " rejected"))
-        if accepted:
-            x, data, V, cur = xn, dn, Vn, fig
-            rho *= _GROW
-        else:
-            rho *= _SHRINK
+                backoff = min(kappa * rho**2, _MAX_BACKOFF)
+                kw = dict(penalty=penalty, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff)
+                try:
+                    xn, pred, slack = _step(data, V, mc, x, rho, elastic=cur.violation > 0, **kw)
+                except SolverError:
+                    if cur.violation > 0:
+                        raise
+                    xn, pred, slack = _step(data, V, mc, x, rho, elastic=True, **kw)  # the back-off left no room
+            except SolverError as exc:
+                steps.append(RefineStep(it, rho, math.nan, math.nan, None, False, time.perf_counter() - ts, str(exc)))
+                rho *= _SHRINK
+                continue
+            try:
+                dn, Vn = build(xn, passive)
+                fig = _figures(dn, mc, xn, pole_radius)
+                note = ""
+            except UnstableError as exc:
+                dn = Vn = fig = None
+                note = str(exc)
+            accepted = _accept(cur, fig, penalty)
+            if fig is not None:  # predicted worst violation about slack - backoff (the elastic bound)
+                kappa = max(0.5 * kappa, (fig.violation - (slack - backoff)) / rho**2)
+            steps.append(RefineStep(it, rho, pred, slack, fig, accepted, time.perf_counter() - ts, note))
+            say(f"  step {it + 1}: trust {rho:.3g}, predicted {pred:.4f} (slack {slack:.3g}); "
+                + ("unstable" if fig is None else f"comfort {fig.comfort:.4f} ({fig.improvement:+.1%}), violation "
+                   f"{fig.violation:+.4f} ({max(fig.violations, key=fig.violations.get)})")
+                + (" accepted" if accepted else " rejected"))
+            if accepted:
+                x, data, V, cur = xn, dn, Vn, fig
+                rho *= _GROW
+            else:
+                rho *= _SHRINK
+        if not verify or cur.violation > 0.0:
+            break  # nothing to check: the stage's own model still sees a violated bound
+        ver = _verify(data, mc.to_ss(x), cur.comfort, math.inf)
+        passed = bool(ver.stable and ver.worst_peak_ratio <= 1.0 and ver.worst_sigma_ratio <= 1.0)
+        changed: list[str] = []
+        if not passed and ver.evaluation is not None and rnd < int(verify_rounds) and not out_of_time():
+            tight, changed = tightened(data, ver.evaluation)
+            for pd in tight.pulses:
+                margins[pd.pulse] = tuple(np.array(m, dtype=float) for m in _pulse_margins(pd))
+            data = tight
+            cur = _figures(data, mc, x, pole_radius)  # the same controller against the raised margins
+            rho = max(rho, float(trust) / 3.0)
+        checks.append(RefineVerification(len(steps), float(ver.worst_peak_ratio), str(ver.worst_peak),
+                                         float(ver.worst_sigma_ratio), passed, tuple(changed)))
+        say(f"  check after {len(steps)} steps: worst pulse peak {ver.worst_peak_ratio:.5f} of its limit "
+            f"({ver.worst_peak}), k-sigma {ver.worst_sigma_ratio:.4f}: " + ("held" if passed else "exceeded")
+            + (f"; margins raised: {'; '.join(changed)}" if changed else ""))
+        if passed or not changed:
+            break
+        budget = more
     Kr = mc.to_ss(x)
     Kr = control.ss(Kr.A, Kr.B, Kr.C, Kr.D, Kr.dt, inputs=list(K.input_labels), outputs=list(K.output_labels),
                     name="K_refined")
-    return RefineResult(Kr, start, cur, tuple(steps), float(penalty), time.perf_counter() - t0)
+    return RefineResult(Kr, start, cur, tuple(steps), float(penalty), time.perf_counter() - t0, tuple(checks))

@@ -11,6 +11,7 @@ from typing import Any
 
 import control
 import numpy as np
+import scipy.linalg
 
 from synth.benchmark.comfort import vertical_weight
 from synth.benchmark.evaluate import evaluate, MEASUREMENTS
@@ -56,28 +57,41 @@ def _noise_weights(omega: np.ndarray) -> np.ndarray:
 
 
 #: how :func:`_compress` factors a cone: ``"qr"`` (Householder QR of the stacked rows, the limit's
-#: default) or ``"gram"`` (Cholesky of ``MᵀM``, several times faster on the tall blocks of a
-#: digital problem; falls back to QR when the Gram matrix is not numerically positive definite)
+#: default) or ``"gram"`` (the eigendecomposition of ``MᵀM``: 20-50 × faster on the tall blocks of a
+#: digital problem, and rank-revealing, which a parameter basis with dependent directions needs)
 COMPRESS = ("qr", "gram")
+
+#: ``"gram"``: eigenvalues of ``MᵀM`` below this × the largest are dropped (directions in which
+#: ``‖M x‖ ≤ 1e-7 σ_max ‖x‖``, i.e. below the Gram matrix's own rounding, ``eps σ_max²``, by a factor 1e2)
+_GRAM_RANK_TOL = 1e-14
 
 
 def _compress(M: np.ndarray, m: np.ndarray, ncols: int, method: str = "qr") -> tuple[np.ndarray, np.ndarray, float]:
-    """``||M x + m||² = ||R x + r||² + rest²`` with R square upper triangular (QR or Gram/Cholesky)."""
+    """``||M x + m||² = ||R x + r||² + rest²`` with R of `ncols` columns.
+
+    ``"qr"``: R square upper triangular (Householder QR of ``[M m]``, Q never formed), exact to
+    rounding.  ``"gram"``: ``MᵀM = V Λ Vᵀ``, ``R = Λ_k^{1/2} V_kᵀ`` on the eigenvalues above
+    :data:`_GRAM_RANK_TOL` × the largest (fewer rows when ``M`` is rank-deficient), ``r = Λ_k^{-1/2}
+    V_kᵀ Mᵀ m``, ``rest² = ‖m‖² - ‖r‖²``; the value at ``x = 0`` is exact, and for any `x` the error is
+    at most ``1e-7 σ_max(M) ‖x‖`` from the dropped directions plus the Gram matrix's rounding
+    (``eps σ_max² ‖x‖²`` in the square).
+    """
     if method == "gram":
         G = M.T @ M
-        try:
-            L = np.linalg.cholesky(G)
-        except np.linalg.LinAlgError:
-            L = None
-        if L is not None and np.min(np.abs(np.diag(L))) > 1e-7 * np.max(np.abs(np.diag(L))):
-            r = np.linalg.solve(L, M.T @ m)
-            return L.T, r, math.sqrt(max(float(m @ m - r @ r), 0.0))
-    elif method != "qr":
+        lam, Vg = np.linalg.eigh(0.5 * (G + G.T))
+        lmax = float(lam[-1]) if lam.size else 0.0
+        keep = lam > _GRAM_RANK_TOL * lmax if lmax > 0 else np.zeros(lam.size, dtype=bool)
+        s = np.sqrt(lam[keep])
+        R = (Vg[:, keep] * s[None, :]).T
+        r = (Vg[:, keep].T @ (M.T @ m)) / s if keep.any() else np.zeros(0)
+        return R, r, math.sqrt(max(float(m @ m - r @ r), 0.0))
+    if method != "qr":
         raise ParameterError(f"compress must be one of {list(COMPRESS)}, got {method!r}")
-    Qm, R = np.linalg.qr(M, mode="reduced")
-    r = Qm.T @ m
-    rest2 = float(m @ m - r @ r)
-    return R, r, math.sqrt(max(rest2, 0.0))
+    Ra = scipy.linalg.qr(np.column_stack([M, m]), mode="r", check_finite=False)[0]
+    k = min(ncols, Ra.shape[0])
+    R, r = Ra[:k, :ncols], Ra[:k, ncols]
+    rest = float(abs(Ra[ncols, ncols])) if Ra.shape[0] > ncols else 0.0
+    return R, r, rest
 
 
 def _passive_reference(problem: LimitProblem) -> Any:
@@ -121,9 +135,54 @@ def _high_band_grid(problem: LimitProblem, lo: float, tau_t: float, points_per_p
     return np.linspace(lo, lo + P * ws, int(math.ceil(P * ws / step)) + 1)
 
 
+class ResponseCache:
+    """The controller-independent frequency data of one problem, kept across rebuilds of its model.
+
+    A stage that rebuilds the model around a sequence of controllers (:mod:`synth.benchmark.refine`)
+    sees the same base grid every time, plus a few points refined at each controller's own loop poles.
+    The plant's responses there (truck, sampled truck, hold, comfort weight, alias factors) do not
+    depend on the controller: this cache stores them per grid point (bitwise-equal frequencies) and
+    computes only the points it has not seen.  It belongs to one problem (:meth:`check` refuses
+    another) and is owned by the caller; nothing is global.
+    """
+
+    def __init__(self) -> None:
+        self._key: Any = None
+        self._store: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+    def check(self, key: Any) -> None:
+        """Bind the cache to `key` (the problem and settings) on first use; refuse any other key."""
+        if self._key is None:
+            self._key = key
+        elif self._key != key:
+            raise ParameterError("a ResponseCache holds one problem's responses: pass a new cache for another "
+                                 "problem or other grid settings")
+
+    def get(self, name: str, omega: np.ndarray, fn: Any) -> np.ndarray:
+        """``fn(omega)`` (first axis along `omega`), from the stored points where seen, else computed."""
+        if name not in self._store:
+            vals = np.asarray(fn(omega))
+            order = np.argsort(omega, kind="stable")
+            self._store[name] = (omega[order], vals[order])
+            return vals
+        w0, v0 = self._store[name]
+        pos = np.clip(np.searchsorted(w0, omega), 0, w0.size - 1)
+        have = w0[pos] == omega
+        if not have.all():
+            wn = np.unique(omega[~have])
+            vn = np.asarray(fn(wn))
+            w1 = np.concatenate([w0, wn])
+            order = np.argsort(w1, kind="stable")
+            w0, v0 = w1[order], np.concatenate([v0, vn])[order]
+            self._store[name] = (w0, v0)
+            pos = np.searchsorted(w0, omega)
+        return v0[pos]
+
+
 def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray,
                     omega: np.ndarray, *, Gd: control.StateSpace | None = None,
-                    delay_samples: int = 1, aliasing: bool = True) -> FrequencyMaps:
+                    delay_samples: int = 1, aliasing: bool = True,
+                    cache: ResponseCache | None = None) -> FrequencyMaps:
     """Nominal closed-loop maps on the grid by direct solves (scalar loop).
 
     For a digital design (`K0` discrete, `Gd` the sampled truck) the model is the evaluation's
@@ -137,16 +196,20 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
     ``ω + m ω_s`` (all m ≠ 0) add ``|c|² γ_a`` per signal, ``γ_a`` the exact alias factor
     (:mod:`synth.lti.aliasing`), stored as ``gamma`` with the command maps ``c_w, c_n, Sd`` (one more
     cone row per signal and frequency, affine in Q).  ``aliasing=False`` keeps the fundamental only
-    (the former model, for comparison).
+    (the former model, for comparison).  `cache`: the controller-independent responses from a
+    :class:`ResponseCache` of the same problem (computed and stored where not seen).
     """
 
+    def plant(name: str, fn: Any) -> np.ndarray:
+        return fn(omega) if cache is None else cache.get(name, omega, fn)
+
     s = 1j * omega
-    Gj = frequency_response(G, s)  # (n, p, 4)
+    Gj = plant("G", lambda w: frequency_response(G, 1j * w))  # (n, p, 4)
     names = list(G.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
     Gw = np.einsum("npk,nk->np", Gj[:, :, :3], r)  # road response of every output
     Gu = Gj[:, :, 3]
-    Wv = frequency_response(control.ss(vertical_weight()), s)[:, 0, 0]
+    Wv = plant("Wv", lambda w: frequency_response(control.ss(vertical_weight()), 1j * w)[:, 0, 0])
     if Gd is None:
         K0j = frequency_response(K0, s)[:, 0, :]  # (n, 4)
         S = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gu[:, iy]))
@@ -164,8 +227,8 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
         z = np.exp(s * Ts)
         d = int(delay_samples)
         K0j = frequency_response(K0, z)[:, 0, :]
-        Gdy = frequency_response(Gd, z)[:, iy, 3]  # exact sampled truck, (n, 4)
-        h = hold_response(omega, Ts, d)
+        Gdy = plant("Gd", lambda w: frequency_response(Gd, np.exp(1j * w * Ts))[:, iy, 3])  # exact sampled truck
+        h = plant("hold", lambda w: hold_response(w, Ts, d))
         Sd = 1.0 / (1.0 - np.einsum("nk,nk->n", K0j, Gdy))
         c_w = Sd * np.einsum("nk,nk->n", K0j, Gw[:, iy])  # command per road / noise / v
         c_n = Sd[:, None] * K0j
@@ -176,7 +239,8 @@ def _frequency_maps(G: control.StateSpace, K0: control.StateSpace, r: np.ndarray
         E_w = Gw[:, iy] + Gdy * c_w[:, None]
         E_n = np.eye(4)[None] + Gdy[:, :, None] * c_n[:, None, :]
         if aliasing:
-            gam, gnames = _alias_factors(G, Ts, omega)
+            gnames = _alias_names(G)
+            gam = plant("alias", lambda w: _alias_factors(G, Ts, w)[0])
     fm = FrequencyMaps(omega=omega, names=tuple(names), Z_w=Z_w, Z_n=Z_n, Z_v=Z_v, E_w=E_w, E_n=E_n,
                        u_w=u_w, u_n=u_n, u_v=u_v, Wv=Wv, Gw=Gw, Gu=Gu)
     if Gd is not None:  # the sampled truck's measurements per command, and the hold
@@ -203,7 +267,12 @@ def _alias_factors(G: control.StateSpace, Ts: float, omega: np.ndarray) -> tuple
                       np.concatenate([Dw[0, 0] * C[i], Cw[0]])[None], np.zeros((1, n + k))])
     Dbig = np.concatenate([du, [Dw[0, 0] * du[i], 1.0]])
     g = hold_gramians(control.ss(Abig, Bbig[:, None], Cbig, Dbig[:, None]), Ts)
-    return np.real(alias_factor(g, omega)), [*names, "acc_cabin_w", "force_actuator"]
+    return np.real(alias_factor(g, omega)), _alias_names(G)
+
+
+def _alias_names(G: control.StateSpace) -> list[str]:
+    """Names of the columns of :func:`_alias_factors`."""
+    return [*G.output_labels, "acc_cabin_w", "force_actuator"]
 
 
 def _signal_maps(fm: FrequencyMaps, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -16,6 +16,7 @@ from synth.benchmark.evaluate.models import _refinement
 from synth.benchmark.evaluate.stochastic import _pole_images
 from synth.benchmark.limit.data import LimitData, SensitivityData, SpecBound, SpecModel, _Cone
 from synth.benchmark.limit.frequency import (
+    ResponseCache,
     _cone,
     _frequency_maps,
     _grid,
@@ -49,6 +50,7 @@ def spec_model(
     nominal: control.StateSpace | None = None,
     aliasing: bool = True,
     passive: Any = None,
+    cache: ResponseCache | None = None,
 ) -> SpecModel:
     """The spec of `problem` as a controller sees it, independent of any Youla basis.
 
@@ -58,7 +60,8 @@ def spec_model(
     and the passive reference.  :func:`prepare` adds a basis to it; the tuner
     (:mod:`synth.benchmark.tune`) evaluates its controllers on it.  The parameters are those of
     :func:`prepare`; `passive` is a precomputed passive :class:`synth.benchmark.evaluate.Evaluation`
-    of the problem (computed when None).
+    of the problem (computed when None), `cache` a :class:`synth.benchmark.limit.frequency.ResponseCache`
+    of the same problem and grid settings (the plant's responses kept across rebuilds).
 
     Returns
     -------
@@ -113,7 +116,10 @@ def spec_model(
     if Gd is None:
         fm = _frequency_maps(G, K0, r, omega)
     else:
-        fm = _frequency_maps(G, K0, r, omega, Gd=Gd, delay_samples=problem.delay_samples, aliasing=aliasing)
+        if cache is not None:
+            cache.check((problem, points_per_decade, points_per_period, aliasing))
+        fm = _frequency_maps(G, K0, r, omega, Gd=Gd, delay_samples=problem.delay_samples, aliasing=aliasing,
+                             cache=cache)
     fm = dataclasses.replace(fm, psd=_road_psd(problem, omega), r=r)
     bounds: list[SpecBound] = []
     passive_sigma: dict[str, float] = {}
@@ -161,6 +167,7 @@ def prepare(
     aliasing: bool = True,
     passive: Any = None,
     compress: str = "qr",
+    cache: ResponseCache | None = None,
 ) -> LimitData:
     """Build the data of the SOCP: the spec model (:func:`spec_model`) with the basis, i.e. the
     frequency-domain cones and the stored pulse responses.
@@ -201,7 +208,10 @@ def prepare(
         The passive truck's evaluation at this problem, if already computed.
     compress : str
         How each cone is factored (:data:`synth.benchmark.limit.frequency.COMPRESS`): ``"qr"``
-        (default) or ``"gram"`` (Cholesky of the Gram matrix, faster; QR where it is ill-conditioned).
+        (default) or ``"gram"`` (eigendecomposition of the Gram matrix: faster, and rank-revealing).
+    cache : synth.benchmark.limit.frequency.ResponseCache, optional
+        Digital problems: the plant's controller-independent responses, kept across rebuilds of the
+        same problem (:func:`spec_model`).
 
     Returns
     -------
@@ -212,7 +222,7 @@ def prepare(
     model = spec_model(problem, points_per_decade=points_per_decade, points_per_period=points_per_period,
                        horizon=horizon, dt_max=dt_max, decay_window=decay_window, omega_f=omega_f,
                        filter_order=filter_order, nominal_gain=nominal_gain, nominal=nominal,
-                       aliasing=aliasing, passive=passive)
+                       aliasing=aliasing, passive=passive, cache=cache)
     params = problem.params()
     G, Gd, K0, fm = model.G, model.Gd, model.K0, model.frequency
     omega, psd = fm.omega, fm.psd
