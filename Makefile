@@ -20,10 +20,10 @@ install: $(STAMP)
 run: $(STAMP)
 	$(VENV)/bin/synth run $(PROBLEM) || [ $$? -eq 4 ]
 
-# fixed-order tuning of the realized default design against the spec, loaded and unloaded (~12 min)
+# fixed-order tuning of the realized default design against the loaded truck's spec (the design's load)
 tune: $(STAMP)
-	$(VENV)/bin/synth tune $(PROBLEM) --controller results/default/controller.json --loads 1,0 \
-		--max-iter 150 --out results/default/tuned || [ $$? -eq 4 ]
+	$(VENV)/bin/synth tune $(PROBLEM) --controller results/default/controller.json --loads 1 \
+		--max-iter 80 --out results/default/tuned || [ $$? -eq 4 ]
 
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n $(JOBS)

@@ -9,7 +9,7 @@ Run ``.venv/bin/python bench/bench_front.py [--problem problems/front.yaml] [--w
    limit, and the best realized comfort with its worst pulse ratio (the benchmark front,
    :func:`synth.benchmark.sweep.spec_front`). The goal set in the issue is the whole front in ≤ 10 min
    on 2 cores (recorded beside it; nothing here asserts it).
-2. ``designs``: the realized loaded comfort of the committed designs (``results/default/``, the tuned
+2. ``designs``: the realized loaded comfort of the committed designs (``results/default/``, ``results/h2_default/``, the tuned
    folders, the limits in ``results/limit/``) beside the front's best point, read from their files.
 """
 
@@ -30,22 +30,25 @@ sys.path.insert(0, str(ROOT))
 
 def _designs() -> list[dict]:
     rows = []
-    summ = ROOT / "results" / "default" / "summary.json"
-    if summ.is_file():
-        s = json.loads(summ.read_text())
-        for e in s.get("attainable", {}).get("entries", []):
-            if e["load"] == 1.0:
-                rows.append({"design": "default (LMI H2, results/default)", "comfort": e["design"].get("discrete"),
-                             "passive": e["passive"]})
-                break
-    for name in ("tuned_loaded", "tuned"):
-        f = ROOT / "results" / "default" / name / "tune.json"
-        if f.is_file():
-            row = json.loads(f.read_text())["evaluation"].get("1.0", {}).get("tuned")
-            if row:
-                rows.append({"design": f"synth tune from the default (results/default/{name})", "comfort": row["comfort"],
-                             "passive": row["passive"],
-                             "holds_every_limit_but_power_references": row["holds_limits_except_power_references"]})
+    for folder, what in (("default", "default (H2 LMI + refinement of the realized controller)"),
+                         ("h2_default", "H2 default (LMI H2, the default until session 7)")):
+        summ = ROOT / "results" / folder / "summary.json"
+        if summ.is_file():
+            s = json.loads(summ.read_text())
+            for e in s.get("attainable", {}).get("entries", []):
+                if e["load"] == 1.0:
+                    rows.append({"design": f"{what}, results/{folder}", "comfort": e["design"].get("discrete"),
+                                 "passive": e["passive"],
+                                 "holds_every_limit_but_power_references": s.get("meets_limits_except_power_references")})
+                    break
+        for name in ("tuned_loaded", "tuned"):
+            f = ROOT / "results" / folder / name / "tune.json"
+            if f.is_file():
+                row = json.loads(f.read_text())["evaluation"].get("1.0", {}).get("tuned")
+                if row:
+                    rows.append({"design": f"synth tune from it (results/{folder}/{name})", "comfort": row["comfort"],
+                                 "passive": row["passive"],
+                                 "holds_every_limit_but_power_references": row["holds_limits_except_power_references"]})
     for f in sorted((ROOT / "results" / "limit").rglob("limit.json")):
         r = json.loads(f.read_text())
         if float(r["problem"]["load"]) == 1.0:

@@ -34,7 +34,7 @@ CASES: dict[str, Case] = {
                                                synth.Hinf(z=["zi_x1", "zi_u"], bound=15.0)]),
     "quarter_car_hinf": lambda: (quarter_car(), [synth.Hinf()]),
     "truck_fast_h2": lambda: _truck("fast.yaml"),
-    "truck_default_h2": lambda: _truck("default.yaml"),
+    "truck_default_h2": lambda: _truck("h2_default.yaml"),
 }
 
 

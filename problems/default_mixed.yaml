@@ -1,4 +1,4 @@
-# Candidate for the next default (issue 13): H2 comfort + pulse energy-to-peak penalties + delay
+# A measured alternative (issue 13): H2 comfort + pulse energy-to-peak penalties + delay
 # robustness, one exact LQG problem on the 10-DOF truck (designs in ~1 s).
 #
 #  - design.delay: the realized controller's computation delay + hold, 1.5 Ts (Ts from eq. 4 at the
@@ -12,11 +12,11 @@
 #    weights.z_gains the multipliers (chosen by a coarse search judged by the realized evaluation,
 #    loaded truck, reduced form: docs/synthesis.md "Delay-aware and pulse-aware design").
 #
-# MEASURED (not yet the default): realized n_c = 9, Ts = 5.24 ms, stable with the delay (spectral
+# MEASURED: realized n_c = 9, Ts = 5.24 ms, stable with the delay (spectral
 # radius 0.99863); loaded, discrete: -13.4 % comfort, the rear tire lifts off on the tiny, small and
 # medium pulses and the medium pulse needs 165 kN (4 limits missed); unloaded +167 % (32 missed).
-# The LMI H2 default gains -17.5 % loaded (5 missed) and stays stable unloaded, so problems/default.yaml
-# stays the LMI H2 design until a formulation holds every loaded limit (docs/synthesis.md).
+# The LMI H2 design (problems/h2_default.yaml) gains -17.5 % loaded (5 missed); problems/default.yaml
+# refines its realized controller until every loaded limit holds (docs/synthesis.md).
 name: default_mixed
 description: H2 comfort + pulse energy-to-peak penalties + delay-aware design (exact LQG), loaded truck, 25 m/s
 truck:

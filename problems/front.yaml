@@ -1,8 +1,8 @@
 # The Pareto front of the 10-DOF loaded truck (issue 13 item 5): comfort against the rear working
 # space / tire load, every point designed delay-aware and solved exactly, then realized and evaluated.
 #
-# The objectives of problems/default.yaml (H2 comfort + force, H2 rear working space / tire
-# deflection) with the working-space weight swept over 12 values. What differs from default.yaml:
+# The objectives of problems/h2_default.yaml (H2 comfort + force, H2 rear working space / tire
+# deflection) with the working-space weight swept over 12 values. What differs from h2_default.yaml:
 #   solver.method auto  — each weighted sum of H2 norms with shared inputs is ONE H2 problem, solved
 #                         exactly by the Riccati path (seconds, not minutes of LMI solving);
 #   design.delay        — the computation delay + hold of the realized controller (1.5 Ts, Ts from

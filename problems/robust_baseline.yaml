@@ -1,8 +1,8 @@
-# The robust baseline of the load-scheduled design (issue 14, docs/schedule.md): the default problem
-# evaluated at the five schedule loads; `synth tune problems/robust_baseline.yaml --loads 0,0.25,0.5,0.75,1`
+# The robust baseline of the load-scheduled design (issue 14, docs/schedule.md): the H2 default problem
+# (problems/h2_default.yaml) evaluated at the five schedule loads; `synth tune problems/robust_baseline.yaml --loads 0,0.25,0.5,0.75,1`
 # tunes ONE fixed controller for all of them, to set beside the scheduled K(θ) of problems/scheduled.yaml.
 #
-# The default design of the DAF tractor-semitrailer active rear suspension benchmark.
+# problems/h2_default.yaml:
 #
 # H2 (LQG-type) design on the 10-DOF truck, loaded, 25 m/s, minor road (Table 1), exact-delay
 # evaluation. Two H2 objectives from the shaped road noise and the 12-bit measurement noise:
@@ -17,7 +17,7 @@
 # Robustness to the one-sample computation delay and to the load is verified afterwards:
 # the sampled-data loop with the delay, and the evaluation loaded AND unloaded.
 name: robust_baseline
-description: the robust (unscheduled) baseline of issue 14 - default problem, one fixed controller evaluated at the five schedule loads
+description: the robust (unscheduled) baseline of issue 14 - H2 default problem, one fixed controller evaluated at the five schedule loads (h2_default.yaml problem)
 truck:
   load: 1.0
   design_dof: 10

@@ -1,13 +1,13 @@
 # One controller for every load (issue 14): a load-scheduled K(θ) over the trailer load fraction
 # θ ∈ [0, 1] (measured: load sensors or the air-spring pressure; constant during a trip).
 #
-# The design problem of problems/default.yaml; the LMI stage (synth run) designs for the upper end of
+# The design problem of problems/h2_default.yaml; the LMI stage (synth run) designs for the upper end of
 # the range (the loaded truck). `synth tune problems/scheduled.yaml --controller <fixed controller>`
 # starts the schedule from that fixed controller (x1 = 0), tunes x(θ) = x0 + θ x1 jointly at
 # schedule.loads against the spec of each load, certifies closed-loop stability for every θ in the
 # range and evaluates K(θ) at each load beside the fixed start (docs/schedule.md).
 name: scheduled
-description: load-scheduled K(θ), θ ∈ [0, 1], on the design problem of default.yaml
+description: load-scheduled K(θ), θ ∈ [0, 1], on the design problem of h2_default.yaml
 truck:
   load: [0.0, 1.0]
   design_dof: 10

@@ -4,7 +4,7 @@
 # knots is proven by the certificate, not designed. `synth tune problems/scheduled_vertices.yaml
 # --controller <fixed controller> [--start-schedule <controller_scheduled.json>]` (docs/schedule.md).
 name: scheduled_vertices
-description: load-scheduled K(θ), θ ∈ [0, 1], a knot per design load tuned at its own load (default.yaml problem)
+description: load-scheduled K(θ), θ ∈ [0, 1], a knot per design load tuned at its own load (h2_default.yaml problem)
 truck:
   load: [0.0, 1.0]
   design_dof: 10

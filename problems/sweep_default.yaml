@@ -1,5 +1,5 @@
-# Pareto sweep of problems/default.yaml (a copy of it plus the sweep: section at the end; keep the
-# two in step: tests/test_sweep.py checks that every point is the default problem but for the swept
+# Pareto sweep of problems/h2_default.yaml (a copy of it plus the sweep: section at the end; keep the
+# two in step: tests/test_sweep.py checks that every point is the H2 default problem but for the swept
 # weight). Run: synth sweep problems/sweep_default.yaml   (front under results/sweeps/sweep_default/)
 #
 # The two objectives are H2 norms from the same inputs, so each weighted sum is solved exactly and

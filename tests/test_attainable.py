@@ -1,6 +1,6 @@
 """Share of the attainable comfort improvement: formula, problem matching, discovery, the written section.
 
-No design is run here: the evaluation of the committed default design (results/default/summary.json)
+No design is run here: the evaluation of the committed H2 default design (results/h2_default/summary.json)
 is rebuilt from its figures, and the committed limits (results/limit/default_load*/limit.json) are the
 real records.  Tests named ``test_committed_files_*`` check those committed files (they are regression
 checks of results/, not correctness tests) and FAIL when a file is missing.  The end-to-end `synth run --limit` check rides on the fast run of tests/test_pipeline.py.
@@ -32,7 +32,7 @@ from synth.benchmark.report import attainable_markdown
 from synth.results import read_limit_records, to_jsonable
 
 ROOT = Path(__file__).resolve().parents[1]
-DEFAULT = ROOT / "problems" / "default.yaml"
+DEFAULT = ROOT / "problems" / "h2_default.yaml"
 FAST = ROOT / "problems" / "fast.yaml"
 LIMITS = ROOT / "results" / "limit"
 
@@ -69,8 +69,8 @@ def limit_record(cfg, load: float, *, value: float, passive: float, passed: bool
 
 
 def _default_evaluation() -> DesignEvaluation:
-    """The evaluation of results/default/ rebuilt from its summary.json (comfort figures only)."""
-    s = json.loads(_committed(ROOT / "results" / "default" / "summary.json").read_text())
+    """The evaluation of results/h2_default/ rebuilt from its summary.json (comfort figures only)."""
+    s = json.loads(_committed(ROOT / "results" / "h2_default" / "summary.json").read_text())
     groups: dict[tuple[str, float], list[Figure]] = {}
     for f in s["evaluation"]["figures"]:
         if f["name"] != "rms_acc_cabin_w":
@@ -100,7 +100,8 @@ def test_fraction_undefined_raises(args):
 
 # ------------------------------------------------------------------------------ the same problem?
 def test_committed_files_limits_match_the_default_problem():
-    # real regression check: the committed limits are limits of problems/default.yaml
+    # real regression check: the committed limits are limits of problems/h2_default.yaml (and of
+    # problems/default.yaml: the same truck, road, noise and pulses)
     cfg = load_config(DEFAULT)
     for load, name in ((1.0, "default_load1"), (0.0, "default_load0")):
         m = match_limit(_record(name), cfg, load=load)

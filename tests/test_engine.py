@@ -268,7 +268,7 @@ def truck_default():
     from synth.benchmark.plant import build_plant
     from synth.benchmark.config import load_config
 
-    cfg = load_config(str(__import__("pathlib").Path(__file__).resolve().parents[1] / "problems" / "default.yaml"))
+    cfg = load_config(str(__import__("pathlib").Path(__file__).resolve().parents[1] / "problems" / "h2_default.yaml"))
     # the shipped file pins the LMI path for the robustness this test documents; here: the exact path
     cfg = cfg.model_copy(update={"solver": cfg.solver.model_copy(update={"method": "auto"})})
     tp, tp10, objs, prob, _ = pipeline._prepare(cfg, None)

@@ -540,7 +540,7 @@ def test_pulse_plots_include_the_realized_trace():
     from synth.realize.export import controller_from_dict
 
     cfg = load_config(FAST)
-    K = controller_from_dict(json.loads((ROOT / "results" / "default" / "controller.json").read_text())["discrete"])
+    K = controller_from_dict(json.loads((ROOT / "results" / "h2_default" / "controller.json").read_text())["discrete"])
     tr = pulse_traces(cfg, {"passive": None, "discrete": K}, 1.0, "medium")
     y = tr["signals"]["defl_tire_rear"]["discrete"]
     assert np.isfinite(y).any()

@@ -27,7 +27,7 @@ from synth.benchmark.evaluate import MEASUREMENTS, evaluate
 from synth.benchmark.evaluate import simulate_sampled_data
 from synth.benchmark.limit import PEAK_SIGNALS, LimitProblem, nominal_controller, prepare
 from synth.benchmark.road import PULSES, axle_delays, pulse_inputs
-from synth.benchmark.limit.frequency import _compress
+from synth.benchmark.limit.frequency import ResponseCache, _compress
 import synth.benchmark.refine as refine_mod
 from synth.benchmark.limit.results import LimitVerification
 from synth.benchmark.refine import LoopFigures, _accept, _directions, _with_margins, refine_problem, refine_realized
@@ -141,6 +141,24 @@ def test_gram_compression_equals_qr_and_is_rank_revealing():
         _compress(M, m, 12, "svd")
 
 
+def test_response_cache_gives_the_same_data_and_belongs_to_one_problem():
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    cache = ResponseCache()
+    for xx in (x, x * (1.0 + 1e-2)):  # a second controller: a grid refined at other loop poles
+        basis, _V = _directions(mc, xx)
+        Kx = mc.to_ss(xx)
+        plain = prepare(problem, basis, nominal=Kx, compress="gram")
+        cached = prepare(problem, basis, nominal=Kx, compress="gram", cache=cache, passive=plain.model.passive)
+        assert np.array_equal(plain.omega, cached.omega)
+        for a, b in zip(plain.cones, cached.cones):
+            assert np.array_equal(a.R, b.R) and np.array_equal(a.r, b.r) and a.rest == b.rest
+    with pytest.raises(ParameterError, match="one problem"):
+        prepare(LimitProblem(load=0.0, pulses=("small",)).digital(TS, max_sensitivity=2.5), basis,
+                nominal=Kx, compress="gram", cache=cache)
+
+
 def _figs(comfort: float, violation: float) -> LoopFigures:
     return LoopFigures(comfort, 1.0, {"pulse_medium": violation, "sensitivity": -0.5})
 
@@ -243,13 +261,13 @@ def test_bad_settings_give_clear_errors():
 
 
 def test_refine_config_and_problem():
-    cfg = load_config("problems/mixed_default.yaml")
+    cfg = load_config("problems/default.yaml")
     assert cfg.design.refine.iterations > 0 and cfg.design.refine.max_sensitivity == 2.5
     assert cfg.evaluation.forms == ["discrete"]
     p = refine_problem(cfg, TS, max_sensitivity=2.5)
     assert p.sample_time == TS and p.max_sensitivity == 2.5 and p.load == 1.0 and p.delay_samples == 1
-    assert load_config("problems/default.yaml").design.refine.iterations == 0  # off by default
+    assert load_config("problems/h2_default.yaml").design.refine.iterations == 0  # off unless configured
     for bad, match in (({"iterations": -1}, "iterations"), ({"max_sensitivity": 1.0}, "max_sensitivity"),
                        ({"pole_radius": 1.0}, "pole_radius"), ({"bogus": 1}, "bogus")):
         with pytest.raises(ConfigError, match=match):
-            load_config("problems/mixed_default.yaml", overrides={"design": {"refine": bad}})
+            load_config("problems/default.yaml", overrides={"design": {"refine": bad}})

@@ -366,8 +366,8 @@ def test_delay_check_is_the_kernel_loop():
 def _committed() -> dict[str, control.StateSpace]:
     from synth.realize.export import controller_from_dict
 
-    out = {"default": controller_from_dict(json.loads((ROOT / "results/default/controller.json").read_text())["discrete"])}
-    for p in sorted((ROOT / "results/default").glob("tuned*/controller_tuned.json")):
+    out = {"default": controller_from_dict(json.loads((ROOT / "results/h2_default/controller.json").read_text())["discrete"])}
+    for p in sorted((ROOT / "results/h2_default").glob("tuned*/controller_tuned.json")):
         out[p.parent.name] = controller_from_dict(json.loads(p.read_text()))
     return out
 

@@ -274,7 +274,7 @@ def _fixed_truck_controller():
 
     from synth.realize.export import controller_from_dict
 
-    with open("results/default/tuned/controller_tuned.json", encoding="utf-8") as f:
+    with open("results/h2_default/tuned/controller_tuned.json", encoding="utf-8") as f:
         return controller_from_dict(json.load(f))
 
 
@@ -314,7 +314,7 @@ def test_truck_certificate_of_the_fixed_controller_over_every_load():
 
 
 def test_start_schedule_of_the_committed_tuned_design_is_realizable_and_stable_at_the_five_loads():
-    """The constant schedule of results/default/tuned/controller_tuned.json (the committed dual-load design,
+    """The constant schedule of results/h2_default/tuned/controller_tuned.json (the committed dual-load design,
     read back): realizable (n_c = 10 at Ts = 6 ms, eq. 4) and stable on the kernel's sampled truck loop at
     the five loads of the schedule (the start of a scheduled tuning)."""
     import json
@@ -323,7 +323,7 @@ def test_start_schedule_of_the_committed_tuned_design_is_realizable_and_stable_a
     from synth.lti.sampled import spectral_radius as rho_of
     from synth.realize.export import controller_from_dict
 
-    with open("results/default/tuned/controller_tuned.json", encoding="utf-8") as f:
+    with open("results/h2_default/tuned/controller_tuned.json", encoding="utf-8") as f:
         K = controller_from_dict(json.load(f))
     Ks, _ = start_schedule(K)
     assert Ks.n == 10 and Ks.Ts == pytest.approx(0.006) and Ks.range == (0.0, 1.0)

@@ -374,12 +374,12 @@ def test_truck_sweep_two_points(tmp_path):
     assert (tmp_path / "points" / res.points[0].key / "summary.json").is_file()
 
 
-def test_sweep_default_is_the_default_problem_with_a_front_sweep():
+def test_sweep_default_is_the_h2_default_problem_with_a_front_sweep():
     cfg = load_config(ROOT / "problems" / "sweep_default.yaml")
-    base = load_config(ROOT / "problems" / "default.yaml")
+    base = load_config(ROOT / "problems" / "h2_default.yaml")
     pts = expand_sweep(cfg)
     assert len(pts) >= 12 and front_names(cfg) == ("comfort", "working_space")
-    # every point is the default problem with only the swept weight changed
+    # every point is the H2 default problem with only the swept weight changed
     for p in pts:
         d = p.config.model_dump()
         b = base.model_dump()
@@ -457,9 +457,9 @@ def test_write_front_draws_the_benchmark_front_beside_the_limit(tmp_path):
     assert all(e["limit"] < sf["passive"] for e in sf["limits"])
 
 
-def test_front_problem_is_the_default_objectives_delay_aware_and_exact():
+def test_front_problem_is_the_h2_default_objectives_delay_aware_and_exact():
     cfg = load_config(ROOT / "problems" / "front.yaml")
-    base = load_config(ROOT / "problems" / "default.yaml")
+    base = load_config(ROOT / "problems" / "h2_default.yaml")
     assert [o.model_dump() for o in cfg.objectives] == [o.model_dump() for o in base.objectives]
     assert cfg.solver.method == "auto" and cfg.design.delay is not None
     assert len(expand_sweep(cfg)) >= 12 and list(cfg.evaluation.loads) == [1.0]

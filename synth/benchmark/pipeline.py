@@ -328,6 +328,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
     rc = cfg.design.refine
     if rc.iterations > 0:
         from synth.benchmark.refine import refine_problem, refine_realized
+        from synth.benchmark.spec import measurement_quantizers
 
         say(f"refining the realized controller (n_c = {Kd.nstates}, Ts = {Ts * 1e3:.2f} ms; up to "
             f"{rc.iterations} convex steps on the sampled loop, |S| <= {rc.max_sensitivity:g})")
@@ -335,7 +336,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
         refinement = refine_realized(
             Kd, refine_problem(cfg, Ts, max_sensitivity=rc.max_sensitivity), iterations=rc.iterations,
             trust=rc.trust, penalty=rc.penalty, pole_radius=rc.pole_radius, verify=rc.verify,
-            verify_rounds=rc.verify_rounds,
+            verify_rounds=rc.verify_rounds, quantizers=measurement_quantizers(dict(cfg.noise.ranges)),
             max_seconds=None if rc.max_minutes is None else 60.0 * rc.max_minutes, progress=say)
         Kd = refinement.controller
         P_check = chosen["tp10"].plant if tp_check is None else tp_check.plant
@@ -426,7 +427,7 @@ class DesignPass:
 
 #: On the exact H2 path the back-off budget (solver.backoff) buys robustness (synth.synthesis.lmi
 #: SynthesisProblem.solve, ``recovery``): input sensitivity peak ≤ 2 and controller poles no faster
-#: than this factor times the plant's fastest pole.  Measured on problems/default.yaml (plant
+#: than this factor times the plant's fastest pole.  Measured on problems/h2_default.yaml (plant
 #: 100.5 rad/s): the H2 optimum (2819 rad/s, input peak 204) is unstable unloaded; with the input
 #: recovery alone (2870 rad/s) the exact-delay discrete loop is unstable loaded and unloaded, at
 #: 1429 rad/s (×2 measurement noise) too; at 704 rad/s (×4, +0.31 % cost) every form is stable.

@@ -506,6 +506,7 @@ def refine_realized(
     verify: bool = True,
     verify_rounds: int = 2,
     round_iterations: int | None = None,
+    quantizers: Any = None,
     progress: Callable[[str], None] | None = None,
 ) -> RefineResult:
     """Refine a realized discrete controller by trust-region sequential convex programming.
@@ -541,6 +542,11 @@ def refine_realized(
         Further rounds after a failed check (at most).
     round_iterations : int, optional
         Steps of each further round (default ``max(5, iterations // 3)``).
+    quantizers : mapping, optional
+        The converters the check puts in the loop (:func:`synth.benchmark.spec.measurement_quantizers`),
+        as the pipeline's evaluation does: their rounding moves a pulse peak by up to about 1e-5 m, which
+        a linear check does not see (measured: two loaded limits exceeded by 1e-5 m after a linear check
+        passed). None: linear measurements.
     progress : callable, optional
         Called with one line per step.
 
@@ -642,7 +648,7 @@ def refine_realized(
                 rho *= _SHRINK
         if not verify or cur.violation > 0.0:
             break  # nothing to check: the stage's own model still sees a violated bound
-        ver = _verify(data, mc.to_ss(x), cur.comfort, math.inf)
+        ver = _verify(data, mc.to_ss(x), cur.comfort, math.inf, quantizers=quantizers)
         passed = bool(ver.stable and ver.worst_peak_ratio <= 1.0 and ver.worst_sigma_ratio <= 1.0)
         changed: list[str] = []
         if not passed and ver.evaluation is not None and rnd < int(verify_rounds) and not out_of_time():

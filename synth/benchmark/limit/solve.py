@@ -188,14 +188,19 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
 # =============================================================================================
 # verification
 # =============================================================================================
-def _verify(data: LimitData, K: control.StateSpace, value: float, tol: float) -> LimitVerification:
+def _verify(data: LimitData, K: control.StateSpace, value: float, tol: float,
+            quantizers: Any = None) -> LimitVerification:
+    """The independent evaluation of `K` on the problem's load, road and pulses (`quantizers`: the
+    converters in the loop, e.g. :func:`synth.benchmark.spec.measurement_quantizers`, as the design
+    pipeline evaluates a discrete controller; None: linear measurements)."""
     p = data.problem
     L = float(p.load)
     noise = dict(zip(MEASUREMENTS, p.noise))
     d = p.delay_samples if p.sample_time is not None else 0
     try:
         ev = evaluate(K, loads=(L,), v=p.v, roads=(p.road,), pulses=p.pulses, noise=noise, anti_alias=p.anti_alias,
-                      noise_band=p.noise_band, params_factors=dict(p.factors) or None, delay_samples=d)
+                      noise_band=p.noise_band, params_factors=dict(p.factors) or None, delay_samples=d,
+                      quantizers=quantizers)
     except UnstableError as exc:
         return LimitVerification(False, float("nan"), float("nan"), float("nan"), float("inf"), str(exc),
                                  float("inf"), False, tol, None)
