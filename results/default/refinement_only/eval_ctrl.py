@@ -1,5 +1,5 @@
 """Independent evaluation (synth.benchmark.pipeline.evaluate_controllers -> synth.benchmark.evaluate) of a
-refined controller, loaded, as mixed_default.yaml's evaluation section; |S| on a dense grid."""
+refined controller, loaded, as default.yaml's (formerly mixed_default.yaml) evaluation section; |S| on a dense grid."""
 import json, sys, numpy as np
 from synth.realize.export import controller_from_dict
 from synth.benchmark.config import load_config
@@ -10,7 +10,7 @@ from synth.lti.discretize import sampled_plant
 from synth.lti.response import frequency_response
 from synth.benchmark.evaluate import MEASUREMENTS
 d = json.load(open(sys.argv[1])); K = controller_from_dict(d["discrete"] if "discrete" in d else d)
-cfg = load_config("problems/mixed_default.yaml")
+cfg = load_config("problems/default.yaml")
 ev = evaluate_controllers(cfg, {"discrete": K})
 print("instabilities", ev.instabilities, "passed_limits (power refs apart)", ev.passed_limits)
 for form, load, e in ev.evaluations:
