@@ -382,6 +382,44 @@ def test_vertex_config_form():
     assert parse_config(base).schedule.form == "vertices"
 
 
+def test_refined_knots_need_the_vertex_form():
+    from synth.benchmark.config import load_config
+    from synth.exceptions import ConfigError
+
+    cfg = load_config("problems/scheduled_refine.yaml")
+    assert cfg.schedule.form == "vertices" and cfg.schedule.knots == "refine"
+    with pytest.raises(ConfigError, match="knots"):
+        load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"form": "affine"}})
+    with pytest.raises(ConfigError, match="knots"):
+        load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"knots": "slsqp"}})
+
+
+@pytest.mark.slow
+def test_refined_vertices_keep_one_structure_and_each_knot_is_its_refined_design():
+    """knots="refine" (two knots, one step each): one ScheduledController in the start's structure, and
+    K(θ_l) is exactly what the refinement stage returns from the start's K(θ_l) at that load."""
+    from synth.benchmark.config import load_config
+    from synth.benchmark.limit import LimitProblem
+    from synth.benchmark.refine import refine_realized
+    from synth.benchmark.schedule import _modal, tune_vertices
+
+    Ks = _committed_schedule()
+    cfg = load_config("problems/scheduled_refine.yaml")
+    probs = [LimitProblem.from_config(cfg, load=L).digital(Ks.Ts, max_sensitivity=None) for L in (1.0, 0.0)]
+    res = tune_vertices(Ks, probs, max_iter=1, knots="refine")
+    out = res.controller
+    assert out.blocks == Ks.blocks and np.array_equal(out.C, Ks.C) and list(out.knots) == [0.0, 1.0]
+    assert "refine" in res.optimizer["optimizer"]
+    th = 1.0
+    ref = refine_realized(res.start.at(th), LimitProblem.from_config(cfg, load=th).digital(Ks.Ts, max_sensitivity=2.5),
+                          iterations=1, structure=_modal(res.start))
+    np.testing.assert_allclose(out.params(th), out.X[1], rtol=0, atol=0)
+    Kr, Kv = ref.controller, out.at(th)
+    np.testing.assert_allclose(Kv.A, Kr.A, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(Kv.B, Kr.B, rtol=1e-12, atol=1e-12)
+    assert res.comfort[th] == (ref.start.comfort, ref.final.comfort)
+
+
 @pytest.mark.slow
 def test_tune_vertices_keeps_one_structure_and_each_knot_is_its_load_design():
     """Two knots (0 and 1), two iterations each: the result is one ScheduledController with knots at

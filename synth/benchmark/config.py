@@ -476,10 +476,21 @@ class ScheduleConfig(_Strict):
     form: Literal["affine", "vertices"] = Field(
         "affine", description="affine: x(θ) = x0 + θ x1 tuned jointly at every load; vertices: a knot per "
         "design load (piecewise linear), each tuned at its own load (the loads must include the range's ends)")
-    max_iter: int = Field(20, ge=1, description="optimizer iterations of the joint tuning (vertices: per knot)")
+    knots: Literal["tune", "refine"] = Field(
+        "tune", description="vertices: how each knot is designed at its own load: tune (the fixed tuner) or refine "
+        "(the refinement stage's trust-region SOCPs on the exact sampled loop, checked with the 12-bit converters)")
+    max_iter: int = Field(20, ge=1, description="optimizer iterations of the joint tuning (vertices: per knot; "
+                          "refine: steps of the first round)")
     max_sensitivity: PositiveFloat = Field(2.5, description="input-sensitivity peak bound at every load")
     certify_grid: int = Field(41, ge=2, description="initial points of the stability certificate")
     check_points: int = Field(201, ge=2, description="points of the certificate's independent check")
+
+    @model_validator(mode="after")
+    def _knots_need_vertices(self) -> "ScheduleConfig":
+        if self.knots == "refine" and self.form != "vertices":
+            raise ValueError(f"schedule.knots 'refine' designs the knots of the vertex form: it needs form 'vertices', "
+                             f"got form {self.form!r}")
+        return self
 
 
 class SweepAxis(_Strict):

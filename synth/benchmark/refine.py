@@ -507,6 +507,7 @@ def refine_realized(
     verify_rounds: int = 2,
     round_iterations: int | None = None,
     quantizers: Any = None,
+    structure: ModalController | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> RefineResult:
     """Refine a realized discrete controller by trust-region sequential convex programming.
@@ -547,6 +548,11 @@ def refine_realized(
         as the pipeline's evaluation does: their rounding moves a pulse peak by up to about 1e-5 m, which
         a linear check does not see (measured: two loaded limits exceeded by 1e-5 m after a linear check
         passed). None: linear measurements.
+    structure : synth.benchmark.tune.ModalController, optional
+        Refine in this modal structure (its blocks and fixed output row ``C``; `K` must have that ``A``
+        form and ``C``, as :func:`synth.benchmark.tune.tune`'s ``structure=``), e.g. a knot of a
+        vertex-form schedule, so that the result still interpolates with the other knots. Default: the
+        real modal form of `K` itself.
     progress : callable, optional
         Called with one line per step.
 
@@ -582,7 +588,12 @@ def refine_realized(
             raise ParameterError(f"{name} must be in ({lo}, {hi}), got {val!r}")
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
-    mc, x = ModalController.from_ss(K)
+    if structure is None:
+        mc, x = ModalController.from_ss(K)
+    else:
+        from synth.benchmark.tune import _structure_params
+
+        mc, x = structure, _structure_params(structure, K)
     margins: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # raised pulse margins, kept across rebuilds
     cache = ResponseCache()  # the plant's responses on the grid, the same for every controller
 

@@ -28,6 +28,7 @@ realized ``K(θ_l)`` at each load, with the 12-bit converters and the computatio
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -283,6 +284,8 @@ def tune_vertices(
     max_iter: int = 80,
     method: str = "slsqp",
     max_seconds: float | None = None,
+    knots: str = "tune",
+    quantizers: Any = None,
     progress: Callable[[str], None] | None = None,
 ) -> ScheduledTuneResult:
     """A piecewise-linear ``K(θ)`` with a knot at every design load, each knot tuned at its own load.
@@ -304,6 +307,14 @@ def tune_vertices(
         One per design load (digital at ``start.Ts``); the loads must include the range's ends.
     max_sensitivity, max_iter, method, max_seconds, progress
         As :func:`synth.benchmark.tune.tune`, per knot (``max_seconds`` per knot).
+    knots : {"tune", "refine"}
+        How each knot is designed: ``"tune"`` the fixed tuner (`method`); ``"refine"`` the refinement
+        stage (:func:`synth.benchmark.refine.refine_realized`: trust-region SOCPs on the exact sampled
+        loop of that load, ``max_iter`` steps in the first round, checked independently with
+        `quantizers` and refined again where a pulse limit is exceeded), in the same modal structure.
+    quantizers : mapping, optional
+        ``knots="refine"``: the converters of the independent check
+        (:func:`synth.benchmark.spec.measurement_quantizers`).
 
     Returns
     -------
@@ -317,6 +328,8 @@ def tune_vertices(
     """
     from synth.benchmark.tune import _structure_params, tune
 
+    if knots not in ("tune", "refine"):
+        raise ParameterError(f"knots must be 'tune' or 'refine', got {knots!r}")
     t0 = time.perf_counter()
     thetas = [float(p.load) for p in problems]
     lo, hi = start.range
@@ -335,7 +348,23 @@ def tune_vertices(
     X, comfort, passive, worst, history, nit, msgs, feasible = [], {}, {}, {}, [], 0, [], True
     for th, prob in zip(thetas, problems):
         if progress is not None:
-            progress(f"vertex theta = {th}: tuning the knot at its own load")
+            progress(f"vertex theta = {th}: {'tuning' if knots == 'tune' else 'refining'} the knot at its own load")
+        if knots == "refine":
+            from synth.benchmark.refine import refine_realized
+
+            rp = dataclasses.replace(prob, max_sensitivity=float(max_sensitivity))
+            ref = refine_realized(re_knotted.at(th), rp, iterations=max_iter, structure=mc, quantizers=quantizers,
+                                  max_seconds=max_seconds,
+                                  progress=None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m.strip()}")))
+            X.append(_structure_params(mc, ref.controller))
+            comfort[th], passive[th] = (ref.start.comfort, ref.final.comfort), ref.final.passive
+            k = max(ref.final.violations, key=ref.final.violations.get)
+            worst[th] = (k, 1.0 + ref.final.violations[k])
+            feasible &= bool(ref.final.violation <= 0.0 and ref.verified is not False)
+            nit += len(ref.steps)
+            msgs.append(f"theta {th}: refined, {len(ref.steps)} steps, worst {k} {ref.final.violation:+.2e}, "
+                        f"check {'passed' if ref.verified else 'not passed' if ref.verified is False else 'not run'}")
+            continue
         res = tune(re_knotted.at(th), [prob], max_sensitivity=max_sensitivity, max_iter=max_iter, method=method,
                    max_seconds=max_seconds, structure=mc,
                    progress=None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m}")))
@@ -354,8 +383,9 @@ def tune_vertices(
     return ScheduledTuneResult(controller=Ks, start=re_knotted, loads=tuple(thetas), comfort=comfort, passive=passive,
                                feasible=bool(feasible), worst=worst, iterations=nit,
                                seconds=time.perf_counter() - t0, message="; ".join(msgs), history=tuple(history),
-                               optimizer={"optimizer": method, "form": "vertices (one knot per design load, "
-                                                                       "each tuned at its own load)"})
+                               optimizer={"optimizer": method if knots == "tune" else "refine (trust-region SOCP)",
+                                          "form": "vertices (one knot per design load, each "
+                                                  + ("tuned" if knots == "tune" else "refined") + " at its own load)"})
 
 
 def truck_family(Ts: float, *, delay_samples: int = 1,

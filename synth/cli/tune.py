@@ -220,6 +220,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
     from synth.benchmark.config import config_hash
     from synth.benchmark.limit import LimitProblem
     from synth.benchmark.schedule import certify, evaluate_schedule, start_schedule, tune_scheduled, tune_vertices
+    from synth.benchmark.spec import measurement_quantizers
     from synth.cli.common import Stages, captured_warnings, fail_error, interruptible
     from synth.exceptions import SynthError
     from synth.realize.export import controller_to_dict, scheduled_controller_to_c, scheduled_controller_to_dict
@@ -243,7 +244,9 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                             say(m)
 
                     res = tune_vertices(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
-                                        method=method, max_seconds=max_seconds, progress=every_tenth)
+                                        method=method, max_seconds=max_seconds, knots=sch.knots,
+                                        quantizers=measurement_quantizers(dict(cfg.noise.ranges)),
+                                        progress=say if sch.knots == "refine" else every_tenth)
                 else:
                     say(f"tuning a {K0.nstates}-state schedule x0 + θ x1 at Ts = {1e3 * Ts:.2f} ms for loads {loads}")
                     res = tune_scheduled(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
@@ -263,7 +266,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
             "start_schedule_source": None if start_source is None else str(start_source),
             "method": {"parametrization": ("real modal form, x(theta) = x0 + theta x1 (synth.benchmark.schedule)"
                                            if sch.form == "affine" else "real modal form, piecewise linear in theta "
-                                           "with a knot per design load, each tuned at its own load "
+                                           "with a knot per design load, each designed at its own load "
                                            "(synth.benchmark.schedule.tune_vertices)"),
                        **res.optimizer, "max_iter": max_iter, "max_seconds": max_seconds,
                        "max_sensitivity": sch.max_sensitivity, "iterations": res.iterations, "message": res.message,
