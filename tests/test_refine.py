@@ -201,7 +201,7 @@ def test_a_failed_check_raises_margins_and_refines_again(monkeypatch):
     seen = []
     monkeypatch.setattr(refine_mod, "_figures", lambda data, mc, x, r: _figs(0.9 - 0.01 * len(seen), -0.01))
 
-    def fake_verify(data, Kc, value, tol):
+    def fake_verify(data, Kc, value, tol, quantizers=None):
         seen.append(max(float(np.max(pd.margin_upper)) for pd in data.pulses))
         ok = len(seen) > 1
         return LimitVerification(True, -1.0, value, 0.0, 0.999 if ok else 1.004, "peak_defl_tire_rear_ext on medium",
