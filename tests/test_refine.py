@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from types import SimpleNamespace
 
 import control
 import numpy as np
@@ -33,7 +34,7 @@ from synth.benchmark.limit.results import LimitVerification
 from synth.benchmark.refine import LoopFigures, _accept, _directions, _with_margins, refine_problem, refine_realized
 from synth.benchmark.spec import sample_time
 from synth.benchmark.tune import ModalController
-from synth.exceptions import ConfigError, ParameterError
+from synth.exceptions import ConfigError, ParameterError, UnstableError
 from synth.lti.discretize import tustin
 from synth.lti.response import frequency_response
 
@@ -199,13 +200,14 @@ def test_a_failed_check_raises_margins_and_refines_again(monkeypatch):
     problem = LimitProblem(load=1.0, pulses=("small", "medium")).digital(TS, max_sensitivity=2.5)
     K = _two_state()
     seen = []
-    monkeypatch.setattr(refine_mod, "_figures", lambda data, mc, x, r: _figs(0.9 - 0.01 * len(seen), -0.01))
+    monkeypatch.setattr(refine_mod, "_figures", lambda data, mc, x, r, robust=(): _figs(0.9 - 0.01 * len(seen), -0.01))
 
     def fake_verify(data, Kc, value, tol, quantizers=None):
         seen.append(max(float(np.max(pd.margin_upper)) for pd in data.pulses))
         ok = len(seen) > 1
+        ev = SimpleNamespace(passed_limits=ok)  # the evaluation's verdict is what the stage reads
         return LimitVerification(True, -1.0, value, 0.0, 0.999 if ok else 1.004, "peak_defl_tire_rear_ext on medium",
-                                 0.5, ok, tol, object())
+                                 0.5, ok, tol, ev)
 
     def fake_tightened(data, ev):
         pd = data.pulses[1]
@@ -271,3 +273,31 @@ def test_refine_config_and_problem():
                        ({"pole_radius": 1.0}, "pole_radius"), ({"bogus": 1}, "bogus")):
         with pytest.raises(ConfigError, match=match):
             load_config("problems/default.yaml", overrides={"design": {"refine": bad}})
+
+
+def test_robust_loads_bound_the_other_loads_sensitivity_and_refuse_an_unstable_start():
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    res = refine_realized(_two_state(), problem, iterations=1, robust_loads=(0.0,), verify=False)
+    v0 = res.start.violations["sensitivity_load0"]
+    # its value is the exact sampled loop's input sensitivity at load 0, by the evaluation's model
+    p0 = LimitProblem(load=0.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    basis, _V = _directions(mc, x)
+    d0 = prepare(p0, basis, nominal=K, compress="gram")
+    assert v0 == pytest.approx(np.max(np.abs(d0.sensitivity.s0)) / 2.5 - 1.0, rel=1e-9)
+    if res.steps and res.steps[0].figures is not None:
+        assert "sensitivity_load0" in res.steps[0].figures.violations
+    with pytest.raises(ParameterError, match="robust_loads"):
+        refine_realized(_two_state(), problem, iterations=0, robust_loads=(1.5,))
+    # the committed default (a loaded-truck design) is unstable unloaded: refused as a start there
+    import json
+    from pathlib import Path
+
+    from synth.realize.export import controller_from_dict
+
+    Kd = controller_from_dict(json.loads((Path(__file__).resolve().parents[1] / "results" / "default" /
+                                          "controller.json").read_text())["discrete"])
+    pd = LimitProblem(load=1.0, pulses=("small",)).digital(float(Kd.dt), max_sensitivity=2.5)
+    with pytest.raises(UnstableError, match="load 0"):
+        refine_realized(Kd, pd, iterations=0, robust_loads=(0.0,))

@@ -447,6 +447,10 @@ class RefineConfig(_Strict):
         True, description="check the result independently (finer pulse grid, longer horizon) and, where a pulse "
         "limit is exceeded, raise its design margin and refine again")
     verify_rounds: int = Field(2, ge=0, le=10, description="further rounds after a failed check (at most)")
+    robust_loads: list[Annotated[float, Field(ge=0.0, le=1.0)]] = Field(
+        default_factory=list, description="further loads at which the refined loop must stay stable with the delay "
+        "and keep its input-sensitivity peak within max_sensitivity (e.g. [0.0]: a loaded design that stays "
+        "robust unloaded)")
 
 
 class DesignSection(_Strict):

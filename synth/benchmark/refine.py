@@ -38,7 +38,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -47,14 +47,18 @@ import cvxpy as cp
 import numpy as np
 
 from synth.benchmark.evaluate import MEASUREMENTS
-from synth.benchmark.limit.data import LimitData
-from synth.benchmark.limit.prepare import prepare
+from synth.benchmark.limit.data import LimitData, SensitivityData
+from synth.benchmark.limit.prepare import _sensitivity_data, prepare
+from synth.benchmark.limit.youla import _nominal_loop
+from synth.benchmark.truck import truck_model
 from synth.benchmark.limit.problem import DESIGN_MARGIN, LimitProblem
 from synth.benchmark.limit.drivers import tightened
 from synth.benchmark.limit.frequency import ResponseCache
 from synth.benchmark.limit.solve import _bounds_in_time, _margin, _pulse_margins, _soc, _verify, _violations
 from synth.benchmark.tune import ModalController
 from synth.exceptions import ParameterError, SolverError, UnstableError
+from synth.lti.aliasing import filter_outputs
+from synth.lti.discretize import sampled_plant
 from synth.lti.response import frequency_response
 from synth.youla.basis import DiscreteBasis
 
@@ -211,7 +215,8 @@ class LoopFigures:
         return float(self.comfort / self.passive + penalty * max(0.0, self.violation))
 
 
-def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: float) -> LoopFigures:
+def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: float,
+             robust: Sequence[tuple[float, SensitivityData]] = ()) -> LoopFigures:
     x0 = np.zeros(4 * data.basis.size)
     v: dict[str, float] = {}
     for c in data.cones[1:]:
@@ -226,6 +231,8 @@ def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: f
         v[f"pulse_{pd.pulse}"] = float(max(vh.max(), vl.max()))
     if data.sensitivity is not None:
         v["sensitivity"] = float(np.max(np.abs(data.sensitivity.s0)) / data.sensitivity.bound - 1.0)
+    for L, sd in robust:
+        v[f"sensitivity_load{L:g}"] = float(np.max(np.abs(sd.s0)) / sd.bound - 1.0)
     v["pole_radius"] = float((np.max(mc.radii(mc.split(x)[0])) - pole_radius) / (1.0 - pole_radius))
     return LoopFigures(float(data.nominal_rms), float(data.passive_rms), v)
 
@@ -243,7 +250,8 @@ def _row_backoff(R: np.ndarray, Mpinv: np.ndarray, trust: float, backoff: float)
 
 def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, trust: float, *,
           penalty: float, pole_radius: float, solver_tol: float, backoff: float = 0.0,
-          elastic: bool = True) -> tuple[np.ndarray, float, float]:
+          elastic: bool = True, robust: Sequence[tuple[SensitivityData, control.StateSpace]] = (),
+          ) -> tuple[np.ndarray, float, float]:
     """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
     predicted slack)``.  Every relative bound is tightened by `backoff` (the expected second-order
     error of the linearization over the step).  ``elastic=True``: one slack ``e ≥ 0`` relaxes every
@@ -251,6 +259,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     the slack ``λ ∈ [0, 1]`` gives back only a share of each bound's back-off, never more than the
     bound itself (the spec's bounds are hard), and every bound that a step can move is tightened by
     :data:`_HARD_BACKOFF` more, which is not given back; the returned slack is ``λ · backoff``.
+    `robust`: the input-sensitivity data and sampled truck of further loads, bounded as the problem's own.
 
     Raises
     ------
@@ -273,11 +282,13 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         lhs = 1.0 + e if elastic else 1.0 + e * (bc / (1.0 - bc))
         hc = hard if m > 0 else 0.0
         cons.append(_soc(lhs, c, c.bound * (1.0 - m) * (1.0 - bc) * (1.0 - hc), xq))
-    if data.sensitivity is not None:
-        # |S| <= M as |1 - K G| >= 1/M: the return difference d = 1 - K G is affine in K (exact in ΔB;
-        # the Youla data give ΔS = S0 Q H_yv, i.e. Δd = -(M x) / S0²); the reverse-convex bound is
-        # replaced by its tangent half-plane at the current d0 (an inner, i.e. safe, approximation)
-        sd = data.sensitivity
+    # |S| <= M as |1 - K G| >= 1/M: the return difference d = 1 - K G is affine in K (exact in ΔB; the
+    # Youla data give ΔS = S0 Q H_yv, i.e. Δd = -(M x) / S0²); the reverse-convex bound is replaced by
+    # its tangent half-plane at the current d0 (an inner, i.e. safe, approximation). One set per load:
+    # the problem's own, and those of `robust` (other loads at which the loop must stay robust)
+    sets = ([(data.sensitivity, data.Gd)] if data.sensitivity is not None else []) + list(robust)
+    sens = []
+    for sd, Gd in sets:
         d0 = 1.0 / sd.s0
         u = d0 / np.abs(d0)
         Md = -(sd.M @ M) / (sd.s0**2)[:, None]
@@ -293,8 +304,9 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         else:  # |S| <= sm / (1 + bs (1 - λ) + hs + corr)
             cons.append(proj @ y + base >= (1.0 + bs + hs - e * bs + corr) / sm)
         pts = np.exp(1j * sd.omega * mc.Ts)
-        names = list(data.Gd.output_labels)
-        Gyu = frequency_response(data.Gd, pts)[:, [names.index(m_) for m_ in MEASUREMENTS], 3]
+        names = list(Gd.output_labels)
+        Gyu = frequency_response(Gd, pts)[:, [names.index(m_) for m_ in MEASUREMENTS], 3]
+        sens.append((pts, Gyu, sm, bs, hs, corr))
     a = mc.split(x)[0]
     da = y[4 * n:5 * n]
     k = 0
@@ -355,20 +367,23 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
             if new.size == 0:
                 break
             keep[new[np.argsort(-excess[new])[:_CUT_ROWS]]] = True
-        if data.sensitivity is None:
+        if not sens:
             break
         # second-order correction of the sensitivity, the least linear bound: its exact value at the
         # candidate costs one frequency response; where it exceeds the bound the step is re-solved with
         # those points backed off by the excess
-        Kz = mc.response(candidate(yv)[None], pts)[0]
-        s_true = np.abs(1.0 / (1.0 - np.einsum("zk,zk->z", Kz, Gyu)))
-        ev = float(e.value)
-        ratio = (s_true * (1.0 + bs + corr.value) / (sm * (1.0 + ev)) if elastic
-                 else s_true * (1.0 + bs * (1.0 - ev) + hs + corr.value) / sm)
-        over = ratio > 1.0 + 1e-3
-        if not over.any():
+        ev, any_over = float(e.value), False
+        for pts, Gyu, sm, bs, hs, corr in sens:
+            Kz = mc.response(candidate(yv)[None], pts)[0]
+            s_true = np.abs(1.0 / (1.0 - np.einsum("zk,zk->z", Kz, Gyu)))
+            ratio = (s_true * (1.0 + bs + corr.value) / (sm * (1.0 + ev)) if elastic
+                     else s_true * (1.0 + bs * (1.0 - ev) + hs + corr.value) / sm)
+            over = ratio > 1.0 + 1e-3
+            if over.any():
+                any_over = True
+                corr.value = np.where(over, corr.value + (ratio - 1.0) + 2e-3, corr.value)
+        if not any_over:
             break
-        corr.value = np.where(over, corr.value + (ratio - 1.0) + 2e-3, corr.value)
     return candidate(yv), float(t.value) * float(data.passive_rms), float(e.value) * (1.0 if elastic else backoff)
 
 
@@ -404,9 +419,10 @@ class RefineVerification:
     worst_peak : str
         Which figure and pulse.
     worst_sigma_ratio : float
-        Largest k·σ over its limit (the stage's k·σ rule).
+        Largest k·σ over its bound (the stage's k·σ rule, reported; where the bound is the passive
+        truck's own σ a design may sit on it).
     passed : bool
-        Both ratios ≤ 1.
+        Every limit of the evaluation held, the Table 7 power references apart (no tolerance).
     tightened : tuple of str
         The pulse margins raised for the next round (empty when it passed).
     """
@@ -508,6 +524,7 @@ def refine_realized(
     round_iterations: int | None = None,
     quantizers: Any = None,
     structure: ModalController | None = None,
+    robust_loads: Sequence[float] = (),
     progress: Callable[[str], None] | None = None,
 ) -> RefineResult:
     """Refine a realized discrete controller by trust-region sequential convex programming.
@@ -553,6 +570,11 @@ def refine_realized(
         form and ``C``, as :func:`synth.benchmark.tune.tune`'s ``structure=``), e.g. a knot of a
         vertex-form schedule, so that the result still interpolates with the other knots. Default: the
         real modal form of `K` itself.
+    robust_loads : sequence of float
+        Further loads at which every candidate's sampled loop with the delay must be stable and its
+        input-sensitivity peak within ``problem.max_sensitivity`` (bounded in every step as the problem's
+        own; a candidate unstable there is rejected): a design for one load that stays robust at the
+        others. The start must be stable there.
     progress : callable, optional
         Called with one line per step.
 
@@ -597,17 +619,38 @@ def refine_realized(
     margins: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # raised pulse margins, kept across rebuilds
     cache = ResponseCache()  # the plant's responses on the grid, the same for every controller
 
-    def build(xc: np.ndarray, passive: Any) -> tuple[LimitData, np.ndarray]:
+    robust_models = []  # (load, problem, sampled truck with the delay) per robust load
+    for L in robust_loads:
+        if not (isinstance(L, (int, float)) and 0.0 <= float(L) <= 1.0):
+            raise ParameterError(f"robust_loads must be loads in [0, 1], got {L!r}")
+        pL = dataclasses.replace(problem, load=float(L))
+        GL = truck_model(pL.params(), active=True)
+        if pL.anti_alias is not None:
+            GL = filter_outputs(GL, pL.anti_alias, MEASUREMENTS)
+        robust_models.append((float(L), pL, sampled_plant(GL, float(problem.sample_time), int(problem.delay_samples))))
+
+    def build(xc: np.ndarray, passive: Any) -> tuple[LimitData, np.ndarray, tuple]:
         basis, V = _directions(mc, xc)
-        data = prepare(problem, basis, nominal=mc.to_ss(xc), passive=passive, compress="gram", cache=cache)
-        return _with_margins(data, margins), V
+        Kx = mc.to_ss(xc)
+        data = prepare(problem, basis, nominal=Kx, passive=passive, compress="gram", cache=cache)
+        rob = []
+        for L, pL, GdL in robust_models:
+            rho_L = float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(GdL, Kx)["A"]))))
+            if rho_L >= 1.0:
+                raise UnstableError(f"the sampled loop with the delay is unstable at load {L:g} "
+                                    f"(spectral radius {rho_L:.6f})")
+            rob.append((L, _sensitivity_data(pL, GdL, Kx, data.basis, data.scale), GdL))
+        return _with_margins(data, margins), V, tuple(rob)
+
+    def figs(d: LimitData, xc: np.ndarray, rob: tuple) -> LoopFigures:
+        return _figures(d, mc, xc, pole_radius, robust=tuple((L, sd) for L, sd, _G in rob))
 
     def out_of_time() -> bool:
         return max_seconds is not None and time.perf_counter() - t0 > max_seconds
 
-    data, V = build(x, None)  # raises UnstableError for an unstable start loop
+    data, V, rob = build(x, None)  # raises UnstableError for an unstable start loop
     passive = data.model.passive
-    start = cur = _figures(data, mc, x, pole_radius)
+    start = cur = figs(data, x, rob)
     say(f"refining: start comfort {start.comfort:.4f} ({start.improvement:+.1%}), worst violation "
         f"{start.violation:+.3f}, merit {start.merit(penalty):.4f}")
     steps: list[RefineStep] = []
@@ -626,7 +669,8 @@ def refine_realized(
             ts = time.perf_counter()
             try:
                 backoff = min(kappa * rho**2, _MAX_BACKOFF)
-                kw = dict(penalty=penalty, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff)
+                kw = dict(penalty=penalty, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff,
+                          robust=tuple((sd, G) for _L, sd, G in rob))
                 try:
                     xn, pred, slack = _step(data, V, mc, x, rho, elastic=cur.violation > 0, **kw)
                 except SolverError:
@@ -638,11 +682,11 @@ def refine_realized(
                 rho *= _SHRINK
                 continue
             try:
-                dn, Vn = build(xn, passive)
-                fig = _figures(dn, mc, xn, pole_radius)
+                dn, Vn, robn = build(xn, passive)
+                fig = figs(dn, xn, robn)
                 note = ""
             except UnstableError as exc:
-                dn = Vn = fig = None
+                dn = Vn = fig = robn = None
                 note = str(exc)
             accepted = _accept(cur, fig, penalty)
             if fig is not None:  # predicted worst violation about slack - backoff (the elastic bound)
@@ -653,21 +697,23 @@ def refine_realized(
                    f"{fig.violation:+.4f} ({max(fig.violations, key=fig.violations.get)})")
                 + (" accepted" if accepted else " rejected"))
             if accepted:
-                x, data, V, cur = xn, dn, Vn, fig
+                x, data, V, cur, rob = xn, dn, Vn, fig, robn
                 rho *= _GROW
             else:
                 rho *= _SHRINK
         if not verify or cur.violation > 0.0:
             break  # nothing to check: the stage's own model still sees a violated bound
         ver = _verify(data, mc.to_ss(x), cur.comfort, math.inf, quantizers=quantizers)
-        passed = bool(ver.stable and ver.worst_peak_ratio <= 1.0 and ver.worst_sigma_ratio <= 1.0)
+        # the spec judges: every limit of the evaluation held (the Table 7 power references apart); the
+        # k·σ ratio is the stage's own design rule (its bound may be the passive truck's own σ), reported
+        passed = bool(ver.stable and ver.evaluation is not None and ver.evaluation.passed_limits)
         changed: list[str] = []
         if not passed and ver.evaluation is not None and rnd < int(verify_rounds) and not out_of_time():
             tight, changed = tightened(data, ver.evaluation)
             for pd in tight.pulses:
                 margins[pd.pulse] = tuple(np.array(m, dtype=float) for m in _pulse_margins(pd))
             data = tight
-            cur = _figures(data, mc, x, pole_radius)  # the same controller against the raised margins
+            cur = figs(data, x, rob)  # the same controller against the raised margins
             rho = max(rho, float(trust) / 3.0)
         checks.append(RefineVerification(len(steps), float(ver.worst_peak_ratio), str(ver.worst_peak),
                                          float(ver.worst_sigma_ratio), passed, tuple(changed)))
