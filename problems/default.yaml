@@ -12,10 +12,12 @@
 #    comfort RMS minimized holding them all; the result is checked by the independent evaluation with the
 #    12-bit converters and refined again with raised margins where a pulse limit is exceeded.
 #
-# A loaded-truck design: evaluated loaded (the discrete controller the benchmark runs). Unloaded its loop
-# is unstable; problems/scheduled_vertices.yaml designs one controller for every load (docs/schedule.md).
+# A loaded-truck design that stays robust unloaded: the refinement holds the unloaded truck's loop stable
+# with |S| <= 2.5 (design.refine.robust_loads) but none of its limits; evaluated loaded and unloaded (the
+# discrete controller the benchmark runs). problems/scheduled_*.yaml design one controller for every load
+# (docs/schedule.md).
 name: default
-description: H2 LMI design + sequential convex refinement of the realized controller (pulses, 3 sigma, |S| <= 2.5), loaded truck
+description: H2 LMI design + sequential convex refinement of the realized controller (pulses, 3 sigma, |S| <= 2.5), loaded truck, robust unloaded
 truck:
   load: 1.0
   design_dof: 10
@@ -38,8 +40,10 @@ solver:
 reduction: {max_order: 14, tol: 0.05}
 discretization: {delay_samples: 1}
 design:
-  refine: {iterations: 25, max_sensitivity: 2.5, trust: 0.3, penalty: 30.0, pole_radius: 0.998}
+  # robust_loads: the unloaded truck's sampled loop must stay stable with |S| <= 2.5 (measured: 1.2 points of
+  # loaded comfort; without it the refined controller destabilizes the unloaded truck)
+  refine: {iterations: 25, max_sensitivity: 2.5, trust: 0.3, penalty: 30.0, pole_radius: 0.998, robust_loads: [0.0]}
 evaluation:
-  loads: [1.0]
+  loads: [1.0, 0.0]
   roads: [minor, motorway]
   forms: [discrete]

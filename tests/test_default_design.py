@@ -7,10 +7,10 @@ computed on the sampled loop by a path of its own (the ZOH truck with the delay,
 summary claims must be what the files give:
 
 * the summary belongs to problems/default.yaml (its config hash);
-* every figure of the loaded evaluation equals the summary's, with the same verdict per limit;
+* every figure of the evaluation (loaded and unloaded) equals the summary's, with the same verdict per limit;
 * every loaded limit holds with no tolerance, the Table 7 power references apart (issue 13 item 3:
   "holds every loaded limit of the spec by itself, before any tuning"), and the comfort gain is at least
-  18 % against the passive truck;
+  18 % against the passive truck; the unloaded loop is stable (``design.refine.robust_loads``);
 * realizable: n_c ≤ 14, Ts = Ts(n_c) of eq. 4, controller poles inside the radius 0.998 the refinement
   bounds, the sampled loop with the delay stable, its input-sensitivity peak ≤ 2.5.
 """
@@ -55,14 +55,14 @@ def test_summary_belongs_to_the_shipped_problem(committed):
 
 def test_loaded_limits_recomputed_from_the_written_controller(committed):
     cfg, summary, K = committed
-    loaded = cfg.model_copy(update={"evaluation": cfg.evaluation.model_copy(update={"loads": [1.0]})})
-    ev = evaluate_controllers(loaded, {"discrete": K})
-    assert not ev.instabilities
-    stored = {(f["name"], f["road"], f["pulse"]): f for f in summary["evaluation"]["figures"]
-              if f["form"] == "discrete" and f["load"] == 1.0}
+    assert list(cfg.evaluation.loads) == [1.0, 0.0]
+    ev = evaluate_controllers(cfg, {"discrete": K})
+    assert not ev.instabilities  # stable unloaded too
+    stored = {(f["load"], f["name"], f["road"], f["pulse"]): f for f in summary["evaluation"]["figures"]
+              if f["form"] == "discrete"}
     seen = 0
     for form, f in ev.figures:
-        key = (f.name, f.scenario.road, f.scenario.pulse)
+        key = (f.scenario.load, f.name, f.scenario.road, f.scenario.pulse)
         assert key in stored, key
         s = stored[key]
         assert f.value == pytest.approx(s["value"], rel=1e-9, abs=1e-12), key
@@ -71,10 +71,12 @@ def test_loaded_limits_recomputed_from_the_written_controller(committed):
     assert seen == len(stored)
     # every loaded limit held, no tolerance, the Table 7 power references apart
     missed = [(f.name, f.scenario.pulse or f.scenario.road, f.value, f.limit) for _form, f in ev.figures
-              if f.passed is False and "power" not in f.name]
+              if f.scenario.load == 1.0 and f.passed is False and f.kind != "power"]
     assert missed == []
-    assert ev.passed_limits and summary["meets_limits_except_power_references"] is True
-    comfort = next(f for _form, f in ev.figures if f.name == "rms_acc_cabin_w" and f.scenario.road == "minor")
+    loaded = [e for _form, load, e in ev.evaluations if load == 1.0]
+    assert len(loaded) == 1 and loaded[0].passed_limits
+    comfort = next(f for _form, f in ev.figures if f.name == "rms_acc_cabin_w" and f.scenario.road == "minor"
+                   and f.scenario.load == 1.0)
     assert comfort.value / comfort.passive_value <= 0.82  # at least 18 % better than passive
 
 
@@ -103,6 +105,14 @@ def test_realizable_and_robust_to_the_delay(committed):
     Acl[nx + 1, nx] = 1.0
     Acl[nx + 2:, :nx], Acl[nx + 2:, nx + 1:nx + 2], Acl[nx + 2:, nx + 2:] = Bk @ Cd, Bk @ Dd, Ak
     assert np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0
+    # unloaded, by the same path (design.refine.robust_loads keeps this loop stable)
+    G0 = truck_model(LimitProblem.from_config(cfg, load=0.0).params(), active=True)
+    A0, B0, C0, D0, _ = scipy.signal.cont2discrete((G0.A, G0.B[:, [iu]], G0.C[iy], G0.D[iy][:, [iu]]), Ts, method="zoh")
+    Acl0 = Acl.copy()
+    Acl0[:nx, :nx], Acl0[:nx, nx:nx + 1] = A0, B0
+    Acl0[nx, :nx], Acl0[nx, nx + 1] = (Dk @ C0)[0], (Dk @ D0)[0, 0]
+    Acl0[nx + 2:, :nx], Acl0[nx + 2:, nx + 1:nx + 2] = Bk @ C0, Bk @ D0
+    assert np.max(np.abs(np.linalg.eigvals(Acl0))) < 1.0
     w = np.geomspace(1e-2, math.pi / Ts, 4000)
     z = np.exp(1j * w * Ts)
     Gz = np.stack([(Cd @ np.linalg.solve(zz * np.eye(nx) - Ad, Bd))[:, 0] / zz + Dd[:, 0] / zz**2 for zz in z])
@@ -112,4 +122,8 @@ def test_realizable_and_robust_to_the_delay(committed):
     Kz = frequency_response(K, z)[:, 0, :]
     S = 1.0 / (1.0 - np.einsum("nk,nk->n", Kz, Gz))
     assert np.max(np.abs(S)) <= cfg.design.refine.max_sensitivity
+    Gz0 = np.stack([(C0 @ np.linalg.solve(zz * np.eye(nx) - A0, B0))[:, 0] / zz + D0[:, 0] / zz**2 for zz in z])
+    S0 = 1.0 / (1.0 - np.einsum("nk,nk->n", Kz, Gz0))
+    assert cfg.design.refine.robust_loads == [0.0]
+    assert np.max(np.abs(S0)) <= cfg.design.refine.max_sensitivity
     assert summary["delay_check"]["stable"] is True

@@ -205,7 +205,7 @@ def test_a_failed_check_raises_margins_and_refines_again(monkeypatch):
     def fake_verify(data, Kc, value, tol, quantizers=None):
         seen.append(max(float(np.max(pd.margin_upper)) for pd in data.pulses))
         ok = len(seen) > 1
-        ev = SimpleNamespace(passed_limits=ok)  # the evaluation's verdict is what the stage reads
+        ev = SimpleNamespace(passed_limits=ok, figures=[])  # the evaluation's verdict is what the stage reads
         return LimitVerification(True, -1.0, value, 0.0, 0.999 if ok else 1.004, "peak_defl_tire_rear_ext on medium",
                                  0.5, ok, tol, ev)
 
@@ -301,3 +301,30 @@ def test_robust_loads_bound_the_other_loads_sensitivity_and_refuse_an_unstable_s
     pd = LimitProblem(load=1.0, pulses=("small",)).digital(float(Kd.dt), max_sensitivity=2.5)
     with pytest.raises(UnstableError, match="load 0"):
         refine_realized(Kd, pd, iterations=0, robust_loads=(0.0,))
+
+
+def test_an_exceeded_stochastic_limit_lowers_its_sigma_bound():
+    """A σ bound that is the passive truck's own carries no margin; when the evaluation finds its limit
+    exceeded, the stage lowers that cone's bound by twice the verified excess plus 3e-4."""
+    from synth.benchmark.refine import _sigma_tightened
+
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    basis, _V = _directions(mc, x)
+    data = prepare(problem, basis, nominal=K, compress="gram")
+    cone = next(c for c in data.cones if c.name == "sigma_defl_tire_rear")
+    scen = SimpleNamespace(road=problem.road, load=1.0)
+    figs = [SimpleNamespace(name="prob_defl_tire_rear", passed=False, scenario=scen),
+            SimpleNamespace(name="prob_defl_susp_rear", passed=True, scenario=scen)]
+    ev = SimpleNamespace(figures=figs, figure=lambda name, **kw: SimpleNamespace(value=1.0001 * cone.bound))
+    factors, changed = _sigma_tightened(data, ev, {})
+    assert set(factors) == {"sigma_defl_tire_rear"} and len(changed) == 1
+    assert factors["sigma_defl_tire_rear"] == pytest.approx(1.0 - (2e-4 + 3e-4), rel=1e-9)
+    out = _with_margins(data, {}, factors)
+    new = next(c for c in out.cones if c.name == "sigma_defl_tire_rear")
+    assert new.bound == pytest.approx(cone.bound * factors["sigma_defl_tire_rear"], rel=1e-12)
+    assert all(a.bound == b.bound for a, b in zip(data.cones, out.cones) if a.name != "sigma_defl_tire_rear")
+    # compounding: a second excess multiplies the factor again
+    again, _ = _sigma_tightened(data, ev, factors)
+    assert again["sigma_defl_tire_rear"] == pytest.approx(factors["sigma_defl_tire_rear"] ** 2, rel=1e-9)

@@ -484,9 +484,40 @@ def _accept(cur: LoopFigures, fig: LoopFigures | None, penalty: float) -> bool:
     return fig.merit(penalty) < cur.merit(penalty)
 
 
-def _with_margins(data: LimitData, margins: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> LimitData:
+def _sigma_tightened(data: LimitData, ev: Any, factors: Mapping[str, float]) -> tuple[dict[str, float], list[str]]:
+    """New bound factors of the σ cones whose stochastic limit the evaluation `ev` found exceeded.
+
+    A σ bound that is the passive truck's own σ carries no design margin (the rear actuator may be
+    unable to lower it), so a design can sit on it; the evaluation then compares with the passive
+    truck's figure by another path and finds it exceeded by rounding (measured: a vertex knot at load
+    0.25, the rear tire at 1.0000 of the passive σ, exceedance probability above the passive one). The
+    bound of such a cone is lowered by twice its verified excess plus 3e-4 (the pulses' rule).
+    """
+    L, road = float(data.problem.load), data.problem.road
+    out, changed = dict(factors), []
+    for c in data.cones[1:]:
+        if c.kind != "sigma":
+            continue
+        sname = c.name[len("sigma_"):]
+        failed = [f for f in ev.figures if f.passed is False and f.scenario.road == road
+                  and f.name in (f"prob_{sname}", f"rms_{sname}")]
+        if not failed:
+            continue
+        r = float(ev.figure(f"rms_{sname}", load=L, road=road).value) / float(c.bound)
+        cut = min(2.0 * max(r - 1.0, 0.0) + 3e-4, 0.5)
+        out[c.name] = float(out.get(c.name, 1.0) * (1.0 - cut))
+        changed.append(f"{c.name}: verified {r:.6f} of its bound ({failed[0].name} exceeded), bound x {1.0 - cut:.6f}")
+    return out, changed
+
+
+def _with_margins(data: LimitData, margins: Mapping[str, tuple[np.ndarray, np.ndarray]],
+                  sigma: Mapping[str, float] | None = None) -> LimitData:
     """`data` with the pulse design margins of `margins` (per pulse: upper, lower), the larger of the two
-    per signal (a rebuilt model starts from the default margins)."""
+    per signal (a rebuilt model starts from the default margins), and the σ cones' bounds times the
+    factors of `sigma` (:func:`_sigma_tightened`)."""
+    if sigma:
+        data = dataclasses.replace(data, cones=tuple(
+            dataclasses.replace(c, bound=c.bound * sigma[c.name]) if c.name in sigma else c for c in data.cones))
     if not margins:
         return data
     out = []
@@ -617,6 +648,7 @@ def refine_realized(
 
         mc, x = structure, _structure_params(structure, K)
     margins: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # raised pulse margins, kept across rebuilds
+    sigma_factors: dict[str, float] = {}  # lowered σ bounds (factors), kept across rebuilds
     cache = ResponseCache()  # the plant's responses on the grid, the same for every controller
 
     robust_models = []  # (load, problem, sampled truck with the delay) per robust load
@@ -640,7 +672,7 @@ def refine_realized(
                 raise UnstableError(f"the sampled loop with the delay is unstable at load {L:g} "
                                     f"(spectral radius {rho_L:.6f})")
             rob.append((L, _sensitivity_data(pL, GdL, Kx, data.basis, data.scale), GdL))
-        return _with_margins(data, margins), V, tuple(rob)
+        return _with_margins(data, margins, sigma_factors), V, tuple(rob)
 
     def figs(d: LimitData, xc: np.ndarray, rob: tuple) -> LoopFigures:
         return _figures(d, mc, xc, pole_radius, robust=tuple((L, sd) for L, sd, _G in rob))
@@ -712,7 +744,10 @@ def refine_realized(
             tight, changed = tightened(data, ver.evaluation)
             for pd in tight.pulses:
                 margins[pd.pulse] = tuple(np.array(m, dtype=float) for m in _pulse_margins(pd))
-            data = tight
+            new_sigma, sigma_changed = _sigma_tightened(data, ver.evaluation, sigma_factors)
+            changed = list(changed) + sigma_changed
+            data = _with_margins(tight, {}, {k: v / sigma_factors.get(k, 1.0) for k, v in new_sigma.items()})
+            sigma_factors.update(new_sigma)
             cur = figs(data, x, rob)  # the same controller against the raised margins
             rho = max(rho, float(trust) / 3.0)
         checks.append(RefineVerification(len(steps), float(ver.worst_peak_ratio), str(ver.worst_peak),
