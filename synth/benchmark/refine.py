@@ -473,6 +473,18 @@ class RefineResult:
         return self.verifications[-1].passed if self.verifications else None
 
 
+def _sensitivity_peak(K: control.StateSpace, Gd: control.StateSpace) -> float:
+    """``‖1 / (1 - K G_yu)‖_∞`` of the sampled loop (`Gd` the sampled truck with the delay), by
+    :func:`control.linfnorm` (slycot ab13dd)."""
+    names = list(Gd.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    iu = list(Gd.input_labels).index("u")
+    Gyu = control.ss(Gd.A, Gd.B[:, [iu]], Gd.C[iy], Gd.D[iy][:, [iu]], Gd.dt)
+    Kc = control.ss(K.A, K.B, K.C, K.D, Gd.dt)
+    S = control.feedback(control.ss([], [], [], [[1.0]], Gd.dt), Kc * Gyu, sign=1)
+    return float(control.linfnorm(S, tol=1e-10)[0])
+
+
 def _accept(cur: LoopFigures, fig: LoopFigures | None, penalty: float) -> bool:
     """Acceptance of a candidate: from a start that violates a bound, a lower merit; once every bound
     holds, only a candidate that holds every bound too, with less comfort RMS (a feasible iterate is
@@ -675,7 +687,15 @@ def refine_realized(
         return _with_margins(data, margins, sigma_factors), V, tuple(rob)
 
     def figs(d: LimitData, xc: np.ndarray, rob: tuple) -> LoopFigures:
-        return _figures(d, mc, xc, pole_radius, robust=tuple((L, sd) for L, sd, _G in rob))
+        f = _figures(d, mc, xc, pole_radius, robust=tuple((L, sd) for L, sd, _G in rob))
+        # the input-sensitivity peaks also by slycot's L∞ norm (ab13dd) of the sampled loop, the larger of
+        # it and the refined grid's: the grid alone had missed an unloaded peak, 2.513 for 2.5
+        Kx = mc.to_ss(xc)
+        v = dict(f.violations)
+        for key, G, sd in ([("sensitivity", d.Gd, d.sensitivity)] if d.sensitivity is not None else []) + [
+                (f"sensitivity_load{L:g}", G, sd) for L, sd, G in rob]:
+            v[key] = max(v[key], _sensitivity_peak(Kx, G) / sd.bound - 1.0)
+        return LoopFigures(f.comfort, f.passive, v)
 
     def out_of_time() -> bool:
         return max_seconds is not None and time.perf_counter() - t0 > max_seconds

@@ -255,7 +255,8 @@ def prepare(
 
 
 def sensitivity_grid(problem: LimitProblem, n: int = 400) -> np.ndarray:
-    """Log grid of the sensitivity bound: 0.1 rad/s to the Nyquist frequency (digital) or 2000 rad/s."""
+    """Log grid of the sensitivity bound: 0.1 rad/s to the Nyquist frequency (digital) or 2000 rad/s
+    (:func:`_sensitivity_data` adds points at the loop's lightly damped poles)."""
     hi = math.pi / problem.sample_time if problem.sample_time is not None else 2000.0
     return np.logspace(-1.0, math.log10(hi), int(n))
 
@@ -269,6 +270,15 @@ def _sensitivity_data(problem: LimitProblem, G: control.StateSpace, K0: control.
     """
 
     omega = sensitivity_grid(problem)
+    # the loop's lightly damped poles peak between the log points (measured: an unloaded mode at 42.9 rad/s,
+    # |S| 2.513 where the 400-point grid saw at most 2.5): refine there, at every image of a sampled loop
+    poles = np.linalg.eigvals(_nominal_loop(G, K0)["A"]).astype(complex)
+    if problem.sample_time is not None:
+        Ts = float(problem.sample_time)
+        poles = _pole_images(np.log(poles[np.abs(poles) > 1e-12]) / Ts, Ts, float(omega[0]), float(omega[-1]))
+    extra = _refinement(poles, omega)
+    if extra.size:
+        omega = np.unique(np.concatenate([omega, extra]))
     pts = 1j * omega if problem.sample_time is None else np.exp(1j * omega * problem.sample_time)
     Gj = frequency_response(G, pts)
     names = list(G.output_labels)
