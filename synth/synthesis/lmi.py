@@ -1425,8 +1425,10 @@ class SynthesisProblem:
         if not res.verification.all_ok:
             events.append("first solution failed verification; conditioning re-solve")
             return None
-        events.append(f"first solution kept (cond(I - XY) = {info['cond_I_XY']:.3g}): no back-off needed")
-        return res
+        # (the result's events were copied in _finish: the reason goes into them too, not only into stats)
+        kept = f"first solution kept (cond(I - XY) = {info['cond_I_XY']:.3g}): no back-off needed"
+        events.append(kept)
+        return replace(res, diagnostics=replace(res.diagnostics, events=res.diagnostics.events + (kept,)))
 
     # ------------------------------------------------------------------ exact path
     def _solve_exact(self, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult | None:
