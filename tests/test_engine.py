@@ -513,3 +513,54 @@ def test_inaccurate_lmi_on_slow_fixed_modes_says_why():
     assert r.status == "optimal_inaccurate"
     assert any("fixed mode(s) -0.001" in e and "nearly singular" in e for e in r.diagnostics.events)
     assert r.objectives[0].verified > 10 * synth.synthesize(P, [synth.Hinf()]).objectives[0].verified
+
+
+# ---------------------------------------------------------------- order 20: the exact path by default, honest LMI claims
+def test_order_20_single_objectives_take_the_exact_path_by_default():
+    # bench_engine's random_n20_s0 plant (Gramian condition ~1e17: the LMI path is +4 … +30 % above
+    # the optimum there, docs/synthesis.md "Why n = 20 stays inaccurate"); method="auto" must not use it
+    from synth.synthesis.riccati import h2_exact, hinf_gamma_test
+
+    P = random_plant(20, rng=0)
+    exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    assert exact == pytest.approx(87288.8, rel=1e-5)  # python-control h2syn's loop: 87288.8 (results/bench_engine.json)
+    r2 = synth.synthesize(P, [synth.H2()])
+    assert r2.diagnostics.method == "riccati-h2" and r2.verified
+    assert r2.objectives[0].verified == pytest.approx(exact, rel=1e-6)
+    ri = synth.synthesize(P, [synth.Hinf()])
+    o = ri.objectives[0]
+    assert ri.diagnostics.method == "riccati-hinf" and ri.verified and o.verified <= o.bound * (1 + 1e-9)
+    # within 1 % of the optimum: no controller reaches 0.99 × the verified norm (Riccati γ-test on the LMI plant)
+    Pt = SynthesisProblem(P, [synth.Hinf()])._Ps_lmi
+    assert hinf_gamma_test(Pt, range(P.nw), range(P.nz), 0.99 * o.verified).admissible is False
+
+
+def test_first_solution_kept_says_so_in_the_events():
+    # seeded order-12 plant whose capped strip-first solve costs +8 % over the Riccati bound
+    # (refused); the unguarded solution is well conditioned and kept: two solves, no back-off
+    from synth.synthesis.riccati import h2_exact
+
+    P = random_plant(12, rng=1)
+    exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    r = synth.synthesize(P, [synth.H2()], method="lmi")
+    d, o = r.diagnostics, r.objectives[0]
+    assert any(e.startswith("strip-first refused") for e in d.events)
+    assert any(e.startswith("first solution kept") for e in d.events)
+    assert d.solves == 2 and d.backoff == 0.0
+    assert r.verified and o.bound >= o.verified * (1 - 1e-9)
+    assert exact * (1 - 1e-6) <= o.verified <= 1.01 * exact
+
+
+@pytest.mark.slow
+def test_order_20_lmi_path_claims_bound_the_verified_value():
+    # the LMI path on the order-20 plant is inaccurate (+4.4 % … +5 % verified over the optimum) but
+    # honest: its claim is an upper bound of the verified H2 norm
+    from synth.synthesis.riccati import h2_exact
+
+    P = random_plant(20, rng=0)
+    exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    r = synth.synthesize(P, [synth.H2()], method="lmi", check=False)
+    o = r.objectives[0]
+    assert r.diagnostics.method == "lmi"
+    assert o.verified >= exact * (1 - 1e-6) and o.bound >= o.verified * (1 - 1e-9)
+    assert o.verified == pytest.approx(float(synth.h2norm(P.lft(r.controller))), rel=1e-9)
