@@ -171,6 +171,8 @@ GAMMA_FORM_NORMALIZE_ABOVE = 1e4
 #: start); above it the LMI is solved only when the refinement of the exact start fails (measured:
 #: the 16-state truck's mixed LMI takes ~110 s with Clarabel, the Youla steps ~2 s)
 YOULA_LMI_START_MAX_STATES = 12
+#: leave out 𝒳 ⪰ εI where an H2 / GenH2 channel LMI holds it as a principal block (:meth:`SynthesisProblem._build`)
+DROP_REDUNDANT_COUPLING = True
 #: the ``method`` argument: "auto" takes the exact (Riccati) path when it applies, else the LMIs
 _METHODS = ("auto", "lmi", "riccati")
 
@@ -594,7 +596,14 @@ class SynthesisProblem:
         # constraint is on the symmetric part (X + Xᵀ)/2 anyway: no explicit symmetrization (the
         # same conic data, half the compile time)
         xx_con = XX >> eps * np.eye(2 * n)
-        cons.append(xx_con)
+        # an H2 / generalized-H2 channel's LMI [[𝒳, 𝒞ᵀ], [𝒞, Q]] ⪰ εI holds 𝒳 ⪰ εI as its principal block:
+        # the separate coupling constraint is then redundant and left out (one PSD block of 2n fewer:
+        # the unguarded n = 30 H2 solve 56 iterations instead of 78).  Only with the pole guard on: the
+        # pipeline's designs (pole_guard=None) keep their conic problem to the bit, and so the
+        # regression baselines (without it the 16-state truck design moved: 71 of 202 metrics)
+        redundant = self.pole_guard is not None and any(isinstance(o, (H2, GenH2)) for o in self.objectives)
+        if not (DROP_REDUNDANT_COUPLING and redundant):
+            cons.append(xx_con)
         self._channels: list[_Channel] = []
         cost_terms = []
         # H2 channels with the same inputs share one closed-loop Gramian, so a common Lyapunov
