@@ -551,10 +551,9 @@ def test_first_solution_kept_says_so_in_the_events():
     assert exact * (1 - 1e-6) <= o.verified <= 1.01 * exact
 
 
-@pytest.mark.slow
 def test_order_20_lmi_path_claims_bound_the_verified_value():
     # the LMI path on the order-20 plant is inaccurate (+4.4 % … +5 % verified over the optimum) but
-    # honest: its claim is an upper bound of the verified H2 norm
+    # honest: its claim is an upper bound of the verified H2 norm (one unguarded solve, ~2 s)
     from synth.synthesis.riccati import h2_exact
 
     P = random_plant(20, rng=0)

@@ -126,3 +126,21 @@ def test_no_pole_guard_takes_the_unchanged_path(monkeypatch):
     r0 = _without_strip_first(monkeypatch, P, [synth.Hinf()], method="lmi", pole_guard=None)
     assert any("strip-first not taken: no pole guard" in e for e in r.diagnostics.events)
     assert r.objectives[0].bound == r0.objectives[0].bound and math.isclose(r.cost, r0.cost, rel_tol=0)
+
+
+def test_h2_strip_first_is_skipped_on_large_plants():
+    # n = 20 (seed 1 of bench_engine's generator): the capped strip-first solve was refused (+10.6 %
+    # over the Riccati bound after 30 iterations, 9.0 s in all); the unguarded solve alone (35
+    # iterations) is well conditioned and kept: 0.88 % over the Riccati optimum
+    from synth.synthesis.lmi import STRIP_FIRST_H2_MAX_STATES
+    from synth.synthesis.riccati import h2_exact
+
+    P = random_plant(20, rng=1)
+    assert P.nx > STRIP_FIRST_H2_MAX_STATES
+    exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    r = synth.synthesize(P, [synth.H2()], method="lmi")
+    d, o = r.diagnostics, r.objectives[0]
+    assert any(e.startswith("strip-first not taken: H2 on 20 >") for e in d.events)
+    assert any(e.startswith("first solution kept") for e in d.events) and d.solves == 1
+    assert r.verified and o.bound >= o.verified * (1 - 1e-9)
+    assert exact * (1 - 1e-6) <= o.verified <= 1.01 * exact

@@ -162,6 +162,13 @@ STRIP_RESOLVE_GAP = 1e-3
 H2_LOWER_BOUND_RTOL = 1e-6
 #: interior-point iteration limit of the strip-first solve (SCS: 400× as in :func:`solver_settings`)
 STRIP_FIRST_MAX_ITER = 30
+#: the strip-first solve of a pure H2 problem is skipped on plants of more states than this (the unguarded
+#: solve comes first).  Measured (H2, method="lmi", bench_engine's random plants, seeds 0-2, and SGC Ex. 7):
+#: accepted in 6 of 7 cases of order ≤ 12 (Ex. 7; n = 6 seeds 0-2; n = 12 seeds 0, 2: 23-30 iterations; refused:
+#: n = 12 seed 1); refused in all 3 solvable cases of order ≥ 20 (n = 20 seeds 0-1, n = 30 seed 0; the other
+#: seeds fail on the LMI path either way), which need 35-56 iterations, beyond its 30-iteration cap, and whose
+#: unguarded first solution was kept: there it cost 40-70 % of the time (n = 30: 28 of 50 s)
+STRIP_FIRST_H2_MAX_STATES = 16
 #: the H∞ γ-test is trusted on a plant when it passes at (1 + this)·(verified norm of the strip loop)
 HINF_TEST_CHECK_REL = 1e-4
 #: the γ-scaled LMIs (H∞, mixed) are normalized (:meth:`SynthesisProblem._performance_scale`) only when
@@ -1268,7 +1275,8 @@ class SynthesisProblem:
         ``J_g ≤ (1 + backoff)·L``, its closed-loop poles lie in the guard disk, ``cond(I − XY) ≤``
         :data:`COND_I_XY_MAX` and the loop verifies.  ``L`` needs no LMI solve:
 
-        - H2: the Riccati optimum ``Σ wᵢ‖Tᵢ‖₂²`` (:func:`synth.synthesis.riccati.h2_exact`) times
+        - H2 (plants of at most :data:`STRIP_FIRST_H2_MAX_STATES` states): the Riccati optimum
+          ``Σ wᵢ‖Tᵢ‖₂²`` (:func:`synth.synthesis.riccati.h2_exact`) times
           ``1 −`` :data:`H2_LOWER_BOUND_RTOL`;
         - H∞ (standard assumptions regular): ``w·γ_t`` with ``γ_t = J_g / (w (1 + δ))``, ``δ = backoff``
           (or ``backoff/10`` when that fails too), where the Riccati γ-test
@@ -1290,6 +1298,11 @@ class SynthesisProblem:
         Ps = self._Ps
         W = self._weights
         L = math.nan
+        if kind == "h2" and Ps.nx > STRIP_FIRST_H2_MAX_STATES:
+            events.append(f"strip-first not taken: H2 on {Ps.nx} > STRIP_FIRST_H2_MAX_STATES = "
+                          f"{STRIP_FIRST_H2_MAX_STATES} states (its capped solve was refused on every such plant "
+                          "measured; the unguarded solve comes first)")
+            return None
         if kind == "h2":
             weighted = [i for i in range(len(self._chan_objs)) if W[i] > 0]
             try:
