@@ -196,9 +196,11 @@ def run(orders, lmi_orders, seeds) -> list[dict]:
 
 
 #: the LMI methods whose wall time is the fastest of TIMING_REPEATS runs when one run is shorter than
-#: TIMING_REPEAT_BELOW seconds (single runs of 0.05-0.3 s moved by 2× under the load of other sessions)
+#: TIMING_REPEAT_BELOW seconds (single runs of 0.05-0.3 s moved by 2× under the load of other sessions; with
+#: 3 runs the order-6 median moved from 1.10× to 1.52× between two runs of the same code path, S&P Ex. 3.8
+#: 0.04-0.07 s plain against 0.06-0.12 s; 7 interleaved runs gave 1.06× for both)
 TIMING_REPEATED = ("synth-lmi", "plain-sgc")
-TIMING_REPEATS = 3
+TIMING_REPEATS = 7
 TIMING_REPEAT_BELOW = 2.0
 
 #: conic-solve + setup seconds of the last synth call (the verification measured apart)

@@ -26,6 +26,7 @@ every claimed bound is the objective's value on the returned loop.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -48,6 +49,13 @@ __all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "
 
 #: SDP solvers cvxpy can drive (those installed are listed by ``cvxpy.installed_solvers()``)
 SDP_SOLVERS = ("CLARABEL", "SCS", "MOSEK", "COPT", "SDPA", "CVXOPT")
+
+
+@functools.lru_cache(maxsize=1)
+def _installed_solvers() -> tuple[str, ...]:
+    """``cvxpy.installed_solvers()``, asked once per process (each call imports and probes every
+    solver: 4 ms, 8 % of a 6-state LMI synthesis)."""
+    return tuple(cp.installed_solvers())
 
 
 def solver_settings(name: str, tol: float = 1e-7, max_iter: int = 300) -> dict[str, Any]:
@@ -461,10 +469,11 @@ class SynthesisProblem:
         if not any(isinstance(o, ChannelObjective) for o in objectives):
             raise ParameterError("objectives need at least one channel objective (Hinf, H2, GenH2, StarNorm)")
         solver = solver.upper()
-        if solver not in SDP_SOLVERS and solver in cp.installed_solvers():
+        installed = _installed_solvers()
+        if solver not in SDP_SOLVERS and solver in installed:
             raise ParameterError(f"solver {solver!r} cannot solve SDPs; use one of {list(SDP_SOLVERS)}")
-        if solver not in cp.installed_solvers():
-            raise ParameterError(f"solver {solver!r} is not installed; installed: {cp.installed_solvers()}")
+        if solver not in installed:
+            raise ParameterError(f"solver {solver!r} is not installed; installed: {list(installed)}")
         if not eps > 0:
             raise ParameterError(f"eps must be > 0, got {eps}")
         self.plant = plant
