@@ -566,8 +566,8 @@ def test_order_20_lmi_path_claims_bound_the_verified_value():
 
 
 def test_redundant_coupling_block_is_left_out_where_an_h2_lmi_holds_it(monkeypatch):
-    # [[𝒳, 𝒞ᵀ], [𝒞, Q]] ⪰ εI has 𝒳 ⪰ εI as its principal block: with an H2 / GenH2 channel and the pole
-    # guard on, the separate coupling constraint is left out; the optimum is the same (same feasible set)
+    # [[𝒳, 𝒞ᵀ], [𝒞, Q]] ⪰ εI has 𝒳 ⪰ εI as its principal block: with H2 / GenH2 channels only and the
+    # pole guard on, the separate coupling constraint is left out; the optimum is the same (same feasible set)
     import cvxpy as cp
 
     from synth.synthesis import lmi
@@ -580,7 +580,7 @@ def test_redundant_coupling_block_is_left_out_where_an_h2_lmi_holds_it(monkeypat
         return sp._prob.value
 
     P = random_plant(6, rng=0)
-    for objs in ([synth.H2()], [synth.H2(), synth.Hinf(bound=30.0)], [synth.GenH2()]):
+    for objs in ([synth.H2()], [synth.H2(), synth.GenH2(bound=30.0)], [synth.GenH2()]):
         sp = SynthesisProblem(P, objs, method="lmi")
         with monkeypatch.context() as m:
             m.setattr(lmi, "DROP_REDUNDANT_COUPLING", False)
@@ -590,6 +590,7 @@ def test_redundant_coupling_block_is_left_out_where_an_h2_lmi_holds_it(monkeypat
         # the optimum lies on the singular boundary (an infimum): on the H2 problem both solves end
         # 5e-5 / 6e-5 above the Riccati value ν* = 0.253672 (measured), so equal to 1e-4
         assert optimum(sp) == pytest.approx(optimum(sp0), rel=1e-4)
-    # H∞ alone (no block holds 𝒳) and the pipeline's pole_guard=None keep it
-    for objs, kw in (([synth.Hinf()], {}), ([synth.H2()], {"pole_guard": None})):
+    # H∞ alone (no block holds 𝒳), mixed problems (their LMI start of the Youla step unchanged) and the
+    # pipeline's pole_guard=None keep it
+    for objs, kw in (([synth.Hinf()], {}), ([synth.H2(), synth.Hinf(bound=30.0)], {}), ([synth.H2()], {"pole_guard": None})):
         assert 2 * P.nx in psd_blocks(SynthesisProblem(P, objs, method="lmi", **kw))

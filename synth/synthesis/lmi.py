@@ -186,7 +186,8 @@ GAMMA_FORM_NORMALIZE_ABOVE = 1e4
 #: start); above it the LMI is solved only when the refinement of the exact start fails (measured:
 #: the 16-state truck's mixed LMI takes ~110 s with Clarabel, the Youla steps ~2 s)
 YOULA_LMI_START_MAX_STATES = 12
-#: leave out 𝒳 ⪰ εI where an H2 / GenH2 channel LMI holds it as a principal block (:meth:`SynthesisProblem._build`)
+#: leave out 𝒳 ⪰ εI where H2 / GenH2 channel LMIs hold it as a principal block (pole guard on, every channel
+#: objective H2 / GenH2; :meth:`SynthesisProblem._build`)
 DROP_REDUNDANT_COUPLING = True
 #: the ``method`` argument: "auto" takes the exact (Riccati) path when it applies, else the LMIs
 _METHODS = ("auto", "lmi", "riccati")
@@ -614,10 +615,12 @@ class SynthesisProblem:
         xx_con = XX >> eps * np.eye(2 * n)
         # an H2 / generalized-H2 channel's LMI [[𝒳, 𝒞ᵀ], [𝒞, Q]] ⪰ εI holds 𝒳 ⪰ εI as its principal block:
         # the separate coupling constraint is then redundant and left out (one PSD block of 2n fewer:
-        # the unguarded n = 30 H2 solve 56 iterations instead of 78).  Only with the pole guard on: the
-        # pipeline's designs (pole_guard=None) keep their conic problem to the bit, and so the
-        # regression baselines (without it the 16-state truck design moved: 71 of 202 metrics)
-        redundant = self.pole_guard is not None and any(isinstance(o, (H2, GenH2)) for o in self.objectives)
+        # the unguarded n = 30 H2 solve 56 iterations instead of 78).  Only with the pole guard on (the
+        # pipeline's designs, pole_guard=None, keep their conic problem to the bit, and so the regression
+        # baselines: with it the 16-state truck design moved, 71 of 202 metrics) and when every channel
+        # objective is H2 / GenH2 (a mixed problem's LMI start moved the Youla-refined SGC Ex. 7 design at
+        # b = 9.6 from 19.065 to 19.277)
+        redundant = self.pole_guard is not None and all(isinstance(o, (H2, GenH2)) for o in self._chan_objs)
         if not (DROP_REDUNDANT_COUPLING and redundant):
             cons.append(xx_con)
         self._channels: list[_Channel] = []
