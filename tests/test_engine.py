@@ -513,3 +513,84 @@ def test_inaccurate_lmi_on_slow_fixed_modes_says_why():
     assert r.status == "optimal_inaccurate"
     assert any("fixed mode(s) -0.001" in e and "nearly singular" in e for e in r.diagnostics.events)
     assert r.objectives[0].verified > 10 * synth.synthesize(P, [synth.Hinf()]).objectives[0].verified
+
+
+# ---------------------------------------------------------------- order 20: the exact path by default, honest LMI claims
+def test_order_20_single_objectives_take_the_exact_path_by_default():
+    # bench_engine's random_n20_s0 plant (Gramian condition ~1e17: the LMI path is +4 … +30 % above
+    # the optimum there, docs/synthesis.md "Why n = 20 stays inaccurate"); method="auto" must not use it
+    from synth.synthesis.riccati import h2_exact, hinf_gamma_test
+
+    P = random_plant(20, rng=0)
+    exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    assert exact == pytest.approx(87288.8, rel=1e-5)  # python-control h2syn's loop: 87288.8 (results/bench_engine.json)
+    r2 = synth.synthesize(P, [synth.H2()])
+    assert r2.diagnostics.method == "riccati-h2" and r2.verified
+    assert r2.objectives[0].verified == pytest.approx(exact, rel=1e-6)
+    ri = synth.synthesize(P, [synth.Hinf()])
+    o = ri.objectives[0]
+    assert ri.diagnostics.method == "riccati-hinf" and ri.verified and o.verified <= o.bound * (1 + 1e-9)
+    # within 1 % of the optimum: no controller reaches 0.99 × the verified norm (Riccati γ-test on the LMI plant)
+    Pt = SynthesisProblem(P, [synth.Hinf()])._Ps_lmi
+    assert hinf_gamma_test(Pt, range(P.nw), range(P.nz), 0.99 * o.verified).admissible is False
+
+
+def test_first_solution_kept_says_so_in_the_events():
+    # seeded order-12 plant whose capped strip-first solve costs +8 % over the Riccati bound
+    # (refused); the unguarded solution is well conditioned and kept: two solves, no back-off
+    from synth.synthesis.riccati import h2_exact
+
+    P = random_plant(12, rng=1)
+    exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    r = synth.synthesize(P, [synth.H2()], method="lmi")
+    d, o = r.diagnostics, r.objectives[0]
+    assert any(e.startswith("strip-first refused") for e in d.events)
+    assert any(e.startswith("first solution kept") for e in d.events)
+    assert d.solves == 2 and d.backoff == 0.0
+    assert r.verified and o.bound >= o.verified * (1 - 1e-9)
+    assert exact * (1 - 1e-6) <= o.verified <= 1.01 * exact
+
+
+def test_order_20_lmi_path_claims_bound_the_verified_value():
+    # the LMI path on the order-20 plant is inaccurate (+4.4 % … +5 % verified over the optimum) but
+    # honest: its claim is an upper bound of the verified H2 norm (one unguarded solve, ~2 s)
+    from synth.synthesis.riccati import h2_exact
+
+    P = random_plant(20, rng=0)
+    exact = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    r = synth.synthesize(P, [synth.H2()], method="lmi", check=False)
+    o = r.objectives[0]
+    assert r.diagnostics.method == "lmi"
+    assert o.verified >= exact * (1 - 1e-6) and o.bound >= o.verified * (1 - 1e-9)
+    assert o.verified == pytest.approx(float(synth.h2norm(P.lft(r.controller))), rel=1e-9)
+
+
+def test_redundant_coupling_block_is_left_out_where_an_h2_lmi_holds_it(monkeypatch):
+    # [[𝒳, 𝒞ᵀ], [𝒞, Q]] ⪰ εI has 𝒳 ⪰ εI as its principal block: with H2 / GenH2 channels only and the
+    # pole guard on, the separate coupling constraint is left out; the optimum is the same (same feasible set)
+    import cvxpy as cp
+
+    from synth.synthesis import lmi
+
+    def psd_blocks(sp):
+        return sorted(c.args[0].shape[0] for c in sp._prob.constraints if isinstance(c, cp.constraints.PSD))
+
+    def optimum(sp):
+        sp._prob.solve(solver="CLARABEL", **lmi.solver_settings("CLARABEL"))
+        return sp._prob.value
+
+    P = random_plant(6, rng=0)
+    for objs in ([synth.H2()], [synth.H2(), synth.GenH2(bound=30.0)], [synth.GenH2()]):
+        sp = SynthesisProblem(P, objs, method="lmi")
+        with monkeypatch.context() as m:
+            m.setattr(lmi, "DROP_REDUNDANT_COUPLING", False)
+            sp0 = SynthesisProblem(P, objs, method="lmi")
+        b, b0 = psd_blocks(sp), psd_blocks(sp0)
+        assert len(b) == len(b0) - 1 and b0.count(2 * P.nx) == b.count(2 * P.nx) + 1
+        # the optimum lies on the singular boundary (an infimum): on the H2 problem both solves end
+        # 5e-5 / 6e-5 above the Riccati value ν* = 0.253672 (measured), so equal to 1e-4
+        assert optimum(sp) == pytest.approx(optimum(sp0), rel=1e-4)
+    # H∞ alone (no block holds 𝒳), mixed problems (their LMI start of the Youla step unchanged) and the
+    # pipeline's pole_guard=None keep it
+    for objs, kw in (([synth.Hinf()], {}), ([synth.H2(), synth.Hinf(bound=30.0)], {}), ([synth.H2()], {"pole_guard": None})):
+        assert 2 * P.nx in psd_blocks(SynthesisProblem(P, objs, method="lmi", **kw))

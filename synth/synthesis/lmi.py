@@ -26,6 +26,7 @@ every claimed bound is the objective's value on the returned loop.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -48,6 +49,13 @@ __all__ = ["SynthesisProblem", "SynthesisResult", "Diagnostics", "synthesize", "
 
 #: SDP solvers cvxpy can drive (those installed are listed by ``cvxpy.installed_solvers()``)
 SDP_SOLVERS = ("CLARABEL", "SCS", "MOSEK", "COPT", "SDPA", "CVXOPT")
+
+
+@functools.lru_cache(maxsize=1)
+def _installed_solvers() -> tuple[str, ...]:
+    """``cvxpy.installed_solvers()``, asked once per process (each call imports and probes every
+    solver: 4 ms, 8 % of a 6-state LMI synthesis)."""
+    return tuple(cp.installed_solvers())
 
 
 def solver_settings(name: str, tol: float = 1e-7, max_iter: int = 300) -> dict[str, Any]:
@@ -162,6 +170,13 @@ STRIP_RESOLVE_GAP = 1e-3
 H2_LOWER_BOUND_RTOL = 1e-6
 #: interior-point iteration limit of the strip-first solve (SCS: 400× as in :func:`solver_settings`)
 STRIP_FIRST_MAX_ITER = 30
+#: the strip-first solve of a pure H2 problem is skipped on plants of more states than this (the unguarded
+#: solve comes first).  Measured (H2, method="lmi", bench_engine's random plants, seeds 0-2, and SGC Ex. 7):
+#: accepted in 6 of 7 cases of order ≤ 12 (Ex. 7; n = 6 seeds 0-2; n = 12 seeds 0, 2: 23-30 iterations; refused:
+#: n = 12 seed 1); refused in all 3 solvable cases of order ≥ 20 (n = 20 seeds 0-1, n = 30 seed 0; the other
+#: seeds fail on the LMI path either way), which need 35-56 iterations, beyond its 30-iteration cap, and whose
+#: unguarded first solution was kept: there it cost 40-70 % of the time (n = 30: 28 of 50 s)
+STRIP_FIRST_H2_MAX_STATES = 16
 #: the H∞ γ-test is trusted on a plant when it passes at (1 + this)·(verified norm of the strip loop)
 HINF_TEST_CHECK_REL = 1e-4
 #: the γ-scaled LMIs (H∞, mixed) are normalized (:meth:`SynthesisProblem._performance_scale`) only when
@@ -171,6 +186,9 @@ GAMMA_FORM_NORMALIZE_ABOVE = 1e4
 #: start); above it the LMI is solved only when the refinement of the exact start fails (measured:
 #: the 16-state truck's mixed LMI takes ~110 s with Clarabel, the Youla steps ~2 s)
 YOULA_LMI_START_MAX_STATES = 12
+#: leave out 𝒳 ⪰ εI where H2 / GenH2 channel LMIs hold it as a principal block (pole guard on, every channel
+#: objective H2 / GenH2; :meth:`SynthesisProblem._build`)
+DROP_REDUNDANT_COUPLING = True
 #: the ``method`` argument: "auto" takes the exact (Riccati) path when it applies, else the LMIs
 _METHODS = ("auto", "lmi", "riccati")
 
@@ -452,10 +470,11 @@ class SynthesisProblem:
         if not any(isinstance(o, ChannelObjective) for o in objectives):
             raise ParameterError("objectives need at least one channel objective (Hinf, H2, GenH2, StarNorm)")
         solver = solver.upper()
-        if solver not in SDP_SOLVERS and solver in cp.installed_solvers():
+        installed = _installed_solvers()
+        if solver not in SDP_SOLVERS and solver in installed:
             raise ParameterError(f"solver {solver!r} cannot solve SDPs; use one of {list(SDP_SOLVERS)}")
-        if solver not in cp.installed_solvers():
-            raise ParameterError(f"solver {solver!r} is not installed; installed: {cp.installed_solvers()}")
+        if solver not in installed:
+            raise ParameterError(f"solver {solver!r} is not installed; installed: {list(installed)}")
         if not eps > 0:
             raise ParameterError(f"eps must be > 0, got {eps}")
         self.plant = plant
@@ -594,7 +613,16 @@ class SynthesisProblem:
         # constraint is on the symmetric part (X + Xᵀ)/2 anyway: no explicit symmetrization (the
         # same conic data, half the compile time)
         xx_con = XX >> eps * np.eye(2 * n)
-        cons.append(xx_con)
+        # an H2 / generalized-H2 channel's LMI [[𝒳, 𝒞ᵀ], [𝒞, Q]] ⪰ εI holds 𝒳 ⪰ εI as its principal block:
+        # the separate coupling constraint is then redundant and left out (one PSD block of 2n fewer:
+        # the unguarded n = 30 H2 solve 56 iterations instead of 78).  Only with the pole guard on (the
+        # pipeline's designs, pole_guard=None, keep their conic problem to the bit, and so the regression
+        # baselines: with it the 16-state truck design moved, 71 of 202 metrics) and when every channel
+        # objective is H2 / GenH2 (a mixed problem's LMI start moved the Youla-refined SGC Ex. 7 design at
+        # b = 9.6 from 19.065 to 19.277)
+        redundant = self.pole_guard is not None and all(isinstance(o, (H2, GenH2)) for o in self._chan_objs)
+        if not (DROP_REDUNDANT_COUPLING and redundant):
+            cons.append(xx_con)
         self._channels: list[_Channel] = []
         cost_terms = []
         # H2 channels with the same inputs share one closed-loop Gramian, so a common Lyapunov
@@ -1259,7 +1287,8 @@ class SynthesisProblem:
         ``J_g ≤ (1 + backoff)·L``, its closed-loop poles lie in the guard disk, ``cond(I − XY) ≤``
         :data:`COND_I_XY_MAX` and the loop verifies.  ``L`` needs no LMI solve:
 
-        - H2: the Riccati optimum ``Σ wᵢ‖Tᵢ‖₂²`` (:func:`synth.synthesis.riccati.h2_exact`) times
+        - H2 (plants of at most :data:`STRIP_FIRST_H2_MAX_STATES` states): the Riccati optimum
+          ``Σ wᵢ‖Tᵢ‖₂²`` (:func:`synth.synthesis.riccati.h2_exact`) times
           ``1 −`` :data:`H2_LOWER_BOUND_RTOL`;
         - H∞ (standard assumptions regular): ``w·γ_t`` with ``γ_t = J_g / (w (1 + δ))``, ``δ = backoff``
           (or ``backoff/10`` when that fails too), where the Riccati γ-test
@@ -1281,6 +1310,11 @@ class SynthesisProblem:
         Ps = self._Ps
         W = self._weights
         L = math.nan
+        if kind == "h2" and Ps.nx > STRIP_FIRST_H2_MAX_STATES:
+            events.append(f"strip-first not taken: H2 on {Ps.nx} > STRIP_FIRST_H2_MAX_STATES = "
+                          f"{STRIP_FIRST_H2_MAX_STATES} states (its capped solve was refused on every such plant "
+                          "measured; the unguarded solve comes first)")
+            return None
         if kind == "h2":
             weighted = [i for i in range(len(self._chan_objs)) if W[i] > 0]
             try:
@@ -1425,8 +1459,10 @@ class SynthesisProblem:
         if not res.verification.all_ok:
             events.append("first solution failed verification; conditioning re-solve")
             return None
-        events.append(f"first solution kept (cond(I - XY) = {info['cond_I_XY']:.3g}): no back-off needed")
-        return res
+        # (the result's events were copied in _finish: the reason goes into them too, not only into stats)
+        kept = f"first solution kept (cond(I - XY) = {info['cond_I_XY']:.3g}): no back-off needed"
+        events.append(kept)
+        return replace(res, diagnostics=replace(res.diagnostics, events=res.diagnostics.events + (kept,)))
 
     # ------------------------------------------------------------------ exact path
     def _solve_exact(self, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult | None:
