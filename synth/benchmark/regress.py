@@ -81,6 +81,18 @@ DEFAULT_TOLERANCES: dict[str, Tolerance] = {
     "Ts": Tolerance(1e-9, 0.0),
     "delay.": Tolerance(0.01, 1e-6),
     "eval.": Tolerance(0.03, 1e-9),
+    # figures that amplify the LMI's non-unique back-off point (measured across two machines, the same
+    # packages: verified norms within 2 %, these moved by up to 14 % / 4.7 % / 3.8 %): an exceedance
+    # probability 2Q(L/σ) moves by about (L/σ)² times the relative change of σ (10-20 × at 3-4 σ), a power is a
+    # product of two signals, the tiny pulse's force peak is set in its first samples
+    "eval.reduced/prob_": Tolerance(0.25, 1e-9),
+    "eval.discrete/prob_": Tolerance(0.25, 1e-9),
+    "eval.reduced/power_": Tolerance(0.10, 1e-9),
+    "eval.discrete/power_": Tolerance(0.10, 1e-9),
+    "eval.reduced/peak_power_": Tolerance(0.10, 1e-9),
+    "eval.discrete/peak_power_": Tolerance(0.10, 1e-9),
+    "eval.reduced/peak_force_actuator": Tolerance(0.06, 1e-9),
+    "eval.discrete/peak_force_actuator": Tolerance(0.06, 1e-9),
     "meets_spec": Tolerance(0.0, 0.0),
     "verified_all": Tolerance(0.0, 0.0),
 }
