@@ -284,20 +284,21 @@ def test_robust_loads_bound_the_other_loads_sensitivity_and_refuse_an_unstable_s
     K = _two_state()
     mc, x = ModalController.from_ss(K)
     basis, _V = _directions(mc, x)
-    d0 = prepare(p0, basis, nominal=K, compress="gram")
+    d0 = prepare(p0, basis, nominal=K, compress="gram", sensitivity_at_poles=True)
     assert v0 == pytest.approx(np.max(np.abs(d0.sensitivity.s0)) / 2.5 - 1.0, rel=1e-9)
     if res.steps and res.steps[0].figures is not None:
         assert "sensitivity_load0" in res.steps[0].figures.violations
     with pytest.raises(ParameterError, match="robust_loads"):
         refine_realized(_two_state(), problem, iterations=0, robust_loads=(1.5,))
-    # the committed default (a loaded-truck design) is unstable unloaded: refused as a start there
+    # the committed refined vertex schedule's knot at θ = 1 (designed at the loaded truck alone) is unstable
+    # unloaded (spectral radius 1.012): refused as a start there
     import json
     from pathlib import Path
 
-    from synth.realize.export import controller_from_dict
+    from synth.realize.export import scheduled_controller_from_dict
 
-    Kd = controller_from_dict(json.loads((Path(__file__).resolve().parents[1] / "results" / "default" /
-                                          "controller.json").read_text())["discrete"])
+    Kd = scheduled_controller_from_dict(json.loads((Path(__file__).resolve().parents[1] / "results" / "schedule" /
+                                                    "vertices_refined" / "controller_scheduled.json").read_text())).at(1.0)
     pd = LimitProblem(load=1.0, pulses=("small",)).digital(float(Kd.dt), max_sensitivity=2.5)
     with pytest.raises(UnstableError, match="load 0"):
         refine_realized(Kd, pd, iterations=0, robust_loads=(0.0,))

@@ -676,14 +676,15 @@ def refine_realized(
     def build(xc: np.ndarray, passive: Any) -> tuple[LimitData, np.ndarray, tuple]:
         basis, V = _directions(mc, xc)
         Kx = mc.to_ss(xc)
-        data = prepare(problem, basis, nominal=Kx, passive=passive, compress="gram", cache=cache)
+        data = prepare(problem, basis, nominal=Kx, passive=passive, compress="gram", cache=cache,
+                       sensitivity_at_poles=True)
         rob = []
         for L, pL, GdL in robust_models:
             rho_L = float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(GdL, Kx)["A"]))))
             if rho_L >= 1.0:
                 raise UnstableError(f"the sampled loop with the delay is unstable at load {L:g} "
                                     f"(spectral radius {rho_L:.6f})")
-            rob.append((L, _sensitivity_data(pL, GdL, Kx, data.basis, data.scale), GdL))
+            rob.append((L, _sensitivity_data(pL, GdL, Kx, data.basis, data.scale, at_poles=True), GdL))
         return _with_margins(data, margins, sigma_factors), V, tuple(rob)
 
     def figs(d: LimitData, xc: np.ndarray, rob: tuple) -> LoopFigures:

@@ -168,6 +168,7 @@ def prepare(
     passive: Any = None,
     compress: str = "qr",
     cache: ResponseCache | None = None,
+    sensitivity_at_poles: bool = False,
 ) -> LimitData:
     """Build the data of the SOCP: the spec model (:func:`spec_model`) with the basis, i.e. the
     frequency-domain cones and the stored pulse responses.
@@ -212,6 +213,9 @@ def prepare(
     cache : synth.benchmark.limit.frequency.ResponseCache, optional
         Digital problems: the plant's controller-independent responses, kept across rebuilds of the
         same problem (:func:`spec_model`).
+    sensitivity_at_poles : bool
+        The sensitivity grid also resolves the nominal loop's lightly damped poles
+        (:func:`_sensitivity_data`).
 
     Returns
     -------
@@ -243,7 +247,7 @@ def prepare(
                    for ps in model.pulses)
     sens = None
     if problem.max_sensitivity is not None:
-        sens = _sensitivity_data(problem, G if Gd is None else Gd, K0, basis, scale)
+        sens = _sensitivity_data(problem, G if Gd is None else Gd, K0, basis, scale, at_poles=sensitivity_at_poles)
     x0 = np.zeros(4 * basis.size)
     return LimitData(
         problem=problem, basis=basis, scale=scale, omega=omega, cones=tuple(cones), pulses=pulses,
@@ -262,23 +266,25 @@ def sensitivity_grid(problem: LimitProblem, n: int = 400) -> np.ndarray:
 
 
 def _sensitivity_data(problem: LimitProblem, G: control.StateSpace, K0: control.StateSpace,
-                      basis: Any, scale: np.ndarray) -> SensitivityData:
+                      basis: Any, scale: np.ndarray, *, at_poles: bool = False) -> SensitivityData:
     """``S_Q = S_0 (1 + Q H_yv)`` with ``H_yv`` the nominal map from v to the measurements.
 
     Continuous problems at ``jω``; digital ones on the exact sampled loop (`G` the sampled truck,
-    `K0` discrete) at ``e^{jωTs}``.
+    `K0` discrete) at ``e^{jωTs}``.  `at_poles`: the grid also resolves the nominal loop's lightly damped
+    poles (the refinement stage, whose nominal is the design itself; the limit's nominal is a damper).
     """
 
     omega = sensitivity_grid(problem)
     # the loop's lightly damped poles peak between the log points (measured: an unloaded mode at 42.9 rad/s,
     # |S| 2.513 where the 400-point grid saw at most 2.5): refine there, at every image of a sampled loop
-    poles = np.linalg.eigvals(_nominal_loop(G, K0)["A"]).astype(complex)
-    if problem.sample_time is not None:
-        Ts = float(problem.sample_time)
-        poles = _pole_images(np.log(poles[np.abs(poles) > 1e-12]) / Ts, Ts, float(omega[0]), float(omega[-1]))
-    extra = _refinement(poles, omega)
-    if extra.size:
-        omega = np.unique(np.concatenate([omega, extra]))
+    if at_poles:
+        poles = np.linalg.eigvals(_nominal_loop(G, K0)["A"]).astype(complex)
+        if problem.sample_time is not None:
+            Ts = float(problem.sample_time)
+            poles = _pole_images(np.log(poles[np.abs(poles) > 1e-12]) / Ts, Ts, float(omega[0]), float(omega[-1]))
+        extra = _refinement(poles, omega)
+        if extra.size:
+            omega = np.unique(np.concatenate([omega, extra]))
     pts = 1j * omega if problem.sample_time is None else np.exp(1j * omega * problem.sample_time)
     Gj = frequency_response(G, pts)
     names = list(G.output_labels)
