@@ -24,6 +24,24 @@ def _label(path: str) -> str:
     return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
 
 
+def _loaded(res):
+    ev = res.evaluation
+    return [] if ev is None else [e for form, load, e in ev.evaluations if form == "discrete" and load == 1.0]
+
+
+def _loaded_comfort(res) -> float | None:
+    """The realized (discrete) weighted cabin RMS on the minor road, loaded truck (None if not evaluated)."""
+    for e in _loaded(res):
+        return float(e.figure("rms_acc_cabin_w", load=1.0, road="minor").value)
+    return None
+
+
+def _loaded_limits(res) -> bool | None:
+    for e in _loaded(res):
+        return bool(e.passed_limits)
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problem", action="append", default=None)
@@ -34,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     from synth.results import versions, write_json
 
     rows = []
-    for prob in args.problem or [str(ROOT / "problems" / "fast.yaml"), str(ROOT / "problems" / "default.yaml")]:
+    for prob in args.problem or [str(ROOT / "problems" / p) for p in ("fast.yaml", "default.yaml", "h2_default.yaml")]:
         cfg = load_config(prob)
         tracemalloc.start()
         t0 = time.perf_counter()
@@ -48,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
             "design_plant_states": res.synthesis.controller.nstates, "n_c": res.reduction.controller.nstates,
             "lmi_solves": d.solves, "lmi_iterations": d.iterations, "lmi_solve_s": d.solve_time,
             "goal_s": 60.0, "meets_goal": wall < 60.0,
+            "loaded_discrete_comfort": _loaded_comfort(res),
+            "holds_every_loaded_limit_but_power_references": _loaded_limits(res),
         })
         print(json.dumps(rows[-1], indent=1), flush=True)
     write_json(args.out, {"benchmark": "synth run per stage", "machine": platform.platform(),

@@ -329,3 +329,29 @@ def test_an_exceeded_stochastic_limit_lowers_its_sigma_bound():
     # compounding: a second excess multiplies the factor again
     again, _ = _sigma_tightened(data, ev, factors)
     assert again["sigma_defl_tire_rear"] == pytest.approx(factors["sigma_defl_tire_rear"] ** 2, rel=1e-9)
+
+
+def test_pulse_shift_is_the_second_order_error_of_the_linear_model():
+    """The correction is the candidate's true stored response less the linear prediction: O(|Δx|²) for a
+    step in every parameter (poles, B, D), so doubling the step quadruples it (a wrong map from the
+    step back to the basis coefficients would leave an O(|Δx|) error: a ratio near 2)."""
+    from synth.benchmark.refine import _pulse_shift
+
+    problem = LimitProblem(load=1.0, pulses=("medium",)).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    basis, V = _directions(mc, x)
+    data = prepare(problem, basis, nominal=K, compress="gram")
+    rng = np.random.default_rng(3)
+    d = rng.normal(size=x.size) * np.maximum(np.abs(x), 1e-3) * 1e-3
+
+    def size(h):
+        xn = x + h * d
+        bn, _ = _directions(mc, xn)
+        new = prepare(problem, bn, nominal=mc.to_ss(xn), compress="gram", passive=data.model.passive)
+        (up, down), = _pulse_shift(data, V, mc, x, xn, new)
+        return float(np.max(up + down))
+
+    s1, s2 = size(1.0), size(2.0)
+    assert s1 > 0
+    assert 3.0 < s2 / s1 < 5.0

@@ -81,6 +81,8 @@ _SENS_CORRECTIONS = 3
 #: back: a step that ends on an active bound of its linear model lands a hair beyond it on the true loop
 #: (measured: +1e-6 ... +5e-5 on the medium-pulse rear tire, every such step refused)
 _HARD_BACKOFF = 1e-4
+#: second-order correction: tried on a rejected step whose worst violation is below this
+_SOC_MAX = 0.02
 
 
 @dataclass(frozen=True, eq=False)
@@ -251,6 +253,7 @@ def _row_backoff(R: np.ndarray, Mpinv: np.ndarray, trust: float, backoff: float)
 def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, trust: float, *,
           penalty: float, pole_radius: float, solver_tol: float, backoff: float = 0.0,
           elastic: bool = True, robust: Sequence[tuple[SensitivityData, control.StateSpace]] = (),
+          pulse_shift: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
           ) -> tuple[np.ndarray, float, float]:
     """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
     predicted slack)``.  Every relative bound is tightened by `backoff` (the expected second-order
@@ -260,6 +263,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     bound itself (the spec's bounds are hard), and every bound that a step can move is tightened by
     :data:`_HARD_BACKOFF` more, which is not given back; the returned slack is ``λ · backoff``.
     `robust`: the input-sensitivity data and sampled truck of further loads, bounded as the problem's own.
+    `pulse_shift`: per pulse, ``(up, down)`` arrays of the stored samples' shape by which the upper
+    bounds are lowered and the lower bounds raised (a second-order correction, :func:`_pulse_shift`).
 
     Raises
     ------
@@ -321,10 +326,12 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
             cons.append(cp.norm(cp.hstack([a[k] + da[k], a[k + 1] + da[k + 1]])) <= rmax)
         k += b
     rows, rhs = [], []
-    for pd in data.pulses:
+    for k_p, pd in enumerate(data.pulses):
         hi, lo = _bounds_in_time(pd, data.decay_fraction)
         mu, ml = _pulse_margins(pd)
         hi, lo = hi * (1.0 - mu)[:, None], lo * (1.0 - ml)[:, None]
+        if pulse_shift is not None:
+            hi, lo = hi - pulse_shift[k_p][0], lo + pulse_shift[k_p][1]
         ZM = pd.Z @ M
         zu, zl = np.abs(pd.upper)[:, None], np.abs(pd.lower)[:, None]
         rows += [(ZM / zu[:, :, None]).reshape(-1, ny), (-ZM / zl[:, :, None]).reshape(-1, ny)]
@@ -473,6 +480,23 @@ class RefineResult:
         return self.verifications[-1].passed if self.verifications else None
 
 
+def _pulse_shift(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, xn: np.ndarray,
+                 new: LimitData) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Second-order correction of the pulse rows after a step ``x → xn``: per pulse, how far the
+    candidate's true stored responses (``new``, its own data) lie beyond the linear prediction of the
+    current data, ``(max(z - ẑ, 0), max(ẑ - z, 0))``. Re-solving with the bounds moved by them makes the
+    linear model exact at the candidate (the second-order correction step of SQP)."""
+    n, N = mc.n, data.basis.size
+    dx = xn - x
+    y = np.concatenate([dx[n:5 * n], dx[:n], dx[5 * n:]])  # the inverse of the step's `candidate`
+    xq = (V / data.scale[:, None, None]).reshape(4 * N, -1) @ y
+    out = []
+    for pd, pn in zip(data.pulses, new.pulses):
+        d = pn.z0 - (pd.z0 + pd.Z @ xq)
+        out.append((np.maximum(d, 0.0), np.maximum(-d, 0.0)))
+    return out
+
+
 def _sensitivity_peak(K: control.StateSpace, Gd: control.StateSpace) -> float:
     """``‖1 / (1 - K G_yu)‖_∞`` of the sampled loop (`Gd` the sampled truck with the delay), by
     :func:`control.linfnorm` (slycot ab13dd)."""
@@ -568,6 +592,7 @@ def refine_realized(
     quantizers: Any = None,
     structure: ModalController | None = None,
     robust_loads: Sequence[float] = (),
+    second_order: bool = True,
     progress: Callable[[str], None] | None = None,
 ) -> RefineResult:
     """Refine a realized discrete controller by trust-region sequential convex programming.
@@ -618,6 +643,10 @@ def refine_realized(
         input-sensitivity peak within ``problem.max_sensitivity`` (bounded in every step as the problem's
         own; a candidate unstable there is rejected): a design for one load that stays robust at the
         others. The start must be stable there.
+    second_order : bool
+        When a step from a feasible controller lands just beyond an active pulse bound (worst violation
+        below 2 %) with less comfort RMS, re-solve it once with the pulse bounds moved by the candidate's
+        true second-order error (:func:`_pulse_shift`) and take that candidate if it is accepted.
     progress : callable, optional
         Called with one line per step.
 
@@ -744,11 +773,25 @@ def refine_realized(
             accepted = _accept(cur, fig, penalty)
             if fig is not None:  # predicted worst violation about slack - backoff (the elastic bound)
                 kappa = max(0.5 * kappa, (fig.violation - (slack - backoff)) / rho**2)
+            if (second_order and not accepted and fig is not None and cur.violation <= 0.0
+                    and 0.0 < fig.violation < _SOC_MAX and fig.comfort < cur.comfort):
+                # a step that lands just beyond an active pulse bound: re-solve once with the pulse rows
+                # moved by the candidate's true second-order error, and try that candidate instead
+                try:
+                    shift = _pulse_shift(data, V, mc, x, xn, dn)
+                    xs, ps, ss = _step(data, V, mc, x, rho, elastic=False, pulse_shift=shift, **kw)
+                    ds, Vs, robs = build(xs, passive)
+                    fs = figs(ds, xs, robs)
+                    if _accept(cur, fs, penalty):
+                        xn, pred, slack, dn, Vn, robn, fig, accepted = xs, ps, ss, ds, Vs, robs, fs, True
+                        note = "second-order correction"
+                except (SolverError, UnstableError):
+                    pass
             steps.append(RefineStep(it, rho, pred, slack, fig, accepted, time.perf_counter() - ts, note))
             say(f"  step {it + 1}: trust {rho:.3g}, predicted {pred:.4f} (slack {slack:.3g}); "
                 + ("unstable" if fig is None else f"comfort {fig.comfort:.4f} ({fig.improvement:+.1%}), violation "
                    f"{fig.violation:+.4f} ({max(fig.violations, key=fig.violations.get)})")
-                + (" accepted" if accepted else " rejected"))
+                + (" accepted" if accepted else " rejected") + (f" ({note})" if accepted and note else ""))
             if accepted:
                 x, data, V, cur, rob = xn, dn, Vn, fig, robn
                 rho *= _GROW
