@@ -40,8 +40,9 @@ solver:
 reduction: {max_order: 14, tol: 0.05}
 discretization: {delay_samples: 1}
 design:
-  # robust_loads: the unloaded truck's sampled loop must stay stable with |S| <= 2.5 (measured: 1.2 points of
-  # loaded comfort; without it the refined controller destabilizes the unloaded truck)
+  # robust_loads: the unloaded truck's sampled loop must stay stable with |S| <= 2.5 (measured before the
+  # second-order correction: 1.2 points of loaded comfort; without it the refined controller destabilizes
+  # the unloaded truck)
   refine: {iterations: 25, max_sensitivity: 2.5, trust: 0.3, penalty: 30.0, pole_radius: 0.998, robust_loads: [0.0]}
 evaluation:
   loads: [1.0, 0.0]
