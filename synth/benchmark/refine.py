@@ -25,12 +25,20 @@ One step, at the current controller ``K_k``:
   The design margins of the limit (:data:`synth.benchmark.limit.DESIGN_MARGIN`, the pulse margins)
   apply;
 * the candidate ``K_{k+1} = (A(a + Δa), B + ΔB, C, D)`` has the order of ``K_k``; its exact figures
-  are the ``Q = 0`` values of the next step's data (the data are built around it anyway).  The step
-  is accepted iff the merit ``comfort / passive + penalty · max(0, worst violation)`` decreases (the
-  trust region then grows by 1.5), else rejected (it shrinks by 0.4).
+  are the ``Q = 0`` values of the next step's data (the data are built around it anyway; the input
+  sensitivity also by slycot's L∞ norm of the sampled loop).  While a bound is violated, the step is
+  accepted iff the merit ``comfort / passive + penalty · max(0, worst violation)`` decreases; once
+  every bound holds, only a candidate that holds every bound and lowers the comfort RMS (the trust
+  region then grows by 1.5, else shrinks by 0.4).  A rejected feasible-phase step that lands just
+  beyond an active pulse bound is re-solved once with the pulse bounds moved by its true second-order
+  error (:func:`_pulse_shift`, SQP's second-order correction).
 
-So the result never has a worse merit than the start.  Every figure the pipeline reports comes from
-the independent evaluation (:func:`synth.benchmark.evaluate.evaluate`) of the returned controller.
+At the end of each round the candidate is checked by the evaluation with the 12-bit converters
+(finer pulse grid, longer horizon); where a limit is exceeded its margin is raised and another round
+starts.  ``robust_loads`` bound the stability and input sensitivity at other loads, ``structure``
+keeps a given modal structure (the knots of a vertex-form schedule).  Every figure the pipeline
+reports comes from the independent evaluation (:func:`synth.benchmark.evaluate.evaluate`) of the
+returned controller.
 """
 
 from __future__ import annotations
