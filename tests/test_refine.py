@@ -291,7 +291,7 @@ def test_robust_loads_bound_the_other_loads_sensitivity_and_refuse_an_unstable_s
     with pytest.raises(ParameterError, match="robust_loads"):
         refine_realized(_two_state(), problem, iterations=0, robust_loads=(1.5,))
     # the committed refined vertex schedule's knot at θ = 1 (designed at the loaded truck alone) is unstable
-    # unloaded (spectral radius 1.012): refused as a start there
+    # unloaded: refused as a start there
     import json
     from pathlib import Path
 
