@@ -294,3 +294,16 @@ def test_cli_start_schedule_needs_a_schedule_and_a_readable_file(tmp_path):
     r = runner.invoke(app, ["tune", "problems/scheduled.yaml", "--controller", str(K), "--start-schedule", str(bad),
                             "--out", str(tmp_path / "out")])
     assert r.exit_code == 1 and "--start-schedule" in r.output
+
+
+def test_progress_filter_passes_every_tenth_iteration_and_every_other_line():
+    from synth.cli.tune import _every_tenth
+
+    seen = []
+    f = _every_tenth(seen.append)
+    for m in ["iteration 9: objective 1", "iteration 10: objective 1", "iteration 11: objective 1",
+              "vertex theta = 0.5: tuning the knot at its own load", "theta 0.5: iteration 20: objective 1",
+              "theta 0.5: iteration 21: objective 1", "theta 0.5: step 3: trust 0.1"]:
+        f(m)
+    assert seen == ["iteration 10: objective 1", "vertex theta = 0.5: tuning the knot at its own load",
+                    "theta 0.5: iteration 20: objective 1", "theta 0.5: step 3: trust 0.1"]

@@ -165,7 +165,7 @@ def tune_cmd(
                 max_iter = 150 if max_iter is None else max_iter
                 res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity, method=optimizer,
                            max_seconds=max_seconds,
-                           progress=lambda m: say(m) if m.split(":")[0].endswith("0") else None)
+                           progress=_every_tenth(say))
                 say("evaluating the start and the tuned controller against every limit (independent path)")
                 ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller}, progress=say)
         except SynthError as exc:
@@ -211,6 +211,19 @@ def tune_cmd(
         raise typer.Exit(EXIT_OK if tuned_ev.passed_limits else EXIT_MISSES_SPEC)
 
 
+def _every_tenth(say):
+    """A progress callback that passes on every tenth optimizer iteration line (``"iteration 10: ..."``,
+    also prefixed ``"theta θ: "`` for a vertex knot) and every other line (``"vertex ..."``) to `say`."""
+
+    def progress(m: str) -> None:
+        inner = m.split(": ", 1)[-1] if m.startswith("theta") else m
+        head = inner.split(":")[0]
+        if not head.startswith("iteration") or head.endswith("0"):
+            say(m)
+
+    return progress
+
+
 def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: Path, *, quiet: bool, start: float,
                    max_iter: int, method: str = "trust-region", max_seconds: float | None = None,
                    Ks_start=None, start_source: Path | None = None) -> None:
@@ -238,15 +251,10 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                 if sch.form == "vertices":
                     say(f"tuning a {K0.nstates}-state schedule with a knot per load at Ts = {1e3 * Ts:.2f} ms, "
                         f"loads {loads} (each knot at its own load)")
-                    def every_tenth(m: str) -> None:  # "theta θ: <iteration message>" or "vertex ..."
-                        inner = m.split(": ", 1)[-1]
-                        if m.startswith("vertex") or inner.split(":")[0].endswith("0"):
-                            say(m)
-
                     res = tune_vertices(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
                                         method=method, max_seconds=max_seconds, knots=sch.knots,
                                         quantizers=measurement_quantizers(dict(cfg.noise.ranges)),
-                                        progress=say if sch.knots == "refine" else every_tenth)
+                                        progress=say if sch.knots == "refine" else _every_tenth(say))
                 else:
                     say(f"tuning a {K0.nstates}-state schedule x0 + θ x1 at Ts = {1e3 * Ts:.2f} ms for loads {loads}")
                     res = tune_scheduled(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
