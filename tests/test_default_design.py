@@ -80,50 +80,48 @@ def test_loaded_limits_recomputed_from_the_written_controller(committed):
     assert comfort.value / comfort.passive_value <= 0.82  # at least 18 % better than passive
 
 
+def _delayed_loop(G, K, Ts: float, z: np.ndarray):
+    """The sampled loop with the one-sample delay by a path of its own (scipy's ZOH of the truck, the
+    delay written out): x+ = Ad x + Bd u[k-1], and the sample at t_k is taken before the command of
+    t_{k-1} takes effect, y[k] = Cd x + Dd u[k-2] (synth.lti.sampled's convention, checked in the test).
+    Returns the closed-loop state matrix (state x, u[k-1], u[k-2], controller) and G_yu at the points `z`."""
+    names = list(G.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    iu = list(G.input_labels).index("u")
+    Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((G.A, G.B[:, [iu]], G.C[iy], G.D[iy][:, [iu]]), Ts, method="zoh")
+    nx, nk = Ad.shape[0], K.nstates
+    Ak, Bk, Ck, Dk = (np.asarray(M) for M in (K.A, K.B, K.C, K.D))
+    Acl = np.zeros((nx + 2 + nk, nx + 2 + nk))
+    Acl[:nx, :nx], Acl[:nx, nx:nx + 1] = Ad, Bd
+    Acl[nx, :nx], Acl[nx, nx + 1], Acl[nx, nx + 2:] = (Dk @ Cd)[0], (Dk @ Dd)[0, 0], Ck[0]
+    Acl[nx + 1, nx] = 1.0
+    Acl[nx + 2:, :nx], Acl[nx + 2:, nx + 1:nx + 2], Acl[nx + 2:, nx + 2:] = Bk @ Cd, Bk @ Dd, Ak
+    Gz = np.stack([(Cd @ np.linalg.solve(zz * np.eye(nx) - Ad, Bd))[:, 0] / zz + Dd[:, 0] / zz**2 for zz in z])
+    return Acl, Gz
+
+
 def test_realizable_and_robust_to_the_delay(committed):
     cfg, summary, K = committed
     n = K.nstates
     assert n <= 14
     assert math.isclose(float(K.dt), sample_time(n), rel_tol=1e-12)
     assert np.max(np.abs(np.linalg.eigvals(K.A))) <= cfg.design.refine.pole_radius
-    # the sampled loop with the one-sample delay by a path of its own (scipy's ZOH of the truck, the delay
-    # written out): x+ = Ad x + Bd u[k-1], and the sample at t_k is taken before the command of t_{k-1}
-    # takes effect, y[k] = Cd x + Dd u[k-2] (synth.lti.sampled's convention, checked below)
     assert cfg.discretization.delay_samples == 1
+    assert cfg.design.refine.robust_loads == [0.0]
     Ts = float(K.dt)
-    G = truck_model(LimitProblem.from_config(cfg).params(), active=True)
-    names = list(G.output_labels)
-    iy = [names.index(m) for m in MEASUREMENTS]
-    iu = list(G.input_labels).index("u")
-    Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((G.A, G.B[:, [iu]], G.C[iy], G.D[iy][:, [iu]]), Ts, method="zoh")
-    nx, nk = Ad.shape[0], n
-    Ak, Bk, Ck, Dk = (np.asarray(M) for M in (K.A, K.B, K.C, K.D))
-    # state (x, u[k-1], u[k-2], controller)
-    Acl = np.zeros((nx + 2 + nk, nx + 2 + nk))
-    Acl[:nx, :nx], Acl[:nx, nx:nx + 1] = Ad, Bd
-    Acl[nx, :nx], Acl[nx, nx + 1], Acl[nx, nx + 2:] = (Dk @ Cd)[0], (Dk @ Dd)[0, 0], Ck[0]
-    Acl[nx + 1, nx] = 1.0
-    Acl[nx + 2:, :nx], Acl[nx + 2:, nx + 1:nx + 2], Acl[nx + 2:, nx + 2:] = Bk @ Cd, Bk @ Dd, Ak
-    assert np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0
-    # unloaded, by the same path (design.refine.robust_loads keeps this loop stable)
-    G0 = truck_model(LimitProblem.from_config(cfg, load=0.0).params(), active=True)
-    A0, B0, C0, D0, _ = scipy.signal.cont2discrete((G0.A, G0.B[:, [iu]], G0.C[iy], G0.D[iy][:, [iu]]), Ts, method="zoh")
-    Acl0 = Acl.copy()
-    Acl0[:nx, :nx], Acl0[:nx, nx:nx + 1] = A0, B0
-    Acl0[nx, :nx], Acl0[nx, nx + 1] = (Dk @ C0)[0], (Dk @ D0)[0, 0]
-    Acl0[nx + 2:, :nx], Acl0[nx + 2:, nx + 1:nx + 2] = Bk @ C0, Bk @ D0
-    assert np.max(np.abs(np.linalg.eigvals(Acl0))) < 1.0
     w = np.geomspace(1e-2, math.pi / Ts, 4000)
     z = np.exp(1j * w * Ts)
-    Gz = np.stack([(Cd @ np.linalg.solve(zz * np.eye(nx) - Ad, Bd))[:, 0] / zz + Dd[:, 0] / zz**2 for zz in z])
-    Gd = sampled_plant(G, Ts, 1)  # the design's path agrees with this one
-    gd = frequency_response(Gd, z[::400])[:, [list(Gd.output_labels).index(m) for m in MEASUREMENTS], iu]
-    assert np.abs(gd - Gz[::400]).max() <= 1e-9 * np.abs(Gz).max()
     Kz = frequency_response(K, z)[:, 0, :]
-    S = 1.0 / (1.0 - np.einsum("nk,nk->n", Kz, Gz))
-    assert np.max(np.abs(S)) <= cfg.design.refine.max_sensitivity
-    Gz0 = np.stack([(C0 @ np.linalg.solve(zz * np.eye(nx) - A0, B0))[:, 0] / zz + D0[:, 0] / zz**2 for zz in z])
-    S0 = 1.0 / (1.0 - np.einsum("nk,nk->n", Kz, Gz0))
-    assert cfg.design.refine.robust_loads == [0.0]
-    assert np.max(np.abs(S0)) <= cfg.design.refine.max_sensitivity
+    # loaded, and unloaded (design.refine.robust_loads keeps that loop stable with |S| <= 2.5)
+    for load in (1.0, 0.0):
+        G = truck_model(LimitProblem.from_config(cfg, load=load).params(), active=True)
+        Acl, Gz = _delayed_loop(G, K, Ts, z)
+        assert np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0, load
+        if load == 1.0:  # the design's path agrees with this one
+            Gd = sampled_plant(G, Ts, 1)
+            iu = list(G.input_labels).index("u")
+            gd = frequency_response(Gd, z[::400])[:, [list(Gd.output_labels).index(m) for m in MEASUREMENTS], iu]
+            assert np.abs(gd - Gz[::400]).max() <= 1e-9 * np.abs(Gz).max()
+        S = 1.0 / (1.0 - np.einsum("nk,nk->n", Kz, Gz))
+        assert np.max(np.abs(S)) <= cfg.design.refine.max_sensitivity, load
     assert summary["delay_check"]["stable"] is True

@@ -56,17 +56,14 @@ import numpy as np
 
 from synth.benchmark.evaluate import MEASUREMENTS
 from synth.benchmark.limit.data import LimitData, SensitivityData
-from synth.benchmark.limit.prepare import _sensitivity_data, prepare
+from synth.benchmark.limit.prepare import _sensitivity_data, prepare, truck_plants
 from synth.benchmark.limit.youla import _nominal_loop
-from synth.benchmark.truck import truck_model
 from synth.benchmark.limit.problem import DESIGN_MARGIN, LimitProblem
 from synth.benchmark.limit.drivers import tightened
 from synth.benchmark.limit.frequency import ResponseCache
 from synth.benchmark.limit.solve import _bounds_in_time, _margin, _pulse_margins, _soc, _verify, _violations
 from synth.benchmark.tune import ModalController
 from synth.exceptions import ParameterError, SolverError, UnstableError
-from synth.lti.aliasing import filter_outputs
-from synth.lti.discretize import sampled_plant
 from synth.lti.response import frequency_response
 from synth.youla.basis import DiscreteBasis
 
@@ -250,6 +247,22 @@ def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: f
 # =============================================================================================
 # one convex step
 # =============================================================================================
+def _apply_step(x: np.ndarray, y: np.ndarray, n: int) -> np.ndarray:
+    """The modal parameters ``x`` (layout of :meth:`ModalController.split`: ``a`` (n), ``B`` (n·4), ``D``
+    (4)) moved by a step ``y = (ΔB (n·4), Δa (n), ΔD (4))`` (the SOCP's variable layout)."""
+    xn = x.copy()
+    xn[:n] += y[4 * n:5 * n]
+    xn[n:5 * n] += y[:4 * n]
+    xn[5 * n:] += y[5 * n:]
+    return xn
+
+
+def _step_of(x: np.ndarray, xn: np.ndarray, n: int) -> np.ndarray:
+    """The step ``y`` that :func:`_apply_step` turns ``x`` into ``xn``."""
+    dx = xn - x
+    return np.concatenate([dx[n:5 * n], dx[:n], dx[5 * n:]])
+
+
 def _row_backoff(R: np.ndarray, Mpinv: np.ndarray, trust: float, backoff: float) -> np.ndarray:
     """Back-off per linear row ``R_i y ≤ r_i``: `backoff`, but at most half of what the trust region
     can move the row (``trust ‖R_i M⁺‖``), so that a sample no step can move (a peak set before the
@@ -355,11 +368,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     options = {"tol_gap_abs": solver_tol, "tol_gap_rel": solver_tol, "tol_feas": solver_tol, "max_iter": 400}
 
     def candidate(yv: np.ndarray) -> np.ndarray:
-        xn = x.copy()
-        xn[:n] += yv[4 * n:5 * n]
-        xn[n:5 * n] += yv[:4 * n].reshape(n, 4).ravel()
-        xn[5 * n:] += yv[5 * n:]
-        return xn
+        return _apply_step(x, yv, n)
 
     yv = np.zeros(ny)
     for _correction in range(_SENS_CORRECTIONS + 1):
@@ -494,10 +503,8 @@ def _pulse_shift(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndar
     candidate's true stored responses (``new``, its own data) lie beyond the linear prediction of the
     current data, ``(max(z - ẑ, 0), max(ẑ - z, 0))``. Re-solving with the bounds moved by them makes the
     linear model exact at the candidate (the second-order correction step of SQP)."""
-    n, N = mc.n, data.basis.size
-    dx = xn - x
-    y = np.concatenate([dx[n:5 * n], dx[:n], dx[5 * n:]])  # the inverse of the step's `candidate`
-    xq = (V / data.scale[:, None, None]).reshape(4 * N, -1) @ y
+    N = data.basis.size
+    xq = (V / data.scale[:, None, None]).reshape(4 * N, -1) @ _step_of(x, xn, mc.n)
     out = []
     for pd, pn in zip(data.pulses, new.pulses):
         d = pn.z0 - (pd.z0 + pd.Z @ xq)
@@ -705,10 +712,7 @@ def refine_realized(
         if not (isinstance(L, (int, float)) and 0.0 <= float(L) <= 1.0):
             raise ParameterError(f"robust_loads must be loads in [0, 1], got {L!r}")
         pL = dataclasses.replace(problem, load=float(L))
-        GL = truck_model(pL.params(), active=True)
-        if pL.anti_alias is not None:
-            GL = filter_outputs(GL, pL.anti_alias, MEASUREMENTS)
-        robust_models.append((float(L), pL, sampled_plant(GL, float(problem.sample_time), int(problem.delay_samples))))
+        robust_models.append((float(L), pL, truck_plants(pL)[1]))
 
     def build(xc: np.ndarray, passive: Any) -> tuple[LimitData, np.ndarray, tuple]:
         basis, V = _directions(mc, xc)

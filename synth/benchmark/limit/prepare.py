@@ -36,6 +36,18 @@ from synth.lti.response import frequency_response, quadrature_weights
 from synth.youla.basis import OrthonormalBasis, discrete_basis
 
 
+def truck_plants(problem: LimitProblem) -> tuple[control.StateSpace, control.StateSpace | None]:
+    """The active truck at the problem's load (with the analog anti-alias filter in front of every
+    converter, if any) and, for a digital problem, its exact sampled model with the computation delay
+    (None for a continuous one)."""
+    G = truck_model(problem.params(), active=True)
+    if problem.anti_alias is not None:  # the analog filter in front of every converter
+        G = filter_outputs(G, problem.anti_alias, MEASUREMENTS)
+    if problem.sample_time is None:
+        return G, None
+    return G, sampled_plant(G, problem.sample_time, problem.delay_samples)
+
+
 def spec_model(
     problem: LimitProblem,
     *,
@@ -70,10 +82,7 @@ def spec_model(
     if not (horizon > decay_window > 0):
         raise ParameterError(f"horizon must exceed decay_window > 0, got horizon={horizon}, decay_window={decay_window}")
     params = problem.params()
-    G = truck_model(params, active=True)
-    if problem.anti_alias is not None:  # the analog filter in front of every converter
-        G = filter_outputs(G, problem.anti_alias, MEASUREMENTS)
-    Gd = None
+    G, Gd = truck_plants(problem)
     if problem.sample_time is None:
         omega_f = 200.0 if omega_f is None else omega_f
         K0 = nominal if nominal is not None else nominal_controller(
@@ -83,7 +92,6 @@ def spec_model(
     else:
         Ts = problem.sample_time
         omega_f = 100.0 if omega_f is None else omega_f
-        Gd = sampled_plant(G, Ts, problem.delay_samples)
 
         def radius(g: float) -> tuple[float, control.StateSpace]:
             k0d = tustin(nominal_controller(params, omega_f=omega_f, filter_order=filter_order, gain=g), Ts)
