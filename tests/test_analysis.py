@@ -8,9 +8,11 @@ import control
 import cvxpy as cp
 import numpy as np
 import pytest
+import scipy.linalg as sla
 from scipy.integrate import quad
 
 import synth
+from synth.exceptions import DimensionError, ParameterError
 from synth.lti.analysis import l1norm, spectral_abscissa, starnorm_fixed_lam
 
 
@@ -102,3 +104,72 @@ def test_starnorm_fixed_lam_equals_the_analysis_lmi(with_d):
     ]
     cp.Problem(cp.Minimize(g), cons).solve(solver="CLARABEL")
     assert starnorm_fixed_lam(G, lam) == pytest.approx(g.value, rel=2e-4)
+
+
+def _grid_peak(G, n=40000):
+    """Dense-grid peak of a SISO discrete system on the unit circle (an independent lower bound)."""
+    w = np.linspace(0.0, math.pi, n)
+    Gz = control.frequency_response(G, w / G.dt if G.dt not in (True, None) else w).magnitude
+    return float(np.max(np.asarray(Gz).ravel()))
+
+
+def test_discrete_hinfnorm_by_the_bilinear_map_equals_the_dense_grid_peak():
+    """A discrete norm is the continuous norm of its bilinear image: on seeded random stable systems (lightly
+    damped poles near the circle, where a local peak can hide) it lies within [grid peak, grid peak + 1e-3],
+    and on a first-order known answer ``‖b / (z − a)‖∞ = b / (1 − a)`` (peak at z = 1) it is exact."""
+    from synth.lti.analysis import bilinear_continuous
+
+    G = control.ss([[0.9]], [[1.0]], [[0.5]], [[0.0]], 0.01)
+    assert synth.hinfnorm(G) == pytest.approx(0.5 / 0.1, rel=1e-7)
+    rng = np.random.default_rng(11)
+    for _ in range(12):
+        n = int(rng.integers(2, 9))
+        r = rng.uniform(0.5, 0.995, size=n // 2)
+        th = rng.uniform(0.05, 3.0, size=n // 2)
+        blocks = [r_ * np.array([[np.cos(t_), np.sin(t_)], [-np.sin(t_), np.cos(t_)]]) for r_, t_ in zip(r, th)]
+        A = sla.block_diag(*blocks, *([[rng.uniform(-0.9, 0.9)]] if n % 2 else []))
+        T = rng.normal(size=(n, n))
+        G = control.ss(T @ A @ np.linalg.inv(T), T @ rng.normal(size=(n, 1)), rng.normal(size=(1, n)) @ np.linalg.inv(T),
+                       rng.normal(size=(1, 1)), 0.006)
+        g, peak = synth.hinfnorm(G, tol=1e-10), _grid_peak(G)
+        assert peak * (1 - 1e-9) <= g <= peak * (1 + 1e-3)
+        Gc = bilinear_continuous(G)
+        assert not Gc.isdtime(strict=True) and spectral_abscissa(Gc) < 0
+    assert synth.hinfnorm(control.ss([[1.01]], [[1.0]], [[1.0]], [[0.0]], 0.01)) == math.inf
+    with pytest.raises(ParameterError, match="z = -1"):
+        bilinear_continuous(control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]], 0.01))
+    with pytest.raises(DimensionError, match="discrete-time"):
+        bilinear_continuous(control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]]))
+
+
+def test_discrete_hinfnorm_finds_the_truck_sensitivity_peak_that_ab13dds_discrete_path_missed():
+    """Known answer by an independent path: the input sensitivity of an interpolated 2-state controller on the
+    sampled 10-DOF truck at load 0.4 (6 ms, one-sample delay) peaks at 2.9916 at 68.86 rad/s on a 40 000-point
+    grid; slycot's discrete AB13DD (``control.linfnorm`` of the discrete loop) returned a local peak, 2.763 at
+    67.7 rad/s (measured with slycot 0.7.1)."""
+    import dataclasses
+
+    from synth.benchmark.evaluate import MEASUREMENTS
+    from synth.benchmark.limit import LimitProblem, nominal_controller
+    from synth.benchmark.limit.prepare import truck_plants
+    from synth.benchmark.spec import sample_time
+    from synth.benchmark.tune import ModalController
+    from synth.lti.discretize import tustin
+
+    Ts = sample_time(10)
+    p = LimitProblem(load=1.0).params()
+    K = control.parallel(tustin(nominal_controller(p, omega_f=100.0, gain=0.4), Ts),
+                         tustin(control.ss([[-5.0]], [[0.0, 0.0, 0.0, 1.0]], [[-30.0]], [[0.0] * 4]), Ts))
+    K = control.ss(K.A, K.B, K.C, K.D, Ts, inputs=list(MEASUREMENTS), outputs=["u"])
+    mc, x = ModalController.from_ss(K)
+    xp = 0.6 * x + 0.4 * x * np.where(np.arange(x.size) < mc.n, 0.97, 1.3)
+    Kp = mc.to_ss(xp)
+    pr = dataclasses.replace(LimitProblem(load=1.0).digital(Ts, max_sensitivity=2.5), load=0.4)
+    Gd = truck_plants(pr)[1]
+    names = list(Gd.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    G = control.ss(Gd.A, Gd.B[:, [list(Gd.input_labels).index("u")]], Gd.C[iy], Gd.D[iy][:, [3]], Ts)
+    S = control.feedback(control.ss([], [], [], [[1.0]], Ts), control.ss(Kp.A, Kp.B, Kp.C, Kp.D, Ts) * G, sign=1)
+    g, peak = synth.hinfnorm(S, tol=1e-10), _grid_peak(S)
+    assert peak == pytest.approx(2.9916, abs=2e-4)
+    assert peak * (1 - 1e-9) <= g <= peak * (1 + 1e-4)

@@ -285,7 +285,12 @@ def test_robust_loads_bound_the_other_loads_sensitivity_and_refuse_an_unstable_s
     mc, x = ModalController.from_ss(K)
     basis, _V = _directions(mc, x)
     d0 = prepare(p0, basis, nominal=K, compress="gram", sensitivity_at_poles=True)
-    assert v0 == pytest.approx(np.max(np.abs(d0.sensitivity.s0)) / 2.5 - 1.0, rel=1e-9)
+    # (the larger of the pole-refined grid and the certified L∞ norm of the loop)
+    from synth.benchmark.refine import _sensitivity_peak
+
+    grid = float(np.max(np.abs(d0.sensitivity.s0)))
+    assert v0 == pytest.approx(max(grid, _sensitivity_peak(K, d0.Gd)) / 2.5 - 1.0, rel=1e-9)
+    assert (1.0 + v0) * 2.5 >= grid
     if res.steps and res.steps[0].figures is not None:
         assert "sensitivity_load0" in res.steps[0].figures.violations
     with pytest.raises(ParameterError, match="robust_loads"):
@@ -355,3 +360,59 @@ def test_pulse_shift_is_the_second_order_error_of_the_linear_model():
     s1, s2 = size(1.0), size(2.0)
     assert s1 > 0
     assert 3.0 < s2 / s1 < 5.0
+
+
+def test_a_robust_point_is_the_interpolated_controller_and_its_linear_map_is_first_order_exact():
+    """An interior load of a vertex schedule: the controller there is ``offset + weight · x``. Its figure
+    is that controller's input-sensitivity peak at that load (checked against slycot's L∞ norm of the
+    loop built here), and the map of :func:`_point_sensitivity` is the exact first-order change of its
+    sensitivity in the refined controller's step: the residual of the linear prediction shrinks as the
+    step squared (a map missing the weight, or built on the refined controller's directions instead of
+    the point's, leaves an O(|Δx|) error: a ratio near 2)."""
+    from synth.benchmark.limit.prepare import truck_plants
+    from synth.benchmark.refine import RobustPoint, _apply_step, _point_sensitivity, _sensitivity_peak
+
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    x_other = x * np.where(np.arange(x.size) < mc.n, 0.97, 1.3)  # a second knot: other poles and gains
+    t = 0.6
+    pt = RobustPoint(0.4, weight=t, offset=(1.0 - t) * x_other)
+    res = refine_realized(K, problem, iterations=0, robust_points=[pt], verify=False)
+    v = res.start.violations["sensitivity_load0.4"]
+    pL = dataclasses.replace(problem, load=0.4)
+    Gd = truck_plants(pL)[1]
+    Kp = mc.to_ss(t * x + (1.0 - t) * x_other)
+    peak = _sensitivity_peak(Kp, Gd)
+    assert (1.0 + v) * 2.5 == pytest.approx(peak, rel=1e-3)
+    assert (1.0 + v) * 2.5 >= peak * (1 - 1e-12)  # the larger of the refined grid and the L∞ norm
+    # first-order exactness of the point's map in the step y = (ΔB, Δa, ΔD)
+    basis, _V = _directions(mc, x)
+    data = prepare(problem, basis, nominal=K, compress="gram", sensitivity_at_poles=True)
+    sd, Mp = _point_sensitivity(pt, pL, Gd, mc, x, data)
+    assert Mp is not None
+    pts = np.exp(1j * sd.omega * TS)
+    names = list(Gd.output_labels)
+    Gyu = frequency_response(Gd, pts)[:, [names.index(m) for m in MEASUREMENTS], 3]
+    rng = np.random.default_rng(5)
+    y = rng.normal(size=Mp.shape[1]) * 1e-3
+    y[4 * mc.n:5 * mc.n] *= 1e-1  # the pole parameters: a smaller step keeps them inside the circle
+
+    def residual(h):
+        xn = _apply_step(x, h * y, mc.n)
+        Kz = mc.response(pt.params(xn)[None], pts)[0]
+        s_true = 1.0 / (1.0 - np.einsum("zk,zk->z", Kz, Gyu))
+        return float(np.max(np.abs(s_true - (sd.s0 + sd.M @ (Mp @ (h * y))))))
+
+    r1, r2 = residual(1.0), residual(2.0)
+    assert r1 > 0
+    assert 3.0 < r2 / r1 < 5.0
+    # bad points get clear errors
+    with pytest.raises(ParameterError, match="weight"):
+        RobustPoint(0.5, weight=0.0)
+    with pytest.raises(ParameterError, match="load"):
+        RobustPoint(1.2)
+    with pytest.raises(ParameterError, match="offset has"):
+        refine_realized(K, problem, iterations=0, robust_points=[RobustPoint(0.5, 0.5, np.zeros(3))])
+    with pytest.raises(ParameterError, match="distinct"):
+        refine_realized(K, problem, iterations=0, robust_loads=(0.5,), robust_points=[RobustPoint(0.5, 0.5, x)])

@@ -64,11 +64,12 @@ from synth.benchmark.limit.frequency import ResponseCache
 from synth.benchmark.limit.solve import _bounds_in_time, _margin, _pulse_margins, _soc, _verify, _violations
 from synth.benchmark.tune import ModalController
 from synth.exceptions import ParameterError, SolverError, UnstableError
+from synth.lti.analysis import hinfnorm
 from synth.lti.response import frequency_response
 from synth.youla.basis import DiscreteBasis
 
-__all__ = ["DirectionBasis", "LoopFigures", "RefineStep", "RefineVerification", "RefineResult", "refine_realized",
-           "refine_problem"]
+__all__ = ["DirectionBasis", "LoopFigures", "RobustPoint", "RefineStep", "RefineVerification", "RefineResult",
+           "refine_realized", "refine_problem"]
 
 #: trust region grows by this factor after an accepted step, shrinks by the other after a rejected one
 _GROW, _SHRINK = 1.5, 0.4
@@ -88,6 +89,52 @@ _SENS_CORRECTIONS = 3
 _HARD_BACKOFF = 1e-4
 #: second-order correction: tried on a rejected step whose worst violation is below this
 _SOC_MAX = 0.02
+
+
+@dataclass(frozen=True, eq=False)
+class RobustPoint:
+    """A load at which the refined controller's sampled loop with the delay must stay stable with
+    ``|S| ≤ problem.max_sensitivity``, the controller there having the modal parameters
+    ``offset + weight · x`` (``x`` the refined controller's).
+
+    ``weight = 1``, no offset: the refined controller itself at another load (``robust_loads``).  An
+    interior load ``θ = (1 - t) θ_a + t θ_b`` of a vertex-form schedule whose knot at ``θ_b`` is refined
+    and whose knot ``X_a`` at ``θ_a`` is held: ``weight = t``, ``offset = (1 - t) X_a``
+    (:func:`synth.benchmark.schedule.tune_vertices` with ``interior``).  The step moves the point's
+    parameters by ``weight`` times the refined ones', so its linearized sensitivity is built around the
+    point's own controller with its own parameter directions.
+    """
+
+    load: float
+    weight: float = 1.0
+    offset: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.load, bool) or not isinstance(self.load, (int, float, np.floating)) \
+                or not 0.0 <= float(self.load) <= 1.0:
+            raise ParameterError(f"RobustPoint.load must be a load in [0, 1], got {self.load!r}")
+        if isinstance(self.weight, bool) or not isinstance(self.weight, (int, float, np.floating)) \
+                or not 0.0 < float(self.weight) <= 1.0:
+            raise ParameterError(f"RobustPoint.weight must be in (0, 1], got {self.weight!r}")
+        if self.offset is not None:
+            off = np.asarray(self.offset, dtype=float)
+            if off.ndim != 1 or not np.all(np.isfinite(off)):
+                raise ParameterError(f"RobustPoint.offset must be a finite parameter vector, got shape {off.shape}")
+            object.__setattr__(self, "offset", off)
+
+    @property
+    def shared(self) -> bool:
+        """The point's controller is the refined one itself (its data reuse the problem's basis)."""
+        return self.offset is None and float(self.weight) == 1.0
+
+    @property
+    def key(self) -> str:
+        """Name of its sensitivity figure in :attr:`LoopFigures.violations`."""
+        return f"sensitivity_load{float(self.load):g}"
+
+    def params(self, x: np.ndarray) -> np.ndarray:
+        """The point's modal parameters for the refined controller's `x`."""
+        return float(self.weight) * x + (0.0 if self.offset is None else self.offset)
 
 
 @dataclass(frozen=True, eq=False)
@@ -223,7 +270,7 @@ class LoopFigures:
 
 
 def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: float,
-             robust: Sequence[tuple[float, SensitivityData]] = ()) -> LoopFigures:
+             robust: Sequence[tuple[str, SensitivityData]] = ()) -> LoopFigures:
     x0 = np.zeros(4 * data.basis.size)
     v: dict[str, float] = {}
     for c in data.cones[1:]:
@@ -238,8 +285,8 @@ def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: f
         v[f"pulse_{pd.pulse}"] = float(max(vh.max(), vl.max()))
     if data.sensitivity is not None:
         v["sensitivity"] = float(np.max(np.abs(data.sensitivity.s0)) / data.sensitivity.bound - 1.0)
-    for L, sd in robust:
-        v[f"sensitivity_load{L:g}"] = float(np.max(np.abs(sd.s0)) / sd.bound - 1.0)
+    for key, sd in robust:
+        v[key] = float(np.max(np.abs(sd.s0)) / sd.bound - 1.0)
     v["pole_radius"] = float((np.max(mc.radii(mc.split(x)[0])) - pole_radius) / (1.0 - pole_radius))
     return LoopFigures(float(data.nominal_rms), float(data.passive_rms), v)
 
@@ -273,7 +320,8 @@ def _row_backoff(R: np.ndarray, Mpinv: np.ndarray, trust: float, backoff: float)
 
 def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, trust: float, *,
           penalty: float, pole_radius: float, solver_tol: float, backoff: float = 0.0,
-          elastic: bool = True, robust: Sequence[tuple[SensitivityData, control.StateSpace]] = (),
+          elastic: bool = True,
+          robust: Sequence[tuple[SensitivityData, control.StateSpace, np.ndarray | None, RobustPoint]] = (),
           pulse_shift: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
           ) -> tuple[np.ndarray, float, float]:
     """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
@@ -283,7 +331,9 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     the slack ``λ ∈ [0, 1]`` gives back only a share of each bound's back-off, never more than the
     bound itself (the spec's bounds are hard), and every bound that a step can move is tightened by
     :data:`_HARD_BACKOFF` more, which is not given back; the returned slack is ``λ · backoff``.
-    `robust`: the input-sensitivity data and sampled truck of further loads, bounded as the problem's own.
+    `robust`: per further point (:class:`RobustPoint`), its input-sensitivity data, sampled truck and the map
+    from the step to its scaled coefficients (None: the problem's own, a point that shares the controller),
+    bounded as the problem's own.
     `pulse_shift`: per pulse, ``(up, down)`` arrays of the stored samples' shape by which the upper
     bounds are lowered and the lower bounds raised (a second-order correction, :func:`_pulse_shift`).
 
@@ -312,12 +362,13 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     # Youla data give ΔS = S0 Q H_yv, i.e. Δd = -(M x) / S0²); the reverse-convex bound is replaced by
     # its tangent half-plane at the current d0 (an inner, i.e. safe, approximation). One set per load:
     # the problem's own, and those of `robust` (other loads at which the loop must stay robust)
-    sets = ([(data.sensitivity, data.Gd)] if data.sensitivity is not None else []) + list(robust)
+    own = RobustPoint(float(data.problem.load))
+    sets = ([(data.sensitivity, data.Gd, None, own)] if data.sensitivity is not None else []) + list(robust)
     sens = []
-    for sd, Gd in sets:
+    for sd, Gd, Mset, point in sets:
         d0 = 1.0 / sd.s0
         u = d0 / np.abs(d0)
-        Md = -(sd.M @ M) / (sd.s0**2)[:, None]
+        Md = -(sd.M @ (M if Mset is None else Mset)) / (sd.s0**2)[:, None]
         proj = (np.conj(u)[:, None] * Md).real
         base = (np.conj(u) * d0).real  # = |d0|
         sm = sd.bound * (1.0 - DESIGN_MARGIN)
@@ -332,7 +383,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         pts = np.exp(1j * sd.omega * mc.Ts)
         names = list(Gd.output_labels)
         Gyu = frequency_response(Gd, pts)[:, [names.index(m_) for m_ in MEASUREMENTS], 3]
-        sens.append((pts, Gyu, sm, bs, hs, corr))
+        sens.append((pts, Gyu, sm, bs, hs, corr, point))
     a = mc.split(x)[0]
     da = y[4 * n:5 * n]
     k = 0
@@ -397,8 +448,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         # candidate costs one frequency response; where it exceeds the bound the step is re-solved with
         # those points backed off by the excess
         ev, any_over = float(e.value), False
-        for pts, Gyu, sm, bs, hs, corr in sens:
-            Kz = mc.response(candidate(yv)[None], pts)[0]
+        for pts, Gyu, sm, bs, hs, corr, point in sens:
+            Kz = mc.response(point.params(candidate(yv))[None], pts)[0]
             s_true = np.abs(1.0 / (1.0 - np.einsum("zk,zk->z", Kz, Gyu)))
             ratio = (s_true * (1.0 + bs + corr.value) / (sm * (1.0 + ev)) if elastic
                      else s_true * (1.0 + bs * (1.0 - ev) + hs + corr.value) / sm)
@@ -514,14 +565,30 @@ def _pulse_shift(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndar
 
 def _sensitivity_peak(K: control.StateSpace, Gd: control.StateSpace) -> float:
     """``‖1 / (1 - K G_yu)‖_∞`` of the sampled loop (`Gd` the sampled truck with the delay), by
-    :func:`control.linfnorm` (slycot ab13dd)."""
+    :func:`synth.lti.analysis.hinfnorm` (slycot ab13dd after the norm-preserving bilinear map; ab13dd's
+    discrete path had returned a local peak, 2.763 for 2.992)."""
     names = list(Gd.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
     iu = list(Gd.input_labels).index("u")
     Gyu = control.ss(Gd.A, Gd.B[:, [iu]], Gd.C[iy], Gd.D[iy][:, [iu]], Gd.dt)
     Kc = control.ss(K.A, K.B, K.C, K.D, Gd.dt)
     S = control.feedback(control.ss([], [], [], [[1.0]], Gd.dt), Kc * Gyu, sign=1)
-    return float(control.linfnorm(S, tol=1e-10)[0])
+    return float(hinfnorm(S, tol=1e-10))
+
+
+def _point_sensitivity(point: RobustPoint, problem: LimitProblem, Gd: control.StateSpace, mc: ModalController,
+                       x: np.ndarray, data: LimitData) -> tuple[SensitivityData, np.ndarray | None]:
+    """The input-sensitivity data of a robust point for the refined controller's `x` (the problem's data
+    `data` around it), and the map from the step ``y`` to the point's scaled coefficients: None for a
+    point that shares the controller (the problem's own map), else ``weight`` times the point's own
+    directions (:func:`_directions` at ``point.params(x)``), so that ``S ≈ s0 + M_S (M_p y)`` to first
+    order at the point."""
+    if point.shared:
+        return _sensitivity_data(problem, Gd, mc.to_ss(x), data.basis, data.scale, at_poles=True), None
+    xp = point.params(x)
+    bp, Vp = _directions(mc, xp)
+    Mp = float(point.weight) * (Vp / data.scale[:, None, None]).reshape(4 * bp.size, -1)
+    return _sensitivity_data(problem, Gd, mc.to_ss(xp), bp, data.scale, at_poles=True), Mp
 
 
 def _accept(cur: LoopFigures, fig: LoopFigures | None, penalty: float) -> bool:
@@ -607,6 +674,7 @@ def refine_realized(
     quantizers: Any = None,
     structure: ModalController | None = None,
     robust_loads: Sequence[float] = (),
+    robust_points: Sequence[RobustPoint] = (),
     second_order: bool = True,
     progress: Callable[[str], None] | None = None,
 ) -> RefineResult:
@@ -658,6 +726,10 @@ def refine_realized(
         input-sensitivity peak within ``problem.max_sensitivity`` (bounded in every step as the problem's
         own; a candidate unstable there is rejected): a design for one load that stays robust at the
         others. The start must be stable there.
+    robust_points : sequence of RobustPoint
+        As `robust_loads`, at loads where the controller is an affine function of the refined one's
+        parameters (the interior loads of a vertex-form schedule beside the refined knot); the start must
+        be stable there too.
     second_order : bool
         When a step from a feasible controller lands just beyond an active pulse bound (worst violation
         below 2 %) with less comfort RMS, re-solve it once with the pulse bounds moved by the candidate's
@@ -707,12 +779,20 @@ def refine_realized(
     sigma_factors: dict[str, float] = {}  # lowered σ bounds (factors), kept across rebuilds
     cache = ResponseCache()  # the plant's responses on the grid, the same for every controller
 
-    robust_models = []  # (load, problem, sampled truck with the delay) per robust load
     for L in robust_loads:
-        if not (isinstance(L, (int, float)) and 0.0 <= float(L) <= 1.0):
+        if isinstance(L, bool) or not isinstance(L, (int, float, np.floating)) or not 0.0 <= float(L) <= 1.0:
             raise ParameterError(f"robust_loads must be loads in [0, 1], got {L!r}")
-        pL = dataclasses.replace(problem, load=float(L))
-        robust_models.append((float(L), pL, truck_plants(pL)[1]))
+    robust_models = []  # (point, problem, sampled truck with the delay) per robust point
+    for pt in [RobustPoint(float(L)) for L in robust_loads] + list(robust_points):
+        if not isinstance(pt, RobustPoint):
+            raise ParameterError(f"robust_points must be RobustPoint values, got {pt!r}")
+        if pt.offset is not None and pt.offset.shape != x.shape:
+            raise ParameterError(f"RobustPoint at load {pt.load:g}: offset has {pt.offset.size} parameters, the "
+                                 f"controller's modal structure {x.size}")
+        pL = dataclasses.replace(problem, load=float(pt.load))
+        robust_models.append((pt, pL, truck_plants(pL)[1]))
+    if len({pt.key for pt, _p, _G in robust_models}) != len(robust_models):
+        raise ParameterError(f"robust loads must be distinct, got {[pt.load for pt, _p, _G in robust_models]}")
 
     def build(xc: np.ndarray, passive: Any) -> tuple[LimitData, np.ndarray, tuple]:
         basis, V = _directions(mc, xc)
@@ -720,23 +800,26 @@ def refine_realized(
         data = prepare(problem, basis, nominal=Kx, passive=passive, compress="gram", cache=cache,
                        sensitivity_at_poles=True)
         rob = []
-        for L, pL, GdL in robust_models:
-            rho_L = float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(GdL, Kx)["A"]))))
+        for pt, pL, GdL in robust_models:
+            xp = pt.params(xc)
+            Kp = Kx if pt.shared else mc.to_ss(xp)
+            rho_L = float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(GdL, Kp)["A"]))))
             if rho_L >= 1.0:
-                raise UnstableError(f"the sampled loop with the delay is unstable at load {L:g} "
+                raise UnstableError(f"the sampled loop with the delay is unstable at load {pt.load:g} "
                                     f"(spectral radius {rho_L:.6f})")
-            rob.append((L, _sensitivity_data(pL, GdL, Kx, data.basis, data.scale, at_poles=True), GdL))
+            sd, Mp = _point_sensitivity(pt, pL, GdL, mc, xc, data)
+            rob.append((pt, sd, GdL, Mp))
         return _with_margins(data, margins, sigma_factors), V, tuple(rob)
 
     def figs(d: LimitData, xc: np.ndarray, rob: tuple) -> LoopFigures:
-        f = _figures(d, mc, xc, pole_radius, robust=tuple((L, sd) for L, sd, _G in rob))
+        f = _figures(d, mc, xc, pole_radius, robust=tuple((pt.key, sd) for pt, sd, _G, _M in rob))
         # the input-sensitivity peaks also by slycot's L∞ norm (ab13dd) of the sampled loop, the larger of
         # it and the refined grid's: the grid alone had missed an unloaded peak, 2.513 for 2.5
         Kx = mc.to_ss(xc)
         v = dict(f.violations)
-        for key, G, sd in ([("sensitivity", d.Gd, d.sensitivity)] if d.sensitivity is not None else []) + [
-                (f"sensitivity_load{L:g}", G, sd) for L, sd, G in rob]:
-            v[key] = max(v[key], _sensitivity_peak(Kx, G) / sd.bound - 1.0)
+        for key, G, sd, Kp in ([("sensitivity", d.Gd, d.sensitivity, Kx)] if d.sensitivity is not None else []) + [
+                (pt.key, G, sd, Kx if pt.shared else mc.to_ss(pt.params(xc))) for pt, sd, G, _M in rob]:
+            v[key] = max(v[key], _sensitivity_peak(Kp, G) / sd.bound - 1.0)
         return LoopFigures(f.comfort, f.passive, v)
 
     def out_of_time() -> bool:
@@ -764,7 +847,7 @@ def refine_realized(
             try:
                 backoff = min(kappa * rho**2, _MAX_BACKOFF)
                 kw = dict(penalty=penalty, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff,
-                          robust=tuple((sd, G) for _L, sd, G in rob))
+                          robust=tuple((sd, G, Mp, pt) for pt, sd, G, Mp in rob))
                 try:
                     xn, pred, slack = _step(data, V, mc, x, rho, elastic=cur.violation > 0, **kw)
                 except SolverError:

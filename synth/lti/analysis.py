@@ -1,7 +1,8 @@
 """System norms of stable continuous-time systems, by paths independent of the synthesis.
 
 - :func:`h2norm` — observability Gramian (scipy Bartels–Stewart Lyapunov solver).
-- :func:`hinfnorm` — python-control ``norm(sys, inf)`` (slycot AB13DD, Bruinsma–Steinbuch).
+- :func:`hinfnorm` — python-control ``norm(sys, inf)`` (slycot AB13DD, Bruinsma–Steinbuch); discrete
+  systems through the norm-preserving bilinear map :func:`bilinear_continuous`.
 - :func:`genh2norm` — controllability Gramian, energy-to-peak gain.
 - :func:`starnorm` — Abedor–Nagpal–Poolla *-norm (peak-to-peak bound) with a λ search; for fixed λ
   the analysis LMI is solved exactly by a Lyapunov equation and a scalar search (see the docstring).
@@ -20,12 +21,13 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import minimize_scalar
 
-from synth.exceptions import DimensionError, ParameterError
+from synth.exceptions import DimensionError, ParameterError, SolverError
 
 __all__ = [
     "spectral_abscissa",
     "h2norm",
     "hinfnorm",
+    "bilinear_continuous",
     "genh2norm",
     "starnorm",
     "starnorm_fixed_lam",
@@ -88,12 +90,48 @@ def h2norm(sys: control.StateSpace) -> float:
     return math.sqrt(max(val, 0.0))
 
 
+def bilinear_continuous(sys: control.StateSpace) -> control.StateSpace:
+    """The continuous system ``G_c(s) = G((1 + s) / (1 - s))`` of a discrete `sys`.
+
+    The map takes the unit circle onto the imaginary axis (``e^{jθ} ↔ j tan(θ/2)``) and the open unit disc
+    onto the open left half-plane, so stability and every frequency-response peak are kept exactly:
+    ``‖G_c‖∞ = ‖G‖∞``, a peak of ``G_c`` at ``ω_c`` is one of ``G`` at ``θ = 2 arctan(ω_c)`` rad/sample.
+    ``A_c = (A + I)⁻¹ (A − I)``, ``B_c = √2 (A + I)⁻¹ B``, ``C_c = √2 C (A + I)⁻¹``,
+    ``D_c = D − C (A + I)⁻¹ B``.
+
+    Raises
+    ------
+    DimensionError
+        `sys` is not a discrete-time state-space system.
+    ParameterError
+        `sys` has a pole at ``z = −1`` (the map is undefined there).
+    """
+    if not isinstance(sys, control.StateSpace) or not sys.isdtime(strict=True):
+        raise DimensionError(f"sys must be a discrete-time control.StateSpace, got {sys!r}")
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    if n == 0:
+        return control.ss([], [], [], D)
+    Ap = A + np.eye(n)
+    if float(np.min(np.abs(np.linalg.eigvals(A) + 1.0))) < 1e-9:
+        raise ParameterError("sys has a pole at z = -1 (the bilinear map to continuous time is undefined there)")
+    F_B = np.linalg.solve(Ap, B)
+    C_F = np.linalg.solve(Ap.T, C.T).T
+    return control.ss(np.linalg.solve(Ap, A - np.eye(n)), math.sqrt(2.0) * F_B, math.sqrt(2.0) * C_F, D - C @ F_B)
+
+
 def hinfnorm(sys: control.StateSpace, tol: float = 1e-8) -> float:
-    """H∞ norm by python-control / slycot (AB13DD).
+    """H∞ norm by python-control / slycot (AB13DD, Bruinsma–Steinbuch; relative accuracy `tol`).
+
+    A discrete system is first mapped to continuous time by :func:`bilinear_continuous`, which keeps the
+    norm exactly: AB13DD's own discrete-time path was measured to return a local peak on the truck's
+    sampled loops (an input sensitivity of 2.763 whose peak, on a 40 000-point grid and by this path, is
+    2.9916; tests/test_analysis.py).
 
     Parameters
     ----------
     sys : control.StateSpace
+        Continuous or discrete time.
     tol : float
         Relative accuracy passed to ``control.norm``.
 
@@ -102,12 +140,62 @@ def hinfnorm(sys: control.StateSpace, tol: float = 1e-8) -> float:
     float
         ``inf`` if unstable.
     """
+    if isinstance(sys, control.StateSpace) and sys.isdtime(strict=True):
+        Ad = np.asarray(sys.A, dtype=float)
+        if Ad.size and float(np.max(np.abs(np.linalg.eigvals(Ad)))) >= 1.0:
+            return math.inf
+        sys = bilinear_continuous(sys)
     A, B, C, D = _mats(sys)
     if A.size == 0:
         return float(np.linalg.norm(D, 2)) if D.size else 0.0
     if not _stable(A):
         return math.inf
-    return float(control.norm(sys, "inf", tol=tol, print_warning=False))
+    g0 = float(control.norm(sys, "inf", tol=tol, print_warning=False))
+    return _certified_peak(A, B, C, D, g0, tol)
+
+
+def _sigma_max(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """Largest singular value of ``C (jωI − A)⁻¹ B + D`` at each `omega`."""
+    n = A.shape[0]
+    out = np.empty(len(omega))
+    for i, w in enumerate(omega):
+        out[i] = np.linalg.norm(C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D, 2)
+    return out
+
+
+def _crossings(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, gamma: float) -> np.ndarray:
+    """Frequencies ``ω ≥ 0`` at which ``γ`` is a singular value of ``G(jω)``: the imaginary-axis eigenvalues of
+    the Hamiltonian of ``γ`` (Boyd, Balakrishnan and Kabamba 1989; ``γ > σ_max(D)``)."""
+    p, m = D.shape
+    R = D.T @ D - gamma**2 * np.eye(m)
+    Sg = D @ D.T - gamma**2 * np.eye(p)
+    Ri = np.linalg.inv(R)
+    H = np.block([[A - B @ Ri @ D.T @ C, -gamma * B @ Ri @ B.T],
+                  [gamma * C.T @ np.linalg.inv(Sg) @ C, -A.T + C.T @ D @ Ri @ B.T]])
+    lam = np.linalg.eigvals(H)
+    scale = max(1.0, float(np.max(np.abs(lam))))
+    w = np.abs(lam[np.abs(lam.real) <= 1e-9 * scale].imag)
+    return np.unique(np.round(w, 12))
+
+
+def _certified_peak(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, g0: float, tol: float,
+                    max_iter: int = 60) -> float:
+    """The H∞ norm of a stable continuous system from AB13DD's value `g0`, checked and if need be raised by the
+    level-set iteration of Bruinsma and Steinbuch (1990): while the Hamiltonian of ``γ = g (1 + 2 tol)`` has
+    imaginary-axis eigenvalues (frequencies where ``σ_max(G) ≥ γ``), ``g`` becomes the largest ``σ_max`` at
+    their interval midpoints.  On return no frequency reaches ``g (1 + 2 tol)``: ``g ≤ ‖G‖∞ < g (1 + 2 tol)``.
+    (AB13DD alone was measured to return a local peak: 5.98 for a norm of 6.79, tests/test_analysis.py.)"""
+    g = max(g0, float(np.linalg.norm(D, 2)) if D.size else 0.0, float(_sigma_max(A, B, C, D, np.zeros(1))[0]))
+    for _ in range(max_iter):
+        w = _crossings(A, B, C, D, g * (1.0 + 2.0 * tol))
+        if w.size == 0:
+            return g
+        cand = np.concatenate([w, 0.5 * (w[:-1] + w[1:]), [0.5 * w[0]]])
+        new = float(np.max(_sigma_max(A, B, C, D, cand)))
+        if new <= g * (1.0 + tol):  # the crossings are rounding: nothing above g by more than tol
+            return g
+        g = new
+    raise SolverError(f"the H∞ norm's level-set iteration did not settle in {max_iter} steps (last {g:.6g})")
 
 
 def genh2norm(sys: control.StateSpace, per_output: bool = False) -> float:
