@@ -3,7 +3,9 @@
 # the default problem (synth/benchmark/refine.py: trust-region SOCPs on the exact sampled loop with the
 # delay, every pulse, 3-sigma, noise-force, |S| <= 2.5 and pole-radius bound held, then comfort; checked
 # with the 12-bit converters and refined again where a pulse limit is exceeded), in the schedule's one
-# modal structure, so the knots interpolate; stability between the knots is proven by the certificate.
+# modal structure, so the knots interpolate; stability between the knots is proven by the certificate, and
+# `interior: 3` holds the interpolated K(θ) stable with |S| <= 2.5 at three loads inside each segment
+# (the knots refined in load order, the neighbours held).
 # `synth tune problems/scheduled_refine.yaml --controller <fixed controller> --start-schedule
 # <controller_scheduled.json>` (docs/schedule.md "Session 7").
 name: scheduled_refine
@@ -35,6 +37,7 @@ schedule:
   loads: [0.0, 0.25, 0.5, 0.75, 1.0]
   form: vertices
   knots: refine
+  interior: 3
   max_iter: 25
   max_sensitivity: 2.5
   certify_grid: 41

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import control
 import numpy as np
 import pytest
@@ -392,6 +394,63 @@ def test_refined_knots_need_the_vertex_form():
         load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"form": "affine"}})
     with pytest.raises(ConfigError, match="knots"):
         load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"knots": "slsqp"}})
+
+
+def test_interior_points_reproduce_the_interpolated_schedule_and_bad_settings_are_refused():
+    """Each interior RobustPoint of knot l, applied to knot l's parameters, is exactly the schedule's
+    parameters at its load (the neighbour held): the refinement bounds the controller that K(θ) is there."""
+    from synth.benchmark.config import load_config
+    from synth.benchmark.schedule import _interior_points, _modal, tune_vertices
+    from synth.benchmark.tune import _structure_params
+    from synth.exceptions import ConfigError
+
+    Ks = _committed_schedule()
+    thetas = [0.0, 0.25, 0.5, 0.75, 1.0]
+    Kv = ScheduledController(Ks.blocks, Ks.C, thetas, np.vstack([Ks.params(t) for t in thetas]) *
+                             (1.0 + 0.05 * np.arange(5)[:, None]), Ks.Ts, Ks.inputs, Ks.outputs)  # distinct knots
+    mc = _modal(Kv)
+    X = [_structure_params(mc, Kv.at(t)) for t in thetas]
+    for l in range(5):
+        pts = _interior_points(thetas, X, l, 3)
+        assert len(pts) == (3 if l in (0, 4) else 6)
+        for pt in pts:
+            assert thetas[max(l - 1, 0)] < pt.load < thetas[min(l + 1, 4)]
+            np.testing.assert_allclose(pt.params(X[l]), Kv.params(pt.load), rtol=1e-12, atol=1e-12)
+    assert _interior_points(thetas, X, 2, 0) == []
+    probs = [SimpleNamespace(load=t) for t in thetas]
+    with pytest.raises(ParameterError, match="interior"):
+        tune_vertices(Ks, probs, knots="tune", interior=2)
+    with pytest.raises(ParameterError, match="interior"):
+        tune_vertices(Ks, probs, knots="refine", interior=-1)
+    assert load_config("problems/scheduled_refine.yaml").schedule.interior == 3
+    with pytest.raises(ConfigError, match="interior"):
+        load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"knots": "tune"}})
+    with pytest.raises(ConfigError, match="interior"):
+        load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"interior": 40}})
+
+
+def test_sensitivity_profile_agrees_with_the_refinement_path_and_finds_the_interior_peak():
+    """The schedule's |S| by its own path (the certificate's sampled loop) equals the refinement stage's
+    (``sampled_plant`` and its slycot norm) at knots and between them; on the session-7 refined vertex
+    schedule it finds the interior peak the knots do not show (14.6 at θ = 0.4, docs/schedule.md), while
+    every knot is within 2.5."""
+    import json
+
+    from synth.benchmark.limit import LimitProblem
+    from synth.benchmark.limit.prepare import truck_plants
+    from synth.benchmark.refine import _sensitivity_peak
+    from synth.benchmark.schedule import sensitivity_profile
+    from synth.realize.export import scheduled_controller_from_dict
+
+    with open("results/schedule/vertices_refined/controller_scheduled.json", encoding="utf-8") as f:
+        Ks = scheduled_controller_from_dict(json.load(f))
+    th = [0.0, 0.4, 1.0]
+    prof = sensitivity_profile(Ks, th)
+    for t, v in zip(th, prof):
+        Gd = truck_plants(LimitProblem(load=t).digital(Ks.Ts, max_sensitivity=2.5))[1]
+        assert v == pytest.approx(_sensitivity_peak(Ks.at(t), Gd), rel=1e-6)
+    assert prof[1] == pytest.approx(14.59, abs=0.01)
+    assert np.all(sensitivity_profile(Ks, list(Ks.knots)) <= 2.5)
 
 
 @pytest.mark.slow

@@ -483,6 +483,9 @@ class ScheduleConfig(_Strict):
     knots: Literal["tune", "refine"] = Field(
         "tune", description="vertices: how each knot is designed at its own load: tune (the fixed tuner) or refine "
         "(the refinement stage's trust-region SOCPs on the exact sampled loop, checked with the 12-bit converters)")
+    interior: int = Field(0, ge=0, le=16, description="knots 'refine': loads per segment, equally spaced inside it, "
+                          "at which each knot's refinement also holds the interpolated K(θ) stable with |S| <= "
+                          "max_sensitivity (the neighbouring knots held; knots refined in load order)")
     max_iter: int = Field(20, ge=1, description="optimizer iterations of the joint tuning (vertices: per knot; "
                           "refine: steps of the first round)")
     max_sensitivity: PositiveFloat = Field(2.5, description="input-sensitivity peak bound at every load")
@@ -494,6 +497,9 @@ class ScheduleConfig(_Strict):
         if self.knots == "refine" and self.form != "vertices":
             raise ValueError(f"schedule.knots 'refine' designs the knots of the vertex form: it needs form 'vertices', "
                              f"got form {self.form!r}")
+        if self.interior and self.knots != "refine":
+            raise ValueError(f"schedule.interior = {self.interior} holds interior loads in the refinement of the knots: "
+                             f"it needs knots 'refine', got knots {self.knots!r}")
         return self
 
 

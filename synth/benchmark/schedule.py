@@ -48,7 +48,7 @@ from synth.lti.sampled import SampledLoop, sampled_loop
 from synth.synthesis.scheduled import ScheduledController, StabilityCertificate, certify_stability
 
 __all__ = ["SCHEDULE_LOADS", "ScheduledTuneResult", "start_schedule", "tune_scheduled", "tune_vertices", "truck_family",
-           "truck_mass_family", "certify", "evaluate_schedule"]
+           "truck_mass_family", "certify", "sensitivity_profile", "evaluate_schedule"]
 
 #: Design and evaluation loads of the scheduled controller (issue 14).
 SCHEDULE_LOADS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -286,6 +286,7 @@ def tune_vertices(
     max_seconds: float | None = None,
     knots: str = "tune",
     quantizers: Any = None,
+    interior: int = 0,
     progress: Callable[[str], None] | None = None,
 ) -> ScheduledTuneResult:
     """A piecewise-linear ``K(θ)`` with a knot at every design load, each knot tuned at its own load.
@@ -315,6 +316,13 @@ def tune_vertices(
     quantizers : mapping, optional
         ``knots="refine"``: the converters of the independent check
         (:func:`synth.benchmark.spec.measurement_quantizers`).
+    interior : int
+        ``knots="refine"``: loads per segment, equally spaced inside it, at which the refinement of a knot
+        also holds the sampled loop of the interpolated ``K(θ)`` stable with ``|S| ≤ max_sensitivity``
+        (:class:`synth.benchmark.refine.RobustPoint`, the neighbouring knots held).  The knots are refined
+        in load order, each one against the interior loads of both its segments, so every segment's
+        interior loads are held by the refinement of its upper knot, the last one to move it; each start
+        must be stable there (a fixed start, or a certified schedule, is).  0: only the knots' own loads.
 
     Returns
     -------
@@ -330,6 +338,11 @@ def tune_vertices(
 
     if knots not in ("tune", "refine"):
         raise ParameterError(f"knots must be 'tune' or 'refine', got {knots!r}")
+    if isinstance(interior, bool) or not isinstance(interior, (int, np.integer)) or not 0 <= interior <= 16:
+        raise ParameterError(f"interior must be an integer in [0, 16] (loads per segment), got {interior!r}")
+    if interior and knots != "refine":
+        raise ParameterError(f"interior loads are held by the refinement of the knots: they need knots 'refine', "
+                             f"got knots {knots!r}")
     t0 = time.perf_counter()
     thetas = [float(p.load) for p in problems]
     lo, hi = start.range
@@ -346,7 +359,8 @@ def tune_vertices(
                                      start.Ts, start.inputs, start.outputs, name=start.name)
     mc = _modal(re_knotted)
     X, comfort, passive, worst, history, nit, msgs, feasible = [], {}, {}, {}, [], 0, [], True
-    for th, prob in zip(thetas, problems):
+    current = [_structure_params(mc, re_knotted.at(t)) for t in thetas]  # knots as refined so far
+    for l, (th, prob) in enumerate(zip(thetas, problems)):
         if progress is not None:
             progress(f"vertex theta = {th}: {'tuning' if knots == 'tune' else 'refining'} the knot at its own load")
         if knots == "refine":
@@ -354,9 +368,10 @@ def tune_vertices(
 
             rp = dataclasses.replace(prob, max_sensitivity=float(max_sensitivity))
             ref = refine_realized(re_knotted.at(th), rp, iterations=max_iter, structure=mc, quantizers=quantizers,
-                                  max_seconds=max_seconds,
+                                  max_seconds=max_seconds, robust_points=_interior_points(thetas, current, l, interior),
                                   progress=None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m.strip()}")))
             X.append(_structure_params(mc, ref.controller))
+            current[l] = X[-1]
             comfort[th], passive[th] = (ref.start.comfort, ref.final.comfort), ref.final.passive
             k = max(ref.final.violations, key=ref.final.violations.get)
             worst[th] = (k, 1.0 + ref.final.violations[k])
@@ -386,6 +401,22 @@ def tune_vertices(
                                optimizer={"optimizer": method if knots == "tune" else "refine (trust-region SOCP)",
                                           "form": "vertices (one knot per design load, each "
                                                   + ("tuned" if knots == "tune" else "refined") + " at its own load)"})
+
+
+def _interior_points(thetas: Sequence[float], knots: Sequence[np.ndarray], l: int, per_segment: int) -> list:
+    """The :class:`synth.benchmark.refine.RobustPoint` of knot `l`'s two segments: at
+    ``θ = θ_a + t (θ_b − θ_a)``, ``t = j / (per_segment + 1)``, the interpolated parameters
+    ``(1 − t) X_a + t X_b`` with the other knot held."""
+    from synth.benchmark.refine import RobustPoint
+
+    out = []
+    for j in range(1, per_segment + 1):
+        t = j / (per_segment + 1)
+        if l > 0:  # segment (l-1, l): the refined knot is its upper end, weight t
+            out.append(RobustPoint(thetas[l - 1] + t * (thetas[l] - thetas[l - 1]), t, (1.0 - t) * knots[l - 1]))
+        if l + 1 < len(thetas):  # segment (l, l+1): the refined knot is its lower end, weight 1 - t
+            out.append(RobustPoint(thetas[l] + t * (thetas[l + 1] - thetas[l]), 1.0 - t, t * knots[l + 1]))
+    return out
 
 
 def truck_family(Ts: float, *, delay_samples: int = 1,
@@ -470,6 +501,32 @@ def certify(Ks: ScheduledController, *, delay_samples: int = 1, factors: dict[st
     return certify_stability(truck_family(Ks.Ts, delay_samples=delay_samples, factors=factors), Ks,
                              grid=np.linspace(lo, hi, grid_points), max_depth=max_depth, substeps=substeps,
                              check_points=check_points, proven=mass)
+
+
+def sensitivity_profile(Ks: ScheduledController, thetas: Sequence[float], *, delay_samples: int = 1,
+                        factors: dict[str, float] | None = None) -> np.ndarray:
+    """``‖1 / (1 − K(θ) G_yu(θ))‖∞`` at each load of `thetas`: the input-sensitivity peak of the realized
+    ``K(θ)`` on the sampled truck with the delay, by a path of its own (the certificate's
+    :func:`truck_family` loop, the converter sampling just before the hold switches:
+    ``G_yu(z) = z^{−d} (C (zI − Φ)⁻¹ Γ_u + D z^{−1})``, and the certified H∞ norm of
+    :func:`synth.lti.analysis.hinfnorm`); ``inf`` where the loop is unstable."""
+    from synth.lti.analysis import hinfnorm
+
+    family = truck_family(Ks.Ts, delay_samples=delay_samples, factors=factors)
+    out = np.empty(len(thetas))
+    for i, th in enumerate(thetas):
+        lp = family(float(th))
+        iy, iu = list(lp.iy), list(lp.iu)
+        unit = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], lp.Ts)  # z^{-1}
+        G = control.ss(lp.Phi, lp.Gam_u, lp.C[iy], np.zeros((len(iy), len(iu))), lp.Ts) \
+            + control.ss([], [], [], lp.D[np.ix_(iy, iu)], lp.Ts) * unit
+        for _ in range(lp.delay_samples):
+            G = G * unit
+        K = Ks.at(float(th))
+        Kd = control.ss(K.A, K.B, K.C, K.D, lp.Ts)
+        S = control.feedback(control.ss([], [], [], [[1.0]], lp.Ts), Kd * G, sign=1)
+        out[i] = hinfnorm(S, tol=1e-10)
+    return out
 
 
 def evaluate_schedule(cfg: Any, controllers: dict[str, ScheduledController | control.StateSpace],

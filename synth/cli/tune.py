@@ -5,6 +5,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -232,7 +234,8 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
     stable on the range, and evaluated (independent path) at every schedule load beside `K0`."""
     from synth.benchmark.config import config_hash
     from synth.benchmark.limit import LimitProblem
-    from synth.benchmark.schedule import certify, evaluate_schedule, start_schedule, tune_scheduled, tune_vertices
+    from synth.benchmark.schedule import (certify, evaluate_schedule, sensitivity_profile, start_schedule,
+                                         tune_scheduled, tune_vertices)
     from synth.benchmark.spec import measurement_quantizers
     from synth.cli.common import Stages, captured_warnings, fail_error, interruptible
     from synth.exceptions import SynthError
@@ -253,6 +256,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                         f"loads {loads} (each knot at its own load)")
                     res = tune_vertices(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
                                         method=method, max_seconds=max_seconds, knots=sch.knots,
+                                        interior=sch.interior,
                                         quantizers=measurement_quantizers(dict(cfg.noise.ranges)),
                                         progress=say if sch.knots == "refine" else _every_tenth(say))
                 else:
@@ -263,6 +267,14 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                 cert = certify(res.controller, delay_samples=cfg.discretization.delay_samples,
                                factors=dict(cfg.truck.factors) or None, grid_points=sch.certify_grid,
                                check_points=sch.check_points)
+                lo, hi = cfg.truck.load_range
+                th_check = np.linspace(lo, hi, sch.check_points)
+                say(f"input-sensitivity peak of K(θ) on {th_check.size} loads (certified H∞ norm, independent path)")
+                sens, sens_design = (sensitivity_profile(res.controller, th, delay_samples=cfg.discretization.delay_samples,
+                                                         factors=dict(cfg.truck.factors) or None)
+                                     for th in (th_check, loads))
+                say(f"  largest {np.max(sens):.4g} at θ = {th_check[int(np.argmax(sens))]:.4g} (bound "
+                    f"{sch.max_sensitivity:g}: {'held' if np.max(sens) <= sch.max_sensitivity else 'EXCEEDED'})")
                 say("evaluating the fixed start and K(θ) at every schedule load (independent path)")
                 ev = evaluate_schedule(cfg, {"fixed": K0, "scheduled": res.controller}, loads, progress=say)
         except SynthError as exc:
@@ -287,6 +299,12 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                             "largest_contraction": float(cert.contraction.max()),
                             "lipschitz_source": cert.lipschitz_source, "failed_cells": [list(c) for c in cert.failed],
                             "check_points": int(cert.check_theta.size), "check_max_spectral_radius": cert.max_radius},
+            "sensitivity_check": {"loads": int(th_check.size), "bound": float(sch.max_sensitivity),
+                                  "max": float(np.max(sens)), "at_load": float(th_check[int(np.argmax(sens))]),
+                                  "held": bool(np.max(sens) <= sch.max_sensitivity),
+                                  "at_design_loads": {str(L): float(v) for L, v in zip(loads, sens_design)},
+                                  "method": "certified H-infinity norm of the sampled loop with the delay "
+                                            "(synth.benchmark.schedule.sensitivity_profile)"},
             "evaluation": per_load,
             "evaluation_figures": evaluation_dict(ev),
             "warnings": list(diagnostics),
