@@ -416,3 +416,33 @@ def test_a_robust_point_is_the_interpolated_controller_and_its_linear_map_is_fir
         refine_realized(K, problem, iterations=0, robust_points=[RobustPoint(0.5, 0.5, np.zeros(3))])
     with pytest.raises(ParameterError, match="distinct"):
         refine_realized(K, problem, iterations=0, robust_loads=(0.5,), robust_points=[RobustPoint(0.5, 0.5, x)])
+
+
+def test_the_cone_correction_is_second_order_in_the_step():
+    """:func:`_cone_shift` is the true k·σ / noise-force value of the candidate less its linear prediction:
+    O(|Δx|²), so doubling the step quadruples the largest one (a wrong map from the step to the basis
+    coefficients would leave an O(|Δx|) error, a ratio near 2), and it is never negative."""
+    from synth.benchmark.refine import _cone_shift
+
+    problem = LimitProblem(load=1.0, pulses=()).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    basis, V = _directions(mc, x)
+    data = prepare(problem, basis, nominal=K, compress="gram")
+    rng = np.random.default_rng(4)
+    d = rng.normal(size=x.size) * np.maximum(np.abs(x), 1e-3) * 1e-3
+
+    def exact_error(h):
+        xn = x + h * d
+        bn, _ = _directions(mc, xn)
+        new = prepare(problem, bn, nominal=mc.to_ss(xn), compress="gram", passive=data.model.passive)
+        sh = _cone_shift(data, V, mc, x, xn, new)
+        assert set(sh) == {c.name for c in data.cones[1:]} and min(sh.values()) >= 0.0
+        N = data.basis.size
+        xq = (V / data.scale[:, None, None]).reshape(4 * N, -1) @ refine_mod._step_of(x, xn, mc.n)
+        x0 = np.zeros(4 * new.basis.size)
+        return max(abs(cn.value(x0) - c.value(xq)) / c.bound for c, cn in zip(data.cones[1:], new.cones[1:]))
+
+    e1, e2 = exact_error(1.0), exact_error(2.0)
+    assert e1 > 0
+    assert 3.0 < e2 / e1 < 5.0

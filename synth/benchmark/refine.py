@@ -31,7 +31,7 @@ One step, at the current controller ``K_k``:
   every bound holds, only a candidate that holds every bound and lowers the comfort RMS (the trust
   region then grows by 1.5, else shrinks by 0.4).  A rejected feasible-phase step that lands just
   beyond an active pulse bound is re-solved once with the pulse bounds moved by its true second-order
-  error (:func:`_pulse_shift`, SQP's second-order correction).
+  error (:func:`_pulse_shift`, :func:`_cone_shift`: SQP's second-order correction).
 
 At the end of each round the candidate is checked by the evaluation with the 12-bit converters
 (finer pulse grid, longer horizon); where a limit is exceeded its margin is raised and another round
@@ -323,6 +323,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
           elastic: bool = True,
           robust: Sequence[tuple[SensitivityData, control.StateSpace, np.ndarray | None, RobustPoint]] = (),
           pulse_shift: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+          cone_shift: Mapping[str, float] | None = None,
           ) -> tuple[np.ndarray, float, float]:
     """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
     predicted slack)``.  Every relative bound is tightened by `backoff` (the expected second-order
@@ -335,7 +336,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     from the step to its scaled coefficients (None: the problem's own, a point that shares the controller),
     bounded as the problem's own.
     `pulse_shift`: per pulse, ``(up, down)`` arrays of the stored samples' shape by which the upper
-    bounds are lowered and the lower bounds raised (a second-order correction, :func:`_pulse_shift`).
+    bounds are lowered and the lower bounds raised (a second-order correction, :func:`_pulse_shift`);
+    `cone_shift`: per k·σ / noise-force cone, the amount by which its bound is lowered (:func:`_cone_shift`).
 
     Raises
     ------
@@ -357,7 +359,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         bc = backoff if m > 0 else 0.0
         lhs = 1.0 + e if elastic else 1.0 + e * (bc / (1.0 - bc))
         hc = hard if m > 0 else 0.0
-        cons.append(_soc(lhs, c, c.bound * (1.0 - m) * (1.0 - bc) * (1.0 - hc), xq))
+        sub = 0.0 if cone_shift is None else float(cone_shift.get(c.name, 0.0))
+        cons.append(_soc(lhs, c, max(c.bound * (1.0 - m) * (1.0 - bc) * (1.0 - hc) - sub, 1e-12 * c.bound), xq))
     # |S| <= M as |1 - K G| >= 1/M: the return difference d = 1 - K G is affine in K (exact in ΔB; the
     # Youla data give ΔS = S0 Q H_yv, i.e. Δd = -(M x) / S0²); the reverse-convex bound is replaced by
     # its tangent half-plane at the current d0 (an inner, i.e. safe, approximation). One set per load:
@@ -563,6 +566,18 @@ def _pulse_shift(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndar
     return out
 
 
+def _cone_shift(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, xn: np.ndarray,
+                new: LimitData) -> dict[str, float]:
+    """Second-order correction of the k·σ and noise-force cones after a step ``x → xn``: per cone, how far the
+    candidate's true value (``new``, its own data) lies above the linear prediction of the current data
+    (a bound the passive truck owns has no margin to absorb it: the steps of the θ = 0 knot landed
+    +1e-6 ... +5e-3 beyond the rear tire σ, every one refused)."""
+    N = data.basis.size
+    xq = (V / data.scale[:, None, None]).reshape(4 * N, -1) @ _step_of(x, xn, mc.n)
+    x0 = np.zeros(4 * new.basis.size)
+    return {c.name: max(cn.value(x0) - c.value(xq), 0.0) for c, cn in zip(data.cones[1:], new.cones[1:])}
+
+
 def _sensitivity_peak(K: control.StateSpace, Gd: control.StateSpace) -> float:
     """``‖1 / (1 - K G_yu)‖_∞`` of the sampled loop (`Gd` the sampled truck with the delay), by
     :func:`synth.lti.analysis.hinfnorm` (slycot ab13dd after the norm-preserving bilinear map; ab13dd's
@@ -733,7 +748,8 @@ def refine_realized(
     second_order : bool
         When a step from a feasible controller lands just beyond an active pulse bound (worst violation
         below 2 %) with less comfort RMS, re-solve it once with the pulse bounds moved by the candidate's
-        true second-order error (:func:`_pulse_shift`) and take that candidate if it is accepted.
+        true second-order error (:func:`_pulse_shift`), and the k·σ / noise-force bounds by theirs
+        (:func:`_cone_shift`), and take that candidate if it is accepted.
     progress : callable, optional
         Called with one line per step.
 
@@ -874,7 +890,8 @@ def refine_realized(
                 # moved by the candidate's true second-order error, and try that candidate instead
                 try:
                     shift = _pulse_shift(data, V, mc, x, xn, dn)
-                    xs, ps, ss = _step(data, V, mc, x, rho, elastic=False, pulse_shift=shift, **kw)
+                    xs, ps, ss = _step(data, V, mc, x, rho, elastic=False, pulse_shift=shift,
+                                       cone_shift=_cone_shift(data, V, mc, x, xn, dn), **kw)
                     ds, Vs, robs = build(xs, passive)
                     fs = figs(ds, xs, robs)
                     if _accept(cur, fs, penalty):
