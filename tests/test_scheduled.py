@@ -427,6 +427,15 @@ def test_interior_points_reproduce_the_interpolated_schedule_and_bad_settings_ar
         load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"knots": "tune"}})
     with pytest.raises(ConfigError, match="interior"):
         load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"interior": 40}})
+    with pytest.raises(ParameterError, match="order"):
+        tune_vertices(Ks, probs, knots="refine", order="up")
+    with pytest.raises(ParameterError, match="continuation"):
+        tune_vertices(Ks, probs, knots="tune", continuation=True)
+    with pytest.raises(ConfigError, match="continuation"):
+        load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"knots": "tune", "interior": 0,
+                                                                             "continuation": True}})
+    with pytest.raises(ConfigError, match="order"):
+        load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"order": "up"}})
 
 
 def test_sensitivity_profile_agrees_with_the_refinement_path_and_finds_the_interior_peak():
@@ -477,6 +486,33 @@ def test_refined_vertices_keep_one_structure_and_each_knot_is_its_refined_design
     np.testing.assert_allclose(Kv.A, Kr.A, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(Kv.B, Kr.B, rtol=1e-12, atol=1e-12)
     assert res.comfort[th] == (ref.start.comfort, ref.final.comfort)
+
+
+@pytest.mark.slow
+def test_continuation_falls_back_to_the_knots_own_start_where_the_neighbour_is_unstable():
+    """Descending order with continuation on the session-7 refined knots (0 and 1): the θ = 1 knot, designed
+    for the loaded truck, is unstable unloaded, so the θ = 0 knot is refined from its own start (its
+    start comfort is its own start's), and the messages say so."""
+    from synth.benchmark.config import load_config
+    from synth.benchmark.limit import LimitProblem
+    from synth.benchmark.schedule import tune_vertices
+    import json
+
+    from synth.realize.export import scheduled_controller_from_dict
+
+    with open("results/schedule/vertices_refined/controller_scheduled.json", encoding="utf-8") as f:
+        Ks = scheduled_controller_from_dict(json.load(f))
+    Ks2 = ScheduledController(Ks.blocks, Ks.C, [0.0, 1.0], np.vstack([Ks.params(0.0), Ks.params(1.0)]), Ks.Ts,
+                              Ks.inputs, Ks.outputs)
+    cfg = load_config("problems/scheduled_refine.yaml")
+    probs = [LimitProblem.from_config(cfg, load=L).digital(Ks.Ts, max_sensitivity=None) for L in (0.0, 1.0)]
+    lines: list[str] = []
+    res = tune_vertices(Ks2, probs, max_iter=1, knots="refine", order="descending", continuation=True,
+                        progress=lines.append)
+    assert res.optimizer["order"] == "descending" and res.optimizer["continuation"] is True
+    assert any("not started from the knot at theta 1.0" in m for m in lines)
+    own = tune_vertices(Ks2, probs[:1] + probs[1:], max_iter=0, knots="refine").comfort[0.0][0]
+    assert res.comfort[0.0][0] == pytest.approx(own, rel=1e-9)
 
 
 @pytest.mark.slow

@@ -486,6 +486,10 @@ class ScheduleConfig(_Strict):
     interior: int = Field(0, ge=0, le=16, description="knots 'refine': loads per segment, equally spaced inside it, "
                           "at which each knot's refinement also holds the interpolated K(θ) stable with |S| <= "
                           "max_sensitivity (the neighbouring knots held; knots refined in load order)")
+    order: Literal["ascending", "descending"] = Field(
+        "ascending", description="vertices: the order in which the knots are designed, by load")
+    continuation: bool = Field(False, description="knots 'refine': start each knot from the knot designed just before "
+                               "it where that start is stable there (a continuation in the load)")
     max_iter: int = Field(20, ge=1, description="optimizer iterations of the joint tuning (vertices: per knot; "
                           "refine: steps of the first round)")
     max_sensitivity: PositiveFloat = Field(2.5, description="input-sensitivity peak bound at every load")
@@ -497,6 +501,9 @@ class ScheduleConfig(_Strict):
         if self.knots == "refine" and self.form != "vertices":
             raise ValueError(f"schedule.knots 'refine' designs the knots of the vertex form: it needs form 'vertices', "
                              f"got form {self.form!r}")
+        if self.continuation and self.knots != "refine":
+            raise ValueError(f"schedule.continuation starts each knot's refinement from its neighbour: it needs knots "
+                             f"'refine', got knots {self.knots!r}")
         if self.interior and self.knots != "refine":
             raise ValueError(f"schedule.interior = {self.interior} holds interior loads in the refinement of the knots: "
                              f"it needs knots 'refine', got knots {self.knots!r}")

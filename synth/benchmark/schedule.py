@@ -287,6 +287,8 @@ def tune_vertices(
     knots: str = "tune",
     quantizers: Any = None,
     interior: int = 0,
+    order: str = "ascending",
+    continuation: bool = False,
     progress: Callable[[str], None] | None = None,
 ) -> ScheduledTuneResult:
     """A piecewise-linear ``K(θ)`` with a knot at every design load, each knot tuned at its own load.
@@ -323,6 +325,14 @@ def tune_vertices(
         in load order, each one against the interior loads of both its segments, so every segment's
         interior loads are held by the refinement of its upper knot, the last one to move it; each start
         must be stable there (a fixed start, or a certified schedule, is).  0: only the knots' own loads.
+    order : {"ascending", "descending"}
+        The order in which the knots are designed (by load).
+    continuation : bool
+        ``knots="refine"``: start each knot after the first from the knot designed just before it (its
+        neighbour in `order`), a continuation in the load, where that start's loop is stable at the knot's
+        load and interior loads; else (and for the first knot) from the start schedule's own ``K(θ_l)``.
+        With a fixed start designed for one end of the range (e.g. the refined loaded default and
+        ``order="descending"``), every knot starts from a design for a nearby load.
 
     Returns
     -------
@@ -340,6 +350,11 @@ def tune_vertices(
         raise ParameterError(f"knots must be 'tune' or 'refine', got {knots!r}")
     if isinstance(interior, bool) or not isinstance(interior, (int, np.integer)) or not 0 <= interior <= 16:
         raise ParameterError(f"interior must be an integer in [0, 16] (loads per segment), got {interior!r}")
+    if order not in ("ascending", "descending"):
+        raise ParameterError(f"order must be 'ascending' or 'descending', got {order!r}")
+    if continuation and knots != "refine":
+        raise ParameterError(f"continuation starts each knot's refinement from its neighbour: it needs knots "
+                             f"'refine', got knots {knots!r}")
     if interior and knots != "refine":
         raise ParameterError(f"interior loads are held by the refinement of the knots: they need knots 'refine', "
                              f"got knots {knots!r}")
@@ -350,28 +365,45 @@ def tune_vertices(
         raise ParameterError("tune_vertices needs at least one load (one LimitProblem per design load)")
     if len(set(thetas)) != len(thetas):
         raise ParameterError(f"design loads must be distinct, got {thetas}")
-    order = np.argsort(thetas)
-    thetas = [thetas[i] for i in order]
-    problems = [problems[i] for i in order]
+    by_load = np.argsort(thetas)
+    thetas = [thetas[i] for i in by_load]
+    problems = [problems[i] for i in by_load]
     if thetas[0] != lo or thetas[-1] != hi:
         raise ParameterError(f"the design loads {thetas} must include the ends of the schedule's range [{lo}, {hi}]")
     re_knotted = ScheduledController(start.blocks, start.C, thetas, np.vstack([start.params(t) for t in thetas]),
                                      start.Ts, start.inputs, start.outputs, name=start.name)
     mc = _modal(re_knotted)
-    X, comfort, passive, worst, history, nit, msgs, feasible = [], {}, {}, {}, [], 0, [], True
-    current = [_structure_params(mc, re_knotted.at(t)) for t in thetas]  # knots as refined so far
-    for l, (th, prob) in enumerate(zip(thetas, problems)):
+    comfort, passive, worst, history, nit, msgs, feasible = {}, {}, {}, [], 0, [], True
+    current = [_structure_params(mc, re_knotted.at(t)) for t in thetas]  # knots as designed so far
+    sequence = list(range(len(thetas)))[::(1 if order == "ascending" else -1)]
+    for i_seq, l in enumerate(sequence):
+        th, prob = thetas[l], problems[l]
         if progress is not None:
             progress(f"vertex theta = {th}: {'tuning' if knots == 'tune' else 'refining'} the knot at its own load")
         if knots == "refine":
             from synth.benchmark.refine import refine_realized
 
             rp = dataclasses.replace(prob, max_sensitivity=float(max_sensitivity))
-            ref = refine_realized(re_knotted.at(th), rp, iterations=max_iter, structure=mc, quantizers=quantizers,
-                                  max_seconds=max_seconds, robust_points=_interior_points(thetas, current, l, interior),
-                                  progress=None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m.strip()}")))
-            X.append(_structure_params(mc, ref.controller))
-            current[l] = X[-1]
+            say = None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m.strip()}"))
+            starts = [("its start", re_knotted.at(th))]
+            if continuation and i_seq > 0:
+                prev = sequence[i_seq - 1]
+                starts.insert(0, (f"the knot at theta {thetas[prev]}", mc.to_ss(current[prev])))
+            for j, (label, K_start) in enumerate(starts):
+                try:
+                    ref = refine_realized(K_start, rp, iterations=max_iter, structure=mc, quantizers=quantizers,
+                                          max_seconds=max_seconds,
+                                          robust_points=_interior_points(thetas, current, l, interior), progress=say)
+                except UnstableError as exc:
+                    if j + 1 == len(starts):
+                        raise
+                    if progress is not None:
+                        progress(f"theta {th}: not started from {label} ({exc}); from {starts[j + 1][0]}")
+                    continue
+                if progress is not None and len(starts) > 1:
+                    progress(f"theta {th}: started from {label}")
+                break
+            current[l] = _structure_params(mc, ref.controller)
             comfort[th], passive[th] = (ref.start.comfort, ref.final.comfort), ref.final.passive
             k = max(ref.final.violations, key=ref.final.violations.get)
             worst[th] = (k, 1.0 + ref.final.violations[k])
@@ -383,7 +415,7 @@ def tune_vertices(
         res = tune(re_knotted.at(th), [prob], max_sensitivity=max_sensitivity, max_iter=max_iter, method=method,
                    max_seconds=max_seconds, structure=mc,
                    progress=None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m}")))
-        X.append(_structure_params(mc, res.controller))
+        current[l] = _structure_params(mc, res.controller)
         comfort[th] = res.comfort[th]
         passive[th] = res.passive[th]
         ratios = {k: (v[1] / v[2] if v[2] else float(v[1])) for k, v in res.constraints[th].items()}
@@ -393,14 +425,16 @@ def tune_vertices(
         nit += res.iterations
         history += list(res.history)
         msgs.append(f"theta {th}: {res.message}")
-    Ks = ScheduledController(start.blocks, start.C, thetas, np.vstack(X), start.Ts, start.inputs, start.outputs,
+    Ks = ScheduledController(start.blocks, start.C, thetas, np.vstack(current), start.Ts, start.inputs, start.outputs,
                              name=start.name)
     return ScheduledTuneResult(controller=Ks, start=re_knotted, loads=tuple(thetas), comfort=comfort, passive=passive,
                                feasible=bool(feasible), worst=worst, iterations=nit,
                                seconds=time.perf_counter() - t0, message="; ".join(msgs), history=tuple(history),
                                optimizer={"optimizer": method if knots == "tune" else "refine (trust-region SOCP)",
                                           "form": "vertices (one knot per design load, each "
-                                                  + ("tuned" if knots == "tune" else "refined") + " at its own load)"})
+                                                  + ("tuned" if knots == "tune" else "refined") + " at its own load)",
+                                          "order": order, "continuation": bool(continuation),
+                                          "interior_loads_per_segment": int(interior)})
 
 
 def _interior_points(thetas: Sequence[float], knots: Sequence[np.ndarray], l: int, per_segment: int) -> list:

@@ -256,7 +256,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                         f"loads {loads} (each knot at its own load)")
                     res = tune_vertices(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
                                         method=method, max_seconds=max_seconds, knots=sch.knots,
-                                        interior=sch.interior,
+                                        interior=sch.interior, order=sch.order, continuation=sch.continuation,
                                         quantizers=measurement_quantizers(dict(cfg.noise.ranges)),
                                         progress=say if sch.knots == "refine" else _every_tenth(say))
                 else:
