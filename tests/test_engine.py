@@ -427,12 +427,17 @@ def test_auto_balance_takes_the_system_matrix_only_where_it_helps():
 
 
 # ---------------------------------------------------------------- the strip-guarded re-solve (speed)
-def test_strip_guarded_resolve_is_one_solve_within_the_backoff_and_the_pole_guard():
+def test_strip_guarded_resolve_is_one_solve_within_the_backoff_and_the_pole_guard(monkeypatch):
     # a singular H∞ optimum (closed-loop poles far beyond the guard): one strip-guarded min-cost
     # re-solve after the optimum, kept because it costs less than the back-off, with every pole in
     # the guard disk.  The MIT plant: its (capped) strip-first solve is refused for a pole beyond the
     # guard, so the optimum and the re-solve follow (S&P Ex. 3.8 design 1, used here before, is now
-    # accepted by the strip-first solve: tests/test_strip_first.py)
+    # accepted by the strip-first solve: tests/test_strip_first.py).  On the SGC output-feedback LMIs:
+    # the MIT plant is disturbance feedforward, whose full-information LMIs are accepted strip-first
+    # (tests/test_lmi_df.py)
+    from synth.synthesis import lmi
+
+    monkeypatch.setattr(lmi, "DISTURBANCE_FEEDFORWARD", False)
     P = julia_mit()
     r = synth.synthesize(P, [synth.Hinf()], method="lmi")
     d, o = r.diagnostics, r.objectives[0]
@@ -505,9 +510,14 @@ def test_ill_posed_plant_fails_fast_with_the_cause_on_the_lmi_path():
             synth.synthesize(P, [obj], method="lmi")
 
 
-def test_inaccurate_lmi_on_slow_fixed_modes_says_why():
-    # S&P Ex. 2.11 design 2: double weight pole at −1e-3, unobservable from y (fixed): the LMI ends
-    # optimal_inaccurate far above the exact optimum 2.21 and the events say which modes are to blame
+def test_inaccurate_lmi_on_slow_fixed_modes_says_why(monkeypatch):
+    # S&P Ex. 2.11 design 2: double weight pole at −1e-3, unobservable from y (fixed): the SGC
+    # output-feedback LMIs end optimal_inaccurate far above the exact optimum 2.21 and the events say
+    # which modes are to blame (by default the plant is solved by its full-information LMIs instead,
+    # within 1 %: tests/test_lmi_df.py)
+    from synth.synthesis import lmi
+
+    monkeypatch.setattr(lmi, "DISTURBANCE_FEEDFORWARD", False)
     P = sp_ex2_11(2)
     r = synth.synthesize(P, [synth.Hinf()], method="lmi", check=False)
     assert r.status == "optimal_inaccurate"

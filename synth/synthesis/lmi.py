@@ -193,6 +193,42 @@ DROP_REDUNDANT_COUPLING = True
 _METHODS = ("auto", "lmi", "riccati")
 
 
+#: the plant has the disturbance-feedforward structure (:func:`_df_gain`) when ``‖B1 − L0 D21‖`` is at
+#: most this times ``‖B1‖`` (``L0 = B1 D21⁺``)
+DF_RTOL = 1e-10
+#: solve disturbance-feedforward plants by their full-information LMIs (:func:`_df_gain`; False: the
+#: SGC output-feedback LMIs on every plant, as before)
+DISTURBANCE_FEEDFORWARD = True
+
+
+def _df_gain(P: GeneralizedPlant) -> np.ndarray | None:
+    """``L0 = B1 D21⁺`` when the plant is a disturbance-feedforward problem, else None.
+
+    Where ``B1 = L0 D21`` and ``A − L0 C2`` is Hurwitz (the "disturbance feedforward" special problem of
+    Zhou, Doyle, Glover 1996, in its H2 and H∞ chapters;
+    D21 need not be invertible here), the observer ``dx̂/dt = A x̂ + B2 u + L0 (y − C2 x̂)`` (``D22`` loop-shifted
+    away) reconstructs the whole state exactly, its error ``ė = (A − L0 C2) e`` not driven by ``w``, and
+    ``y − C2 x̂`` is ``D21 w``: the output-feedback problem is the full-information one with
+    ``u = F x + G D21 w``, on every channel and objective alike.  The mixed-sensitivity plants of the
+    case library (``w = r`` enters only through ``y = r − g u``) have this form: there the filter Riccati
+    solution is ``Y∞ = 0``, and the SGC LMIs' ``Y`` (≈ ``γ Y∞⁻¹``) tends to infinity at the optimum.
+    With a near-integrator weight the approach is slow (S&P Ex. 2.11 design 2, double pole at −1e-3:
+    γ 1093 claimed / 299 verified against γ* = 2.21); the full-information LMIs are the X rows of the
+    SGC LMIs, without ``Y``, ``Â``, ``B̂`` (:meth:`SynthesisProblem._build`).
+    """
+    if P.nx == 0 or P.ny == 0 or P.nw == 0:
+        return None
+    B1, D21 = P.B1, P.D21
+    L0 = B1 @ np.linalg.pinv(D21)
+    nb = float(np.linalg.norm(B1))
+    if nb == 0 or float(np.linalg.norm(B1 - L0 @ D21)) > DF_RTOL * nb:
+        return None
+    ev = np.linalg.eigvals(P.A - L0 @ P.C2)
+    if not np.all(np.isfinite(ev)) or float(np.max(ev.real)) >= 0:
+        return None
+    return L0
+
+
 def solver_status(status: str) -> str:
     """Map a cvxpy status onto synth's vocabulary through cvxpy's status sets.
 
@@ -557,10 +593,16 @@ class SynthesisProblem:
         A, B1, B2, C1, C2 = Ps.A, Ps.B1, Ps.B2, Ps.C1, Ps.C2
         D11, D12, D21 = Ps.D11, Ps.D12, Ps.D21
         eps = self.eps
+        # disturbance feedforward (every state reconstructible from y and u): the full-information
+        # LMIs, i.e. the X rows of the SGC LMIs (whose Y → ∞ at the optimum), see _df_gain
+        self._df = (None if not DISTURBANCE_FEEDFORWARD or any(isinstance(o, PoleRegion) for o in self.objectives)
+                    else _df_gain(Ps))
+        df = self._df is not None
+        m = n if df else 2 * n  # size of the Lyapunov block 𝒳
         X = cp.Variable((n, n), symmetric=True, name="X")
-        Y = cp.Variable((n, n), symmetric=True, name="Y")
-        Ah = cp.Variable((n, n), name="Ahat")
-        Bh = cp.Variable((n, ny), name="Bhat")
+        Y = None if df else cp.Variable((n, n), symmetric=True, name="Y")
+        Ah = None if df else cp.Variable((n, n), name="Ahat")
+        Bh = None if df else cp.Variable((n, ny), name="Bhat")
         Ch = cp.Variable((nu, n), name="Chat")
         # feedthrough: H2-type channels need D11 + D12 Dh D21 = 0
         cons: list[cp.Constraint] = []
@@ -602,17 +644,20 @@ class SynthesisProblem:
                 cons.append(Kall @ cp.vec(Dv, order="F") == rall)
         else:
             Dh = cp.Variable((nu, ny), name="Dhat")
-        self._vars = dict(X=X, Y=Y, Ah=Ah, Bh=Bh, Ch=Ch, Dh=Dh)
+        self._vars = {k: v for k, v in dict(X=X, Y=Y, Ah=Ah, Bh=Bh, Ch=Ch, Dh=Dh).items() if v is not None}
         unit = self._perf_s**2  # every norm of Ps is unit × the plant's
         In = np.eye(n)
-        XX = cp.bmat([[X, In], [In, Y]])
         AX = A @ X + B2 @ Ch
-        AA = cp.bmat([[AX, A + B2 @ Dh @ C2], [Ah, Y @ A + Bh @ C2]])
+        if df:
+            XX, AA = X, AX
+        else:
+            XX = cp.bmat([[X, In], [In, Y]])
+            AA = cp.bmat([[AX, A + B2 @ Dh @ C2], [Ah, Y @ A + Bh @ C2]])
         He = AA + AA.T
         # every matrix inequality below is built from blocks that make it symmetric, and cvxpy's PSD
         # constraint is on the symmetric part (X + Xᵀ)/2 anyway: no explicit symmetrization (the
         # same conic data, half the compile time)
-        xx_con = XX >> eps * np.eye(2 * n)
+        xx_con = XX >> eps * np.eye(m)
         # an H2 / generalized-H2 channel's LMI [[𝒳, 𝒞ᵀ], [𝒞, Q]] ⪰ εI holds 𝒳 ⪰ εI as its principal block:
         # the separate coupling constraint is then redundant and left out (one PSD block of 2n fewer:
         # the unguarded n = 30 H2 solve 56 iterations instead of 78).  Only with the pole guard on (the
@@ -635,14 +680,14 @@ class SynthesisProblem:
         for o in self.objectives:
             if isinstance(o, PoleRegion):
                 if o.alpha is not None:
-                    cons.append(He + 2 * o.alpha * XX << -eps * np.eye(2 * n))
+                    cons.append(He + 2 * o.alpha * XX << -eps * np.eye(m))
                 if o.radius is not None:
                     r = o.radius
-                    cons.append(cp.bmat([[-r * XX, AA.T], [AA, -r * XX]]) << -eps * np.eye(4 * n))
+                    cons.append(cp.bmat([[-r * XX, AA.T], [AA, -r * XX]]) << -eps * np.eye(2 * m))
                 if o.angle is not None:
                     s_, c_ = math.sin(o.angle), math.cos(o.angle)
                     Sk = AA - AA.T
-                    cons.append(cp.bmat([[s_ * He, c_ * Sk], [-c_ * Sk, s_ * He]]) << -eps * np.eye(4 * n))
+                    cons.append(cp.bmat([[s_ * He, c_ * Sk], [-c_ * Sk, s_ * He]]) << -eps * np.eye(2 * m))
                 continue
             wi = resolve_signals(o.w, Ps.w, "w")
             zi = resolve_signals(o.z, Ps.z, "z")
@@ -650,8 +695,13 @@ class SynthesisProblem:
             b1, d21 = B1[:, wl], D21[:, wl]
             c1, d12, d11 = C1[zl, :], D12[zl, :], D11[np.ix_(zl, wl)]
             mw, mz = len(wl), len(zl)
-            BB = cp.vstack([b1 + B2 @ Dh @ d21, Y @ b1 + Bh @ d21])
-            CC = cp.hstack([c1 @ X + d12 @ Ch, c1 + d12 @ Dh @ C2])
+            if df:
+                BB = b1 + B2 @ Dh @ d21
+                CC = c1 @ X + d12 @ Ch
+                BB = BB if isinstance(BB, cp.Expression) else cp.Constant(BB)
+            else:
+                BB = cp.vstack([b1 + B2 @ Dh @ d21, Y @ b1 + Bh @ d21])
+                CC = cp.hstack([c1 @ X + d12 @ Ch, c1 + d12 @ Dh @ C2])
             DD = d11 + d12 @ Dh @ d21
             if not isinstance(DD, cp.Expression):
                 DD = cp.Constant(DD)
@@ -665,7 +715,7 @@ class SynthesisProblem:
             Iw, Iz = np.eye(mw), np.eye(mz)
             if isinstance(o, Hinf):
                 M = cp.bmat([[He, BB, CC.T], [BB.T, -g * Iw, DD.T], [CC, DD, -g * Iz]])
-                cons.append(M << -eps * np.eye(2 * n + mw + mz))
+                cons.append(M << -eps * np.eye(m + mw + mz))
             elif isinstance(o, H2) and pure_h2:
                 ch.squared = True
                 if bpar is not None:
@@ -673,25 +723,25 @@ class SynthesisProblem:
                 key = tuple(wi)
                 if key not in h2_groups:
                     M1 = cp.bmat([[He, BB], [BB.T, -Iw]])
-                    cons.append(M1 << -eps * np.eye(2 * n + mw))
+                    cons.append(M1 << -eps * np.eye(m + mw))
                     h2_groups[key] = True
                 Q = cp.Variable((mz, mz), symmetric=True, name=f"Q_{len(self._channels)}")
                 M2 = cp.bmat([[XX, CC.T], [CC, Q]])
-                cons.append(M2 >> eps * np.eye(2 * n + mz))
+                cons.append(M2 >> eps * np.eye(m + mz))
                 cons.append(cp.trace(Q) <= g)
                 ch.extra.append(Q)
             elif isinstance(o, (H2, GenH2)):
                 M1 = cp.bmat([[He, BB], [BB.T, -g * Iw]])
-                cons.append(M1 << -eps * np.eye(2 * n + mw))
+                cons.append(M1 << -eps * np.eye(m + mw))
                 if isinstance(o, H2) or o.per_output:
                     Q = cp.Variable((mz, mz), symmetric=True, name=f"Q_{len(self._channels)}")
                     M2 = cp.bmat([[XX, CC.T], [CC, Q]])
-                    cons.append(M2 >> eps * np.eye(2 * n + mz))
+                    cons.append(M2 >> eps * np.eye(m + mz))
                     cons.append(cp.trace(Q) <= g if isinstance(o, H2) else cp.diag(Q) <= g)
                     ch.extra.append(Q)
                 else:
                     M2 = cp.bmat([[XX, CC.T], [CC, g * Iz]])
-                    cons.append(M2 >> eps * np.eye(2 * n + mz))
+                    cons.append(M2 >> eps * np.eye(m + mz))
             elif isinstance(o, StarNorm):
                 lam0 = o.lam if o.lam is not None else 1.0
                 lpar = cp.Parameter(pos=True, value=lam0, name=f"lam_{len(self._channels)}")
@@ -699,15 +749,15 @@ class SynthesisProblem:
                 mu = cp.Variable(nonneg=True, name=f"mu_{len(self._channels)}")
                 ch.extra.append(mu)
                 M1 = cp.bmat([[He + lpar * XX, BB], [BB.T, -mu * Iw]])
-                cons.append(M1 << -eps * np.eye(2 * n + mw))
+                cons.append(M1 << -eps * np.eye(m + mw))
                 M2 = cp.bmat(
                     [
-                        [lpar * XX, np.zeros((2 * n, mw)), CC.T],
-                        [np.zeros((mw, 2 * n)), (g - mu) * Iw, DD.T],
+                        [lpar * XX, np.zeros((m, mw)), CC.T],
+                        [np.zeros((mw, m)), (g - mu) * Iw, DD.T],
                         [CC, DD, g * Iz],
                     ]
                 )
-                cons.append(M2 >> eps * np.eye(2 * n + mw + mz))
+                cons.append(M2 >> eps * np.eye(m + mw + mz))
             else:  # pragma: no cover - guarded in __init__
                 raise ParameterError(f"unsupported objective {o!r}")
             cost_terms.append(wpar * g)
@@ -719,7 +769,7 @@ class SynthesisProblem:
         # the strip-guarded re-solve (built and compiled on first use, :meth:`_strip_resolve`): the
         # strip Re s > −r, He + 2r(𝒳 − εI) ⪰ 0, REPLACES 𝒳 ⪰ εI (implied by it and the top-left block
         # He ⪯ −εI of every H∞ / H2 / GenH2 LMI), so the problem keeps the size of the first one
-        self._strip_parts = ([c for c in cons if c is not xx_con], He, XX, n)
+        self._strip_parts = ([c for c in cons if c is not xx_con], He, XX, m)
         self._prob_strip_min: cp.Problem | None = None
         self._t = cp.Variable(name="t")
         self._jmax = cp.Parameter(name="cost_max", value=1.0)
@@ -735,10 +785,9 @@ class SynthesisProblem:
             return
         cons, X, Y, In, XX, AA, He = self._cond_parts
         # conditioning re-solve: stay within (1 + backoff) of the optimum, maximize t
-        cons2 = list(cons) + [
-            self._cost <= self._jmax,
-            cp.bmat([[X, self._t * In], [self._t * In, Y]]) >> 0,
-        ]
+        # (disturbance feedforward: X ⪰ tI, the reconstruction F = Ĉ X⁻¹ inverts X alone)
+        cond = X - self._t * In >> 0 if Y is None else cp.bmat([[X, self._t * In], [self._t * In, Y]]) >> 0
+        cons2 = list(cons) + [self._cost <= self._jmax, cond]
         # without the guard (last resort), and with it: closed-loop poles in |s| < guard radius
         self._prob2_free = cp.Problem(cp.Maximize(self._t), cons2)
         if self.pole_guard is not None:
@@ -1251,8 +1300,8 @@ class SynthesisProblem:
         """The strip-guarded problem (minimum cost, ``He + 2r(𝒳 − εI) ⪰ 0`` in place of ``𝒳 ⪰ εI``)."""
         self._guard.value = self._guard_radius(self._Ps_lmi)
         if self._prob_strip_min is None:
-            others, He, XX, n = self._strip_parts
-            strip = He + 2 * self._guard * (XX - self.eps * np.eye(2 * n)) >> 0
+            others, He, XX, n = self._strip_parts  # n: the size of 𝒳
+            strip = He + 2 * self._guard * (XX - self.eps * np.eye(n)) >> 0
             self._prob_strip_min = cp.Problem(cp.Minimize(self._cost), [*others, strip])
         return self._prob_strip_min
 
@@ -1837,6 +1886,8 @@ class SynthesisProblem:
 
     # ------------------------------------------------------------------ reconstruction
     def _controller_scaled(self) -> tuple[control.StateSpace, dict[str, float]]:
+        if getattr(self, "_df", None) is not None:
+            return self._controller_df()
         Ps = self._Ps_lmi
         v = self._vars
         X = np.asarray(v["X"].value)
@@ -1865,6 +1916,30 @@ class SynthesisProblem:
             "t": float(self._t.value) if self._t.value is not None else math.nan,
         }
         return control.ss(AK, BK, CK, DK), info
+
+    def _controller_df(self) -> tuple[control.StateSpace, dict[str, float]]:
+        """The disturbance-feedforward controller of the full-information solution (see :func:`_df_gain`).
+
+        ``F = Ĉ X⁻¹``, ``G = D̂``: ``u = F x̂ + G (y − C2 x̂)`` with the observer
+        ``dx̂/dt = A x̂ + B2 u + L0 (y − C2 x̂)``, i.e. ``A_K = A + B2 F − (L0 + B2 G) C2``,
+        ``B_K = L0 + B2 G``, ``C_K = F − G C2``, ``D_K = G``.  The estimation error obeys
+        ``ė = (A − L0 C2) e`` and is not driven by ``w``, so ``T_zw`` is the full-information loop's.
+        ``cond_I_XY`` reports ``cond(X)`` (the matrix the reconstruction inverts), ``cond_Y`` is nan.
+        """
+        Ps = self._Ps_lmi
+        v = self._vars
+        X = np.asarray(v["X"].value)
+        X = 0.5 * (X + X.T)
+        Ch = np.asarray(v["Ch"].value)
+        Dh = v["Dh"].value if isinstance(v["Dh"], cp.Expression) else v["Dh"]
+        G = np.asarray(Dh, dtype=float).reshape(Ps.nu, Ps.ny)
+        A, B2, C2 = Ps.A, Ps.B2, Ps.C2
+        F = np.linalg.solve(X, Ch.T).T
+        Lg = self._df + B2 @ G
+        cx = float(np.linalg.cond(X))
+        info = {"cond_X": cx, "cond_Y": math.nan, "cond_I_XY": cx,
+                "t": float(self._t.value) if self._t.value is not None else math.nan}
+        return control.ss(A + B2 @ F - Lg @ C2, Lg, F - G @ C2, G), info
 
     def _finish(self, J: float, status: str, stats: dict[str, Any], check: bool, rtol: float) -> SynthesisResult:
         P = self.plant
@@ -1917,7 +1992,9 @@ class SynthesisProblem:
             loop_spectral_abscissa=analysis.spectral_abscissa(cl),
             scaling=tuple(float(np.max(s) / np.min(s)) for s in (sc.tx, sc.su, sc.sy)),  # type: ignore[arg-type]
             method="lmi",
-            events=tuple(stats.get("events", ())),
+            events=tuple(stats.get("events", ())) + ((
+                "disturbance feedforward (B1 = L0 D21, A - L0 C2 Hurwitz: every state reconstructible from y "
+                "and u): full-information LMIs in X alone, observer-based controller",) if self._df is not None else ()),
             performance_scale=self._perf_s,
         )
         res = SynthesisResult(K, cl, tuple(results), status, cost, diag, ver)
