@@ -113,3 +113,27 @@ def test_pole_regions_keep_the_output_feedback_lmis():
     assert sp._df is None and "Y" in sp._vars
     sp2 = SynthesisProblem(P, [synth.Hinf()], method="lmi")
     assert sp2._df is not None and "Y" not in sp2._vars
+
+
+# ---------------------------------------------------------------- high-gain random plants: a clear error
+@pytest.mark.parametrize("n, seed", [(20, 2), (30, 1)])
+def test_lmi_failure_on_high_gain_random_h2_plants_names_the_cause(n, seed):
+    # bench_engine's generator (random_plant, no D22) at the seeds where Clarabel fails on the LMI path
+    # (measured: n = 20 seed 2 after 2 s, n = 30 seed 1 after 6.5 s; n = 30 seed 2 likewise, 15 s):
+    # a synth SolverError that names the exact optimum, the Riccati spread and method='auto'
+    import cvxpy as cp
+
+    from synth.exceptions import SolverError
+    from synth.synthesis.riccati import h2_exact
+
+    P = random_plant(n, rng=seed)
+    opt = h2_exact(P, range(P.nw), [(range(P.nz), 1.0)]).claimed[0]
+    with pytest.raises(SolverError) as info:
+        synth.synthesize(P, [synth.H2()], method="lmi")
+    assert not isinstance(info.value, cp.error.SolverError)
+    msg = str(info.value)
+    assert f"exact optimum of this objective alone {opt:.6g}" in msg
+    assert "H2 Riccati solutions" in msg and "method='auto'" in msg
+    # the exact path solves it, verified
+    r = synth.synthesize(P, [synth.H2()])
+    assert r.verified and r.objectives[0].verified == pytest.approx(opt, rel=1e-6)

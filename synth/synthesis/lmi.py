@@ -1878,11 +1878,37 @@ class SynthesisProblem:
                 exact.append(f"{self._objective_name(i)}: exact optimum of this objective alone {opt:.6g}"
                              + (f" (LMI cost ν = ‖·‖₂² = {opt**2:.3g})" if isinstance(o, H2) else ""))
             if exact:
+                spread = self._riccati_spread()
                 raise SolverError(
                     f"solver {self.solver} failed ({what}) on a plant that meets the standard assumptions; "
                     + "; ".join(exact) + ": the solver did not reach this optimum at its tolerances (large optimal "
-                    "cost or high-gain optimal controller: the LMI variables span more decades than it resolves); "
+                    "cost or high-gain optimal controller: the LMI variables span more decades than it resolves"
+                    + (f"; {spread}" if spread else "") + "); "
                     "method='auto' solves a single H2 / H∞ objective exactly (Riccati)", status="solver_error")
+
+    def _riccati_spread(self) -> str:
+        """The condition numbers of the H2 control and filter Riccati solutions of the LMI plant, as text.
+
+        The SGC variables ``X``, ``Y`` approach the inverse of the filter solution and the control solution
+        (scaled); on the bench generator's high-gain random plants where Clarabel fails (n = 20 seed 2,
+        n = 30 seeds 1-2) both span 1e13 … beyond 1e16 (measured), on those it solves (n ≤ 12) ≤ 1e8.
+        Empty when a Riccati equation has no solution.
+        """
+        import scipy.linalg as sla
+
+        P = self._Ps_lmi
+        try:
+            X2 = sla.solve_continuous_are(P.A, P.B2, P.C1.T @ P.C1, P.D12.T @ P.D12, s=P.C1.T @ P.D12)
+            Y2 = sla.solve_continuous_are(P.A.T, P.C2.T, P.B1 @ P.B1.T, P.D21 @ P.D21.T, s=P.B1 @ P.D21.T)
+        except (np.linalg.LinAlgError, ValueError):
+            return ""
+
+        def cond(M: np.ndarray) -> float:
+            ev = np.linalg.eigvalsh(0.5 * (M + M.T))
+            return float(ev[-1] / ev[0]) if ev[0] > 0 else math.inf
+
+        return (f"the H2 Riccati solutions of the (scaled) plant have condition numbers {cond(X2):.3g} (control) "
+                f"and {cond(Y2):.3g} (filter): nearly singular, their inverses enter the LMI optimum")
 
     # ------------------------------------------------------------------ reconstruction
     def _controller_scaled(self) -> tuple[control.StateSpace, dict[str, float]]:
