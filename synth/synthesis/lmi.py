@@ -17,6 +17,10 @@ every objective becomes an LMI in ``(X, Y, Â, B̂, Ĉ, D̂)`` and its bound ``�
 - *-norm < γ (fixed λ): [[𝒜+𝒜ᵀ+λ𝒳, ℬ], [ℬᵀ, −μI]] ≺ 0, [[λ𝒳, 0, 𝒞ᵀ], [0, (γ−μ)I, 𝒟ᵀ], [𝒞, 𝒟, γI]] ≻ 0
 - pole regions (Chilali–Gahinet): half plane 𝒜+𝒜ᵀ+2α𝒳 ≺ 0, disk [[−r𝒳, 𝒜ᵀ], [𝒜, −r𝒳]] ≺ 0, sector.
 
+On disturbance-feedforward plants (``B1 = L0 D21``, ``A − L0 C2`` Hurwitz: every state reconstructible from
+``y`` and ``u``, e.g. mixed sensitivity) the SGC ``Y`` tends to infinity at the optimum; there only the X rows
+of these LMIs are kept (the full-information problem) and the controller is observer-based (:func:`_df_gain`).
+
 Each γ is linear in the LMIs, so the cost is the weighted sum of the norms themselves.
 The problem is built once with cvxpy Parameters (weights, bounds, λ) and is DPP.  Mixed
 H2 / GenH2 / H∞ problems are refined by convex Youla steps (:mod:`synth.synthesis.youla`), from the
