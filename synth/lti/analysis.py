@@ -186,6 +186,8 @@ def _certified_peak(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     their interval midpoints.  On return no frequency reaches ``g (1 + 2 tol)``: ``g ≤ ‖G‖∞ < g (1 + 2 tol)``.
     (AB13DD alone was measured to return a local peak: 5.98 for a norm of 6.79, tests/test_analysis.py.)"""
     g = max(g0, float(np.linalg.norm(D, 2)) if D.size else 0.0, float(_sigma_max(A, B, C, D, np.zeros(1))[0]))
+    if not math.isfinite(g):
+        return math.inf  # a loop on the edge of stability (AB13DD's own answer, or G(0) not finite)
     for _ in range(max_iter):
         w = _crossings(A, B, C, D, g * (1.0 + 2.0 * tol))
         if w.size == 0:
