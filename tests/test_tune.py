@@ -307,3 +307,29 @@ def test_progress_filter_passes_every_tenth_iteration_and_every_other_line():
         f(m)
     assert seen == ["iteration 10: objective 1", "vertex theta = 0.5: tuning the knot at its own load",
                     "theta 0.5: iteration 20: objective 1", "theta 0.5: step 3: trust 0.1"]
+
+
+def test_cli_tune_with_the_refinement_stage(tmp_path):
+    """``--optimizer refine``: one fixed controller refined at the first load with the others as robust loads;
+    the summary records it, its design-model comfort is never worse than the start's, and the evaluation runs.
+    On a schedule it is a usage error, and a bad optimizer name lists refine."""
+    from typer.testing import CliRunner
+
+    from synth.cli import _register, app
+    from synth.realize.export import controller_to_dict
+
+    _register()
+    ctrl = tmp_path / "controller.json"
+    ctrl.write_text(json.dumps({"discrete": controller_to_dict(_two_state())}))
+    r = CliRunner().invoke(app, ["tune", "problems/fast.yaml", "--controller", str(ctrl), "--loads", "1,0",
+                                 "--optimizer", "refine", "--max-iter", "1", "--out", str(tmp_path / "out")])
+    assert r.exit_code in (0, 3, 4), r.output
+    out = json.loads((tmp_path / "out" / "tune.json").read_text())
+    assert out["method"]["optimizer"].startswith("refine") and out["method"]["robust_loads"] == [0.0]
+    c0, c1 = out["design_model"]["1.0"]["comfort"]
+    assert c1 <= c0
+    r = CliRunner().invoke(app, ["tune", "problems/scheduled_refine.yaml", "--controller", str(ctrl),
+                                 "--optimizer", "refine"])
+    assert r.exit_code == 2 and "schedule" in r.output
+    r = CliRunner().invoke(app, ["tune", "problems/fast.yaml", "--controller", str(ctrl), "--optimizer", "bogus"])
+    assert r.exit_code == 2 and "refine" in r.output

@@ -84,6 +84,34 @@ def _read_schedule(path: Path, Ts: float):
     return Ks
 
 
+def _refine_fixed(K0, problems, cfg, *, max_iter, max_sensitivity, max_seconds, progress):
+    """``--optimizer refine``: :func:`synth.benchmark.refine.refine_realized` at the first load (every limit,
+    checked with the 12-bit converters), the other loads as ``robust_loads``, as a
+    :class:`synth.benchmark.tune.TuneResult` (constraints as ratios to their bounds, bound 1)."""
+    import dataclasses
+
+    from synth.benchmark.refine import refine_realized
+    from synth.benchmark.spec import measurement_quantizers
+    from synth.benchmark.tune import TuneResult
+
+    p0 = dataclasses.replace(problems[0], max_sensitivity=float(max_sensitivity))
+    L0 = float(p0.load)
+    ref = refine_realized(K0, p0, iterations=max_iter, max_seconds=max_seconds,
+                          robust_loads=tuple(float(p.load) for p in problems[1:]),
+                          quantizers=measurement_quantizers(dict(cfg.noise.ranges)), progress=progress)
+    cons = {k: (1.0 + ref.start.violations[k], 1.0 + ref.final.violations.get(k, float("nan")), 1.0)
+            for k in ref.start.violations}
+    return TuneResult(
+        controller=ref.controller, start=K0, loads=(L0,), comfort={L0: (ref.start.comfort, ref.final.comfort)},
+        passive={L0: ref.final.passive}, constraints={L0: cons},
+        feasible=bool(ref.final.violation <= 0.0 and ref.verified is not False), iterations=len(ref.steps),
+        seconds=ref.seconds, message=f"refined, {len(ref.steps)} steps, worst violation {ref.final.violation:+.2e}, "
+        f"check {'passed' if ref.verified else 'not passed' if ref.verified is False else 'not run'}",
+        history=tuple(st.figures.comfort for st in ref.steps if st.accepted and st.figures is not None),
+        optimizer={"optimizer": "refine (trust-region SOCP on the exact sampled loop, synth.benchmark.refine)",
+                   "design_load": L0, "robust_loads": [float(p.load) for p in problems[1:]]})
+
+
 @app.command("tune")
 def tune_cmd(
     config: Path = typer.Argument(..., help="YAML design problem whose spec the controller must meet"),
@@ -95,8 +123,10 @@ def tune_cmd(
                                  help="SLSQP iterations (default 150; a schedule: schedule.max_iter)"),
     max_sensitivity: float = typer.Option(2.5, "--max-sensitivity", help="input-sensitivity peak bound"),
     optimizer: str = typer.Option(None, "--optimizer",
-                                  help="slsqp (plain scipy SLSQP; default for one fixed controller) or trust-region "
-                                       "(feasibility first; default for a schedule)"),
+                                  help="slsqp (plain scipy SLSQP; default for one fixed controller), trust-region "
+                                       "(feasibility first; default for a schedule) or refine (one fixed controller: "
+                                       "the refinement stage of design.refine at the first of --loads, the others "
+                                       "held stable with the sensitivity bound)"),
     max_minutes: float = typer.Option(None, "--max-minutes", min=0.01,
                                       help="wall-clock budget of the trust-region optimizer, minutes"),
     start_schedule: Path = typer.Option(None, "--start-schedule",
@@ -135,8 +165,8 @@ def tune_cmd(
     load_list = _loads(loads)
     from synth.benchmark.tune import OPTIMIZERS
 
-    if optimizer is not None and optimizer not in OPTIMIZERS:
-        raise typer.BadParameter(f"--optimizer must be one of {list(OPTIMIZERS)}, got {optimizer!r}")
+    if optimizer is not None and optimizer not in OPTIMIZERS + ("refine",):
+        raise typer.BadParameter(f"--optimizer must be one of {list(OPTIMIZERS) + ['refine']}, got {optimizer!r}")
     max_seconds = None if max_minutes is None else 60.0 * max_minutes
     try:
         cfg = load_config(config)
@@ -145,6 +175,9 @@ def tune_cmd(
     if optimizer is None:  # measured defaults (docs/tuning.md): SLSQP for a fixed controller (and a schedule's
         # vertices, each a fixed tune at its load), the trust region for a jointly tuned affine K(θ)
         optimizer = "trust-region" if cfg.schedule is not None and cfg.schedule.form == "affine" else "slsqp"
+    if optimizer == "refine" and cfg.schedule is not None:
+        raise typer.BadParameter("--optimizer refine tunes one fixed controller; a schedule's knots are refined with "
+                                 "schedule.knots: refine in the config")
     if start_schedule is not None and cfg.schedule is None:
         raise typer.BadParameter(f"--start-schedule needs a config with a schedule: section ({config} has none)")
     if cfg.schedule is not None:  # truck.load is a range: one load-scheduled controller K(θ)
@@ -164,10 +197,15 @@ def tune_cmd(
                 Ts = float(K0.dt)
                 problems = [LimitProblem.from_config(cfg, load=L).digital(Ts, max_sensitivity=None) for L in load_list]
                 say(f"tuning a {K0.nstates}-state controller at Ts = {1e3 * Ts:.2f} ms for loads {list(load_list)}")
-                max_iter = 150 if max_iter is None else max_iter
-                res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity, method=optimizer,
-                           max_seconds=max_seconds,
-                           progress=_every_tenth(say))
+                if optimizer == "refine":
+                    max_iter = 25 if max_iter is None else max_iter
+                    res = _refine_fixed(K0, problems, cfg, max_iter=max_iter, max_sensitivity=max_sensitivity,
+                                        max_seconds=max_seconds, progress=say)
+                else:
+                    max_iter = 150 if max_iter is None else max_iter
+                    res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity, method=optimizer,
+                               max_seconds=max_seconds,
+                               progress=_every_tenth(say))
                 say("evaluating the start and the tuned controller against every limit (independent path)")
                 ev = evaluate_controllers(cfg, {"start": K0, "tuned": res.controller}, progress=say)
         except SynthError as exc:
