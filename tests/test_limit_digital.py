@@ -185,6 +185,11 @@ def test_digital_limit_sensitivity_bound_holds_and_binds(digital):
     M = data.problem.max_sensitivity
     peak = input_sensitivity_peak(data, res.controller)
     assert peak <= M * (1 + 1e-6)
+    # the exact figure (certified H∞ norm of the sampled loop) is never below the grid's
+    from synth.benchmark.limit import input_sensitivity_norm
+
+    exact = input_sensitivity_peak(data, res.controller, exact=True)
+    assert exact == max(peak, input_sensitivity_norm(res.controller, data.Gd)) and exact >= peak
     # tightening the bound can only cost comfort (same basis, same grids)
     tight = LimitProblem(load=1.0, pulses=("small", "medium")).digital(TS, max_sensitivity=1.7)
     data_t = prepare(tight, takenaka_malmquist(6))

@@ -55,6 +55,7 @@ import cvxpy as cp
 import numpy as np
 
 from synth.benchmark.evaluate import MEASUREMENTS
+from synth.benchmark.limit.closed_loop import input_sensitivity_norm
 from synth.benchmark.limit.data import LimitData, SensitivityData
 from synth.benchmark.limit.prepare import _sensitivity_data, prepare, truck_plants
 from synth.benchmark.limit.youla import _nominal_loop
@@ -64,7 +65,6 @@ from synth.benchmark.limit.frequency import ResponseCache
 from synth.benchmark.limit.solve import _bounds_in_time, _margin, _pulse_margins, _soc, _verify, _violations
 from synth.benchmark.tune import ModalController
 from synth.exceptions import ParameterError, SolverError, UnstableError
-from synth.lti.analysis import hinfnorm
 from synth.lti.response import frequency_response
 from synth.youla.basis import DiscreteBasis
 
@@ -579,16 +579,9 @@ def _cone_shift(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarr
 
 
 def _sensitivity_peak(K: control.StateSpace, Gd: control.StateSpace) -> float:
-    """``‖1 / (1 - K G_yu)‖_∞`` of the sampled loop (`Gd` the sampled truck with the delay), by
-    :func:`synth.lti.analysis.hinfnorm` (slycot ab13dd after the norm-preserving bilinear map; ab13dd's
-    discrete path had returned a local peak, 2.763 for 2.992)."""
-    names = list(Gd.output_labels)
-    iy = [names.index(m) for m in MEASUREMENTS]
-    iu = list(Gd.input_labels).index("u")
-    Gyu = control.ss(Gd.A, Gd.B[:, [iu]], Gd.C[iy], Gd.D[iy][:, [iu]], Gd.dt)
-    Kc = control.ss(K.A, K.B, K.C, K.D, Gd.dt)
-    S = control.feedback(control.ss([], [], [], [[1.0]], Gd.dt), Kc * Gyu, sign=1)
-    return float(hinfnorm(S, tol=1e-10))
+    """:func:`synth.benchmark.limit.closed_loop.input_sensitivity_norm` of the sampled loop (`Gd` the sampled
+    truck with the delay; AB13DD's own discrete path had returned a local peak there, 2.763 for 2.992)."""
+    return input_sensitivity_norm(K, Gd)
 
 
 def _point_sensitivity(point: RobustPoint, problem: LimitProblem, Gd: control.StateSpace, mc: ModalController,

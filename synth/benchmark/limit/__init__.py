@@ -95,7 +95,7 @@ pole-image refinement and tail).  The input-sensitivity bound uses the exact dis
 from __future__ import annotations
 
 from synth.benchmark.limit.bounds import full_information_h2
-from synth.benchmark.limit.closed_loop import closed_loop_rms, force_map, input_sensitivity_peak
+from synth.benchmark.limit.closed_loop import closed_loop_rms, force_map, input_sensitivity_norm, input_sensitivity_peak
 from synth.benchmark.limit.data import FrequencyMaps, LimitData, PulseSpec, SensitivityData, SpecBound, SpecModel
 from synth.benchmark.limit.drivers import limit, solve_limit
 from synth.benchmark.limit.prepare import prepare, sensitivity_grid, spec_model
@@ -150,6 +150,7 @@ __all__ = [
     "COEF_NORM_MAX",
     "force_map",
     "closed_loop_rms",
+    "input_sensitivity_norm",
     "input_sensitivity_peak",
     "pulse_peak_ratios",
     "sensitivity_grid",

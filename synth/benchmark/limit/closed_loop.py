@@ -105,9 +105,31 @@ def _realization_metrics(data: LimitData, K: control.StateSpace) -> dict[str, fl
     return out
 
 
-def input_sensitivity_peak(data: SpecModel | LimitData, K: control.StateSpace) -> float:
-    """Peak of ``|1/(1 - K G_yu)|`` on the sensitivity grid (a discrete `K` with the sampled truck)."""
+def input_sensitivity_norm(K: control.StateSpace, G: control.StateSpace) -> float:
+    """``‖1 / (1 − K G_yu)‖∞``: the input-sensitivity peak of `K` on the plant `G` (the truck, or for a discrete
+    `K` its sampled model with the delay), by the certified H∞ norm (:func:`synth.lti.analysis.hinfnorm`:
+    ``g ≤ ‖S‖∞ < g (1 + 2e-10)``); ``inf`` for an unstable loop."""
+    from synth.lti.analysis import hinfnorm
 
+    names = list(G.output_labels)
+    iy = [names.index(m) for m in MEASUREMENTS]
+    iu = list(G.input_labels).index("u")
+    Gyu = control.ss(G.A, G.B[:, [iu]], G.C[iy], G.D[iy][:, [iu]], G.dt)
+    Kc = control.ss(K.A, K.B, K.C, K.D, G.dt)
+    S = control.feedback(control.ss([], [], [], [[1.0]], G.dt), Kc * Gyu, sign=1)
+    return float(hinfnorm(S, tol=1e-10))
+
+
+def input_sensitivity_peak(data: SpecModel | LimitData, K: control.StateSpace, *, exact: bool = False) -> float:
+    """Peak of ``|1/(1 - K G_yu)|`` on the sensitivity grid (a discrete `K` with the sampled truck); with
+    `exact`, the larger of it and :func:`input_sensitivity_norm` (the grid is a lower bound: a lightly damped
+    loop peaks between its points)."""
+
+    if exact:
+        G = data.Gd if K.isdtime(strict=True) else data.G
+        if G is None:
+            raise ParameterError("a discrete controller needs a digital limit problem (sample_time)")
+        return max(input_sensitivity_peak(data, K), input_sensitivity_norm(K, G))
     omega = sensitivity_grid(data.problem)
     if K.isdtime(strict=True):
         if data.Gd is None:
