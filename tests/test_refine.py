@@ -446,3 +446,34 @@ def test_the_cone_correction_is_second_order_in_the_step():
     e1, e2 = exact_error(1.0), exact_error(2.0)
     assert e1 > 0
     assert 3.0 < e2 / e1 < 5.0
+
+
+def test_the_second_order_correction_restores_feasibility_from_an_infeasible_iterate(monkeypatch):
+    """While restoring feasibility (the current iterate violates a bound), a step that lands just beyond a bound
+    (+1e-5) is accepted by merit, but the corrected re-solve that holds every bound is taken instead when its
+    merit is lower (the stage's control flow; the steps and figures mocked, the data real; the sensitivity
+    bound above this controller's 2.79, which the stage also checks by the loop's norm)."""
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=4.0)
+    K = _two_state()
+    mc, x0 = ModalController.from_ss(K)
+    calls = []
+
+    def fake_step(data, V, mc_, x, rho, *, elastic=True, pulse_shift=None, cone_shift=None, **kw):
+        calls.append(cone_shift is not None)
+        return x + (2e-4 if cone_shift is not None else 1e-4) * np.abs(x0), 0.85, 0.0
+
+    def fake_figures(data, mc_, x, r, robust=()):
+        d = float(np.max(np.abs(x - x0) / np.maximum(np.abs(x0), 1e-300)))
+        return _figs(0.9, 0.01) if d < 5e-5 else _figs(0.85, 1e-5) if d < 1.5e-4 else _figs(0.851, -1e-6)
+
+    monkeypatch.setattr(refine_mod, "_step", fake_step)
+    monkeypatch.setattr(refine_mod, "_figures", fake_figures)
+    res = refine_realized(K, problem, iterations=1, verify=False)
+    assert calls == [False, True]  # the step, then its correction with the cones (and pulses) moved
+    st = res.steps[0]
+    assert st.accepted and st.note == "second-order correction" and st.figures.violation <= 0.0
+    assert res.final.violation <= 0.0 and res.final.comfort == pytest.approx(0.851)
+    # with the correction off, the +1e-5 candidate is what the merit takes
+    calls.clear()
+    res = refine_realized(K, problem, iterations=1, verify=False, second_order=False)
+    assert calls == [False] and res.final.violation == pytest.approx(1e-5)

@@ -877,17 +877,24 @@ def refine_realized(
             accepted = _accept(cur, fig, penalty)
             if fig is not None:  # predicted worst violation about slack - backoff (the elastic bound)
                 kappa = max(0.5 * kappa, (fig.violation - (slack - backoff)) / rho**2)
-            if (second_order and not accepted and fig is not None and cur.violation <= 0.0
-                    and 0.0 < fig.violation < _SOC_MAX and fig.comfort < cur.comfort):
-                # a step that lands just beyond an active pulse bound: re-solve once with the pulse rows
-                # moved by the candidate's true second-order error, and try that candidate instead
+            # a step that lands just beyond an active bound: re-solve once with the pulse rows and the cones moved
+            # by the candidate's true second-order error (and every bound held), and try that candidate instead:
+            # from a feasible iterate when the step was refused; while restoring feasibility also when it was
+            # accepted (measured: after a raised margin, the elastic steps of the θ = 0 knot converged to
+            # +1e-5 beyond the passive-owned rear tire σ bound, where no back-off applies, and ended infeasible)
+            restoring = cur.violation > 0.0
+            if (second_order and fig is not None and 0.0 < fig.violation < _SOC_MAX
+                    and ((not accepted and not restoring and fig.comfort < cur.comfort) or restoring)):
                 try:
                     shift = _pulse_shift(data, V, mc, x, xn, dn)
                     xs, ps, ss = _step(data, V, mc, x, rho, elastic=False, pulse_shift=shift,
                                        cone_shift=_cone_shift(data, V, mc, x, xn, dn), **kw)
                     ds, Vs, robs = build(xs, passive)
                     fs = figs(ds, xs, robs)
-                    if _accept(cur, fs, penalty):
+                    # while restoring: a corrected candidate that holds every bound beats one just beyond a bound
+                    # (whose merit may be lower by the penalty's price of a 1e-5 violation)
+                    if _accept(cur, fs, penalty) and (not accepted or fs.violation <= 0.0 < fig.violation
+                                                      or fs.merit(penalty) < fig.merit(penalty)):
                         xn, pred, slack, dn, Vn, robn, fig, accepted = xs, ps, ss, ds, Vs, robs, fs, True
                         note = "second-order correction"
                 except (SolverError, UnstableError):
