@@ -442,9 +442,6 @@ class RefineConfig(_Strict):
     trust: float = Field(0.3, gt=0.0, le=10.0, description="initial trust radius on the normalized coefficients")
     penalty: float = Field(30.0, gt=0.0, le=1e6, description="weight of the worst relative violation in the merit")
     pole_radius: float = Field(0.998, gt=0.0, lt=1.0, description="bound on every controller pole radius")
-    pole_slack: Literal["shared", "separate"] = Field(
-        "shared", description="while a bound is violated: one elastic slack for every bound ('shared'), or one of its "
-        "own for the pole-radius bound, counted beside the worst of the others in the merit ('separate')")
     max_minutes: float | None = Field(None, gt=0.0, description="stop after the step that passes this wall time")
     verify: bool = Field(
         True, description="check the result independently (finer pulse grid, longer horizon) and, where a pulse "

@@ -206,9 +206,6 @@ class LoopFigures:
     comfort: float
     passive: float
     violations: Mapping[str, float]
-    #: bounds with their own elastic slack in the step (``pole_slack="separate"``: ``("pole_radius",)``): the
-    #: merit adds each one's excess to the worst excess of the others instead of taking the max with them
-    separate: tuple[str, ...] = ()
 
     @property
     def violation(self) -> float:
@@ -216,27 +213,17 @@ class LoopFigures:
         return float(max(self.violations.values()))
 
     @property
-    def excess(self) -> float:
-        """The merit's measure of infeasibility: ``max(0, worst excess of the shared bounds)`` plus
-        ``max(0, excess)`` of each :attr:`separate` bound (without separate bounds, ``max(0, violation)``).
-        It is what the step's slacks price: one shared slack, one per separate bound."""
-        shared = [v for k, v in self.violations.items() if k not in self.separate]
-        out = max(0.0, max(shared, default=0.0))
-        return float(out + sum(max(0.0, self.violations[k]) for k in self.separate if k in self.violations))
-
-    @property
     def improvement(self) -> float:
         """``comfort / passive - 1``."""
         return float(self.comfort / self.passive - 1.0)
 
     def merit(self, penalty: float) -> float:
-        """``comfort / passive + penalty · excess`` (:attr:`excess`; ``max(0, violation)`` with no separate
-        bound): the stage's acceptance test."""
-        return float(self.comfort / self.passive + penalty * self.excess)
+        """``comfort / passive + penalty · max(0, violation)``: the stage's acceptance test."""
+        return float(self.comfort / self.passive + penalty * max(0.0, self.violation))
 
 
 def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: float,
-             robust: Sequence[tuple[float, SensitivityData]] = (), separate: tuple[str, ...] = ()) -> LoopFigures:
+             robust: Sequence[tuple[float, SensitivityData]] = ()) -> LoopFigures:
     x0 = np.zeros(4 * data.basis.size)
     v: dict[str, float] = {}
     for c in data.cones[1:]:
@@ -254,7 +241,7 @@ def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: f
     for L, sd in robust:
         v[f"sensitivity_load{L:g}"] = float(np.max(np.abs(sd.s0)) / sd.bound - 1.0)
     v["pole_radius"] = float((np.max(mc.radii(mc.split(x)[0])) - pole_radius) / (1.0 - pole_radius))
-    return LoopFigures(float(data.nominal_rms), float(data.passive_rms), v, separate)
+    return LoopFigures(float(data.nominal_rms), float(data.passive_rms), v)
 
 
 # =============================================================================================
@@ -288,7 +275,6 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
           penalty: float, pole_radius: float, solver_tol: float, backoff: float = 0.0,
           elastic: bool = True, robust: Sequence[tuple[SensitivityData, control.StateSpace]] = (),
           pulse_shift: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
-          pole_slack: str = "shared",
           ) -> tuple[np.ndarray, float, float]:
     """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
     predicted slack)``.  Every relative bound is tightened by `backoff` (the expected second-order
@@ -300,10 +286,6 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     `robust`: the input-sensitivity data and sampled truck of further loads, bounded as the problem's own.
     `pulse_shift`: per pulse, ``(up, down)`` arrays of the stored samples' shape by which the upper
     bounds are lowered and the lower bounds raised (a second-order correction, :func:`_pulse_shift`).
-    `pole_slack` (elastic steps only): ``"shared"``, the pole-radius rows are relaxed by the one slack
-    ``e``; ``"separate"``, by their own slack ``e_p ≥ 0`` (same units, ``1 - pole_radius``; priced by
-    ``penalty`` too), so that a pole-radius excess does not tie the slack of every other bound (the
-    returned slack is then ``max(e, e_p)``, the predicted worst excess).
 
     Raises
     ------
@@ -314,11 +296,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     M = (V / data.scale[:, None, None]).reshape(4 * N, -1)  # y -> scaled coefficients (layout i*N + k)
     ny = M.shape[1]
     Mpinv = np.linalg.pinv(M)
-    if pole_slack not in ("shared", "separate"):
-        raise ParameterError(f"pole_slack must be 'shared' or 'separate', got {pole_slack!r}")
     y, t, e = cp.Variable(ny), cp.Variable(), cp.Variable(nonneg=True)
-    ep = cp.Variable(nonneg=True) if (elastic and pole_slack == "separate") else None
-    ep_cost = 0.0 if ep is None else penalty * ep
     xq = M @ y
     hard = 0.0 if elastic else _HARD_BACKOFF
     cons = [cp.norm(xq, 2) <= trust, _soc(t, data.cones[0], data.passive_rms, xq)]
@@ -361,7 +339,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     for b in mc.blocks:
         # exact in Δa: the back-off only keeps it level with the others
         # (less 1e-6: the radius is a design-side bound, held strictly despite the solver's tolerance)
-        rmax = pole_radius - _POLE_SLACK + (1.0 - pole_radius) * (((e if ep is None else ep) - backoff) if elastic
+        rmax = pole_radius - _POLE_SLACK + (1.0 - pole_radius) * ((e - backoff) if elastic
                                                                   else (e - 1.0) * backoff - hard)
         if b == 1:
             cons += [a[k] + da[k] <= rmax, a[k] + da[k] >= -rmax]
@@ -399,7 +377,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
             extra = [R[keep] @ y <= r[keep] + give] if keep.any() else []
             # feasible start: giving back the whole back-off costs `backoff` in comfort ratio (a safety
             # preference, not a bound: at the penalty's price the step gave up 10 % comfort for it, measured)
-            prob = cp.Problem(cp.Minimize(t + (penalty * e + ep_cost if elastic else backoff * e)), cons + extra)
+            prob = cp.Problem(cp.Minimize(t + (penalty * e if elastic else backoff * e)), cons + extra)
             try:
                 prob.solve(solver=cp.CLARABEL, **options)
             except cp.error.SolverError as exc:
@@ -430,10 +408,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
                 corr.value = np.where(over, corr.value + (ratio - 1.0) + 2e-3, corr.value)
         if not any_over:
             break
-    slack = float(e.value) * (1.0 if elastic else backoff)
-    if ep is not None:
-        slack = max(slack, float(ep.value))
-    return candidate(yv), float(t.value) * float(data.passive_rms), slack
+    return candidate(yv), float(t.value) * float(data.passive_rms), float(e.value) * (1.0 if elastic else backoff)
 
 
 # =============================================================================================
@@ -633,7 +608,6 @@ def refine_realized(
     structure: ModalController | None = None,
     robust_loads: Sequence[float] = (),
     second_order: bool = True,
-    pole_slack: str = "shared",
     progress: Callable[[str], None] | None = None,
 ) -> RefineResult:
     """Refine a realized discrete controller by trust-region sequential convex programming.
@@ -688,13 +662,6 @@ def refine_realized(
         When a step from a feasible controller lands just beyond an active pulse bound (worst violation
         below 2 %) with less comfort RMS, re-solve it once with the pulse bounds moved by the candidate's
         true second-order error (:func:`_pulse_shift`) and take that candidate if it is accepted.
-    pole_slack : {"shared", "separate"}
-        While a bound is violated: ``"shared"``, one elastic slack relaxes every bound, the pole radii
-        included, and the merit counts the worst excess; ``"separate"``, the pole-radius bound has its own
-        slack and the merit counts its excess beside the worst of the others (:attr:`LoopFigures.excess`).
-        A start whose controller pole lies beyond the bound (measured: the exact Riccati H2 design, radius
-        1.0016 for 0.998) otherwise ties the one slack to the pole radius, and the steps stall with the
-        pulse bounds at the same slack.
     progress : callable, optional
         Called with one line per step.
 
@@ -728,9 +695,6 @@ def refine_realized(
                               ("pole_radius", pole_radius, 0.0, 1.0), ("min_trust", min_trust, 0.0, trust)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and lo < val and (val < hi or hi == math.inf)):
             raise ParameterError(f"{name} must be in ({lo}, {hi}), got {val!r}")
-    if pole_slack not in ("shared", "separate"):
-        raise ParameterError(f"pole_slack must be 'shared' or 'separate', got {pole_slack!r}")
-    separate = ("pole_radius",) if pole_slack == "separate" else ()
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
     if structure is None:
@@ -765,7 +729,7 @@ def refine_realized(
         return _with_margins(data, margins, sigma_factors), V, tuple(rob)
 
     def figs(d: LimitData, xc: np.ndarray, rob: tuple) -> LoopFigures:
-        f = _figures(d, mc, xc, pole_radius, robust=tuple((L, sd) for L, sd, _G in rob), separate=separate)
+        f = _figures(d, mc, xc, pole_radius, robust=tuple((L, sd) for L, sd, _G in rob))
         # the input-sensitivity peaks also by slycot's L∞ norm (ab13dd) of the sampled loop, the larger of
         # it and the refined grid's: the grid alone had missed an unloaded peak, 2.513 for 2.5
         Kx = mc.to_ss(xc)
@@ -773,7 +737,7 @@ def refine_realized(
         for key, G, sd in ([("sensitivity", d.Gd, d.sensitivity)] if d.sensitivity is not None else []) + [
                 (f"sensitivity_load{L:g}", G, sd) for L, sd, G in rob]:
             v[key] = max(v[key], _sensitivity_peak(Kx, G) / sd.bound - 1.0)
-        return LoopFigures(f.comfort, f.passive, v, f.separate)
+        return LoopFigures(f.comfort, f.passive, v)
 
     def out_of_time() -> bool:
         return max_seconds is not None and time.perf_counter() - t0 > max_seconds
@@ -800,7 +764,7 @@ def refine_realized(
             try:
                 backoff = min(kappa * rho**2, _MAX_BACKOFF)
                 kw = dict(penalty=penalty, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff,
-                          robust=tuple((sd, G) for _L, sd, G in rob), pole_slack=pole_slack)
+                          robust=tuple((sd, G) for _L, sd, G in rob))
                 try:
                     xn, pred, slack = _step(data, V, mc, x, rho, elastic=cur.violation > 0, **kw)
                 except SolverError:
