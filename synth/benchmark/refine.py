@@ -88,6 +88,9 @@ _SENS_CORRECTIONS = 3
 _HARD_BACKOFF = 1e-4
 #: second-order correction: tried on a rejected step whose worst violation is below this
 _SOC_MAX = 0.02
+#: restoration (``restore=True``): from a start whose worst violation is below this, the step first holds
+#: every bound (the feasible phase's step), the elastic one only where that is infeasible
+_RESTORE_MAX = 0.02
 
 
 @dataclass(frozen=True, eq=False)
@@ -242,6 +245,23 @@ def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: f
         v[f"sensitivity_load{L:g}"] = float(np.max(np.abs(sd.s0)) / sd.bound - 1.0)
     v["pole_radius"] = float((np.max(mc.radii(mc.split(x)[0])) - pole_radius) / (1.0 - pole_radius))
     return LoopFigures(float(data.nominal_rms), float(data.passive_rms), v)
+
+
+def _pulled_poles(mc: ModalController, x: np.ndarray, radius: float) -> np.ndarray:
+    """The modal parameters `x` with every pole beyond `radius` moved radially onto it (a real pole
+    ``a → radius · sign(a)``, a complex pair ``(α, β) → (α, β) · radius / |α + jβ|``); ``B`` and ``D`` kept,
+    so each mode keeps its residue and the controller changes only near the moved poles' frequencies."""
+    n = mc.n
+    a = mc.split(x)[0]
+    xn = x.copy()
+    k = 0
+    for b in mc.blocks:
+        r = float(np.hypot(a[k], a[k + 1])) if b == 2 else abs(float(a[k]))
+        if r > radius:
+            xn[k:k + b] = a[k:k + b] * (radius / r)
+        k += b
+    assert xn.shape == x.shape and np.array_equal(xn[n:], x[n:])
+    return xn
 
 
 # =============================================================================================
@@ -608,6 +628,8 @@ def refine_realized(
     structure: ModalController | None = None,
     robust_loads: Sequence[float] = (),
     second_order: bool = True,
+    pull_poles: bool = False,
+    restore: bool = False,
     progress: Callable[[str], None] | None = None,
 ) -> RefineResult:
     """Refine a realized discrete controller by trust-region sequential convex programming.
@@ -662,6 +684,18 @@ def refine_realized(
         When a step from a feasible controller lands just beyond an active pulse bound (worst violation
         below 2 %) with less comfort RMS, re-solve it once with the pulse bounds moved by the candidate's
         true second-order error (:func:`_pulse_shift`) and take that candidate if it is accepted.
+    pull_poles : bool
+        Before the first step, where a controller pole lies beyond `pole_radius`: move those poles radially
+        onto the bound (:func:`_pulled_poles`, residues kept) and start from that controller if its loop is
+        stable (at every robust load too) and its merit is lower (recorded as the first step, note
+        ``"poles pulled in"``). The elastic steps move a pole near the unit circle badly (its direction
+        ``C R² B`` is huge there, the trust region allows a tiny move): measured on the exact Riccati H2
+        start (radius 1.0016), the steps stall with the pole at 1.0001.
+    restore : bool
+        While the worst violation is positive but below 2 %, try the step that holds every bound (the
+        feasible phase's step) first, the elastic one only where that is infeasible: with one slack for
+        every bound the elastic step may keep a small slack that buys more comfort than its penalty
+        costs (measured: +0.0002 on the pulses for 14 steps).
     progress : callable, optional
         Called with one line per step.
 
@@ -748,6 +782,24 @@ def refine_realized(
     say(f"refining: start comfort {start.comfort:.4f} ({start.improvement:+.1%}), worst violation "
         f"{start.violation:+.3f}, merit {start.merit(penalty):.4f}")
     steps: list[RefineStep] = []
+    if pull_poles and start.violations["pole_radius"] > 0.0:
+        ts = time.perf_counter()
+        xp = _pulled_poles(mc, x, pole_radius - _POLE_SLACK)
+        try:
+            dp, Vp, robp = build(xp, passive)
+            fp = figs(dp, xp, robp)
+        except (UnstableError, ParameterError) as exc:
+            fp, note = None, f"poles pulled in: {exc}"
+        else:
+            note = "poles pulled in"
+        ok = fp is not None and fp.merit(penalty) < cur.merit(penalty)
+        steps.append(RefineStep(0, 0.0, math.nan, math.nan, fp, ok, time.perf_counter() - ts, note))
+        say(f"  poles beyond {pole_radius:g} pulled onto it: " + (
+            note if fp is None else f"comfort {fp.comfort:.4f} ({fp.improvement:+.1%}), violation "
+            f"{fp.violation:+.4f} ({max(fp.violations, key=fp.violations.get)}), merit {fp.merit(penalty):.4f}")
+            + (" accepted" if ok else " rejected"))
+        if ok:
+            x, data, V, cur, rob = xp, dp, Vp, fp, robp
     checks: list[RefineVerification] = []
     rho = float(trust)
     # second-order error of the linear model, relative violation per unit trust²: measured after
@@ -765,12 +817,14 @@ def refine_realized(
                 backoff = min(kappa * rho**2, _MAX_BACKOFF)
                 kw = dict(penalty=penalty, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff,
                           robust=tuple((sd, G) for _L, sd, G in rob))
+                hold = cur.violation <= 0 or (restore and cur.violation < _RESTORE_MAX)
                 try:
-                    xn, pred, slack = _step(data, V, mc, x, rho, elastic=cur.violation > 0, **kw)
+                    xn, pred, slack = _step(data, V, mc, x, rho, elastic=not hold, **kw)
                 except SolverError:
-                    if cur.violation > 0:
+                    if not hold:
                         raise
-                    xn, pred, slack = _step(data, V, mc, x, rho, elastic=True, **kw)  # the back-off left no room
+                    # the back-off left no room (or, restoring, the bounds cannot all be held yet)
+                    xn, pred, slack = _step(data, V, mc, x, rho, elastic=True, **kw)
             except SolverError as exc:
                 steps.append(RefineStep(it, rho, math.nan, math.nan, None, False, time.perf_counter() - ts, str(exc)))
                 rho *= _SHRINK
