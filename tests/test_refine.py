@@ -355,3 +355,82 @@ def test_pulse_shift_is_the_second_order_error_of_the_linear_model():
     s1, s2 = size(1.0), size(2.0)
     assert s1 > 0
     assert 3.0 < s2 / s1 < 5.0
+
+
+# ------------------------------------------------------------------------------ a start beyond the pole bound
+def test_pulled_poles_move_only_the_poles_beyond_the_radius_onto_it():
+    A = np.block([[np.diag([1.0016, -0.3]), np.zeros((2, 2))], [np.zeros((2, 2)), np.array([[0.9, 0.6], [-0.6, 0.9]])]])
+    rng = np.random.default_rng(3)
+    K = control.ss(A, rng.normal(size=(4, 4)), rng.normal(size=(1, 4)), rng.normal(size=(1, 4)), TS,
+                   inputs=list(MEASUREMENTS), outputs=["u"])
+    mc, x = ModalController.from_ss(K)
+    xp = refine_mod._pulled_poles(mc, x, 0.998)
+    poles = np.linalg.eigvals(mc.to_ss(xp).A)
+    # known answer: 1.0016 -> 0.998; 0.9 ± 0.6j (radius 1.0817) -> 0.998 at the same angle; -0.3 kept
+    want = np.concatenate([[0.998, -0.3], 0.998 * np.exp(1j * np.array([1, -1]) * np.arctan2(0.6, 0.9))])
+    assert np.allclose(np.sort_complex(poles), np.sort_complex(want), atol=1e-12)
+    assert np.array_equal(xp[mc.n:], x[mc.n:])  # B and D (the residues) untouched
+    assert np.array_equal(refine_mod._pulled_poles(mc, x, 1.2), x)  # nothing beyond: unchanged
+
+
+def test_pull_poles_starts_from_the_pulled_controller_when_its_merit_is_lower():
+    """The 2-state controller's slow pole (0.9704) against a bound of 0.95: pulled onto it before any step."""
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    r0 = float(np.max(np.abs(np.linalg.eigvals(K.A))))
+    assert r0 > 0.95
+    res = refine_realized(K, problem, iterations=0, verify=False, pole_radius=0.95, pull_poles=True)
+    assert len(res.steps) == 1 and res.steps[0].note == "poles pulled in"
+    s = res.steps[0]
+    assert s.accepted == (s.figures.merit(res.penalty) < res.start.merit(res.penalty))
+    assert s.accepted  # measured: the pole-radius excess (0.41 of 1 - 0.95) is most of the start's merit
+    assert float(np.max(np.abs(np.linalg.eigvals(res.controller.A)))) == pytest.approx(0.95 - 1e-6, abs=1e-9)
+    assert res.final.violations["pole_radius"] < 0.0 < res.start.violations["pole_radius"]
+    assert res.final is s.figures
+    off = refine_realized(K, problem, iterations=0, verify=False, pole_radius=0.95)
+    assert off.steps == () and np.allclose(off.controller.A, K.A)  # default: the start as given
+
+
+@pytest.mark.parametrize("restore, violation, hard_first", [(True, 0.01, True), (False, 0.01, False),
+                                                             (True, 0.05, False), (True, -0.01, True)])
+def test_restore_tries_the_step_that_holds_every_bound_first(monkeypatch, restore, violation, hard_first):
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    monkeypatch.setattr(refine_mod, "_figures", lambda data, mc, x, r, robust=(): _figs(0.9, violation))
+    monkeypatch.setattr(refine_mod, "_sensitivity_peak", lambda K, G: 1.0)  # the mocked figures decide
+    calls, step = [], refine_mod._step
+
+    def spy(*args, elastic, **kw):
+        calls.append(elastic)
+        return step(*args, elastic=elastic, **kw)
+
+    monkeypatch.setattr(refine_mod, "_step", spy)
+    refine_realized(_two_state(), problem, iterations=1, verify=False, restore=restore)
+    assert calls and calls[0] is (not hard_first)
+
+
+def test_pulse_rows_at_zero_step_are_the_figures_per_sample_also_on_the_decay_window():
+    """The step holds what the figures measure: ``-r`` of the rows at ``y = 0`` equals the normalized
+    violation plus the margin of every stored sample (the rows had used ``f (1 - mu)`` of the limit on the
+    decay window, ``(1 - f) mu`` looser than the figures)."""
+    problem = LimitProblem(load=1.0, pulses=("small", "medium")).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    basis, V = _directions(mc, x)
+    data = prepare(problem, basis, nominal=K, compress="gram")
+    # margins that differ per signal and side, as raised ones do
+    data = _with_margins(data, {pd.pulse: (np.linspace(0.002, 0.02, pd.upper.size), np.full(pd.upper.size, 0.01))
+                                for pd in data.pulses})
+    N = data.basis.size
+    M = (V / data.scale[:, None, None]).reshape(4 * N, -1)
+    R, r = refine_mod._pulse_rows(data, M)
+    want = []
+    for pd in data.pulses:
+        vh, vl = refine_mod._violations(pd, np.zeros(4 * N), data.decay_fraction)
+        mu, ml = refine_mod._pulse_margins(pd)
+        assert np.any(pd.t >= pd.t_decay)  # the decay window is on the stored grid
+        want += [(vh + mu[:, None]).ravel(), (vl + ml[:, None]).ravel()]
+    assert R.shape == (r.size, M.shape[1])
+    assert np.allclose(-r, np.concatenate(want), rtol=0, atol=1e-12)
+    f = refine_mod._figures(data, mc, x, 0.998)
+    for pd, w in zip(data.pulses, np.split(np.concatenate(want), np.cumsum([2 * pd.z0.size for pd in data.pulses])[:-1])):
+        assert f.violations[f"pulse_{pd.pulse}"] == pytest.approx(w.max(), abs=1e-12)
