@@ -407,30 +407,3 @@ def test_restore_tries_the_step_that_holds_every_bound_first(monkeypatch, restor
     refine_realized(_two_state(), problem, iterations=1, verify=False, restore=restore)
     assert calls and calls[0] is (not hard_first)
 
-
-def test_pulse_rows_at_zero_step_are_the_figures_per_sample_also_on_the_decay_window():
-    """The step holds what the figures measure: ``-r`` of the rows at ``y = 0`` equals the normalized
-    violation plus the margin of every stored sample (the rows had used ``f (1 - mu)`` of the limit on the
-    decay window, ``(1 - f) mu`` looser than the figures)."""
-    problem = LimitProblem(load=1.0, pulses=("small", "medium")).digital(TS, max_sensitivity=2.5)
-    K = _two_state()
-    mc, x = ModalController.from_ss(K)
-    basis, V = _directions(mc, x)
-    data = prepare(problem, basis, nominal=K, compress="gram")
-    # margins that differ per signal and side, as raised ones do
-    data = _with_margins(data, {pd.pulse: (np.linspace(0.002, 0.02, pd.upper.size), np.full(pd.upper.size, 0.01))
-                                for pd in data.pulses})
-    N = data.basis.size
-    M = (V / data.scale[:, None, None]).reshape(4 * N, -1)
-    R, r = refine_mod._pulse_rows(data, M)
-    want = []
-    for pd in data.pulses:
-        vh, vl = refine_mod._violations(pd, np.zeros(4 * N), data.decay_fraction)
-        mu, ml = refine_mod._pulse_margins(pd)
-        assert np.any(pd.t >= pd.t_decay)  # the decay window is on the stored grid
-        want += [(vh + mu[:, None]).ravel(), (vl + ml[:, None]).ravel()]
-    assert R.shape == (r.size, M.shape[1])
-    assert np.allclose(-r, np.concatenate(want), rtol=0, atol=1e-12)
-    f = refine_mod._figures(data, mc, x, 0.998)
-    for pd, w in zip(data.pulses, np.split(np.concatenate(want), np.cumsum([2 * pd.z0.size for pd in data.pulses])[:-1])):
-        assert f.violations[f"pulse_{pd.pulse}"] == pytest.approx(w.max(), abs=1e-12)

@@ -442,6 +442,12 @@ class RefineConfig(_Strict):
     trust: float = Field(0.3, gt=0.0, le=10.0, description="initial trust radius on the normalized coefficients")
     penalty: float = Field(30.0, gt=0.0, le=1e6, description="weight of the worst relative violation in the merit")
     pole_radius: float = Field(0.998, gt=0.0, lt=1.0, description="bound on every controller pole radius")
+    pull_poles: bool = Field(
+        False, description="before the first step, move the start's poles beyond pole_radius radially onto it "
+        "(residues kept) and start there if its loop is stable with a lower merit (e.g. an unstable H2 controller)")
+    restore: bool = Field(
+        False, description="while the worst violation is below 2 %, first try the step that holds every bound "
+        "(the elastic step only where it is infeasible)")
     max_minutes: float | None = Field(None, gt=0.0, description="stop after the step that passes this wall time")
     verify: bool = Field(
         True, description="check the result independently (finer pulse grid, longer horizon) and, where a pulse "

@@ -337,7 +337,7 @@ def run_design(cfg: DesignConfig, *, evaluate: bool = True, progress: Progress |
             Kd, refine_problem(cfg, Ts, max_sensitivity=rc.max_sensitivity), iterations=rc.iterations,
             trust=rc.trust, penalty=rc.penalty, pole_radius=rc.pole_radius, verify=rc.verify,
             verify_rounds=rc.verify_rounds, quantizers=measurement_quantizers(dict(cfg.noise.ranges)),
-            robust_loads=tuple(rc.robust_loads),
+            robust_loads=tuple(rc.robust_loads), pull_poles=rc.pull_poles, restore=rc.restore,
             max_seconds=None if rc.max_minutes is None else 60.0 * rc.max_minutes, progress=say)
         Kd = refinement.controller
         P_check = chosen["tp10"].plant if tp_check is None else tp_check.plant
