@@ -1,14 +1,18 @@
 # The default design of the DAF tractor-semitrailer active rear suspension benchmark (`make run`).
 #
-# 1. H2 by LMI on the 10-DOF loaded truck (the design of problems/h2_default.yaml): comfort (Table 4
+# 1. H2 on the 10-DOF loaded truck, by the exact Riccati solution (solver.method: auto, under a second;
+#    the LMI of problems/h2_default.yaml takes 85-146 s): comfort (Table 4
 #    weighted cabin acceleration + force / 100 kN) and rear working space (rear suspension and tire
 #    deflection / their Table 5/6 limits), from the shaped minor road and the 12-bit noise; reduced to
-#    n_c <= 14, Tustin at Ts(n_c) (eq. 4), one-sample computation delay.
+#    n_c <= 14, Tustin at Ts(n_c) (eq. 4), one-sample computation delay. The realized H2 controller has an
+#    unstable pole (radius 1.0016 at Ts = 6 ms).
 # 2. design.refine: the REALIZED discrete controller (same order and Ts) moved by trust-region convex
 #    steps on the exact sampled-data loop with the delay (synth/benchmark/refine.py, docs/synthesis.md
 #    "Refinement of the realized controller"): every Table 2 pulse peak within its effective limit, the
 #    3-sigma rule on the stochastic road, the noise-driven force, the input-sensitivity peak <= 2.5 (robustness
-#    to the delay and the hold) and the controller pole radii <= 0.998, held first (elastic), then the
+#    to the delay and the hold) and the controller pole radii <= 0.998 (pull_poles: the start's poles
+#    beyond 0.998 are first moved radially onto it), held first (elastic; restore: below 2 % worst
+#    violation the step that holds every bound is tried first), then the
 #    comfort RMS minimized holding them all; the result is checked by the independent evaluation with the
 #    12-bit converters and refined again with raised margins where a pulse limit is exceeded.
 #
@@ -17,7 +21,7 @@
 # discrete controller the benchmark runs). problems/scheduled_*.yaml design one controller for every load
 # (docs/schedule.md).
 name: default
-description: H2 LMI design + sequential convex refinement of the realized controller (pulses, 3 sigma, |S| <= 2.5), loaded truck, robust unloaded
+description: exact H2 design + sequential convex refinement of the realized controller (pulses, 3 sigma, |S| <= 2.5), loaded truck, robust unloaded
 truck:
   load: 1.0
   design_dof: 10
@@ -34,7 +38,7 @@ objectives:
   - {name: working_space, kind: h2, w: [road, noise], z: [defl_susp_rear, defl_tire_rear], weight: 1.0}
 solver:
   name: CLARABEL
-  method: lmi
+  method: auto
   backoff: 0.01
   truncate: 1.0e-6
 reduction: {max_order: 14, tol: 0.05}
@@ -43,7 +47,10 @@ design:
   # robust_loads: the unloaded truck's sampled loop must stay stable with |S| <= 2.5 (measured before the
   # second-order correction: 1.2 points of loaded comfort; without it the refined controller destabilizes
   # the unloaded truck)
-  refine: {iterations: 25, max_sensitivity: 2.5, trust: 0.3, penalty: 30.0, pole_radius: 0.998, robust_loads: [0.0]}
+  # pull_poles, restore: from the Riccati start the elastic steps otherwise stall (pole at 1.0001 and every
+  # pulse bound at twice its limit; without restore, +0.0002 on the pulses for 14 steps)
+  refine: {iterations: 25, max_sensitivity: 2.5, trust: 0.3, penalty: 30.0, pole_radius: 0.998, robust_loads: [0.0],
+           pull_poles: true, restore: true}
 evaluation:
   loads: [1.0, 0.0]
   roads: [minor, motorway]
