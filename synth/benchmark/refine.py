@@ -31,7 +31,10 @@ One step, at the current controller ``K_k``:
   every bound holds, only a candidate that holds every bound and lowers the comfort RMS (the trust
   region then grows by 1.5, else shrinks by 0.4).  A rejected feasible-phase step that lands just
   beyond an active pulse bound is re-solved once with the pulse bounds moved by its true second-order
-  error (:func:`_pulse_shift`, SQP's second-order correction).
+  error (:func:`_pulse_shift`, SQP's second-order correction).  Options for a start beyond the bounds
+  (the exact Riccati H2 design: an unstable controller pole): ``pull_poles`` moves the start's poles
+  beyond ``pole_radius`` radially onto it before the first step, ``restore`` tries the step that holds
+  every bound first once the worst violation is below 2 %.
 
 At the end of each round the candidate is checked by the evaluation with the 12-bit converters
 (finer pulse grid, longer horizon); where a limit is exceeded its margin is raised and another round
