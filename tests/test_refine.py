@@ -269,8 +269,14 @@ def test_refine_config_and_problem():
     p = refine_problem(cfg, TS, max_sensitivity=2.5)
     assert p.sample_time == TS and p.max_sensitivity == 2.5 and p.load == 1.0 and p.delay_samples == 1
     assert load_config("problems/h2_default.yaml").design.refine.iterations == 0  # off unless configured
+    # the default refines the exact Riccati H2 start, whose realized controller has a pole beyond the
+    # bound: pulled onto it first, and the restoring step near feasibility (both off unless configured)
+    assert cfg.solver.method == "auto" and cfg.design.refine.pull_poles and cfg.design.refine.restore
+    h2 = load_config("problems/h2_default.yaml").design.refine
+    assert not h2.pull_poles and not h2.restore
     for bad, match in (({"iterations": -1}, "iterations"), ({"max_sensitivity": 1.0}, "max_sensitivity"),
-                       ({"pole_radius": 1.0}, "pole_radius"), ({"bogus": 1}, "bogus")):
+                       ({"pole_radius": 1.0}, "pole_radius"), ({"bogus": 1}, "bogus"),
+                       ({"pull_poles": "sometimes"}, "pull_poles"), ({"restore": [1]}, "restore")):
         with pytest.raises(ConfigError, match=match):
             load_config("problems/default.yaml", overrides={"design": {"refine": bad}})
 
@@ -477,3 +483,55 @@ def test_the_second_order_correction_restores_feasibility_from_an_infeasible_ite
     calls.clear()
     res = refine_realized(K, problem, iterations=1, verify=False, second_order=False)
     assert calls == [False] and res.final.violation == pytest.approx(1e-5)
+
+
+# ------------------------------------------------------------------------------ a start beyond the pole bound
+def test_pulled_poles_move_only_the_poles_beyond_the_radius_onto_it():
+    A = np.block([[np.diag([1.0016, -0.3]), np.zeros((2, 2))], [np.zeros((2, 2)), np.array([[0.9, 0.6], [-0.6, 0.9]])]])
+    rng = np.random.default_rng(3)
+    K = control.ss(A, rng.normal(size=(4, 4)), rng.normal(size=(1, 4)), rng.normal(size=(1, 4)), TS,
+                   inputs=list(MEASUREMENTS), outputs=["u"])
+    mc, x = ModalController.from_ss(K)
+    xp = refine_mod._pulled_poles(mc, x, 0.998)
+    poles = np.linalg.eigvals(mc.to_ss(xp).A)
+    # known answer: 1.0016 -> 0.998; 0.9 ± 0.6j (radius 1.0817) -> 0.998 at the same angle; -0.3 kept
+    want = np.concatenate([[0.998, -0.3], 0.998 * np.exp(1j * np.array([1, -1]) * np.arctan2(0.6, 0.9))])
+    assert np.allclose(np.sort_complex(poles), np.sort_complex(want), atol=1e-12)
+    assert np.array_equal(xp[mc.n:], x[mc.n:])  # B and D (the residues) untouched
+    assert np.array_equal(refine_mod._pulled_poles(mc, x, 1.2), x)  # nothing beyond: unchanged
+
+
+def test_pull_poles_starts_from_the_pulled_controller_when_its_merit_is_lower():
+    """The 2-state controller's slow pole (0.9704) against a bound of 0.95: pulled onto it before any step."""
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    r0 = float(np.max(np.abs(np.linalg.eigvals(K.A))))
+    assert r0 > 0.95
+    res = refine_realized(K, problem, iterations=0, verify=False, pole_radius=0.95, pull_poles=True)
+    assert len(res.steps) == 1 and res.steps[0].note == "poles pulled in"
+    s = res.steps[0]
+    assert s.accepted == (s.figures.merit(res.penalty) < res.start.merit(res.penalty))
+    assert s.accepted  # measured: the pole-radius excess (0.41 of 1 - 0.95) is most of the start's merit
+    assert float(np.max(np.abs(np.linalg.eigvals(res.controller.A)))) == pytest.approx(0.95 - 1e-6, abs=1e-9)
+    assert res.final.violations["pole_radius"] < 0.0 < res.start.violations["pole_radius"]
+    assert res.final is s.figures
+    off = refine_realized(K, problem, iterations=0, verify=False, pole_radius=0.95)
+    assert off.steps == () and np.allclose(off.controller.A, K.A)  # default: the start as given
+
+
+@pytest.mark.parametrize("restore, violation, hard_first", [(True, 0.01, True), (False, 0.01, False),
+                                                             (True, 0.05, False), (True, -0.01, True)])
+def test_restore_tries_the_step_that_holds_every_bound_first(monkeypatch, restore, violation, hard_first):
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    monkeypatch.setattr(refine_mod, "_figures", lambda data, mc, x, r, robust=(): _figs(0.9, violation))
+    monkeypatch.setattr(refine_mod, "_sensitivity_peak", lambda K, G: 1.0)  # the mocked figures decide
+    calls, step = [], refine_mod._step
+
+    def spy(*args, elastic, **kw):
+        calls.append(elastic)
+        return step(*args, elastic=elastic, **kw)
+
+    monkeypatch.setattr(refine_mod, "_step", spy)
+    refine_realized(_two_state(), problem, iterations=1, verify=False, restore=restore)
+    assert calls and calls[0] is (not hard_first)
+
