@@ -43,6 +43,8 @@ design:
   # robust_loads: the unloaded truck's sampled loop must stay stable with |S| <= 2.5 (measured before the
   # second-order correction: 1.2 points of loaded comfort; without it the refined controller destabilizes
   # the unloaded truck)
+  # (session 8, the same code: from the exact Riccati H2 start, solver.method: auto with refine.pull_poles and
+  # refine.restore, -20.6 % loaded in 500 s; from this LMI start -21.4 % in 762 s, both on a shared machine)
   refine: {iterations: 25, max_sensitivity: 2.5, trust: 0.3, penalty: 30.0, pole_radius: 0.998, robust_loads: [0.0]}
 evaluation:
   loads: [1.0, 0.0]

@@ -269,11 +269,12 @@ def test_refine_config_and_problem():
     p = refine_problem(cfg, TS, max_sensitivity=2.5)
     assert p.sample_time == TS and p.max_sensitivity == 2.5 and p.load == 1.0 and p.delay_samples == 1
     assert load_config("problems/h2_default.yaml").design.refine.iterations == 0  # off unless configured
-    # the default refines the exact Riccati H2 start, whose realized controller has a pole beyond the
-    # bound: pulled onto it first, and the restoring step near feasibility (both off unless configured)
-    assert cfg.solver.method == "auto" and cfg.design.refine.pull_poles and cfg.design.refine.restore
-    h2 = load_config("problems/h2_default.yaml").design.refine
-    assert not h2.pull_poles and not h2.restore
+    # the default refines the LMI start (session 8: from the exact Riccati start with pull_poles and restore,
+    # -20.6 % against -21.4 %); both options are off unless configured, and take booleans
+    assert cfg.solver.method == "lmi" and not cfg.design.refine.pull_poles and not cfg.design.refine.restore
+    on = load_config("problems/default.yaml", overrides={"solver": {"method": "auto"},
+                                                         "design": {"refine": {"pull_poles": True, "restore": True}}})
+    assert on.design.refine.pull_poles and on.design.refine.restore
     for bad, match in (({"iterations": -1}, "iterations"), ({"max_sensitivity": 1.0}, "max_sensitivity"),
                        ({"pole_radius": 1.0}, "pole_radius"), ({"bogus": 1}, "bogus"),
                        ({"pull_poles": "sometimes"}, "pull_poles"), ({"restore": [1]}, "restore")):
