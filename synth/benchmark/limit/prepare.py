@@ -108,6 +108,9 @@ def spec_model(
         nl = _nominal_loop(Gd, K0)
         unstable = rho >= 1.0
     if unstable:
+        if nominal is not None:
+            where = ("the truck's sampled loop with the delay" if problem.sample_time is not None else "the truck")
+            raise UnstableError(f"the given nominal controller does not stabilize {where} at load {problem.load}")
         raise UnstableError(f"nominal controller (omega_f={omega_f}) does not stabilize the truck at load {problem.load}")
     passive = _passive_reference(problem) if passive is None else passive
     omega = _grid(problem, params, points_per_decade, points_per_period, aliasing)
