@@ -92,6 +92,9 @@ _SENS_CORRECTIONS = 3
 _HARD_BACKOFF = 1e-4
 #: second-order correction: tried on a rejected step whose worst violation is below this
 _SOC_MAX = 0.02
+#: below this worst violation the elastic penalty grows as ``penalty · _RAMP_BELOW / violation`` (at most
+#: ``_PENALTY_MAX``): the exact-penalty step then leaves no residual slack
+_RAMP_BELOW, _PENALTY_MAX = 1e-2, 1e4
 #: restoration (``restore=True``): from a start whose worst violation is below this, the step first holds
 #: every bound (the feasible phase's step), the elastic one only where that is infeasible
 _RESTORE_MAX = 0.02
@@ -897,6 +900,7 @@ def refine_realized(
             + (" accepted" if ok else " rejected"))
         if ok:
             x, data, V, cur, rob = xp, dp, Vp, fp, robp
+    pen = float(penalty)  # the penalty in use: raised near feasibility (:data:`_RAMP_BELOW`), never lowered
     checks: list[RefineVerification] = []
     rho = float(trust)
     # second-order error of the linear model, relative violation per unit trust²: measured after
@@ -912,7 +916,7 @@ def refine_realized(
             ts = time.perf_counter()
             try:
                 backoff = min(kappa * rho**2, _MAX_BACKOFF)
-                kw = dict(penalty=penalty, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff,
+                kw = dict(penalty=pen, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff,
                           robust=tuple((sd, G, Mp, pt) for pt, sd, G, Mp in rob))
                 hold = cur.violation <= 0 or (restore and cur.violation < _RESTORE_MAX)
                 try:
@@ -933,7 +937,7 @@ def refine_realized(
             except UnstableError as exc:
                 dn = Vn = fig = robn = None
                 note = str(exc)
-            accepted = _accept(cur, fig, penalty)
+            accepted = _accept(cur, fig, pen)
             if fig is not None:  # predicted worst violation about slack - backoff (the elastic bound)
                 kappa = max(0.5 * kappa, (fig.violation - (slack - backoff)) / rho**2)
             # a step that lands just beyond an active bound: re-solve once with the pulse rows and the cones moved
@@ -952,8 +956,8 @@ def refine_realized(
                     fs = figs(ds, xs, robs)
                     # while restoring: a corrected candidate that holds every bound beats one just beyond a bound
                     # (whose merit may be lower by the penalty's price of a 1e-5 violation)
-                    if _accept(cur, fs, penalty) and (not accepted or fs.violation <= 0.0 < fig.violation
-                                                      or fs.merit(penalty) < fig.merit(penalty)):
+                    if _accept(cur, fs, pen) and (not accepted or fs.violation <= 0.0 < fig.violation
+                                                  or fs.merit(pen) < fig.merit(pen)):
                         xn, pred, slack, dn, Vn, robn, fig, accepted = xs, ps, ss, ds, Vs, robs, fs, True
                         note = "second-order correction"
                 except (SolverError, UnstableError):
@@ -966,6 +970,11 @@ def refine_realized(
             if accepted:
                 x, data, V, cur, rob = xn, dn, Vn, fig, robn
                 rho *= _GROW
+                if 0.0 < cur.violation < _RAMP_BELOW:
+                    # close to feasibility: raise the penalty (never lowered) so that the elastic step stops
+                    # buying comfort with a residual slack (measured: a knot's elastic steps kept +1e-5 on a
+                    # pulse bound for 20 steps at the penalty of 30, and ended infeasible)
+                    pen = max(pen, min(_PENALTY_MAX, float(penalty) * _RAMP_BELOW / cur.violation))
             else:
                 rho *= _SHRINK
         if not verify or cur.violation > 0.0:
@@ -996,4 +1005,4 @@ def refine_realized(
     Kr = mc.to_ss(x)
     Kr = control.ss(Kr.A, Kr.B, Kr.C, Kr.D, Kr.dt, inputs=list(K.input_labels), outputs=list(K.output_labels),
                     name="K_refined")
-    return RefineResult(Kr, start, cur, tuple(steps), float(penalty), time.perf_counter() - t0, tuple(checks))
+    return RefineResult(Kr, start, cur, tuple(steps), float(pen), time.perf_counter() - t0, tuple(checks))
