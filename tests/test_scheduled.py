@@ -429,6 +429,10 @@ def test_interior_points_reproduce_the_interpolated_schedule_and_bad_settings_ar
         load_config("problems/scheduled_refine.yaml", overrides={"schedule": {"interior": 40}})
     with pytest.raises(ParameterError, match="order"):
         tune_vertices(Ks, probs, knots="refine", order="up")
+    with pytest.raises(ParameterError, match=r"only must name design loads"):
+        tune_vertices(Ks, probs, knots="refine", only=[0.3])
+    with pytest.raises(ParameterError, match="only"):
+        tune_vertices(Ks, probs, knots="tune", only=[0.25])
     with pytest.raises(ParameterError, match="continuation"):
         tune_vertices(Ks, probs, knots="tune", continuation=True)
     with pytest.raises(ConfigError, match="continuation"):

@@ -289,6 +289,7 @@ def tune_vertices(
     interior: int = 0,
     order: str = "ascending",
     continuation: bool = False,
+    only: Sequence[float] | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> ScheduledTuneResult:
     """A piecewise-linear ``K(θ)`` with a knot at every design load, each knot tuned at its own load.
@@ -333,6 +334,9 @@ def tune_vertices(
         load and interior loads; else (and for the first knot) from the start schedule's own ``K(θ_l)``.
         With a fixed start designed for one end of the range (e.g. the refined loaded default and
         ``order="descending"``), every knot starts from a design for a nearby load.
+    only : sequence of float, optional
+        ``knots="refine"``: design only the knots at these loads (the others are kept as the start
+        schedule has them, their figures recomputed), e.g. to finish one knot of a schedule.
 
     Returns
     -------
@@ -355,6 +359,13 @@ def tune_vertices(
     if continuation and knots != "refine":
         raise ParameterError(f"continuation starts each knot's refinement from its neighbour: it needs knots "
                              f"'refine', got knots {knots!r}")
+    if only is not None:
+        if knots != "refine":
+            raise ParameterError(f"only designs a subset of refined knots: it needs knots 'refine', got {knots!r}")
+        bad = [float(L) for L in only if float(L) not in [float(p.load) for p in problems]]
+        if bad or not len(only):
+            raise ParameterError(f"only must name design loads among {[float(p.load) for p in problems]}, got "
+                                 f"{list(only)!r}")
     if interior and knots != "refine":
         raise ParameterError(f"interior loads are held by the refinement of the knots: they need knots 'refine', "
                              f"got knots {knots!r}")
@@ -385,14 +396,15 @@ def tune_vertices(
 
             rp = dataclasses.replace(prob, max_sensitivity=float(max_sensitivity))
             say = None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m.strip()}"))
+            design = only is None or th in [float(L) for L in only]
             starts = [("its start", re_knotted.at(th))]
-            if continuation and i_seq > 0:
+            if continuation and i_seq > 0 and design:
                 prev = sequence[i_seq - 1]
                 starts.insert(0, (f"the knot at theta {thetas[prev]}", mc.to_ss(current[prev])))
             for j, (label, K_start) in enumerate(starts):
                 try:
-                    ref = refine_realized(K_start, rp, iterations=max_iter, structure=mc, quantizers=quantizers,
-                                          max_seconds=max_seconds,
+                    ref = refine_realized(K_start, rp, iterations=max_iter if design else 0, structure=mc,
+                                          quantizers=quantizers, max_seconds=max_seconds, verify=design,
                                           robust_points=_interior_points(thetas, current, l, interior), progress=say)
                 except UnstableError as exc:
                     if j + 1 == len(starts):
@@ -409,7 +421,8 @@ def tune_vertices(
             worst[th] = (k, 1.0 + ref.final.violations[k])
             feasible &= bool(ref.final.violation <= 0.0 and ref.verified is not False)
             nit += len(ref.steps)
-            msgs.append(f"theta {th}: refined, {len(ref.steps)} steps, worst {k} {ref.final.violation:+.2e}, "
+            msgs.append(f"theta {th}: {'refined' if design else 'kept'}, {len(ref.steps)} steps, worst {k} "
+                        f"{ref.final.violation:+.2e}, "
                         f"check {'passed' if ref.verified else 'not passed' if ref.verified is False else 'not run'}")
             continue
         res = tune(re_knotted.at(th), [prob], max_sensitivity=max_sensitivity, max_iter=max_iter, method=method,
@@ -434,7 +447,8 @@ def tune_vertices(
                                           "form": "vertices (one knot per design load, each "
                                                   + ("tuned" if knots == "tune" else "refined") + " at its own load)",
                                           "order": order, "continuation": bool(continuation),
-                                          "interior_loads_per_segment": int(interior)})
+                                          "interior_loads_per_segment": int(interior),
+                                          "designed_loads": None if only is None else [float(L) for L in only]})
 
 
 def _interior_points(thetas: Sequence[float], knots: Sequence[np.ndarray], l: int, per_segment: int) -> list:

@@ -133,6 +133,9 @@ def tune_cmd(
                                         help="a schedule: start from this controller_scheduled.json instead of "
                                              "the constant schedule of --controller (which stays the fixed "
                                              "comparison)"),
+    only_loads: str = typer.Option(None, "--only-loads",
+                                   help="a schedule with refined knots: design only the knots at these loads "
+                                        "(comma separated), keeping the others of --start-schedule"),
     limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no stage lines or progress indicator"),
 ) -> None:
@@ -186,7 +189,8 @@ def tune_cmd(
         outdir = output_dir(out or Path("results") / "scheduled" / cfg.name, option="--out" if out else "name")
         _tune_schedule(cfg, config, controller, form, K0, outdir, quiet=quiet, start=start,
                        max_iter=cfg.schedule.max_iter if max_iter is None else max_iter, method=optimizer,
-                       max_seconds=max_seconds, Ks_start=Ks_start, start_source=start_schedule)
+                       max_seconds=max_seconds, Ks_start=Ks_start, start_source=start_schedule,
+                       only=None if only_loads is None else _loads(only_loads))
         return
     outdir = output_dir(out or Path("results") / "tuned" / cfg.name, option="--out" if out else "name")
     K0 = _read_controller(controller, form)
@@ -266,7 +270,7 @@ def _every_tenth(say):
 
 def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: Path, *, quiet: bool, start: float,
                    max_iter: int, method: str = "trust-region", max_seconds: float | None = None,
-                   Ks_start=None, start_source: Path | None = None) -> None:
+                   Ks_start=None, start_source: Path | None = None, only=None) -> None:
     """`synth tune` of a config with a load range and a ``schedule:`` section (synth.benchmark.schedule):
     the affine schedule started from the fixed controller `K0`, tuned at ``schedule.loads``, certified
     stable on the range, and evaluated (independent path) at every schedule load beside `K0`."""
@@ -295,6 +299,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                     res = tune_vertices(Ks0, problems, max_iter=max_iter, max_sensitivity=sch.max_sensitivity,
                                         method=method, max_seconds=max_seconds, knots=sch.knots,
                                         interior=sch.interior, order=sch.order, continuation=sch.continuation,
+                                        only=only,
                                         quantizers=measurement_quantizers(dict(cfg.noise.ranges)),
                                         progress=say if sch.knots == "refine" else _every_tenth(say))
                 else:
@@ -414,6 +419,9 @@ def _echo_per_load(per_load: dict, forms: tuple[str, ...], *, failed: bool) -> N
 def schedule_plot_cmd(
     scheduled: Path = typer.Option(..., "--scheduled", help="schedule.json of a scheduled `synth tune`"),
     fixed: Path = typer.Option(None, "--fixed", help="tune.json of a fixed `synth tune` (the robust baseline)"),
+    only_loads: str = typer.Option(None, "--only-loads",
+                                   help="a schedule with refined knots: design only the knots at these loads "
+                                        "(comma separated), keeping the others of --start-schedule"),
     limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
     out: Path = typer.Option(..., "--out", help="PNG to write"),
 ) -> None:
