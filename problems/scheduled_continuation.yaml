@@ -41,4 +41,5 @@ schedule:
   max_iter: 25
   max_sensitivity: 2.5
   certify_grid: 41
+  certify_depth: 16
   check_points: 201

@@ -540,11 +540,11 @@ def test_restore_tries_the_step_that_holds_every_bound_first(monkeypatch, restor
 
 def test_the_elastic_penalty_grows_near_feasibility(monkeypatch):
     """After an accepted step with worst violation v in (0, 1e-2), the next steps run with the penalty
-    ``30 · 1e-2 / v`` (capped at 1e4; mocked steps)."""
+    ``30 · 1e-2 / v`` (capped at 1e4; mocked steps). A start near feasibility ramps it before the first step."""
     problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=4.0)
     K = _two_state()
     mc, x0 = ModalController.from_ss(K)
-    seen, viol = [], {1: 1e-4, 2: 5e-5, 3: 5e-5}
+    seen, viol, start_v = [], {1: 1e-4, 2: 5e-5, 3: 5e-5}, [0.01]
 
     def fake_step(data, V, mc_, x, rho, *, elastic=True, penalty=None, **kw):
         seen.append(penalty)
@@ -552,7 +552,7 @@ def test_the_elastic_penalty_grows_near_feasibility(monkeypatch):
 
     def fake_figures(data, mc_, x, r, robust=()):
         k = int(round(float(np.max(np.abs(x - x0) / np.maximum(np.abs(x0), 1e-300))) / 1e-4))
-        return _figs(0.9 - 0.01 * k, viol.get(k, 0.01) if k else 0.01)
+        return _figs(0.9 - 0.01 * k, viol.get(k, 0.01) if k else start_v[0])
 
     monkeypatch.setattr(refine_mod, "_step", fake_step)
     monkeypatch.setattr(refine_mod, "_figures", fake_figures)
@@ -561,3 +561,7 @@ def test_the_elastic_penalty_grows_near_feasibility(monkeypatch):
     assert seen[1] == pytest.approx(30.0 * 1e-2 / 1e-4)  # after the step at 1e-4
     assert seen[2] == pytest.approx(30.0 * 1e-2 / 5e-5)  # 6000: raised again, below the cap of 1e4
     assert res.penalty == pytest.approx(6000.0)
+    seen.clear()
+    start_v[0] = 1e-3  # a start near feasibility: ramped before the first step
+    refine_realized(K, problem, iterations=1, verify=False, second_order=False, penalty=30.0)
+    assert seen == [pytest.approx(300.0)]

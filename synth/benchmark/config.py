@@ -501,6 +501,7 @@ class ScheduleConfig(_Strict):
     max_sensitivity: PositiveFloat = Field(2.5, description="input-sensitivity peak bound at every load")
     certify_grid: int = Field(41, ge=2, description="initial points of the stability certificate")
     check_points: int = Field(201, ge=2, description="points of the certificate's independent check")
+    certify_depth: int = Field(12, ge=0, le=24, description="bisections of a cell the certificate does not cover")
 
     @model_validator(mode="after")
     def _knots_need_vertices(self) -> "ScheduleConfig":

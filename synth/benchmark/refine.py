@@ -914,6 +914,11 @@ def refine_realized(
             if rho < min_trust or out_of_time():
                 break
             ts = time.perf_counter()
+            if 0.0 < cur.violation < _RAMP_BELOW:
+                # close to feasibility: raise the penalty (never lowered) so that the elastic step stops buying
+                # comfort with a residual slack (measured: a knot's elastic steps kept +1e-5 on a pulse bound for
+                # 20 steps at the penalty of 30 and ended infeasible; restarted there, every step kept it)
+                pen = max(pen, min(_PENALTY_MAX, float(penalty) * _RAMP_BELOW / cur.violation))
             try:
                 backoff = min(kappa * rho**2, _MAX_BACKOFF)
                 kw = dict(penalty=pen, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff,
@@ -970,11 +975,6 @@ def refine_realized(
             if accepted:
                 x, data, V, cur, rob = xn, dn, Vn, fig, robn
                 rho *= _GROW
-                if 0.0 < cur.violation < _RAMP_BELOW:
-                    # close to feasibility: raise the penalty (never lowered) so that the elastic step stops
-                    # buying comfort with a residual slack (measured: a knot's elastic steps kept +1e-5 on a
-                    # pulse bound for 20 steps at the penalty of 30, and ended infeasible)
-                    pen = max(pen, min(_PENALTY_MAX, float(penalty) * _RAMP_BELOW / cur.violation))
             else:
                 rho *= _SHRINK
         if not verify or cur.violation > 0.0:

@@ -336,7 +336,8 @@ def tune_vertices(
         ``order="descending"``), every knot starts from a design for a nearby load.
     only : sequence of float, optional
         ``knots="refine"``: design only the knots at these loads (the others are kept as the start
-        schedule has them, their figures recomputed), e.g. to finish one knot of a schedule.
+        schedule has them, their figures recomputed), e.g. to finish one knot of a schedule; each starts
+        from its own value in the start schedule (continuation only from a knot designed in the same run).
 
     Returns
     -------
@@ -398,8 +399,9 @@ def tune_vertices(
             say = None if progress is None else (lambda m, th=th: progress(f"theta {th}: {m.strip()}"))
             design = only is None or th in [float(L) for L in only]
             starts = [("its start", re_knotted.at(th))]
-            if continuation and i_seq > 0 and design:
-                prev = sequence[i_seq - 1]
+            prev = sequence[i_seq - 1] if i_seq > 0 else None
+            if continuation and design and prev is not None and (only is None or thetas[prev] in [float(L) for L in only]):
+                # (a knot kept from the start schedule is no continuation start: the knot's own value is newer)
                 starts.insert(0, (f"the knot at theta {thetas[prev]}", mc.to_ss(current[prev])))
             for j, (label, K_start) in enumerate(starts):
                 try:

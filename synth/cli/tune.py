@@ -309,7 +309,7 @@ def _tune_schedule(cfg, config: Path, controller: Path, form: str, K0, outdir: P
                 say(f"certifying stability for every θ in {list(cfg.truck.load_range)}")
                 cert = certify(res.controller, delay_samples=cfg.discretization.delay_samples,
                                factors=dict(cfg.truck.factors) or None, grid_points=sch.certify_grid,
-                               check_points=sch.check_points)
+                               check_points=sch.check_points, max_depth=sch.certify_depth)
                 lo, hi = cfg.truck.load_range
                 th_check = np.linspace(lo, hi, sch.check_points)
                 say(f"input-sensitivity peak of K(θ) on {th_check.size} loads (certified H∞ norm, independent path)")
