@@ -419,9 +419,6 @@ def _echo_per_load(per_load: dict, forms: tuple[str, ...], *, failed: bool) -> N
 def schedule_plot_cmd(
     scheduled: Path = typer.Option(..., "--scheduled", help="schedule.json of a scheduled `synth tune`"),
     fixed: Path = typer.Option(None, "--fixed", help="tune.json of a fixed `synth tune` (the robust baseline)"),
-    only_loads: str = typer.Option(None, "--only-loads",
-                                   help="a schedule with refined knots: design only the knots at these loads "
-                                        "(comma separated), keeping the others of --start-schedule"),
     limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
     out: Path = typer.Option(..., "--out", help="PNG to write"),
 ) -> None:
