@@ -539,3 +539,36 @@ def test_tune_vertices_keeps_one_structure_and_each_knot_is_its_load_design():
         _, tuned = res.comfort[th]
         np.testing.assert_allclose(res.start.params(th), Ks.params(th), rtol=0, atol=1e-12)
         assert np.isfinite(tuned) and res.worst[th][1] > 0
+
+
+def test_committed_continuation_schedule_is_realizable_robust_between_knots_and_as_recorded():
+    """results/schedule/continuation (session 8): n_c <= 14 at Ts(n_c); the input-sensitivity peak of K(θ),
+    recomputed by the certified norm at the knots and at interior loads, equals the recorded figures and is
+    within 2.5 (session 7's vertex schedule reached 14.6 between its knots); the certificate's independent
+    check: every loop stable on a grid of its own; the recorded verdicts: every limit held at four loads."""
+    import json
+
+    from synth.benchmark.schedule import check_realizable, sensitivity_profile
+    from synth.lti.sampled import loop_matrix
+    from synth.benchmark.schedule import truck_family
+    from synth.realize.export import scheduled_controller_from_dict
+
+    root = "results/schedule/continuation/"
+    with open(root + "controller_scheduled.json", encoding="utf-8") as f:
+        Ks = scheduled_controller_from_dict(json.load(f))
+    with open(root + "schedule.json", encoding="utf-8") as f:
+        summary = json.load(f)
+    check_realizable(Ks)
+    rec = summary["sensitivity_check"]
+    assert rec["held"] and rec["max"] <= 2.5 and rec["loads"] == 201
+    knots = [float(t) for t in Ks.knots]
+    np.testing.assert_allclose(sensitivity_profile(Ks, knots), [rec["at_design_loads"][str(t)] for t in knots],
+                               rtol=1e-6)
+    inner = np.linspace(0.01, 0.99, 15)
+    assert np.all(sensitivity_profile(Ks, inner) <= 2.5)
+    fam = truck_family(Ks.Ts)
+    radii = [float(np.max(np.abs(np.linalg.eigvals(loop_matrix(fam(t), Ks.at(t)))))) for t in np.linspace(0, 1, 23)]
+    assert max(radii) < 1.0
+    assert summary["certificate"]["certified"]
+    held = {L: v["scheduled"]["holds_limits_except_power_references"] for L, v in summary["evaluation"].items()}
+    assert held == {"0.0": True, "0.25": True, "0.5": True, "0.75": False, "1.0": True}
