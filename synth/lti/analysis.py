@@ -188,12 +188,29 @@ def _certified_peak(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     g = max(g0, float(np.linalg.norm(D, 2)) if D.size else 0.0, float(_sigma_max(A, B, C, D, np.zeros(1))[0]))
     if not math.isfinite(g):
         return math.inf  # a loop on the edge of stability (AB13DD's own answer, or G(0) not finite)
+    Ab, Tb = sla.matrix_balance(A, permute=False)
+    Bb, Cb = np.linalg.solve(Tb, B), C @ Tb
+
+    def resolved_max(omega: np.ndarray) -> float:
+        # each value twice, in the given and in a balanced realization: where the two disagree the frequency
+        # response is not resolved in double precision and the point is not taken
+        s1, s2 = _sigma_max(A, B, C, D, omega), _sigma_max(Ab, Bb, Cb, D, omega)
+        ok = np.abs(s1 - s2) <= 1e-6 * np.maximum(np.abs(s1), 1e-300)
+        return float(np.max(s1[ok])) if ok.any() else -math.inf
+
+    # a log grid over the poles' range as well: the level-set test's imaginary-axis eigenvalues are ambiguous
+    # where poles lie within its tolerance of the axis (measured: a weight pole at -2e-7, AB13DD 4.547 for a
+    # loop whose gain is 62 at 1e-8 rad/s)
+    mags = np.abs(np.linalg.eigvals(A))
+    mags = mags[mags > 0]
+    if mags.size:
+        g = max(g, resolved_max(np.geomspace(mags.min() / 100.0, mags.max() * 100.0, 400)))
     for _ in range(max_iter):
         w = _crossings(A, B, C, D, g * (1.0 + 2.0 * tol))
         if w.size == 0:
             return g
         cand = np.concatenate([w, 0.5 * (w[:-1] + w[1:]), [0.5 * w[0]]])
-        new = float(np.max(_sigma_max(A, B, C, D, cand)))
+        new = resolved_max(cand)
         if new <= g * (1.0 + tol):  # the crossings are rounding: nothing above g by more than tol
             return g
         g = new
