@@ -293,7 +293,7 @@ def test_robust_loads_bound_the_other_loads_sensitivity_and_refuse_an_unstable_s
     basis, _V = _directions(mc, x)
     d0 = prepare(p0, basis, nominal=K, compress="gram", sensitivity_at_poles=True)
     # (the larger of the pole-refined grid and the certified L∞ norm of the loop)
-    from synth.benchmark.refine import _sensitivity_peak
+    from synth.benchmark.limit import input_sensitivity_norm as _sensitivity_peak
 
     grid = float(np.max(np.abs(d0.sensitivity.s0)))
     assert v0 == pytest.approx(max(grid, _sensitivity_peak(K, d0.Gd)) / 2.5 - 1.0, rel=1e-9)
@@ -377,7 +377,8 @@ def test_a_robust_point_is_the_interpolated_controller_and_its_linear_map_is_fir
     step squared (a map missing the weight, or built on the refined controller's directions instead of
     the point's, leaves an O(|Δx|) error: a ratio near 2)."""
     from synth.benchmark.limit.prepare import truck_plants
-    from synth.benchmark.refine import RobustPoint, _apply_step, _point_sensitivity, _sensitivity_peak
+    from synth.benchmark.limit import input_sensitivity_norm as _sensitivity_peak
+    from synth.benchmark.refine import RobustPoint, _apply_step, _point_sensitivity
 
     problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
     K = _two_state()
@@ -525,7 +526,7 @@ def test_pull_poles_starts_from_the_pulled_controller_when_its_merit_is_lower():
 def test_restore_tries_the_step_that_holds_every_bound_first(monkeypatch, restore, violation, hard_first):
     problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
     monkeypatch.setattr(refine_mod, "_figures", lambda data, mc, x, r, robust=(): _figs(0.9, violation))
-    monkeypatch.setattr(refine_mod, "_sensitivity_peak", lambda K, G: 1.0)  # the mocked figures decide
+    monkeypatch.setattr(refine_mod, "input_sensitivity_norm", lambda K, G: 1.0)  # the mocked figures decide
     calls, step = [], refine_mod._step
 
     def spy(*args, elastic, **kw):

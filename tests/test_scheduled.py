@@ -451,7 +451,7 @@ def test_sensitivity_profile_agrees_with_the_refinement_path_and_finds_the_inter
 
     from synth.benchmark.limit import LimitProblem
     from synth.benchmark.limit.prepare import truck_plants
-    from synth.benchmark.refine import _sensitivity_peak
+    from synth.benchmark.limit import input_sensitivity_norm as _sensitivity_peak
     from synth.benchmark.schedule import sensitivity_profile
     from synth.realize.export import scheduled_controller_from_dict
 

@@ -604,12 +604,6 @@ def _cone_shift(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarr
     return {c.name: max(cn.value(x0) - c.value(xq), 0.0) for c, cn in zip(data.cones[1:], new.cones[1:])}
 
 
-def _sensitivity_peak(K: control.StateSpace, Gd: control.StateSpace) -> float:
-    """:func:`synth.benchmark.limit.closed_loop.input_sensitivity_norm` of the sampled loop (`Gd` the sampled
-    truck with the delay; AB13DD's own discrete path had returned a local peak there, 2.763 for 2.992)."""
-    return input_sensitivity_norm(K, Gd)
-
-
 def _point_sensitivity(point: RobustPoint, problem: LimitProblem, Gd: control.StateSpace, mc: ModalController,
                        x: np.ndarray, data: LimitData) -> tuple[SensitivityData, np.ndarray | None]:
     """The input-sensitivity data of a robust point for the refined controller's `x` (the problem's data
@@ -870,7 +864,7 @@ def refine_realized(
         v = dict(f.violations)
         for key, G, sd, Kp in ([("sensitivity", d.Gd, d.sensitivity, Kx)] if d.sensitivity is not None else []) + [
                 (pt.key, G, sd, Kx if pt.shared else mc.to_ss(pt.params(xc))) for pt, sd, G, _M in rob]:
-            v[key] = max(v[key], _sensitivity_peak(Kp, G) / sd.bound - 1.0)
+            v[key] = max(v[key], input_sensitivity_norm(Kp, G) / sd.bound - 1.0)
         return LoopFigures(f.comfort, f.passive, v)
 
     def out_of_time() -> bool:

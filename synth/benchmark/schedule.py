@@ -558,9 +558,9 @@ def sensitivity_profile(Ks: ScheduledController, thetas: Sequence[float], *, del
     """``‖1 / (1 − K(θ) G_yu(θ))‖∞`` at each load of `thetas`: the input-sensitivity peak of the realized
     ``K(θ)`` on the sampled truck with the delay, by a path of its own (the certificate's
     :func:`truck_family` loop, the converter sampling just before the hold switches:
-    ``G_yu(z) = z^{−d} (C (zI − Φ)⁻¹ Γ_u + D z^{−1})``, and the certified H∞ norm of
-    :func:`synth.lti.analysis.hinfnorm`); ``inf`` where the loop is unstable."""
-    from synth.lti.analysis import hinfnorm
+    ``G_yu(z) = z^{−d} (C (zI − Φ)⁻¹ Γ_u + D z^{−1})``, closed by
+    :func:`synth.benchmark.limit.closed_loop.sensitivity_norm`); ``inf`` where the loop is unstable."""
+    from synth.benchmark.limit.closed_loop import sensitivity_norm
 
     family = truck_family(Ks.Ts, delay_samples=delay_samples, factors=factors)
     out = np.empty(len(thetas))
@@ -572,10 +572,7 @@ def sensitivity_profile(Ks: ScheduledController, thetas: Sequence[float], *, del
             + control.ss([], [], [], lp.D[np.ix_(iy, iu)], lp.Ts) * unit
         for _ in range(lp.delay_samples):
             G = G * unit
-        K = Ks.at(float(th))
-        Kd = control.ss(K.A, K.B, K.C, K.D, lp.Ts)
-        S = control.feedback(control.ss([], [], [], [[1.0]], lp.Ts), Kd * G, sign=1)
-        out[i] = hinfnorm(S, tol=1e-10)
+        out[i] = sensitivity_norm(Ks.at(float(th)), G)
     return out
 
 

@@ -183,8 +183,11 @@ def _certified_peak(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     """The H∞ norm of a stable continuous system from AB13DD's value `g0`, checked and if need be raised by the
     level-set iteration of Bruinsma and Steinbuch (1990): while the Hamiltonian of ``γ = g (1 + 2 tol)`` has
     imaginary-axis eigenvalues (frequencies where ``σ_max(G) ≥ γ``), ``g`` becomes the largest ``σ_max`` at
-    their interval midpoints.  On return no frequency reaches ``g (1 + 2 tol)``: ``g ≤ ‖G‖∞ < g (1 + 2 tol)``.
-    (AB13DD alone was measured to return a local peak: 5.98 for a norm of 6.79, tests/test_analysis.py.)"""
+    their interval midpoints; a 400-point log grid over the poles' range is evaluated too, and every value is
+    taken only where the given and a balanced realization agree to 1e-6.  On return no resolved frequency
+    reaches ``g (1 + 2 tol)``; a pole within the test's tolerance of the axis leaves the figure unresolved
+    (docs/synthesis.md).  (AB13DD alone was measured to return a local peak: 5.98 for a norm of 6.79,
+    tests/test_analysis.py.)"""
     g = max(g0, float(np.linalg.norm(D, 2)) if D.size else 0.0, float(_sigma_max(A, B, C, D, np.zeros(1))[0]))
     if not math.isfinite(g):
         return math.inf  # a loop on the edge of stability (AB13DD's own answer, or G(0) not finite)

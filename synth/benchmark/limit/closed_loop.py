@@ -109,14 +109,19 @@ def input_sensitivity_norm(K: control.StateSpace, G: control.StateSpace) -> floa
     """``‖1 / (1 − K G_yu)‖∞``: the input-sensitivity peak of `K` on the plant `G` (the truck, or for a discrete
     `K` its sampled model with the delay), by the certified H∞ norm (:func:`synth.lti.analysis.hinfnorm`:
     ``g ≤ ‖S‖∞ < g (1 + 2e-10)``); ``inf`` for an unstable loop."""
-    from synth.lti.analysis import hinfnorm
-
     names = list(G.output_labels)
     iy = [names.index(m) for m in MEASUREMENTS]
     iu = list(G.input_labels).index("u")
-    Gyu = control.ss(G.A, G.B[:, [iu]], G.C[iy], G.D[iy][:, [iu]], G.dt)
-    Kc = control.ss(K.A, K.B, K.C, K.D, G.dt)
-    S = control.feedback(control.ss([], [], [], [[1.0]], G.dt), Kc * Gyu, sign=1)
+    return sensitivity_norm(K, control.ss(G.A, G.B[:, [iu]], G.C[iy], G.D[iy][:, [iu]], G.dt))
+
+
+def sensitivity_norm(K: control.StateSpace, Gyu: control.StateSpace) -> float:
+    """``‖1 / (1 − K G_yu)‖∞`` for the map `Gyu` from the force to the measurements (in `K`'s input order), by
+    the certified H∞ norm; ``inf`` for an unstable loop."""
+    from synth.lti.analysis import hinfnorm
+
+    Kc = control.ss(K.A, K.B, K.C, K.D, Gyu.dt)
+    S = control.feedback(control.ss([], [], [], [[1.0]], Gyu.dt), Kc * Gyu, sign=1)
     return float(hinfnorm(S, tol=1e-10))
 
 
