@@ -566,3 +566,90 @@ def test_the_elastic_penalty_grows_near_feasibility(monkeypatch):
     start_v[0] = 1e-3  # a start near feasibility: ramped before the first step
     refine_realized(K, problem, iterations=1, verify=False, second_order=False, penalty=30.0)
     assert seen == [pytest.approx(300.0)]
+
+
+def _medium_data_with_margins():
+    """The 2-state controller's data on the medium pulse, every pulse margin raised to 1 % (so that the
+    margins matter on the decay window too, where the bound is the decay fraction of the limit)."""
+    problem = LimitProblem(load=1.0, pulses=("medium",)).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    basis, V = _directions(mc, x)
+    data = prepare(problem, basis, nominal=K, compress="gram")
+    S = data.pulses[0].upper.size
+    data = _with_margins(data, {"medium": (np.full(S, 0.01), np.full(S, 0.01))})
+    return data, mc, x, V
+
+
+def test_the_figures_judge_a_pulse_by_the_rows_of_the_step():
+    """The stage's figures and its steps hold the pulses to one rule (limit.solve._design_bounds): the worst
+    row residual ``max(R y - r)`` of a step's linear model equals the figures' pulse violation at the
+    linearly predicted responses, on the decay window too. (The figures once added the full margin there,
+    ``(1 - f) μ`` stricter than the rows: measured, every restoring step of the θ = 0.75 knot then landed
+    2e-4 beyond the figures and was refused.)"""
+    from synth.benchmark.refine import _figures, _pulse_rows
+
+    data, mc, x, V = _medium_data_with_margins()
+    pd = data.pulses[0]
+    assert np.any(pd.t >= pd.t_decay) and data.decay_fraction < 1.0  # the decay window is in the test
+    N = data.basis.size
+    M = (V / data.scale[:, None, None]).reshape(4 * N, -1)
+    R, r = _pulse_rows(data, M)
+    assert float(np.max(-r)) == pytest.approx(_figures(data, mc, x, 0.998).violations["pulse_medium"], abs=1e-12)
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        y = rng.normal(size=M.shape[1]) * 1e-2
+        moved = dataclasses.replace(data, pulses=(dataclasses.replace(pd, z0=pd.z0 + pd.Z @ (M @ y)),))
+        fig = _figures(moved, mc, x, 0.998).violations["pulse_medium"]
+        assert float(np.max(R @ y - r)) == pytest.approx(fig, abs=1e-12)
+    # every sample on its upper design bound but one on the decay window, 1e-5 of its limit beyond it: the
+    # worst violation is that sample's (the old rule: 1e-5 + (1 - f) μ = 9.5e-3)
+    hi, _lo = refine_mod._design_bounds(pd, data.decay_fraction)
+    z = hi.copy()
+    k = int(np.flatnonzero(pd.t >= pd.t_decay)[0])
+    z[0, k] += 1e-5 * abs(pd.upper[0])
+    moved = dataclasses.replace(data, pulses=(dataclasses.replace(pd, z0=z),))
+    assert _figures(moved, mc, x, 0.998).violations["pulse_medium"] == pytest.approx(1e-5, rel=1e-6)
+    assert float(np.max(-_pulse_rows(moved, M)[1])) == pytest.approx(1e-5, rel=1e-6)
+
+
+def test_a_step_holds_every_row_of_its_linear_model_not_only_the_cut_ones():
+    """The cutting planes stop only when no stored pulse sample left out of the step's model exceeds its
+    row by more than ``_CUT_TOL`` (it was 1e-4, and a knot's restoring steps converged to +3e-6 ... +5e-6
+    beyond four pulse bounds that the model never saw). An invariant: every row holds to 1e-5 (the rows
+    in the model to the solver's accuracy on this badly scaled step, measured 1.4e-6); this small case does
+    not reproduce the 1e-4 defect itself (its steps never leave a row out by more than 1e-8)."""
+    from synth.benchmark.refine import _pulse_rows, _step, _step_of
+
+    data, mc, x, V = _medium_data_with_margins()
+    N = data.basis.size
+    M = (V / data.scale[:, None, None]).reshape(4 * N, -1)
+    R, r = _pulse_rows(data, M)
+    for trust in (0.05, 0.3):
+        xn, _pred, slack = _step(data, V, mc, x, trust, penalty=1e4, pole_radius=0.998, solver_tol=1e-9)
+        y = _step_of(x, xn, mc.n)
+        assert float(np.max(R @ y - r)) <= slack + 1e-5
+
+
+def test_the_sensitivity_grid_starts_at_dc_where_the_refined_default_peaks():
+    """Provenance: the committed tuned default (results/default/tuned, session 8) has its certified
+    input-sensitivity peak, 2.4586, at ω = 0 for both loads; the grid of the steps' sensitivity rows began
+    at 0.1 rad/s, where |S| is 2.383, and saw at most 2.42, so every step that moved the DC peak past 2.5
+    was refused by the certified norm with the model blind to it. The grid now starts at DC and its peak
+    is the certified one."""
+    import json
+    from pathlib import Path
+
+    from synth.benchmark.limit import input_sensitivity_norm, input_sensitivity_peak, sensitivity_grid
+    from synth.benchmark.limit.prepare import truck_plants
+    from synth.realize.export import controller_from_dict
+
+    root = Path(__file__).resolve().parents[1]
+    K = controller_from_dict(json.loads((root / "results/default/tuned/controller_tuned.json").read_text()))
+    prob = LimitProblem(load=1.0).digital(float(K.dt), max_sensitivity=2.5)
+    grid = sensitivity_grid(prob)
+    assert grid[0] == 0.0 and np.all(np.diff(grid) > 0) and grid[-1] == pytest.approx(math.pi / float(K.dt))
+    data = SimpleNamespace(problem=prob, Gd=truck_plants(prob)[1], G=None)
+    peak, cert = input_sensitivity_peak(data, K), input_sensitivity_norm(K, data.Gd)
+    assert cert <= 2.5
+    assert peak == pytest.approx(cert, rel=1e-6)

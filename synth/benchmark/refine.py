@@ -65,7 +65,7 @@ from synth.benchmark.limit.youla import _nominal_loop
 from synth.benchmark.limit.problem import DESIGN_MARGIN, LimitProblem
 from synth.benchmark.limit.drivers import tightened
 from synth.benchmark.limit.frequency import ResponseCache
-from synth.benchmark.limit.solve import _bounds_in_time, _margin, _pulse_margins, _soc, _verify, _violations
+from synth.benchmark.limit.solve import _design_bounds, _margin, _pulse_margins, _soc, _verify
 from synth.benchmark.tune import ModalController
 from synth.exceptions import ParameterError, SolverError, UnstableError
 from synth.lti.response import frequency_response
@@ -80,6 +80,10 @@ _GROW, _SHRINK = 1.5, 0.4
 _CUT_ROUNDS, _CUT_ROWS = 8, 2000
 #: rows of the first round: the stored pulse samples within this relative distance of their limit
 _CUT_NEAR = 0.3
+#: a pulse row left out of a step's model joins the next cutting-plane round when the step exceeds it by
+#: more than this (relative; the solver's own tolerance). It was 1e-4: measured, a knot's restoring steps
+#: then converged to +3e-6 ... +5e-6 beyond four pulse bounds (rows the model never saw) and stayed there
+_CUT_TOL = 1e-8
 #: largest back-off of a step's bounds for the linearization error (relative)
 _MAX_BACKOFF = 0.02
 #: the pole-radius bound is imposed this much inside (the solver's feasibility tolerance)
@@ -288,10 +292,9 @@ def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: f
         # against the limits less the pulse design margins (none on a passive-owned peak): the stored
         # grid holds to them what the evaluation's finer, longer one holds to the limit (measured: a
         # design held on the stored grid with no margin verified at 1.0013 x the rear tire limit)
-        vh, vl = _violations(pd, x0, data.decay_fraction)
-        mu, ml = _pulse_margins(pd)
-        vh, vl = vh + mu[:, None], vl + ml[:, None]  # (conservative by (1 - f) mu on the decay window)
-        v[f"pulse_{pd.pulse}"] = float(max(vh.max(), vl.max()))
+        hi, lo = _design_bounds(pd, data.decay_fraction)  # the steps' own bounds
+        v[f"pulse_{pd.pulse}"] = float(max(((pd.z0 - hi) / np.abs(pd.upper)[:, None]).max(),
+                                           ((lo - pd.z0) / np.abs(pd.lower)[:, None]).max()))
     if data.sensitivity is not None:
         v["sensitivity"] = float(np.max(np.abs(data.sensitivity.s0)) / data.sensitivity.bound - 1.0)
     for key, sd in robust:
@@ -342,6 +345,27 @@ def _row_backoff(R: np.ndarray, Mpinv: np.ndarray, trust: float, backoff: float)
     first command acts, a bound the actuator barely reaches) is not made infeasible by it."""
     reach = trust * np.linalg.norm(R @ Mpinv, axis=1)
     return np.minimum(backoff, 0.5 * reach)
+
+
+def _pulse_rows(data: LimitData, M: np.ndarray,
+                pulse_shift: Sequence[tuple[np.ndarray, np.ndarray]] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The linear model of every stored pulse sample as rows ``R y ≤ r`` in the step ``y`` (``M``: step to
+    scaled basis coefficients), relative to each signal's limit: ``R y - r`` is the predicted relative
+    violation of each bound of :func:`_design_bounds`, the rule of :func:`_figures` (so the largest entry at
+    ``y = 0`` is the figures' worst pulse violation). `pulse_shift` moves the bounds (:func:`_step`)."""
+    ny = M.shape[1]
+    rows, rhs = [], []
+    for k_p, pd in enumerate(data.pulses):
+        hi, lo = _design_bounds(pd, data.decay_fraction)
+        if pulse_shift is not None:
+            hi, lo = hi - pulse_shift[k_p][0], lo + pulse_shift[k_p][1]
+        ZM = pd.Z @ M
+        zu, zl = np.abs(pd.upper)[:, None], np.abs(pd.lower)[:, None]
+        rows += [(ZM / zu[:, :, None]).reshape(-1, ny), (-ZM / zl[:, :, None]).reshape(-1, ny)]
+        rhs += [((hi - pd.z0) / zu).ravel(), ((pd.z0 - lo) / zl).ravel()]
+    R = np.vstack(rows) if rows else np.zeros((0, ny))
+    r = np.concatenate(rhs) if rhs else np.zeros(0)
+    return R, r
 
 
 def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, trust: float, *,
@@ -426,19 +450,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         else:
             cons.append(cp.norm(cp.hstack([a[k] + da[k], a[k + 1] + da[k + 1]])) <= rmax)
         k += b
-    rows, rhs = [], []
-    for k_p, pd in enumerate(data.pulses):
-        hi, lo = _bounds_in_time(pd, data.decay_fraction)
-        mu, ml = _pulse_margins(pd)
-        hi, lo = hi * (1.0 - mu)[:, None], lo * (1.0 - ml)[:, None]
-        if pulse_shift is not None:
-            hi, lo = hi - pulse_shift[k_p][0], lo + pulse_shift[k_p][1]
-        ZM = pd.Z @ M
-        zu, zl = np.abs(pd.upper)[:, None], np.abs(pd.lower)[:, None]
-        rows += [(ZM / zu[:, :, None]).reshape(-1, ny), (-ZM / zl[:, :, None]).reshape(-1, ny)]
-        rhs += [((hi - pd.z0) / zu).ravel(), ((pd.z0 - lo) / zl).ravel()]
-    R = np.vstack(rows) if rows else np.zeros((0, ny))
-    r = np.concatenate(rhs) if rhs else np.zeros(0)
+    R, r = _pulse_rows(data, M, pulse_shift)
     brow = _row_backoff(R, Mpinv, trust, backoff) if (R.size and backoff > 0) else np.zeros(r.size)
     hrow = _row_backoff(R, Mpinv, trust, hard) if (R.size and hard > 0) else np.zeros(r.size)
     r = r - brow - hrow
@@ -467,7 +479,7 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
                                   status=prob.status)
             yv = np.asarray(y.value, dtype=float)
             excess = R @ yv - r - (float(e.value) if elastic else float(e.value) * brow)
-            new = np.flatnonzero((excess > 1e-4) & ~keep)
+            new = np.flatnonzero((excess > _CUT_TOL) & ~keep)
             if new.size == 0:
                 break
             keep[new[np.argsort(-excess[new])[:_CUT_ROWS]]] = True

@@ -270,10 +270,16 @@ def prepare(
 
 
 def sensitivity_grid(problem: LimitProblem, n: int = 400) -> np.ndarray:
-    """Log grid of the sensitivity bound: 0.1 rad/s to the Nyquist frequency (digital) or 2000 rad/s
-    (:func:`_sensitivity_data` adds points at the loop's lightly damped poles)."""
+    """Grid of the sensitivity bound, rad/s: ω = 0, 10 log points from 1e-3 to 0.1 rad/s, then `n` log
+    points from 0.1 rad/s to the Nyquist frequency (digital) or 2000 rad/s (:func:`_sensitivity_data`
+    adds points at the loop's lightly damped poles).
+
+    The grid starts at DC: measured on the refined default (session 9), the certified peak 2.4586 of
+    ``|1/(1 - K G)|`` was at ω = 0 for both loads, where a grid from 0.1 rad/s saw at most 2.42, so the
+    refinement's steps could not move it and every step near the bound was refused by the certified norm.
+    """
     hi = math.pi / problem.sample_time if problem.sample_time is not None else 2000.0
-    return np.logspace(-1.0, math.log10(hi), int(n))
+    return np.concatenate([[0.0], np.logspace(-3.0, -1.0, 10, endpoint=False), np.logspace(-1.0, math.log10(hi), int(n))])
 
 
 def _sensitivity_data(problem: LimitProblem, G: control.StateSpace, K0: control.StateSpace,

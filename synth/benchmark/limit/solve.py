@@ -67,6 +67,18 @@ def _bounds_in_time(pd: _PulseData, decay_fraction: float) -> tuple[np.ndarray, 
     return pd.upper[:, None] * f[None, :], pd.lower[:, None] * f[None, :]
 
 
+def _design_bounds(pd: _PulseData, decay_fraction: float) -> tuple[np.ndarray, np.ndarray]:
+    """The bounds a design holds per (signal, stored time): :func:`_bounds_in_time` tightened by the pulse
+    design margins (none where the effective limit is the passive truck's own peak, which no controller can
+    lower: docs/benchmark.md §4), ``hi · (1 - μ)`` and ``lo · (1 - μ)``. One rule for the limit's SOCP, the
+    refinement's steps and its figures (the figures once added the full margin ``μ·|lim|`` on the decay
+    window too, ``(1 - f) μ`` stricter than the steps: measured, every restoring step of a knot then landed
+    2e-4 beyond the figures there and was refused)."""
+    hi, lo = _bounds_in_time(pd, decay_fraction)
+    mu, ml = _pulse_margins(pd)
+    return hi * (1.0 - mu)[:, None], lo * (1.0 - ml)[:, None]
+
+
 def _violations(pd: _PulseData, x: np.ndarray, decay_fraction: float) -> tuple[np.ndarray, np.ndarray]:
     """Normalized violations ``(z - hi)/|lim|`` and ``(lo - z)/|lim|``, shape (S, T)."""
     z = pd.z0 + pd.Z @ x
@@ -124,11 +136,7 @@ def _solve_socp(data: LimitData, *, tol: float, max_rounds: int, cut_tol: float,
             cons.append(cp.norm(cp.vstack([re, im]), 2, axis=0) <= Sm)
         lin_rows, lin_rhs = [], []
         for pd, cset in zip(data.pulses, cuts):
-            hi, lo = _bounds_in_time(pd, dec)
-            # tightened by the design margins of _peak_limits (none where the effective limit is the
-            # passive truck's own peak, which no controller can lower: docs/benchmark.md §4)
-            mu, ml = _pulse_margins(pd)
-            hi, lo = hi * (1.0 - mu)[:, None], lo * (1.0 - ml)[:, None]
+            hi, lo = _design_bounds(pd, dec)
             for s, k, side in sorted(cset):
                 if side == 0:
                     lin_rows.append(pd.Z[s, k] / abs(pd.upper[s]))
