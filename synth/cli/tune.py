@@ -421,6 +421,9 @@ def schedule_plot_cmd(
     fixed: Path = typer.Option(None, "--fixed", help="tune.json of a fixed `synth tune` (the robust baseline)"),
     limit: list[Path] = typer.Option(None, "--limit", help="limit.json files or folders (default: results/limit/)"),
     out: Path = typer.Option(..., "--out", help="PNG to write"),
+    start_label: str = typer.Option("fixed start", "--start-label",
+                                    help="legend of the schedule's fixed start controller (e.g. what it was "
+                                         "designed for: 'fixed start (loaded default)')"),
 ) -> None:
     """Comfort against the trailer load θ: passive, the fixed start, the robust fixed baseline, the
     scheduled K(θ) and the continuous limits of performance found (open markers: a limit missed)."""
@@ -440,7 +443,7 @@ def schedule_plot_cmd(
     try:
         sch = read(scheduled, "--scheduled")
         series = [passive_series(sch, what=str(scheduled)),
-                  comfort_series(sch, "fixed", "fixed start (dual-load design)", what=str(scheduled))]
+                  comfort_series(sch, "fixed", start_label, what=str(scheduled))]
         if fixed is not None:
             series.append(comfort_series(read(fixed, "--fixed"), "tuned", "robust fixed baseline", what=str(fixed)))
         series.append(comfort_series(sch, "scheduled", "scheduled K(θ)", what=str(scheduled)))
