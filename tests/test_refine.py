@@ -653,3 +653,120 @@ def test_the_sensitivity_grid_starts_at_dc_where_the_refined_default_peaks():
     peak, cert = input_sensitivity_peak(data, K), input_sensitivity_norm(K, data.Gd)
     assert cert <= 2.5
     assert peak == pytest.approx(cert, rel=1e-6)
+
+
+# ------------------------------------------------------------------------------ limit_loads: every limit at further loads
+def test_limit_loads_add_each_loads_own_figures_under_its_suffix():
+    """With ``limit_loads=(0.0,)`` the figures hold the problem's own load's figures unchanged plus every figure of
+    load 0 (but the pole radius, a property of the controller) named ``…@0``, each equal to what a one-load
+    refinement at load 0 computes for the same controller and to ``_figures`` of load 0's own data (built here
+    by an independent call of ``prepare``); the worst violation is over both loads, the comfort the own load's."""
+    from synth.benchmark.limit import input_sensitivity_norm
+    from synth.benchmark.refine import _figures
+
+    problem = LimitProblem(load=1.0, pulses=("medium",)).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    both = refine_realized(K, problem, iterations=0, limit_loads=(0.0,), verify=False).start
+    own = refine_realized(K, problem, iterations=0, verify=False).start
+    p0 = dataclasses.replace(problem, load=0.0)
+    at0 = refine_realized(K, p0, iterations=0, verify=False).start
+    assert both.comfort == own.comfort and both.passive == own.passive
+    assert {k: both.violations[k] for k in own.violations} == dict(own.violations)
+    extra = {k for k in both.violations if k not in own.violations}
+    assert extra == {f"{k}@0" for k in at0.violations if k != "pole_radius"}
+    assert {"pulse_medium@0", "sensitivity@0", "sigma_defl_tire_rear@0", "noise_force_rms@0"} <= extra
+    for k in at0.violations:
+        if k != "pole_radius":
+            assert both.violations[f"{k}@0"] == pytest.approx(at0.violations[k], rel=1e-12, abs=1e-15)
+    assert both.violation == pytest.approx(max(own.violation, max(at0.violations.values())), abs=1e-15)
+    # the independent path: load 0's own data around the same controller, with the same directions
+    mc, x = ModalController.from_ss(K)
+    basis, _V = _directions(mc, x)
+    d0 = prepare(p0, basis, nominal=mc.to_ss(x), compress="gram", sensitivity_at_poles=True)
+    f0 = _figures(d0, mc, x, 0.998).violations
+    for k, val in f0.items():
+        if k == "sensitivity":  # the larger of the grid's and the certified L∞ norm of the loop
+            val = max(val, input_sensitivity_norm(mc.to_ss(x), d0.Gd) / 2.5 - 1.0)
+        if k != "pole_radius":
+            assert both.violations[f"{k}@0"] == pytest.approx(val, rel=1e-9, abs=1e-12)
+    assert both.violations["pulse_medium@0"] != both.violations["pulse_medium"]  # two loads, two figures
+
+
+def test_a_step_holds_the_rows_of_every_held_load():
+    """The step's SOCP bounds the pulse rows of a held load's data as the problem's own: with load 0's medium-pulse
+    margins raised to 10 % (so its rows bind), every row of load 0 holds at the step to the slack (the same
+    invariant as the own load's rows above), and without ``limits`` the same step exceeds them (the test can fail)."""
+    from synth.benchmark.refine import _pulse_rows, _step, _step_of
+
+    problem = LimitProblem(load=1.0, pulses=("medium",)).digital(TS, max_sensitivity=4.0)
+    K = _two_state()
+    mc, x = ModalController.from_ss(K)
+    basis, V = _directions(mc, x)
+    d1 = prepare(problem, basis, nominal=K, compress="gram", sensitivity_at_poles=True)
+    d0 = prepare(dataclasses.replace(problem, load=0.0), basis, nominal=K, compress="gram", sensitivity_at_poles=True)
+    S = d0.pulses[0].upper.size
+    d0 = _with_margins(d0, {"medium": (np.full(S, 0.1), np.full(S, 0.1))})
+    M = (V / d1.scale[:, None, None]).reshape(4 * d1.basis.size, -1)
+    R0, r0 = _pulse_rows(d0, M)
+    assert float(np.max(-r0)) > 0.0  # load 0 starts beyond its raised design bounds
+    kw = dict(penalty=1e4, pole_radius=0.998, solver_tol=1e-9)
+    xn, _p, slack = _step(d1, V, mc, x, 0.3, limits=((d0, None, None),), **kw)
+    assert float(np.max(R0 @ _step_of(x, xn, mc.n) - r0)) <= slack + 1e-5
+    xa, _p, slack_a = _step(d1, V, mc, x, 0.3, **kw)
+    assert float(np.max(R0 @ _step_of(x, xa, mc.n) - r0)) > slack_a + 1e-3
+
+
+def test_a_failed_check_at_a_held_load_raises_that_loads_margins_only(monkeypatch):
+    """The control flow around the independent checks with ``limit_loads`` (the figures and checks mocked, the
+    data and steps real): the first round's check fails at load 0 only, so only load 0's pulse margin is raised
+    (and survives the rebuild after the next, accepted step), the round does not pass, and the second round, where both
+    loads pass, ends the stage; the round records keep one check per load."""
+    problem = LimitProblem(load=1.0, pulses=("small", "medium")).digital(TS, max_sensitivity=2.5)
+    K = _two_state()
+    seen = []  # (load, largest pulse margin) per check
+    calls = iter(range(1000))  # every candidate has less comfort than the last: every step is accepted
+    monkeypatch.setattr(refine_mod, "_figures", lambda data, mc, x, r, robust=(): _figs(0.9 - 1e-3 * next(calls), -0.01))
+    monkeypatch.setattr(refine_mod, "input_sensitivity_norm", lambda K, G: 1.0)  # the mocked figures decide
+
+    def fake_verify(data, Kc, value, tol, quantizers=None):
+        L = float(data.problem.load)
+        seen.append((L, max(float(np.max(pd.margin_upper)) for pd in data.pulses)))
+        ok = not (L == 0.0 and len(seen) <= 2)
+        ev = SimpleNamespace(passed_limits=ok, figures=[])
+        return LimitVerification(True, -1.0, value, 0.0, 0.999 if ok else 1.004, "peak_defl_tire_rear_ext on medium",
+                                 0.5, ok, tol, ev)
+
+    def fake_tightened(data, ev):
+        pd = data.pulses[1]
+        new = dataclasses.replace(pd, margin_upper=np.full(pd.upper.size, 0.05))
+        return dataclasses.replace(data, pulses=(data.pulses[0], new)), ["peak_defl_tire_rear_ext@medium: ..."]
+
+    monkeypatch.setattr(refine_mod, "_verify", fake_verify)
+    monkeypatch.setattr(refine_mod, "tightened", fake_tightened)
+    res = refine_realized(K, problem, iterations=1, round_iterations=1, verify_rounds=2, limit_loads=(0.0,))
+    assert [L for L, _m in seen] == [1.0, 0.0, 1.0, 0.0]
+    assert seen[0][1] < 0.05 and seen[1][1] < 0.05  # the default margins at both loads first
+    assert seen[2][1] < 0.05 <= seen[3][1]  # then load 0's raised, load 1's not
+    first, second = res.verifications
+    assert not first.passed and second.passed and res.verified is True
+    assert [c.load for c in first.loads] == [1.0, 0.0] and [c.passed for c in first.loads] == [True, False]
+    assert first.loads[0].tightened == () and first.loads[1].tightened
+    assert first.tightened == tuple(f"load 0: {c}" for c in first.loads[1].tightened)
+    assert first.load is None and first.worst_peak_ratio == 1.004 and "load 0" in first.worst_peak
+    assert not second.tightened and all(c.passed for c in second.loads)
+    assert len(res.steps) == 2 and all(st.accepted for st in res.steps)  # the data were rebuilt after each step
+
+
+def test_bad_limit_loads_give_clear_errors():
+    K = _two_state()
+    problem = LimitProblem(load=1.0, pulses=("small",)).digital(TS, max_sensitivity=2.5)
+    for bad, match in (((1.5,), r"limit_loads\[0\] must be a load in \[0, 1\], got 1.5"),
+                       ((0.5, float("nan")), r"limit_loads\[1\] must be a load in \[0, 1\], got nan"),
+                       ((True,), r"limit_loads\[0\] must be a load"),
+                       ((0.5, 0.5), r"limit_loads\[1\] = 0.5 is given twice"),
+                       ((1.0,), r"limit_loads\[0\] = 1 is the problem's own load"),
+                       (0.5, r"limit_loads must be a sequence")):
+        with pytest.raises(ParameterError, match=match):
+            refine_realized(K, problem, iterations=0, limit_loads=bad, verify=False)
+    with pytest.raises(ParameterError, match=r"limit_loads\[0\] = 0 is also in robust_loads"):
+        refine_realized(K, problem, iterations=0, limit_loads=(0.0,), robust_loads=(0.0,), verify=False)

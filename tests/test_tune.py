@@ -309,6 +309,63 @@ def test_progress_filter_passes_every_tenth_iteration_and_every_other_line():
                     "theta 0.5: iteration 20: objective 1", "theta 0.5: step 3: trust 0.1"]
 
 
+def test_hold_limits_passes_the_other_loads_as_limit_loads(monkeypatch):
+    """``--hold-limits``: the loads after the first go to ``refine_realized`` as ``limit_loads`` (not
+    ``robust_loads``), and the summary's method records it with the round checks per load (the stage mocked)."""
+    from types import SimpleNamespace
+
+    import synth.benchmark.refine as refine_mod
+    from synth.benchmark.config import load_config
+    from synth.benchmark.refine import LoopFigures, RefineVerification
+    from synth.cli.tune import _refine_fixed
+
+    cfg = load_config("problems/fast.yaml")
+    problems = [LimitProblem.from_config(cfg, load=L).digital(TS, max_sensitivity=None) for L in (1.0, 0.5, 0.0)]
+    seen = {}
+    figs = LoopFigures(0.9, 1.0, {"pulse_medium": -0.1, "pulse_medium@0.5": -0.2, "pulse_medium@0": -0.3})
+    checks = (RefineVerification(3, 0.99, "x", 0.5, True, load=None,
+                                 loads=(RefineVerification(3, 0.99, "x", 0.5, True, load=1.0),)),)
+
+    def fake(K, problem, **kw):
+        seen.update(kw, load=problem.load, max_sensitivity=problem.max_sensitivity)
+        return SimpleNamespace(controller=K, start=figs, final=figs, steps=(), verified=True, seconds=1.0,
+                               verifications=checks)
+
+    monkeypatch.setattr(refine_mod, "refine_realized", fake)
+    K = _two_state()
+    for hold in (True, False):
+        res = _refine_fixed(K, problems, cfg, max_iter=2, max_sensitivity=2.5, max_seconds=None, progress=None,
+                            hold_limits=hold)
+        assert seen["load"] == 1.0 and seen["max_sensitivity"] == 2.5
+        assert (seen["limit_loads"], seen["robust_loads"]) == (((0.5, 0.0), ()) if hold else ((), (0.5, 0.0)))
+        assert res.optimizer["hold_limits"] is hold
+        assert res.optimizer["limit_loads"] == ([0.5, 0.0] if hold else [])
+        assert res.optimizer["robust_loads"] == ([] if hold else [0.5, 0.0])
+        assert res.optimizer["checks"][0]["loads"][0]["load"] == 1.0
+        assert set(res.constraints[1.0]) == set(figs.violations)  # every load's figures, by their suffixes
+
+
+def test_cli_tune_bad_loads_and_hold_limits_give_clear_errors(tmp_path):
+    from typer.testing import CliRunner
+
+    from synth.cli import _register, app
+    from synth.realize.export import controller_to_dict
+
+    _register()
+    ctrl = tmp_path / "controller.json"
+    ctrl.write_text(json.dumps({"discrete": controller_to_dict(_two_state())}))
+    base = ["tune", "problems/fast.yaml", "--controller", str(ctrl), "--out", str(tmp_path / "out")]
+    for extra, words in ((["--loads", "1,0.5,1", "--optimizer", "refine", "--hold-limits"], ["--loads", "each load once", "1"]),
+                         (["--loads", "1,1.5", "--optimizer", "refine", "--hold-limits"], ["--loads", "[0, 1]", "1.5"]),
+                         (["--loads", "1,0", "--hold-limits"], ["--hold-limits", "--optimizer refine", "slsqp"])):
+        r = CliRunner().invoke(app, base + extra)
+        assert r.exit_code == 2, r.output
+        out = " ".join(r.output.split())
+        for w in words:
+            assert w in out, (w, r.output)
+    assert not (tmp_path / "out").exists()
+
+
 def test_cli_tune_with_the_refinement_stage(tmp_path):
     """``--optimizer refine``: one fixed controller refined at the first load with the others as robust loads;
     the summary records it, its design-model comfort is never worse than the start's, and the evaluation runs.

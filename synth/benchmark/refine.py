@@ -38,8 +38,12 @@ One step, at the current controller ``K_k``:
 
 At the end of each round the candidate is checked by the evaluation with the 12-bit converters
 (finer pulse grid, longer horizon); where a limit is exceeded its margin is raised and another round
-starts.  ``robust_loads`` bound the stability and input sensitivity at other loads, ``structure``
-keeps a given modal structure (the knots of a vertex-form schedule).  Every figure the pipeline
+starts.  ``robust_loads`` bound the stability and input sensitivity at other loads; ``limit_loads`` hold
+every limit at other loads too (each load's own pulse rows, k·σ and noise-force cones and |S| bound, on
+data built around the same controller with the same parameter directions; figures named ``…@load``; the
+check of a round passes only if every load's passes, and a failed load raises its own margins), while the
+objective stays the comfort RMS at the problem's own load; ``structure`` keeps a given modal structure (the
+knots of a vertex-form schedule).  Every figure the pipeline
 reports comes from the independent evaluation (:func:`synth.benchmark.evaluate.evaluate`) of the
 returned controller.
 """
@@ -260,7 +264,9 @@ class LoopFigures:
         noise-force bound, the worst pulse peak per pulse (``pulse_<name>``, the stored time grid, against
         the limit less the pulse design margin of the limit, 0.2 %, none on a passive-owned peak), the
         input sensitivity peak (``sensitivity``) and the controller pole radius (``pole_radius``, in units
-        of ``1 - pole_radius``).
+        of ``1 - pole_radius``). With ``limit_loads`` (:func:`refine_realized`) every further load's own
+        figures follow, named with the suffix ``@<load>`` (e.g. ``pulse_huge@0.25``, ``sensitivity@0.25``);
+        `comfort` and `passive` stay the problem's own load's.
     """
 
     comfort: float
@@ -374,6 +380,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
           robust: Sequence[tuple[SensitivityData, control.StateSpace, np.ndarray | None, RobustPoint]] = (),
           pulse_shift: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
           cone_shift: Mapping[str, float] | None = None,
+          limits: Sequence[tuple[LimitData, Sequence[tuple[np.ndarray, np.ndarray]] | None,
+                                 Mapping[str, float] | None]] = (),
           ) -> tuple[np.ndarray, float, float]:
     """Solve the elastic trust-region SOCP at the controller `x`; returns ``(x_new, predicted comfort,
     predicted slack)``.  Every relative bound is tightened by `backoff` (the expected second-order
@@ -388,6 +396,10 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     `pulse_shift`: per pulse, ``(up, down)`` arrays of the stored samples' shape by which the upper
     bounds are lowered and the lower bounds raised (a second-order correction, :func:`_pulse_shift`);
     `cone_shift`: per k·σ / noise-force cone, the amount by which its bound is lowered (:func:`_cone_shift`).
+    `limits`: per further load whose every limit is held (``limit_loads`` of :func:`refine_realized`), its
+    data (built around the same controller with the same basis, so the same map from the step to the
+    coefficients) and its own `pulse_shift` and `cone_shift` (None: none): its k·σ and noise-force cones,
+    pulse rows and input sensitivity are bounded as the problem's own; the objective stays `data`'s comfort.
 
     Raises
     ------
@@ -404,19 +416,23 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
     cons = [cp.norm(xq, 2) <= trust, _soc(t, data.cones[0], data.passive_rms, xq)]
     if not elastic:
         cons.append(e <= 1.0)  # e is λ: the share of the back-off given back
-    for c in data.cones[1:]:
-        m = _margin(data, c)  # 0 where the bound is the passive truck's own σ: no back-off there either
-        bc = backoff if m > 0 else 0.0
-        lhs = 1.0 + e if elastic else 1.0 + e * (bc / (1.0 - bc))
-        hc = hard if m > 0 else 0.0
-        sub = 0.0 if cone_shift is None else float(cone_shift.get(c.name, 0.0))
-        cons.append(_soc(lhs, c, max(c.bound * (1.0 - m) * (1.0 - bc) * (1.0 - hc) - sub, 1e-12 * c.bound), xq))
+    held = [(data, pulse_shift, cone_shift)] + list(limits)  # every load whose every limit is held
+    for dl, _ps, cs in held:
+        if dl.basis.size != N or not np.array_equal(dl.scale, data.scale):
+            raise ParameterError("the data of every held load must share the problem's basis and scaling")
+        for c in dl.cones[1:]:
+            m = _margin(dl, c)  # 0 where the bound is the passive truck's own σ: no back-off there either
+            bc = backoff if m > 0 else 0.0
+            lhs = 1.0 + e if elastic else 1.0 + e * (bc / (1.0 - bc))
+            hc = hard if m > 0 else 0.0
+            sub = 0.0 if cs is None else float(cs.get(c.name, 0.0))
+            cons.append(_soc(lhs, c, max(c.bound * (1.0 - m) * (1.0 - bc) * (1.0 - hc) - sub, 1e-12 * c.bound), xq))
     # |S| <= M as |1 - K G| >= 1/M: the return difference d = 1 - K G is affine in K (exact in ΔB; the
     # Youla data give ΔS = S0 Q H_yv, i.e. Δd = -(M x) / S0²); the reverse-convex bound is replaced by
     # its tangent half-plane at the current d0 (an inner, i.e. safe, approximation). One set per load:
     # the problem's own, and those of `robust` (other loads at which the loop must stay robust)
-    own = RobustPoint(float(data.problem.load))
-    sets = ([(data.sensitivity, data.Gd, None, own)] if data.sensitivity is not None else []) + list(robust)
+    sets = [(dl.sensitivity, dl.Gd, None, RobustPoint(float(dl.problem.load)))
+            for dl, _ps, _cs in held if dl.sensitivity is not None] + list(robust)
     sens = []
     for sd, Gd, Mset, point in sets:
         d0 = 1.0 / sd.s0
@@ -450,7 +466,8 @@ def _step(data: LimitData, V: np.ndarray, mc: ModalController, x: np.ndarray, tr
         else:
             cons.append(cp.norm(cp.hstack([a[k] + da[k], a[k + 1] + da[k + 1]])) <= rmax)
         k += b
-    R, r = _pulse_rows(data, M, pulse_shift)
+    blocks = [_pulse_rows(dl, M, ps) for dl, ps, _cs in held]
+    R, r = np.vstack([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks])
     brow = _row_backoff(R, Mpinv, trust, backoff) if (R.size and backoff > 0) else np.zeros(r.size)
     hrow = _row_backoff(R, Mpinv, trust, hard) if (R.size and hard > 0) else np.zeros(r.size)
     r = r - brow - hrow
@@ -541,6 +558,12 @@ class RefineVerification:
         Every limit of the evaluation held, the Table 7 power references apart (no tolerance).
     tightened : tuple of str
         The pulse margins raised for the next round (empty when it passed).
+    load : float or None
+        The load it checked (None: a round's record over several loads, ``limit_loads``).
+    loads : tuple of RefineVerification
+        A round's record over several loads: one check per held load (the problem's first); its own
+        figures are then the worst over them (the names with a ``@load`` suffix beyond the first load),
+        `passed` that every one passed and `tightened` every raised margin. Empty for one load.
     """
 
     after_step: int
@@ -549,6 +572,8 @@ class RefineVerification:
     worst_sigma_ratio: float
     passed: bool
     tightened: tuple[str, ...] = ()
+    load: float | None = None
+    loads: tuple[RefineVerification, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -688,6 +713,64 @@ def _with_margins(data: LimitData, margins: Mapping[str, tuple[np.ndarray, np.nd
     return dataclasses.replace(data, pulses=tuple(out))
 
 
+@dataclass(frozen=True, eq=False)
+class _HeldLoad:
+    """A load at which :func:`refine_realized` holds every limit: the problem's own load (first) or one of its
+    ``limit_loads``. Its problem, the plant's responses on its grid (kept across rebuilds), the pulse margins
+    and σ-bound factors its independent checks raised (kept across rebuilds: :func:`_with_margins`, mutated
+    by the check of this load only) and the suffix of its names in the figures (none for the problem's own
+    load, ``@<load>`` for a further one)."""
+
+    problem: LimitProblem
+    suffix: str = ""
+    cache: ResponseCache = dataclasses.field(default_factory=ResponseCache)
+    margins: dict[str, tuple[np.ndarray, np.ndarray]] = dataclasses.field(default_factory=dict)
+    sigma: dict[str, float] = dataclasses.field(default_factory=dict)
+
+
+def _held_loads(problem: LimitProblem, limit_loads: Sequence[float],
+                robust_loads: Sequence[float]) -> tuple[_HeldLoad, ...]:
+    """The problem's own load, then one :class:`_HeldLoad` per entry of `limit_loads` (the problem at that
+    load, everything else the same), checked: loads in [0, 1], distinct, none the problem's own load or one
+    of `robust_loads` (whose |S| bound a held load has already)."""
+    if isinstance(limit_loads, (str, bytes)) or not isinstance(limit_loads, (Sequence, np.ndarray)):
+        raise ParameterError(f"limit_loads must be a sequence of loads in [0, 1], got {limit_loads!r}")
+    out = [_HeldLoad(problem)]
+    seen = {float(problem.load)}
+    robust = set()
+    for L in robust_loads:
+        try:
+            robust.add(float(L))
+        except (TypeError, ValueError):
+            pass  # reported by the robust_loads check
+    for i, L in enumerate(limit_loads):
+        if isinstance(L, bool) or not isinstance(L, (int, float, np.floating)) or not 0.0 <= float(L) <= 1.0:
+            raise ParameterError(f"limit_loads[{i}] must be a load in [0, 1], got {L!r}")
+        L = float(L)
+        if L == float(problem.load):
+            raise ParameterError(f"limit_loads[{i}] = {L:g} is the problem's own load (problem.load = "
+                                 f"{float(problem.load):g}), whose limits are held anyway: give further loads only")
+        if L in seen:
+            raise ParameterError(f"limit_loads[{i}] = {L:g} is given twice: each load once")
+        if L in robust:
+            raise ParameterError(f"limit_loads[{i}] = {L:g} is also in robust_loads: a load whose limits are held "
+                                 "is bounded in |S| already, give it in one of the two only")
+        seen.add(L)
+        out.append(_HeldLoad(dataclasses.replace(problem, load=L), suffix=f"@{L:g}"))
+    return tuple(out)
+
+
+def _round_record(records: Sequence[RefineVerification], held: Sequence[_HeldLoad]) -> RefineVerification:
+    """One round's check over several held loads: the worst pulse peak and k·σ ratio over them (the pulse
+    named with its load's suffix), passed iff every load passed, every raised margin (prefixed by its load)."""
+    k = int(np.argmax([r.worst_peak_ratio for r in records]))
+    return RefineVerification(
+        records[0].after_step, records[k].worst_peak_ratio, records[k].worst_peak + f" (load {held[k].problem.load:g})",
+        max(r.worst_sigma_ratio for r in records), all(r.passed for r in records),
+        tuple(f"load {hl.problem.load:g}: {c}" for r, hl in zip(records, held) for c in r.tightened),
+        load=None, loads=tuple(records))
+
+
 def refine_problem(cfg: Any, Ts: float, *, max_sensitivity: float) -> LimitProblem:
     """The digital limit problem the stage works on: the config's nominal load, road, pulses and
     noise, run at `Ts` with the configured computation delay and the sensitivity bound."""
@@ -715,6 +798,7 @@ def refine_realized(
     structure: ModalController | None = None,
     robust_loads: Sequence[float] = (),
     robust_points: Sequence[RobustPoint] = (),
+    limit_loads: Sequence[float] = (),
     second_order: bool = True,
     pull_poles: bool = False,
     restore: bool = False,
@@ -772,6 +856,16 @@ def refine_realized(
         As `robust_loads`, at loads where the controller is an affine function of the refined one's
         parameters (the interior loads of a vertex-form schedule beside the refined knot); the start must
         be stable there too.
+    limit_loads : sequence of float
+        Further loads (in [0, 1], distinct, none equal to ``problem.load`` or in `robust_loads`) at which
+        every candidate must hold every limit the problem's own load holds: each load's own pulse rows,
+        k·σ and noise-force cones (its own :class:`LimitData`, built around the same controller with the
+        same parameter directions, its own passive truck and bounds) and the input-sensitivity bound, in
+        every step, in the figures (names with the suffix ``@load``, e.g. ``pulse_huge@0.25``, so the worst
+        violation covers every load), in the second-order corrections and in the independent check at
+        the end of a round, which passes only if every load's check passes (a failed load raises its
+        own margins only). The objective stays the comfort RMS at ``problem.load``. The start must be
+        stable at each of them.
     second_order : bool
         When a step from a feasible controller lands just beyond an active pulse bound (worst violation
         below 2 %) with less comfort RMS, re-solve it once with the pulse bounds moved by the candidate's
@@ -832,9 +926,7 @@ def refine_realized(
         from synth.benchmark.tune import _structure_params
 
         mc, x = structure, _structure_params(structure, K)
-    margins: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # raised pulse margins, kept across rebuilds
-    sigma_factors: dict[str, float] = {}  # lowered σ bounds (factors), kept across rebuilds
-    cache = ResponseCache()  # the plant's responses on the grid, the same for every controller
+    held = _held_loads(problem, limit_loads, robust_loads)  # the problem's own load first, then limit_loads
 
     for L in robust_loads:
         if isinstance(L, bool) or not isinstance(L, (int, float, np.floating)) or not 0.0 <= float(L) <= 1.0:
@@ -851,11 +943,11 @@ def refine_realized(
     if len({pt.key for pt, _p, _G in robust_models}) != len(robust_models):
         raise ParameterError(f"robust loads must be distinct, got {[pt.load for pt, _p, _G in robust_models]}")
 
-    def build(xc: np.ndarray, passive: Any) -> tuple[LimitData, np.ndarray, tuple]:
-        basis, V = _directions(mc, xc)
+    def build(xc: np.ndarray, passives: Sequence[Any]) -> tuple[tuple[LimitData, ...], np.ndarray, tuple]:
+        basis, V = _directions(mc, xc)  # the directions depend on the controller only: one basis for every load
         Kx = mc.to_ss(xc)
-        data = prepare(problem, basis, nominal=Kx, passive=passive, compress="gram", cache=cache,
-                       sensitivity_at_poles=True)
+        raw = [prepare(hl.problem, basis, nominal=Kx, passive=pas, compress="gram", cache=hl.cache,
+                       sensitivity_at_poles=True) for hl, pas in zip(held, passives)]
         rob = []
         for pt, pL, GdL in robust_models:
             xp = pt.params(xc)
@@ -864,17 +956,21 @@ def refine_realized(
             if rho_L >= 1.0:
                 raise UnstableError(f"the sampled loop with the delay is unstable at load {pt.load:g} "
                                     f"(spectral radius {rho_L:.6f})")
-            sd, Mp = _point_sensitivity(pt, pL, GdL, mc, xc, data)
+            sd, Mp = _point_sensitivity(pt, pL, GdL, mc, xc, raw[0])
             rob.append((pt, sd, GdL, Mp))
-        return _with_margins(data, margins, sigma_factors), V, tuple(rob)
+        return tuple(_with_margins(d, hl.margins, hl.sigma) for hl, d in zip(held, raw)), V, tuple(rob)
 
-    def figs(d: LimitData, xc: np.ndarray, rob: tuple) -> LoopFigures:
-        f = _figures(d, mc, xc, pole_radius, robust=tuple((pt.key, sd) for pt, sd, _G, _M in rob))
+    def figs(ds: Sequence[LimitData], xc: np.ndarray, rob: tuple) -> LoopFigures:
+        f = _figures(ds[0], mc, xc, pole_radius, robust=tuple((pt.key, sd) for pt, sd, _G, _M in rob))
+        v = dict(f.violations)
+        for hl, d in zip(held[1:], ds[1:]):  # every limit of a further held load, named with its suffix
+            v.update({k + hl.suffix: val for k, val in _figures(d, mc, xc, pole_radius).violations.items()
+                      if k != "pole_radius"})
         # the input-sensitivity peaks also by slycot's L∞ norm (ab13dd) of the sampled loop, the larger of
         # it and the refined grid's: the grid alone had missed an unloaded peak, 2.513 for 2.5
         Kx = mc.to_ss(xc)
-        v = dict(f.violations)
-        for key, G, sd, Kp in ([("sensitivity", d.Gd, d.sensitivity, Kx)] if d.sensitivity is not None else []) + [
+        for key, G, sd, Kp in [("sensitivity" + hl.suffix, d.Gd, d.sensitivity, Kx)
+                               for hl, d in zip(held, ds) if d.sensitivity is not None] + [
                 (pt.key, G, sd, Kx if pt.shared else mc.to_ss(pt.params(xc))) for pt, sd, G, _M in rob]:
             v[key] = max(v[key], input_sensitivity_norm(Kp, G) / sd.bound - 1.0)
         return LoopFigures(f.comfort, f.passive, v)
@@ -882,17 +978,18 @@ def refine_realized(
     def out_of_time() -> bool:
         return max_seconds is not None and time.perf_counter() - t0 > max_seconds
 
-    data, V, rob = build(x, None)  # raises UnstableError for an unstable start loop
-    passive = data.model.passive
-    start = cur = figs(data, x, rob)
+    datas, V, rob = build(x, [None] * len(held))  # raises UnstableError for an unstable start loop
+    passives = tuple(d.model.passive for d in datas)
+    start = cur = figs(datas, x, rob)
     say(f"refining: start comfort {start.comfort:.4f} ({start.improvement:+.1%}), worst violation "
-        f"{start.violation:+.3f}, merit {start.merit(penalty):.4f}")
+        f"{start.violation:+.3f}, merit {start.merit(penalty):.4f}"
+        + (f"; every limit held at loads {[float(hl.problem.load) for hl in held]}" if len(held) > 1 else ""))
     steps: list[RefineStep] = []
     if pull_poles and start.violations["pole_radius"] > 0.0:
         ts = time.perf_counter()
         xp = _pulled_poles(mc, x, pole_radius - _POLE_SLACK)
         try:
-            dp, Vp, robp = build(xp, passive)
+            dp, Vp, robp = build(xp, passives)
             fp = figs(dp, xp, robp)
         except (UnstableError, ParameterError) as exc:
             fp, note = None, f"poles pulled in: {exc}"
@@ -905,7 +1002,7 @@ def refine_realized(
             f"{fp.violation:+.4f} ({max(fp.violations, key=fp.violations.get)}), merit {fp.merit(penalty):.4f}")
             + (" accepted" if ok else " rejected"))
         if ok:
-            x, data, V, cur, rob = xp, dp, Vp, fp, robp
+            x, datas, V, cur, rob = xp, dp, Vp, fp, robp
     pen = float(penalty)  # the penalty in use: raised near feasibility (:data:`_RAMP_BELOW`), never lowered
     checks: list[RefineVerification] = []
     rho = float(trust)
@@ -929,20 +1026,21 @@ def refine_realized(
                 backoff = min(kappa * rho**2, _MAX_BACKOFF)
                 kw = dict(penalty=pen, pole_radius=pole_radius, solver_tol=solver_tol, backoff=backoff,
                           robust=tuple((sd, G, Mp, pt) for pt, sd, G, Mp in rob))
+                limits = tuple((d, None, None) for d in datas[1:])
                 hold = cur.violation <= 0 or (restore and cur.violation < _RESTORE_MAX)
                 try:
-                    xn, pred, slack = _step(data, V, mc, x, rho, elastic=not hold, **kw)
+                    xn, pred, slack = _step(datas[0], V, mc, x, rho, elastic=not hold, limits=limits, **kw)
                 except SolverError:
                     if not hold:
                         raise
                     # the back-off left no room (or, restoring, the bounds cannot all be held yet)
-                    xn, pred, slack = _step(data, V, mc, x, rho, elastic=True, **kw)
+                    xn, pred, slack = _step(datas[0], V, mc, x, rho, elastic=True, limits=limits, **kw)
             except SolverError as exc:
                 steps.append(RefineStep(it, rho, math.nan, math.nan, None, False, time.perf_counter() - ts, str(exc)))
                 rho *= _SHRINK
                 continue
             try:
-                dn, Vn, robn = build(xn, passive)
+                dn, Vn, robn = build(xn, passives)
                 fig = figs(dn, xn, robn)
                 note = ""
             except UnstableError as exc:
@@ -955,15 +1053,18 @@ def refine_realized(
             # by the candidate's true second-order error (and every bound held), and try that candidate instead:
             # from a feasible iterate when the step was refused; while restoring feasibility also when it was
             # accepted (measured: after a raised margin, the elastic steps of the θ = 0 knot converged to
-            # +1e-5 beyond the passive-owned rear tire σ bound, where no back-off applies, and ended infeasible)
+            # +1e-5 beyond the passive-owned rear tire σ bound, where no back-off applies, and ended infeasible).
+            # Every held load is corrected by its own error
             restoring = cur.violation > 0.0
             if (second_order and fig is not None and 0.0 < fig.violation < _SOC_MAX
                     and ((not accepted and not restoring and fig.comfort < cur.comfort) or restoring)):
                 try:
-                    shift = _pulse_shift(data, V, mc, x, xn, dn)
-                    xs, ps, ss = _step(data, V, mc, x, rho, elastic=False, pulse_shift=shift,
-                                       cone_shift=_cone_shift(data, V, mc, x, xn, dn), **kw)
-                    ds, Vs, robs = build(xs, passive)
+                    shifts = [(_pulse_shift(d, V, mc, x, xn, d_new), _cone_shift(d, V, mc, x, xn, d_new))
+                              for d, d_new in zip(datas, dn)]
+                    xs, ps, ss = _step(datas[0], V, mc, x, rho, elastic=False, pulse_shift=shifts[0][0],
+                                       cone_shift=shifts[0][1],
+                                       limits=tuple((d, sp, sc) for d, (sp, sc) in zip(datas[1:], shifts[1:])), **kw)
+                    ds, Vs, robs = build(xs, passives)
                     fs = figs(ds, xs, robs)
                     # while restoring: a corrected candidate that holds every bound beats one just beyond a bound
                     # (whose merit may be lower by the penalty's price of a 1e-5 violation)
@@ -979,33 +1080,47 @@ def refine_realized(
                    f"{fig.violation:+.4f} ({max(fig.violations, key=fig.violations.get)})")
                 + (" accepted" if accepted else " rejected") + (f" ({note})" if accepted and note else ""))
             if accepted:
-                x, data, V, cur, rob = xn, dn, Vn, fig, robn
+                x, datas, V, cur, rob = xn, dn, Vn, fig, robn
                 rho *= _GROW
             else:
                 rho *= _SHRINK
         if not verify or cur.violation > 0.0:
             break  # nothing to check: the stage's own model still sees a violated bound
-        ver = _verify(data, mc.to_ss(x), cur.comfort, math.inf, quantizers=quantizers)
-        # the spec judges: every limit of the evaluation held (the Table 7 power references apart); the
-        # k·σ ratio is the stage's own design rule (its bound may be the passive truck's own σ), reported
-        passed = bool(ver.stable and ver.evaluation is not None and ver.evaluation.passed_limits)
-        changed: list[str] = []
-        if not passed and ver.evaluation is not None and rnd < int(verify_rounds) and not out_of_time():
-            tight, changed = tightened(data, ver.evaluation)
-            for pd in tight.pulses:
-                margins[pd.pulse] = tuple(np.array(m, dtype=float) for m in _pulse_margins(pd))
-            new_sigma, sigma_changed = _sigma_tightened(data, ver.evaluation, sigma_factors)
-            changed = list(changed) + sigma_changed
-            data = _with_margins(tight, {}, {k: v / sigma_factors.get(k, 1.0) for k, v in new_sigma.items()})
-            sigma_factors.update(new_sigma)
-            cur = figs(data, x, rob)  # the same controller against the raised margins
+        Kx = mc.to_ss(x)
+        vers = [_verify(d, Kx, cur.comfort if i == 0 else float(d.nominal_rms), math.inf, quantizers=quantizers)
+                for i, d in enumerate(datas)]
+        # the spec judges: every limit of the evaluation held (the Table 7 power references apart), at every held
+        # load; the k·σ ratio is the stage's own design rule (its bound may be the passive truck's own σ), reported
+        oks = [bool(v.stable and v.evaluation is not None and v.evaluation.passed_limits) for v in vers]
+        passed = all(oks)
+        again = not passed and rnd < int(verify_rounds) and not out_of_time()
+        records, new_datas, raised = [], list(datas), False
+        for i, (hl, d, ver, ok) in enumerate(zip(held, datas, vers, oks)):
+            changed: list[str] = []
+            if not ok and ver.evaluation is not None and again:  # only a failed load's margins are raised
+                tight, changed = tightened(d, ver.evaluation)
+                for pd in tight.pulses:
+                    hl.margins[pd.pulse] = tuple(np.array(m, dtype=float) for m in _pulse_margins(pd))
+                new_sigma, sigma_changed = _sigma_tightened(d, ver.evaluation, hl.sigma)
+                changed = list(changed) + sigma_changed
+                new_datas[i] = _with_margins(tight, {}, {k: v / hl.sigma.get(k, 1.0) for k, v in new_sigma.items()})
+                hl.sigma.update(new_sigma)
+                raised = True
+            records.append(RefineVerification(len(steps), float(ver.worst_peak_ratio), str(ver.worst_peak),
+                                              float(ver.worst_sigma_ratio), ok, tuple(changed),
+                                              load=float(hl.problem.load)))
+        if raised:
+            datas = tuple(new_datas)
+            cur = figs(datas, x, rob)  # the same controller against the raised margins
             rho = max(rho, float(trust) / 3.0)
-        checks.append(RefineVerification(len(steps), float(ver.worst_peak_ratio), str(ver.worst_peak),
-                                         float(ver.worst_sigma_ratio), passed, tuple(changed)))
-        say(f"  check after {len(steps)} steps: worst pulse peak {ver.worst_peak_ratio:.5f} of its limit "
-            f"({ver.worst_peak}), k-sigma {ver.worst_sigma_ratio:.4f}: " + ("held" if passed else "exceeded")
-            + (f"; margins raised: {'; '.join(changed)}" if changed else ""))
-        if passed or not changed:
+        check = records[0] if len(records) == 1 else _round_record(records, held)
+        checks.append(check)
+        for rec, hl in zip(records, held):
+            at = f" at load {float(hl.problem.load):g}" if len(held) > 1 else ""
+            say(f"  check after {len(steps)} steps{at}: worst pulse peak {rec.worst_peak_ratio:.5f} of its limit "
+                f"({rec.worst_peak}), k-sigma {rec.worst_sigma_ratio:.4f}: " + ("held" if rec.passed else "exceeded")
+                + (f"; margins raised: {'; '.join(rec.tightened)}" if rec.tightened else ""))
+        if passed or not check.tightened:
             break
         budget = more
     Kr = mc.to_ss(x)

@@ -22,13 +22,19 @@ EXIT_MISSES_SPEC = 4  # stable, but a limit is missed
 console = Console(stderr=True)
 
 
-def _loads(text: str) -> tuple[float, ...]:
+def _loads(text: str, option: str = "--loads") -> tuple[float, ...]:
     try:
         loads = tuple(float(x) for x in text.split(",") if x.strip())
     except ValueError:
-        raise typer.BadParameter(f"--loads must be comma-separated load fractions, got {text!r}") from None
+        raise typer.BadParameter(f"{option} must be comma-separated load fractions, got {text!r}") from None
     if not loads or not all(0.0 <= x <= 1.0 for x in loads):
-        raise typer.BadParameter(f"--loads must be fractions in [0, 1], got {text!r}")
+        bad = next((x for x in loads if not 0.0 <= x <= 1.0), None)
+        raise typer.BadParameter(f"{option} must be fractions in [0, 1], got {text!r}"
+                                 + ("" if bad is None else f" ({bad:g} is outside)"))
+    twice = sorted({x for x in loads if loads.count(x) > 1})
+    if twice:
+        raise typer.BadParameter(f"{option} must give each load once, got {text!r} ({', '.join(f'{x:g}' for x in twice)} "
+                                 "more than once)")
     return loads
 
 
@@ -84,10 +90,12 @@ def _read_schedule(path: Path, Ts: float):
     return Ks
 
 
-def _refine_fixed(K0, problems, cfg, *, max_iter, max_sensitivity, max_seconds, progress):
+def _refine_fixed(K0, problems, cfg, *, max_iter, max_sensitivity, max_seconds, progress, hold_limits=False):
     """``--optimizer refine``: :func:`synth.benchmark.refine.refine_realized` at the first load (every limit,
-    checked with the 12-bit converters), the other loads as ``robust_loads``, as a
-    :class:`synth.benchmark.tune.TuneResult` (constraints as ratios to their bounds, bound 1)."""
+    checked with the 12-bit converters; its comfort is the objective), the other loads as ``robust_loads``
+    (stable, |S| bound) or, with `hold_limits` (``--hold-limits``), as ``limit_loads`` (every limit of each
+    load held and checked too), as a :class:`synth.benchmark.tune.TuneResult` (constraints as ratios to their
+    bounds, bound 1; a held load's named with the suffix ``@load``)."""
     import dataclasses
 
     from synth.benchmark.refine import refine_realized
@@ -96,8 +104,9 @@ def _refine_fixed(K0, problems, cfg, *, max_iter, max_sensitivity, max_seconds, 
 
     p0 = dataclasses.replace(problems[0], max_sensitivity=float(max_sensitivity))
     L0 = float(p0.load)
+    others = tuple(float(p.load) for p in problems[1:])
     ref = refine_realized(K0, p0, iterations=max_iter, max_seconds=max_seconds,
-                          robust_loads=tuple(float(p.load) for p in problems[1:]),
+                          robust_loads=() if hold_limits else others, limit_loads=others if hold_limits else (),
                           quantizers=measurement_quantizers(dict(cfg.noise.ranges)), progress=progress)
     cons = {k: (1.0 + ref.start.violations[k], 1.0 + ref.final.violations.get(k, float("nan")), 1.0)
             for k in ref.start.violations}
@@ -109,7 +118,16 @@ def _refine_fixed(K0, problems, cfg, *, max_iter, max_sensitivity, max_seconds, 
         f"check {'passed' if ref.verified else 'not passed' if ref.verified is False else 'not run'}",
         history=tuple(st.figures.comfort for st in ref.steps if st.accepted and st.figures is not None),
         optimizer={"optimizer": "refine (trust-region SOCP on the exact sampled loop, synth.benchmark.refine)",
-                   "design_load": L0, "robust_loads": [float(p.load) for p in problems[1:]]})
+                   "design_load": L0, "hold_limits": bool(hold_limits),
+                   "robust_loads": [] if hold_limits else list(others), "limit_loads": list(others) if hold_limits else [],
+                   "checks": [_check_dict(v) for v in ref.verifications]})
+
+
+def _check_dict(v) -> dict:
+    """JSON layout of one :class:`synth.benchmark.refine.RefineVerification` (with its per-load checks)."""
+    return {"after_step": v.after_step, "load": v.load, "worst_peak_ratio": v.worst_peak_ratio,
+            "worst_peak": v.worst_peak, "worst_sigma_ratio": v.worst_sigma_ratio, "passed": v.passed,
+            "tightened": list(v.tightened), "loads": [_check_dict(w) for w in v.loads]}
 
 
 @app.command("tune")
@@ -126,7 +144,13 @@ def tune_cmd(
                                   help="slsqp (plain scipy SLSQP; default for one fixed controller), trust-region "
                                        "(feasibility first; default for a schedule) or refine (one fixed controller: "
                                        "the refinement stage of design.refine at the first of --loads, the others "
-                                       "held stable with the sensitivity bound)"),
+                                       "held stable with the sensitivity bound, or every limit with "
+                                       "--hold-limits)"),
+    hold_limits: bool = typer.Option(False, "--hold-limits",
+                                     help="--optimizer refine: hold every limit at every load of --loads (each "
+                                          "load's pulses, k-sigma and noise-force bounds and |S|, checked "
+                                          "independently at each), not only stability and |S| beyond the first; "
+                                          "the comfort objective stays the first load's"),
     max_minutes: float = typer.Option(None, "--max-minutes", min=0.01,
                                       help="wall-clock budget of the trust-region optimizer, minutes"),
     start_schedule: Path = typer.Option(None, "--start-schedule",
@@ -178,6 +202,8 @@ def tune_cmd(
     if optimizer is None:  # measured defaults (docs/tuning.md): SLSQP for a fixed controller (and a schedule's
         # vertices, each a fixed tune at its load), the trust region for a jointly tuned affine K(θ)
         optimizer = "trust-region" if cfg.schedule is not None and cfg.schedule.form == "affine" else "slsqp"
+    if hold_limits and optimizer != "refine":
+        raise typer.BadParameter(f"--hold-limits needs --optimizer refine (got --optimizer {optimizer})")
     if optimizer == "refine" and cfg.schedule is not None:
         raise typer.BadParameter("--optimizer refine tunes one fixed controller; a schedule's knots are refined with "
                                  "schedule.knots: refine in the config")
@@ -190,7 +216,7 @@ def tune_cmd(
         _tune_schedule(cfg, config, controller, form, K0, outdir, quiet=quiet, start=start,
                        max_iter=cfg.schedule.max_iter if max_iter is None else max_iter, method=optimizer,
                        max_seconds=max_seconds, Ks_start=Ks_start, start_source=start_schedule,
-                       only=None if only_loads is None else _loads(only_loads))
+                       only=None if only_loads is None else _loads(only_loads, "--only-loads"))
         return
     outdir = output_dir(out or Path("results") / "tuned" / cfg.name, option="--out" if out else "name")
     K0 = _read_controller(controller, form)
@@ -204,7 +230,7 @@ def tune_cmd(
                 if optimizer == "refine":
                     max_iter = 25 if max_iter is None else max_iter
                     res = _refine_fixed(K0, problems, cfg, max_iter=max_iter, max_sensitivity=max_sensitivity,
-                                        max_seconds=max_seconds, progress=say)
+                                        max_seconds=max_seconds, progress=say, hold_limits=hold_limits)
                 else:
                     max_iter = 150 if max_iter is None else max_iter
                     res = tune(K0, problems, max_iter=max_iter, max_sensitivity=max_sensitivity, method=optimizer,
