@@ -542,10 +542,10 @@ def test_tune_vertices_keeps_one_structure_and_each_knot_is_its_load_design():
 
 
 def test_committed_continuation_schedule_is_realizable_robust_between_knots_and_as_recorded():
-    """results/schedule/continuation (session 8): n_c <= 14 at Ts(n_c); the input-sensitivity peak of K(θ),
+    """results/schedule/continuation (session 8; the θ = 0.75 knot redesigned in session 9): n_c <= 14 at Ts(n_c); the input-sensitivity peak of K(θ),
     recomputed by the certified norm at the knots and at interior loads, equals the recorded figures and is
     within 2.5 (session 7's vertex schedule reached 14.6 between its knots); the certificate's independent
-    check: every loop stable on a grid of its own; the recorded verdicts: every limit held at four loads."""
+    check: every loop stable on a grid of its own; the recorded verdicts: every limit held at all five loads."""
     import json
 
     from synth.benchmark.schedule import check_realizable, sensitivity_profile
@@ -571,4 +571,4 @@ def test_committed_continuation_schedule_is_realizable_robust_between_knots_and_
     assert max(radii) < 1.0
     assert summary["certificate"]["certified"]
     held = {L: v["scheduled"]["holds_limits_except_power_references"] for L, v in summary["evaluation"].items()}
-    assert held == {"0.0": True, "0.25": True, "0.5": True, "0.75": False, "1.0": True}
+    assert held == {"0.0": True, "0.25": True, "0.5": True, "0.75": True, "1.0": True}
