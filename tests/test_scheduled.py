@@ -572,3 +572,41 @@ def test_committed_continuation_schedule_is_realizable_robust_between_knots_and_
     assert summary["certificate"]["certified"]
     held = {L: v["scheduled"]["holds_limits_except_power_references"] for L, v in summary["evaluation"].items()}
     assert held == {"0.0": True, "0.25": True, "0.5": True, "0.75": True, "1.0": True}
+
+
+@pytest.mark.slow
+def test_synth_run_with_a_load_range_designs_the_scheduled_controller(tmp_path):
+    """`synth run` of a config with a load range and a schedule: section designs the fixed start (at the
+    range's upper end) and then one K(θ) from it, certified and evaluated at every schedule load, written to
+    <out>/schedule/ (the same stage as `synth tune`); the schedule's fixed start is the run's own controller."""
+    import json
+
+    import yaml
+    from typer.testing import CliRunner
+
+    from synth.cli import app
+    from synth.lti.response import frequency_response
+    from synth.realize.export import controller_from_dict, scheduled_controller_from_dict
+
+    cfg = yaml.safe_load(open("problems/scheduled.yaml", encoding="utf-8"))
+    cfg["name"] = "scheduled_run_test"
+    cfg["evaluation"] = {"loads": [1.0], "roads": ["minor"]}
+    cfg["schedule"] = {"loads": [0.0, 1.0], "form": "vertices", "max_iter": 1, "max_sensitivity": 2.5,
+                       "certify_grid": 11, "check_points": 11, "certify_depth": 14}
+    path = tmp_path / "sched.yaml"
+    path.write_text(yaml.safe_dump(cfg, allow_unicode=True), encoding="utf-8")
+    out = tmp_path / "out"
+    r = CliRunner().invoke(app, ["run", str(path), "--out", str(out), "-q"])
+    assert r.exit_code in (0, 3, 4), r.output
+    summary = json.loads((out / "schedule" / "schedule.json").read_text(encoding="utf-8"))
+    assert summary["controller_source"] == str(out / "controller.json") and summary["loads"] == [0.0, 1.0]
+    assert set(summary["evaluation"]) == {"0.0", "1.0"}
+    K = controller_from_dict(json.loads((out / "controller.json").read_text(encoding="utf-8"))["discrete"])
+    K0 = controller_from_dict(json.loads((out / "schedule" / "controller_fixed.json").read_text(encoding="utf-8")))
+    z = np.exp(1j * np.array([0.3, 3.0, 30.0]) * float(K.dt))
+    np.testing.assert_allclose(frequency_response(K0, z), frequency_response(K, z), rtol=1e-10)
+    Ks = scheduled_controller_from_dict(json.loads((out / "schedule" / "controller_scheduled.json").read_text()))
+    assert [float(t) for t in Ks.knots] == [0.0, 1.0] and Ks.Ts == pytest.approx(float(K.dt))
+    assert r.exit_code == (0 if summary["certificate"]["certified"] and all(
+        v.get("scheduled", {}).get("holds_limits_except_power_references") for v in summary["evaluation"].values())
+        else 4 if summary["certificate"]["check_max_spectral_radius"] < 1 else 3)

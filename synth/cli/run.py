@@ -34,6 +34,9 @@ def run(
 ) -> None:
     """Design, verify, realize and evaluate one controller; write results, controller files and a report.
 
+    A config with a load range and a ``schedule:`` section then designs one load-scheduled K(θ) from that
+    controller (as ``synth tune``), written to ``<out>/schedule/``; the exit code is then the schedule's.
+
     Exit code 0: verified and every limit held; 4: verified but a limit is missed;
     3: verification failed (a bound exceeded or an unstable loop); 1: bad input or a failed stage.
     The output folder is checked before anything is computed and written as a whole (an
@@ -79,9 +82,32 @@ def run(
     console.print(f"wrote {len(files)} files to {outdir}/")
     if not result.verified:
         raise typer.Exit(EXIT_UNVERIFIED)
+    if cfg.schedule is not None:
+        # a load range: the design above (at the range's upper end) is the fixed start of one load-scheduled
+        # K(θ), designed, certified and evaluated at every schedule load as `synth tune` does; its exit code is
+        # the run's (the fixed start need not hold the limits at the other loads)
+        _schedule_stage(cfg, config, outdir, quiet=quiet)
     if result.meets_spec is False:
         raise typer.Exit(EXIT_MISSES_SPEC)
     raise typer.Exit(EXIT_OK)
+
+
+def _schedule_stage(cfg, config: Path, outdir: Path, *, quiet: bool) -> None:
+    """The ``schedule:`` section of a run: K(θ) from the run's discrete controller, written to
+    ``<out>/schedule/`` (:func:`synth.cli.tune._tune_schedule`, which ends the command with its exit code)."""
+    import time
+
+    from synth.cli.common import output_dir
+    from synth.cli.tune import _read_controller, _tune_schedule
+
+    controller = outdir / "controller.json"
+    K0 = _read_controller(controller, "discrete")
+    sch = cfg.schedule
+    method = "trust-region" if sch.form == "affine" else "slsqp"  # `synth tune`'s defaults (docs/tuning.md)
+    console.print(f"designing the load-scheduled controller from {controller} (schedule loads {list(sch.loads)})",
+                  highlight=False)
+    _tune_schedule(cfg, config, controller, "discrete", K0, output_dir(outdir / "schedule", option="--out"),
+                   quiet=quiet, start=time.perf_counter(), max_iter=sch.max_iter, method=method)
 
 
 if __name__ == "__main__":  # pragma: no cover
