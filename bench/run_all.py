@@ -11,6 +11,7 @@
   batch of 50 controllers (the tuner's use)
 - bench_alias.py — one exact sampled-data evaluation of the default design beside the fundamental-only one
 - bench_certify.py — the scheduled truck controllers' stability certificate, proven vs chord estimate
+- bench_schedule.py — the load-scheduled design: five-load evaluation, |S| on 201 loads, certificate, one knot
 
 ``--out`` names an index file listing what ran and where each result went.
 """
@@ -36,6 +37,7 @@ BENCHES = [
     ("bench_sampled.py", ["--out", "results/bench_sampled.json"]),
     ("bench_alias.py", ["--out", "results/bench_alias.json"]),
     ("bench_certify.py", ["--out", "results/bench_certify.json"]),
+    ("bench_schedule.py", ["--out", "results/bench_schedule.json"]),
 ]
 
 
