@@ -23,7 +23,7 @@ run: $(STAMP)
 # fixed-order tuning of the realized default design against the loaded truck's spec (the design's load)
 tune: $(STAMP)
 	$(VENV)/bin/synth tune $(PROBLEM) --controller results/default/controller.json --optimizer refine \
-		--loads 1,0 --max-iter 25 --out results/default/tuned || [ $$? -eq 4 ]
+		--loads 1,0 --max-iter 40 --out results/default/tuned || [ $$? -eq 4 ]
 
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n $(JOBS)

@@ -125,3 +125,39 @@ def test_realizable_and_robust_to_the_delay(committed):
         S = 1.0 / (1.0 - np.einsum("nk,nk->n", Kz, Gz))
         assert np.max(np.abs(S)) <= cfg.design.refine.max_sensitivity, load
     assert summary["delay_check"]["stable"] is True
+
+
+def test_tuned_default_within_one_point_of_the_limit_recomputed_from_its_files():
+    """results/default/tuned (`make tune`: `synth tune --optimizer refine` from the committed default,
+    session 9): issue 13's "`synth tune` started from it must end within 1 point of the loaded continuous
+    limit". The tuned controller is evaluated again (the pipeline's evaluation, loaded truck): its comfort
+    and verdict equal tune.json's, every loaded limit holds (the Table 7 power references apart), and its
+    improvement is within 1 point of the committed 20-pole limit (results/limit/default_load1); realizable
+    (n_c ≤ 14 at Ts(n_c), poles inside 0.998) with the sampled loop stable and |S| ≤ 2.5 at both loads by the
+    path of its own above."""
+    cfg = load_config(ROOT / "problems" / "default.yaml")
+    tuned = json.loads((OUT / "tuned" / "tune.json").read_text())
+    assert tuned["controller_source"] == "results/default/controller.json"
+    K = controller_from_dict(json.loads((OUT / "tuned" / "controller_tuned.json").read_text()))
+    assert K.nstates <= 14 and math.isclose(float(K.dt), sample_time(K.nstates), rel_tol=1e-12)
+    assert np.max(np.abs(np.linalg.eigvals(K.A))) <= 0.998
+    one = cfg.model_copy(update={"evaluation": cfg.evaluation.model_copy(update={"loads": [1.0]})})
+    ev = evaluate_controllers(one, {"tuned": K})
+    (_f, _L, e), = ev.evaluations
+    assert e.passed_limits
+    comfort = e.figure("rms_acc_cabin_w", load=1.0, road="minor")
+    rec = tuned["evaluation"]["1.0"]["tuned"]
+    assert comfort.value == pytest.approx(rec["comfort"], rel=1e-9)
+    assert rec["holds_limits_except_power_references"] is True
+    limit = json.loads((ROOT / "results" / "limit" / "default_load1" / "limit.json").read_text())
+    assert comfort.passive_value == pytest.approx(limit["passive"], rel=1e-9)
+    gain, best = 1.0 - comfort.value / comfort.passive_value, 1.0 - limit["value"] / limit["passive"]
+    assert best - gain <= 0.01, (gain, best)
+    Ts = float(K.dt)
+    z = np.exp(1j * np.concatenate([[0.0], np.geomspace(1e-2, math.pi / Ts, 4000)]) * Ts)
+    Kz = frequency_response(K, z)[:, 0, :]
+    for load in (1.0, 0.0):
+        G = truck_model(LimitProblem.from_config(cfg, load=load).params(), active=True)
+        Acl, Gz = _delayed_loop(G, K, Ts, z)
+        assert np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0, load
+        assert np.max(np.abs(1.0 / (1.0 - np.einsum("nk,nk->n", Kz, Gz)))) <= 2.5, load

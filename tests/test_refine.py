@@ -632,7 +632,8 @@ def test_a_step_holds_every_row_of_its_linear_model_not_only_the_cut_ones():
 
 
 def test_the_sensitivity_grid_starts_at_dc_where_the_refined_default_peaks():
-    """Provenance: the committed tuned default (results/default/tuned, session 8) has its certified
+    """Provenance: the tuned default of session 8 (then results/default/tuned, kept as
+    tests/data/tuned_default_session8_controller.json) has its certified
     input-sensitivity peak, 2.4586, at ω = 0 for both loads; the grid of the steps' sensitivity rows began
     at 0.1 rad/s, where |S| is 2.383, and saw at most 2.42, so every step that moved the DC peak past 2.5
     was refused by the certified norm with the model blind to it. The grid now starts at DC and its peak
@@ -645,7 +646,7 @@ def test_the_sensitivity_grid_starts_at_dc_where_the_refined_default_peaks():
     from synth.realize.export import controller_from_dict
 
     root = Path(__file__).resolve().parents[1]
-    K = controller_from_dict(json.loads((root / "results/default/tuned/controller_tuned.json").read_text()))
+    K = controller_from_dict(json.loads((root / "tests/data/tuned_default_session8_controller.json").read_text()))
     prob = LimitProblem(load=1.0).digital(float(K.dt), max_sensitivity=2.5)
     grid = sensitivity_grid(prob)
     assert grid[0] == 0.0 and np.all(np.diff(grid) > 0) and grid[-1] == pytest.approx(math.pi / float(K.dt))
