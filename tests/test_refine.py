@@ -771,3 +771,36 @@ def test_bad_limit_loads_give_clear_errors():
             refine_realized(K, problem, iterations=0, limit_loads=bad, verify=False)
     with pytest.raises(ParameterError, match=r"limit_loads\[0\] = 0 is also in robust_loads"):
         refine_realized(K, problem, iterations=0, limit_loads=(0.0,), robust_loads=(0.0,), verify=False)
+
+
+def test_the_committed_robust_fixed_baseline_is_stable_within_the_sensitivity_bound_at_every_load():
+    """Provenance: ``results/schedule/robust_fixed`` (session 9, docs/schedule.md "the robust fixed baseline"):
+    ``synth tune problems/robust_baseline.yaml --optimizer refine --loads 1,0.75,0.5,0.25,0 --hold-limits``, twice
+    from ``results/h2_default/tuned`` (70 steps), the evaluation of the second run holding every limit (power
+    references apart) at the five loads. Recomputed here from the controller file, by the stage's own functions
+    and not its figures: the sampled loop with the delay is stable, the certified |S| is within 2.5 (2.435 at
+    θ = 0, 2.410 elsewhere, measured) and the pole radius within 0.998, at each load; and the record says what it
+    claims (the five loads held by the stage's check, every limit held by the evaluation)."""
+    import json
+    from pathlib import Path
+
+    from synth.benchmark.limit import input_sensitivity_norm
+    from synth.benchmark.limit.prepare import truck_plants
+    from synth.benchmark.limit.youla import _nominal_loop
+    from synth.realize.export import controller_from_dict
+
+    root = Path(__file__).resolve().parents[1] / "results" / "schedule" / "robust_fixed"
+    K = controller_from_dict(json.loads((root / "controller_tuned.json").read_text()))
+    assert K.nstates == 10 and float(K.dt) == pytest.approx(0.006)
+    assert float(np.max(np.abs(np.linalg.eigvals(K.A)))) <= 0.998
+    for L, want in ((1.0, 2.40997), (0.75, 2.40997), (0.5, 2.40997), (0.25, 2.40997), (0.0, 2.43499)):
+        Gd = truck_plants(LimitProblem(load=L).digital(float(K.dt), max_sensitivity=2.5))[1]
+        assert float(np.max(np.abs(np.linalg.eigvals(_nominal_loop(Gd, K)["A"])))) < 1.0
+        s = input_sensitivity_norm(K, Gd)
+        assert s <= 2.5 and s == pytest.approx(want, abs=1e-4)
+    rec = json.loads((root / "tune.json").read_text())
+    m = rec["method"]
+    assert m["hold_limits"] is True and m["limit_loads"] == [0.75, 0.5, 0.25, 0.0] and m["design_load"] == 1.0
+    assert m["checks"][-1]["passed"] and [c["load"] for c in m["checks"][-1]["loads"]] == [1.0, 0.75, 0.5, 0.25, 0.0]
+    assert all(rec["evaluation"][L]["tuned"]["holds_limits_except_power_references"] for L in rec["evaluation"])
+    assert sorted(float(L) for L in rec["evaluation"]) == [0.0, 0.25, 0.5, 0.75, 1.0]
