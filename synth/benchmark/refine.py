@@ -562,8 +562,9 @@ class RefineVerification:
         The load it checked (None: a round's record over several loads, ``limit_loads``).
     loads : tuple of RefineVerification
         A round's record over several loads: one check per held load (the problem's first); its own
-        figures are then the worst over them (the names with a ``@load`` suffix beyond the first load),
-        `passed` that every one passed and `tightened` every raised margin. Empty for one load.
+        figures are then the worst over them (`worst_peak` naming its load, ``"… (load 0.25)"``), `passed`
+        that every one passed and `tightened` every raised margin, each prefixed ``"load 0.25: "``. Empty
+        for one load (the record is then that load's check).
     """
 
     after_step: int
