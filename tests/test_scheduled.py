@@ -584,9 +584,11 @@ def test_synth_run_with_a_load_range_designs_the_scheduled_controller(tmp_path):
     import yaml
     from typer.testing import CliRunner
 
-    from synth.cli import app
+    from synth.cli import _register, app
     from synth.lti.response import frequency_response
     from synth.realize.export import controller_from_dict, scheduled_controller_from_dict
+
+    _register()
 
     cfg = yaml.safe_load(open("problems/scheduled.yaml", encoding="utf-8"))
     cfg["name"] = "scheduled_run_test"
