@@ -100,6 +100,15 @@ def _delayed_loop(G, K, Ts: float, z: np.ndarray):
     return Acl, Gz
 
 
+def _loop_figures(cfg, K, z: np.ndarray, load: float):
+    """At `load`: the truck, G_yu at the points `z`, the spectral radius of the sampled loop with the delay and
+    the largest |1/(1 - K G_yu)| at `z`, by the path of :func:`_delayed_loop`."""
+    G = truck_model(LimitProblem.from_config(cfg, load=load).params(), active=True)
+    Acl, Gz = _delayed_loop(G, K, float(K.dt), z)
+    S = 1.0 / (1.0 - np.einsum("nk,nk->n", frequency_response(K, z)[:, 0, :], Gz))
+    return G, Gz, float(np.max(np.abs(np.linalg.eigvals(Acl)))), float(np.max(np.abs(S)))
+
+
 def test_realizable_and_robust_to_the_delay(committed):
     cfg, summary, K = committed
     n = K.nstates
@@ -111,19 +120,16 @@ def test_realizable_and_robust_to_the_delay(committed):
     Ts = float(K.dt)
     w = np.geomspace(1e-2, math.pi / Ts, 4000)
     z = np.exp(1j * w * Ts)
-    Kz = frequency_response(K, z)[:, 0, :]
     # loaded, and unloaded (design.refine.robust_loads keeps that loop stable with |S| <= 2.5)
     for load in (1.0, 0.0):
-        G = truck_model(LimitProblem.from_config(cfg, load=load).params(), active=True)
-        Acl, Gz = _delayed_loop(G, K, Ts, z)
-        assert np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0, load
+        G, Gz, radius, peak = _loop_figures(cfg, K, z, load)
+        assert radius < 1.0, load
         if load == 1.0:  # the design's path agrees with this one
             Gd = sampled_plant(G, Ts, 1)
             iu = list(G.input_labels).index("u")
             gd = frequency_response(Gd, z[::400])[:, [list(Gd.output_labels).index(m) for m in MEASUREMENTS], iu]
             assert np.abs(gd - Gz[::400]).max() <= 1e-9 * np.abs(Gz).max()
-        S = 1.0 / (1.0 - np.einsum("nk,nk->n", Kz, Gz))
-        assert np.max(np.abs(S)) <= cfg.design.refine.max_sensitivity, load
+        assert peak <= cfg.design.refine.max_sensitivity, load
     assert summary["delay_check"]["stable"] is True
 
 
@@ -155,9 +161,7 @@ def test_tuned_default_within_one_point_of_the_limit_recomputed_from_its_files()
     assert best - gain <= 0.01, (gain, best)
     Ts = float(K.dt)
     z = np.exp(1j * np.concatenate([[0.0], np.geomspace(1e-2, math.pi / Ts, 4000)]) * Ts)
-    Kz = frequency_response(K, z)[:, 0, :]
     for load in (1.0, 0.0):
-        G = truck_model(LimitProblem.from_config(cfg, load=load).params(), active=True)
-        Acl, Gz = _delayed_loop(G, K, Ts, z)
-        assert np.max(np.abs(np.linalg.eigvals(Acl))) < 1.0, load
-        assert np.max(np.abs(1.0 / (1.0 - np.einsum("nk,nk->n", Kz, Gz)))) <= 2.5, load
+        _G, _Gz, radius, peak = _loop_figures(cfg, K, z, load)
+        assert radius < 1.0, load
+        assert peak <= 2.5, load

@@ -604,7 +604,9 @@ def test_the_figures_judge_a_pulse_by_the_rows_of_the_step():
         assert float(np.max(R @ y - r)) == pytest.approx(fig, abs=1e-12)
     # every sample on its upper design bound but one on the decay window, 1e-5 of its limit beyond it: the
     # worst violation is that sample's (the old rule: 1e-5 + (1 - f) μ = 9.5e-3)
-    hi, _lo = refine_mod._design_bounds(pd, data.decay_fraction)
+    from synth.benchmark.limit.solve import _design_bounds
+
+    hi, _lo = _design_bounds(pd, data.decay_fraction)
     z = hi.copy()
     k = int(np.flatnonzero(pd.t >= pd.t_decay)[0])
     z[0, k] += 1e-5 * abs(pd.upper[0])

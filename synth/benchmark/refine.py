@@ -69,7 +69,7 @@ from synth.benchmark.limit.youla import _nominal_loop
 from synth.benchmark.limit.problem import DESIGN_MARGIN, LimitProblem
 from synth.benchmark.limit.drivers import tightened
 from synth.benchmark.limit.frequency import ResponseCache
-from synth.benchmark.limit.solve import _design_bounds, _margin, _pulse_margins, _soc, _verify
+from synth.benchmark.limit.solve import _margin, _pulse_margins, _soc, _verify, _violations
 from synth.benchmark.tune import ModalController
 from synth.exceptions import ParameterError, SolverError, UnstableError
 from synth.lti.response import frequency_response
@@ -298,9 +298,8 @@ def _figures(data: LimitData, mc: ModalController, x: np.ndarray, pole_radius: f
         # against the limits less the pulse design margins (none on a passive-owned peak): the stored
         # grid holds to them what the evaluation's finer, longer one holds to the limit (measured: a
         # design held on the stored grid with no margin verified at 1.0013 x the rear tire limit)
-        hi, lo = _design_bounds(pd, data.decay_fraction)  # the steps' own bounds
-        v[f"pulse_{pd.pulse}"] = float(max(((pd.z0 - hi) / np.abs(pd.upper)[:, None]).max(),
-                                           ((lo - pd.z0) / np.abs(pd.lower)[:, None]).max()))
+        vh, vl = _violations(pd, None, data.decay_fraction, design=True)  # the steps' own rows (_pulse_rows)
+        v[f"pulse_{pd.pulse}"] = float(max(vh.max(), vl.max()))
     if data.sensitivity is not None:
         v["sensitivity"] = float(np.max(np.abs(data.sensitivity.s0)) / data.sensitivity.bound - 1.0)
     for key, sd in robust:
@@ -362,13 +361,13 @@ def _pulse_rows(data: LimitData, M: np.ndarray,
     ny = M.shape[1]
     rows, rhs = [], []
     for k_p, pd in enumerate(data.pulses):
-        hi, lo = _design_bounds(pd, data.decay_fraction)
-        if pulse_shift is not None:
-            hi, lo = hi - pulse_shift[k_p][0], lo + pulse_shift[k_p][1]
-        ZM = pd.Z @ M
+        vh, vl = _violations(pd, None, data.decay_fraction, design=True)  # the figures' own residuals
         zu, zl = np.abs(pd.upper)[:, None], np.abs(pd.lower)[:, None]
+        if pulse_shift is not None:  # the upper bounds lowered, the lower raised
+            vh, vl = vh + pulse_shift[k_p][0] / zu, vl + pulse_shift[k_p][1] / zl
+        ZM = pd.Z @ M
         rows += [(ZM / zu[:, :, None]).reshape(-1, ny), (-ZM / zl[:, :, None]).reshape(-1, ny)]
-        rhs += [((hi - pd.z0) / zu).ravel(), ((pd.z0 - lo) / zl).ravel()]
+        rhs += [(-vh).ravel(), (-vl).ravel()]
     R = np.vstack(rows) if rows else np.zeros((0, ny))
     r = np.concatenate(rhs) if rhs else np.zeros(0)
     return R, r

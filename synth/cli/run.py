@@ -98,16 +98,16 @@ def _schedule_stage(cfg, config: Path, outdir: Path, *, quiet: bool) -> None:
     import time
 
     from synth.cli.common import output_dir
-    from synth.cli.tune import _read_controller, _tune_schedule
+    from synth.cli.tune import _read_controller, _tune_schedule, default_optimizer
 
     controller = outdir / "controller.json"
     K0 = _read_controller(controller, "discrete")
     sch = cfg.schedule
-    method = "trust-region" if sch.form == "affine" else "slsqp"  # `synth tune`'s defaults (docs/tuning.md)
     console.print(f"designing the load-scheduled controller from {controller} (schedule loads {list(sch.loads)})",
                   highlight=False)
     _tune_schedule(cfg, config, controller, "discrete", K0, output_dir(outdir / "schedule", option="--out"),
-                   quiet=quiet, start=time.perf_counter(), max_iter=sch.max_iter, method=method)
+                   quiet=quiet, start=time.perf_counter(), max_iter=sch.max_iter,
+                   method=default_optimizer(cfg))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -22,6 +22,12 @@ EXIT_MISSES_SPEC = 4  # stable, but a limit is missed
 console = Console(stderr=True)
 
 
+def default_optimizer(cfg) -> str:
+    """The tuner when none is named, measured (docs/tuning.md): SLSQP for a fixed controller (and a schedule's
+    vertices, each a fixed tune at its load), the trust region for a jointly tuned affine K(θ)."""
+    return "trust-region" if cfg.schedule is not None and cfg.schedule.form == "affine" else "slsqp"
+
+
 def _loads(text: str, option: str = "--loads") -> tuple[float, ...]:
     try:
         loads = tuple(float(x) for x in text.split(",") if x.strip())
@@ -199,9 +205,8 @@ def tune_cmd(
         cfg = load_config(config)
     except SynthError as exc:
         fail_error(exc)
-    if optimizer is None:  # measured defaults (docs/tuning.md): SLSQP for a fixed controller (and a schedule's
-        # vertices, each a fixed tune at its load), the trust region for a jointly tuned affine K(θ)
-        optimizer = "trust-region" if cfg.schedule is not None and cfg.schedule.form == "affine" else "slsqp"
+    if optimizer is None:
+        optimizer = default_optimizer(cfg)
     if hold_limits and optimizer != "refine":
         raise typer.BadParameter(f"--hold-limits needs --optimizer refine (got --optimizer {optimizer})")
     if optimizer == "refine" and cfg.schedule is not None:

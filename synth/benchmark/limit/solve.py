@@ -79,10 +79,13 @@ def _design_bounds(pd: _PulseData, decay_fraction: float) -> tuple[np.ndarray, n
     return hi * (1.0 - mu)[:, None], lo * (1.0 - ml)[:, None]
 
 
-def _violations(pd: _PulseData, x: np.ndarray, decay_fraction: float) -> tuple[np.ndarray, np.ndarray]:
-    """Normalized violations ``(z - hi)/|lim|`` and ``(lo - z)/|lim|``, shape (S, T)."""
-    z = pd.z0 + pd.Z @ x
-    hi, lo = _bounds_in_time(pd, decay_fraction)
+def _violations(pd: _PulseData, x: np.ndarray | None, decay_fraction: float, *,
+                design: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Normalized violations ``(z - hi)/|lim|`` and ``(lo - z)/|lim|``, shape (S, T), of the responses at the
+    basis coefficients `x` (None: the stored nominal ``z0``); `design`: of the design bounds
+    (:func:`_design_bounds`), else of the limits in time (:func:`_bounds_in_time`)."""
+    z = pd.z0 if x is None else pd.z0 + pd.Z @ x
+    hi, lo = (_design_bounds if design else _bounds_in_time)(pd, decay_fraction)
     return (z - hi) / np.abs(pd.upper)[:, None], (lo - z) / np.abs(pd.lower)[:, None]
 
 
