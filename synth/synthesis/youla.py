@@ -23,7 +23,16 @@ realization every objective is an exact convex function of ``Θ`` with its own c
   second-order cone; ``D(Θ) = 0`` as an equality;
 - generalized H2: ``σ_max(C(Θ) L)`` (or the largest row norm per output);
 - H∞: the KYP lemma with a Lyapunov matrix of its own, ``[[AᵀX + XA, XB, C(Θ)ᵀ], [BᵀX, −γI, D(Θ)ᵀ],
-  [C(Θ), D(Θ), −γI]] ⪯ 0`` (``A`` Hurwitz, so feasibility means ``‖T‖∞ ≤ γ``).
+  [C(Θ), D(Θ), −γI]] ⪯ 0`` (``A`` Hurwitz, so feasibility means ``‖T‖∞ ≤ γ``), on realizations of at
+  most :data:`YOULA_KYP_MAX_STATES` controllable states; on larger ones (the truck: 300+ states, where the
+  KYP LMI's N² variables are out of reach) the **frequency form with exact cuts**:
+  ``σ_max(T(jω; Θ)) ≤ γ`` at the frequencies of a set ``Ω`` (second-order cones, or small LMIs for
+  matrix channels; ``T(jω; Θ)`` is affine in Θ and evaluated exactly from the nominal loop and the
+  scalar basis functions, without the large realization), then the certified H∞ norm of the step's
+  realization at the optimal Θ; where it exceeds the level, the local maxima of ``σ_max`` above it
+  (imaginary-axis eigenvalues of the Hamiltonian) join ``Ω`` and the step is re-solved (Kelley's
+  cutting planes for the semi-infinite constraint).  The relaxed optimum on ``Ω`` is a lower bound of the
+  step's exact optimum; the claim is always the certified value of the returned loop, never the grid's.
 
 So the claimed bound of each objective is its value on the loop up to the solver tolerance, and
 ``Θ = 0`` (the controller ``K0``) is feasible: a step never worsens the cost.  The attaining
@@ -55,7 +64,8 @@ from synth.lti.plant import GeneralizedPlant, resolve_signals
 from synth.synthesis.objectives import ChannelObjective, GenH2, H2, Hinf
 from synth.youla.basis import OrthonormalBasis
 
-__all__ = ["YOULA_BOUND_MARGIN", "YOULA_MAX_STATES", "YOULA_POLES", "YOULA_SOLVER_OPTIONS", "YoulaStep", "YoulaResult", "youla_basis_poles", "youla_controller", "youla_step",
+__all__ = ["HINF_CUT_ROUNDS", "HINF_CUT_RTOL", "HINF_GRID_PER_DECADE", "YOULA_BOUND_MARGIN", "YOULA_KYP_MAX_STATES",
+           "YOULA_MAX_STATES", "YOULA_POLES", "YOULA_SOLVER_OPTIONS", "YoulaStep", "YoulaResult", "youla_basis_poles", "youla_controller", "youla_step",
            "youla_refine"]
 
 #: number of basis poles per measurement of the Youla parameter
@@ -79,6 +89,20 @@ _RETRY = {"static_regularization_constant": 1e-6}
 YOULA_BOUND_MARGIN = 1e-4
 #: strictness margin of the KYP LMI
 KYP_EPS = 1e-8
+#: largest controllable realization (states) of an H∞ channel whose Youla step uses the KYP LMI; above it
+#: the frequency form with exact cuts (docs/synthesis.md "H∞ in the Youla step": measured on SGC 1997
+#: Ex. 7 and the truck)
+YOULA_KYP_MAX_STATES = 60
+#: points per decade of the frequency form's initial log grid (over the loop's and the basis' poles,
+#: a decade beyond each end), besides ω = 0, ω = ∞ (the feedthrough) and the lightly damped poles
+HINF_GRID_PER_DECADE = 12
+#: rounds of cuts of the frequency form: a step whose certified H∞ norm still exceeds its level after
+#: them is returned with that (exact) claim, and :func:`youla_refine` refuses it if a bound is broken
+HINF_CUT_ROUNDS = 12
+#: relative excess of the certified norm over the level of the frequency form that ends the cuts
+#: (a minimized H∞ objective: over the relaxed γ; a bounded one: over its bound, then times
+#: 1 + :data:`YOULA_BOUND_MARGIN` as in the step's acceptance)
+HINF_CUT_RTOL = 1e-4
 #: states whose controllability Gramian eigenvalue is below this times the largest are dropped
 #: from the H∞ realization (uncontrollable up to rounding; the result is verified independently)
 CONTROLLABLE_RTOL = 1e-11
@@ -112,6 +136,15 @@ class YoulaStep:
         Time to form the realizations and the problem (s).
     states : int
         Largest realization order of a channel (the size of the H∞ Lyapunov matrices).
+    hinf_form : str
+        ``"kyp"``, ``"frequency"`` or ``""`` (no H∞ objective).
+    frequencies : int
+        Frequencies of the frequency form at its last solve (0 otherwise).
+    cut_rounds : int
+        Solves of the frequency form (1: the initial grid sufficed).
+    relaxed_cost : float
+        The last solve's optimal cost (frequency form: a lower bound of the step's exact optimum on
+        its basis, up to the solver tolerance; ``nan`` otherwise).
     """
 
     controller: control.StateSpace
@@ -124,6 +157,10 @@ class YoulaStep:
     solve_time: float
     setup_time: float
     states: int
+    hinf_form: str = ""
+    frequencies: int = 0
+    cut_rounds: int = 0
+    relaxed_cost: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -321,6 +358,18 @@ def _affine_channel(loop: tuple[np.ndarray, ...], P: GeneralizedPlant, wi, zi, p
     return _Affine(Ab, Bb, C0, Dzw, Cr, Dr)
 
 
+def _theta_split(th: np.ndarray, nu: int, ny: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(Θ₀, Θ)`` of shapes ``(nu, ny)`` and ``(m, nu, ny)`` from the parameter vector of the step."""
+    theta0 = np.zeros((nu, ny))
+    thetas = np.zeros((m, nu, ny))
+    for r, (k, i, j) in enumerate(_theta_index(nu, ny, m)):
+        if k == 0:
+            theta0[i, j] = th[r]
+        else:
+            thetas[k - 1, i, j] = th[r]
+    return theta0, thetas
+
+
 def _theta_index(nu: int, ny: int, m: int) -> list[tuple[int, int, int]]:
     """(k, i, j) of each scalar parameter r in the order of :func:`_affine_channel` (k = 0: Θ₀)."""
     return [(k, i, j) for i in range(nu) for j in range(ny) for k in range(m + 1)]
@@ -359,6 +408,150 @@ def _controllable_basis(A: np.ndarray, B: np.ndarray, rtol: float = CONTROLLABLE
     return Q
 
 
+
+def _channel_response(loop: tuple[np.ndarray, ...], P: GeneralizedPlant, wi, zi, poles: Sequence[float],
+                      omegas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``T(jω; θ) = T0(ω) + Σ_r θ_r T_r(ω)`` of the channel of :func:`_affine_channel`, at each ``ω``.
+
+    Computed from the nominal loop (its order, not the channel realization's) and the scalar basis
+    functions: ``T0 = T_zw``, ``T_r = φ_k(jω) T_zv[:, i] T_yw[j, :]`` (``φ_0 = 1``), ``r`` in the order of
+    :func:`_theta_index`.  Returns ``T0`` of shape ``(F, mz, mw)`` and ``T_r`` of shape ``(F, R, mz, mw)``.
+    """
+    A, B, C, D, _n = loop
+    nw, nu, nz = P.nw, P.nu, P.nz
+    wl, zl = list(wi), list(zi)
+    m = len(poles)
+    Atm, btm = _tm_basis(poles)
+    nc = A.shape[0]
+    F = len(omegas)
+    pairs = [(i, j) for i in range(nu) for j in range(P.ny)]
+    T0 = np.empty((F, len(zl), len(wl)), complex)
+    Tr = np.empty((F, len(pairs) * (m + 1), len(zl), len(wl)), complex)
+    for f, w in enumerate(omegas):
+        L = C @ np.linalg.solve(1j * w * np.eye(nc) - A, B) + D if nc else D.astype(complex)
+        phi = np.concatenate([[1.0], np.linalg.solve(1j * w * np.eye(m) - Atm, btm)])
+        T0[f] = L[np.ix_(zl, wl)]
+        for q, (i, j) in enumerate(pairs):
+            base = np.outer(L[zl, nw + i], L[nz + j, wl])
+            Tr[f, q * (m + 1):(q + 1) * (m + 1)] = phi[:, None, None] * base[None]
+    return T0, Tr
+
+
+def _cascade(loop: tuple[np.ndarray, ...], P: GeneralizedPlant, wi, zi, Q: control.StateSpace | None
+             ) -> tuple[np.ndarray, ...]:
+    """A realization of ``T_zw + T_zv Q T_yw`` of order ``2 n_loop + n_Q`` (``n_loop`` for ``Q = None``).
+
+    The nominal loop driven by ``w`` gives ``z₀`` and ``e = T_yw w``; ``Q`` maps ``e`` to ``v``; a second
+    copy of the loop driven by ``v`` alone gives ``T_zv v``.  The same transfer function as
+    :func:`_affine_channel`'s realization at Θ (whose ``A`` is fixed: one loop copy per (u, y) pair), with
+    far fewer states: 88 instead of 208 on the 16-state truck, where the certified H∞ norm's cost (~N³)
+    dominated the step.  Used for the claims and the cuts, at a fixed Θ.
+    """
+    A, B, C, D, _n = loop
+    nw, nz = P.nw, P.nz
+    wl, zl = list(wi), list(zi)
+    Bw, Bv = B[:, wl], B[:, nw:]
+    Cz, Cy = C[zl, :], C[nz:, :]
+    Dzw, Dzv = D[np.ix_(zl, wl)], D[zl, nw:]
+    Dyw = D[nz:, :][:, wl]
+    nc = A.shape[0]
+    if Q is None:
+        return A, Bw, Cz, Dzw
+    Aq, Bq, Cq, Dq = (np.asarray(M, dtype=float) for M in (Q.A, Q.B, Q.C, Q.D))
+    nq = Aq.shape[0]
+    Ac = np.zeros((2 * nc + nq, 2 * nc + nq))
+    Ac[:nc, :nc] = A
+    Ac[nc:nc + nq, :nc] = Bq @ Cy
+    Ac[nc:nc + nq, nc:nc + nq] = Aq
+    Ac[nc + nq:, :nc] = Bv @ Dq @ Cy
+    Ac[nc + nq:, nc:nc + nq] = Bv @ Cq
+    Ac[nc + nq:, nc + nq:] = A
+    Bc = np.vstack([Bw, Bq @ Dyw, Bv @ Dq @ Dyw])
+    Cc = np.hstack([Cz + Dzv @ Dq @ Cy, Dzv @ Cq, Cz])
+    Dc = Dzw + Dzv @ Dq @ Dyw
+    return Ac, Bc, Cc, Dc
+
+
+def _faithful(Ab: np.ndarray, Bb: np.ndarray, C0: np.ndarray, Cr: np.ndarray, D0: np.ndarray, Dr: np.ndarray,
+              loop: tuple[np.ndarray, ...], P: GeneralizedPlant, wi, zi, poles: Sequence[float],
+              omegas: np.ndarray, rtol: float = 1e-6) -> bool:
+    """Whether the projected realization ``(Ab, Bb, C0 + Σ θ_r Cr, D0 + Σ θ_r Dr)`` is the channel.
+
+    A KYP certificate on it bounds the channel only if it is: ``Ab`` Hurwitz and, for ``T0`` and every
+    ``T_r``, the frequency response on ``omegas`` equal to :func:`_channel_response`'s (from the nominal
+    loop, exact) within ``rtol`` of the largest (1e-6: far below :data:`YOULA_BOUND_MARGIN`, which the
+    claim on the full realization then checks; SGC 1997 Ex. 7: 3e-10 from the H2 start, 3.7e-7 from the
+    LMI start, the Gramian's 1e-11 cut).  Measured on the 16-state truck (problems/fast.yaml):
+    the Gramian-range projection of a 208-state channel kept 53 states with an eigenvalue at +3.25 and
+    1 % errors below 1 rad/s; there the KYP LMI failed in Clarabel or certified another system.
+    """
+    if Ab.size and float(np.max(np.linalg.eigvals(Ab).real)) >= 0:
+        return False
+    sel = omegas[:: max(len(omegas) // 24, 1)]
+    T0, Tr = _channel_response(loop, P, wi, zi, poles, sel)
+    n = Ab.shape[0]
+    for f, w in enumerate(sel):
+        G = np.linalg.solve(1j * w * np.eye(n) - Ab, Bb)
+        E0 = C0 @ G + D0 - T0[f]
+        Er = np.einsum("rzn,nw->rzw", Cr, G) + Dr - Tr[f]
+        scale = max(float(np.max(np.abs(T0[f]))), float(np.max(np.abs(Tr[f]))), 1e-300)
+        if max(float(np.max(np.abs(E0))), float(np.max(np.abs(Er)))) > rtol * scale:
+            return False
+    return True
+
+
+def _initial_frequencies(loop_poles: np.ndarray, poles: Sequence[float]) -> np.ndarray:
+    """The frequency form's first set ``Ω``: ω = 0, a log grid of :data:`HINF_GRID_PER_DECADE` points per
+    decade from a decade below the slowest to a decade above the fastest loop or basis pole, and the
+    natural and damped frequencies of the loop's lightly damped poles (damping < 0.3)."""
+    lp = np.asarray(loop_poles)
+    mags = np.concatenate([np.abs(lp), np.asarray(poles, float)])
+    mags = mags[mags > 0]
+    lo, hi = (float(mags.min()) / 10.0, float(mags.max()) * 10.0) if mags.size else (1e-2, 1e2)
+    n = max(int(math.ceil(HINF_GRID_PER_DECADE * math.log10(hi / lo))), 2)
+    light = lp[(np.abs(lp) > 0) & (-lp.real < 0.3 * np.abs(lp))]
+    extra = np.concatenate([np.abs(light), np.abs(light.imag)])
+    return np.unique(np.concatenate([[0.0], np.geomspace(lo, hi, n), extra[extra > 0]]))
+
+
+def _peaks_above(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, level: float) -> np.ndarray:
+    """Frequencies of the local maxima of ``σ_max(C (jωI − A)⁻¹ B + D)`` above ``level`` (stable ``A``).
+
+    The band where ``σ_max ≥ level`` is bounded by the imaginary-axis eigenvalues of the Hamiltonian of
+    ``level`` (:func:`synth.lti.analysis._crossings`); in each interval between consecutive crossings whose
+    midpoint is above the level, the maximum of ``σ_max`` on 9 geometric points, refined by golden-section
+    search on its neighbours.  Empty when no frequency exceeds the level (or ``σ_max(D) ≥ level``: the
+    band reaches ω = ∞, and the feedthrough constraint already holds it).
+    """
+    from synth.lti import analysis
+
+    if D.size and float(np.linalg.norm(D, 2)) >= level:
+        return np.zeros(0)
+    w = analysis._crossings(A, B, C, D, level)
+    w = np.concatenate([[0.0], w[w > 0]])
+    sig = lambda x: float(analysis._sigma_max(A, B, C, D, np.array([x]))[0])  # noqa: E731
+    out = []
+    bands = list(zip(w[:-1], w[1:])) + [(w[-1], 10.0 * max(w[-1], 1e-6))]
+    for a, b in bands:
+        pts = np.geomspace(max(a, b * 1e-6), b, 9) if a == 0 else np.geomspace(a, b, 9)
+        vals = np.array([sig(x) for x in pts])
+        k = int(np.argmax(vals))
+        if vals[k] <= level:
+            continue
+        lo, hi = pts[max(k - 1, 0)], pts[min(k + 1, len(pts) - 1)]
+        g = (math.sqrt(5) - 1) / 2
+        for _ in range(30):  # golden section on log ω
+            x1 = math.exp(math.log(hi) - g * (math.log(hi) - math.log(lo)))
+            x2 = math.exp(math.log(lo) + g * (math.log(hi) - math.log(lo)))
+            if sig(x1) >= sig(x2):
+                hi = x2
+            else:
+                lo = x1
+        out.append(math.sqrt(lo * hi))
+        out.append(float(pts[k]))
+    return np.unique(np.array(out))
+
+
 def youla_step(
     P: GeneralizedPlant,
     objectives: Sequence[ChannelObjective],
@@ -370,6 +563,7 @@ def youla_step(
     n_poles: int = YOULA_POLES,
     solver: str = "CLARABEL",
     solver_options: Mapping[str, Any] | None = None,
+    hinf: str = "auto",
 ) -> YoulaStep:
     """One convex Youla step around ``K0``: minimize ``Σ wᵢ ‖Tᵢ(Q)‖`` s.t. ``‖Tᵢ(Q)‖ ≤ bᵢ``.
 
@@ -389,6 +583,9 @@ def youla_step(
         Number of basis poles per measurement when ``poles`` is None.
     solver, solver_options
         cvxpy SDP solver and its options.
+    hinf : {"auto", "kyp", "frequency"}
+        Form of the H∞ constraints: the KYP LMI, or the frequency form with exact cuts (module
+        docstring); ``"auto"``: the KYP LMI up to :data:`YOULA_KYP_MAX_STATES` controllable states.
 
     Returns
     -------
@@ -402,6 +599,8 @@ def youla_step(
         When the conic solver fails or reports the (always feasible) problem infeasible.
     """
     t0 = time.perf_counter()
+    if hinf not in ("auto", "kyp", "frequency"):
+        raise ParameterError(f"hinf must be 'auto', 'kyp' or 'frequency', got {hinf!r}")
     objectives = tuple(objectives)
     for o in objectives:
         if not isinstance(o, (H2, GenH2, Hinf)):
@@ -430,18 +629,23 @@ def youla_step(
     affs: list[_Affine] = []
     starts: list[float] = []
     factors: list[Any] = []
+    # H∞ channels in the frequency form: (objective index, controllable realization (A, B, C0, Cr, D0, Dr),
+    # its frequency set, wi, zi); their σ-constraints are rebuilt at every round of cuts
+    freq: list[dict[str, Any]] = []
+    from synth.lti import analysis
+
     for o, w_, b_ in zip(objectives, W, Bd):
         wi = resolve_signals(o.w, P.w, "w")
         zi = resolve_signals(o.z, P.z, "z")
         af = _affine_channel(loop, P, wi, zi, poles)
         affs.append(af)
-        states = max(states, af.A.shape[0])
         mz, N = af.C0.shape
         mw = af.B.shape[1]
         Dstack = af.Dr.reshape(R, -1).T  # vec (row-major) of D_r as columns
         Dth = af.D0.reshape(-1) + Dstack @ theta
         g = cp.Variable(nonneg=True, name=f"gamma_{o.kind}")
         if isinstance(o, (H2, GenH2)):
+            states = max(states, N)
             if np.any(Dstack != 0) or np.any(af.D0 != 0):
                 eq_rows.append(Dstack)
                 eq_rhs.append(-af.D0.reshape(-1))
@@ -460,23 +664,34 @@ def youla_step(
                     cons.append(cp.sigma_max(Mmat) <= g)
                     v0 = float(np.linalg.norm(M0, 2))
         else:
-            factors.append(None)
             # the realization is not minimal (loop copies): keep its controllable part (the range of
             # the controllability Gramian; C(θ) stays affine), in which the KYP LMI is well posed
             Vc = _controllable_basis(af.A, af.B)
             N = Vc.shape[1]
+            states = max(states, N)
             Ab = Vc.T @ af.A @ Vc
             Bb = Vc.T @ af.B
-            Cstack = (af.Cr @ Vc).reshape(R, -1).T
-            Cth = cp.reshape((af.C0 @ Vc).reshape(-1) + Cstack @ theta, (mz, N), order="C")
-            Dmat = cp.reshape(Dth, (mz, mw), order="C")
-            X = cp.Variable((N, N), symmetric=True, name="X_kyp")
-            Mk = cp.bmat([[Ab.T @ X + X @ Ab, X @ Bb, Cth.T], [Bb.T @ X, -g * np.eye(mw), Dmat.T],
-                          [Cth, Dmat, -g * np.eye(mz)]])
-            cons.append(0.5 * (Mk + Mk.T) << -KYP_EPS * np.eye(N + mw + mz))
-            from synth.lti import analysis
-
-            v0 = float(analysis.hinfnorm(control.ss(af.A, af.B, af.C0, af.D0)))
+            Cc0, Ccr = af.C0 @ Vc, af.Cr @ Vc
+            omegas0 = _initial_frequencies(eig, poles)
+            form = hinf
+            if hinf == "auto":
+                form = "kyp" if N <= YOULA_KYP_MAX_STATES and _faithful(Ab, Bb, Cc0, Ccr, af.D0, af.Dr,
+                                                                         loop, P, wi, zi, poles, omegas0) else "frequency"
+            factors.append(("hinf", form, Ab, Bb, Cc0, Ccr))
+            if form == "kyp":
+                Cstack = Ccr.reshape(R, -1).T
+                Cth = cp.reshape(Cc0.reshape(-1) + Cstack @ theta, (mz, N), order="C")
+                Dmat = cp.reshape(Dth, (mz, mw), order="C")
+                X = cp.Variable((N, N), symmetric=True, name="X_kyp")
+                Mk = cp.bmat([[Ab.T @ X + X @ Ab, X @ Bb, Cth.T], [Bb.T @ X, -g * np.eye(mw), Dmat.T],
+                              [Cth, Dmat, -g * np.eye(mz)]])
+                cons.append(0.5 * (Mk + Mk.T) << -KYP_EPS * np.eye(N + mw + mz))
+            else:
+                # ω = ∞: the feedthrough; the finite frequencies join at every round of cuts
+                Dmat = cp.reshape(Dth, (mz, mw), order="C")
+                cons.append((cp.norm(Dth, 2) if min(mz, mw) == 1 else cp.sigma_max(Dmat)) <= g)
+                freq.append({"index": len(gammas), "wi": wi, "zi": zi, "omegas": omegas0, "bound": b_})
+            v0 = float(analysis.hinfnorm(control.ss(*_cascade(loop, P, wi, zi, None))))
         if b_ is not None:
             cons.append(g <= float(b_))
         gammas.append(g)
@@ -494,43 +709,84 @@ def youla_step(
             cons.append(theta[idx0] == 0)
         else:
             cons.append(Aeq @ theta == beq)
-    prob = cp.Problem(cp.Minimize(cost if isinstance(cost, cp.Expression) else cp.Constant(0.0)), cons)
     opts = dict(YOULA_SOLVER_OPTIONS.get(solver.upper(), {}))
     opts.update(solver_options or {})
     setup = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            prob.solve(solver=solver, **opts)
-    except cp.error.SolverError as exc:
-        raise SolverError(f"Youla step: solver {solver} failed: {exc}", status="solver_error") from exc
-    solve_time = time.perf_counter() - t1
-    if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
-        raise SolverError(f"Youla step: solver {solver} returned status {prob.status!r}", status=str(prob.status))
-    th = np.asarray(theta.value, dtype=float)
-    if pinned:
-        th[idx0] = 0.0
-    elif eq_rows:  # project onto the equalities (solver residuals)
-        th = th - np.linalg.pinv(Aeq) @ (Aeq @ th - beq)
-    theta0 = np.zeros((nu, ny))
-    thetas = np.zeros((m, nu, ny))
-    for r, (k, i, j) in enumerate(_theta_index(nu, ny, m)):
-        if k == 0:
-            theta0[i, j] = th[r]
-        else:
-            thetas[k - 1, i, j] = th[r]
+    solve_time, rounds, relaxed = 0.0, 0, math.nan
+    while True:
+        rounds += 1
+        fcons = []
+        for fr in freq:  # σ_max(T(jω; θ)) ≤ γ on Ω: T affine in θ, in the real embedding [[Re, −Im], [Im, Re]]
+            t2 = time.perf_counter()
+            T0, Tr = _channel_response(loop, P, fr["wi"], fr["zi"], poles, fr["omegas"])
+            F, _R, mz, mw = Tr.shape
+            g = gammas[fr["index"]]
+            if min(mz, mw) == 1:  # a vector: σ_max is its 2-norm, one second-order cone per frequency
+                V0 = np.concatenate([T0.real.reshape(F, -1), T0.imag.reshape(F, -1)], axis=1)
+                Vr = np.concatenate([Tr.real.reshape(F, R, -1), Tr.imag.reshape(F, R, -1)], axis=2)
+                Vmat = Vr.transpose(0, 2, 1).reshape(F * V0.shape[1], R)
+                expr = cp.reshape(V0.reshape(-1) + Vmat @ theta, (F, V0.shape[1]), order="C")
+                fcons.append(cp.norm(expr, 2, axis=1) <= g)
+            else:
+                for f in range(F):
+                    Re = T0[f].real + cp.reshape(Tr[f].real.reshape(R, -1).T @ theta, (mz, mw), order="C")
+                    Im = T0[f].imag + cp.reshape(Tr[f].imag.reshape(R, -1).T @ theta, (mz, mw), order="C")
+                    fcons.append(cp.sigma_max(cp.bmat([[Re, -Im], [Im, Re]])) <= g)
+            setup += time.perf_counter() - t2
+        prob = cp.Problem(cp.Minimize(cost if isinstance(cost, cp.Expression) else cp.Constant(0.0)), cons + fcons)
+        t1 = time.perf_counter()
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                prob.solve(solver=solver, **opts)
+        except cp.error.SolverError as exc:
+            raise SolverError(f"Youla step: solver {solver} failed: {exc}", status="solver_error") from exc
+        solve_time += time.perf_counter() - t1
+        if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
+            raise SolverError(f"Youla step: solver {solver} returned status {prob.status!r}", status=str(prob.status))
+        th = np.asarray(theta.value, dtype=float)
+        if pinned:
+            th[idx0] = 0.0
+        elif eq_rows:  # project onto the equalities (solver residuals)
+            th = th - np.linalg.pinv(Aeq) @ (Aeq @ th - beq)
+        if not freq:
+            break
+        relaxed = float(prob.value)
+        # the exact (certified) H∞ norm of each frequency-form channel at θ; where it exceeds its level
+        # (the bound, or the relaxed γ of a minimized objective), the local maxima above it are cuts
+        t2 = time.perf_counter()
+        more = False
+        Qth = _q_system(*_theta_split(th, nu, ny, m), poles)
+        for fr in freq:  # on an exact realization at θ (a projection need not be faithful)
+            Ah, Bh, Ch, Dh = _cascade(loop, P, fr["wi"], fr["zi"], Qth)
+            exact = float(analysis.hinfnorm(control.ss(Ah, Bh, Ch, Dh)))
+            fr["exact"] = exact
+            level = float(fr["bound"]) if fr["bound"] is not None else float(gammas[fr["index"]].value)
+            if exact <= level * (1 + HINF_CUT_RTOL) or rounds >= HINF_CUT_ROUNDS:
+                continue
+            cuts = _peaks_above(Ah, Bh, Ch, Dh, level * (1 + 0.5 * HINF_CUT_RTOL))
+            cuts = cuts[~np.isin(cuts, fr["omegas"])]
+            if cuts.size:
+                fr["omegas"] = np.unique(np.concatenate([fr["omegas"], cuts]))
+                more = True
+        setup += time.perf_counter() - t2
+        if not more:
+            break
+    theta0, thetas = _theta_split(th, nu, ny, m)
     K = youla_controller(P, K0, theta0, thetas, poles)
+    Qth = _q_system(theta0, thetas, poles)
     # the claim: the exact value of the step's own affine realization at Θ (the solver's γ of an
     # inactive bound is anywhere between it and the bound); the caller verifies on P.lft(K)
-    from synth.lti import analysis
-
     claimed_l = []
     for g, af, o, fac in zip(gammas, affs, objectives, factors):
         if isinstance(o, Hinf):
-            Cv = af.C0 + np.tensordot(th, af.Cr, axes=1)
-            Dv = af.D0 + np.tensordot(th, af.Dr, axes=1)
-            exact = float(analysis.hinfnorm(control.ss(af.A, af.B, Cv, Dv)))
+            fr = next((fr for fr in freq if gammas[fr["index"]] is g), None)
+            if fr is not None:  # certified on the exact realization at this θ above
+                exact = fr["exact"]
+            else:
+                wi = resolve_signals(o.w, P.w, "w")
+                zi = resolve_signals(o.z, P.z, "z")
+                exact = float(analysis.hinfnorm(control.ss(*_cascade(loop, P, wi, zi, Qth))))
         else:  # the exact Gram factor at Θ (the Gramian W is exact for the fixed A, B)
             Mv = fac[0] + np.tensordot(th, fac[1], axes=1)
             if isinstance(o, H2):
@@ -541,9 +797,11 @@ def youla_step(
                 exact = float(np.linalg.norm(Mv, 2))
         claimed_l.append(exact)
     claimed = tuple(claimed_l)
+    forms = {fac[1] for fac, o in zip(factors, objectives) if isinstance(o, Hinf)}
     return YoulaStep(K, claimed, float(sum(w_ * c for w_, c in zip(W, claimed))), float(start), tuple(starts), poles,
-                     str(prob.status), solve_time, setup, states)
-
+                     str(prob.status), solve_time, setup, states, hinf_form="/".join(sorted(forms)),
+                     frequencies=int(sum(len(fr["omegas"]) for fr in freq)), cut_rounds=rounds if freq else 0,
+                     relaxed_cost=relaxed)
 
 def youla_refine(
     P: GeneralizedPlant,
@@ -601,22 +859,26 @@ def youla_refine(
             break
         st = None
         Bd = [o.bound for o in objectives] if bounds is None else list(bounds)
-        for extra, npol in ((None, n_poles), (_RETRY, n_poles), (_RETRY, n_poles + 2), (_RETRY, max(n_poles - 2, 1))):
+        has_hinf = any(isinstance(o, Hinf) for o in objectives)
+        tries = [(None, n_poles, "auto"), (_RETRY, n_poles, "auto"), (_RETRY, n_poles + 2, "auto"),
+                 (_RETRY, max(n_poles - 2, 1), "auto")] + ([(None, n_poles, "frequency")] if has_hinf else [])
+        for extra, npol, form in tries:
             opts = dict(solver_options or {})
             if extra and solver.upper() == "CLARABEL":
                 opts.update(extra)
             elif extra:
                 continue
+            label = f"{npol} poles{', regularized' if extra else ''}{', H∞ frequency form' if form != 'auto' else ''}"
             try:
                 cand = youla_step(P, objectives, K, weights=weights, bounds=bounds, n_poles=npol, solver=solver,
-                                  solver_options=opts)
+                                  solver_options=opts, hinf=form)
             except SolverError as exc:
-                events.append(f"Youla step {it + 1} ({npol} poles{', regularized' if extra else ''}) failed: {exc}")
+                events.append(f"Youla step {it + 1} ({label}) failed: {exc}")
                 continue
             over = [i for i, (c, b) in enumerate(zip(cand.claimed, Bd))
                     if b is not None and not c <= b * (1 + YOULA_BOUND_MARGIN)]
             if over:
-                events.append(f"Youla step {it + 1} ({npol} poles): bound(s) {over} not met by the exact value of "
+                events.append(f"Youla step {it + 1} ({label}): bound(s) {over} not met by the exact value of "
                               f"the step's loop ({[cand.claimed[i] for i in over]}); retried")
                 continue
             st = cand
@@ -625,7 +887,9 @@ def youla_refine(
             break
         steps.append(st)
         ref = cost if claimed else st.start_cost
-        events.append(f"Youla step {it + 1} ({st.states} states, {len(st.poles)} poles): cost {ref:.6g} -> "
+        form = (f", H∞ frequency form: {st.frequencies} frequencies, {st.cut_rounds} solves, relaxed cost "
+                f"{st.relaxed_cost:.6g}" if st.hinf_form == "frequency" else "")
+        events.append(f"Youla step {it + 1} ({st.states} states, {len(st.poles)} poles{form}): cost {ref:.6g} -> "
                       f"{st.cost:.6g}, controller order {st.controller.nstates}, {st.solve_time:.2f} s")
         if not st.cost < ref * (1 - improve) and claimed:
             break
