@@ -24,6 +24,11 @@ of :data:`TIMING_REPEATS` runs.
 ``mixed_sgc_ex7`` is the trade-off min H2 s.t. H∞ ≤ b of SGC 1997 Ex. 7 (:data:`MIXED_BOUNDS`): the
 LMI alone (``refine=False``) and the default (convex Youla refinement), claims against values
 recomputed here.
+``mixed_truck`` is min H2 of the comfort channel s.t. H∞ of the working-space channel (road and sensor
+noise → rear suspension and tire deflection) ≤ f × its value at the H2 optimum (:data:`TRUCK_FACTORS`)
+on the design plants of ``problems/fast.yaml`` (16 states) and ``problems/default.yaml`` (29 states):
+claims against values recomputed here, the H2 optimum beside, wall time and the process's peak
+resident memory after the row (``ru_maxrss``; the truck rows run first, so it is theirs).
 """
 
 from __future__ import annotations
@@ -247,6 +252,57 @@ def run_mixed() -> list[dict]:
     return rows
 
 
+#: H∞ bounds of the truck rows, relative to the channel's H∞ norm at the H2 optimum
+TRUCK_FACTORS = (0.9, 0.7)
+TRUCK_PROBLEMS = ("problems/fast.yaml", "problems/default.yaml")
+
+
+def run_truck_mixed() -> list[dict]:
+    """The truck's mixed H2 / H∞ design (module docstring); the default engine path."""
+    import resource
+
+    from synth.benchmark import pipeline
+    from synth.benchmark.config import load_config
+
+    rows = []
+    for prob_file in TRUCK_PROBLEMS:
+        cfg = load_config(str(ROOT / prob_file))
+        cfg = cfg.model_copy(update={"solver": cfg.solver.model_copy(update={"method": "auto"})})
+        _tp, _tp10, objs, prob, _ = pipeline._prepare(cfg, None)
+        P = prob.plant
+        comfort, work = objs[0], objs[1]
+        wi, zi = [P.w.index(x) for x in work.w], [P.z.index(x) for x in work.z]
+        w2, z2 = [P.w.index(x) for x in comfort.w], [P.z.index(x) for x in comfort.z]
+
+        def values(K):
+            cl = P.lft(K)  # recomputed here
+            A, B, C, D = (np.asarray(M) for M in (cl.A, cl.B, cl.C, cl.D))
+            if spectral_abscissa(cl) >= 0:
+                return math.inf, math.inf
+            return (float(synth.h2norm(control.ss(A, B[:, w2], C[z2], D[np.ix_(z2, w2)]))),
+                    float(synth.hinfnorm(control.ss(A, B[:, wi], C[zi], D[np.ix_(zi, wi)]))))
+
+        h2opt = synth.synthesize(P, [synth.H2(w=comfort.w, z=comfort.z)])
+        h2_0, hinf_0 = values(h2opt.controller)
+        for f in TRUCK_FACTORS:
+            b = f * hinf_0
+            t0 = time.perf_counter()
+            r = synth.synthesize(P, [synth.H2(w=comfort.w, z=comfort.z), synth.Hinf(w=work.w, z=work.z, bound=b)],
+                                 check=False)
+            dt = time.perf_counter() - t0
+            h2, hinf = values(r.controller)
+            c2, ci = r.objectives
+            rows.append({"problem": prob_file, "states": P.nx, "factor": f, "bound": b, "path": r.diagnostics.method,
+                         "h2_optimum": h2_0, "h2_claimed": c2.bound, "h2_verified": h2, "hinf_claimed": ci.bound,
+                         "hinf_verified": hinf, "h2_claim_ratio": c2.bound / h2, "hinf_claim_ratio": ci.bound / hinf,
+                         "h2_over_optimum": h2 / h2_0 - 1, "hinf_within_bound": bool(hinf <= b),
+                         "controller_order": int(r.controller.nstates), "seconds": dt,
+                         "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024})
+            print(f"truck {P.nx} states f={f}: {r.diagnostics.method} H2 {c2.bound:.6g}/{h2:.6g} (optimum {h2_0:.6g}) "
+                  f"H∞ {ci.bound:.6g}/{hinf:.6g} ≤ {b:.6g} order {r.controller.nstates} {dt:.1f} s", flush=True)
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--orders", type=int, nargs="+", default=[6, 12, 20, 30])
@@ -254,8 +310,10 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--out", default="results/bench_engine.json")
     ap.add_argument("--no-mixed", action="store_true", help="skip the SGC Ex. 7 mixed trade-off")
+    ap.add_argument("--no-truck", action="store_true", help="skip the truck's mixed H2 / H∞ rows")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
+    truck = run_truck_mixed() if not a.no_truck else []
     rows = run(a.orders, a.lmi_orders, a.seeds)
     summary = {}
     for m in sorted({r["method"] for r in rows}):
@@ -289,6 +347,7 @@ def main(argv=None) -> int:
         "lmi_overhead_vs_plain_sgc_median_by_order": overhead,
         "lmi_overhead_solve_only_median_by_order": overhead_solve,
         "mixed_sgc_ex7": mixed,
+        "mixed_truck": truck,
         "wall_seconds": time.perf_counter() - t0,
     }
     path = ROOT / a.out

@@ -120,3 +120,49 @@ def test_bad_hinf_form_is_a_clear_error():
     K0 = synth.synthesize(P, [synth.H2(z=SGC7_Z2)]).controller
     with pytest.raises(ParameterError, match=r"hinf must be 'auto', 'kyp' or 'frequency', got 'lmi'"):
         Y.youla_step(P, [synth.H2(z=SGC7_Z2), synth.Hinf(z=SGC7_ZINF, bound=20.0)], K0, hinf="lmi")
+
+
+@pytest.fixture(scope="module")
+def truck_fast():
+    from pathlib import Path
+
+    from synth.benchmark import pipeline
+    from synth.benchmark.config import load_config
+
+    cfg = load_config(str(Path(__file__).resolve().parents[1] / "problems" / "fast.yaml"))
+    cfg = cfg.model_copy(update={"solver": cfg.solver.model_copy(update={"method": "auto"})})
+    _tp, _tp10, objs, prob, _ = pipeline._prepare(cfg, None)
+    return prob.plant, objs[0], objs[1]
+
+
+def _values(P, K, ch2, chinf):
+    cl = P.lft(K)
+    A, B, C, D = (np.asarray(M) for M in (cl.A, cl.B, cl.C, cl.D))
+    assert np.max(np.linalg.eigvals(A).real) < 0
+
+    def sub(ch):
+        wi, zi = [P.w.index(x) for x in ch.w], [P.z.index(x) for x in ch.z]
+        return control.ss(A, B[:, wi], C[zi], D[np.ix_(zi, wi)])
+
+    return synth.h2norm(sub(ch2)), synth.hinfnorm(sub(chinf))
+
+
+def test_truck_mixed_h2_hinf_bounds_are_the_verified_values(truck_fast):
+    # issue 12 item 3 on the truck, with an H∞ bound: min H2 comfort s.t. H∞ of the working-space
+    # channel ≤ 0.7 × its value at the H2 optimum (16-state design plant of problems/fast.yaml).  Before
+    # the frequency form every KYP step failed in Clarabel and the LMI controller was kept: H2 0.691
+    # claimed / 0.650 verified, H∞ 1.512 claimed / 0.964 verified (measured, session 10)
+    P, comfort, work = truck_fast
+    h2opt = synth.synthesize(P, [synth.H2(w=comfort.w, z=comfort.z)])
+    h2_0, hinf_0 = _values(P, h2opt.controller, comfort, work)
+    b = 0.7 * hinf_0
+    r = synth.synthesize(P, [synth.H2(w=comfort.w, z=comfort.z), synth.Hinf(w=work.w, z=work.z, bound=b)])
+    h2, hinf = _values(P, r.controller, comfort, work)  # recomputed on P.lft(K)
+    assert r.diagnostics.method.endswith("+youla") and r.verified
+    assert hinf <= b  # the bound holds as it is
+    c2, ci = r.objectives
+    assert c2.bound == pytest.approx(h2, rel=1e-6) and ci.bound == pytest.approx(hinf, rel=1e-6)
+    # the H2 optimum is a lower bound; the 30 % cut of the H∞ norm costs 0.47 % of H2 (measured 0.61153
+    # against 0.60865): within 1 %
+    assert h2_0 * (1 - 1e-9) <= h2 <= 1.01 * h2_0
+    assert any("H∞ frequency form" in e for e in r.diagnostics.events)
