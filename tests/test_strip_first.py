@@ -45,19 +45,14 @@ FIXED_MODE_PLANTS = {
 }
 
 
-_UNRESOLVED = pytest.mark.xfail(strict=True, reason=(
-    "session 8: the DC servo's weight pole at -2e-7 leaves the loop's frequency response unresolved in double "
-    "precision near 1e-8 rad/s: AB13DD gave 4.547 for the exact path's loop, the certified hinfnorm 21.2 (two "
-    "realizations agree to 1e-6 there), a 200 000-point grid 61.9 (the realizations disagree); the exact path's "
-    "verified optimum (bisection on verified loops) rose from 4.549 to 5.395, and the gamma-test passes at 0.95 x it"))
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=_UNRESOLVED) if n == "julia_dc_servo" else n
-                                  for n in sorted(FIXED_MODE_PLANTS)])
+@pytest.mark.parametrize("name", sorted(FIXED_MODE_PLANTS))
 def test_gamma_test_on_fixed_mode_plants_brackets_the_verified_optimum(name):
     # on the LMI plant (the one the strip-first solve tests): never a failure at a γ some verified
     # loop achieves (SB10FD bisected on verified loops: hinf_exact), a pass 1 % above it, a failure
-    # 5 % below it (before the symplectic balancing every one of these tests was inconclusive)
+    # 5 % below it (before the symplectic balancing every one of these tests was inconclusive).  The DC servo was a
+    # strict xfail until session 10: its scaled-coordinate loops are unresolved in double precision below 1e-6
+    # rad/s, and hinfnorm took σ_max(G(0)) unchecked (5.958 for a true 4.730, tests/test_analysis.py), failing
+    # loops that meet their γ: the bisection ended at 5.395; with every value resolved it ends at 4.549
     P = FIXED_MODE_PLANTS[name]()
     sp = SynthesisProblem(P, [synth.Hinf()])
     Pt = sp._Ps_lmi

@@ -150,8 +150,10 @@ def hinfnorm(sys: control.StateSpace, tol: float = 1e-8) -> float:
         return float(np.linalg.norm(D, 2)) if D.size else 0.0
     if not _stable(A):
         return math.inf
-    g0 = float(control.norm(sys, "inf", tol=tol, print_warning=False))
-    return _certified_peak(A, B, C, D, g0, tol)
+    if np.any(np.isclose(np.linalg.eigvals(A).real, 0.0)):
+        return math.inf  # python-control's norm() rule: a pole within 1e-8 of the axis
+    g0, f0 = control.linfnorm(sys, tol)
+    return _certified_peak(A, B, C, D, float(g0), tol, f0=float(f0))
 
 
 def _sigma_max(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, omega: np.ndarray) -> np.ndarray:
@@ -179,45 +181,206 @@ def _crossings(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, gamma
 
 
 def _certified_peak(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, g0: float, tol: float,
-                    max_iter: int = 60) -> float:
-    """The H∞ norm of a stable continuous system from AB13DD's value `g0`, checked and if need be raised by the
-    level-set iteration of Bruinsma and Steinbuch (1990): while the Hamiltonian of ``γ = g (1 + 2 tol)`` has
-    imaginary-axis eigenvalues (frequencies where ``σ_max(G) ≥ γ``), ``g`` becomes the largest ``σ_max`` at
-    their interval midpoints; a 400-point log grid over the poles' range is evaluated too, and every value is
-    taken only where the given and a balanced realization agree to 1e-6.  On return no resolved frequency
-    reaches ``g (1 + 2 tol)``; a pole within the test's tolerance of the axis leaves the figure unresolved
-    (docs/synthesis.md).  (AB13DD alone was measured to return a local peak: 5.98 for a norm of 6.79,
-    tests/test_analysis.py.)"""
-    g = max(g0, float(np.linalg.norm(D, 2)) if D.size else 0.0, float(_sigma_max(A, B, C, D, np.zeros(1))[0]))
-    if not math.isfinite(g):
-        return math.inf  # a loop on the edge of stability (AB13DD's own answer, or G(0) not finite)
+                    max_iter: int = 60, f0: float | None = None) -> float:
+    """The H∞ norm of a stable continuous system from AB13DD's value `g0` (at frequency `f0`), checked and if need
+    be raised by the level-set iteration of Bruinsma and Steinbuch (1990): while the Hamiltonian of
+    ``γ = g (1 + 2 tol)`` has imaginary-axis eigenvalues (frequencies where ``σ_max(G) ≥ γ``, in the given or the
+    balanced realization), ``g`` becomes the largest ``σ_max`` at their interval midpoints; ``ω = 0``, `f0`, the
+    poles' magnitudes and a 400-point log grid over the poles' range are evaluated too.  Every value is
+    *resolved* (:func:`_resolved_max`): taken from double precision only where a first-order rounding bound is
+    within ``tol`` of it, else, where it could raise the figure, by iterative refinement with twice-working
+    precision residuals, else in mpmath — never dropped, never taken unchecked (docs/synthesis.md: the DC servo's
+    loops, whose double-precision response is off by up to 130 % below 1e-6 rad/s).  AB13DD's `g0` is kept only
+    where its frequency reproduces it to ``tol``.  (AB13DD alone was measured to return a local peak: 5.98 for a
+    norm of 6.79, tests/test_analysis.py.)"""
     Ab, Tb = sla.matrix_balance(A, permute=False)
     Bb, Cb = np.linalg.solve(Tb, B), C @ Tb
-
-    def resolved_max(omega: np.ndarray) -> float:
-        # each value twice, in the given and in a balanced realization: where the two disagree the frequency
-        # response is not resolved in double precision and the point is not taken
-        s1, s2 = _sigma_max(A, B, C, D, omega), _sigma_max(Ab, Bb, Cb, D, omega)
-        ok = np.abs(s1 - s2) <= 1e-6 * np.maximum(np.abs(s1), 1e-300)
-        return float(np.max(s1[ok])) if ok.any() else -math.inf
-
-    # a log grid over the poles' range as well: the level-set test's imaginary-axis eigenvalues are ambiguous
-    # where poles lie within its tolerance of the axis (measured: a weight pole at -2e-7, AB13DD 4.547 for a
-    # loop whose gain is 62 at 1e-8 rad/s)
+    g = float(np.linalg.norm(D, 2)) if D.size else 0.0
+    pts = [0.0]
+    if f0 is not None and math.isfinite(f0) and f0 > 0:
+        pts.append(float(f0))
     mags = np.abs(np.linalg.eigvals(A))
     mags = mags[mags > 0]
-    if mags.size:
-        g = max(g, resolved_max(np.geomspace(mags.min() / 100.0, mags.max() * 100.0, 400)))
+    grid = np.geomspace(mags.min() / 100.0, mags.max() * 100.0, 400) if mags.size else np.zeros(0)
+    first = np.concatenate([pts, mags, grid])
+    if f0 is not None and math.isfinite(g0):
+        v0 = _resolved_max(A, B, C, D, Ab, Bb, Cb, np.array(pts[-1:]), g, tol)
+        if abs(v0 - g0) <= tol * max(abs(g0), 1e-300):
+            g = max(g, g0)  # AB13DD reproduced at its frequency
+    elif not math.isfinite(g0):
+        return math.inf  # a loop on the edge of stability (AB13DD's own answer)
+    g = max(g, _resolved_max(A, B, C, D, Ab, Bb, Cb, first, g, tol))
+    if not math.isfinite(g):
+        return math.inf  # G(0) not finite
     for _ in range(max_iter):
-        w = _crossings(A, B, C, D, g * (1.0 + 2.0 * tol))
+        gam = g * (1.0 + 2.0 * tol)
+        w = np.unique(np.concatenate([_crossings(A, B, C, D, gam), _crossings(Ab, Bb, Cb, D, gam)]))
         if w.size == 0:
             return g
         cand = np.concatenate([w, 0.5 * (w[:-1] + w[1:]), [0.5 * w[0]]])
-        new = resolved_max(cand)
+        new = _resolved_max(A, B, C, D, Ab, Bb, Cb, cand, g, tol)
         if new <= g * (1.0 + tol):  # the crossings are rounding: nothing above g by more than tol
             return g
         g = new
     raise SolverError(f"the H∞ norm's level-set iteration did not settle in {max_iter} steps (last {g:.6g})")
+
+
+def _resolved_max(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, Ab: np.ndarray, Bb: np.ndarray,
+                  Cb: np.ndarray, omega: np.ndarray, g: float, tol: float) -> float:
+    """The largest ``σ_max(G(jω))`` over `omega`, each value that could exceed ``g (1 + tol)`` resolved to ``tol``.
+
+    Values come from the balanced realization ``(Ab, Bb, Cb, D)`` with :func:`_sigma_max_bounded`; those whose bound
+    exceeds ``tol`` of them and that could raise the figure are recomputed by :func:`_sigma_max_refined`, and
+    those that refinement does not settle (``cond(jωI − A) u ≳ 1``) in mpmath on the given data at a precision
+    chosen from the double bound and confirmed at 20 more digits (``n ≤ MP_MAX_STATES``; above it a
+    ``SolverError`` names the unresolved band).  Values that cannot raise the figure are not refined."""
+    if omega.size == 0:
+        return -math.inf
+    s, e = _sigma_max_bounded(Ab, Bb, Cb, D, omega)
+    ok = e <= tol * s
+    best = max(g, float(np.max(s[ok])) if ok.any() else -math.inf)
+    todo = np.flatnonzero(~ok & (s + e > best * (1.0 + tol)))
+    if todo.size == 0:
+        return float(np.max(s[ok])) if ok.any() else -math.inf
+    r, est = _sigma_max_refined(Ab, Bb, Cb, D, omega[todo])
+    vals = list(s[ok])
+    bad = []
+    for i, v, q in zip(todo, r, est):
+        (vals.append(float(v)) if q <= tol * v else bad.append(i))
+    if bad and A.shape[0] > MP_MAX_STATES:
+        band = omega[bad]
+        raise SolverError(
+            f"the H∞ norm is unresolved: σ_max(G(jω)) at {band.size} frequencies in [{band.min():.3g}, "
+            f"{band.max():.3g}] rad/s is not resolved to {tol:g} in double precision nor by iterative refinement "
+            f"(first-order rounding bound up to {float(np.max(e[bad] / s[bad])):.3g} of the value), and {A.shape[0]} "
+            f"states > MP_MAX_STATES = {MP_MAX_STATES} for the extended-precision evaluation")
+    for i in bad:
+        digits = 20 + int(math.ceil(math.log10(max(e[i] / max(s[i], 1e-300), 1.0) / _U)))
+        v1 = _sigma_max_mp(A, B, C, D, float(omega[i]), digits)
+        v2 = _sigma_max_mp(A, B, C, D, float(omega[i]), digits + 20)
+        if abs(v1 - v2) > tol * abs(v2):
+            raise SolverError(f"the H∞ norm is unresolved at ω = {omega[i]:.6g} rad/s even at {digits} digits "
+                              f"(σ_max {v1:.10g} vs {v2:.10g} at {digits + 20})")
+        vals.append(v2)
+    return max(vals) if vals else -math.inf
+
+
+_U = np.finfo(float).eps / 2  # unit roundoff
+_SPLIT = 134217729.0  # 2**27 + 1, Dekker's splitting constant
+#: most states for which an evaluation that iterative refinement does not settle is redone in mpmath
+MP_MAX_STATES = 40
+
+
+def _sigma_max_bounded(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
+                       omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``σ_max(G(jω))`` in double precision with a first-order bound of its rounding error.
+
+    The LU solve ``(M + ΔM) x̂ = B`` (``M = jωI − A``, partial pivoting) has ``|ΔM| ≤ γ P|L||U|`` (Higham,
+    *Accuracy and Stability of Numerical Algorithms*, 2nd ed., Thm 9.4), so ``|x − x̂| ≲ γ |M⁻¹| P|L||U| |x̂|`` and
+    ``|σ̂ − σ| ≤ ‖Ĝ − G‖₂ ≲ γ ‖|C| |M⁻¹| P|L||U| |x̂| + |C||x̂| + |D|‖_F + γ σ̂`` with ``γ = 8 (n + 2) u``
+    (the factor 8 for complex arithmetic).  Conservative: measured 80-1300× the true error on the DC servo's
+    loops, and up to 1e9× on a 60-state high-gain loop (signs cancel in ``M⁻¹``)."""
+    n, m = B.shape
+    eye = np.eye(n)
+    aC, aD = np.abs(C), np.abs(D)
+    k = 8.0 * (n + 2) * _U
+    s, e = np.empty(len(omega)), np.empty(len(omega))
+    for i, w in enumerate(omega):
+        P, L, U = sla.lu(1j * w * eye - A, check_finite=False)
+        Z = sla.solve_triangular(U, sla.solve_triangular(L, P.T @ np.hstack([B, eye]), lower=True,
+                                                         unit_diagonal=True, check_finite=False), check_finite=False)
+        X, Mi = Z[:, :m], Z[:, m:]
+        aX = np.abs(X)
+        s[i] = np.linalg.norm(C @ X + D, 2)
+        E = aC @ (np.abs(Mi) @ (P @ (np.abs(L) @ (np.abs(U) @ aX)))) + aC @ aX + aD
+        e[i] = k * (float(np.linalg.norm(E)) + s[i])
+    return s, e
+
+
+def _two_sum(a, b):
+    s = a + b
+    z = s - a
+    return s, (a - (s - z)) + (b - z)
+
+
+def _two_prod(a, b):
+    p = a * b
+    ah = _SPLIT * a
+    ah = ah - (ah - a)
+    bh = _SPLIT * b
+    bh = bh - (bh - b)
+    al, bl = a - ah, b - bh
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+def _dot2(terms) -> np.ndarray:
+    """``Σ`` of the terms (arrays, or ``(M, X)`` pairs standing for ``M @ X[k]`` over a stack ``X``) in twice the
+    working precision, then rounded (Ogita, Rump and Oishi 2005, Dot2: error-free products and sums)."""
+    s = c = None
+    for t in terms:
+        parts = ([_two_prod(t[0][None, :, j:j + 1], t[1][:, j:j + 1, :]) for j in range(t[0].shape[1])]
+                 if isinstance(t, tuple) else [(t, 0.0)])
+        for p, q in parts:
+            if s is None:
+                s, c = p + 0.0, q + np.zeros_like(p)
+            else:
+                s, err = _two_sum(s, p)
+                c = c + (err + q)
+    return s + c
+
+
+def _sigma_max_refined(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, omega: np.ndarray,
+                       steps: int = 10) -> tuple[np.ndarray, np.ndarray]:
+    """``σ_max(G(jω))`` by iterative refinement with residuals in twice the working precision.
+
+    ``x`` is kept as an unevaluated sum ``x_h + x_l``; each step computes ``r = B − (jωI − A) x`` and ``G = C x + D``
+    by :func:`_dot2` and corrects ``x`` by the double LU solve of ``r`` (mixed-precision refinement, Higham 2002
+    §12.1, LAPACK's extra-precise ``xGERFSX``): it converges to twice-working accuracy while ``cond(M) u < 1``.
+    Returns the values and the change of ``‖G‖`` in the last step (``inf`` where the steps did not contract),
+    an estimate of the remaining error."""
+    K, (n, m) = len(omega), B.shape
+    M = 1j * omega[:, None, None] * np.eye(n)[None] - A[None]
+    Bs = np.broadcast_to(B, (K, n, m))
+    Ds = np.broadcast_to(D, (K,) + D.shape)
+    wv = omega[:, None, None]
+    xrh, xrl, xih, xil = (np.zeros((K, n, m)) for _ in range(4))
+    s = np.zeros(K)
+    est = np.full(K, math.inf)
+    last = np.full(K, math.inf)
+    for _ in range(steps):
+        rr = _dot2([Bs, (A, xrh), (A, xrl), wv * xih, wv * xil])
+        ri = _dot2([(A, xih), (A, xil), -wv * xrh, -wv * xrl])
+        d = np.linalg.solve(M, rr + 1j * ri)
+        for h, lo, dd in ((xrh, xrl, d.real), (xih, xil, d.imag)):
+            t, err = _two_sum(h, dd)
+            h[...], lo[...] = _two_sum(t, lo + err)
+        G = _dot2([Ds, (C, xrh), (C, xrl)]) + 1j * _dot2([(C, xih), (C, xil)])
+        new = np.linalg.norm(G, 2, axis=(1, 2))
+        change = np.abs(new - s) + np.linalg.norm(C @ d, axis=(1, 2)) * _U  # the correction's own rounding
+        est = np.where(change <= 0.5 * last, change, np.where(np.isfinite(last), np.maximum(est, change), change))
+        last, s = change, new
+        if np.all(change <= 4 * _U * np.maximum(s, 1e-300)):
+            break
+    return s, est
+
+
+def _sigma_max_mp(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, w: float, digits: int) -> float:
+    """``σ_max(G(jw))`` of the given (exact binary) data in mpmath at `digits` decimal digits."""
+    import mpmath
+
+    with mpmath.workdps(digits):
+        n = A.shape[0]
+        Am, Bm, Cm, Dm = (mpmath.matrix(np.asarray(X, dtype=float).tolist()) for X in (A, B, C, D))
+        Mm = mpmath.mpc(0, w) * mpmath.eye(n) - Am
+        X = mpmath.matrix(n, Bm.cols)
+        for j in range(Bm.cols):
+            xj = mpmath.lu_solve(Mm, Bm.column(j))
+            for i in range(n):
+                X[i, j] = xj[i]
+        G = Cm * X + Dm
+        if G.rows == 1 or G.cols == 1:
+            return float(mpmath.sqrt(sum(abs(G[i, j]) ** 2 for i in range(G.rows) for j in range(G.cols))))
+        return float(max(mpmath.svd_c(G, compute_uv=False)))
 
 
 def genh2norm(sys: control.StateSpace, per_output: bool = False) -> float:
