@@ -173,3 +173,86 @@ def test_discrete_hinfnorm_finds_the_truck_sensitivity_peak_that_ab13dds_discret
     g, peak = synth.hinfnorm(S, tol=1e-10), _grid_peak(S)
     assert peak == pytest.approx(2.9916, abs=2e-4)
     assert peak * (1 - 1e-9) <= g <= peak * (1 + 1e-4)
+
+
+# ---------------------------------------------------------------- values double precision cannot resolve
+def _dc_servo_scaled_loop(gamma):
+    """The DC servo's loop in the exact path's scaled coordinates (``SynthesisProblem._Ps``: the weight state
+    with its pole at −2e-7 scaled by 2^35, ``B1`` 2.9e-10, ``C1`` 6.9e10), closed by SB10FD's central
+    controller at `gamma` — the loops of ``hinf_exact``'s bisection (tests/test_strip_first.py)."""
+    from reference_problems import julia_dc_servo
+    from synth.synthesis.lmi import SynthesisProblem
+    from synth.synthesis.riccati import _sb10fd
+
+    P = julia_dc_servo()
+    Ps = SynthesisProblem(P, [synth.Hinf()])._Ps
+    K = _sb10fd(Ps, list(range(P.nw)), list(range(P.nz)), gamma)
+    return Ps.lft(control.ss(K.A, K.B, K.C, K.D, inputs=list(Ps.y), outputs=list(Ps.u)))
+
+
+def _mp_sigma(cl, w, dps=50):
+    from synth.lti.analysis import _sigma_max_mp
+
+    return _sigma_max_mp(*(np.asarray(M, dtype=float) for M in (cl.A, cl.B, cl.C, cl.D)), float(w), dps)
+
+
+def _mp_crosses(cl, gamma, dps=50):
+    """Whether the Hamiltonian of `gamma` has an eigenvalue on the imaginary axis, i.e. σ_max(G(jω)) = γ at some ω
+    (Boyd–Balakrishnan–Kabamba), decided in mpmath at `dps` digits on the given (exact binary) data: an eigenvalue
+    counts as imaginary when ``|Re λ| ≤ 10^(15 − dps) ‖H‖₁`` (‖H‖₁ ≈ 2e22 here: 2e-13 at 50 digits, far above the
+    rounding and far below the smallest true |Re λ|, the fixed mode's 2e-7)."""
+    import mpmath as mp
+
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (cl.A, cl.B, cl.C, cl.D))
+    with mp.workdps(dps):
+        Am, Bm, Cm, Dm = (mp.matrix(M.tolist()) for M in (A, B, C, D))
+        g = mp.mpf(gamma)
+        Ri = (Dm.T * Dm - g**2 * mp.eye(Dm.cols)) ** -1
+        Si = (Dm * Dm.T - g**2 * mp.eye(Dm.rows)) ** -1
+        blocks = [[Am - Bm * Ri * Dm.T * Cm, -g * Bm * Ri * Bm.T], [g * Cm.T * Si * Cm, -Am.T + Cm.T * Dm * Ri * Bm.T]]
+        n = A.shape[0]
+        H = mp.zeros(2 * n)
+        for bi in range(2):
+            for bj in range(2):
+                for i in range(n):
+                    for j in range(n):
+                        H[bi * n + i, bj * n + j] = blocks[bi][bj][i, j]
+        ev = mp.eig(H, left=False, right=False)
+        tiny = mp.mpf(10) ** (15 - dps) * mp.mnorm(H, 1)
+        return any(abs(mp.re(e)) <= tiny for e in ev)
+
+
+@pytest.mark.parametrize("gamma", [4.75, 5.65])
+def test_hinfnorm_on_the_dc_servo_scaled_loop_equals_the_extended_precision_norm(gamma):
+    """Ground truth by an evaluation that shares no double rounding: the H∞ norm of the given double realization,
+    bracketed by the 50-digit level-set test (no crossing at ``h (1 + 1e-7)``, a crossing at ``h (1 − 1e-7)``;
+    1e-7 is 10× hinfnorm's ``tol``-level slack 2e-8 and far below the 25 % error double precision makes here).
+    The double response of this realization is off by 10-130 % below 1e-6 rad/s (a near-cancellation of the
+    weight's near-integrator with the controller that holds only to rounding in these coordinates): session 8's
+    hinfnorm took σ_max(G(0)) unchecked (5.958 for a true 4.730 on the bisection's loop at γ = 4.7568) and
+    failed loops that meet their γ."""
+    from synth.lti.analysis import _sigma_max
+
+    cl = _dc_servo_scaled_loop(gamma)
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (cl.A, cl.B, cl.C, cl.D))
+    lo = np.array([0.0, 1e-9, 1e-8, 1e-7])
+    dbl, ext = _sigma_max(A, B, C, D, lo), np.array([_mp_sigma(cl, w) for w in lo])
+    assert np.max(np.abs(dbl - ext) / ext) > 0.1  # the hazard is real: double precision does not resolve it
+    h = synth.hinfnorm(cl)
+    assert 4.5 < h < 1.1 * gamma  # near its γ (SB10FD's central controller; not monotone in γ here)
+    assert not _mp_crosses(cl, h * (1 + 1e-7)) and _mp_crosses(cl, h * (1 - 1e-7))
+    assert h >= max(ext) * (1 - 1e-9)  # never below the extended-precision values at low frequency
+
+
+@pytest.mark.parametrize("gamma", [4.75, 8.0, 16.0])
+def test_hinfnorm_is_never_below_extended_precision_at_the_frequencies_it_checks(gamma):
+    """Invariant: on near-cancellation loops (the DC servo's scaled loops: their double response is unresolved
+    below 1e-6 rad/s) hinfnorm is at least the 50-digit σ_max at ω = 0, at the poles' magnitudes and on every
+    10th point of its 400-point grid over the poles' range (the frequencies it evaluates)."""
+    cl = _dc_servo_scaled_loop(gamma)
+    h = synth.hinfnorm(cl)
+    mags = np.abs(np.linalg.eigvals(np.asarray(cl.A)))
+    grid = np.geomspace(mags.min() / 100.0, mags.max() * 100.0, 400)[::10]
+    ext = [_mp_sigma(cl, w, 40) for w in np.concatenate([[0.0], mags, grid])]
+    assert h >= max(ext) * (1 - 1e-9)
+    assert h <= max(ext) * 1.05  # and not the rounding: these loops are flat within 5 % below their peak
