@@ -1,7 +1,8 @@
 """System norms of stable continuous-time systems, by paths independent of the synthesis.
 
 - :func:`h2norm` — observability Gramian (scipy Bartels–Stewart Lyapunov solver).
-- :func:`hinfnorm` — python-control ``norm(sys, inf)`` (slycot AB13DD, Bruinsma–Steinbuch); discrete
+- :func:`hinfnorm` — slycot AB13DD checked by a level-set test on resolved values (double precision with a
+  rounding bound, refinement or mpmath where it does not resolve them); discrete
   systems through the norm-preserving bilinear map :func:`bilinear_continuous`.
 - :func:`genh2norm` — controllability Gramian, energy-to-peak gain.
 - :func:`starnorm` — Abedor–Nagpal–Poolla *-norm (peak-to-peak bound) with a λ search; for fixed λ
