@@ -256,3 +256,21 @@ def test_hinfnorm_is_never_below_extended_precision_at_the_frequencies_it_checks
     ext = [_mp_sigma(cl, w, 40) for w in np.concatenate([[0.0], mags, grid])]
     assert h >= max(ext) * (1 - 1e-9)
     assert h <= max(ext) * 1.05  # and not the rounding: these loops are flat within 5 % below their peak
+
+
+@pytest.mark.parametrize("gamma", [4.75, 16.0])
+def test_rounding_bound_covers_the_true_error_of_the_double_value(gamma):
+    """Invariant of ``_sigma_max_bounded``: its bound is at least the true error of the double value, the truth
+    by 50-digit mpmath on the same (exact binary) data — where double precision is off by 10-130 % (the DC
+    servo's scaled loop below 1e-6 rad/s) and where it is accurate (above 1e-2 rad/s)."""
+    from synth.lti.analysis import _sigma_max_bounded
+
+    cl = _dc_servo_scaled_loop(gamma)
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (cl.A, cl.B, cl.C, cl.D))
+    w = np.array([0.0, 1e-9, 1e-7, 1e-5, 1e-2, 1.0, 5.0, 100.0])
+    s, e = _sigma_max_bounded(A, B, C, D, w)
+    truth = np.array([_mp_sigma(cl, x) for x in w])
+    err = np.abs(s - truth)
+    assert np.all(e >= err), (e, err)
+    assert np.max(err[:2] / truth[:2]) > 0.1  # the hazard is present at these frequencies
+    assert np.all(e[4:] <= 1e-6 * s[4:])  # and the bound is not vacuous where double precision resolves it

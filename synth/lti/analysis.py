@@ -243,11 +243,20 @@ def _resolved_max(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, Ab
     todo = np.flatnonzero(~ok & (s + e > best * (1.0 + tol)))
     if todo.size == 0:
         return float(np.max(s[ok])) if ok.any() else -math.inf
-    r, est = _sigma_max_refined(Ab, Bb, Cb, D, omega[todo])
+    # the largest candidates first: once they are resolved, the rest can raise the figure only if their double
+    # value plus its bound exceeds it (the bound is pessimistic, 1e4-1e5× on a 62-state |S| loop at tol 1e-10:
+    # refining every candidate at once took 300 of 463 frequencies there)
+    todo = todo[np.argsort(-s[todo])]
     vals = list(s[ok])
     bad = []
-    for i, v, q in zip(todo, r, est):
-        (vals.append(float(v)) if q <= tol * v else bad.append(i))
+    for part in (todo[:_REFINE_FIRST], todo[_REFINE_FIRST:]):
+        if part.size and vals:
+            part = part[s[part] + e[part] > max(best, max(vals)) * (1.0 + tol)]
+        if part.size == 0:
+            continue
+        r, est = _sigma_max_refined(Ab, Bb, Cb, D, omega[part], tol=tol)
+        for i, v, q in zip(part, r, est):
+            (vals.append(float(v)) if q <= tol * v else bad.append(i))
     if bad and A.shape[0] > MP_MAX_STATES:
         band = omega[bad]
         raise SolverError(
@@ -270,31 +279,42 @@ _U = np.finfo(float).eps / 2  # unit roundoff
 _SPLIT = 134217729.0  # 2**27 + 1, Dekker's splitting constant
 #: most states for which an evaluation that iterative refinement does not settle is redone in mpmath
 MP_MAX_STATES = 40
+#: candidates of :func:`_resolved_max` refined first, the largest double values
+_REFINE_FIRST = 8
 
 
 def _sigma_max_bounded(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
                        omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``σ_max(G(jω))`` in double precision with a first-order bound of its rounding error.
+    """``σ_max(G(jω))`` in double precision with a bound of its rounding error, vectorized over `omega`.
 
-    The LU solve ``(M + ΔM) x̂ = B`` (``M = jωI − A``, partial pivoting) has ``|ΔM| ≤ γ P|L||U|`` (Higham,
-    *Accuracy and Stability of Numerical Algorithms*, 2nd ed., Thm 9.4), so ``|x − x̂| ≲ γ |M⁻¹| P|L||U| |x̂|`` and
-    ``|σ̂ − σ| ≤ ‖Ĝ − G‖₂ ≲ γ ‖|C| |M⁻¹| P|L||U| |x̂| + |C||x̂| + |D|‖_F + γ σ̂`` with ``γ = 8 (n + 2) u``
-    (the factor 8 for complex arithmetic).  Conservative: measured 80-1300× the true error on the DC servo's
-    loops, and up to 1e9× on a 60-state high-gain loop (signs cancel in ``M⁻¹``)."""
+    ``x̂`` solves ``M x = B`` (``M = jωI − A``, LAPACK's batched LU); whatever its accuracy, ``x − x̂ = M⁻¹ r`` for the
+    exact residual ``r = B − M x̂``, whose computed value has an error ≤ ``γ (|M||x̂| + |B|)``, so
+    ``|x − x̂| ≤ |M⁻¹| (|r̂| + γ (|M||x̂| + |B|))`` (the forward error bound of LAPACK's ``xGERFS``, Higham,
+    *Accuracy and Stability of Numerical Algorithms*, 2nd ed., §7.2 and §12.1) and
+    ``|σ̂ − σ| ≤ ‖Ĝ − G‖₂ ≤ ‖|C| |x − x̂| + γ (|C||x̂| + |D|)‖_F + γ σ̂``, ``γ = 8 (n + 2) u`` (the factor 8 for
+    complex arithmetic), to first order in the error of the computed ``M⁻¹``.  It needs ``M⁻¹`` but not the LU
+    factors, so every frequency of a chunk is one batched LAPACK call (the per-frequency LU form of this bound,
+    ``|M⁻¹| P|L||U| |x̂|``, cost a Python loop: 11 s against 6 s of the session-8 check for |S| on 201 loads)."""
     n, m = B.shape
-    eye = np.eye(n)
-    aC, aD = np.abs(C), np.abs(D)
     k = 8.0 * (n + 2) * _U
+    aB, aC, aD = np.abs(B), np.abs(C), np.abs(D)
+    aA = np.abs(A)
     s, e = np.empty(len(omega)), np.empty(len(omega))
-    for i, w in enumerate(omega):
-        P, L, U = sla.lu(1j * w * eye - A, check_finite=False)
-        Z = sla.solve_triangular(U, sla.solve_triangular(L, P.T @ np.hstack([B, eye]), lower=True,
-                                                         unit_diagonal=True, check_finite=False), check_finite=False)
-        X, Mi = Z[:, :m], Z[:, m:]
+    step = max(1, _DOT2_CHUNK // max(n * n, 1))
+    for k0 in range(0, len(omega), step):
+        w = np.asarray(omega[k0:k0 + step], dtype=float)
+        M = 1j * w[:, None, None] * np.eye(n)[None] - A[None]
+        X = np.linalg.solve(M, np.broadcast_to(B.astype(complex), (len(w), n, m)))
+        Mi = np.linalg.inv(M)
         aX = np.abs(X)
-        s[i] = np.linalg.norm(C @ X + D, 2)
-        E = aC @ (np.abs(Mi) @ (P @ (np.abs(L) @ (np.abs(U) @ aX)))) + aC @ aX + aD
-        e[i] = k * (float(np.linalg.norm(E)) + s[i])
+        R = np.abs(B[None] - M @ X)
+        aM_aX = aA[None] @ aX + np.abs(w)[:, None, None] * aX  # |M| |x̂| (|jωI − A| ≤ |ω| I + |A|)
+        Ex = np.abs(Mi) @ (R + k * (aM_aX + aB[None]))
+        G = C[None] @ X + D[None]
+        sv = np.linalg.norm(G, 2, axis=(1, 2))
+        EG = aC[None] @ Ex + k * (aC[None] @ aX + aD[None])
+        s[k0:k0 + step] = sv
+        e[k0:k0 + step] = np.linalg.norm(EG, axis=(1, 2)) + k * sv
     return s, e
 
 
@@ -316,51 +336,90 @@ def _two_prod(a, b):
 
 def _dot2(terms) -> np.ndarray:
     """``Σ`` of the terms (arrays, or ``(M, X)`` pairs standing for ``M @ X[k]`` over a stack ``X``) in twice the
-    working precision, then rounded (Ogita, Rump and Oishi 2005, Dot2: error-free products and sums)."""
+    working precision, then rounded (Ogita, Rump and Oishi 2005, Dot2: error-free products and sums; the
+    products of a pair are summed pairwise, :func:`_pairwise_dot2`)."""
     s = c = None
     for t in terms:
-        parts = ([_two_prod(t[0][None, :, j:j + 1], t[1][:, j:j + 1, :]) for j in range(t[0].shape[1])]
-                 if isinstance(t, tuple) else [(t, 0.0)])
-        for p, q in parts:
-            if s is None:
-                s, c = p + 0.0, q + np.zeros_like(p)
-            else:
-                s, err = _two_sum(s, p)
-                c = c + (err + q)
+        p, q = _pairwise_dot2(*t) if isinstance(t, tuple) else (t, 0.0)
+        if s is None:
+            s, c = p + 0.0, q + np.zeros_like(p)
+        else:
+            s, err = _two_sum(s, p)
+            c = c + (err + q)
     return s + c
 
 
+#: elements of the product tensor of one chunk of :func:`_pairwise_dot2`
+_DOT2_CHUNK = 2_000_000
+
+
+def _pairwise_dot2(M: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``M @ X[k]`` for a stack ``X`` of shape ``(K, n, m)`` as an unevaluated sum ``high + low`` in twice the
+    working precision: the ``n`` products of each entry by :func:`_two_prod` (error-free), summed by a pairwise
+    tree of :func:`_two_sum` (error-free) with the rounding errors accumulated in working precision — the
+    accuracy of Dot2 (the low part's own error is of second order, ``⌈log₂ n⌉ u`` of the errors), in
+    ``⌈log₂ n⌉`` vectorized levels instead of ``n`` sequential steps (measured: 9× faster on a 62-state
+    loop's refinement)."""
+    K, n, m = X.shape
+    p = M.shape[0]
+    hi, lo = np.empty((K, p, m)), np.empty((K, p, m))
+    step = max(1, _DOT2_CHUNK // max(p * n * m, 1))
+    Ms = M[None, :, :, None]
+    for k0 in range(0, K, step):
+        P, Q = _two_prod(Ms, X[k0:k0 + step, None, :, :])  # (k, p, n, m): the products and their errors
+        c = Q.sum(axis=2)
+        while P.shape[2] > 1:
+            if P.shape[2] % 2:
+                P = np.concatenate([P, np.zeros(P.shape[:2] + (1,) + P.shape[3:])], axis=2)
+            P, e = _two_sum(P[:, :, 0::2], P[:, :, 1::2])
+            c = c + e.sum(axis=2)
+        hi[k0:k0 + step], lo[k0:k0 + step] = P[:, :, 0], c
+    return hi, lo
+
+
 def _sigma_max_refined(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, omega: np.ndarray,
-                       steps: int = 10) -> tuple[np.ndarray, np.ndarray]:
+                       steps: int = 10, tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """``σ_max(G(jω))`` by iterative refinement with residuals in twice the working precision.
 
     ``x`` is kept as an unevaluated sum ``x_h + x_l``; each step computes ``r = B − (jωI − A) x`` and ``G = C x + D``
     by :func:`_dot2` and corrects ``x`` by the double LU solve of ``r`` (mixed-precision refinement, Higham 2002
     §12.1, LAPACK's extra-precise ``xGERFSX``): it converges to twice-working accuracy while ``cond(M) u < 1``.
+    A frequency leaves the iteration once a contracting step changed its value by at most ``tol / 100`` of it
+    (or ``4u`` with ``tol = 0``): its error estimate is then that change, far below the ``tol`` the caller asks.
     Returns the values and the change of ``‖G‖`` in the last step (``inf`` where the steps did not contract),
     an estimate of the remaining error."""
     K, (n, m) = len(omega), B.shape
-    M = 1j * omega[:, None, None] * np.eye(n)[None] - A[None]
-    Bs = np.broadcast_to(B, (K, n, m))
-    Ds = np.broadcast_to(D, (K,) + D.shape)
-    wv = omega[:, None, None]
-    xrh, xrl, xih, xil = (np.zeros((K, n, m)) for _ in range(4))
     s = np.zeros(K)
     est = np.full(K, math.inf)
     last = np.full(K, math.inf)
+    act = np.arange(K)
+    xrh, xrl, xih, xil = (np.zeros((K, n, m)) for _ in range(4))
     for _ in range(steps):
-        rr = _dot2([Bs, (A, xrh), (A, xrl), wv * xih, wv * xil])
-        ri = _dot2([(A, xih), (A, xil), -wv * xrh, -wv * xrl])
+        w = omega[act]
+        k = len(act)
+        M = 1j * w[:, None, None] * np.eye(n)[None] - A[None]
+        wv = w[:, None, None]
+        Xrh, Xrl, Xih, Xil = xrh[act], xrl[act], xih[act], xil[act]
+        # ω x as error-free products too (a plain ω x rounds by u |ω x|, which stalled the refinement at 1e-10 of
+        # the value on a 60-state high-gain loop)
+        wxi = [*_two_prod(wv, Xih), *_two_prod(wv, Xil)]
+        wxr = [-t for t in (*_two_prod(wv, Xrh), *_two_prod(wv, Xrl))]
+        rr = _dot2([np.broadcast_to(B, (k, n, m)), (A, Xrh), (A, Xrl), *wxi])
+        ri = _dot2([(A, Xih), (A, Xil), *wxr])
         d = np.linalg.solve(M, rr + 1j * ri)
-        for h, lo, dd in ((xrh, xrl, d.real), (xih, xil, d.imag)):
+        for h, lo, dd in ((Xrh, Xrl, d.real), (Xih, Xil, d.imag)):
             t, err = _two_sum(h, dd)
             h[...], lo[...] = _two_sum(t, lo + err)
-        G = _dot2([Ds, (C, xrh), (C, xrl)]) + 1j * _dot2([(C, xih), (C, xil)])
+        xrh[act], xrl[act], xih[act], xil[act] = Xrh, Xrl, Xih, Xil
+        G = _dot2([np.broadcast_to(D, (k,) + D.shape), (C, Xrh), (C, Xrl)]) + 1j * _dot2([(C, Xih), (C, Xil)])
         new = np.linalg.norm(G, 2, axis=(1, 2))
-        change = np.abs(new - s) + np.linalg.norm(C @ d, axis=(1, 2)) * _U  # the correction's own rounding
-        est = np.where(change <= 0.5 * last, change, np.where(np.isfinite(last), np.maximum(est, change), change))
-        last, s = change, new
-        if np.all(change <= 4 * _U * np.maximum(s, 1e-300)):
+        change = np.abs(new - s[act]) + np.linalg.norm(C @ d, axis=(1, 2)) * _U  # the correction's own rounding
+        la, ea = last[act], est[act]
+        est[act] = np.where(change <= 0.5 * la, change, np.where(np.isfinite(la), np.maximum(ea, change), change))
+        last[act], s[act] = change, new
+        done = (change <= np.maximum(0.01 * tol, 4 * _U) * np.maximum(new, 1e-300)) & (change <= 0.5 * la)
+        act = act[~done]
+        if act.size == 0:
             break
     return s, est
 
