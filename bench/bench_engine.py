@@ -271,16 +271,12 @@ def run_truck_mixed() -> list[dict]:
         _tp, _tp10, objs, prob, _ = pipeline._prepare(cfg, None)
         P = prob.plant
         comfort, work = objs[0], objs[1]
-        wi, zi = [P.w.index(x) for x in work.w], [P.z.index(x) for x in work.z]
-        w2, z2 = [P.w.index(x) for x in comfort.w], [P.z.index(x) for x in comfort.z]
 
-        def values(K):
-            cl = P.lft(K)  # recomputed here
-            A, B, C, D = (np.asarray(M) for M in (cl.A, cl.B, cl.C, cl.D))
-            if spectral_abscissa(cl) >= 0:
+        def values(K):  # recomputed here, on each channel's closed loop
+            if spectral_abscissa(P.lft(K)) >= 0:
                 return math.inf, math.inf
-            return (float(synth.h2norm(control.ss(A, B[:, w2], C[z2], D[np.ix_(z2, w2)]))),
-                    float(synth.hinfnorm(control.ss(A, B[:, wi], C[zi], D[np.ix_(zi, wi)]))))
+            return (float(synth.h2norm(P.channel(w=comfort.w, z=comfort.z).lft(K))),
+                    float(synth.hinfnorm(P.channel(w=work.w, z=work.z).lft(K))))
 
         h2opt = synth.synthesize(P, [synth.H2(w=comfort.w, z=comfort.z)])
         h2_0, hinf_0 = values(h2opt.controller)

@@ -88,9 +88,8 @@ def test_frequency_form_equals_the_kyp_form_on_example7(b):
     assert fr.relaxed_cost <= fr.cost * (1 + 1e-6)
     for st in (kyp, fr):
         assert st.claimed[1] <= bd[1] * (1 + Y.HINF_CUT_RTOL)  # the bound holds on the exact value
-        cl = P.lft(st.controller)  # recomputed on the closed loop, not on the step's realization
-        zi = [P.z.index(s) for s in SGC7_ZINF]
-        hv = synth.hinfnorm(control.ss(cl.A, cl.B, np.asarray(cl.C)[zi], np.asarray(cl.D)[zi]))
+        # recomputed on the closed loop, not on the step's realization
+        hv = synth.hinfnorm(P.channel(z=list(SGC7_ZINF)).lft(st.controller))
         assert hv == pytest.approx(st.claimed[1], rel=1e-5)
 
 
@@ -136,15 +135,9 @@ def truck_fast():
 
 
 def _values(P, K, ch2, chinf):
-    cl = P.lft(K)
-    A, B, C, D = (np.asarray(M) for M in (cl.A, cl.B, cl.C, cl.D))
-    assert np.max(np.linalg.eigvals(A).real) < 0
-
-    def sub(ch):
-        wi, zi = [P.w.index(x) for x in ch.w], [P.z.index(x) for x in ch.z]
-        return control.ss(A, B[:, wi], C[zi], D[np.ix_(zi, wi)])
-
-    return synth.h2norm(sub(ch2)), synth.hinfnorm(sub(chinf))
+    assert np.max(np.linalg.eigvals(np.asarray(P.lft(K).A)).real) < 0
+    return (synth.h2norm(P.channel(w=ch2.w, z=ch2.z).lft(K)),
+            synth.hinfnorm(P.channel(w=chinf.w, z=chinf.z).lft(K)))
 
 
 def test_truck_mixed_h2_hinf_bounds_are_the_verified_values(truck_fast):

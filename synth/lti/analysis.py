@@ -262,7 +262,7 @@ def _resolved_max(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, Ab
         raise SolverError(
             f"the H∞ norm is unresolved: σ_max(G(jω)) at {band.size} frequencies in [{band.min():.3g}, "
             f"{band.max():.3g}] rad/s is not resolved to {tol:g} in double precision nor by iterative refinement "
-            f"(first-order rounding bound up to {float(np.max(e[bad] / s[bad])):.3g} of the value), and {A.shape[0]} "
+            f"(rounding bound up to {float(np.max(e[bad] / s[bad])):.3g} of the value), and {A.shape[0]} "
             f"states > MP_MAX_STATES = {MP_MAX_STATES} for the extended-precision evaluation")
     for i in bad:
         digits = 20 + int(math.ceil(math.log10(max(e[i] / max(s[i], 1e-300), 1.0) / _U)))
@@ -300,7 +300,7 @@ def _sigma_max_bounded(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
     aB, aC, aD = np.abs(B), np.abs(C), np.abs(D)
     aA = np.abs(A)
     s, e = np.empty(len(omega)), np.empty(len(omega))
-    step = max(1, _DOT2_CHUNK // max(n * n, 1))
+    step = max(1, _CHUNK // max(n * n, 1))
     for k0 in range(0, len(omega), step):
         w = np.asarray(omega[k0:k0 + step], dtype=float)
         M = 1j * w[:, None, None] * np.eye(n)[None] - A[None]
@@ -349,8 +349,8 @@ def _dot2(terms) -> np.ndarray:
     return s + c
 
 
-#: elements of the product tensor of one chunk of :func:`_pairwise_dot2`
-_DOT2_CHUNK = 2_000_000
+#: elements of one chunk of the batched tensors of :func:`_pairwise_dot2` and :func:`_sigma_max_bounded`
+_CHUNK = 2_000_000
 
 
 def _pairwise_dot2(M: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -363,7 +363,7 @@ def _pairwise_dot2(M: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray
     K, n, m = X.shape
     p = M.shape[0]
     hi, lo = np.empty((K, p, m)), np.empty((K, p, m))
-    step = max(1, _DOT2_CHUNK // max(p * n * m, 1))
+    step = max(1, _CHUNK // max(p * n * m, 1))
     Ms = M[None, :, :, None]
     for k0 in range(0, K, step):
         P, Q = _two_prod(Ms, X[k0:k0 + step, None, :, :])  # (k, p, n, m): the products and their errors

@@ -626,11 +626,10 @@ def youla_step(
     gammas, cons, cost, start, states = [], [], 0.0, 0.0, 0
     eq_rows: list[np.ndarray] = []
     eq_rhs: list[np.ndarray] = []
-    affs: list[_Affine] = []
     starts: list[float] = []
     factors: list[Any] = []
-    # H∞ channels in the frequency form: (objective index, controllable realization (A, B, C0, Cr, D0, Dr),
-    # its frequency set, wi, zi); their σ-constraints are rebuilt at every round of cuts
+    # H∞ channels in the frequency form: objective index, signals, frequency set Ω, bound and (after a solve)
+    # the certified norm at θ; their σ-constraints are rebuilt from Ω at every round of cuts
     freq: list[dict[str, Any]] = []
     from synth.lti import analysis
 
@@ -638,7 +637,6 @@ def youla_step(
         wi = resolve_signals(o.w, P.w, "w")
         zi = resolve_signals(o.z, P.z, "z")
         af = _affine_channel(loop, P, wi, zi, poles)
-        affs.append(af)
         mz, N = af.C0.shape
         mw = af.B.shape[1]
         Dstack = af.Dr.reshape(R, -1).T  # vec (row-major) of D_r as columns
@@ -677,7 +675,7 @@ def youla_step(
             if hinf == "auto":
                 form = "kyp" if N <= YOULA_KYP_MAX_STATES and _faithful(Ab, Bb, Cc0, Ccr, af.D0, af.Dr,
                                                                          loop, P, wi, zi, poles, omegas0) else "frequency"
-            factors.append(("hinf", form, Ab, Bb, Cc0, Ccr))
+            factors.append(form)
             if form == "kyp":
                 Cstack = Ccr.reshape(R, -1).T
                 Cth = cp.reshape(Cc0.reshape(-1) + Cstack @ theta, (mz, N), order="C")
@@ -749,6 +747,8 @@ def youla_step(
             th[idx0] = 0.0
         elif eq_rows:  # project onto the equalities (solver residuals)
             th = th - np.linalg.pinv(Aeq) @ (Aeq @ th - beq)
+        theta0, thetas = _theta_split(th, nu, ny, m)
+        Qth = _q_system(theta0, thetas, poles)
         if not freq:
             break
         relaxed = float(prob.value)
@@ -756,7 +756,6 @@ def youla_step(
         # (the bound, or the relaxed γ of a minimized objective), the local maxima above it are cuts
         t2 = time.perf_counter()
         more = False
-        Qth = _q_system(*_theta_split(th, nu, ny, m), poles)
         for fr in freq:  # on an exact realization at θ (a projection need not be faithful)
             Ah, Bh, Ch, Dh = _cascade(loop, P, fr["wi"], fr["zi"], Qth)
             exact = float(analysis.hinfnorm(control.ss(Ah, Bh, Ch, Dh)))
@@ -772,17 +771,15 @@ def youla_step(
         setup += time.perf_counter() - t2
         if not more:
             break
-    theta0, thetas = _theta_split(th, nu, ny, m)
     K = youla_controller(P, K0, theta0, thetas, poles)
-    Qth = _q_system(theta0, thetas, poles)
     # the claim: the exact value of the step's own affine realization at Θ (the solver's γ of an
     # inactive bound is anywhere between it and the bound); the caller verifies on P.lft(K)
     claimed_l = []
-    for g, af, o, fac in zip(gammas, affs, objectives, factors):
+    certified = {fr["index"]: fr["exact"] for fr in freq}  # on the exact realization at this θ, above
+    for idx, (o, fac) in enumerate(zip(objectives, factors)):
         if isinstance(o, Hinf):
-            fr = next((fr for fr in freq if gammas[fr["index"]] is g), None)
-            if fr is not None:  # certified on the exact realization at this θ above
-                exact = fr["exact"]
+            if idx in certified:
+                exact = certified[idx]
             else:
                 wi = resolve_signals(o.w, P.w, "w")
                 zi = resolve_signals(o.z, P.z, "z")
@@ -797,7 +794,7 @@ def youla_step(
                 exact = float(np.linalg.norm(Mv, 2))
         claimed_l.append(exact)
     claimed = tuple(claimed_l)
-    forms = {fac[1] for fac, o in zip(factors, objectives) if isinstance(o, Hinf)}
+    forms = {fac for fac, o in zip(factors, objectives) if isinstance(o, Hinf)}
     return YoulaStep(K, claimed, float(sum(w_ * c for w_, c in zip(W, claimed))), float(start), tuple(starts), poles,
                      str(prob.status), solve_time, setup, states, hinf_form="/".join(sorted(forms)),
                      frequencies=int(sum(len(fr["omegas"]) for fr in freq)), cut_rounds=rounds if freq else 0,
